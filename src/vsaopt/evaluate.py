@@ -1,0 +1,240 @@
+"""Closed-form evaluation of both designs along a trajectory (Section IV, Figs. 11-13).
+
+The paper's simulators: given theta(t) and k_tors(t), the antagonistic drives follow
+eqs. (8)-(9) and the serial preload eq. (19); the works are eqs. (20)-(25). Here they are
+evaluated on a fine grid whose nodes fall on every discontinuity (stiffness steps and the
+release), duplicated there so that each side's limit is kept; the work of a jump follows
+a named step-work convention (vsaopt.energy). Work integrals are trapezoidal Stieltjes
+sums of F dq, second-order accurate; kinetic and elastic energies are exact nodal values,
+so the energy identities test the integration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vsaopt.actuators import antagonistic as ant
+from vsaopt.actuators import serial as ser
+from vsaopt.energy import POWER_CONVENTIONS, check_step_convention, jump_work, stieltjes_increments
+from vsaopt.energy import total as total_work
+from vsaopt.params import ActuatorParams, BodyParams
+from vsaopt.spring import SpringLaw, paper_law
+from vsaopt.stiffness import StiffnessProfile
+from vsaopt.trajectory import Trajectory
+
+DESIGNS = ("antagonistic", "serial")
+SERIAL_DRIVES = ("output", "input")
+
+
+@dataclass(frozen=True)
+class Model:
+    """Everything the evaluation needs besides the motion and the stiffness."""
+
+    body: BodyParams = field(default_factory=BodyParams)
+    actuator: ActuatorParams = field(default_factory=ActuatorParams)
+    law: SpringLaw = field(default_factory=paper_law)
+    tuning_work_convention: str = "exact"
+    serial_drive: str = "output"
+
+    def __post_init__(self) -> None:
+        check_step_convention(self.tuning_work_convention)
+        if self.serial_drive not in SERIAL_DRIVES:
+            raise ValueError(f"serial_drive must be one of {', '.join(SERIAL_DRIVES)}")
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Histories (arrays of shape (n,), nodes duplicated at jumps) and totals of one design.
+
+    ``increments`` maps each drive to its work per interval, shape (n-1,) [J].
+    """
+
+    design: str
+    history: dict
+    increments: dict
+    totals: dict
+    spring_range: dict
+
+
+def _segments(traj: Trajectory, profile: StiffnessProfile, n: int):
+    """Time nodes per segment between discontinuities, and each segment's side flags."""
+    cuts = {traj.t_start, traj.t_end, traj.release_time}
+    cuts |= {s for s in profile.steps if traj.t_start < s < traj.t_end}
+    cuts = sorted(cuts)
+    span = traj.t_end - traj.t_start
+    segs = []
+    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        m = max(4, int(round(n * (b - a) / span)) + 1)
+        segs.append(np.linspace(a, b, m))
+    return segs
+
+
+def _sample_segment(traj, profile, body, tt):
+    """theta, theta_d, theta_dd, J, k on one segment, using one-sided limits at its ends."""
+    th, om, al = traj.sample(tt, "left")
+    th0, om0, al0 = traj.sample(tt[:1], "right")
+    th[0], om[0], al[0] = th0[0], om0[0], al0[0]
+    mid = 0.5 * (tt[0] + tt[-1])
+    j = body.j_after if mid > traj.release_time else body.j_before
+    k = profile.value(tt, "left")
+    k[0] = profile.value(tt[:1], "right")[0]
+    return th, om, al, np.full_like(tt, j), k
+
+
+def _assemble(traj, profile, model, n):
+    segs = _segments(traj, profile, n)
+    parts = [(tt, *_sample_segment(traj, profile, model.body, tt)) for tt in segs]
+    cols = [np.concatenate([p[i] for p in parts]) for i in range(6)]
+    seg_id = np.concatenate([np.full(p[0].size, i) for i, p in enumerate(parts)])
+    jumps = np.nonzero(np.diff(seg_id))[0]  # interval index j: node j | node j+1 is a jump
+    return cols, jumps
+
+
+def _link_work_increments(om: np.ndarray, j: np.ndarray, jumps: np.ndarray) -> np.ndarray:
+    """Work done on the link, integral of J theta_dd theta_d dt, per interval (exact)."""
+    inc = 0.5 * j[:-1] * (om[1:] ** 2 - om[:-1] ** 2)
+    inc[jumps] = 0.0
+    return inc
+
+
+def _range_report(name: str, x: np.ndarray, f: np.ndarray, law: SpringLaw) -> dict:
+    """Where a spring's compression and force leave its valid range (0..max, F >= 0)."""
+    return {
+        f"{name}_compression_min_mm": float(x.min() * 1e3),
+        f"{name}_compression_max_mm": float(x.max() * 1e3),
+        f"{name}_force_min_N": float(f.min()),
+        f"{name}_force_max_N": float(f.max()),
+        f"{name}_fraction_negative_force": float(np.mean(f < 0)),
+        f"{name}_fraction_outside_compression_range": float(
+            np.mean((x < 0) | (x > law.max_compression))
+        ),
+    }
+
+
+def _totals(increments: dict, link_inc: np.ndarray, ball_j: float, om_r: float) -> dict:
+    out = {}
+    for conv in POWER_CONVENTIONS:
+        out[f"energy_{conv}_J"] = sum(total_work(v, conv) for v in increments.values())
+    out["energy_J"] = out["energy_net_J"]
+    out["link_work_J"] = float(np.sum(link_inc))
+    out["ball_energy_J"] = 0.5 * ball_j * om_r**2
+    for name, v in increments.items():
+        out[f"work_{name}_J"] = float(np.sum(v))
+    return out
+
+
+def evaluate_antagonistic(
+    traj: Trajectory, profile: StiffnessProfile, model: Model, *, n: int = 4001
+) -> Evaluation:
+    """Antagonistic design: drives from eqs. (8)-(9), works (20)-(22)."""
+    (t, th, om, al, j, k), jumps = _assemble(traj, profile, model, n)
+    law, r = model.law, model.actuator.pulley_radius
+    q1, q2 = ant.drive_positions(th, al, k, j, law, r)
+    x1, x2 = ant.compressions(th, q1, q2, r)
+    f1, f2 = law.force(x1), law.force(x2)
+    torque = ant.joint_torque(th, q1, q2, law, r)
+    e_spring = ant.spring_energy(th, q1, q2, law, r)
+    inc = {"q1": stieltjes_increments(f1, q1), "q2": stieltjes_increments(f2, q2)}
+    conv = model.tuning_work_convention
+    for name, f, q, x in (("q1", f1, q1, x1), ("q2", f2, q2, x2)):
+        lo, hi = jumps, jumps + 1
+        exact = law.energy(x[hi]) - law.energy(x[lo])
+        inc[name][jumps] = jump_work(conv, f[lo], f[hi], q[hi] - q[lo], exact)
+    link = _link_work_increments(om, j, jumps)
+    i_rel = int(np.searchsorted(t, traj.release_time))
+    totals = _totals(inc, link, model.body.j_ball, om[i_rel])
+    totals["step_work_J"] = float(sum(np.sum(v[jumps]) for v in inc.values()))
+    totals["spring_energy_change_J"] = float(e_spring[-1] - e_spring[0])
+    totals["stored_energy_end_J"] = totals["energy_J"] - totals["link_work_J"]
+    totals["energy_identity_residual_J"] = totals["energy_J"] - (
+        totals["spring_energy_change_J"] + totals["link_work_J"]
+    )
+    hist = _history(t, th, om, al, j, k, inc, link, jumps)
+    hist |= {"q1": q1, "q2": q2, "x1": x1, "x2": x2, "F1": f1, "F2": f2,
+             "torque": torque, "spring_energy": e_spring}
+    totals |= _peaks(hist)
+    rng = _range_report("spring1", x1, f1, law) | _range_report("spring2", x2, f2, law)
+    return Evaluation("antagonistic", hist, inc, totals, rng)
+
+
+def evaluate_serial(
+    traj: Trajectory, profile: StiffnessProfile, model: Model, *, n: int = 4001
+) -> Evaluation:
+    """Serial design: preload from eq. (19), force (13), works (23)-(25)."""
+    (t, th, om, al, j, k), jumps = _assemble(traj, profile, model, n)
+    law, r = model.law, model.actuator.pulley_radius
+    x = ser.preload(k, law, r)
+    f_tune = ser.tuning_force(x, law)
+    torque = ser.drive_torque(al, j)
+    conv = model.tuning_work_convention
+    lo, hi = jumps, jumps + 1
+    tune = stieltjes_increments(f_tune, x)
+    exact = ser.tuning_energy(x[hi], law) - ser.tuning_energy(x[lo], law)
+    tune[jumps] = jump_work(conv, f_tune[lo], f_tune[hi], x[hi] - x[lo], exact)
+    if model.serial_drive == "output":
+        drive = stieltjes_increments(torque, th)
+        drive[jumps] = 0.0
+        th_drive = th
+    else:
+        th_drive = ser.input_angle(th, torque, k)
+        drive = stieltjes_increments(torque, th_drive)
+        c_lo, c_hi = 1.0 / k[lo], 1.0 / k[hi]
+        t_lo, t_hi = torque[lo], torque[hi]
+        exact = t_lo**2 * (c_hi - c_lo) + 0.5 * c_hi * (t_hi**2 - t_lo**2)
+        drive[jumps] = jump_work(conv, t_lo, t_hi, th_drive[hi] - th_drive[lo], exact)
+    inc = {"tune": tune, "drive": drive}
+    link = _link_work_increments(om, j, jumps)
+    i_rel = int(np.searchsorted(t, traj.release_time))
+    totals = _totals(inc, link, model.body.j_ball, om[i_rel])
+    totals["tuning_work_J"] = float(np.sum(tune))
+    totals["step_work_J"] = float(np.sum(tune[jumps]) + np.sum(drive[jumps]))
+    totals["stored_energy_end_J"] = totals["energy_J"] - totals["link_work_J"]
+    # identity: tuning work = change of tuning-spring energy (exact jumps); drive work
+    # within segments = link work + change of deflection energy T^2/(2k) (input form).
+    e_tune = ser.tuning_energy(x, law)
+    within = np.ones(drive.size, dtype=bool)
+    within[jumps] = False
+    e_defl = ser.deflection_energy(torque, k) if model.serial_drive == "input" else 0.0 * t
+    d_defl = np.diff(e_defl)[within]
+    exact_tune = float(e_tune[-1] - e_tune[0])
+    totals["tuning_identity_residual_J"] = (
+        float(np.sum(tune)) - exact_tune if conv == "exact" else float("nan")
+    )
+    totals["energy_identity_residual_J"] = float(
+        np.sum(drive[within]) - np.sum(link[within]) - np.sum(d_defl)
+    ) + (totals["tuning_identity_residual_J"] if conv == "exact" else 0.0)
+    hist = _history(t, th, om, al, j, k, inc, link, jumps)
+    hist |= {"x_tune": x, "F_tune": f_tune, "torque": torque, "theta_drive": th_drive}
+    totals |= _peaks(hist)
+    return Evaluation("serial", hist, inc, totals, _range_report("springs", x, 0.5 * f_tune, law))
+
+
+def _history(t, th, om, al, j, k, inc, link, jumps) -> dict:
+    """Time histories shared by both designs: work in/out, stored energy, smooth power."""
+    w_in = np.concatenate([[0.0], np.cumsum(sum(inc.values()))])
+    w_out = np.concatenate([[0.0], np.cumsum(link)])
+    dt = np.diff(t)
+    smooth = np.where(dt > 0, sum(inc.values()) / np.where(dt > 0, dt, 1.0), 0.0)
+    power = np.concatenate([smooth, [smooth[-1]]])
+    power[jumps + 1] = smooth[np.minimum(jumps + 1, smooth.size - 1)]
+    return {"t": t, "theta": th, "theta_d": om, "theta_dd": al, "inertia": j, "k_tors": k,
+            "work_in": w_in, "work_out": w_out, "stored": w_in - w_out, "power": power}
+
+
+def _peaks(hist: dict) -> dict:
+    i = int(np.argmax(hist["stored"]))
+    return {"peak_power_W": float(np.max(hist["power"])),
+            "min_power_W": float(np.min(hist["power"])),
+            "stored_energy_peak_J": float(hist["stored"][i]),
+            "stored_energy_peak_time_s": float(hist["t"][i])}
+
+
+def evaluate(design: str, traj: Trajectory, profile: StiffnessProfile, model: Model, *, n: int = 4001):
+    """Dispatch on the design name ('antagonistic' | 'serial')."""
+    if design == "antagonistic":
+        return evaluate_antagonistic(traj, profile, model, n=n)
+    if design == "serial":
+        return evaluate_serial(traj, profile, model, n=n)
+    raise ValueError(f"design must be one of {', '.join(DESIGNS)}")

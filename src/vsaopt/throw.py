@@ -1,0 +1,167 @@
+"""Reconstruction of the fast-throw elbow trajectory (Section V, Fig. 7).
+
+The data of the paper's ref. [13] are not available. The throw is rebuilt as the paper
+reads its own Fig. 8: in each pushing/braking phase the joint torque T = J*theta_dd
+(eq. (12)) is a linear function of the angle whose slope is the Table I stiffness, and
+the forearm obeys J*theta_dd = T. Each phase is then a closed-form solution
+(cosh for phase 1, whose torque grows with the angle; cos for phases 2 and 3):
+
+* loading (0 .. t_push): from rest, a backward (flexion) motion whose acceleration is a
+  cubic, ending with theta_d = 0 and the torque T0 that starts phase 1;
+* phase 1 (t_push .. t_peak): T = T0 + k1*(theta - theta_push), J = J_before;
+* phase 2 (t_peak .. t_zero): T = T_peak - k2*(theta - theta_peak), until T = 0. t_zero
+  is *computed*, not imposed: with the paper's numbers it falls ~9.5 ms before release,
+  matching "power positive until approximately 0.01 s before the release" (Fig. 12);
+* phase 3 (t_zero .. t_min): T = -k3*(theta - theta_zero), a tension spring; at the
+  release the inertia drops to J_after with theta, theta_d and T continuous;
+* settling (t_min .. t_rest): the braking torque returns linearly in time to zero and the
+  forearm reaches rest; its duration follows from momentum, 2*J_after*theta_d/|T_min|.
+
+Free parameters: ``release_speed`` (the amplitude; the slopes of Table I are invariant
+when the angle is scaled, so the amplitude needs its own anchor: it is the one scalar
+calibrated against Table III), ``t_torque_min`` (when the braking torque peaks; not
+stated by the paper, assumed) and ``theta_push`` (an angle offset that changes no energy).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from vsaopt.errors import InputError
+from vsaopt.params import RELEASE_TIME, TABLE_I_STIFFNESS, BodyParams
+from vsaopt.trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class ThrowParams:
+    """Settings of the reconstructed throw; times [s], stiffness [Nm/rad], speed [rad/s]."""
+
+    t_push: float = 0.16
+    t_peak: float = 0.203
+    t_release: float = RELEASE_TIME
+    t_torque_min: float = 0.230
+    stiffness: tuple[float, float, float] = TABLE_I_STIFFNESS
+    release_speed: float = 40.0
+    theta_push: float = 0.0
+    t_window_end: float | None = None
+
+    def __post_init__(self) -> None:
+        if not 0 < self.t_push < self.t_peak < self.t_release < self.t_torque_min:
+            raise InputError(
+                "throw: times must satisfy 0 < t_push < t_peak < t_release < t_torque_min [s]"
+            )
+        if len(self.stiffness) != 3 or min(self.stiffness) <= 0:
+            raise InputError("throw.stiffness must be three positive values [Nm/rad]")
+        if not self.release_speed > 0:
+            raise InputError("throw.release_speed must be > 0 [rad/s]")
+
+
+def _unit_throw(p: ThrowParams, jb: float, ja: float) -> dict:
+    """Phase end states of the throw for T0 = 1 Nm (everything is linear in T0)."""
+    k1, k2, k3 = p.stiffness
+    w1 = math.sqrt(k1 / jb)
+    tau1 = p.t_peak - p.t_push
+    th_k = (math.cosh(w1 * tau1) - 1.0) / k1
+    om_k = math.sinh(w1 * tau1) * w1 / k1
+    t_k = math.cosh(w1 * tau1)
+    w2 = math.sqrt(k2 / jb)
+    tau2 = math.atan2(t_k * w2, k2 * om_k) / w2
+    t_zero = p.t_peak + tau2
+    if not t_zero < p.t_release:
+        raise InputError(
+            f"throw: phase 2 ends at {t_zero:.4f} s, after the release; Table I and the "
+            "event times are inconsistent"
+        )
+    th_z = th_k + t_k / k2
+    om_z = (t_k * w2 * math.sin(w2 * tau2) + k2 * om_k * math.cos(w2 * tau2)) / k2
+    w3b = math.sqrt(k3 / jb)
+    tau3 = p.t_release - t_zero
+    d_r = om_z / w3b * math.sin(w3b * tau3)
+    om_r = om_z * math.cos(w3b * tau3)
+    w3a = math.sqrt(k3 / ja)
+    tau4 = p.t_torque_min - p.t_release
+    d_m = d_r * math.cos(w3a * tau4) + om_r / w3a * math.sin(w3a * tau4)
+    om_m = -d_r * w3a * math.sin(w3a * tau4) + om_r * math.cos(w3a * tau4)
+    if not (om_r > 0 and om_m > 0):
+        raise InputError(
+            "throw: the forearm stops before t_torque_min; choose an earlier t_torque_min"
+        )
+    t_min = -k3 * d_m
+    settle = 2.0 * ja * om_m / abs(t_min)
+    return {
+        "w": (w1, w2, w3b, w3a), "th_k": th_k, "om_k": om_k, "t_k": t_k, "t_zero": t_zero,
+        "th_z": th_z, "om_z": om_z, "d_r": d_r, "om_r": om_r, "d_m": d_m, "om_m": om_m,
+        "t_min": t_min, "t_rest": p.t_torque_min + settle,
+    }
+
+
+def reconstruct_throw(params: ThrowParams | None = None, body: BodyParams | None = None) -> Trajectory:
+    """The reconstructed fast throw as a Trajectory (closed form in every phase)."""
+    p = params or ThrowParams()
+    b = body or BodyParams()
+    jb, ja = b.j_before, b.j_after
+    u = _unit_throw(p, jb, ja)
+    t0 = p.release_speed / u["om_r"]  # the torque at push start [Nm] that gives release_speed
+    k1, k2, k3 = p.stiffness
+    w1, w2, w3b, w3a = u["w"]
+    tp, tk, tz, tr, tm, te = p.t_push, p.t_peak, u["t_zero"], p.t_release, p.t_torque_min, u["t_rest"]
+    t_end = max(te, p.t_window_end or te)
+    a0 = t0 / jb
+    th_start = p.theta_push + a0 * tp**2 / 20.0
+    settle = te - tm
+
+    def sampler(t: np.ndarray, side: str):
+        th = np.zeros_like(t)
+        om = np.zeros_like(t)
+        al = np.zeros_like(t)
+        # loading: theta_dd = a0 (4 s^3 - 3 s^2), s = t / t_push
+        m = t < tp
+        s = t[m] / tp
+        al[m] = a0 * (4 * s**3 - 3 * s**2)
+        om[m] = a0 * tp * (s**4 - s**3)
+        th[m] = th_start + a0 * tp**2 * (s**5 / 5 - s**4 / 4)
+        m = (t >= tp) & (t < tk)
+        tau = t[m] - tp
+        th[m] = p.theta_push + t0 / k1 * (np.cosh(w1 * tau) - 1.0)
+        om[m] = t0 / k1 * w1 * np.sinh(w1 * tau)
+        al[m] = t0 / jb * np.cosh(w1 * tau)
+        m = (t >= tk) & (t < tz)
+        tau = t[m] - tk
+        torque = t0 * (u["t_k"] * np.cos(w2 * tau) - k2 * u["om_k"] / w2 * np.sin(w2 * tau))
+        th[m] = p.theta_push + t0 * u["th_k"] + (t0 * u["t_k"] - torque) / k2
+        om[m] = t0 * (u["t_k"] * w2 * np.sin(w2 * tau) + k2 * u["om_k"] * np.cos(w2 * tau)) / k2
+        al[m] = torque / jb
+        before = (t < tr) | ((t == tr) & (side == "left"))
+        m = (t >= tz) & before
+        tau = t[m] - tz
+        d = t0 * u["om_z"] / w3b * np.sin(w3b * tau)
+        th[m] = p.theta_push + t0 * u["th_z"] + d
+        om[m] = t0 * u["om_z"] * np.cos(w3b * tau)
+        al[m] = -k3 * d / jb
+        m = ~before & (t < tm)
+        tau = t[m] - tr
+        d = t0 * (u["d_r"] * np.cos(w3a * tau) + u["om_r"] / w3a * np.sin(w3a * tau))
+        th[m] = p.theta_push + t0 * u["th_z"] + d
+        om[m] = t0 * (-u["d_r"] * w3a * np.sin(w3a * tau) + u["om_r"] * np.cos(w3a * tau))
+        al[m] = -k3 * d / ja
+        m = t >= tm
+        tau = np.minimum(t[m] - tm, settle)
+        a_m = t0 * u["t_min"] / ja
+        om_m = t0 * u["om_m"]
+        th[m] = (
+            p.theta_push + t0 * (u["th_z"] + u["d_m"]) + om_m * tau
+            + a_m * (tau**2 / 2 - tau**3 / (6 * settle))
+        )
+        om[m] = om_m + a_m * (tau - tau**2 / (2 * settle))
+        al[m] = a_m * (1.0 - tau / settle)
+        return th, om, al
+
+    events = {
+        "push_start": tp, "torque_peak": tk, "torque_zero": tz, "release": tr,
+        "torque_min": tm, "rest": te,
+    }
+    record = asdict(p) | {"torque_at_push_start_Nm": t0, "t_end": t_end}
+    return Trajectory(0.0, t_end, tr, sampler, source="reconstructed-throw", events=events, parameters=record)
