@@ -23,6 +23,8 @@ import numpy as np
 
 STEP_CONVENTIONS = ("exact", "zoh-before", "zoh-after", "trapezoid", "ignore")
 POWER_CONVENTIONS = ("net", "positive", "absolute")
+#: Objectives the OCP can minimise: the power conventions plus the electrical energy.
+OBJECTIVES_ALL = (*POWER_CONVENTIONS, "electrical")
 
 
 def check_step_convention(name: str) -> str:

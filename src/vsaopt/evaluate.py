@@ -152,8 +152,16 @@ def evaluate_antagonistic(
         totals["spring_energy_change_J"] + totals["link_work_J"]
     )
     hist = _history(t, th, om, al, j, k, inc, link, jumps)
-    hist |= {"q1": q1, "q2": q2, "x1": x1, "x2": x2, "F1": f1, "F2": f2,
-             "torque": torque, "spring_energy": e_spring}
+    hist |= {
+        "q1": q1,
+        "q2": q2,
+        "x1": x1,
+        "x2": x2,
+        "F1": f1,
+        "F2": f2,
+        "torque": torque,
+        "spring_energy": e_spring,
+    }
     totals |= _peaks(hist)
     rng = _range_report("spring1", x1, f1, law) | _range_report("spring2", x2, f2, law)
     return Evaluation("antagonistic", hist, inc, totals, rng)
@@ -219,19 +227,33 @@ def _history(t, th, om, al, j, k, inc, link, jumps) -> dict:
     smooth = np.where(dt > 0, sum(inc.values()) / np.where(dt > 0, dt, 1.0), 0.0)
     power = np.concatenate([smooth, [smooth[-1]]])
     power[jumps + 1] = smooth[np.minimum(jumps + 1, smooth.size - 1)]
-    return {"t": t, "theta": th, "theta_d": om, "theta_dd": al, "inertia": j, "k_tors": k,
-            "work_in": w_in, "work_out": w_out, "stored": w_in - w_out, "power": power}
+    return {
+        "t": t,
+        "theta": th,
+        "theta_d": om,
+        "theta_dd": al,
+        "inertia": j,
+        "k_tors": k,
+        "work_in": w_in,
+        "work_out": w_out,
+        "stored": w_in - w_out,
+        "power": power,
+    }
 
 
 def _peaks(hist: dict) -> dict:
     i = int(np.argmax(hist["stored"]))
-    return {"peak_power_W": float(np.max(hist["power"])),
-            "min_power_W": float(np.min(hist["power"])),
-            "stored_energy_peak_J": float(hist["stored"][i]),
-            "stored_energy_peak_time_s": float(hist["t"][i])}
+    return {
+        "peak_power_W": float(np.max(hist["power"])),
+        "min_power_W": float(np.min(hist["power"])),
+        "stored_energy_peak_J": float(hist["stored"][i]),
+        "stored_energy_peak_time_s": float(hist["t"][i]),
+    }
 
 
-def evaluate(design: str, traj: Trajectory, profile: StiffnessProfile, model: Model, *, n: int = 4001):
+def evaluate(
+    design: str, traj: Trajectory, profile: StiffnessProfile, model: Model, *, n: int = 4001
+):
     """Dispatch on the design name ('antagonistic' | 'serial')."""
     if design == "antagonistic":
         return evaluate_antagonistic(traj, profile, model, n=n)

@@ -146,7 +146,10 @@ def identify_stiffness(
         r2 = 1.0 - float(np.sum(resid**2)) / ss if ss > 0 else 1.0
         fits.append(PhaseFit(k, a, bnd, abs(float(slope)), float(slope), r2))
     events = {
-        "push_start": t_push, "torque_peak": t_peak, "torque_zero": t_zero,
-        "release": traj.release_time, "torque_min": t_min,
+        "push_start": t_push,
+        "torque_peak": t_peak,
+        "torque_zero": t_zero,
+        "release": traj.release_time,
+        "torque_min": t_min,
     }
     return Identification(tuple(fits), events)

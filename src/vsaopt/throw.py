@@ -92,13 +92,25 @@ def _unit_throw(p: ThrowParams, jb: float, ja: float) -> dict:
     t_min = -k3 * d_m
     settle = 2.0 * ja * om_m / abs(t_min)
     return {
-        "w": (w1, w2, w3b, w3a), "th_k": th_k, "om_k": om_k, "t_k": t_k, "t_zero": t_zero,
-        "th_z": th_z, "om_z": om_z, "d_r": d_r, "om_r": om_r, "d_m": d_m, "om_m": om_m,
-        "t_min": t_min, "t_rest": p.t_torque_min + settle,
+        "w": (w1, w2, w3b, w3a),
+        "th_k": th_k,
+        "om_k": om_k,
+        "t_k": t_k,
+        "t_zero": t_zero,
+        "th_z": th_z,
+        "om_z": om_z,
+        "d_r": d_r,
+        "om_r": om_r,
+        "d_m": d_m,
+        "om_m": om_m,
+        "t_min": t_min,
+        "t_rest": p.t_torque_min + settle,
     }
 
 
-def reconstruct_throw(params: ThrowParams | None = None, body: BodyParams | None = None) -> Trajectory:
+def reconstruct_throw(
+    params: ThrowParams | None = None, body: BodyParams | None = None
+) -> Trajectory:
     """The reconstructed fast throw as a Trajectory (closed form in every phase)."""
     p = params or ThrowParams()
     b = body or BodyParams()
@@ -107,7 +119,14 @@ def reconstruct_throw(params: ThrowParams | None = None, body: BodyParams | None
     t0 = p.release_speed / u["om_r"]  # the torque at push start [Nm] that gives release_speed
     k1, k2, k3 = p.stiffness
     w1, w2, w3b, w3a = u["w"]
-    tp, tk, tz, tr, tm, te = p.t_push, p.t_peak, u["t_zero"], p.t_release, p.t_torque_min, u["t_rest"]
+    tp, tk, tz, tr, tm, te = (
+        p.t_push,
+        p.t_peak,
+        u["t_zero"],
+        p.t_release,
+        p.t_torque_min,
+        u["t_rest"],
+    )
     t_end = max(te, p.t_window_end or te)
     a0 = t0 / jb
     th_start = p.theta_push + a0 * tp**2 / 20.0
@@ -152,7 +171,9 @@ def reconstruct_throw(params: ThrowParams | None = None, body: BodyParams | None
         a_m = t0 * u["t_min"] / ja
         om_m = t0 * u["om_m"]
         th[m] = (
-            p.theta_push + t0 * (u["th_z"] + u["d_m"]) + om_m * tau
+            p.theta_push
+            + t0 * (u["th_z"] + u["d_m"])
+            + om_m * tau
             + a_m * (tau**2 / 2 - tau**3 / (6 * settle))
         )
         om[m] = om_m + a_m * (tau - tau**2 / (2 * settle))
@@ -160,8 +181,14 @@ def reconstruct_throw(params: ThrowParams | None = None, body: BodyParams | None
         return th, om, al
 
     events = {
-        "push_start": tp, "torque_peak": tk, "torque_zero": tz, "release": tr,
-        "torque_min": tm, "rest": te,
+        "push_start": tp,
+        "torque_peak": tk,
+        "torque_zero": tz,
+        "release": tr,
+        "torque_min": tm,
+        "rest": te,
     }
     record = asdict(p) | {"torque_at_push_start_Nm": t0, "t_end": t_end}
-    return Trajectory(0.0, t_end, tr, sampler, source="reconstructed-throw", events=events, parameters=record)
+    return Trajectory(
+        0.0, t_end, tr, sampler, source="reconstructed-throw", events=events, parameters=record
+    )

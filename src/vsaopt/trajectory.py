@@ -181,7 +181,9 @@ def load_csv(path: str | Path, *, release_time: float, half_window: int = 3) -> 
         raise InputError(
             f"{path}: need at least {2 * half_window + 1} rows for derivatives, found {t.size}"
         )
-    return from_samples(t, theta, release_time=release_time, half_window=half_window, source=str(path))
+    return from_samples(
+        t, theta, release_time=release_time, half_window=half_window, source=str(path)
+    )
 
 
 def write_csv(traj: Trajectory, path: str | Path, n: int = 1001) -> None:
@@ -190,6 +192,10 @@ def write_csv(traj: Trajectory, path: str | Path, n: int = 1001) -> None:
     th, om, al = traj.sample(t)
     arr = np.column_stack([t, th, om, al])
     np.savetxt(
-        path, arr, delimiter=",", header="t_s,theta_rad,theta_d_rad_per_s,theta_dd_rad_per_s2",
-        comments="", fmt="%.9g",
+        path,
+        arr,
+        delimiter=",",
+        header="t_s,theta_rad,theta_d_rad_per_s,theta_dd_rad_per_s2",
+        comments="",
+        fmt="%.9g",
     )

@@ -1,0 +1,172 @@
+"""The paper's baseline: both designs along the throw with the Table I stiffness (Table III).
+
+The reconstructed throw's amplitude (its release speed) is the one scalar calibrated
+against Table III: it is set so that one design (the serial one by default) matches its
+Table III energy; the other design's energy is then a prediction.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from vsaopt.energy import STEP_CONVENTIONS
+from vsaopt.errors import InputError
+from vsaopt.evaluate import DESIGNS, Evaluation, Model, evaluate
+from vsaopt.params import TABLE_III_ENERGY
+from vsaopt.stiffness import Identification, StiffnessProfile, identify_stiffness
+from vsaopt.throw import ThrowParams, reconstruct_throw
+from vsaopt.trajectory import Trajectory, load_csv
+
+
+@dataclass(frozen=True)
+class BaselineSpec:
+    """What a baseline run needs; ``calibrate`` is a design name or None."""
+
+    model: Model = field(default_factory=Model)
+    throw: ThrowParams = field(default_factory=ThrowParams)
+    calibrate: str | None = "serial"
+    calibration_target_J: float = TABLE_III_ENERGY["serial"]
+    trajectory_csv: Path | None = None
+    csv_half_window: int = 3
+    grid_points: int = 4001
+
+
+@dataclass(frozen=True)
+class BaselineResult:
+    """Trajectory, identified stiffness and both designs' evaluations."""
+
+    spec: BaselineSpec
+    trajectory: Trajectory
+    identification: Identification
+    profile: StiffnessProfile
+    evaluations: dict[str, Evaluation]
+    release_speed: float
+    calibrated: bool
+
+
+def _throw_energy(design: str, throw: ThrowParams, model: Model, n: int) -> float:
+    traj = reconstruct_throw(throw, model.body)
+    prof = identify_stiffness(traj, model.body).profile(traj.t_start, traj.t_end)
+    return evaluate(design, traj, prof, model, n=n).totals["energy_J"]
+
+
+def calibrate_release_speed(
+    design: str = "serial",
+    target_J: float = TABLE_III_ENERGY["serial"],
+    *,
+    throw: ThrowParams | None = None,
+    model: Model | None = None,
+    n: int = 2001,
+    bracket: tuple[float, float] = (5.0, 120.0),
+) -> float:
+    """Release speed [rad/s] at which ``design`` spends ``target_J`` (bisection, 1e-9 rel.)."""
+    p, m = throw or ThrowParams(), model or Model()
+
+    def gap(w: float) -> float:
+        return _throw_energy(design, dataclasses.replace(p, release_speed=w), m, n) - target_J
+
+    lo, hi = bracket
+    g_lo, g_hi = gap(lo), gap(hi)
+    if g_lo * g_hi > 0:
+        raise InputError(
+            f"calibration: {design} energy cannot reach {target_J} J for release speeds in "
+            f"[{lo}, {hi}] rad/s (it spans {g_lo + target_J:.3g} .. {g_hi + target_J:.3g} J)"
+        )
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        g_mid = gap(mid)
+        if (g_mid < 0) == (g_lo < 0):
+            lo, g_lo = mid, g_mid
+        else:
+            hi = mid
+        if hi - lo < 1e-9 * hi:
+            break
+    return 0.5 * (lo + hi)
+
+
+def run_baseline(spec: BaselineSpec) -> BaselineResult:
+    """Evaluate both designs with the stiffness identified on the (given or rebuilt) throw."""
+    model = spec.model
+    release = spec.throw.t_release
+    if spec.trajectory_csv is not None:
+        traj = load_csv(spec.trajectory_csv, release_time=release, half_window=spec.csv_half_window)
+        speed, calibrated = float("nan"), False
+    else:
+        throw = spec.throw
+        calibrated = spec.calibrate is not None
+        if calibrated:
+            w = calibrate_release_speed(
+                spec.calibrate,
+                spec.calibration_target_J,
+                throw=throw,
+                model=model,
+                n=spec.grid_points,
+            )
+            throw = dataclasses.replace(throw, release_speed=w)
+        traj = reconstruct_throw(throw, model.body)
+        speed = throw.release_speed
+    ident = identify_stiffness(traj, model.body)
+    prof = ident.profile(traj.t_start, traj.t_end)
+    evals = {d: evaluate(d, traj, prof, model, n=spec.grid_points) for d in DESIGNS}
+    if spec.trajectory_csv is not None:
+        th, om, _ = traj.sample([release])
+        speed = float(om[0])
+    return BaselineResult(spec, traj, ident, prof, evals, speed, calibrated)
+
+
+def convention_table(result: BaselineResult) -> list[dict]:
+    """Both energies under every step-work convention and serial drive form (same throw)."""
+    rows = []
+    for conv in STEP_CONVENTIONS:
+        for drive in ("output", "input"):
+            m = dataclasses.replace(
+                result.spec.model, tuning_work_convention=conv, serial_drive=drive
+            )
+            e = {
+                d: evaluate(
+                    d, result.trajectory, result.profile, m, n=result.spec.grid_points
+                ).totals["energy_J"]
+                for d in DESIGNS
+            }
+            rows.append(
+                {
+                    "tuning_work_convention": conv,
+                    "serial_drive": drive,
+                    "antagonistic_J": e["antagonistic"],
+                    "serial_J": e["serial"],
+                }
+            )
+    return rows
+
+
+def sensitivity_table(result: BaselineResult, *, rel_step: float = 0.1) -> list[dict]:
+    """Both energies when one reconstruction parameter moves, the others held."""
+    spec = result.spec
+    if spec.trajectory_csv is not None:
+        return []
+    base = dataclasses.replace(spec.throw, release_speed=result.release_speed)
+    cases = [
+        ("release_speed_rad_per_s", base.release_speed * f) for f in (1 - rel_step, 1 + rel_step)
+    ]
+    cases += [("t_torque_min_s", base.t_torque_min + d) for d in (-0.002, 0.002)]
+    cases += [("t_peak_s", base.t_peak + d) for d in (-0.002, 0.002)]
+    rows = []
+    for name, value in cases:
+        key = {
+            "release_speed_rad_per_s": "release_speed",
+            "t_torque_min_s": "t_torque_min",
+            "t_peak_s": "t_peak",
+        }[name]
+        throw = dataclasses.replace(base, **{key: value})
+        e = {d: _throw_energy(d, throw, spec.model, spec.grid_points) for d in DESIGNS}
+        rows.append(
+            {
+                "parameter": name,
+                "value": value,
+                "antagonistic_J": e["antagonistic"],
+                "serial_J": e["serial"],
+            }
+        )
+    return rows

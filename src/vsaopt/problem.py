@@ -1,0 +1,410 @@
+"""Named problems: TOML files in problems/, validated once at load time.
+
+The schema (documented in problems/README.md) is the table SCHEMA below: every key has
+a type, a check and a one-line description with its unit. Unknown keys are errors with the
+closest valid key suggested; a file may ``extends = "other-problem"`` (deep merge, the
+extending file wins); a CSV path is relative to the problem file. Files are data only.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import os
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from vsaopt.energy import OBJECTIVES_ALL, STEP_CONVENTIONS
+from vsaopt.errors import InputError
+
+_REPO_PROBLEMS = Path(__file__).resolve().parents[2] / "problems"
+
+
+def problems_dir() -> Path:
+    """Where named problems live: $VSAOPT_PROBLEMS, else ./problems, else the repository's."""
+    env = os.environ.get("VSAOPT_PROBLEMS")
+    if env:
+        return Path(env)
+    local = Path.cwd() / "problems"
+    if local.is_dir() and any(local.glob("*.toml")):
+        return local
+    return _REPO_PROBLEMS
+
+
+@dataclass(frozen=True)
+class Field:
+    """One schema entry: the expected form (for messages), a check, the SI default."""
+
+    form: str
+    check: Callable[[Any], bool]
+    default: Any
+    doc: str
+
+
+def _num(lo: float | None = None, hi: float | None = None, *, strict: bool = True):
+    def check(v: Any) -> bool:
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            return False
+        if lo is not None and (v <= lo if strict else v < lo):
+            return False
+        return hi is None or v <= hi
+
+    return check
+
+
+def _one_of(*names: str):
+    return lambda v: isinstance(v, str) and v in names
+
+
+def _int(lo: int):
+    return lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= lo
+
+
+def _str(v: Any) -> bool:
+    return isinstance(v, str)
+
+
+def _stiffness3(v: Any) -> bool:
+    return isinstance(v, list) and len(v) == 3 and all(_num(0.0)(x) for x in v)
+
+
+def _speed(v: Any) -> bool:
+    return v == "calibrate" or _num(0.0)(v)
+
+
+def _list_of(names: tuple[str, ...]):
+    return lambda v: isinstance(v, list) and len(v) > 0 and all(x in names for x in v)
+
+
+POS = "a number > 0"
+DESIGN_NAMES = ("antagonistic", "serial")
+SCHEMA: dict[str, dict[str, Field] | Field] = {
+    "name": Field("a string", _str, "", "problem name (defaults to the file name)"),
+    "description": Field("a string", _str, "", "one-line description shown by `vsaopt list`"),
+    "kind": Field(
+        "one of baseline, optimal-stiffness, free-throw",
+        _one_of("baseline", "optimal-stiffness", "free-throw"),
+        "baseline",
+        "what to solve",
+    ),
+    "extends": Field("a problem name", _str, None, "problem whose settings this one extends"),
+    "model": {
+        "law": Field(
+            "one of paper, consistent",
+            _one_of("paper", "consistent"),
+            "paper",
+            "spring force law (vsaopt.spring)",
+        ),
+        "tuning_work_convention": Field(
+            f"one of {', '.join(STEP_CONVENTIONS)}",
+            _one_of(*STEP_CONVENTIONS),
+            "exact",
+            "work of a preload jump (vsaopt.energy)",
+        ),
+        "serial_drive": Field(
+            "one of output, input",
+            _one_of("output", "input"),
+            "output",
+            "serial drive power T*theta_out_d (paper) or T*theta_in_d",
+        ),
+    },
+    "spring": {
+        "k_rate": Field(f"{POS} [N/m^2]", _num(0.0), 2.4e7, "eq. (17) slope"),
+        "k_offset": Field("a number [N/m]", _num(), -4.3e5, "eq. (17) offset"),
+        "max_compression": Field(f"{POS} [m]", _num(0.0), 22.5e-3, "Table II"),
+    },
+    "body": {
+        "m_forearm": Field(f"{POS} [kg]", _num(0.0), 1.254, "Section IV"),
+        "l_cog_forearm": Field(f"{POS} [m]", _num(0.0), 0.11, "Section IV"),
+        "m_hand": Field(f"{POS} [kg]", _num(0.0), 0.47, "Section IV"),
+        "l_forearm": Field(f"{POS} [m]", _num(0.0), 0.257, "Section IV"),
+        "l_cog_hand": Field(f"{POS} [m]", _num(0.0), 0.095, "Section IV"),
+        "m_ball": Field("a number >= 0 [kg]", _num(0.0, strict=False), 0.15, "Section IV"),
+    },
+    "actuator": {
+        "pulley_radius": Field(f"{POS} [m]", _num(0.0), 0.05, "Section VI, r"),
+    },
+    "throw": {
+        "t_push": Field(f"{POS} [s]", _num(0.0), 0.16, "end of the loading motion"),
+        "t_peak": Field(f"{POS} [s]", _num(0.0), 0.203, "torque peak (stored energy peak)"),
+        "t_release": Field(f"{POS} [s]", _num(0.0), 0.225, "ball release"),
+        "t_torque_min": Field(f"{POS} [s]", _num(0.0), 0.230, "braking torque peak (assumed)"),
+        "stiffness": Field(
+            "a list of three numbers > 0 [Nm/rad]",
+            _stiffness3,
+            [124.0, 252.0, 549.0],
+            "Table I torque-angle slopes",
+        ),
+        "release_speed": Field(
+            'a number > 0 [rad/s] or "calibrate"',
+            _speed,
+            "calibrate",
+            "elbow speed at release: the amplitude anchor",
+        ),
+        "theta_push": Field("a number [rad]", _num(), 0.0, "angle at the push start"),
+    },
+    "trajectory": {
+        "csv": Field(
+            "a path to a CSV file",
+            _str,
+            None,
+            "user trajectory replacing the throw (relative to the problem file)",
+        ),
+        "half_window": Field("an integer >= 1", _int(1), 3, "derivative fit half-width [samples]"),
+    },
+    "calibration": {
+        "design": Field(
+            "one of serial, antagonistic, none",
+            _one_of("serial", "antagonistic", "none"),
+            "serial",
+            "design whose Table III energy fixes the release speed",
+        ),
+        "target_energy_J": Field(
+            f"{POS} [J]", _num(0.0), None, "energy matched (default: the design's Table III value)"
+        ),
+    },
+    "evaluation": {
+        "grid_points": Field("an integer >= 101", _int(101), 4001, "closed-form grid size"),
+    },
+    "ocp": {
+        "transcription": Field(
+            "one of trapezoidal, hermite-simpson",
+            _one_of("trapezoidal", "hermite-simpson"),
+            "hermite-simpson",
+            "collocation scheme",
+        ),
+        "intervals": Field("an integer >= 10", _int(10), 400, "mesh intervals"),
+        "designs": Field(
+            "a list of antagonistic, serial",
+            _list_of(DESIGN_NAMES),
+            ["antagonistic", "serial"],
+            "designs solved",
+        ),
+        "objectives": Field(
+            f"a list of {', '.join(OBJECTIVES_ALL)}",
+            _list_of(OBJECTIVES_ALL),
+            ["net", "positive", "absolute"],
+            "energy conventions optimised",
+        ),
+        "losses": Field(
+            "true or false",
+            lambda v: isinstance(v, bool),
+            False,
+            "include motor losses (vsaopt.ocp.losses defaults)",
+        ),
+    },
+}
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A validated problem: its name, source file and fully resolved settings (SI)."""
+
+    name: str
+    path: Path | None
+    settings: dict
+
+    @property
+    def kind(self) -> str:
+        return self.settings["kind"]
+
+    @property
+    def description(self) -> str:
+        return self.settings["description"]
+
+
+def _suggest(key: str, valid: list[str]) -> str:
+    close = difflib.get_close_matches(key, valid, n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _validate(raw: dict, where: str) -> None:
+    for key, value in raw.items():
+        if key not in SCHEMA:
+            raise InputError(f"{where}: unknown key {key!r}{_suggest(key, list(SCHEMA))}")
+        entry = SCHEMA[key]
+        if isinstance(entry, dict):
+            if not isinstance(value, dict):
+                raise InputError(f"{where}: [{key}] must be a table of settings")
+            for sub, v in value.items():
+                if sub not in entry:
+                    raise InputError(
+                        f"{where}: unknown key {key}.{sub!r}{_suggest(sub, list(entry))}"
+                    )
+                if not entry[sub].check(v):
+                    raise InputError(f"{where}: {key}.{sub} must be {entry[sub].form}, got {v!r}")
+        elif not entry.check(value):
+            raise InputError(f"{where}: {key} must be {entry.form}, got {value!r}")
+
+
+def _merge(base: dict, top: dict) -> dict:
+    out = dict(base)
+    for k, v in top.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def defaults() -> dict:
+    """The fully defaulted settings (the paper's values)."""
+    out: dict = {}
+    for key, entry in SCHEMA.items():
+        if isinstance(entry, dict):
+            out[key] = {k: f.default for k, f in entry.items()}
+        else:
+            out[key] = entry.default
+    return out
+
+
+def _read(path: Path) -> dict:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: cannot read problem file ({exc.__class__.__name__})") from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path}: not valid TOML ({exc})") from None
+    _validate(raw, str(path))
+    return raw
+
+
+def resolve_path(name_or_path: str) -> Path:
+    """A problem name in problems/ or a path to a TOML file."""
+    p = Path(name_or_path)
+    if p.suffix == ".toml" or p.exists():
+        if not p.is_file():
+            raise InputError(f"{p}: problem file not found")
+        return p
+    cand = problems_dir() / f"{name_or_path}.toml"
+    if not cand.is_file():
+        names = list_problems()
+        raise InputError(
+            f"unknown problem {name_or_path!r}{_suggest(name_or_path, names)}; "
+            "`vsaopt list` shows the named problems"
+        )
+    return cand
+
+
+def _load_raw(path: Path, seen: tuple[Path, ...]) -> dict:
+    if path.resolve() in seen:
+        raise InputError(f"{path}: extends forms a cycle")
+    raw = _read(path)
+    if raw.get("trajectory", {}).get("csv"):
+        raw["trajectory"]["csv"] = str((path.parent / raw["trajectory"]["csv"]).resolve())
+    parent = raw.pop("extends", None)
+    if parent is None:
+        return _merge(defaults(), raw)
+    base_path = problems_dir() / f"{parent}.toml"
+    sibling = path.parent / f"{parent}.toml"
+    if sibling.is_file():
+        base_path = sibling
+    if not base_path.is_file():
+        raise InputError(f"{path}: extends {parent!r}, which is not a known problem")
+    base = _load_raw(base_path, (*seen, path.resolve()))
+    base.pop("name", None)
+    return _merge(base, raw)
+
+
+def load_problem(name_or_path: str, overrides: dict | None = None) -> Problem:
+    """Load, merge (extends, overrides) and validate a problem."""
+    path = resolve_path(name_or_path)
+    settings = _load_raw(path, ())
+    if overrides:
+        _validate(overrides, "--set")
+        settings = _merge(settings, overrides)
+    settings["name"] = settings.get("name") or path.stem
+    _check_consistency(settings, str(path))
+    return Problem(settings["name"], path, settings)
+
+
+def _check_consistency(s: dict, where: str) -> None:
+    th = s["throw"]
+    if not th["t_push"] < th["t_peak"] < th["t_release"] < th["t_torque_min"]:
+        raise InputError(
+            f"{where}: throw times must satisfy t_push < t_peak < t_release < t_torque_min"
+        )
+    sp, r = s["spring"], s["actuator"]["pulley_radius"]
+    for k in th["stiffness"]:
+        x = (k / (2 * r * r) - sp["k_offset"]) / sp["k_rate"]
+        if not 0 < x <= sp["max_compression"] * (1 + 1e-9):
+            raise InputError(
+                f"{where}: throw.stiffness {k:g} Nm/rad needs a spring preload of {x * 1e3:.2f} mm "
+                f"(eq. 19), outside the spring's range 0..{sp['max_compression'] * 1e3:g} mm"
+            )
+    if th["release_speed"] == "calibrate" and s["calibration"]["design"] == "none":
+        raise InputError(
+            f'{where}: throw.release_speed is "calibrate" but calibration.design '
+            'is "none"; give a number [rad/s]'
+        )
+
+
+def parse_override(text: str) -> dict:
+    """--set section.key=value (value in TOML syntax; bare words are taken as strings)."""
+    if "=" not in text:
+        raise InputError(f"--set {text!r}: expected section.key=value")
+    key, value = text.split("=", 1)
+    parts = key.strip().split(".")
+    try:
+        v = tomllib.loads(f"v = {value.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        v = value.strip()
+    out: dict = {}
+    node = out
+    for p in parts[:-1]:
+        node = node.setdefault(p, {})
+    node[parts[-1]] = v
+    return out
+
+
+def list_problems() -> list[str]:
+    """Names of the problems shipped in problems/."""
+    if not problems_dir().is_dir():
+        return []
+    return sorted(p.stem for p in problems_dir().glob("*.toml"))
+
+
+def to_baseline_spec(problem: Problem):
+    """The BaselineSpec of a problem's settings."""
+    from vsaopt.baseline import BaselineSpec
+    from vsaopt.evaluate import Model
+    from vsaopt.params import TABLE_III_ENERGY, ActuatorParams, BodyParams, SpringParams
+    from vsaopt.spring import paper_law
+    from vsaopt.throw import ThrowParams
+
+    s = problem.settings
+    spring = SpringParams(**s["spring"])
+    if s["model"]["law"] == "paper":
+        law = paper_law(spring)
+    else:
+        from vsaopt.spring_report import consistent_law_from_model
+
+        law = consistent_law_from_model(spring)
+    model = Model(
+        body=BodyParams(**s["body"]),
+        actuator=ActuatorParams(**s["actuator"]),
+        law=law,
+        tuning_work_convention=s["model"]["tuning_work_convention"],
+        serial_drive=s["model"]["serial_drive"],
+    )
+    th = dict(s["throw"])
+    speed = th.pop("release_speed")
+    calib = s["calibration"]["design"]
+    throw = ThrowParams(
+        **{k: v for k, v in th.items() if k != "stiffness"},
+        stiffness=tuple(float(x) for x in th["stiffness"]),
+        release_speed=40.0 if speed == "calibrate" else float(speed),
+    )
+    csv = s["trajectory"]["csv"]
+    return BaselineSpec(
+        model=model,
+        throw=throw,
+        calibrate=calib if speed == "calibrate" and calib != "none" else None,
+        calibration_target_J=s["calibration"]["target_energy_J"]
+        or TABLE_III_ENERGY.get(calib, 0.0),
+        trajectory_csv=Path(csv) if csv else None,
+        csv_half_window=s["trajectory"]["half_window"],
+        grid_points=s["evaluation"]["grid_points"],
+    )

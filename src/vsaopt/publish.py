@@ -1,0 +1,95 @@
+"""`vsaopt publish`: regenerate every table and figure of results/ from problems/.
+
+Also rewrites the generated block of the top-level README (between the markers
+``<!-- BEGIN generated -->`` and ``<!-- END generated -->``) so that every number shown
+there comes from this command.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import platform
+from pathlib import Path
+
+import numpy as np
+
+from vsaopt import __version__
+from vsaopt.problem import load_problem
+from vsaopt.solve import solve_problem
+from vsaopt.tables import to_markdown
+
+BEGIN, END = "<!-- BEGIN generated -->", "<!-- END generated -->"
+
+
+def _baseline_block(doc: dict) -> str:
+    rows = []
+    for design, d in doc["designs"].items():
+        rows.append({
+            "design": design,
+            "energy [J]": d["energy_J"],
+            "paper [J]": d["paper_energy_J"],
+            "difference": f"{100 * (d['energy_J'] - d['paper_energy_J']) / d['paper_energy_J']:+.1f} %",
+            "link work [J]": d["link_work_J"],
+            "stored at end [J]": d["stored_energy_end_J"],
+        })
+    cal = doc["settings"]["calibration"]
+    phases = [{"phase": p["phase"], "from [s]": p["t_start_s"], "to [s]": p["t_end_s"],
+               "identified [Nm/rad]": p["stiffness_Nm_per_rad"], "Table I": p["paper_Nm_per_rad"]}
+              for p in doc["stiffness_phases"]]
+    conv = [{"convention": r["tuning_work_convention"], "serial drive": r["serial_drive"],
+             "antagonistic [J]": r["antagonistic_J"], "serial [J]": r["serial_J"]}
+            for r in doc.get("conventions", [])]
+    ev = doc["events_s"]
+    lines = [
+        f"Calibrated scalar: `throw.release_speed` = {cal['release_speed_rad_per_s']:.3f} rad/s, "
+        f"so that the {cal['design']} design spends {cal['target_energy_J']:g} J. "
+        f"Step-work convention: `{doc['tuning_work_convention']}`.",
+        "",
+        to_markdown(phases),
+        f"Identified events: push start {ev['push_start']:.4f} s, torque peak "
+        f"{ev['torque_peak']:.4f} s, power turns negative {ev['torque_zero']:.4f} s, release "
+        f"{ev['release']:.4f} s.",
+        "",
+        to_markdown(rows),
+        "The same throw under every step-work convention and serial drive form:",
+        "",
+        to_markdown(conv),
+    ]
+    return "\n".join(lines)
+
+
+def _replace_block(readme: Path, block: str) -> None:
+    text = readme.read_text()
+    if BEGIN not in text or END not in text:
+        return
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    readme.write_text(f"{head}{BEGIN}\n{block}\n{END}{tail}")
+
+
+def publish(root: Path, *, figures: bool = True) -> list[str]:
+    """Solve every published problem into root/results; returns the written directories."""
+    results = root / "results"
+    written = []
+    index = ["# Results", "", "Every file here is written by `vsaopt publish` (run from the "
+             "repository root); do not edit by hand.", "",
+             f"vsaopt {__version__}, Python {platform.python_version()}, numpy {np.__version__}.",
+             "", "| directory | made by | content |", "|---|---|---|"]
+    doc, _ = solve_problem(load_problem("paper-baseline"), results / "paper-baseline",
+                           figures=figures)
+    written.append("paper-baseline")
+    index.append("| paper-baseline/ | `vsaopt solve paper-baseline` | Table III reproduced: "
+                 "energy.*, stiffness.*, conventions.*, sensitivity.*, baseline.json, "
+                 "trajectory.csv, Figs. 7, 8, 11, 12, 13 analogues, spring compressions |")
+    if importlib.util.find_spec("vsaopt.spring_report") is not None:
+        from vsaopt.spring_report import write_spring_report
+
+        write_spring_report(results / "spring")
+        written.append("spring")
+        index.append("| spring/ | `vsaopt publish` (vsaopt.spring_report) | conical spring "
+                     "model, Figs. 9-10 analogues, regression, consistent law |")
+    (results / "README.md").write_text("\n".join(index) + "\n")
+    readme = root / "README.md"
+    if readme.is_file():
+        _replace_block(readme, _baseline_block(doc))
+    return written

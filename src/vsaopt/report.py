@@ -1,0 +1,237 @@
+"""The baseline's machine-readable document and its tables (issue contract, section 5).
+
+The JSON keys are a contract read by other tools: ``problem``, ``tuning_work_convention``,
+``stiffness_phases`` (phase, t_start_s, t_end_s, stiffness_Nm_per_rad) and ``designs``
+(antagonistic/serial with energy_J, link_work_J, tuning_work_J, ...). Keep them stable.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import platform
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from vsaopt import __version__
+from vsaopt.baseline import BaselineResult, convention_table, sensitivity_table
+from vsaopt.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY
+from vsaopt.tables import to_csv, to_latex, to_markdown
+
+
+def _clean(v):
+    """JSON-safe values: NaN/inf -> None, numpy scalars -> Python, tuples -> lists."""
+    if isinstance(v, dict):
+        return {str(k): _clean(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_clean(x) for x in v]
+    if isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if isinstance(v, Path):
+        return str(v)
+    return v
+
+
+def stiffness_phases(result: BaselineResult) -> list[dict]:
+    """One row per identified phase, with the fitted window and Table I for comparison."""
+    prof = result.profile
+    rows = []
+    for i, ph in enumerate(result.identification.phases):
+        rows.append(
+            {
+                "phase": ph.phase,
+                "t_start_s": prof.times[i],
+                "t_end_s": prof.times[i + 1],
+                "stiffness_Nm_per_rad": ph.stiffness,
+                "paper_Nm_per_rad": TABLE_I_STIFFNESS[i],
+                "fit_t_start_s": ph.t_start,
+                "fit_t_end_s": ph.t_end,
+                "signed_slope_Nm_per_rad": ph.signed_slope,
+                "fit_r_squared": ph.r_squared,
+            }
+        )
+    return rows
+
+
+def energy_rows(result: BaselineResult) -> list[dict]:
+    """Table III reproduced: energy per design next to the paper's value."""
+    rows = []
+    for design, ev in result.evaluations.items():
+        e = ev.totals["energy_J"]
+        paper = TABLE_III_ENERGY[design]
+        role = (
+            "calibrated" if result.calibrated and result.spec.calibrate == design else "prediction"
+        )
+        rows.append(
+            {
+                "design": design,
+                "energy_J": e,
+                "paper_J": paper,
+                "relative_difference": (e - paper) / paper,
+                "role": role,
+                "link_work_J": ev.totals["link_work_J"],
+                "step_work_J": ev.totals["step_work_J"],
+                "stored_energy_end_J": ev.totals["stored_energy_end_J"],
+            }
+        )
+    return rows
+
+
+def design_document(result: BaselineResult) -> dict:
+    """Per-design figures for the JSON's ``designs`` entry."""
+    out = {}
+    for design, ev in result.evaluations.items():
+        t = dict(ev.totals)
+        d = {
+            "energy_J": t.pop("energy_J"),
+            "link_work_J": t.pop("link_work_J"),
+            "paper_energy_J": TABLE_III_ENERGY[design],
+        }
+        if design == "serial":
+            d["tuning_work_J"] = t.pop("tuning_work_J")
+        d |= t
+        d["spring_range"] = ev.spring_range
+        d["spring_range_violated"] = any(
+            v > 0
+            for k, v in ev.spring_range.items()
+            if k.endswith("fraction_negative_force")
+            or k.endswith("fraction_outside_compression_range")
+        )
+        out[design] = d
+    return out
+
+
+def settings_document(result: BaselineResult) -> dict:
+    spec = result.spec
+    m = spec.model
+    return {
+        "law": dataclasses.asdict(m.law),
+        "body": dataclasses.asdict(m.body)
+        | {
+            "j_forearm": m.body.j_forearm,
+            "j_hand": m.body.j_hand,
+            "j_ball": m.body.j_ball,
+            "j_before": m.body.j_before,
+            "j_after": m.body.j_after,
+        },
+        "actuator": dataclasses.asdict(m.actuator),
+        "serial_drive": m.serial_drive,
+        "grid_points": spec.grid_points,
+        "trajectory_source": result.trajectory.source,
+        "trajectory_parameters": result.trajectory.parameters,
+        "calibration": {
+            "calibrated_scalar": "throw.release_speed" if result.calibrated else None,
+            "design": spec.calibrate if result.calibrated else None,
+            "target_energy_J": spec.calibration_target_J if result.calibrated else None,
+            "release_speed_rad_per_s": result.release_speed,
+        },
+        "versions": {
+            "vsaopt": __version__,
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+        },
+    }
+
+
+def baseline_document(result: BaselineResult, problem: str, *, extra: dict | None = None) -> dict:
+    """The whole JSON document of a baseline run."""
+    doc = {
+        "problem": problem,
+        "tuning_work_convention": result.spec.model.tuning_work_convention,
+        "stiffness_phases": [
+            {k: r[k] for k in ("phase", "t_start_s", "t_end_s", "stiffness_Nm_per_rad")}
+            | {"paper_Nm_per_rad": r["paper_Nm_per_rad"]}
+            for r in stiffness_phases(result)
+        ],
+        "designs": design_document(result),
+        "events_s": result.identification.events,
+        "trajectory_events_s": result.trajectory.events,
+        "release_speed_rad_per_s": result.release_speed,
+        "settings": settings_document(result),
+    }
+    doc["conventions"] = convention_table(result)
+    doc["sensitivity"] = sensitivity_table(result)
+    return _clean(doc | (extra or {}))
+
+
+def _write_tables(out: Path, stem: str, rows: list[dict], digits: int = 5) -> None:
+    (out / f"{stem}.md").write_text(to_markdown(rows, digits=digits))
+    (out / f"{stem}.csv").write_text(to_csv(rows))
+    (out / f"{stem}.tex").write_text(to_latex(rows, digits=digits))
+
+
+def write_atomically(out_dir: Path, writer) -> None:
+    """Run writer(tmp_dir) then move every file it made into out_dir (nothing half-written)."""
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=".vsaopt-", dir=out_dir.parent))
+    try:
+        writer(tmp)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        for f in sorted(tmp.iterdir()):
+            os.replace(f, out_dir / f.name)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def write_baseline(
+    result: BaselineResult, out_dir: Path, doc: dict, *, figures: bool = True
+) -> None:
+    """Write tables (md/csv/tex), the JSON and the figures of a baseline run."""
+    from vsaopt.figures import baseline_figures
+    from vsaopt.trajectory import write_csv
+
+    conv_rows, sens_rows = doc.get("conventions", []), doc.get("sensitivity", [])
+
+    def writer(tmp: Path) -> None:
+        _write_tables(tmp, "energy", energy_rows(result))
+        _write_tables(tmp, "stiffness", stiffness_phases(result))
+        _write_tables(tmp, "conventions", conv_rows)
+        if sens_rows:
+            _write_tables(tmp, "sensitivity", sens_rows)
+        (tmp / "baseline.json").write_text(json.dumps(_clean(doc), indent=2) + "\n")
+        write_csv(result.trajectory, tmp / "trajectory.csv")
+        if figures:
+            baseline_figures(result, tmp)
+
+    write_atomically(out_dir, writer)
+
+
+def summary_text(result: BaselineResult, doc: dict) -> str:
+    """The printed table of a baseline run."""
+    lines = [
+        f"problem: {doc['problem']}   step-work convention: "
+        f"{doc['tuning_work_convention']}   serial drive: {result.spec.model.serial_drive}"
+    ]
+    if result.calibrated:
+        lines.append(
+            f"calibrated: release speed {result.release_speed:.3f} rad/s so that "
+            f"{result.spec.calibrate} = {result.spec.calibration_target_J:g} J"
+        )
+    lines.append("")
+    lines.append(
+        to_markdown(
+            stiffness_phases(result),
+            ["phase", "t_start_s", "t_end_s", "stiffness_Nm_per_rad", "paper_Nm_per_rad"],
+        )
+    )
+    rows = energy_rows(result)
+    for r in rows:
+        des = doc["designs"][r["design"]]
+        if "ocp_energy_J" in des:
+            r["ocp_energy_J"] = des["ocp_energy_J"]
+            r["ocp_status"] = des["ocp_status"]
+    lines.append(to_markdown(rows))
+    for design, d in doc["designs"].items():
+        if d["spring_range_violated"]:
+            rng = d["spring_range"]
+            parts = [f"{k}={v:.3g}" for k, v in rng.items() if "fraction" in k or "_min_" in k]
+            lines.append(f"WARNING {design}: spring outside its valid range: " + ", ".join(parts))
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,132 @@
+"""The console script end to end, from a temporary directory."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vsaopt.throw import ThrowParams, reconstruct_throw
+
+EXE = shutil.which("vsaopt", path=str(Path(sys.executable).parent)) or shutil.which("vsaopt")
+
+
+def run(*args, cwd):
+    env = os.environ | {"MPLBACKEND": "Agg"}
+    return subprocess.run(
+        [EXE, *args], cwd=cwd, capture_output=True, text=True, env=env, timeout=300
+    )
+
+
+@pytest.fixture(scope="module")
+def baseline_run(tmp_path_factory):
+    cwd = tmp_path_factory.mktemp("cli")
+    proc = run("solve", "paper-baseline", "--json", cwd=cwd)
+    return cwd, proc
+
+
+def test_solve_writes_results_and_prints_json(baseline_run):
+    cwd, proc = baseline_run
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert doc["problem"] == "paper-baseline"
+    assert doc["tuning_work_convention"] == "exact"
+    assert [p["phase"] for p in doc["stiffness_phases"]] == [1, 2, 3]
+    for p in doc["stiffness_phases"]:
+        assert set(p) >= {"t_start_s", "t_end_s", "stiffness_Nm_per_rad"}
+    for d in ("antagonistic", "serial"):
+        assert {"energy_J", "link_work_J"} <= set(doc["designs"][d])
+    assert "tuning_work_J" in doc["designs"]["serial"]
+    out = cwd / "results" / "paper-baseline"
+    for f in (
+        "energy.md",
+        "energy.csv",
+        "stiffness.csv",
+        "baseline.json",
+        "trajectory.csv",
+        "fig7_trajectory.png",
+        "fig8_torque_angle.png",
+        "fig11_work.png",
+        "fig12_power.png",
+        "fig13_stored.png",
+    ):
+        assert (out / f).is_file(), f
+    on_disk = json.loads((out / "baseline.json").read_text())
+    assert on_disk["designs"]["serial"]["energy_J"] == doc["designs"]["serial"]["energy_J"]
+
+
+def test_user_trajectory_replaces_the_throw(tmp_path):
+    traj = reconstruct_throw(ThrowParams(release_speed=25.0))
+    t = np.arange(0.0, traj.t_end, 1e-3)
+    th, _, _ = traj.sample(t)
+    p = tmp_path / "throw.csv"
+    np.savetxt(
+        p,
+        np.column_stack([t * 1e3, np.degrees(th)]),
+        delimiter=",",
+        header="t_ms,theta_deg",
+        comments="",
+    )
+    proc = run(
+        "solve",
+        "paper-baseline",
+        "--trajectory",
+        str(p),
+        "--out",
+        "o",
+        "--json",
+        "--no-figures",
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    ks = [ph["stiffness_Nm_per_rad"] for ph in doc["stiffness_phases"]]
+    # identified on 1 kHz samples: within 5 % of Table I (see test_throw)
+    assert ks == pytest.approx([124, 252, 549], rel=0.05)
+    assert doc["release_speed_rad_per_s"] == pytest.approx(25.0, rel=0.01)
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["solve", "no-such-problem"], "unknown problem"),
+        (["solve", "paper-baseline", "--set", "throw.release_sped=3"], "did you mean"),
+        (["solve", "paper-baseline", "--set", "throw.release_speed=-3"], "release_speed"),
+        (["solve", "paper-baseline", "--set", "model.tuning_work_convention=foo"], "one of"),
+        (["solve", "paper-baseline", "--trajectory", "missing.csv"], "not found"),
+        (["solve"], "error"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, args, needle):
+    proc = (
+        run(*args, "--out", "out", cwd=tmp_path) if args != ["solve"] else run(*args, cwd=tmp_path)
+    )
+    assert proc.returncode == 2
+    assert needle in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in proc.stderr
+    assert not (tmp_path / "out").exists()
+    assert proc.stdout == ""
+
+
+def test_bad_csv_through_the_cli(tmp_path):
+    p = tmp_path / "bad.csv"
+    p.write_text("t_s,theta_deg\n0,1\n0.1,nan\n")
+    proc = run("solve", "paper-baseline", "--trajectory", str(p), "--out", "out", cwd=tmp_path)
+    assert proc.returncode == 2
+    assert str(p) in proc.stderr
+    assert "not finite" in proc.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_list_and_show(tmp_path):
+    proc = run("list", cwd=tmp_path)
+    assert proc.returncode == 0
+    assert "paper-baseline" in proc.stdout
+    proc = run("show", "paper-baseline", cwd=tmp_path)
+    assert proc.returncode == 0
+    assert json.loads(proc.stdout)["model"]["tuning_work_convention"] == "exact"
