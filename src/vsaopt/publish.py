@@ -24,11 +24,12 @@ BEGIN, END = "<!-- BEGIN generated -->", "<!-- END generated -->"
 def _baseline_block(doc: dict) -> str:
     rows = []
     for design, d in doc["designs"].items():
+        rel = (d["energy_J"] - d["paper_energy_J"]) / d["paper_energy_J"]
         rows.append({
             "design": design,
             "energy [J]": d["energy_J"],
             "paper [J]": d["paper_energy_J"],
-            "difference": f"{100 * (d['energy_J'] - d['paper_energy_J']) / d['paper_energy_J']:+.1f} %",
+            "difference": f"{100 * rel:+.1f} %",
             "link work [J]": d["link_work_J"],
             "stored at end [J]": d["stored_energy_end_J"],
         })
