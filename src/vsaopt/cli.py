@@ -53,6 +53,20 @@ def _parser() -> argparse.ArgumentParser:
     )
     s.add_argument("--json", action="store_true", help="print one JSON document to stdout")
     s.add_argument("--no-figures", action="store_true", help="skip the PNG/PDF figures")
+    s = sub.add_parser("sweep", help="run a parameter sweep (a problem file of kind sweep)")
+    s.add_argument("problem", help="sweep name (see `vsaopt list`) or path to a .toml file")
+    s.add_argument("--workers", type=int, default=1, metavar="N", help="local processes")
+    s.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on a Dask distributed cluster, e.g. tcp://HOST:8786",
+    )
+    s.add_argument("--resume", action="store_true", help="compute only the missing points")
+    s.add_argument("--no-warm-start", action="store_true", help="solve every point cold")
+    s.add_argument("--out", metavar="DIR", help="output directory (default results/sweeps/NAME)")
+    s = sub.add_parser("table", help="print a result directory's table")
+    s.add_argument("dir", help="a sweep directory (points.jsonl) or a solve directory")
+    s.add_argument("--format", choices=("md", "csv", "latex"), default="md")
     s = sub.add_parser("publish", help="regenerate every table and figure in results/")
     s.add_argument("--root", default=".", help="repository root (default: current directory)")
     return p
@@ -68,10 +82,17 @@ def _overrides(items: list[str]) -> dict:
 
 
 def _cmd_list() -> int:
-    from vsaopt.problem import list_problems, load_problem
+    import tomllib
+
+    from vsaopt.problem import list_problems, problems_dir
 
     for name in list_problems():
-        print(f"{name:28s} {load_problem(name).description}")
+        try:
+            raw = tomllib.loads((problems_dir() / f"{name}.toml").read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+            raw = {"description": "(unreadable: `vsaopt show` tells why)"}
+        kind = raw.get("kind", "baseline")
+        print(f"{name:28s} {kind:18s} {raw.get('description', '')}")
     return 0
 
 
@@ -102,6 +123,34 @@ def _cmd_solve(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    from vsaopt.sweep import load_sweep, run_sweep, write_sweep_tables
+
+    if args.workers < 1:
+        raise InputError("--workers must be an integer >= 1")
+    sw = load_sweep(args.problem)
+    out = Path(args.out) if args.out else Path("results") / "sweeps" / sw.name
+    rows = run_sweep(
+        sw,
+        out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        warm_start=False if args.no_warm_start else None,
+    )
+    write_sweep_tables(rows, out)
+    failed = [r for r in rows if r["status"] != "ok"]
+    print(f"{len(rows)} points in {out}/ ({len(failed)} failed)")
+    return 1 if failed else 0
+
+
+def _cmd_table(args) -> int:
+    from vsaopt.tables import read_result_table, render
+
+    print(render(read_result_table(Path(args.dir)), args.format), end="")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; returns the exit code."""
     args = _parser().parse_args(argv)
@@ -112,6 +161,10 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_show(args)
         if args.command == "solve":
             return _cmd_solve(args)
+        if args.command == "sweep":
+            return _cmd_sweep(args)
+        if args.command == "table":
+            return _cmd_table(args)
         if args.command == "publish":
             from vsaopt.publish import publish
 

@@ -216,7 +216,12 @@ def evaluate_serial(
     hist = _history(t, th, om, al, j, k, inc, link, jumps)
     hist |= {"x_tune": x, "F_tune": f_tune, "torque": torque, "theta_drive": th_drive}
     totals |= _peaks(hist)
-    return Evaluation("serial", hist, inc, totals, _range_report("springs", x, 0.5 * f_tune, law))
+    # each spring's compression is the preload plus/minus the deflection r*T/k_tors (Fig. 4)
+    defl = r * torque / k
+    rng = _range_report("springs", x, 0.5 * f_tune, law)
+    xd = np.concatenate([x + defl, x - defl])
+    rng |= _range_report("springs_deflected", xd, law.force(xd), law)
+    return Evaluation("serial", hist, inc, totals, rng)
 
 
 def _history(t, th, om, al, j, k, inc, link, jumps) -> dict:

@@ -64,7 +64,7 @@ def _int(lo: int):
 
 
 def _str(v: Any) -> bool:
-    return isinstance(v, str)
+    return isinstance(v, str) and "\x00" not in v
 
 
 def _stiffness3(v: Any) -> bool:
@@ -85,10 +85,10 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
     "name": Field("a string", _str, "", "problem name (defaults to the file name)"),
     "description": Field("a string", _str, "", "one-line description shown by `vsaopt list`"),
     "kind": Field(
-        "one of baseline, optimal-stiffness, free-throw",
-        _one_of("baseline", "optimal-stiffness", "free-throw"),
+        "one of baseline, optimal-stiffness, free-throw, sweep",
+        _one_of("baseline", "optimal-stiffness", "free-throw", "sweep"),
         "baseline",
-        "what to solve",
+        "what to solve (sweep files: see vsaopt.sweep)",
     ),
     "extends": Field("a problem name", _str, None, "problem whose settings this one extends"),
     "model": {
@@ -379,9 +379,9 @@ def to_baseline_spec(problem: Problem):
     if s["model"]["law"] == "paper":
         law = paper_law(spring)
     else:
-        from vsaopt.spring_report import consistent_law_from_model
+        from vsaopt.conical_spring import consistent_law_from_model
 
-        law = consistent_law_from_model(spring)
+        law = consistent_law_from_model(params=spring)
     model = Model(
         body=BodyParams(**s["body"]),
         actuator=ActuatorParams(**s["actuator"]),
@@ -408,3 +408,14 @@ def to_baseline_spec(problem: Problem):
         csv_half_window=s["trajectory"]["half_window"],
         grid_points=s["evaluation"]["grid_points"],
     )
+
+
+def schema_markdown() -> str:
+    """The schema as Markdown tables (problems/README.md embeds this text verbatim)."""
+    lines = ["| key | expected form | default | meaning |", "|---|---|---|---|"]
+    for key, entry in SCHEMA.items():
+        items = entry.items() if isinstance(entry, dict) else [(None, entry)]
+        for sub, f in items:
+            name = f"{key}.{sub}" if sub else key
+            lines.append(f"| `{name}` | {f.form} | `{f.default!r}` | {f.doc} |")
+    return "\n".join(lines) + "\n"

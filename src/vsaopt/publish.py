@@ -25,21 +25,36 @@ def _baseline_block(doc: dict) -> str:
     rows = []
     for design, d in doc["designs"].items():
         rel = (d["energy_J"] - d["paper_energy_J"]) / d["paper_energy_J"]
-        rows.append({
-            "design": design,
-            "energy [J]": d["energy_J"],
-            "paper [J]": d["paper_energy_J"],
-            "difference": f"{100 * rel:+.1f} %",
-            "link work [J]": d["link_work_J"],
-            "stored at end [J]": d["stored_energy_end_J"],
-        })
+        rows.append(
+            {
+                "design": design,
+                "energy [J]": d["energy_J"],
+                "paper [J]": d["paper_energy_J"],
+                "difference": f"{100 * rel:+.1f} %",
+                "link work [J]": d["link_work_J"],
+                "stored at end [J]": d["stored_energy_end_J"],
+            }
+        )
     cal = doc["settings"]["calibration"]
-    phases = [{"phase": p["phase"], "from [s]": p["t_start_s"], "to [s]": p["t_end_s"],
-               "identified [Nm/rad]": p["stiffness_Nm_per_rad"], "Table I": p["paper_Nm_per_rad"]}
-              for p in doc["stiffness_phases"]]
-    conv = [{"convention": r["tuning_work_convention"], "serial drive": r["serial_drive"],
-             "antagonistic [J]": r["antagonistic_J"], "serial [J]": r["serial_J"]}
-            for r in doc.get("conventions", [])]
+    phases = [
+        {
+            "phase": p["phase"],
+            "from [s]": p["t_start_s"],
+            "to [s]": p["t_end_s"],
+            "identified [Nm/rad]": p["stiffness_Nm_per_rad"],
+            "Table I": p["paper_Nm_per_rad"],
+        }
+        for p in doc["stiffness_phases"]
+    ]
+    conv = [
+        {
+            "convention": r["tuning_work_convention"],
+            "serial drive": r["serial_drive"],
+            "antagonistic [J]": r["antagonistic_J"],
+            "serial [J]": r["serial_J"],
+        }
+        for r in doc.get("conventions", [])
+    ]
     ev = doc["events_s"]
     lines = [
         f"Calibrated scalar: `throw.release_speed` = {cal['release_speed_rad_per_s']:.3f} rad/s, "
@@ -68,27 +83,54 @@ def _replace_block(readme: Path, block: str) -> None:
     readme.write_text(f"{head}{BEGIN}\n{block}\n{END}{tail}")
 
 
+def _schema_block(path: Path) -> None:
+    from vsaopt.problem import schema_markdown
+
+    begin, end = "<!-- BEGIN schema", "<!-- END schema -->"
+    text = path.read_text()
+    if begin not in text or end not in text:
+        return
+    head, rest = text.split(begin, 1)
+    marker, _ = rest.split("\n", 1)
+    _, tail = rest.split(end, 1)
+    path.write_text(f"{head}{begin}{marker}\n{schema_markdown()}{end}{tail}")
+
+
 def publish(root: Path, *, figures: bool = True) -> list[str]:
     """Solve every published problem into root/results; returns the written directories."""
+    if (root / "problems" / "README.md").is_file():
+        _schema_block(root / "problems" / "README.md")
     results = root / "results"
     written = []
-    index = ["# Results", "", "Every file here is written by `vsaopt publish` (run from the "
-             "repository root); do not edit by hand.", "",
-             f"vsaopt {__version__}, Python {platform.python_version()}, numpy {np.__version__}.",
-             "", "| directory | made by | content |", "|---|---|---|"]
-    doc, _ = solve_problem(load_problem("paper-baseline"), results / "paper-baseline",
-                           figures=figures)
+    index = [
+        "# Results",
+        "",
+        "Every file here is written by `vsaopt publish` (run from the "
+        "repository root); do not edit by hand.",
+        "",
+        f"vsaopt {__version__}, Python {platform.python_version()}, numpy {np.__version__}.",
+        "",
+        "| directory | made by | content |",
+        "|---|---|---|",
+    ]
+    doc, _ = solve_problem(
+        load_problem("paper-baseline"), results / "paper-baseline", figures=figures
+    )
     written.append("paper-baseline")
-    index.append("| paper-baseline/ | `vsaopt solve paper-baseline` | Table III reproduced: "
-                 "energy.*, stiffness.*, conventions.*, sensitivity.*, baseline.json, "
-                 "trajectory.csv, Figs. 7, 8, 11, 12, 13 analogues, spring compressions |")
+    index.append(
+        "| paper-baseline/ | `vsaopt solve paper-baseline` | Table III reproduced: "
+        "energy.*, stiffness.*, conventions.*, sensitivity.*, baseline.json, "
+        "trajectory.csv, Figs. 7, 8, 11, 12, 13 analogues, spring compressions |"
+    )
     if importlib.util.find_spec("vsaopt.spring_report") is not None:
         from vsaopt.spring_report import write_spring_report
 
         write_spring_report(results / "spring")
         written.append("spring")
-        index.append("| spring/ | `vsaopt publish` (vsaopt.spring_report) | conical spring "
-                     "model, Figs. 9-10 analogues, regression, consistent law |")
+        index.append(
+            "| spring/ | `vsaopt publish` (vsaopt.spring_report) | conical spring "
+            "model, Figs. 9-10 analogues, regression, consistent law |"
+        )
     (results / "README.md").write_text("\n".join(index) + "\n")
     readme = root / "README.md"
     if readme.is_file():

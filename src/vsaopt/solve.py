@@ -20,8 +20,16 @@ def solve_baseline(problem: Problem, out: Path | None, *, figures: bool = True):
     return doc, summary_text(result, doc)
 
 
-def solve_problem(problem: Problem, out: Path | None, *, figures: bool = True):
-    """Solve any problem kind; returns (JSON document, printable summary)."""
+def solve_problem(
+    problem: Problem, out: Path | None, *, figures: bool = True, warm_start: dict | None = None
+):
+    """Solve any problem kind; returns (JSON document, printable summary).
+
+    ``warm_start`` is a previous document's ``warm_start`` entry (used by sweeps); kinds
+    without an iterative solve ignore it.
+    """
+    if problem.kind == "sweep":
+        raise InputError(f"{problem.name} is a sweep: run it with `vsaopt sweep`")
     if problem.kind == "baseline":
         return solve_baseline(problem, out, figures=figures)
     raise InputError(f"problem kind {problem.kind!r} is not available yet")

@@ -64,3 +64,41 @@ def to_latex(rows: list[dict], columns: list[str] | None = None, *, digits: int 
     lines += [" & ".join(_tex(_fmt(r.get(c, ""), digits)) for c in cols) + r" \\" for r in rows]
     lines += [r"\bottomrule", r"\end{tabular}"]
     return "\n".join(lines) + "\n"
+
+
+def render(rows: list[dict], fmt: str) -> str:
+    """rows as md | csv | latex."""
+    if fmt == "md":
+        return to_markdown(rows)
+    if fmt == "csv":
+        return to_csv(rows)
+    if fmt == "latex":
+        return to_latex(rows)
+    raise ValueError(f"format must be md, csv or latex, not {fmt!r}")
+
+
+def read_result_table(directory) -> list[dict]:
+    """The main table of a result directory: a sweep's points or a solve's energy table."""
+    import json
+    from pathlib import Path
+
+    from vsaopt.errors import InputError
+
+    d = Path(directory)
+    if not d.is_dir():
+        raise InputError(f"{d}: not a result directory")
+    if (d / "points.jsonl").is_file() and not (d / "table.csv").is_file():
+        rows = []
+        for line in (d / "points.jsonl").read_text().splitlines():
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            rec.pop("overrides", None)
+            rows.append(rec)
+        return sorted(rows, key=lambda r: r.get("index", 0))
+    for name in ("energy.csv", "optimal_stiffness.csv", "table.csv"):
+        if (d / name).is_file():
+            with (d / name).open(newline="") as fh:
+                return [dict(r) for r in csv.DictReader(fh)]
+    raise InputError(f"{d}: no points.jsonl or result table found")

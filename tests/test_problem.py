@@ -1,0 +1,178 @@
+"""Problem files: schema, extends, validation errors, and fuzzing of the parser."""
+
+import contextlib
+import string
+import tomllib
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from vsaopt.errors import InputError
+from vsaopt.problem import (
+    SCHEMA,
+    defaults,
+    list_problems,
+    load_problem,
+    parse_override,
+    schema_markdown,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _write(tmp_path, text, name="p.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_readme_documents_the_schema():
+    assert schema_markdown() in (ROOT / "problems" / "README.md").read_text()
+
+
+def test_every_shipped_problem_loads():
+    names = list_problems()
+    assert "paper-baseline" in names
+    for n in names:
+        raw = tomllib.loads((ROOT / "problems" / f"{n}.toml").read_text())
+        if raw.get("kind") != "sweep":
+            assert load_problem(n).settings["kind"] == raw.get("kind", "baseline")
+
+
+def test_extends_merges_key_by_key(tmp_path):
+    p = _write(tmp_path, 'extends = "paper-baseline"\n[model]\ntuning_work_convention = "ignore"\n')
+    s = load_problem(str(p)).settings
+    assert s["model"]["tuning_work_convention"] == "ignore"
+    assert s["model"]["law"] == "paper"
+    assert s["throw"]["release_speed"] == "calibrate"
+    assert s["name"] == "p"
+
+
+def test_csv_path_is_relative_to_the_problem_file(tmp_path):
+    (tmp_path / "sub").mkdir()
+    p = _write(tmp_path / "sub", '[trajectory]\ncsv = "throw.csv"\n')
+    assert load_problem(str(p)).settings["trajectory"]["csv"] == str(tmp_path / "sub" / "throw.csv")
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("[throw]\nrelease_sped = 3.0\n", "did you mean 'release_speed'"),
+        ("[thorw]\nrelease_speed = 3.0\n", "did you mean 'throw'"),
+        ('[body]\nm_hand = "heavy"\n', "body.m_hand must be a number > 0 [kg]"),
+        ("[body]\nm_forearm = 0.0\n", "body.m_forearm must be a number > 0"),
+        ("[body]\nm_ball = -0.1\n", "body.m_ball must be a number >= 0"),
+        ("[throw]\nt_peak = 0.1\n", "throw times must satisfy"),
+        ("[throw]\nstiffness = [124, 252]\n", "three numbers"),
+        ("[throw]\nstiffness = [124, 252, 900]\n", "outside the spring's range"),
+        ("[spring]\nmax_compression = 0.02\n", "outside the spring's range"),
+        ('[model]\nlaw = "hooke"\n', "model.law must be one of paper, consistent"),
+        ("[evaluation]\ngrid_points = 10\n", "grid_points must be an integer >= 101"),
+        ("[spring]\nk_rate = true\n", "spring.k_rate must be a number > 0"),
+        ("model = 3\n", "[model] must be a table"),
+        ('extends = "nope"\n', "not a known problem"),
+        ("this is = not toml = \n", "not valid TOML"),
+        ('[calibration]\ndesign = "none"\n', 'release_speed is "calibrate"'),
+        ('[trajectory]\ncsv = "a\\u0000b"\n', "trajectory.csv must be a path"),
+    ],
+)
+def test_validation_errors_are_one_line_and_name_the_field(tmp_path, text, needle):
+    p = _write(tmp_path, text)
+    with pytest.raises(InputError) as exc:
+        load_problem(str(p))
+    msg = str(exc.value)
+    assert needle in msg
+    assert "\n" not in msg
+
+
+def test_extends_cycle(tmp_path):
+    _write(tmp_path, 'extends = "b"\n', "a.toml")
+    _write(tmp_path, 'extends = "a"\n', "b.toml")
+    with pytest.raises(InputError, match="cycle"):
+        load_problem(str(tmp_path / "a.toml"))
+
+
+def test_override_parsing():
+    assert parse_override("throw.release_speed=30") == {"throw": {"release_speed": 30}}
+    assert parse_override("model.law=consistent") == {"model": {"law": "consistent"}}
+    with pytest.raises(InputError, match="section.key=value"):
+        parse_override("nonsense")
+
+
+def test_defaults_cover_the_schema():
+    d = defaults()
+    for key, entry in SCHEMA.items():
+        assert key in d
+        if isinstance(entry, dict):
+            assert set(d[key]) == set(entry)
+
+
+# --- fuzzing: arbitrary TOML documents never escape as anything but InputError ----------
+
+_keys = st.sampled_from(
+    [
+        *SCHEMA,
+        *[k for e in SCHEMA.values() if isinstance(e, dict) for k in e],
+        "x",
+        "kind",
+        "release_speed",
+    ]
+)
+_scalars = st.one_of(
+    st.integers(-(10**6), 10**6),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.booleans(),
+    st.text(string.printable, max_size=12),
+)
+_values = st.recursive(
+    _scalars,
+    lambda c: st.one_of(st.lists(c, max_size=4), st.dictionaries(_keys, c, max_size=4)),
+    max_leaves=8,
+)
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return {float("inf"): "inf", float("-inf"): "-inf"}.get(v, "nan" if v != v else repr(v))
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, str):
+        return '"' + v.encode("unicode_escape").decode().replace('"', '\\"') + '"'
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    return "{" + ", ".join(f'"{k}" = {_toml_value(x)}' for k, x in v.items()) + "}"
+
+
+@settings(
+    max_examples=300,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+)
+@given(doc=st.dictionaries(_keys, _values, max_size=5))
+def test_fuzz_structured_documents(tmp_path, doc):
+    text = "\n".join(f'"{k}" = {_toml_value(v)}' for k, v in doc.items())
+    p = tmp_path / "fuzz.toml"
+    p.write_text(text)
+    msg = ""
+    try:
+        load_problem(str(p))
+    except InputError as exc:
+        msg = str(exc)
+    assert "\n" not in msg
+
+
+@settings(
+    max_examples=200,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+)
+@given(text=st.text(max_size=200))
+def test_fuzz_raw_text(tmp_path, text):
+    p = tmp_path / "fuzz.toml"
+    p.write_text(text, encoding="utf-8", errors="surrogatepass")
+    with contextlib.suppress(InputError):
+        load_problem(str(p))
