@@ -1,0 +1,65 @@
+"""Direct-collocation optimal control of both actuators, in CasADi/Ipopt (issue 3).
+
+Layers: ``mesh`` (nodes on every discontinuity, duplicated), ``collocation``
+(trapezoidal / Hermite-Simpson, physics-free), ``builders`` (the paper's physics from
+vsaopt.actuators placed on the mesh: variables, constraints, objectives; NLP layout in
+its docstring), ``solve`` (Ipopt, status, warm start, JIT), ``losses`` (motor losses,
+default zero), ``optimal`` (optimal stiffness runner and writer), ``free_throw``.
+
+API for the CLI
+---------------
+``solve_baseline_ocp(design, traj, profile, model, *, objective='net',
+transcription='hermite-simpson', n=200, ipopt_options=None, raise_on_failure=False)``
+    -> OcpResult: the stiffness fixed to ``profile`` (Table I), the trajectory imposed;
+    ``energy_J`` under ``objective``, ``status``, ``iterations``, ``success``,
+    ``solve_time_s``, ``build_time_s``, ``totals`` (energies under every convention,
+    energy ``balance``), ``histories`` (numpy arrays: t, k, theta..., power_t, power_*).
+
+``run_optimal_stiffness(traj, profile, model, *, designs, objectives, n, losses=None,
+transcription='hermite-simpson', stiffness=None, ipopt_options=None, jit=False)``
+    -> list[OptimalResult] (baseline_energy_J, optimal_energy_J, saving_pct, status,
+    iterations, solve_time_s, reevaluated_energy_J, balance, baseline/optimal OcpResult).
+``write_optimal_stiffness(results, out_dir, *, profile=None, meta=None)``
+    writes table.md, table.csv, results.json and PNGs under out_dir.
+
+``run_free_throw(traj, profile, model, *, designs, objective, n, ...)`` and
+``write_free_throw(results, out_dir)``: motion and stiffness optimised together.
+
+A result with ``success=False`` is a failed solve: the caller must turn it into exit
+code 1 (or pass raise_on_failure=True to get vsaopt.errors.SolverFailed).
+"""
+
+from __future__ import annotations
+
+from vsaopt.evaluate import Model
+from vsaopt.ocp.builders import FreeMotionSpec, OcpSpec, StiffnessSpec, build_problem
+from vsaopt.ocp.losses import ActuatorLosses, MotorLosses
+from vsaopt.ocp.optimal import OptimalResult, run_optimal_stiffness, write_optimal_stiffness
+from vsaopt.ocp.solve import OcpResult, solve
+from vsaopt.stiffness import StiffnessProfile
+from vsaopt.trajectory import Trajectory
+
+__all__ = [
+    "ActuatorLosses", "FreeMotionSpec", "MotorLosses", "OcpResult", "OcpSpec",
+    "OptimalResult", "StiffnessSpec", "build_problem", "run_optimal_stiffness", "solve",
+    "solve_baseline_ocp", "write_optimal_stiffness",
+]
+
+
+def solve_baseline_ocp(
+    design: str,
+    traj: Trajectory,
+    profile: StiffnessProfile,
+    model: Model,
+    *,
+    objective: str = "net",
+    transcription: str = "hermite-simpson",
+    n: int = 200,
+    ipopt_options: dict | None = None,
+    losses: ActuatorLosses | None = None,
+    raise_on_failure: bool = False,
+) -> OcpResult:
+    """The baseline as an OCP: stiffness fixed to ``profile``, trajectory imposed."""
+    spec = OcpSpec(design, objective, transcription, n, losses=losses)
+    return solve(build_problem(spec, traj, model, profile=profile),
+                 ipopt_options=ipopt_options, raise_on_failure=raise_on_failure)

@@ -1,0 +1,513 @@
+"""NLP builders: the paper's physics on a collocation mesh, as CasADi SX.
+
+The physics is *not* rewritten here: every relation comes from vsaopt.actuators
+(eqs. (1)-(19)) and vsaopt.spring; this module only places it on the collocation points
+of a transcription (vsaopt.ocp.collocation) and adds variables, constraints and
+objectives.
+
+Problem (per design; motion imposed or free, stiffness fixed or free)
+--------------------------------------------------------------------
+Link: theta, theta_d, theta_dd at every collocation point, either data from the
+Trajectory (imposed motion) or variables (free throw: theta, theta_d differential states
+with theta' = theta_d, theta_d' = a, a algebraic). The inertia is J_before on segments
+before the release and J_after after it (Section IV); theta and theta_d are continuous
+across the release node.
+
+Stiffness: k_tors at every point, either data (fixed profile; one-sided limits at its
+steps, which the mesh places on duplicated nodes) or a differential state with rate
+control k' = u, k in [k_min, k_max], |u| <= rate_max, continuous across segments.
+
+Antagonistic (Section III.A): drive positions q1, q2 [mm] are algebraic variables at
+every point with the link equation (7), J theta_dd + r (F1 - F2) = 0, and the stiffness
+equation (6), k_tors(q1, q2) = k, as equality constraints. Drive powers (20), (21):
+P_i = F_i q_i'. Ipopt thus solves eqs. (6)-(7) instead of using their closed-form
+inverse (8)-(9), which vsaopt.evaluate uses: an independent check.
+
+Serial (Section III.B): the preload x [mm] is an algebraic variable with eq. (15),
+2 k(x) r^2 = k; tuning power (23) P_tune = F_tune x' with F_tune from eq. (13). Drive
+torque T = J theta_dd (eq. (12)); drive power (24) either T theta_out' (``serial_drive=
+'output'``, the paper's massless form, used for Table III) or T theta_in' with theta_in
+an algebraic variable satisfying eq. (10), k (theta_in - theta_out) = T (``'input'``).
+
+Drive velocities q' are the derivatives of the transcription's interpolant of q
+(collocation.Transcription.rates). Work per interval is the transcription's quadrature
+of P. At a duplicated node a drive position may jump (a stiffness step, or a jump of
+the torque at the release); its work is counted with Model.tuning_work_convention
+(vsaopt.energy.jump_work), ``exact`` being the spring-energy difference, as in
+vsaopt.evaluate.
+
+Objectives (vsaopt.energy names): ``net`` = sum of the works; ``positive`` = quadrature
+of slacks s >= P, s >= 0 per drive and quadrature point; ``absolute`` = quadrature of
+s+ + s- with P = s+ - s-, s+-, >= 0; ``electrical`` = quadrature of (1 - eta) s + eta P_e
+with s >= P_e, s >= 0 (vsaopt.ocp.losses). Jump works get the same treatment with one
+slack (two for absolute) per drive and jump.
+
+Decision vector (scaled to order one; physical = scale * NLP variable), in this order,
+segment by segment: [theta (rad), theta_d (10 rad/s), a (1000 rad/s^2)] (free motion
+only), [k (100 Nm/rad), u (10^4 Nm/rad/s)] (free stiffness only), drive variables
+(q1, q2 [mm] | x [mm], theta_in [rad]), power slacks (P_scale W); then jump slacks
+(E_scale J). ``BuiltProblem.layout`` lists (name, offset, size, scale) of every block.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from vsaopt.actuators import antagonistic as ant
+from vsaopt.actuators import serial as ser
+from vsaopt.energy import jump_work
+from vsaopt.evaluate import Model
+from vsaopt.ocp.collocation import Transcription, column
+from vsaopt.ocp.losses import ActuatorLosses, electrical_power, loss_power
+from vsaopt.ocp.mesh import Mesh, build_mesh
+from vsaopt.stiffness import StiffnessProfile
+from vsaopt.trajectory import Trajectory
+
+OBJECTIVES = ("net", "positive", "absolute", "electrical")
+DESIGNS = ("antagonistic", "serial")
+INF = float("inf")
+
+
+@dataclass(frozen=True)
+class StiffnessSpec:
+    """Fixed profile (``mode='fixed'``) or free state with bounds [Nm/rad, Nm/rad/s].
+
+    Default bounds: Table I's range [124, 549] Nm/rad, which for the serial design is
+    also the spring's valid preload range x in [18.95, 22.49] mm <= max_compression 22.5
+    mm (eq. (19)); rate bound 5e4 Nm/rad/s (the whole range in 8.5 ms, shorter than any
+    Table I phase). ``rate_penalty`` [J/s] adds rate_penalty * integral of
+    (u / rate_max)^2 dt to the objective, a regulariser that picks one smooth solution
+    where the objective is degenerate (``net``; serial design); it is reported apart
+    (``penalty_J``) and excluded from every energy.
+    """
+
+    mode: str = "fixed"
+    k_min: float = 124.0
+    k_max: float = 549.0
+    rate_max: float = 5e4
+    rate_penalty: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("fixed", "free"):
+            raise ValueError("stiffness mode must be 'fixed' or 'free'")
+        if not 0 < self.k_min <= self.k_max:
+            raise ValueError("stiffness bounds must satisfy 0 < k_min <= k_max")
+        if not self.rate_max > 0:
+            raise ValueError("stiffness rate_max must be > 0")
+
+
+@dataclass(frozen=True)
+class FreeMotionSpec:
+    """Free throw: rest in the loading posture at t_start, release speed at release_time,
+    rest at t_end, theta within [theta_min, theta_max] [rad]."""
+
+    theta_start: float
+    release_speed: float
+    theta_min: float
+    theta_max: float
+    accel_max: float = 2e4
+
+
+@dataclass(frozen=True)
+class OcpSpec:
+    """What to build: design, objective, transcription, about n intervals, stiffness.
+
+    ``net_form='end-state'`` replaces the quadrature of the net power by its exact value
+    for a conservative model, the change of link kinetic energy + ball + spring energy
+    (valid for the antagonistic design and the serial 'output' form; the serial 'input'
+    form is not conservative when k varies, see vsaopt.ocp.optimal).
+    """
+
+    design: str
+    objective: str = "net"
+    transcription: str = "hermite-simpson"
+    n: int = 100
+    stiffness: StiffnessSpec = field(default_factory=StiffnessSpec)
+    losses: ActuatorLosses | None = None
+    compression_bounds: tuple[float, float] | None = None
+    motion: FreeMotionSpec | None = None
+    net_form: str = "quadrature"
+
+    def __post_init__(self) -> None:
+        if self.net_form not in ("quadrature", "end-state"):
+            raise ValueError("net_form must be 'quadrature' or 'end-state'")
+        if self.design not in DESIGNS:
+            raise ValueError(f"design must be one of {', '.join(DESIGNS)}")
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}")
+        Transcription(self.transcription)
+
+
+@dataclass
+class BuiltProblem:
+    """An NLP ready for nlpsol, its bounds and guess, and how to read its solution."""
+
+    spec: OcpSpec
+    nlp: dict
+    lbx: np.ndarray
+    ubx: np.ndarray
+    lbg: np.ndarray
+    ubg: np.ndarray
+    x0: np.ndarray
+    outputs: ca.Function
+    static: dict
+    layout: list
+    objective_scale: float
+    build_time_s: float = 0.0
+
+
+class _Nlp:
+    """Collects scaled variables and constraints."""
+
+    def __init__(self) -> None:
+        self.x, self.lbx, self.ubx, self.x0, self.layout = [], [], [], [], []
+        self.g, self.lbg, self.ubg = [], [], []
+        self.size = 0
+
+    def var(self, name, n, *, scale=1.0, lb=-INF, ub=INF, x0=0.0):
+        s = ca.SX.sym(name, n)
+        self.x.append(s)
+        self.lbx.append(np.broadcast_to(np.asarray(lb, dtype=float) / scale, (n,)))
+        self.ubx.append(np.broadcast_to(np.asarray(ub, dtype=float) / scale, (n,)))
+        self.x0.append(np.broadcast_to(np.asarray(x0, dtype=float) / scale, (n,)))
+        self.layout.append((name, self.size, n, scale))
+        self.size += n
+        return scale * s
+
+    def con(self, expr, *, scale=1.0, lb=0.0, ub=0.0):
+        expr = ca.vec(expr)
+        n = expr.numel()
+        if n == 0:
+            return
+        self.g.append(expr / scale)
+        self.lbg.append(np.full(n, lb / scale))
+        self.ubg.append(np.full(n, ub / scale))
+
+
+def _seg_data(traj, mesh, tr: Transcription, model: Model, profile):
+    """Per segment: points, h, J, trajectory data and profile k (one-sided at the start)."""
+    body = model.body
+    out = []
+    for nodes in mesh.segments:
+        pts = tr.points(nodes)
+        th, om, al = traj.sample(pts, "left")
+        th0, om0, al0 = traj.sample(pts[:1], "right")
+        th[0], om[0], al[0] = th0[0], om0[0], al0[0]
+        mid = 0.5 * (nodes[0] + nodes[-1])
+        j = body.j_after if mid > traj.release_time else body.j_before
+        if profile is not None:
+            k = profile.value(pts, "left")
+            k[0] = profile.value(pts[:1], "right")[0]
+        else:
+            k = None
+        out.append({"nodes": nodes, "pts": pts, "h": np.diff(nodes), "J": j,
+                    "theta": th, "theta_d": om, "theta_dd": al, "k": k})
+    return out
+
+
+def _power_scale(design: str) -> tuple[float, float]:
+    """(power [W], energy [J]) scales of the slacks; the antagonistic powers are ~1e4 W."""
+    return (1e4, 1e2) if design == "antagonistic" else (1e3, 1e1)
+
+
+def build_problem(
+    spec: OcpSpec,
+    traj: Trajectory,
+    model: Model,
+    *,
+    profile: StiffnessProfile | None = None,
+    mesh: Mesh | None = None,
+) -> BuiltProblem:
+    """Build the NLP of ``spec`` (see module docstring for the layout).
+
+    ``profile`` is the fixed stiffness (mode 'fixed') or the initial guess (mode 'free');
+    its steps become hard mesh breakpoints when fixed.
+    """
+    import time
+
+    t0 = time.perf_counter()
+    tr = Transcription(spec.transcription)
+    fixed = spec.stiffness.mode == "fixed"
+    if profile is None:
+        raise ValueError("build_problem needs a stiffness profile (fixed value or guess)")
+    if mesh is None:
+        hard = [traj.release_time, *(profile.steps if fixed else ())]
+        soft = [] if spec.motion is not None else list(traj.events.values())
+        if not fixed:
+            soft += list(profile.times[1:-1])
+        mesh = build_mesh(traj.t_start, traj.t_end, spec.n, hard=hard, soft=soft)
+    segs = _seg_data(traj, mesh, tr, model, profile)
+    law, r = model.law, model.actuator.pulley_radius
+    p_scale, e_scale = _power_scale(spec.design)
+    losses = spec.losses or ActuatorLosses()
+    nlp = _Nlp()
+    obj = 0
+    penalty = 0
+    outs: dict[str, list] = {}
+
+    def out(name, expr):
+        outs.setdefault(name, []).append(ca.vec(expr))
+
+    prev = None
+    for si, sd in enumerate(segs):
+        npt, h = sd["pts"].size, column(sd["h"])
+        jj = sd["J"]
+        # ---- link
+        if spec.motion is None:
+            th, om, al = (column(sd[k]) for k in ("theta", "theta_d", "theta_dd"))
+        else:
+            mo = spec.motion
+            th = nlp.var(f"theta{si}", npt, scale=1.0, lb=mo.theta_min, ub=mo.theta_max,
+                         x0=sd["theta"])
+            om = nlp.var(f"theta_d{si}", npt, scale=10.0, x0=sd["theta_d"])
+            al = nlp.var(f"a{si}", npt, scale=1e3, lb=-mo.accel_max, ub=mo.accel_max,
+                         x0=sd["theta_dd"])
+            for d in tr.defects(th, om, h):
+                nlp.con(d, scale=1e-2)
+            for d in tr.defects(om, al, h):
+                nlp.con(d, scale=1.0)
+            if prev is not None:
+                nlp.con(th[0] - prev["theta"], scale=1e-2)
+                nlp.con(om[0] - prev["theta_d"], scale=1.0)
+        # ---- stiffness
+        if fixed:
+            k = column(sd["k"])
+        else:
+            st = spec.stiffness
+            k = nlp.var(f"k{si}", npt, scale=100.0, lb=st.k_min, ub=st.k_max,
+                        x0=np.clip(sd["k"], st.k_min, st.k_max))
+            u = nlp.var(f"u{si}", tr.n_controls(h.numel()), scale=1e4, lb=-st.rate_max,
+                        ub=st.rate_max, x0=0.0)
+            for d in tr.control_defects(k, u, h):
+                nlp.con(d, scale=1.0)
+            if st.rate_penalty:
+                penalty = penalty + st.rate_penalty * _rate_integral(tr, u / st.rate_max, h)
+            if prev is not None:
+                nlp.con(k[0] - prev["k"], scale=1.0)
+            out("u", u)
+        # ---- design
+        torque_guess = jj * sd["theta_dd"]
+        kg = np.clip(sd["k"], spec.stiffness.k_min, spec.stiffness.k_max) if not fixed else sd["k"]
+        drives = {}
+        if spec.design == "antagonistic":
+            q1g, q2g = ant.drive_positions(sd["theta"], sd["theta_dd"], kg, jj, law, r)
+            q1 = nlp.var(f"q1_{si}", npt, scale=1e-3, x0=q1g)
+            q2 = nlp.var(f"q2_{si}", npt, scale=1e-3, x0=q2g)
+            nlp.con(ant.link_residual(th, al, q1, q2, jj, law, r), scale=100.0)  # eq. (7)
+            nlp.con(ant.torsional_stiffness(q1, q2, law, r) - k, scale=100.0)  # eq. (6)
+            f1, f2 = ant.forces(th, q1, q2, law, r)
+            drives = {"q1": (q1, f1), "q2": (q2, f2)}
+            x1, x2 = ant.compressions(th, q1, q2, r)
+            if spec.compression_bounds is not None:
+                lo, hi = spec.compression_bounds
+                nlp.con(x1, scale=1e-3, lb=lo, ub=hi)
+                nlp.con(x2, scale=1e-3, lb=lo, ub=hi)
+            out("x1", x1)
+            out("x2", x2)
+            out("torque", ant.joint_torque(th, q1, q2, law, r))
+        else:
+            lo, hi = spec.compression_bounds or (0.0, law.max_compression)
+            x = nlp.var(f"x{si}", npt, scale=1e-3, lb=lo, ub=hi, x0=ser.preload(kg, law, r))
+            nlp.con(ser.torsional_stiffness(x, law, r) - k, scale=100.0)  # eq. (15)
+            torque = ser.drive_torque(al, jj)  # eq. (12)
+            drives["tune"] = (x, ser.tuning_force(x, law))  # eqs. (13), (23)
+            if model.serial_drive == "input":
+                th_in = nlp.var(f"theta_in{si}", npt, scale=1.0,
+                                x0=ser.input_angle(sd["theta"], torque_guess, kg))
+                nlp.con(k * (th_in - th) - torque, scale=100.0)  # eq. (10)
+                drives["drive"] = (th_in, torque)
+            else:
+                drives["drive"] = (th, torque)  # eq. (24) with eq. (12)
+            out("x_tune", x)
+            out("torque", torque)
+        # ---- powers, works and objective terms
+        for name, (pos, force) in drives.items():
+            ml = losses.for_drive(name)
+            rates = tr.rates(pos, h)
+            forces = tr.interval_values(force)
+            p_mech = [f * v for f, v in zip(forces, rates, strict=True)]
+            work = tr.weighted(p_mech, h)
+            out(f"work_{name}", work)
+            for j, p in enumerate(p_mech):
+                out(f"P_{name}_{j}", p)
+            if not ml.is_zero:
+                out(f"loss_{name}", tr.weighted([loss_power(v, ml) for v in rates], h))
+                pe = [electrical_power(f, v, ml) for f, v in zip(forces, rates, strict=True)]
+                out(f"copper_{name}", tr.weighted(
+                    [pe_j - f * v - loss_power(v, ml) for pe_j, f, v in
+                     zip(pe, forces, rates, strict=True)], h))
+            else:
+                pe = p_mech
+            for j, p in enumerate(pe):
+                out(f"Pe_{name}_{j}", p)
+            obj = obj + _objective_terms(nlp, spec.objective, p_mech, pe, ml, h, tr, p_scale,
+                                         f"s_{name}{si}")
+        out("k", k)
+        prev = {"k": ca.vec(k)[-1], "theta": ca.vec(th)[-1], "theta_d": ca.vec(om)[-1]}
+        # keep the data needed for jumps and energies
+        sd["sx"] = {"th": th, "om": om, "al": al, "k": k, "drives": drives}
+    # ---- jumps at duplicated nodes
+    conv = model.tuning_work_convention
+    for b in range(len(segs) - 1):
+        left, right = segs[b]["sx"], segs[b + 1]["sx"]
+        for name in left["drives"]:
+            pos_l, f_l = (ca.vec(v)[-1] for v in left["drives"][name])
+            pos_r, f_r = (ca.vec(v)[0] for v in right["drives"][name])
+            exact = _exact_jump(spec.design, name, left, right, model)
+            w = jump_work(conv, f_l, f_r, pos_r - pos_l, exact)
+            out(f"jump_{name}", w)
+            ml = losses.for_drive(name)
+            obj = obj + _jump_objective(nlp, spec.objective, w, ml, e_scale, f"j_{name}{b}")
+    # ---- free-motion boundary conditions
+    if spec.motion is not None:
+        mo = spec.motion
+        first, last = segs[0]["sx"], segs[-1]["sx"]
+        nlp.con(ca.vec(first["th"])[0] - mo.theta_start, scale=1e-2)
+        nlp.con(ca.vec(first["om"])[0], scale=1.0)
+        nlp.con(ca.vec(last["om"])[-1], scale=1.0)
+        ir = [i for i, s in enumerate(segs) if abs(s["nodes"][0] - traj.release_time) < 1e-12]
+        nlp.con(ca.vec(segs[ir[0]]["sx"]["om"])[0] - mo.release_speed, scale=1.0)
+    out("penalty", penalty + 0 * ca.SX(1))
+    obj = obj + penalty
+    # ---- energies for the balance
+    energies = _energies(spec, segs, model, traj)
+    for name, expr in energies.items():
+        out(name, expr)
+    if spec.objective == "net" and spec.net_form == "end-state":
+        # lossless and conservative: net work = change of link KE + ball + springs
+        obj = penalty + energies["E_link_ke_change"] + energies["E_ball"] + energies[
+            "E_spring_change"]
+    for name in ("theta", "theta_d", "theta_dd"):
+        out(name, ca.vertcat(*[ca.vec(s["sx"][{"theta": "th", "theta_d": "om",
+                                                  "theta_dd": "al"}[name]]) for s in segs]))
+    for name in segs[0]["sx"]["drives"]:
+        out(f"pos_{name}", ca.vertcat(*[ca.vec(s["sx"]["drives"][name][0]) for s in segs]))
+        out(f"force_{name}", ca.vertcat(*[ca.vec(s["sx"]["drives"][name][1]) for s in segs]))
+    x = ca.vertcat(*nlp.x)
+    g = ca.vertcat(*nlp.g) if nlp.g else ca.SX(0, 1)
+    names = sorted(outs)
+    exprs = [ca.SX(ca.vertcat(*outs[nm])) for nm in names]
+    outputs = ca.Function("outputs", [x], exprs, ["x"], names)
+    x0 = np.concatenate(nlp.x0)
+    f0 = float(ca.Function("f0", [x], [obj])(x0))
+    scale = max(1.0, abs(f0))
+    static = {"points": [s["pts"] for s in segs], "nodes": [s["nodes"] for s in segs],
+              "inertia": [s["J"] for s in segs], "mesh": mesh, "f_guess": f0,
+              "objective_offset": 0.0}
+    built = BuiltProblem(
+        spec, {"x": x, "f": obj / scale, "g": g},
+        np.concatenate(nlp.lbx), np.concatenate(nlp.ubx),
+        np.concatenate(nlp.lbg) if nlp.lbg else np.zeros(0),
+        np.concatenate(nlp.ubg) if nlp.ubg else np.zeros(0),
+        x0, outputs, static, nlp.layout, scale,
+    )
+    built.build_time_s = time.perf_counter() - t0
+    return built
+
+
+def _rate_integral(tr: Transcription, ur, h):
+    """Exact integral of ur(t)^2 dt: ur piecewise constant (trapezoidal) or linear (H-S)."""
+    if tr.hs:
+        n = ur.numel()
+        u0, u1 = ur[0 : n - 1], ur[1:n]
+        return ca.sum1(h / 3 * (u0 * u0 + u0 * u1 + u1 * u1))
+    return ca.sum1(h * ur * ur)
+
+
+def _objective_terms(nlp: _Nlp, objective, p_mech, pe, ml, h, tr, p_scale, tag):
+    """The objective's integral over one segment and drive, with its slacks."""
+    if objective == "net":
+        return ca.sum1(tr.weighted(p_mech, h))
+    m = h.numel()
+    if objective == "positive":
+        s = [nlp.var(f"{tag}_{j}", m, scale=p_scale, lb=0.0, x0=0.0) for j in range(len(p_mech))]
+        for sj, p in zip(s, p_mech, strict=True):
+            nlp.con(sj - p, scale=p_scale, lb=0.0, ub=INF)
+        return ca.sum1(tr.weighted(s, h))
+    if objective == "absolute":
+        terms = []
+        for j, p in enumerate(p_mech):
+            sp = nlp.var(f"{tag}_p{j}", m, scale=p_scale, lb=0.0, x0=0.0)
+            sn = nlp.var(f"{tag}_n{j}", m, scale=p_scale, lb=0.0, x0=0.0)
+            nlp.con(sp - sn - p, scale=p_scale)
+            terms.append(sp + sn)
+        return ca.sum1(tr.weighted(terms, h))
+    eta = ml.regen_efficiency
+    s = [nlp.var(f"{tag}_{j}", m, scale=p_scale, lb=0.0, x0=0.0) for j in range(len(pe))]
+    for sj, p in zip(s, pe, strict=True):
+        nlp.con(sj - p, scale=p_scale, lb=0.0, ub=INF)
+    return ca.sum1(tr.weighted([(1 - eta) * sj + eta * p for sj, p in zip(s, pe, strict=True)], h))
+
+
+def _jump_objective(nlp: _Nlp, objective, w, ml, e_scale, tag):
+    """A jump's work under the objective (instantaneous: no friction or copper loss)."""
+    if objective == "net":
+        return w
+    if objective == "absolute":
+        sp = nlp.var(f"{tag}_p", 1, scale=e_scale, lb=0.0)
+        sn = nlp.var(f"{tag}_n", 1, scale=e_scale, lb=0.0)
+        nlp.con(sp - sn - w, scale=e_scale)
+        return sp + sn
+    s = nlp.var(tag, 1, scale=e_scale, lb=0.0)
+    nlp.con(s - w, scale=e_scale, lb=0.0, ub=INF)
+    if objective == "electrical":
+        eta = ml.regen_efficiency
+        return (1 - eta) * s + eta * w
+    return s
+
+
+def serial_input_jump_exact(t_lo, t_hi, k_lo, k_hi):
+    """Exact work of the input drive across a jump of (T, k) at fixed theta_out [J].
+
+    Path: k steps at fixed T, then T moves at fixed k; the same formula as
+    vsaopt.evaluate.evaluate_serial (not exposed there as a function).
+    """
+    c_lo, c_hi = 1.0 / k_lo, 1.0 / k_hi
+    return t_lo**2 * (c_hi - c_lo) + 0.5 * c_hi * (t_hi**2 - t_lo**2)
+
+
+def _exact_jump(design, name, left, right, model: Model):
+    """The 'exact' (integral of F dq) work of a drive across a duplicated node."""
+    law, r = model.law, model.actuator.pulley_radius
+    if design == "antagonistic":
+        idx = {"q1": 0, "q2": 1}[name]
+        xl = ant.compressions(ca.vec(left["th"])[-1], ca.vec(left["drives"]["q1"][0])[-1],
+                              ca.vec(left["drives"]["q2"][0])[-1], r)[idx]
+        xr = ant.compressions(ca.vec(right["th"])[0], ca.vec(right["drives"]["q1"][0])[0],
+                              ca.vec(right["drives"]["q2"][0])[0], r)[idx]
+        return law.energy(xr) - law.energy(xl)
+    if name == "tune":
+        xl, xr = ca.vec(left["drives"]["tune"][0])[-1], ca.vec(right["drives"]["tune"][0])[0]
+        return ser.tuning_energy(xr, law) - ser.tuning_energy(xl, law)
+    if model.serial_drive == "output":
+        return 0.0 * ca.vec(left["th"])[-1]
+    t_lo, t_hi = ca.vec(left["drives"]["drive"][1])[-1], ca.vec(right["drives"]["drive"][1])[0]
+    return serial_input_jump_exact(t_lo, t_hi, ca.vec(left["k"])[-1], ca.vec(right["k"])[0])
+
+
+def _energies(spec: OcpSpec, segs, model: Model, traj) -> dict:
+    """Terms of the energy balance as SX scalars [J]: link KE change, ball, springs."""
+    law, r = model.law, model.actuator.pulley_radius
+    body = model.body
+    first, last = segs[0]["sx"], segs[-1]["sx"]
+    om0, om1 = ca.vec(first["om"])[0], ca.vec(last["om"])[-1]
+    d_ke = 0.5 * segs[-1]["J"] * om1**2 - 0.5 * segs[0]["J"] * om0**2
+    ir = [i for i, s in enumerate(segs) if abs(s["nodes"][0] - traj.release_time) < 1e-12]
+    om_r = ca.vec(segs[ir[0]]["sx"]["om"])[0] if ir else 0.0 * om0
+    ball = 0.5 * body.j_ball * om_r**2
+
+    def spring(sx, i):
+        th, k = ca.vec(sx["th"])[i], ca.vec(sx["k"])[i]
+        dr = sx["drives"]
+        if spec.design == "antagonistic":
+            return ant.spring_energy(th, ca.vec(dr["q1"][0])[i], ca.vec(dr["q2"][0])[i], law, r)
+        e = ser.tuning_energy(ca.vec(dr["tune"][0])[i], law)
+        if model.serial_drive == "input":
+            e = e + ser.deflection_energy(ca.vec(dr["drive"][1])[i], k)
+        return e
+
+    return {"E_link_ke_change": d_ke, "E_ball": ball,
+            "E_spring_change": spring(last, -1) - spring(first, 0)}

@@ -1,0 +1,82 @@
+"""Actuator losses (the paper's future work, Section VIII), all zero by default.
+
+Each drive (antagonistic q1, q2; serial ``tune`` and ``drive``) may carry a motor with
+
+* viscous damping ``viscous`` b: force b*v [N s/m for linear drives, Nm s/rad for the
+  serial output/input drive];
+* Coulomb friction ``coulomb`` f_c, smoothed as f_c * v / sqrt(v^2 + eps^2) with
+  ``coulomb_eps`` [m/s or rad/s] (no sign() in the NLP);
+* copper loss ``copper`` c = R / (k_t * G)^2 referred to the drive coordinate
+  [W/N^2 or W/(Nm)^2]: P_cu = c * f_motor^2;
+* ``regen_efficiency`` eta in [0, 1]: the share of negative electrical power recovered.
+
+The motor force is f_m = F_spring + b v + f_c * smooth_sign(v); its mechanical power
+P_m = f_m v, its electrical power P_e = P_m + c f_m^2. The ``electrical`` objective is
+integral of [max(P_e, 0) - eta * max(-P_e, 0)] dt, in the NLP (1 - eta) s + eta P_e with
+a slack s >= P_e, s >= 0. Reflected motor inertia is not modelled (the drive positions are
+algebraic variables whose interpolants give no reliable acceleration across nodes).
+
+No default motor data are shipped: the paper gives none, and every value here is a
+user's choice (defaults reproduce the paper: no losses).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class MotorLosses:
+    """Loss parameters of one drive (units in the module docstring)."""
+
+    viscous: float = 0.0
+    coulomb: float = 0.0
+    coulomb_eps: float = 1e-3
+    copper: float = 0.0
+    regen_efficiency: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("viscous", "coulomb", "copper"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"losses.{name} must be >= 0")
+        if not self.coulomb_eps > 0:
+            raise ValueError("losses.coulomb_eps must be > 0")
+        if not 0.0 <= self.regen_efficiency <= 1.0:
+            raise ValueError("losses.regen_efficiency must lie in [0, 1]")
+
+    @property
+    def is_zero(self) -> bool:
+        return self.viscous == 0 and self.coulomb == 0 and self.copper == 0
+
+
+@dataclass(frozen=True)
+class ActuatorLosses:
+    """Losses per drive name; drives not listed use ``default``."""
+
+    default: MotorLosses = field(default_factory=MotorLosses)
+    per_drive: tuple[tuple[str, MotorLosses], ...] = ()
+
+    def for_drive(self, name: str) -> MotorLosses:
+        return dict(self.per_drive).get(name, self.default)
+
+
+def motor_force(spring_force, v, m: MotorLosses):
+    """f_m = F + b v + f_c v / sqrt(v^2 + eps^2) [N or Nm] (SX or numpy)."""
+    out = spring_force + m.viscous * v
+    if m.coulomb:
+        out = out + m.coulomb * v / (v * v + m.coulomb_eps**2) ** 0.5
+    return out
+
+
+def loss_power(v, m: MotorLosses):
+    """Mechanical loss power b v^2 + f_c v smooth_sign(v) >= 0 [W]."""
+    out = m.viscous * v * v
+    if m.coulomb:
+        out = out + m.coulomb * v * v / (v * v + m.coulomb_eps**2) ** 0.5
+    return out
+
+
+def electrical_power(spring_force, v, m: MotorLosses):
+    """P_e = f_m v + copper * f_m^2 [W]."""
+    fm = motor_force(spring_force, v, m)
+    return fm * v + m.copper * fm * fm

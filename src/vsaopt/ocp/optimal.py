@@ -1,0 +1,271 @@
+"""The optimal stiffness (issue 3, item 4): runner and writer for results/optimal-stiffness.
+
+For each design x objective, with the elbow trajectory imposed:
+
+1. the baseline OCP: stiffness fixed to the given (Table I) profile, solved by Ipopt;
+2. the optimal OCP: stiffness a free state k in [k_min, k_max] with rate control
+   |k'| <= rate_max (builders.StiffnessSpec), initial guess the baseline profile;
+3. the independent re-evaluation of the optimum: vsaopt.evaluate on a grid
+   ``reevaluate_factor`` times finer, with StiffnessProfile(kind='piecewise_linear')
+   through the optimal k at every collocation point.
+
+Under ``net`` the energy of these lossless models depends only on the end states (the
+springs' energy at t_start and t_end, the link's kinetic energy and the ball's): the
+optimal stiffness is degenerate, any path between the best end values is optimal, and
+the NLP can only gain by exploiting discretisation error (which the re-evaluation shows).
+The runner therefore minimises ``net`` in its exact end-state form (builders.OcpSpec.
+net_form) where the model is conservative; the rate penalty then picks the smoothest path.
+The serial 'input' form is not conservative when k varies: with theta_in = theta_out +
+T/k the drive work is the change of T^2/(2k) minus the integral of T^2/(2 k^2) dk (the
+tuning spring does no work against the deflection in the paper's model), so there ``net``
+stays a quadrature.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from vsaopt.evaluate import Model, evaluate
+from vsaopt.ocp.builders import OcpSpec, StiffnessSpec, build_problem
+from vsaopt.ocp.losses import ActuatorLosses
+from vsaopt.ocp.solve import OcpResult, solve
+from vsaopt.stiffness import StiffnessProfile
+from vsaopt.trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class OptimalResult:
+    """Baseline vs optimal stiffness for one design x objective."""
+
+    design: str
+    objective: str
+    serial_drive: str
+    transcription: str
+    n: int
+    baseline_energy_J: float
+    baseline_closed_form_J: float
+    optimal_energy_J: float
+    saving_pct: float
+    success: bool
+    status: str
+    iterations: int
+    solve_time_s: float
+    build_time_s: float
+    reevaluated_energy_J: float | None
+    reevaluation_rel_diff: float | None
+    balance: dict
+    baseline: OcpResult = field(repr=False)
+    optimal: OcpResult = field(repr=False)
+
+    def row(self) -> dict:
+        """The JSON/CSV record (scalars and the energy balance)."""
+        return {
+            "design": self.design, "objective": self.objective,
+            "serial_drive": self.serial_drive if self.design == "serial" else None,
+            "transcription": self.transcription, "n_intervals": self.n,
+            "net_form": self.optimal.meta.get("net_form") if self.objective == "net" else None,
+            "baseline_energy_J": self.baseline_energy_J,
+            "baseline_closed_form_J": self.baseline_closed_form_J,
+            "optimal_energy_J": self.optimal_energy_J, "saving_pct": self.saving_pct,
+            "success": self.success, "status": self.status, "iterations": self.iterations,
+            "solve_time_s": self.solve_time_s, "build_time_s": self.build_time_s,
+            "reevaluated_energy_J": self.reevaluated_energy_J,
+            "reevaluation_rel_diff": self.reevaluation_rel_diff,
+            "baseline_status": self.baseline.status,
+            "baseline_iterations": self.baseline.iterations,
+            "k_start_Nm_per_rad": float(self.optimal.histories["k"][0]),
+            "k_end_Nm_per_rad": float(self.optimal.histories["k"][-1]),
+            "k_min_used_Nm_per_rad": float(np.min(self.optimal.histories["k"])),
+            "k_max_used_Nm_per_rad": float(np.max(self.optimal.histories["k"])),
+            "energy_balance": self.balance,
+        }
+
+
+def linear_profile(res: OcpResult) -> StiffnessProfile:
+    """Piecewise-linear StiffnessProfile through the OCP's k at its (unique) points."""
+    t, k = res.histories["t"], res.histories["k"]
+    keep = np.concatenate([np.diff(t) > 0, [True]])
+    return StiffnessProfile(tuple(t[keep]), tuple(k[keep]), kind="piecewise_linear")
+
+
+def reevaluate(design: str, traj: Trajectory, res: OcpResult, model: Model, *,
+               factor: int = 8) -> float:
+    """Closed-form energy (vsaopt.evaluate) of the OCP's stiffness, under its objective."""
+    ev = evaluate(design, traj, linear_profile(res), model, n=factor * res.n + 1)
+    obj = "positive" if res.objective == "electrical" else res.objective
+    return float(ev.totals[f"energy_{obj}_J"])
+
+
+def run_one(
+    design: str,
+    objective: str,
+    traj: Trajectory,
+    profile: StiffnessProfile,
+    model: Model,
+    *,
+    n: int = 200,
+    transcription: str = "hermite-simpson",
+    stiffness: StiffnessSpec | None = None,
+    losses: ActuatorLosses | None = None,
+    ipopt_options: dict | None = None,
+    jit: bool = False,
+    reevaluate_factor: int = 8,
+    warm_start: OcpResult | None = None,
+    end_state_net: bool = True,
+) -> OptimalResult:
+    """Baseline OCP, optimal OCP and re-evaluation for one design x objective."""
+    st = stiffness or StiffnessSpec(mode="free")
+    st = replace(st, mode="free")
+    base_spec = OcpSpec(design, objective, transcription, n, losses=losses)
+    base = solve(build_problem(base_spec, traj, model, profile=profile),
+                 ipopt_options=ipopt_options, jit=jit)
+    conservative = design == "antagonistic" or model.serial_drive == "output"
+    net_form = "end-state" if (objective == "net" and conservative and end_state_net) else (
+        "quadrature")
+    spec = replace(base_spec, stiffness=st, net_form=net_form)
+    opt = solve(build_problem(spec, traj, model, profile=profile), ipopt_options=ipopt_options,
+                jit=jit, warm_start=warm_start)
+    closed = evaluate(design, traj, profile, model, n=max(4001, reevaluate_factor * n + 1))
+    obj = "positive" if objective == "electrical" else objective
+    closed_j = float(closed.totals[f"energy_{obj}_J"])
+    zero_losses = losses is None or all(
+        m.is_zero for m in [losses.default, *(v for _k, v in losses.per_drive)])
+    re_j = reevaluate(design, traj, opt, model, factor=reevaluate_factor) if zero_losses else None
+    rel = (re_j - opt.energy_J) / max(abs(re_j), 1e-12) if re_j is not None else None
+    saving = 100.0 * (base.energy_J - opt.energy_J) / abs(base.energy_J)
+    return OptimalResult(
+        design, objective, model.serial_drive, transcription, opt.n, base.energy_J, closed_j,
+        opt.energy_J, saving, opt.success and base.success, opt.status, opt.iterations,
+        opt.solve_time_s, opt.build_time_s, re_j, rel, opt.totals["balance"], base, opt,
+    )
+
+
+def run_optimal_stiffness(
+    traj: Trajectory,
+    profile: StiffnessProfile,
+    model: Model,
+    *,
+    designs=("antagonistic", "serial"),
+    objectives=("net", "positive", "absolute"),
+    n: int = 200,
+    losses: ActuatorLosses | None = None,
+    transcription: str = "hermite-simpson",
+    stiffness: StiffnessSpec | None = None,
+    ipopt_options: dict | None = None,
+    jit: bool = False,
+    reevaluate_factor: int = 8,
+) -> list[OptimalResult]:
+    """One OptimalResult per design x objective (the loop of run_one)."""
+    return [
+        run_one(d, o, traj, profile, model, n=n, transcription=transcription,
+                stiffness=stiffness, losses=losses, ipopt_options=ipopt_options, jit=jit,
+                reevaluate_factor=reevaluate_factor)
+        for d in designs for o in objectives
+    ]
+
+
+def _fmt(v, digits=3):
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        return f"{v:.{digits}f}"
+    return str(v)
+
+
+def write_table(rows: list[dict], out_dir: Path, name: str = "table") -> None:
+    """Markdown and CSV tables of the scalar columns."""
+    cols = ["design", "serial_drive", "objective", "baseline_closed_form_J", "baseline_energy_J",
+            "optimal_energy_J", "saving_pct", "reevaluated_energy_J", "reevaluation_rel_diff",
+            "status", "iterations", "solve_time_s", "k_start_Nm_per_rad", "k_end_Nm_per_rad"]
+    with (out_dir / f"{name}.csv").open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(cols)
+        for r in rows:
+            w.writerow([r.get(c) for c in cols])
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for r in rows:
+        cells = []
+        for c in cols:
+            v = r.get(c)
+            digits = 2 if c.endswith("_pct") else (5 if c == "reevaluation_rel_diff" else 3)
+            cells.append(f"{v:.2e}" if c == "reevaluation_rel_diff" and v is not None
+                         else _fmt(v, digits))
+        lines.append("| " + " | ".join(cells) + " |")
+    (out_dir / f"{name}.md").write_text("\n".join(lines) + "\n")
+
+
+def _plot(results: list[OptimalResult], profile: StiffnessProfile, out_dir: Path) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    files = []
+    for design in sorted({r.design for r in results}):
+        rs = [r for r in results if r.design == design]
+        fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+        tt = np.linspace(profile.times[0], profile.times[-1], 2001)
+        ax1.plot(tt, profile.value(tt), "k--", lw=1.5, label="Table I (3 phases)")
+        for s in profile.steps:
+            ax1.axvline(s, color="0.8", lw=0.8)
+            ax2.axvline(s, color="0.8", lw=0.8)
+        for r in rs:
+            h = r.optimal.histories
+            ax1.plot(h["t"], h["k"], lw=1.2, label=f"optimal, {r.objective}")
+            ax2.plot(h["power_t"], h["power_total"] / 1e3, lw=1.0, label=f"optimal, {r.objective}")
+        hb = rs[0].baseline.histories
+        ax2.plot(hb["power_t"], hb["power_total"] / 1e3, "k--", lw=1.0, label="Table I")
+        ax1.set_ylabel("k_tors [Nm/rad]")
+        ax2.set_ylabel("total drive power [kW]")
+        ax2.set_xlabel("t [s]")
+        ax1.set_title(f"{design}: optimal stiffness (trajectory imposed)")
+        ax1.legend(fontsize=8)
+        ax2.legend(fontsize=8)
+        fig.tight_layout()
+        fname = f"optimal_stiffness_{design}.png"
+        fig.savefig(out_dir / fname, dpi=120)
+        plt.close(fig)
+        files.append(fname)
+    return files
+
+
+def write_optimal_stiffness(results: list[OptimalResult], out_dir: str | Path, *,
+                            profile: StiffnessProfile | None = None, meta: dict | None = None,
+                            ) -> None:
+    """Publish table.md, table.csv, results.json and PNG figures under out_dir."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = [r.row() for r in results]
+    write_table(rows, out)
+    figs = []
+    if results:
+        prof = profile or _baseline_profile(results[0])
+        figs = _plot(results, prof, out)
+    doc = {"results": rows, "figures": figs, "meta": meta or {},
+           "notes": [
+               "net: for these lossless models the net work depends only on the end states; "
+               "the optimal stiffness is degenerate under it (any path between the best end "
+               "values); differences from the re-evaluation under net are discretisation "
+               "error exploited by the NLP.",
+               "serial_drive='output' is the paper's form (eq. 24 with eq. 12, T * theta_out')."
+           ]}
+    (out / "results.json").write_text(json.dumps(doc, indent=2, default=_json_default) + "\n")
+
+
+def _baseline_profile(r: OptimalResult) -> StiffnessProfile:
+    h = r.baseline.histories
+    keep = np.concatenate([np.diff(h["t"]) > 0, [True]])
+    return StiffnessProfile(tuple(h["t"][keep]), tuple(h["k"][keep]), kind="piecewise_linear")
+
+
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o).__name__)

@@ -1,0 +1,194 @@
+"""Solving a BuiltProblem with Ipopt, and reading the solution.
+
+Every result carries Ipopt's return status and iteration count; ``success`` is True only
+for Ipopt's 'Solve_Succeeded' (or 'Solved_To_Acceptable_Level' when allowed). A failed
+solve is returned with success=False, or raised as vsaopt.errors.SolverFailed when
+``raise_on_failure``. Warm start: pass a previous OcpResult of the same layout; its primal
+and dual solution seed Ipopt (warm_start_init_point). JIT: CasADi compiles the NLP's
+functions to C with the system compiler before the solve (``jit=True``); build_time_s
+includes the compilation.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from vsaopt.errors import SolverFailed
+from vsaopt.ocp.builders import BuiltProblem
+from vsaopt.ocp.collocation import Transcription
+
+DEFAULT_IPOPT = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 1e-6}
+SUCCESS = ("Solve_Succeeded",)
+
+
+@dataclass(frozen=True)
+class OcpResult:
+    """One solved OCP: status, timing, energies [J], histories (numpy) and the solution."""
+
+    design: str
+    objective: str
+    transcription: str
+    n: int
+    success: bool
+    status: str
+    iterations: int
+    solve_time_s: float
+    build_time_s: float
+    energy_J: float
+    totals: dict
+    histories: dict = field(repr=False)
+    x: np.ndarray = field(repr=False)
+    lam_x: np.ndarray = field(repr=False)
+    lam_g: np.ndarray = field(repr=False)
+    meta: dict = field(default_factory=dict, repr=False)
+
+
+def make_solver(built: BuiltProblem, *, ipopt_options: dict | None = None, jit: bool = False,
+                warm: bool = False):
+    """An nlpsol('ipopt') for the built NLP; printing off unless ipopt_options say so."""
+    ip = dict(DEFAULT_IPOPT)
+    if warm:
+        ip |= {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
+               "warm_start_slack_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
+               "mu_init": 1e-6}
+    ip |= dict(ipopt_options or {})
+    opts = {"ipopt": ip, "print_time": False}
+    if jit:
+        opts |= {"jit": True, "compiler": "shell",
+                 "jit_options": {"flags": ["-O1"], "verbose": False}}
+    return ca.nlpsol("ocp", "ipopt", built.nlp, opts)
+
+
+def solve(
+    built: BuiltProblem,
+    *,
+    ipopt_options: dict | None = None,
+    warm_start: OcpResult | None = None,
+    jit: bool = False,
+    raise_on_failure: bool = False,
+    accept_acceptable: bool = False,
+) -> OcpResult:
+    """Solve with Ipopt; see the module docstring for failure and warm-start semantics."""
+    t0 = time.perf_counter()
+    warm = warm_start is not None and warm_start.x.size == built.x0.size
+    solver = make_solver(built, ipopt_options=ipopt_options, jit=jit, warm=warm)
+    t_setup = time.perf_counter() - t0
+    args = {"x0": built.x0, "lbx": built.lbx, "ubx": built.ubx, "lbg": built.lbg,
+            "ubg": built.ubg}
+    if warm:
+        args |= {"x0": warm_start.x, "lam_x0": warm_start.lam_x, "lam_g0": warm_start.lam_g}
+    t1 = time.perf_counter()
+    sol = solver(**args)
+    solve_time = time.perf_counter() - t1
+    stats = solver.stats()
+    status = str(stats.get("return_status", "unknown"))
+    ok = status in SUCCESS or (accept_acceptable and status == "Solved_To_Acceptable_Level")
+    x = np.asarray(sol["x"]).ravel()
+    res = read_result(built, x, sol, status=status, success=ok,
+                      iterations=int(stats.get("iter_count", -1)), solve_time=solve_time,
+                      build_time=built.build_time_s + t_setup)
+    if raise_on_failure and not ok:
+        raise SolverFailed(
+            f"Ipopt did not converge for {built.spec.design}/{built.spec.objective} "
+            f"(status {status}, {res.iterations} iterations)"
+        )
+    return res
+
+
+def _quad(tr: Transcription, cols: list[np.ndarray], h: np.ndarray) -> float:
+    return float(np.sum(sum(w * c for w, c in zip(tr.weights, cols, strict=True)) * h))
+
+
+def read_result(built: BuiltProblem, x, sol=None, *, status="not solved", success=False,
+                iterations=0, solve_time=0.0, build_time=0.0) -> OcpResult:
+    """Evaluate the outputs at x: histories, energies under every convention, balance."""
+    spec = built.spec
+    tr = Transcription(spec.transcription)
+    out = {k: np.asarray(v).ravel() for k, v in built.outputs(x=x).items()}
+    h = np.concatenate([np.diff(nd) for nd in built.static["nodes"]])
+    nq = len(tr.weights)
+    drives = sorted({k.split("_")[1] for k in out if k.startswith("work_")})
+    tot: dict = {}
+    net = pos = neg = 0.0
+    eneg = 0.0
+    losses = 0.0
+    for d in drives:
+        p = [out[f"P_{d}_{j}"] for j in range(nq)]
+        pe = [out[f"Pe_{d}_{j}"] for j in range(nq)]
+        jump = out.get(f"jump_{d}", np.zeros(0))
+        w_net = float(np.sum(out[f"work_{d}"]) + np.sum(jump))
+        w_pos = _quad(tr, [np.maximum(c, 0) for c in p], h) + float(np.sum(np.maximum(jump, 0)))
+        w_neg = _quad(tr, [np.maximum(-c, 0) for c in p], h) + float(np.sum(np.maximum(-jump, 0)))
+        e_neg = _quad(tr, [np.maximum(-c, 0) for c in pe], h) + float(np.sum(np.maximum(-jump, 0)))
+        e_pos = _quad(tr, [np.maximum(c, 0) for c in pe], h) + float(np.sum(np.maximum(jump, 0)))
+        d_loss = float(np.sum(out.get(f"loss_{d}", 0.0)) + np.sum(out.get(f"copper_{d}", 0.0)))
+        tot[f"work_{d}_J"] = w_net
+        tot[f"jump_work_{d}_J"] = float(np.sum(jump))
+        tot[f"positive_work_{d}_J"] = w_pos
+        tot[f"electrical_positive_{d}_J"] = e_pos
+        net, pos, neg, eneg, losses = net + w_net, pos + w_pos, neg + w_neg, eneg + e_neg, (
+            losses + d_loss)
+    eta = _eta(built)
+    tot |= {"energy_net_J": net, "energy_positive_J": pos, "energy_absolute_J": pos + neg,
+            "energy_electrical_J": net + losses + (1 - eta) * eneg, "losses_J": losses,
+            "step_work_J": float(sum(np.sum(out.get(f"jump_{d}", 0.0)) for d in drives))}
+    pen = float(out["penalty"][0])
+    f = float(sol["f"]) * built.objective_scale - pen if sol is not None else float("nan")
+    tot["objective_J"] = f
+    tot["penalty_J"] = pen
+    unrec = {"net": 0.0, "positive": neg, "absolute": 2 * neg,
+             "electrical": (1 - eta) * eneg}[spec.objective]
+    ke, ball, spring = (float(out[k][0]) for k in ("E_link_ke_change", "E_ball",
+                                                     "E_spring_change"))
+    rhs = ke + ball + spring + losses + unrec
+    tot["balance"] = {"input_work_J": f, "link_ke_change_J": ke, "ball_energy_J": ball,
+                      "spring_energy_change_J": spring, "losses_J": losses,
+                      "not_recovered_J": unrec, "residual_J": f - rhs,
+                      "quadrature_net_residual_J": net - (ke + ball + spring)}
+    tot["link_work_J"] = ke + ball
+    hist = _histories(built, out, tr)
+    lam_x = np.asarray(sol["lam_x"]).ravel() if sol is not None else np.zeros_like(x)
+    lam_g = np.asarray(sol["lam_g"]).ravel() if sol is not None else np.zeros(built.lbg.size)
+    return OcpResult(spec.design, spec.objective, spec.transcription,
+                     int(h.size), bool(success), status, int(iterations), float(solve_time),
+                     float(build_time), f, tot, hist, np.asarray(x), lam_x, lam_g,
+                     {"layout": built.layout, "objective_scale": built.objective_scale,
+                      "net_form": spec.net_form,
+                      "mesh_boundaries": built.static["mesh"].boundaries})
+
+
+def _eta(built: BuiltProblem) -> float:
+    losses = built.spec.losses
+    return losses.default.regen_efficiency if losses is not None else 0.0
+
+
+def _histories(built: BuiltProblem, out: dict, tr: Transcription) -> dict:
+    """Point histories (duplicated nodes at boundaries) and quadrature-point powers."""
+    t = np.concatenate(built.static["points"])
+    hist = {"t": t}
+    for k in ("theta", "theta_d", "theta_dd", "k", "torque", "x1", "x2", "x_tune"):
+        if k in out:
+            hist[k] = out[k]
+    for k in out:
+        if k.startswith(("pos_", "force_")):
+            hist[k] = out[k]
+    nodes = built.static["nodes"]
+    starts = np.concatenate([nd[:-1] for nd in nodes])
+    ends = np.concatenate([nd[1:] for nd in nodes])
+    qt = [starts, 0.5 * (starts + ends), ends] if tr.hs else [starts, ends]
+    hist["power_t"] = np.column_stack(qt).ravel()
+    total = 0
+    for k in sorted(out):
+        if k.startswith("P_") and k.endswith("_0"):
+            d = k[2:-2]
+            cols = [out[f"P_{d}_{j}"] for j in range(len(qt))]
+            hist[f"power_{d}"] = np.column_stack(cols).ravel()
+            total = total + hist[f"power_{d}"]
+    hist["power_total"] = total
+    if "u" in out:
+        hist["k_rate_control"] = out["u"]
+    return hist
