@@ -139,6 +139,10 @@ def _cmd_sweep(args) -> int:
         warm_start=False if args.no_warm_start else None,
     )
     write_sweep_tables(rows, out)
+    if sw.report and rows:
+        from vsaopt.sweep_report import write_report
+
+        print(write_report(rows, sw.report, out), end="")
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{len(rows)} points in {out}/ ({len(failed)} failed)")
     return 1 if failed else 0

@@ -96,8 +96,47 @@ def _schema_block(path: Path) -> None:
     path.write_text(f"{head}{begin}{marker}\n{schema_markdown()}{end}{tail}")
 
 
+def _sweeps(root: Path) -> list[tuple[str, str]]:
+    """Run every sweep file of problems/ into results/sweeps/NAME with its report."""
+    import tomllib
+
+    from vsaopt.problem import list_problems, problems_dir
+    from vsaopt.sweep import load_sweep, run_sweep, write_sweep_tables
+    from vsaopt.sweep_report import write_report
+
+    done = []
+    for name in list_problems():
+        raw = tomllib.loads((problems_dir() / f"{name}.toml").read_text())
+        if raw.get("kind") != "sweep":
+            continue
+        sw = load_sweep(name)
+        out = root / "results" / "sweeps" / sw.name
+        rows = run_sweep(sw, out, workers=2, progress=False)
+        write_sweep_tables(rows, out)
+        if sw.report:
+            write_report(rows, sw.report, out)
+        done.append((sw.name, raw.get("description", "")))
+    return done
+
+
 def publish(root: Path, *, figures: bool = True) -> list[str]:
-    """Solve every published problem into root/results; returns the written directories."""
+    """Solve every problem of root/problems into root/results; returns the written dirs."""
+    import os
+
+    root = Path(root).resolve()
+    old = os.environ.get("VSAOPT_PROBLEMS")
+    if (root / "problems").is_dir():
+        os.environ["VSAOPT_PROBLEMS"] = str(root / "problems")
+    try:
+        return _publish(root, figures=figures)
+    finally:
+        if old is None:
+            os.environ.pop("VSAOPT_PROBLEMS", None)
+        else:
+            os.environ["VSAOPT_PROBLEMS"] = old
+
+
+def _publish(root: Path, *, figures: bool) -> list[str]:
     if (root / "problems" / "README.md").is_file():
         _schema_block(root / "problems" / "README.md")
     results = root / "results"
@@ -131,6 +170,9 @@ def publish(root: Path, *, figures: bool = True) -> list[str]:
             "| spring/ | `vsaopt publish` (vsaopt.spring_report) | conical spring "
             "model, Figs. 9-10 analogues, regression, consistent law |"
         )
+    for name, sw_text in _sweeps(root):
+        written.append(f"sweeps/{name}")
+        index.append(f"| sweeps/{name}/ | `vsaopt sweep {name}` | {sw_text} |")
     (results / "README.md").write_text("\n".join(index) + "\n")
     readme = root / "README.md"
     if readme.is_file():

@@ -40,7 +40,7 @@ from pathlib import Path
 from vsaopt.errors import InputError, SolverFailed, VsaoptError
 from vsaopt.problem import Problem, _merge, _validate, load_problem, resolve_path
 
-SWEEP_KEYS = ("problem", "fix_calibration", "warm_start", "grid", "zip", "set", "lanes")
+SWEEP_KEYS = ("problem", "fix_calibration", "warm_start", "grid", "zip", "set", "lanes", "report")
 
 
 @dataclass(frozen=True)
@@ -62,6 +62,7 @@ class Sweep:
     points: tuple[SweepPoint, ...]
     warm_start: bool
     lanes: int | None
+    report: dict | None = None
 
 
 def _values(where: str, key: str, v) -> list:
@@ -154,7 +155,14 @@ def load_sweep(name_or_path: str) -> Sweep:
             raise InputError(f"{where}: point {dotted}: {exc}") from None
         points.append(SweepPoint(i, point_id(ov), ov, prob.settings))
     name = raw.get("name") or path.stem
-    return Sweep(name, base_ref, tuple(points), warm, lanes)
+    report = sw.get("report")
+    if report is not None:
+        from vsaopt.sweep_report import check_report
+
+        if not isinstance(report, dict):
+            raise InputError(f"{where}: sweep.report must be a table")
+        check_report(report, where)
+    return Sweep(name, base_ref, tuple(points), warm, lanes, report)
 
 
 def _calibrated_speed(problem: Problem) -> dict:

@@ -1,0 +1,141 @@
+"""Plots and written findings of a finished sweep, from its tidy table.
+
+A sweep file's ``[sweep.report]`` table names the abscissa ``x`` (a swept key), the curves
+``y`` (result columns) and optionally ``ratio = [num, den]`` for the relative excess
+num/den - 1 (the paper's "40 % more" conclusion). The finding is composed from the numbers
+only: ranges, linear slopes and whether the difference of the first two curves is constant.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from vsaopt.errors import InputError  # noqa: E402
+from vsaopt.params import TABLE_III_ENERGY  # noqa: E402
+
+PAPER_EXCESS_PCT = 100.0 * (TABLE_III_ENERGY["antagonistic"] / TABLE_III_ENERGY["serial"] - 1.0)
+
+REPORT_KEYS = ("x", "y", "ratio", "title", "group")
+
+
+def check_report(spec: dict, where: str) -> dict:
+    """Validate a [sweep.report] table."""
+    for k in spec:
+        if k not in REPORT_KEYS:
+            raise InputError(f"{where}: unknown key sweep.report.{k!r}")
+    if not isinstance(spec.get("x"), str):
+        raise InputError(f"{where}: sweep.report.x must name a swept key")
+    y = spec.get("y")
+    if not (isinstance(y, list) and y and all(isinstance(v, str) for v in y)):
+        raise InputError(f"{where}: sweep.report.y must be a list of result columns")
+    r = spec.get("ratio")
+    if r is not None and not (isinstance(r, list) and len(r) == 2):
+        raise InputError(f"{where}: sweep.report.ratio must be [numerator, denominator]")
+    return spec
+
+
+def _column(rows: list[dict], key: str) -> np.ndarray:
+    vals = [r.get(key) for r in rows]
+    return np.array([np.nan if v is None or isinstance(v, str) else float(v) for v in vals])
+
+
+def finding(rows: list[dict], spec: dict) -> str:
+    """A few sentences describing the curves, written from the numbers."""
+    ok = [r for r in rows if r.get("status") == "ok"]
+    if len(ok) < 2:
+        return "Fewer than two successful points: no finding.\n"
+    x = _column(ok, spec["x"])
+    lines = [
+        f"Over {spec['x']} = {np.nanmin(x):.4g} .. {np.nanmax(x):.4g} "
+        f"({len(ok)} of {len(rows)} points solved):"
+    ]
+    curves = {}
+    for key in spec["y"]:
+        y = _column(ok, key)
+        curves[key] = y
+        good = np.isfinite(y)
+        if good.sum() < 2:
+            lines.append(f"- {key}: no finite values.")
+            continue
+        slope = np.polyfit(x[good], y[good], 1)[0]
+        lines.append(
+            f"- {key} goes from {y[good][0]:.4g} to {y[good][-1]:.4g} "
+            f"(range {np.nanmin(y):.4g} .. {np.nanmax(y):.4g}; least-squares slope "
+            f"{slope:.4g} per unit of {spec['x']})."
+        )
+    keys = list(curves)
+    if len(keys) >= 2:
+        d = curves[keys[0]] - curves[keys[1]]
+        spread = float(np.nanmax(d) - np.nanmin(d))
+        scale = float(np.nanmax(np.abs(np.concatenate([curves[keys[0]], curves[keys[1]]]))))
+        const = spread <= 1e-3 * max(scale, 1e-12)
+        lines.append(
+            f"- {keys[0]} - {keys[1]} is {np.nanmin(d):.4g} .. {np.nanmax(d):.4g}"
+            + (
+                " : constant to 0.1 % of the energies, independent of the swept parameter."
+                if const
+                else "."
+            )
+        )
+    if spec.get("ratio"):
+        num, den = (_column(ok, k) for k in spec["ratio"])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = 100.0 * (num / den - 1.0)
+        finite = rel[np.isfinite(rel)]
+        if finite.size:
+            lines.append(
+                f"- {spec['ratio'][0]} exceeds {spec['ratio'][1]} by "
+                f"{finite.min():.3g} % .. {finite.max():.3g} % (the paper, Table III: "
+                f"{PAPER_EXCESS_PCT:+.1f} %)."
+            )
+    return "\n".join(lines) + "\n"
+
+
+def plot(rows: list[dict], spec: dict, out: Path, stem: str = "sweep") -> None:
+    """Curves y(x) (and the relative excess when a ratio is asked) as PNG and PDF."""
+    from vsaopt.figures import save
+
+    ok = [r for r in rows if r.get("status") == "ok"]
+    x = _column(ok, spec["x"])
+    n = 2 if spec.get("ratio") else 1
+    fig, axes = plt.subplots(n, 1, figsize=(6, 3.2 * n), sharex=True, squeeze=False)
+    ax = axes[0, 0]
+    for key in spec["y"]:
+        ax.plot(x, _column(ok, key), "o-", ms=3, label=key)
+    ax.set_ylabel("energy [J]")
+    ax.legend(fontsize=7)
+    ax.set_title(spec.get("title", stem))
+    ax.axhline(0, color="k", lw=0.5)
+    if spec.get("ratio"):
+        num, den = (_column(ok, k) for k in spec["ratio"])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = 100.0 * (num / den - 1.0)
+        axes[1, 0].plot(x, rel, "o-", ms=3, color="k")
+        axes[1, 0].axhline(
+            PAPER_EXCESS_PCT,
+            color="tab:red",
+            ls="--",
+            lw=0.8,
+            label=f"paper (Table III): {PAPER_EXCESS_PCT:+.1f} %",
+        )
+        axes[1, 0].set_ylabel(f"{spec['ratio'][0].split('.')[0]} excess [%]")
+        axes[1, 0].legend(fontsize=7)
+    axes[-1, 0].set_xlabel(spec["x"])
+    save(fig, out, stem)
+    if not all(math.isfinite(v) for v in x):
+        raise InputError(f"sweep report: column {spec['x']} has non-numeric values")
+
+
+def write_report(rows: list[dict], spec: dict, out: Path) -> str:
+    """Figure and finding.md into out; returns the finding text."""
+    text = finding(rows, spec)
+    plot(rows, spec, out)
+    (Path(out) / "finding.md").write_text(f"# {spec.get('title', 'Sweep')}\n\n{text}")
+    return text
