@@ -130,6 +130,7 @@ class OcpSpec:
     compression_bounds: tuple[float, float] | None = None
     motion: FreeMotionSpec | None = None
     net_form: str = "quadrature"
+    refine: int = 1
 
     def __post_init__(self) -> None:
         if self.net_form not in ("quadrature", "end-state"):
@@ -238,7 +239,8 @@ def build_problem(
         soft = [] if spec.motion is not None else list(traj.events.values())
         if not fixed:
             soft += list(profile.times[1:-1])
-        mesh = build_mesh(traj.t_start, traj.t_end, spec.n, hard=hard, soft=soft)
+        mesh = build_mesh(traj.t_start, traj.t_end, spec.n, hard=hard, soft=soft,
+                          refine=spec.refine)
     segs = _seg_data(traj, mesh, tr, model, profile)
     law, r = model.law, model.actuator.pulley_radius
     p_scale, e_scale = _power_scale(spec.design)

@@ -14,7 +14,9 @@ causes). Breakpoints are of two kinds:
   dropped, so that two nearly coincident events never make a micro-segment.
 
 Intervals are distributed over segments in proportion to their length, at least
-``min_intervals`` each, so the total is close to (not exactly) the requested n.
+``min_intervals`` each, so the total is close to (not exactly) the requested n; then
+every segment's count is multiplied by ``refine`` (exact halving of every interval, for
+mesh-convergence studies).
 """
 
 from __future__ import annotations
@@ -64,6 +66,7 @@ def build_mesh(
     soft: Iterable[float] = (),
     min_intervals: int = 1,
     merge_tol: float = 1e-9,
+    refine: int = 1,
 ) -> Mesh:
     """A mesh of about n intervals on [t_start, t_end] with nodes on every breakpoint."""
     if not t_end > t_start:
@@ -80,6 +83,6 @@ def build_mesh(
             cuts.sort()
     segs = []
     for a, b in zip(cuts[:-1], cuts[1:], strict=True):
-        m = max(min_intervals, int(round(n * (b - a) / span)))
+        m = refine * max(min_intervals, int(round(n * (b - a) / span)))
         segs.append(np.linspace(a, b, m + 1))
     return Mesh(tuple(segs), tuple(hard_pts))
