@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from vsaopt.errors import InputError
-from vsaopt.sweep import load_sweep, read_points, run_sweep
+from vsaopt.sweeps import load_sweep, read_points, run_sweep
 
 EXE = shutil.which("vsaopt", path=str(Path(sys.executable).parent)) or shutil.which("vsaopt")
 

@@ -106,7 +106,7 @@ def _cmd_show(args) -> int:
 
 def _cmd_solve(args) -> int:
     from vsaopt.problem import load_problem
-    from vsaopt.solve import solve_problem
+    from vsaopt.runner import solve_problem
 
     ov = _overrides(args.set)
     if args.trajectory:
@@ -124,7 +124,7 @@ def _cmd_solve(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from vsaopt.sweep import load_sweep, run_sweep, write_sweep_tables
+    from vsaopt.sweeps import load_sweep, run_sweep, write_sweep_tables
 
     if args.workers < 1:
         raise InputError("--workers must be an integer >= 1")

@@ -88,7 +88,7 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
         "one of baseline, optimal-stiffness, free-throw, sweep",
         _one_of("baseline", "optimal-stiffness", "free-throw", "sweep"),
         "baseline",
-        "what to solve (sweep files: see vsaopt.sweep)",
+        "what to solve (sweep files: see vsaopt.sweeps)",
     ),
     "extends": Field("a problem name", _str, None, "problem whose settings this one extends"),
     "model": {

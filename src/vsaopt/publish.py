@@ -15,7 +15,7 @@ import numpy as np
 
 from vsaopt import __version__
 from vsaopt.problem import load_problem
-from vsaopt.solve import solve_problem
+from vsaopt.runner import solve_problem
 from vsaopt.tables import to_markdown
 
 BEGIN, END = "<!-- BEGIN generated -->", "<!-- END generated -->"
@@ -101,7 +101,7 @@ def _sweeps(root: Path) -> list[tuple[str, str]]:
     import tomllib
 
     from vsaopt.problem import list_problems, problems_dir
-    from vsaopt.sweep import load_sweep, run_sweep, write_sweep_tables
+    from vsaopt.sweeps import load_sweep, run_sweep, write_sweep_tables
     from vsaopt.sweep_report import write_report
 
     done = []

@@ -208,7 +208,7 @@ def solve_point(name: str, settings: dict, warm: dict | None = None) -> dict:
     Runs in a worker process: rebuilds the problem from its resolved settings.
     """
     from vsaopt.problem import _check_consistency
-    from vsaopt.solve import solve_problem
+    from vsaopt.runner import solve_problem
 
     t0 = time.perf_counter()
     try:
