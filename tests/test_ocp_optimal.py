@@ -1,0 +1,148 @@
+"""Optimal stiffness OCPs: optimal <= baseline, independent re-evaluation, failures,
+warm start, losses, writer (issue 3, items 3, 4 and 7)."""
+
+import json
+from dataclasses import replace
+
+import pytest
+
+from vsaopt.errors import SolverFailed
+from vsaopt.evaluate import Model
+from vsaopt.ocp import (
+    ActuatorLosses,
+    MotorLosses,
+    OcpSpec,
+    StiffnessSpec,
+    build_problem,
+    run_optimal_stiffness,
+    solve,
+    write_optimal_stiffness,
+)
+
+N = 80  # small mesh: the suite stays fast; larger meshes live in tests/benchmarks
+
+
+@pytest.fixture(scope="module")
+def results(throw, profile):
+    return run_optimal_stiffness(throw, profile, Model(), designs=("antagonistic", "serial"),
+                                 objectives=("net", "positive", "absolute"), n=N)
+
+
+def test_all_solves_succeed(results):
+    assert len(results) == 6
+    for r in results:
+        assert r.success, (r.design, r.objective, r.status)
+        assert r.iterations > 0
+
+
+def test_optimal_not_worse_than_baseline(results):
+    for r in results:
+        # the Table I steps are outside the free problem's rate bound, so "<=" holds up to
+        # the discretisation error of the two OCPs (< 1e-3 relative at this mesh)
+        assert r.optimal_energy_J <= r.baseline_energy_J + 1e-3 * abs(r.baseline_energy_J), (
+            r.design, r.objective)
+
+
+def test_positive_and_absolute_strictly_improve(results):
+    for r in results:
+        if r.objective != "net":
+            # at least the Table I tuning work can be saved: several percent in both designs
+            assert r.saving_pct > 1.0, (r.design, r.objective, r.saving_pct)
+
+
+def test_independent_reevaluation_within_one_percent(results):
+    for r in results:
+        # issue's acceptance tolerance; observed <= 0.5 % at n = 80 (kinks of max() and
+        # the linear interpolation of k between collocation points)
+        assert abs(r.reevaluation_rel_diff) < 1e-2, (r.design, r.objective)
+
+
+def test_energy_balance_closes(results):
+    for r in results:
+        b = r.balance
+        # residual = discretisation error of the quadrature; < 0.5 % of the input work
+        assert abs(b["residual_J"]) < 5e-3 * max(abs(b["input_work_J"]), 1.0), (
+            r.design, r.objective, b)
+
+
+def test_net_is_end_state_degenerate(results):
+    """Under net only the end values of k matter: the optimum equals the end-state bound."""
+    for r in (x for x in results if x.objective == "net"):
+        k = r.optimal.histories["k"]
+        if r.design == "antagonistic":
+            # Table I already starts at k_min and ends at k_max: no net saving possible
+            assert k[0] == pytest.approx(124.0, rel=1e-6)
+            assert k[-1] == pytest.approx(549.0, rel=1e-6)
+            assert abs(r.saving_pct) < 0.1
+        else:
+            # the tuning spring returns its energy if k ends low: start high, end low
+            assert k[0] == pytest.approx(549.0, rel=1e-6)
+            assert k[-1] == pytest.approx(124.0, rel=1e-6)
+
+
+def test_infeasible_problem_reports_failure(throw, profile):
+    # the antagonistic springs deflect ~+-60 mm at Table I stiffness: confining them to the
+    # conical spring's 0..22.5 mm makes the tracked throw infeasible
+    spec = OcpSpec("antagonistic", "positive", "hermite-simpson", 30,
+                   stiffness=StiffnessSpec("free"), compression_bounds=(0.0, 22.5e-3))
+    built = build_problem(spec, throw, Model(), profile=profile)
+    res = solve(built, ipopt_options={"max_iter": 200})
+    assert not res.success
+    assert res.status != "Solve_Succeeded"
+    with pytest.raises(SolverFailed):
+        solve(built, ipopt_options={"max_iter": 200}, raise_on_failure=True)
+
+
+def test_warm_start_reduces_iterations(throw, profile):
+    spec = OcpSpec("serial", "positive", "hermite-simpson", 60, stiffness=StiffnessSpec("free"))
+    first = solve(build_problem(spec, throw, Model(), profile=profile))
+    nearby = replace(spec, stiffness=StiffnessSpec("free", k_max=540.0))
+    built = build_problem(nearby, throw, Model(), profile=profile)
+    cold = solve(built)
+    warm = solve(built, warm_start=first)
+    assert cold.success and warm.success
+    assert warm.iterations < cold.iterations
+    assert warm.energy_J == pytest.approx(cold.energy_J, rel=1e-6)  # same optimum
+
+
+def test_electrical_objective_and_losses(throw, profile):
+    base = OcpSpec("serial", "electrical", "hermite-simpson", 40, stiffness=StiffnessSpec("free"))
+    lossless = solve(build_problem(base, throw, Model(), profile=profile))
+    positive = solve(build_problem(replace(base, objective="positive"), throw, Model(),
+                                   profile=profile))
+    # zero losses and no regeneration: electrical energy is the positive mechanical work
+    assert lossless.energy_J == pytest.approx(positive.energy_J, rel=1e-6)
+    lossy = ActuatorLosses(MotorLosses(viscous=0.5, coulomb=0.2, coulomb_eps=0.05, copper=1e-4))
+    res = solve(build_problem(replace(base, losses=lossy), throw, Model(), profile=profile))
+    assert res.success
+    assert res.totals["losses_J"] > 0
+    assert res.energy_J > lossless.energy_J
+    # the balance includes the losses: residual is discretisation error only
+    assert abs(res.totals["balance"]["residual_J"]) < 1e-3 * res.energy_J
+    regen = ActuatorLosses(MotorLosses(regen_efficiency=1.0))
+    net_like = solve(build_problem(replace(base, losses=regen), throw, Model(), profile=profile))
+    # full regeneration, no losses: the electrical energy is the (end-state) net work
+    assert net_like.energy_J < lossless.energy_J
+
+
+def test_serial_input_drive_form(throw, profile):
+    model = Model(serial_drive="input")
+    spec = OcpSpec("serial", "positive", "hermite-simpson", 60)
+    res = solve(build_problem(spec, throw, model, profile=profile))
+    from vsaopt.evaluate import evaluate
+
+    ref = evaluate("serial", throw, profile, model, n=16001).totals["energy_positive_J"]
+    # baseline of the input form reproduces the closed form like the output form (0.1 %)
+    assert res.energy_J == pytest.approx(ref, rel=1e-3)
+
+
+def test_writer(results, tmp_path):
+    write_optimal_stiffness(results, tmp_path)
+    doc = json.loads((tmp_path / "results.json").read_text())
+    assert len(doc["results"]) == 6
+    keys = {"design", "objective", "baseline_energy_J", "optimal_energy_J", "status",
+            "iterations", "solve_time_s", "reevaluated_energy_J"}
+    for row in doc["results"]:
+        assert keys <= set(row)
+    assert (tmp_path / "table.md").exists() and (tmp_path / "table.csv").exists()
+    assert (tmp_path / "optimal_stiffness_antagonistic.png").stat().st_size > 0
