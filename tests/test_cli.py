@@ -41,6 +41,14 @@ def test_solve_writes_results_and_prints_json(baseline_run):
     for d in ("antagonistic", "serial"):
         assert {"energy_J", "link_work_J"} <= set(doc["designs"][d])
     assert "tuning_work_J" in doc["designs"]["serial"]
+    for d in ("antagonistic", "serial"):
+        des = doc["designs"][d]
+        assert des["ocp_status"] == "Solve_Succeeded"
+        assert isinstance(des["ocp_iterations"], int)
+        # the Ipopt baseline (Hermite-Simpson, 400 intervals) reproduces the closed form
+        # within 0.1 % (the target); measured ~1e-4 relative, the closed form's own
+        # trapezoidal error at 4001 nodes
+        assert des["ocp_energy_J"] == pytest.approx(des["energy_J"], rel=1e-3)
     out = cwd / "results" / "paper-baseline"
     for f in (
         "energy.md",

@@ -189,6 +189,14 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
             ["net", "positive", "absolute"],
             "energy conventions optimised",
         ),
+        "ipopt_max_iter": Field("an integer >= 0", _int(0), 3000, "Ipopt max_iter"),
+        "ipopt_tol": Field("a number > 0", _num(0.0), 1e-8, "Ipopt tol"),
+        "confirm_baseline": Field(
+            "true or false",
+            lambda v: isinstance(v, bool),
+            True,
+            "also solve the baseline as an OCP (ocp_energy_J, ocp_status, ocp_iterations)",
+        ),
         "losses": Field(
             "true or false",
             lambda v: isinstance(v, bool),

@@ -60,27 +60,28 @@ def stiffness_phases(result: BaselineResult) -> list[dict]:
     return rows
 
 
-def energy_rows(result: BaselineResult) -> list[dict]:
-    """Table III reproduced: energy per design next to the paper's value."""
+def energy_rows(result: BaselineResult, doc: dict | None = None) -> list[dict]:
+    """Table III reproduced: energy per design next to the paper's value (and the OCP's)."""
     rows = []
     for design, ev in result.evaluations.items():
         e = ev.totals["energy_J"]
         paper = TABLE_III_ENERGY[design]
-        role = (
-            "calibrated" if result.calibrated and result.spec.calibrate == design else "prediction"
-        )
-        rows.append(
-            {
-                "design": design,
-                "energy_J": e,
-                "paper_J": paper,
-                "relative_difference": (e - paper) / paper,
-                "role": role,
-                "link_work_J": ev.totals["link_work_J"],
-                "step_work_J": ev.totals["step_work_J"],
-                "stored_energy_end_J": ev.totals["stored_energy_end_J"],
-            }
-        )
+        calibrated = result.calibrated and result.spec.calibrate == design
+        row = {
+            "design": design,
+            "energy_J": e,
+            "paper_J": paper,
+            "relative_difference": (e - paper) / paper,
+            "role": "calibrated" if calibrated else "prediction",
+            "link_work_J": ev.totals["link_work_J"],
+            "step_work_J": ev.totals["step_work_J"],
+            "stored_energy_end_J": ev.totals["stored_energy_end_J"],
+        }
+        des = (doc or {}).get("designs", {}).get(design, {})
+        for k in ("ocp_energy_J", "ocp_status", "ocp_iterations"):
+            if k in des:
+                row[k] = des[k]
+        rows.append(row)
     return rows
 
 
@@ -191,7 +192,7 @@ def write_baseline(
     conv_rows, sens_rows = doc.get("conventions", []), doc.get("sensitivity", [])
 
     def writer(tmp: Path) -> None:
-        _write_tables(tmp, "energy", energy_rows(result))
+        _write_tables(tmp, "energy", energy_rows(result, doc))
         _write_tables(tmp, "stiffness", stiffness_phases(result))
         _write_tables(tmp, "conventions", conv_rows)
         if sens_rows:
@@ -222,13 +223,7 @@ def summary_text(result: BaselineResult, doc: dict) -> str:
             ["phase", "t_start_s", "t_end_s", "stiffness_Nm_per_rad", "paper_Nm_per_rad"],
         )
     )
-    rows = energy_rows(result)
-    for r in rows:
-        des = doc["designs"][r["design"]]
-        if "ocp_energy_J" in des:
-            r["ocp_energy_J"] = des["ocp_energy_J"]
-            r["ocp_status"] = des["ocp_status"]
-    lines.append(to_markdown(rows))
+    lines.append(to_markdown(energy_rows(result, doc)))
     for design, d in doc["designs"].items():
         if d["spring_range_violated"]:
             rng = d["spring_range"]
