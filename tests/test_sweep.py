@@ -136,7 +136,11 @@ def test_dask_local_cluster_equals_local(tmp_path):
         dask = run_sweep(sw, tmp_path / "dask", scheduler=cluster.scheduler_address, progress=False)
 
     def strip(rows):
-        return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
+        # wall-clock timings are the only fields allowed to differ
+        return [
+            {k: v for k, v in r.items() if k != "seconds" and not k.endswith("time_s")}
+            for r in rows
+        ]
 
     assert strip(dask) == strip(local)
 

@@ -416,7 +416,8 @@ def write_sweep_tables(rows: list[dict], out_dir: Path) -> None:
         return
     cols: list[str] = []
     for r in rows:
-        cols += [k for k in r if k not in cols and k != "seconds"]
+        # timings stay in points.jsonl; the tables hold only reproducible figures
+        cols += [k for k in r if k not in cols and k != "seconds" and not k.endswith("time_s")]
     out_dir = Path(out_dir)
     (out_dir / "table.csv").write_text(to_csv(rows, cols))
     (out_dir / "table.md").write_text(to_markdown(rows, cols))
