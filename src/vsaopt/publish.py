@@ -74,6 +74,42 @@ def _baseline_block(doc: dict) -> str:
     return "\n".join(lines)
 
 
+def _extra_blocks(results: Path) -> str:
+    """Spring-law comparison and sweep findings, read back from the files just written."""
+    import csv
+
+    parts = []
+    energies = results / "spring" / "energies.csv"
+    if energies.is_file():
+        with energies.open(newline="") as fh:
+            rows = [
+                {
+                    "spring law": r["law"],
+                    "design": r["design"],
+                    "energy [J]": float(r["energy_J"]),
+                    "stored at end [J]": float(r["stored_energy_end_J"]),
+                }
+                for r in csv.DictReader(fh)
+            ]
+        parts += [
+            "",
+            "Paper's spring law vs the consistent law (dF/dx = k(x), "
+            "[results/spring/](results/spring/README.md)), same throw:",
+            "",
+            to_markdown(rows),
+        ]
+    for f in sorted((results / "sweeps").glob("*/finding.md")):
+        text = f.read_text().split("\n", 2)
+        title = text[0].lstrip("# ").strip()
+        parts += [
+            "",
+            f"**{title}** ([{f.parent.name}](results/sweeps/{f.parent.name}/)):",
+            "",
+            text[2].strip() if len(text) > 2 else "",
+        ]
+    return "\n".join(parts)
+
+
 def _replace_block(readme: Path, block: str) -> None:
     text = readme.read_text()
     if BEGIN not in text or END not in text:
@@ -101,8 +137,8 @@ def _sweeps(root: Path) -> list[tuple[str, str]]:
     import tomllib
 
     from vsaopt.problem import list_problems, problems_dir
-    from vsaopt.sweeps import load_sweep, run_sweep, write_sweep_tables
     from vsaopt.sweep_report import write_report
+    from vsaopt.sweeps import load_sweep, run_sweep, write_sweep_tables
 
     done = []
     for name in list_problems():
@@ -176,5 +212,5 @@ def _publish(root: Path, *, figures: bool) -> list[str]:
     (results / "README.md").write_text("\n".join(index) + "\n")
     readme = root / "README.md"
     if readme.is_file():
-        _replace_block(readme, _baseline_block(doc))
+        _replace_block(readme, _baseline_block(doc) + _extra_blocks(results))
     return written
