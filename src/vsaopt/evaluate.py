@@ -231,7 +231,8 @@ def _history(t, th, om, al, j, k, inc, link, jumps) -> dict:
     dt = np.diff(t)
     smooth = np.where(dt > 0, sum(inc.values()) / np.where(dt > 0, dt, 1.0), 0.0)
     power = np.concatenate([smooth, [smooth[-1]]])
-    power[jumps + 1] = smooth[np.minimum(jumps + 1, smooth.size - 1)]
+    # node j ends a segment (interval j is the jump): it keeps the left interval's power
+    power[jumps] = smooth[np.maximum(jumps - 1, 0)]
     return {
         "t": t,
         "theta": th,
