@@ -97,8 +97,30 @@ def _cmd_list() -> int:
 
 
 def _cmd_show(args) -> int:
-    from vsaopt.problem import load_problem
+    import tomllib
 
+    from vsaopt.problem import load_problem, resolve_path
+
+    path = resolve_path(args.problem)
+    try:
+        kind = tomllib.loads(path.read_text(encoding="utf-8")).get("kind")
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        kind = None
+    if kind == "sweep":
+        from vsaopt.sweeps import load_sweep
+
+        sw = load_sweep(str(path))
+        doc = {
+            "name": sw.name,
+            "problem": sw.base,
+            "warm_start": sw.warm_start,
+            "points": [
+                {"index": p.index, "point_id": p.point_id, "overrides": p.overrides}
+                for p in sw.points
+            ],
+        }
+        print(json.dumps(doc, indent=2))
+        return 0
     prob = load_problem(args.problem, _overrides(args.set))
     print(json.dumps(prob.settings, indent=2))
     return 0

@@ -342,6 +342,19 @@ def _check_consistency(s: dict, where: str) -> None:
                 f"{where}: throw.stiffness {k:g} Nm/rad needs a spring preload of {x * 1e3:.2f} mm "
                 f"(eq. 19), outside the spring's range 0..{sp['max_compression'] * 1e3:g} mm"
             )
+    csv = s["trajectory"]["csv"]
+    if csv:
+        from vsaopt.trajectory import read_csv
+
+        t, _ = read_csv(csv)
+        if not t[0] < th["t_release"] < t[-1]:
+            raise InputError(
+                f"{csv}: release time {th['t_release']} s must lie inside the trajectory "
+                f"[{t[0]:g}, {t[-1]:g}] s"
+            )
+        need = 2 * s["trajectory"]["half_window"] + 1
+        if t.size < need:
+            raise InputError(f"{csv}: need at least {need} rows for derivatives, found {t.size}")
     if th["release_speed"] == "calibrate" and s["calibration"]["design"] == "none":
         raise InputError(
             f'{where}: throw.release_speed is "calibrate" but calibration.design '
