@@ -52,6 +52,10 @@ def test_extends_merges_key_by_key(tmp_path):
 
 def test_csv_path_is_relative_to_the_problem_file(tmp_path):
     (tmp_path / "sub").mkdir()
+    t = [i * 0.01 for i in range(31)]
+    (tmp_path / "sub" / "throw.csv").write_text(
+        "t_s,theta_rad\n" + "".join(f"{x},{x * x}\n" for x in t)
+    )
     p = _write(tmp_path / "sub", '[trajectory]\ncsv = "throw.csv"\n')
     assert load_problem(str(p)).settings["trajectory"]["csv"] == str(tmp_path / "sub" / "throw.csv")
 
@@ -76,6 +80,7 @@ def test_csv_path_is_relative_to_the_problem_file(tmp_path):
         ("this is = not toml = \n", "not valid TOML"),
         ('[calibration]\ndesign = "none"\n', 'release_speed is "calibrate"'),
         ('[trajectory]\ncsv = "a\\u0000b"\n', "trajectory.csv must be a path"),
+        ('[trajectory]\ncsv = "missing.csv"\n', "trajectory file not found"),
     ],
 )
 def test_validation_errors_are_one_line_and_name_the_field(tmp_path, text, needle):
