@@ -138,3 +138,54 @@ def test_list_and_show(tmp_path):
     proc = run("show", "paper-baseline", cwd=tmp_path)
     assert proc.returncode == 0
     assert json.loads(proc.stdout)["model"]["tuning_work_convention"] == "exact"
+
+
+def test_optimal_stiffness_json_contract(tmp_path):
+    proc = run(
+        "solve",
+        "optimal-stiffness",
+        "--set",
+        "ocp.intervals=40",
+        "--json",
+        "--out",
+        "o",
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert len(doc["results"]) == 6
+    keys = {
+        "design",
+        "objective",
+        "baseline_energy_J",
+        "optimal_energy_J",
+        "status",
+        "iterations",
+        "solve_time_s",
+        "reevaluated_energy_J",
+    }
+    for r in doc["results"]:
+        assert keys <= set(r)
+        assert r["status"] == "Solve_Succeeded"
+        # a free stiffness can always reproduce the Table I one up to the rate bound:
+        # optimal <= baseline up to the two OCPs' discretisation (0.1 % here)
+        assert r["optimal_energy_J"] <= r["baseline_energy_J"] + 1e-3 * abs(r["baseline_energy_J"])
+    assert (tmp_path / "o" / "results.json").is_file()
+
+
+def test_solver_failure_exit_1_nothing_written(tmp_path):
+    proc = run(
+        "solve",
+        "optimal-stiffness",
+        "--set",
+        "ocp.intervals=40",
+        "--set",
+        "ocp.ipopt_max_iter=3",
+        "--out",
+        "o",
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 1
+    assert "Maximum_Iterations_Exceeded" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()

@@ -80,6 +80,7 @@ def _list_of(names: tuple[str, ...]):
 
 
 POS = "a number > 0"
+NONNEG = "a number >= 0"
 DESIGN_NAMES = ("antagonistic", "serial")
 SCHEMA: dict[str, dict[str, Field] | Field] = {
     "name": Field("a string", _str, "", "problem name (defaults to the file name)"),
@@ -169,6 +170,57 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
     "evaluation": {
         "grid_points": Field("an integer >= 101", _int(101), 4001, "closed-form grid size"),
     },
+    "stiffness": {
+        "k_min": Field(f"{POS} [Nm/rad]", _num(0.0), 124.0, "lower bound of the free stiffness"),
+        "k_max": Field(f"{POS} [Nm/rad]", _num(0.0), 549.0, "upper bound of the free stiffness"),
+        "rate_max": Field(f"{POS} [Nm/rad/s]", _num(0.0), 5e4, "bound on |dk/dt|"),
+    },
+    "losses": {
+        "viscous_linear": Field(
+            NONNEG + " [N s/m]",
+            _num(0.0, strict=False),
+            0.0,
+            "viscous damping of linear drives (q1, q2, serial preload)",
+        ),
+        "viscous_rotary": Field(
+            NONNEG + " [Nm s/rad]",
+            _num(0.0, strict=False),
+            0.0,
+            "viscous damping of the serial output drive",
+        ),
+        "coulomb_linear": Field(
+            NONNEG + " [N]",
+            _num(0.0, strict=False),
+            0.0,
+            "Coulomb friction of linear drives (smoothed)",
+        ),
+        "coulomb_rotary": Field(
+            NONNEG + " [Nm]",
+            _num(0.0, strict=False),
+            0.0,
+            "Coulomb friction of the serial output drive (smoothed)",
+        ),
+        "coulomb_eps_linear": Field(f"{POS} [m/s]", _num(0.0), 1e-3, "friction smoothing"),
+        "coulomb_eps_rotary": Field(f"{POS} [rad/s]", _num(0.0), 1e-2, "friction smoothing"),
+        "copper_linear": Field(
+            NONNEG + " [W/N^2]",
+            _num(0.0, strict=False),
+            0.0,
+            "copper loss coefficient R/(k_t G)^2 of linear drives",
+        ),
+        "copper_rotary": Field(
+            NONNEG + " [W/(Nm)^2]",
+            _num(0.0, strict=False),
+            0.0,
+            "copper loss coefficient of the serial output drive",
+        ),
+        "regen_efficiency": Field(
+            "a number in [0, 1]",
+            _num(0.0, 1.0, strict=False),
+            0.0,
+            "share of negative electrical power recovered",
+        ),
+    },
     "ocp": {
         "transcription": Field(
             "one of trapezoidal, hermite-simpson",
@@ -196,12 +248,6 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
             lambda v: isinstance(v, bool),
             True,
             "also solve the baseline as an OCP (ocp_energy_J, ocp_status, ocp_iterations)",
-        ),
-        "losses": Field(
-            "true or false",
-            lambda v: isinstance(v, bool),
-            False,
-            "include motor losses (vsaopt.ocp.losses defaults)",
         ),
     },
 }
@@ -355,6 +401,16 @@ def _check_consistency(s: dict, where: str) -> None:
         need = 2 * s["trajectory"]["half_window"] + 1
         if t.size < need:
             raise InputError(f"{csv}: need at least {need} rows for derivatives, found {t.size}")
+    st = s["stiffness"]
+    if not st["k_min"] < st["k_max"]:
+        raise InputError(f"{where}: stiffness.k_min must be < stiffness.k_max [Nm/rad]")
+    for name in ("k_min", "k_max"):
+        x = (st[name] / (2 * r * r) - sp["k_offset"]) / sp["k_rate"]
+        if not 0 < x <= sp["max_compression"] * (1 + 1e-9):
+            raise InputError(
+                f"{where}: stiffness.{name} = {st[name]:g} Nm/rad needs a preload of "
+                f"{x * 1e3:.2f} mm (eq. 19), outside 0..{sp['max_compression'] * 1e3:g} mm"
+            )
     if th["release_speed"] == "calibrate" and s["calibration"]["design"] == "none":
         raise InputError(
             f'{where}: throw.release_speed is "calibrate" but calibration.design '
