@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -63,6 +64,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     s.add_argument("--resume", action="store_true", help="compute only the missing points")
     s.add_argument("--no-warm-start", action="store_true", help="solve every point cold")
+    s.add_argument(
+        "--measure-throughput",
+        action="store_true",
+        help="also time the sweep with 1 and 2 workers, warm and cold (throughput.md/csv)",
+    )
     s.add_argument("--out", metavar="DIR", help="output directory (default results/sweeps/NAME)")
     s = sub.add_parser("table", help="print a result directory's table")
     s.add_argument("dir", help="a sweep directory (points.jsonl) or a solve directory")
@@ -165,6 +171,18 @@ def _cmd_sweep(args) -> int:
         from vsaopt.sweep_report import write_report
 
         print(write_report(rows, sw.report, out), end="")
+    if args.measure_throughput:
+        from vsaopt.sweeps import measure_throughput
+        from vsaopt.tables import to_csv, to_markdown
+
+        tp = measure_throughput(sw, out)
+        (out / "throughput.md").write_text(
+            f"# Throughput of `vsaopt sweep {sw.name}`\n\n"
+            f"{len(sw.points)} points; measured on {os.cpu_count()} cores by "
+            f"`vsaopt sweep {sw.name} --measure-throughput`.\n\n" + to_markdown(tp)
+        )
+        (out / "throughput.csv").write_text(to_csv(tp))
+        print(to_markdown(tp), end="")
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{len(rows)} points in {out}/ ({len(failed)} failed)")
     return 1 if failed else 0

@@ -208,13 +208,14 @@ def solve_point(name: str, settings: dict, warm: dict | None = None) -> dict:
     Runs in a worker process: rebuilds the problem from its resolved settings.
     """
     from vsaopt.problem import _check_consistency
-    from vsaopt.runner import solve_problem
+    from vsaopt.runner import solve_problem_full
 
     t0 = time.perf_counter()
     try:
         _check_consistency(settings, name)
-        doc, _ = solve_problem(Problem(name, None, settings), None, figures=False, warm_start=warm)
-        status, warm_out, row = "ok", doc.get("warm_start"), _flatten(doc)
+        prob = Problem(name, None, settings)
+        doc, _, warm_out = solve_problem_full(prob, None, figures=False, warm_start=warm)
+        status, row = "ok", _flatten(doc)
     except SolverFailed as exc:
         status, warm_out, row = f"solver-failed: {exc}", None, {}
     except VsaoptError as exc:
@@ -422,3 +423,47 @@ def write_sweep_tables(rows: list[dict], out_dir: Path) -> None:
     (out_dir / "table.csv").write_text(to_csv(rows, cols))
     (out_dir / "table.md").write_text(to_markdown(rows, cols))
     (out_dir / "table.tex").write_text(to_latex(rows, cols))
+
+
+def measure_throughput(
+    sweep: Sweep,
+    out_dir: Path,
+    *,
+    configs: tuple[tuple[int, bool], ...] = ((1, False), (1, True), (2, False), (2, True)),
+) -> list[dict]:
+    """Points per second and Ipopt iterations for (workers, warm start) configurations.
+
+    Each configuration solves the whole sweep afresh in a scratch directory under out_dir;
+    iterations are summed over every ``*.iterations`` column of the points.
+    """
+    import shutil
+
+    rows = []
+    for workers, warm in configs:
+        scratch = Path(out_dir) / f".throughput-{workers}-{int(warm)}"
+        shutil.rmtree(scratch, ignore_errors=True)
+        t0 = time.perf_counter()
+        table = run_sweep(sweep, scratch, workers=workers, warm_start=warm, progress=False)
+        wall = time.perf_counter() - t0
+        ok = [r for r in table if r["status"] == "ok"]
+        iters = sum(
+            int(v) for r in ok for k, v in r.items() if k.endswith(".iterations") and v is not None
+        )
+        rows.append(
+            {
+                "workers": workers,
+                "warm_start": warm,
+                "points": len(table),
+                "solved": len(ok),
+                "wall_time_s": wall,
+                "points_per_s": len(table) / wall,
+                "ipopt_iterations": iters,
+                "iterations_per_point": iters / max(len(ok), 1),
+            }
+        )
+        shutil.rmtree(scratch, ignore_errors=True)
+    base = rows[0]
+    for r in rows:
+        r["speedup_vs_1_worker_cold"] = r["points_per_s"] / base["points_per_s"]
+        r["iterations_vs_cold"] = r["ipopt_iterations"] / max(base["ipopt_iterations"], 1)
+    return rows
