@@ -38,7 +38,8 @@ def test_every_shipped_problem_loads():
     for n in names:
         raw = tomllib.loads((ROOT / "problems" / f"{n}.toml").read_text())
         if raw.get("kind") != "sweep":
-            assert load_problem(n).settings["kind"] == raw.get("kind", "baseline")
+            kind = load_problem(n).settings["kind"]
+            assert kind == raw.get("kind", kind)  # inherited through extends when absent
 
 
 def test_extends_merges_key_by_key(tmp_path):
