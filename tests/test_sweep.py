@@ -168,3 +168,52 @@ def test_cli_sweep_and_table(tmp_path):
         assert needle in t.stdout
     rows = [json.loads(x) for x in (tmp_path / "o" / "points.jsonl").read_text().splitlines()]
     assert len(rows) == 6
+
+
+def test_killed_worker_then_resume(tmp_path):
+    psutil = pytest.importorskip("psutil")
+    body = """
+[sweep]
+problem = "paper-baseline"
+fix_calibration = true
+[sweep.grid]
+"body.m_ball" = {start = 0.0, stop = 0.5, num = 16}
+[sweep.set]
+"evaluation.grid_points" = 20001
+"""
+    f = _sweep_file(tmp_path, body)
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [EXE, "sweep", str(f), "--out", str(out), "--workers", "2"],
+        cwd=tmp_path,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.time() + 120
+    while time.time() < deadline and len(read_points(out)) < 2:
+        time.sleep(0.05)
+    kids = [
+        c
+        for c in psutil.Process(proc.pid).children(recursive=True)
+        if "resource_tracker" not in " ".join(c.cmdline())
+    ]
+    assert kids, "the sweep must run worker processes"
+    kids[-1].kill()
+    _, err = proc.communicate(timeout=300)
+    partial = len(read_points(out))
+    assert partial < 16, "the kill must land mid-sweep for this test to mean anything"
+    assert proc.returncode == 1
+    assert "rerun with --resume" in err
+    assert "Traceback" not in err
+    res = subprocess.run(
+        [EXE, "sweep", str(f), "--out", str(out), "--resume"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.returncode == 0, res.stderr
+    ids = [r["point_id"] for r in read_points(out)]
+    assert sorted(ids) == sorted({p.point_id for p in load_sweep(str(f)).points})
+    assert len(ids) == len(set(ids)) == 16

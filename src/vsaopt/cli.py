@@ -12,7 +12,7 @@ import os
 import sys
 from pathlib import Path
 
-from vsaopt.errors import InputError, SolverFailed
+from vsaopt.errors import InputError, SolverFailed, SweepInterrupted
 
 
 class _Parser(argparse.ArgumentParser):
@@ -220,6 +220,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except SolverFailed as exc:
         print(f"vsaopt: solver failed: {exc}", file=sys.stderr)
+        return 1
+    except SweepInterrupted as exc:
+        print(f"vsaopt: sweep interrupted: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("vsaopt: interrupted", file=sys.stderr)

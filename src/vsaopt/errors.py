@@ -11,3 +11,7 @@ class InputError(VsaoptError, ValueError):
 
 class SolverFailed(VsaoptError, RuntimeError):
     """The NLP solver did not report success: exit code 1."""
+
+
+class SweepInterrupted(VsaoptError, RuntimeError):
+    """A sweep stopped before its end (a worker died); finished points are kept: exit 1."""

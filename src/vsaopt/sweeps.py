@@ -37,7 +37,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from vsaopt.errors import InputError, SolverFailed, VsaoptError
+from vsaopt.errors import InputError, SolverFailed, SweepInterrupted, VsaoptError
 from vsaopt.problem import Problem, _merge, _validate, load_problem, resolve_path
 
 SWEEP_KEYS = ("problem", "fix_calibration", "warm_start", "grid", "zip", "set", "lanes", "report")
@@ -331,21 +331,37 @@ def run_sweep(
 
 
 def _run_local(workers, name, lanes, warm, record) -> None:
+    """Lanes on local worker processes; Ctrl-C or a dead worker stops after finished points."""
     import multiprocessing as mp
+    from concurrent.futures.process import BrokenProcessPool
 
     ctx = mp.get_context("spawn")
+    stop = threading.Event()
     with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
 
         def lane_runner(lane):
             prev = None
             for pt in lane:
+                if stop.is_set():
+                    return
                 res = pool.submit(solve_point, name, pt.settings, prev if warm else None).result()
                 record(pt, res)
                 prev = res["warm"]
 
         with cf.ThreadPoolExecutor(max_workers=len(lanes) or 1) as threads:
-            for f in [threads.submit(lane_runner, lane) for lane in lanes]:
-                f.result()
+            futures = [threads.submit(lane_runner, lane) for lane in lanes]
+            try:
+                for f in futures:
+                    f.result()
+            except BrokenProcessPool:
+                stop.set()
+                raise SweepInterrupted(
+                    "a worker process died; finished points are kept, rerun with --resume"
+                ) from None
+            except KeyboardInterrupt:
+                stop.set()
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise
 
 
 def _run_dask(address, name, lanes, warm, record) -> None:
