@@ -100,7 +100,8 @@ def test_warm_start_reduces_iterations(throw, profile):
     built = build_problem(nearby, throw, Model(), profile=profile)
     cold = solve(built)
     warm = solve(built, warm_start=first)
-    assert cold.success and warm.success
+    assert cold.success
+    assert warm.success
     assert warm.iterations < cold.iterations
     assert warm.energy_J == pytest.approx(cold.energy_J, rel=1e-6)  # same optimum
 
@@ -144,5 +145,6 @@ def test_writer(results, tmp_path):
             "iterations", "solve_time_s", "reevaluated_energy_J"}
     for row in doc["results"]:
         assert keys <= set(row)
-    assert (tmp_path / "table.md").exists() and (tmp_path / "table.csv").exists()
+    assert (tmp_path / "table.md").exists()
+    assert (tmp_path / "table.csv").exists()
     assert (tmp_path / "optimal_stiffness_antagonistic.png").stat().st_size > 0

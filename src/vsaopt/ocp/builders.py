@@ -131,8 +131,11 @@ class OcpSpec:
     motion: FreeMotionSpec | None = None
     net_form: str = "quadrature"
     refine: int = 1
+    drives: str = "constraints"
 
     def __post_init__(self) -> None:
+        if self.drives not in ("constraints", "eliminated"):
+            raise ValueError("drives must be 'constraints' or 'eliminated'")
         if self.net_form not in ("quadrature", "end-state"):
             raise ValueError("net_form must be 'quadrature' or 'end-state'")
         if self.design not in DESIGNS:
@@ -294,12 +297,16 @@ def build_problem(
         torque_guess = jj * sd["theta_dd"]
         kg = np.clip(sd["k"], spec.stiffness.k_min, spec.stiffness.k_max) if not fixed else sd["k"]
         drives = {}
-        if spec.design == "antagonistic":
+        elim = spec.drives == "eliminated"
+        if spec.design == "antagonistic" and elim:
+            q1, q2 = ant.drive_positions(th, al, k, jj, law, r)  # eqs. (8), (9)
+        elif spec.design == "antagonistic":
             q1g, q2g = ant.drive_positions(sd["theta"], sd["theta_dd"], kg, jj, law, r)
             q1 = nlp.var(f"q1_{si}", npt, scale=1e-3, x0=q1g)
             q2 = nlp.var(f"q2_{si}", npt, scale=1e-3, x0=q2g)
             nlp.con(ant.link_residual(th, al, q1, q2, jj, law, r), scale=100.0)  # eq. (7)
             nlp.con(ant.torsional_stiffness(q1, q2, law, r) - k, scale=100.0)  # eq. (6)
+        if spec.design == "antagonistic":
             f1, f2 = ant.forces(th, q1, q2, law, r)
             drives = {"q1": (q1, f1), "q2": (q2, f2)}
             x1, x2 = ant.compressions(th, q1, q2, r)
@@ -312,11 +319,23 @@ def build_problem(
             out("torque", ant.joint_torque(th, q1, q2, law, r))
         else:
             lo, hi = spec.compression_bounds or (0.0, law.max_compression)
-            x = nlp.var(f"x{si}", npt, scale=1e-3, lb=lo, ub=hi, x0=ser.preload(kg, law, r))
-            nlp.con(ser.torsional_stiffness(x, law, r) - k, scale=100.0)  # eq. (15)
+            if elim:
+                x = ser.preload(k, law, r)  # eq. (19)
+                st = spec.stiffness
+                implied = lo <= ser.preload(st.k_min, law, r) and ser.preload(
+                    st.k_max, law, r) <= hi  # eq. (19) is monotone in k
+                if not fixed and not implied:
+                    nlp.con(x, scale=1e-3, lb=lo, ub=hi)
+            else:
+                x = nlp.var(f"x{si}", npt, scale=1e-3, lb=lo, ub=hi,
+                            x0=ser.preload(kg, law, r))
+                nlp.con(ser.torsional_stiffness(x, law, r) - k, scale=100.0)  # eq. (15)
             torque = ser.drive_torque(al, jj)  # eq. (12)
             drives["tune"] = (x, ser.tuning_force(x, law))  # eqs. (13), (23)
-            if model.serial_drive == "input":
+            if model.serial_drive == "input" and elim:
+                th_in = ser.input_angle(th, torque, k)
+                drives["drive"] = (th_in, torque)
+            elif model.serial_drive == "input":
                 th_in = nlp.var(f"theta_in{si}", npt, scale=1.0,
                                 x0=ser.input_angle(sd["theta"], torque_guess, kg))
                 nlp.con(k * (th_in - th) - torque, scale=100.0)  # eq. (10)
@@ -420,9 +439,19 @@ def _rate_integral(tr: Transcription, ur, h):
 
 
 def _objective_terms(nlp: _Nlp, objective, p_mech, pe, ml, h, tr, p_scale, tag):
-    """The objective's integral over one segment and drive, with its slacks."""
+    """The objective's integral over one segment and drive, with its slacks.
+
+    A power that is data (the serial 'output' drive along an imposed motion) needs no
+    slack: its positive part is computed numerically.
+    """
     if objective == "net":
         return ca.sum1(tr.weighted(p_mech, h))
+    if all(isinstance(p, ca.DM) for p in [*p_mech, *pe]):
+        eta = ml.regen_efficiency
+        pos = {"positive": [ca.fmax(p, 0) for p in p_mech],
+               "absolute": [ca.fabs(p) for p in p_mech],
+               "electrical": [(1 - eta) * ca.fmax(p, 0) + eta * p for p in pe]}[objective]
+        return ca.sum1(tr.weighted(pos, h))
     m = h.numel()
     if objective == "positive":
         s = [nlp.var(f"{tag}_{j}", m, scale=p_scale, lb=0.0, x0=0.0) for j in range(len(p_mech))]
@@ -448,6 +477,11 @@ def _jump_objective(nlp: _Nlp, objective, w, ml, e_scale, tag):
     """A jump's work under the objective (instantaneous: no friction or copper loss)."""
     if objective == "net":
         return w
+    if isinstance(w, (ca.DM, float, int)):
+        w = float(w)
+        eta = ml.regen_efficiency
+        return {"positive": max(w, 0.0), "absolute": abs(w),
+                "electrical": (1 - eta) * max(w, 0.0) + eta * w}[objective]
     if objective == "absolute":
         sp = nlp.var(f"{tag}_p", 1, scale=e_scale, lb=0.0)
         sn = nlp.var(f"{tag}_n", 1, scale=e_scale, lb=0.0)

@@ -117,8 +117,14 @@ def run_one(
     reevaluate_factor: int = 8,
     warm_start: OcpResult | None = None,
     end_state_net: bool = True,
+    drives: str = "eliminated",
 ) -> OptimalResult:
-    """Baseline OCP, optimal OCP and re-evaluation for one design x objective."""
+    """Baseline OCP, optimal OCP and re-evaluation for one design x objective.
+
+    The baseline OCP keeps the drive positions as NLP variables with eqs. (6)-(7) (or
+    (15), (10)) as constraints; the optimal OCP by default eliminates them with the
+    closed-form eqs. (8)-(9) / (19) (``drives='eliminated'``), which halves its size.
+    """
     st = stiffness or StiffnessSpec(mode="free")
     st = replace(st, mode="free")
     base_spec = OcpSpec(design, objective, transcription, n, losses=losses)
@@ -127,7 +133,7 @@ def run_one(
     conservative = design == "antagonistic" or model.serial_drive == "output"
     net_form = "end-state" if (objective == "net" and conservative and end_state_net) else (
         "quadrature")
-    spec = replace(base_spec, stiffness=st, net_form=net_form)
+    spec = replace(base_spec, stiffness=st, net_form=net_form, drives=drives)
     opt = solve(build_problem(spec, traj, model, profile=profile), ipopt_options=ipopt_options,
                 jit=jit, warm_start=warm_start)
     closed = evaluate(design, traj, profile, model, n=max(4001, reevaluate_factor * n + 1))
@@ -206,8 +212,10 @@ def _plot(results: list[OptimalResult], profile: StiffnessProfile, out_dir: Path
     import matplotlib.pyplot as plt
 
     files = []
-    for design in sorted({r.design for r in results}):
-        rs = [r for r in results if r.design == design]
+    groups = sorted({(r.design, r.serial_drive if r.design == "serial" else "") for r in results})
+    for design, drive in groups:
+        rs = [r for r in results if r.design == design
+              and (r.serial_drive if design == "serial" else "") == drive]
         fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
         tt = np.linspace(profile.times[0], profile.times[-1], 2001)
         ax1.plot(tt, profile.value(tt), "k--", lw=1.5, label="Table I (3 phases)")
@@ -223,11 +231,12 @@ def _plot(results: list[OptimalResult], profile: StiffnessProfile, out_dir: Path
         ax1.set_ylabel("k_tors [Nm/rad]")
         ax2.set_ylabel("total drive power [kW]")
         ax2.set_xlabel("t [s]")
-        ax1.set_title(f"{design}: optimal stiffness (trajectory imposed)")
+        label = f"{design}, {drive} drive power" if drive else design
+        ax1.set_title(f"{label}: optimal stiffness (trajectory imposed)")
         ax1.legend(fontsize=8)
         ax2.legend(fontsize=8)
         fig.tight_layout()
-        fname = f"optimal_stiffness_{design}.png"
+        fname = f"optimal_stiffness_{design}{'_input' if drive == 'input' else ''}.png"
         fig.savefig(out_dir / fname, dpi=120)
         plt.close(fig)
         files.append(fname)
@@ -269,3 +278,138 @@ def _json_default(o):
     if isinstance(o, np.ndarray):
         return o.tolist()
     raise TypeError(type(o).__name__)
+
+
+def baseline_agreement(traj, profile, model: Model, *, n_hs: int = 200, n_trap: int = 1600,
+                       objectives=("net", "positive", "absolute"),
+                       designs=("antagonistic", "serial")) -> list[dict]:
+    """Baseline OCP (Ipopt) vs the closed form at n = 64001, per design x objective x
+    transcription (issue 3, item 2)."""
+    from vsaopt.ocp import solve_baseline_ocp
+
+    rows = []
+    for d in designs:
+        ref = evaluate(d, traj, profile, model, n=64001).totals
+        for o in objectives:
+            for tr, n in (("hermite-simpson", n_hs), ("trapezoidal", n_trap)):
+                r = solve_baseline_ocp(d, traj, profile, model, objective=o, transcription=tr,
+                                       n=n)
+                e = ref[f"energy_{o}_J"]
+                rows.append({"design": d, "serial_drive": model.serial_drive if d == "serial"
+                             else None, "objective": o, "transcription": tr,
+                             "n_intervals": r.n, "closed_form_J": e, "ocp_J": r.energy_J,
+                             "rel_diff": (r.energy_J - e) / abs(e), "status": r.status,
+                             "iterations": r.iterations, "solve_time_s": r.solve_time_s,
+                             "balance_residual_J": r.totals["balance"]["residual_J"]})
+    return rows
+
+
+def convergence_study(traj, profile, model: Model, *, levels: int = 5,
+                      objectives=("net", "positive"),
+                      designs=("antagonistic", "serial")) -> list[dict]:
+    """Energies on meshes halved per level and the observed orders (self-convergence,
+    log2 |E_l - E_l+1| / |E_l+1 - E_l+2|, and against the closed form at n = 64001)."""
+    rows = []
+    for d in designs:
+        ref = evaluate(d, traj, profile, model, n=64001).totals
+        for o in objectives:
+            for tr, n0 in (("trapezoidal", 50), ("hermite-simpson", 25)):
+                es, ns = [], []
+                for lev in range(levels):
+                    spec = OcpSpec(d, o, tr, n0, refine=2**lev)
+                    r = solve(build_problem(spec, traj, model, profile=profile))
+                    es.append(r.energy_J)
+                    ns.append(r.n)
+                diffs = np.abs(np.diff(es))
+                self_p = [None, None] + [float(np.log2(diffs[i] / diffs[i + 1]))
+                                         if diffs[i + 1] > 0 else None
+                                         for i in range(len(diffs) - 1)]
+                err = [abs(e - ref[f"energy_{o}_J"]) for e in es]
+                ref_p = [None] + [float(np.log2(err[i] / err[i + 1])) if err[i + 1] > 0 else None
+                                  for i in range(len(err) - 1)]
+                for i in range(levels):
+                    rows.append({"design": d, "objective": o, "transcription": tr,
+                                 "n_intervals": ns[i], "energy_J": es[i],
+                                 "error_vs_closed_form_J": err[i],
+                                 "order_vs_closed_form": ref_p[i],
+                                 "self_convergence_order": self_p[i]})
+    return rows
+
+
+def _rows_md(rows: list[dict], cols: list[str]) -> str:
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for r in rows:
+        cells = []
+        for c in cols:
+            v = r.get(c)
+            if isinstance(v, float):
+                cells.append(f"{v:.3e}" if (c.startswith(("rel", "error", "balance"))) else
+                             (f"{v:.2f}" if "order" in c else f"{v:.6g}"))
+            else:
+                cells.append("-" if v is None else str(v))
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _write_rows(rows: list[dict], out: Path, name: str, title: str, notes: str = "") -> None:
+    cols = list(rows[0])
+    with (out / f"{name}.csv").open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols)
+        w.writeheader()
+        w.writerows(rows)
+    (out / f"{name}.md").write_text(f"# {title}\n\n{notes}\n\n" + _rows_md(rows, cols))
+
+
+def main(argv=None) -> int:
+    """python -m vsaopt.ocp.optimal [--out DIR] [--n N]: publish results/optimal-stiffness."""
+    import argparse
+    import platform
+
+    from vsaopt.baseline import calibrate_release_speed
+    from vsaopt.stiffness import identify_stiffness
+    from vsaopt.throw import ThrowParams, reconstruct_throw
+
+    ap = argparse.ArgumentParser(description="optimal stiffness OCPs (issue 3)")
+    ap.add_argument("--out", default="results/optimal-stiffness")
+    ap.add_argument("--n", type=int, default=200)
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    speed = calibrate_release_speed()
+    traj = reconstruct_throw(ThrowParams(release_speed=speed))
+    prof = identify_stiffness(traj).profile(traj.t_start, traj.t_end)
+    model = Model()
+    meta = {"release_speed_rad_s": speed, "calibration": "serial design = 19 J (Table III)",
+            "n": args.n, "transcription": "hermite-simpson", "machine": platform.platform(),
+            "table_I_profile": {"times_s": list(prof.times), "values_Nm_per_rad":
+                                list(prof.values)},
+            "stiffness_bounds": "k in [124, 549] Nm/rad (Table I range; serial preload 18.95.."
+                                "22.49 mm <= 22.5 mm), |dk/dt| <= 5e4 Nm/rad/s, rate penalty "
+                                "1 J/s * integral (u/rate_max)^2 dt (reported apart)"}
+    agree = baseline_agreement(traj, prof, model)
+    agree += baseline_agreement(traj, prof, Model(serial_drive="input"), designs=("serial",))
+    _write_rows(agree, out, "baseline_ocp",
+                "Baseline as an OCP: Ipopt vs the closed-form evaluation (n = 64001)",
+                "Stiffness fixed to Table I, trajectory imposed, drive positions solved by "
+                "Ipopt from eqs. (6)-(7) / (15), (10). Acceptance: |rel_diff| <= 1e-3.")
+    conv = convergence_study(traj, prof, model)
+    _write_rows(conv, out, "convergence",
+                "Mesh convergence of the baseline OCP",
+                "Every interval halved per level. `net`: orders 2 (trapezoidal) and 4 "
+                "(Hermite-Simpson). `positive`: the kinks of max(P, 0) where a drive's power "
+                "changes sign inside an interval limit both schemes to ~2, irregularly. The "
+                "closed form's own error (~1e-7 J) floors the order against it.")
+    results = run_optimal_stiffness(traj, prof, model, n=args.n)
+    results += run_optimal_stiffness(traj, prof, Model(serial_drive="input"), designs=("serial",),
+                                     n=args.n)
+    write_optimal_stiffness(results, out, profile=prof, meta=meta)
+    for r in results:
+        print(f"{r.design:12s} {r.serial_drive:6s} {r.objective:9s} baseline "
+              f"{r.baseline_energy_J:10.3f} optimal {r.optimal_energy_J:10.3f} saving "
+              f"{r.saving_pct:6.1f} % re-eval {r.reevaluated_energy_J} status {r.status} "
+              f"iters {r.iterations}")
+    return 0 if all(r.success for r in results) else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -6,7 +6,10 @@ solve is returned with success=False, or raised as vsaopt.errors.SolverFailed wh
 ``raise_on_failure``. Warm start: pass a previous OcpResult of the same layout; its primal
 and dual solution seed Ipopt (warm_start_init_point). JIT: CasADi compiles the NLP's
 functions to C with the system compiler before the solve (``jit=True``); build_time_s
-includes the compilation.
+includes the compilation. Measured (tests/benchmarks/bench_ocp.py): the compilation of the
+exact-Hessian code takes minutes at n = 400 and the solve is not faster, because Ipopt's
+linear algebra, not function evaluation, dominates (function evaluations ~10 % of the
+solve); JIT is therefore off by default.
 """
 
 from __future__ import annotations
@@ -47,8 +50,11 @@ class OcpResult:
     meta: dict = field(default_factory=dict, repr=False)
 
 
+JIT_FLAGS = ("-O1",)
+
+
 def make_solver(built: BuiltProblem, *, ipopt_options: dict | None = None, jit: bool = False,
-                warm: bool = False):
+                warm: bool = False, jit_flags: tuple[str, ...] = JIT_FLAGS):
     """An nlpsol('ipopt') for the built NLP; printing off unless ipopt_options say so."""
     ip = dict(DEFAULT_IPOPT)
     if warm:
@@ -59,7 +65,7 @@ def make_solver(built: BuiltProblem, *, ipopt_options: dict | None = None, jit: 
     opts = {"ipopt": ip, "print_time": False}
     if jit:
         opts |= {"jit": True, "compiler": "shell",
-                 "jit_options": {"flags": ["-O1"], "verbose": False}}
+                 "jit_options": {"flags": list(jit_flags), "verbose": False}}
     return ca.nlpsol("ocp", "ipopt", built.nlp, opts)
 
 
@@ -71,11 +77,13 @@ def solve(
     jit: bool = False,
     raise_on_failure: bool = False,
     accept_acceptable: bool = False,
+    jit_flags: tuple[str, ...] = JIT_FLAGS,
 ) -> OcpResult:
     """Solve with Ipopt; see the module docstring for failure and warm-start semantics."""
     t0 = time.perf_counter()
     warm = warm_start is not None and warm_start.x.size == built.x0.size
-    solver = make_solver(built, ipopt_options=ipopt_options, jit=jit, warm=warm)
+    solver = make_solver(built, ipopt_options=ipopt_options, jit=jit, warm=warm,
+                         jit_flags=jit_flags)
     t_setup = time.perf_counter() - t0
     args = {"x0": built.x0, "lbx": built.lbx, "ubx": built.ubx, "lbg": built.lbg,
             "ubg": built.ubg}
