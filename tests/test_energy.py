@@ -44,12 +44,16 @@ def test_identity_residual_converges_at_second_order(throw, profile):
     assert np.all(orders > 1.8), orders  # trapezoid: order 2
 
 
-def test_serial_input_work_is_tuning_plus_link_work(throw, profile):
+def test_serial_output_form_work_is_tuning_plus_link_work(throw, profile):
     t = evaluate("serial", throw, profile, Model(), n=4001).totals
     x1, x3 = _x_serial(TABLE_I_STIFFNESS[0]), _x_serial(TABLE_I_STIFFNESS[2])
-    hand = 2 * (_u(x3) - _u(x1))  # exact work of eq. (13) from 124 to 549 Nm/rad
-    assert t["tuning_work_J"] == pytest.approx(hand, rel=1e-12)
-    assert t["energy_J"] == pytest.approx(hand + t["link_work_J"], abs=1e-3)
+    # reference independent of the code's energy formula: Simpson quadrature of eq. (13),
+    # F_tune = 2 x k(x), over the preload change (exact for a quadratic integrand)
+    xs = np.linspace(x1, x3, 3)
+    f = 2 * xs * (KR * xs + KO)
+    simpson = (x3 - x1) / 6 * (f[0] + 4 * f[1] + f[2])
+    assert t["tuning_work_J"] == pytest.approx(simpson, rel=1e-12)
+    assert t["energy_J"] == pytest.approx(simpson + t["link_work_J"], abs=1e-3)
 
 
 def test_link_work_is_energy_carried_off_by_the_ball(throw, profile):
@@ -89,10 +93,19 @@ def test_zoh_conventions_bracket_exact_for_increasing_force(throw, profile):
     assert e["zoh-before"] < e["exact"] < e["zoh-after"]
 
 
-def test_serial_input_drive_identity(throw, profile):
+def test_serial_input_drive_conserves_energy_across_jumps(throw, profile):
+    # with the deflection form the springs' energy is 2U(x) + T^2/(2k); the identity must
+    # hold over the whole motion, the stiffness steps at non-zero torque included
+    # (same O(h^2) bound as above)
     m = dataclasses.replace(Model(), serial_drive="input")
-    t = evaluate("serial", throw, profile, m, n=4001).totals
-    assert abs(t["energy_identity_residual_J"]) < 1e-3  # same O(h^2) bound as above
+    ev = evaluate("serial", throw, profile, m, n=4001)
+    assert abs(ev.totals["energy_identity_residual_J"]) < 1e-3
+    # rest-to-rest: the deflection energy is zero at both ends, so both forms agree
+    out = evaluate("serial", throw, profile, Model(), n=4001).totals["energy_J"]
+    assert ev.totals["energy_J"] == pytest.approx(out, abs=1e-3)
+    # at rest the stored energy W_in - W_out is the preload's alone (the tuning work)
+    x1, x3 = _x_serial(TABLE_I_STIFFNESS[0]), _x_serial(TABLE_I_STIFFNESS[2])
+    assert ev.totals["stored_energy_end_J"] == pytest.approx(2 * (_u(x3) - _u(x1)), abs=1e-3)
 
 
 def test_positive_and_absolute_bound_net(throw, profile):

@@ -28,6 +28,7 @@ class BaselineSpec:
     throw: ThrowParams = field(default_factory=ThrowParams)
     calibrate: str | None = "serial"
     calibration_target_J: float = TABLE_III_ENERGY["serial"]
+    calibration_quantity: str = "energy_J"
     trajectory_csv: Path | None = None
     csv_half_window: int = 3
     grid_points: int = 4001
@@ -46,10 +47,12 @@ class BaselineResult:
     calibrated: bool
 
 
-def _throw_energy(design: str, throw: ThrowParams, model: Model, n: int) -> float:
+def _throw_energy(
+    design: str, throw: ThrowParams, model: Model, n: int, quantity: str = "energy_J"
+) -> float:
     traj = reconstruct_throw(throw, model.body)
     prof = identify_stiffness(traj, model.body).profile(traj.t_start, traj.t_end)
-    return evaluate(design, traj, prof, model, n=n).totals["energy_J"]
+    return evaluate(design, traj, prof, model, n=n).totals[quantity]
 
 
 def calibrate_release_speed(
@@ -60,12 +63,19 @@ def calibrate_release_speed(
     model: Model | None = None,
     n: int = 2001,
     bracket: tuple[float, float] = (5.0, 120.0),
+    quantity: str = "energy_J",
 ) -> float:
-    """Release speed [rad/s] at which ``design`` spends ``target_J`` (bisection, 1e-9 rel.)."""
+    """Release speed [rad/s] at which ``design``'s ``quantity`` equals ``target_J``.
+
+    ``quantity`` is ``energy_J`` (the input work, Table III as printed) or ``link_work_J``
+    (the reading of Section VII where the serial input work is spent entirely on the
+    link's motion, W_out = 19 J). Bisection to 1e-9 relative.
+    """
     p, m = throw or ThrowParams(), model or Model()
 
     def gap(w: float) -> float:
-        return _throw_energy(design, dataclasses.replace(p, release_speed=w), m, n) - target_J
+        thr = dataclasses.replace(p, release_speed=w)
+        return _throw_energy(design, thr, m, n, quantity) - target_J
 
     lo, hi = bracket
     g_lo, g_hi = gap(lo), gap(hi)
@@ -103,6 +113,7 @@ def run_baseline(spec: BaselineSpec) -> BaselineResult:
                 throw=throw,
                 model=model,
                 n=spec.grid_points,
+                quantity=spec.calibration_quantity,
             )
             throw = dataclasses.replace(throw, release_speed=w)
         traj = reconstruct_throw(throw, model.body)

@@ -188,10 +188,21 @@ def evaluate_serial(
     else:
         th_drive = ser.input_angle(th, torque, k)
         drive = stieltjes_increments(torque, th_drive)
-        c_lo, c_hi = 1.0 / k[lo], 1.0 / k[hi]
+        c = 1.0 / k
+        c_lo, c_hi = c[lo], c[hi]
         t_lo, t_hi = torque[lo], torque[hi]
         exact = t_lo**2 * (c_hi - c_lo) + 0.5 * c_hi * (t_hi**2 - t_lo**2)
         drive[jumps] = jump_work(conv, t_lo, t_hi, th_drive[hi] - th_drive[lo], exact)
+        # changing the stiffness of deflected springs works against them too: the tuning
+        # drive's share is -T^2/2 d(1/k), which eq. (13) omits; without it the model's
+        # energy 2U(x) + T^2/(2k) is not conserved (a step at fixed T would return twice
+        # the deflection energy it releases to the drive).
+        t2 = torque**2
+        reaction = -0.25 * (t2[1:] + t2[:-1]) * np.diff(c)
+        reaction[jumps] = jump_work(
+            conv, -0.5 * t_lo**2, -0.5 * t_hi**2, c_hi - c_lo, -0.5 * t_lo**2 * (c_hi - c_lo)
+        )
+        tune = tune + reaction
     inc = {"tune": tune, "drive": drive}
     link = _link_work_increments(om, j, jumps)
     i_rel = int(np.searchsorted(t, traj.release_time))
@@ -199,20 +210,16 @@ def evaluate_serial(
     totals["tuning_work_J"] = float(np.sum(tune))
     totals["step_work_J"] = float(np.sum(tune[jumps]) + np.sum(drive[jumps]))
     totals["stored_energy_end_J"] = totals["energy_J"] - totals["link_work_J"]
-    # identity: tuning work = change of tuning-spring energy (exact jumps); drive work
-    # within segments = link work + change of deflection energy T^2/(2k) (input form).
-    e_tune = ser.tuning_energy(x, law)
-    within = np.ones(drive.size, dtype=bool)
-    within[jumps] = False
-    e_defl = ser.deflection_energy(torque, k) if model.serial_drive == "input" else 0.0 * t
-    d_defl = np.diff(e_defl)[within]
-    exact_tune = float(e_tune[-1] - e_tune[0])
-    totals["tuning_identity_residual_J"] = (
-        float(np.sum(tune)) - exact_tune if conv == "exact" else float("nan")
+    # identity over the whole motion, jumps included: input work = change of the springs'
+    # energy (preload 2U(x), plus the deflection T^2/(2k) in the input form) + link work.
+    # Under a non-exact step convention the residual is that convention's excess.
+    e_springs = ser.tuning_energy(x, law)
+    if model.serial_drive == "input":
+        e_springs = e_springs + ser.deflection_energy(torque, k)
+    totals["spring_energy_change_J"] = float(e_springs[-1] - e_springs[0])
+    totals["energy_identity_residual_J"] = totals["energy_J"] - (
+        totals["spring_energy_change_J"] + totals["link_work_J"]
     )
-    totals["energy_identity_residual_J"] = float(
-        np.sum(drive[within]) - np.sum(link[within]) - np.sum(d_defl)
-    ) + (totals["tuning_identity_residual_J"] if conv == "exact" else 0.0)
     hist = _history(t, th, om, al, j, k, inc, link, jumps)
     hist |= {"x_tune": x, "F_tune": f_tune, "torque": torque, "theta_drive": th_drive}
     totals |= _peaks(hist)

@@ -163,6 +163,12 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
             "serial",
             "design whose Table III energy fixes the release speed",
         ),
+        "quantity": Field(
+            "one of energy_J, link_work_J",
+            _one_of("energy_J", "link_work_J"),
+            "energy_J",
+            "what is matched: the input work, or the link work (W_out, Section VII)",
+        ),
         "target_energy_J": Field(
             f"{POS} [J]", _num(0.0), None, "energy matched (default: the design's Table III value)"
         ),
@@ -479,6 +485,7 @@ def to_baseline_spec(problem: Problem):
         model=model,
         throw=throw,
         calibrate=calib if speed == "calibrate" and calib != "none" else None,
+        calibration_quantity=s["calibration"]["quantity"],
         calibration_target_J=s["calibration"]["target_energy_J"]
         or TABLE_III_ENERGY.get(calib, 0.0),
         trajectory_csv=Path(csv) if csv else None,

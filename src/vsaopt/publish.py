@@ -58,7 +58,8 @@ def _baseline_block(doc: dict) -> str:
     ev = doc["events_s"]
     lines = [
         f"Calibrated scalar: `throw.release_speed` = {cal['release_speed_rad_per_s']:.3f} rad/s, "
-        f"so that the {cal['design']} design spends {cal['target_energy_J']:g} J. "
+        f"so that the {cal['design']} design's `{cal['quantity']}` is "
+        f"{cal['target_energy_J']:g} J. "
         f"Step-work convention: `{doc['tuning_work_convention']}`.",
         "",
         to_markdown(phases),
@@ -72,6 +73,31 @@ def _baseline_block(doc: dict) -> str:
         to_markdown(conv),
     ]
     return "\n".join(lines)
+
+
+def _alt_block(doc: dict) -> str:
+    """Both designs under the alternative calibration (serial link work = 19 J)."""
+    cal = doc["settings"]["calibration"]
+    rows = [
+        {
+            "design": d,
+            "energy [J]": v["energy_J"],
+            "paper [J]": v["paper_energy_J"],
+            "link work [J]": v["link_work_J"],
+            "stored at end [J]": v["stored_energy_end_J"],
+        }
+        for d, v in doc["designs"].items()
+    ]
+    return "\n".join(
+        [
+            "",
+            f"Alternative reading (`paper-baseline-link-work`): the serial *link work* W_out is "
+            f"matched to {cal['target_energy_J']:g} J, release speed "
+            f"{cal['release_speed_rad_per_s']:.3f} rad/s; both energies are then predictions:",
+            "",
+            to_markdown(rows),
+        ]
+    )
 
 
 def _extra_blocks(results: Path) -> str:
@@ -192,6 +218,16 @@ def _publish(root: Path, *, figures: bool) -> list[str]:
         load_problem("paper-baseline"), results / "paper-baseline", figures=figures
     )
     written.append("paper-baseline")
+    alt, _ = solve_problem(
+        load_problem("paper-baseline-link-work"),
+        results / "paper-baseline-link-work",
+        figures=figures,
+    )
+    written.append("paper-baseline-link-work")
+    index.append(
+        "| paper-baseline-link-work/ | `vsaopt solve paper-baseline-link-work` | Table III "
+        "under the alternative reading W_out = 19 J (serial link work calibrated) |"
+    )
     index.append(
         "| paper-baseline/ | `vsaopt solve paper-baseline` | Table III reproduced: "
         "energy.*, stiffness.*, conventions.*, sensitivity.*, baseline.json, "
@@ -212,5 +248,5 @@ def _publish(root: Path, *, figures: bool) -> list[str]:
     (results / "README.md").write_text("\n".join(index) + "\n")
     readme = root / "README.md"
     if readme.is_file():
-        _replace_block(readme, _baseline_block(doc) + _extra_blocks(results))
+        _replace_block(readme, _baseline_block(doc) + _alt_block(alt) + _extra_blocks(results))
     return written

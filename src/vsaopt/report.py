@@ -72,7 +72,13 @@ def energy_rows(result: BaselineResult, doc: dict | None = None) -> list[dict]:
             "energy_J": e,
             "paper_J": paper,
             "relative_difference": (e - paper) / paper,
-            "role": "calibrated" if calibrated else "prediction",
+            "role": (
+                "prediction"
+                if not calibrated
+                else "calibrated"
+                if result.spec.calibration_quantity == "energy_J"
+                else f"prediction ({result.spec.calibration_quantity} calibrated)"
+            ),
             "link_work_J": ev.totals["link_work_J"],
             "step_work_J": ev.totals["step_work_J"],
             "stored_energy_end_J": ev.totals["stored_energy_end_J"],
@@ -131,6 +137,7 @@ def settings_document(result: BaselineResult) -> dict:
             "calibrated_scalar": "throw.release_speed" if result.calibrated else None,
             "design": spec.calibrate if result.calibrated else None,
             "target_energy_J": spec.calibration_target_J if result.calibrated else None,
+            "quantity": spec.calibration_quantity if result.calibrated else None,
             "release_speed_rad_per_s": result.release_speed,
         },
         "versions": {
@@ -214,7 +221,8 @@ def summary_text(result: BaselineResult, doc: dict) -> str:
     if result.calibrated:
         lines.append(
             f"calibrated: release speed {result.release_speed:.3f} rad/s so that "
-            f"{result.spec.calibrate} = {result.spec.calibration_target_J:g} J"
+            f"{result.spec.calibrate} {result.spec.calibration_quantity} = "
+            f"{result.spec.calibration_target_J:g} J"
         )
     lines.append("")
     lines.append(

@@ -179,6 +179,7 @@ def _calibrated_speed(problem: Problem) -> dict:
         throw=spec.throw,
         model=spec.model,
         n=spec.grid_points,
+        quantity=spec.calibration_quantity,
     )
     return {"throw": {"release_speed": w}}
 
