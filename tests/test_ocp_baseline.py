@@ -94,8 +94,10 @@ def test_net_is_path_independent(throw, profile):
     other = StiffnessProfile(profile.times, (profile.values[0], 100.0, profile.values[2]))
     smooth = StiffnessProfile((profile.times[0], profile.times[-1]),
                               (profile.values[0], profile.values[2]), kind="piecewise_linear")
-    for design in DESIGNS:
-        e = [solve_baseline_ocp(design, throw, p, Model(), objective=o, n=100).energy_J
+    cases = [("antagonistic", Model()), ("serial", Model()),
+             ("serial", Model(serial_drive="input"))]  # input: needs the tuning reaction
+    for design, model in cases:
+        e = [solve_baseline_ocp(design, throw, p, model, objective=o, n=100).energy_J
              for p in (profile, other, smooth) for o in ("net", "positive")]
         nets, pos = np.array(e[0::2]), np.array(e[1::2])
         # net: equal up to the 4th-order discretisation error (< 1e-5 relative at n = 100)

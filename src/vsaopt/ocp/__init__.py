@@ -22,8 +22,14 @@ transcription='hermite-simpson', stiffness=None, ipopt_options=None, jit=False)`
 ``write_optimal_stiffness(results, out_dir, *, profile=None, meta=None)``
     writes table.md, table.csv, results.json and PNGs under out_dir.
 
-``run_free_throw(traj, profile, model, *, designs, objective, n, ...)`` and
-``write_free_throw(results, out_dir)``: motion and stiffness optimised together.
+``run_free_throw(traj, profile, model, *, designs, objective='positive', n=200, ...)``
+    -> list[FreeThrowResult] (tracked_energy_J, free_energy_J, saving_vs_tracked_pct,
+    status, iterations, free/tracked results) and ``write_free_throw(results, out_dir)``:
+    motion and stiffness optimised together (vsaopt.ocp.free_throw).
+
+Publishing scripts: ``python -m vsaopt.ocp.optimal --out results/optimal-stiffness``,
+``python -m vsaopt.ocp.free_throw --out results/free-throw`` and
+``python tests/benchmarks/bench_ocp.py --out results/benchmarks``.
 
 A result with ``success=False`` is a failed solve: the caller must turn it into exit
 code 1 (or pass raise_on_failure=True to get vsaopt.errors.SolverFailed).
@@ -33,6 +39,7 @@ from __future__ import annotations
 
 from vsaopt.evaluate import Model
 from vsaopt.ocp.builders import FreeMotionSpec, OcpSpec, StiffnessSpec, build_problem
+from vsaopt.ocp.free_throw import FreeThrowResult, run_free_throw, write_free_throw
 from vsaopt.ocp.losses import ActuatorLosses, MotorLosses
 from vsaopt.ocp.optimal import OptimalResult, run_optimal_stiffness, write_optimal_stiffness
 from vsaopt.ocp.solve import OcpResult, solve
@@ -40,9 +47,10 @@ from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory
 
 __all__ = [
-    "ActuatorLosses", "FreeMotionSpec", "MotorLosses", "OcpResult", "OcpSpec",
-    "OptimalResult", "StiffnessSpec", "build_problem", "run_optimal_stiffness", "solve",
-    "solve_baseline_ocp", "write_optimal_stiffness",
+    "ActuatorLosses", "FreeMotionSpec", "FreeThrowResult", "MotorLosses", "OcpResult",
+    "OcpSpec", "OptimalResult", "StiffnessSpec", "build_problem", "run_free_throw",
+    "run_optimal_stiffness", "solve", "solve_baseline_ocp", "write_free_throw",
+    "write_optimal_stiffness",
 ]
 
 

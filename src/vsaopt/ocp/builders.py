@@ -156,11 +156,22 @@ class BuiltProblem:
     lbg: np.ndarray
     ubg: np.ndarray
     x0: np.ndarray
-    outputs: ca.Function
+    output_exprs: dict
     static: dict
     layout: list
     objective_scale: float
     build_time_s: float = 0.0
+    _outputs: ca.Function | None = None
+
+    @property
+    def outputs(self) -> ca.Function:
+        """Function x -> named outputs (histories, works, energies); built on first use,
+        after the solve, so that it does not count as build time."""
+        if self._outputs is None:
+            names = sorted(self.output_exprs)
+            self._outputs = ca.Function("outputs", [self.nlp["x"]],
+                                        [self.output_exprs[k] for k in names], ["x"], names)
+        return self._outputs
 
 
 class _Nlp:
@@ -297,6 +308,7 @@ def build_problem(
         torque_guess = jj * sd["theta_dd"]
         kg = np.clip(sd["k"], spec.stiffness.k_min, spec.stiffness.k_max) if not fixed else sd["k"]
         drives = {}
+        extras = {}  # drive -> (position, force) of a second work term of the same drive
         elim = spec.drives == "eliminated"
         if spec.design == "antagonistic" and elim:
             q1, q2 = ant.drive_positions(th, al, k, jj, law, r)  # eqs. (8), (9)
@@ -342,6 +354,12 @@ def build_problem(
                 drives["drive"] = (th_in, torque)
             else:
                 drives["drive"] = (th, torque)  # eq. (24) with eq. (12)
+            if model.serial_drive == "input":
+                # changing the stiffness of the deflected springs works against them: the
+                # tuning drive's share -T^2/2 d(1/k), which eq. (13) omits (as in
+                # vsaopt.evaluate.evaluate_serial): without it the input form is not
+                # conservative
+                extras["tune"] = (1.0 / k, -0.5 * torque * torque)
             out("x_tune", x)
             out("torque", torque)
         # ---- powers, works and objective terms
@@ -350,6 +368,11 @@ def build_problem(
             rates = tr.rates(pos, h)
             forces = tr.interval_values(force)
             p_mech = [f * v for f, v in zip(forces, rates, strict=True)]
+            p_extra = [0, 0, 0][: len(p_mech)]
+            if name in extras:
+                p_extra = [f * v for f, v in zip(tr.interval_values(extras[name][1]),
+                                                 tr.rates(extras[name][0], h), strict=True)]
+                p_mech = [p + q for p, q in zip(p_mech, p_extra, strict=True)]
             work = tr.weighted(p_mech, h)
             out(f"work_{name}", work)
             for j, p in enumerate(p_mech):
@@ -360,6 +383,7 @@ def build_problem(
                 out(f"copper_{name}", tr.weighted(
                     [pe_j - f * v - loss_power(v, ml) for pe_j, f, v in
                      zip(pe, forces, rates, strict=True)], h))
+                pe = [p + q for p, q in zip(pe, p_extra, strict=True)]
             else:
                 pe = p_mech
             for j, p in enumerate(pe):
@@ -369,7 +393,7 @@ def build_problem(
         out("k", k)
         prev = {"k": ca.vec(k)[-1], "theta": ca.vec(th)[-1], "theta_d": ca.vec(om)[-1]}
         # keep the data needed for jumps and energies
-        sd["sx"] = {"th": th, "om": om, "al": al, "k": k, "drives": drives}
+        sd["sx"] = {"th": th, "om": om, "al": al, "k": k, "drives": drives, "extras": extras}
     # ---- jumps at duplicated nodes
     conv = model.tuning_work_convention
     for b in range(len(segs) - 1):
@@ -379,6 +403,11 @@ def build_problem(
             pos_r, f_r = (ca.vec(v)[0] for v in right["drives"][name])
             exact = _exact_jump(spec.design, name, left, right, model)
             w = jump_work(conv, f_l, f_r, pos_r - pos_l, exact)
+            if name in left["extras"]:
+                c_l, g_l = (ca.vec(v)[-1] for v in left["extras"][name])
+                c_r, g_r = (ca.vec(v)[0] for v in right["extras"][name])
+                # path: k steps at the left torque (exact = g_l * dc), as in vsaopt.evaluate
+                w = w + jump_work(conv, g_l, g_r, c_r - c_l, g_l * (c_r - c_l))
             out(f"jump_{name}", w)
             ml = losses.for_drive(name)
             obj = obj + _jump_objective(nlp, spec.objective, w, ml, e_scale, f"j_{name}{b}")
@@ -407,11 +436,13 @@ def build_problem(
     for name in segs[0]["sx"]["drives"]:
         out(f"pos_{name}", ca.vertcat(*[ca.vec(s["sx"]["drives"][name][0]) for s in segs]))
         out(f"force_{name}", ca.vertcat(*[ca.vec(s["sx"]["drives"][name][1]) for s in segs]))
+    if nlp.size == 0:  # nothing free (fixed stiffness, eliminated drives, net): one dummy
+        nlp.var("fixed", 1, lb=0.0, ub=0.0)
     x = ca.vertcat(*nlp.x)
     g = ca.vertcat(*nlp.g) if nlp.g else ca.SX(0, 1)
     names = sorted(outs)
     exprs = [ca.SX(ca.vertcat(*outs[nm])) for nm in names]
-    outputs = ca.Function("outputs", [x], exprs, ["x"], names)
+    outputs = dict(zip(names, exprs, strict=True))
     x0 = np.concatenate(nlp.x0)
     f0 = float(ca.Function("f0", [x], [obj])(x0))
     scale = max(1.0, abs(f0))
