@@ -29,6 +29,14 @@ torque T = J theta_dd (eq. (12)); drive power (24) either T theta_out' (``serial
 'output'``, the paper's massless form, used for Table III) or T theta_in' with theta_in
 an algebraic variable satisfying eq. (10), k (theta_in - theta_out) = T (``'input'``).
 
+With ``OcpSpec.drives='eliminated'`` the drive positions are instead the closed-form
+expressions of eqs. (8)-(9) (antagonistic) and (19), theta_in = theta_out + T/k (serial)
+in the NLP's stiffness variables: a smaller NLP, used by the optimal-stiffness runs.
+
+In the serial 'input' form the tuning drive also works against the deflected springs
+when k changes: its power gets the reaction -T^2/2 d(1/k)/dt (vsaopt.evaluate does the
+same), without which that form is not conservative.
+
 Drive velocities q' are the derivatives of the transcription's interpolant of q
 (collocation.Transcription.rates). Work per interval is the transcription's quadrature
 of P. At a duplicated node a drive position may jump (a stiffness step, or a jump of
@@ -45,8 +53,11 @@ slack (two for absolute) per drive and jump.
 Decision vector (scaled to order one; physical = scale * NLP variable), in this order,
 segment by segment: [theta (rad), theta_d (10 rad/s), a (1000 rad/s^2)] (free motion
 only), [k (100 Nm/rad), u (10^4 Nm/rad/s)] (free stiffness only), drive variables
-(q1, q2 [mm] | x [mm], theta_in [rad]), power slacks (P_scale W); then jump slacks
-(E_scale J). ``BuiltProblem.layout`` lists (name, offset, size, scale) of every block.
+(q1, q2 [mm] | x [mm], theta_in [rad]; not with drives='eliminated'), power slacks
+(1e4 W antagonistic, 1e3 W serial; one per drive and quadrature point, two for
+``absolute``); then jump slacks (1e2 / 1e1 J). ``BuiltProblem.layout`` lists (name,
+offset, size, scale) of every block. Constraints are scaled likewise (Nm by 100, k by
+100, slack rows by the power scale). The objective is divided by |f(x0)|.
 """
 
 from __future__ import annotations

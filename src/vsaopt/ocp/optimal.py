@@ -266,15 +266,23 @@ def write_optimal_stiffness(results: list[OptimalResult], out_dir: str | Path, *
 def _notes(results: list[OptimalResult]) -> list[str]:
     """Findings written from the numbers."""
     notes = [
-        "`net`: for these lossless, conservative models (antagonistic; serial with the paper's "
-        "output drive power) the net work depends only on the end states (springs, link, "
-        "ball): the optimal stiffness is degenerate under it, any path between the best end "
+        "`net`: for these lossless, conservative models (antagonistic; serial with either "
+        "drive form, the input form with the tuning reaction) the net work depends only on "
+        "the end states (springs, link, ball): the optimal stiffness is degenerate under "
+        "it, any path between the best end "
         "values is optimal. It is minimised in its exact end-state form; the rate penalty "
         "picks the straight ramp. With the net power as a quadrature instead, the NLP "
         "exploits discretisation error (tests show the path independence of the baseline).",
         "`serial_drive='output'` (T * theta_out', eq. 24 with eq. 12) is the paper's form and "
         "the default; 'input' (T * theta_in', theta_in = theta_out + T/k) adds the spring "
         "deflection.",
+        "Bounds: k in [124, 549] Nm/rad (Table I's range; for the serial design this is the "
+        "preload range 18.95..22.49 mm, inside the spring's 22.5 mm), |dk/dt| <= 5e4 "
+        "Nm/rad/s, k(t_start) and k(t_end) free. The antagonistic springs cannot be kept in "
+        "their valid range along this throw at any k in the range (deflections of several "
+        "cm): with 0 <= x <= 22.5 mm the problem is infeasible (Ipopt reports it).",
+        "Every optimum is re-evaluated by vsaopt.evaluate on a grid 8x finer with a "
+        "piecewise-linear k through the optimal collocation values (reevaluated_energy_J).",
     ]
     for r in results:
         if r.objective == "net" and r.design == "antagonistic":
