@@ -39,9 +39,7 @@ from __future__ import annotations
 
 from vsaopt.evaluate import Model
 from vsaopt.ocp.builders import FreeMotionSpec, OcpSpec, StiffnessSpec, build_problem
-from vsaopt.ocp.free_throw import FreeThrowResult, run_free_throw, write_free_throw
 from vsaopt.ocp.losses import ActuatorLosses, MotorLosses
-from vsaopt.ocp.optimal import OptimalResult, run_optimal_stiffness, write_optimal_stiffness
 from vsaopt.ocp.solve import OcpResult, solve
 from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory
@@ -52,6 +50,20 @@ __all__ = [
     "run_optimal_stiffness", "solve", "solve_baseline_ocp", "write_free_throw",
     "write_optimal_stiffness",
 ]
+
+# optimal and free_throw are imported on first use, so that ``python -m
+# vsaopt.ocp.optimal`` does not find its own module already imported by the package
+_LAZY = {"OptimalResult": "optimal", "run_optimal_stiffness": "optimal",
+         "write_optimal_stiffness": "optimal", "FreeThrowResult": "free_throw",
+         "run_free_throw": "free_throw", "write_free_throw": "free_throw"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f"vsaopt.ocp.{_LAZY[name]}"), name)
+    raise AttributeError(f"module 'vsaopt.ocp' has no attribute {name!r}")
 
 
 def solve_baseline_ocp(
