@@ -7,7 +7,8 @@ For both designs, the ``positive`` optimal-stiffness OCP (stiffness free, trajec
 imposed, Hermite-Simpson and trapezoidal, drives eliminated) is built and solved at each
 N; the hand-written CasADi script (handwritten_ocp.py) solves the same discrete problem
 in the same run. Also measured: JIT (compile + solve vs plain) at a small N, and warm
-start (re-solve after a small change of k_max, cold vs warm). Prints the table and writes
+start (a sweep step: ball mass, rate bound or k_max changed, re-solved cold and warm).
+Prints the table and writes
 results/benchmarks/bench_ocp.md and .json. Timings are wall-clock on this machine, each
 the best of ``--repeat`` runs.
 """
@@ -29,6 +30,7 @@ from handwritten_ocp import build_and_solve  # noqa: E402
 from vsaopt.baseline import calibrate_release_speed  # noqa: E402
 from vsaopt.evaluate import Model  # noqa: E402
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve  # noqa: E402
+from vsaopt.params import BodyParams  # noqa: E402
 from vsaopt.stiffness import identify_stiffness  # noqa: E402
 from vsaopt.throw import ThrowParams, reconstruct_throw  # noqa: E402
 
@@ -73,14 +75,20 @@ def _jit(design, traj, prof, n):
             "same_objective": abs(jit.energy_J - plain.energy_J) < 1e-9 * abs(plain.energy_J)}
 
 
-def _warm(design, traj, prof, n):
+def _warm(design, traj, prof, n, change):
+    """Solve, change one setting (a sweep step), re-solve cold and warm."""
     spec = OcpSpec(design, "positive", "hermite-simpson", n, stiffness=StiffnessSpec("free"),
                    drives="eliminated")
     first = solve(build_problem(spec, traj, Model(), profile=prof))
-    built = build_problem(replace(spec, stiffness=StiffnessSpec("free", k_max=540.0)), traj,
-                          Model(), profile=prof)
+    if change == "m_ball 0.15 -> 0.16 kg":
+        new_spec, model = spec, Model(body=BodyParams(m_ball=0.16))
+    elif change == "rate_max 5e4 -> 4.5e4 Nm/rad/s":
+        new_spec, model = replace(spec, stiffness=StiffnessSpec("free", rate_max=4.5e4)), Model()
+    else:
+        new_spec, model = replace(spec, stiffness=StiffnessSpec("free", k_max=540.0)), Model()
+    built = build_problem(new_spec, traj, model, profile=prof)
     cold, warm = solve(built), solve(built, warm_start=first)
-    return {"design": design, "n": n, "cold_iterations": cold.iterations,
+    return {"design": design, "change": change, "n": n, "cold_iterations": cold.iterations,
             "warm_iterations": warm.iterations, "cold_solve_s": cold.solve_time_s,
             "warm_solve_s": warm.solve_time_s, "warm_status": warm.status,
             "objective_diff_J": warm.energy_J - cold.energy_J}
@@ -111,7 +119,9 @@ def main(argv=None) -> int:
                       f"{ours['objective_J']:.4f} | hand build {hand['build_s']:.3f} solve "
                       f"{hand['solve_s']:.3f} iters {hand['iterations']} obj "
                       f"{hand['objective_J']:.4f}", flush=True)
-    warm = [_warm(d, traj, prof, 200) for d in ("antagonistic", "serial")]
+    changes = ("m_ball 0.15 -> 0.16 kg", "rate_max 5e4 -> 4.5e4 Nm/rad/s",
+               "k_max 549 -> 540 Nm/rad")
+    warm = [_warm(d, traj, prof, 200, c) for d in ("antagonistic", "serial") for c in changes]
     for w in warm:
         print("warm start", w, flush=True)
     jit = [] if args.no_jit else [_jit("serial", traj, prof, args.jit_n)]
@@ -159,11 +169,13 @@ def _markdown(rows, warm, jit, meta) -> str:
                 ok = "met" if i1 <= 2 * i0 else "NOT met"
                 lines.append(f"- {tr}, {design}: iterations N=200 -> 1600: {i0} -> {i1} "
                              f"(x{i1 / i0:.2f}; target <= 2x: {ok}).")
-    lines += ["", "## Warm start (re-solve after k_max 549 -> 540 Nm/rad, N = 200)", "",
-              "| design | cold iterations | warm iterations | cold solve [s] | warm solve [s] | "
-              "objective difference [J] |", "|---|---|---|---|---|---|"]
+    lines += ["", "## Warm start (a sweep step: one setting changed, re-solved cold and warm "
+              "from the previous optimum, Hermite-Simpson, N = 200)", "",
+              "| design | change | cold iterations | warm iterations | cold solve [s] | "
+              "warm solve [s] | objective difference [J] |", "|---|---|---|---|---|---|---|"]
     for w in warm:
-        lines.append(f"| {w['design']} | {w['cold_iterations']} | {w['warm_iterations']} | "
+        lines.append(f"| {w['design']} | {w['change']} | {w['cold_iterations']} | "
+                     f"{w['warm_iterations']} | "
                      f"{w['cold_solve_s']:.3f} | {w['warm_solve_s']:.3f} | "
                      f"{w['objective_diff_J']:.2e} |")
     if jit:
