@@ -62,6 +62,8 @@ def _segments(traj: Trajectory, profile: StiffnessProfile, n: int):
     """Time nodes per segment between discontinuities, and each segment's side flags."""
     cuts = {traj.t_start, traj.t_end, traj.release_time}
     cuts |= {s for s in profile.steps if traj.t_start < s < traj.t_end}
+    # the motion's own events (kinks of theta_dd) too, so each segment is smooth
+    cuts |= {float(v) for v in traj.events.values() if traj.t_start < v < traj.t_end}
     cuts = sorted(cuts)
     span = traj.t_end - traj.t_start
     segs = []
@@ -191,17 +193,14 @@ def evaluate_serial(
         c = 1.0 / k
         c_lo, c_hi = c[lo], c[hi]
         t_lo, t_hi = torque[lo], torque[hi]
-        exact = t_lo**2 * (c_hi - c_lo) + 0.5 * c_hi * (t_hi**2 - t_lo**2)
+        exact = ser.input_drive_jump_work(t_lo, t_hi, k[lo], k[hi])
         drive[jumps] = jump_work(conv, t_lo, t_hi, th_drive[hi] - th_drive[lo], exact)
-        # changing the stiffness of deflected springs works against them too: the tuning
-        # drive's share is -T^2/2 d(1/k), which eq. (13) omits; without it the model's
-        # energy 2U(x) + T^2/(2k) is not conserved (a step at fixed T would return twice
-        # the deflection energy it releases to the drive).
-        t2 = torque**2
-        reaction = -0.25 * (t2[1:] + t2[:-1]) * np.diff(c)
-        reaction[jumps] = jump_work(
-            conv, -0.5 * t_lo**2, -0.5 * t_hi**2, c_hi - c_lo, -0.5 * t_lo**2 * (c_hi - c_lo)
-        )
+        # changing the stiffness of deflected springs works against them too (see
+        # ser.compliance_reaction); without it a step at fixed T would hand the drive twice
+        # the deflection energy it releases
+        g = ser.compliance_reaction(torque)
+        reaction = stieltjes_increments(g, c)
+        reaction[jumps] = jump_work(conv, g[lo], g[hi], c_hi - c_lo, g[lo] * (c_hi - c_lo))
         tune = tune + reaction
     inc = {"tune": tune, "drive": drive}
     link = _link_work_increments(om, j, jumps)

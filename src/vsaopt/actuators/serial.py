@@ -57,3 +57,22 @@ def drive_power(torque, theta_d):
 def deflection_energy(torque, k_tors):
     """Energy of the spring deflection T^2 / (2 k_tors) [J] (linearised about the preload)."""
     return torque * torque / (2.0 * k_tors)
+
+
+def compliance_reaction(torque):
+    """Generalised force of the tuning drive on the compliance c = 1/k_tors: -T^2/2 [Nm^2].
+
+    Not in the paper: changing the stiffness of deflected springs (drive form T*theta_in_d)
+    costs the tuning drive P = -T^2/2 * dc/dt besides eq. (23); with it the model's energy
+    2 U(x) + T^2/(2 k_tors) is conserved.
+    """
+    return -0.5 * torque * torque
+
+
+def input_drive_jump_work(t_lo, t_hi, k_lo, k_hi):
+    """Exact work of the input drive T*theta_in_d across a jump of (T, k) at fixed theta_out.
+
+    Path: k steps at fixed T, then T moves at fixed k [J].
+    """
+    c_lo, c_hi = 1.0 / k_lo, 1.0 / k_hi
+    return t_lo**2 * (c_hi - c_lo) + 0.5 * c_hi * (t_hi**2 - t_lo**2)

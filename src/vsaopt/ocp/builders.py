@@ -370,7 +370,7 @@ def build_problem(
                 # tuning drive's share -T^2/2 d(1/k), which eq. (13) omits (as in
                 # vsaopt.evaluate.evaluate_serial): without it the input form is not
                 # conservative
-                extras["tune"] = (1.0 / k, -0.5 * torque * torque)
+                extras["tune"] = (1.0 / k, ser.compliance_reaction(torque))
             out("x_tune", x)
             out("torque", torque)
         # ---- powers, works and objective terms
@@ -537,16 +537,6 @@ def _jump_objective(nlp: _Nlp, objective, w, ml, e_scale, tag):
     return s
 
 
-def serial_input_jump_exact(t_lo, t_hi, k_lo, k_hi):
-    """Exact work of the input drive across a jump of (T, k) at fixed theta_out [J].
-
-    Path: k steps at fixed T, then T moves at fixed k; the same formula as
-    vsaopt.evaluate.evaluate_serial (not exposed there as a function).
-    """
-    c_lo, c_hi = 1.0 / k_lo, 1.0 / k_hi
-    return t_lo**2 * (c_hi - c_lo) + 0.5 * c_hi * (t_hi**2 - t_lo**2)
-
-
 def _exact_jump(design, name, left, right, model: Model):
     """The 'exact' (integral of F dq) work of a drive across a duplicated node."""
     law, r = model.law, model.actuator.pulley_radius
@@ -563,7 +553,7 @@ def _exact_jump(design, name, left, right, model: Model):
     if model.serial_drive == "output":
         return 0.0 * ca.vec(left["th"])[-1]
     t_lo, t_hi = ca.vec(left["drives"]["drive"][1])[-1], ca.vec(right["drives"]["drive"][1])[0]
-    return serial_input_jump_exact(t_lo, t_hi, ca.vec(left["k"])[-1], ca.vec(right["k"])[0])
+    return ser.input_drive_jump_work(t_lo, t_hi, ca.vec(left["k"])[-1], ca.vec(right["k"])[0])
 
 
 def _energies(spec: OcpSpec, segs, model: Model, traj) -> dict:
