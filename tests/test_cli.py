@@ -146,6 +146,8 @@ def test_optimal_stiffness_json_contract(tmp_path):
         "optimal-stiffness",
         "--set",
         "ocp.intervals=40",
+        "--set",
+        "ocp.studies=false",
         "--json",
         "--out",
         "o",
@@ -153,7 +155,12 @@ def test_optimal_stiffness_json_contract(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(proc.stdout)
-    assert len(doc["results"]) == 6
+    # 2 designs x 3 objectives, the serial design in both drive forms
+    assert len(doc["results"]) == 9
+    assert {r["serial_drive"] for r in doc["results"] if r["design"] == "serial"} == {
+        "output",
+        "input",
+    }
     keys = {
         "design",
         "objective",

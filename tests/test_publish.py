@@ -1,7 +1,10 @@
 """`vsaopt publish` is deterministic: the same inputs give identical tables.
 
-Wall-clock measurements (columns and keys ending in ``time_s`` or named ``seconds``) are
-the only entries allowed to differ between runs; they are dropped before comparing.
+The OCP problems and sweeps (heavy=False skips them, to keep the suite fast) are covered by
+their own tests; this one checks the closed-form products, the spring report and the baseline
+sweeps, and the README block. Wall-clock measurements (columns and keys ending in
+``time_s`` or named ``seconds``) are the only entries allowed to differ between runs; they
+are dropped before comparing.
 """
 
 import csv
@@ -52,10 +55,10 @@ def _tables(root: Path) -> dict:
 def test_publish_twice_gives_identical_tables(tmp_path):
     shutil.copytree(ROOT / "problems", tmp_path / "problems")
     shutil.copy(ROOT / "README.md", tmp_path / "README.md")
-    publish(tmp_path, figures=False)
+    publish(tmp_path, figures=False, heavy=False)
     first = _tables(tmp_path)
     readme = (tmp_path / "README.md").read_text()
-    publish(tmp_path, figures=False)
+    publish(tmp_path, figures=False, heavy=False)
     second = _tables(tmp_path)
     assert first.keys() == second.keys()
     assert len(first) > 10

@@ -247,6 +247,18 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
             ["net", "positive", "absolute"],
             "energy conventions optimised",
         ),
+        "serial_drives": Field(
+            "a list of output, input",
+            _list_of(("output", "input")),
+            ["output"],
+            "serial drive power forms solved (optimal-stiffness problems)",
+        ),
+        "studies": Field(
+            "true or false",
+            lambda v: isinstance(v, bool),
+            False,
+            "also publish the baseline-OCP agreement and mesh-convergence tables",
+        ),
         "ipopt_max_iter": Field("an integer >= 0", _int(0), 3000, "Ipopt max_iter"),
         "ipopt_tol": Field("a number > 0", _num(0.0), 1e-8, "Ipopt tol"),
         "confirm_baseline": Field(

@@ -124,6 +124,51 @@ def _extra_blocks(results: Path) -> str:
             "",
             to_markdown(rows),
         ]
+    import json
+
+    opt = results / "optimal-stiffness" / "results.json"
+    if opt.is_file():
+        rows = [
+            {
+                "design": r["design"],
+                "serial drive": r.get("serial_drive") or "-",
+                "objective": r["objective"],
+                "Table I [J]": r["baseline_energy_J"],
+                "optimal [J]": r["optimal_energy_J"],
+                "saving [%]": r["saving_pct"],
+                "re-evaluated [J]": r["reevaluated_energy_J"],
+                "status": r["status"],
+                "iterations": r["iterations"],
+            }
+            for r in json.loads(opt.read_text())["results"]
+        ]
+        parts += [
+            "",
+            "Optimal stiffness, throw imposed "
+            "([results/optimal-stiffness/](results/optimal-stiffness/README.md)):",
+            "",
+            to_markdown(rows),
+        ]
+    free = results / "free-throw" / "results.json"
+    if free.is_file():
+        rows = [
+            {
+                "design": r["design"],
+                "objective": r["objective"],
+                "tracked optimum [J]": r["tracked_energy_J"],
+                "free throw [J]": r["free_energy_J"],
+                "saving [%]": r["saving_vs_tracked_pct"],
+                "status": r["status"],
+            }
+            for r in json.loads(free.read_text())["results"]
+        ]
+        parts += [
+            "",
+            "Free throw, motion and stiffness optimised together "
+            "([results/free-throw/](results/free-throw/)):",
+            "",
+            to_markdown(rows),
+        ]
     for f in sorted((results / "sweeps").glob("*/finding.md")):
         text = f.read_text().split("\n", 2)
         title = text[0].lstrip("# ").strip()
@@ -158,7 +203,13 @@ def _schema_block(path: Path) -> None:
     path.write_text(f"{head}{begin}{marker}\n{schema_markdown()}{end}{tail}")
 
 
-def _sweeps(root: Path) -> list[tuple[str, str]]:
+def _casadi_version() -> str:
+    import casadi
+
+    return casadi.__version__
+
+
+def _sweeps(root: Path, *, heavy: bool = True) -> list[tuple[str, str]]:
     """Run every sweep file of problems/ into results/sweeps/NAME with its report."""
     import tomllib
 
@@ -169,7 +220,10 @@ def _sweeps(root: Path) -> list[tuple[str, str]]:
     done = []
     for name in list_problems():
         raw = tomllib.loads((problems_dir() / f"{name}.toml").read_text())
-        if raw.get("kind") != "sweep":
+        if raw.get("kind") != "sweep" or name == "sweep-throughput":
+            continue
+        base = raw.get("sweep", {}).get("problem", "")
+        if not heavy and base != "paper-baseline":
             continue
         sw = load_sweep(name)
         out = root / "results" / "sweeps" / sw.name
@@ -181,7 +235,7 @@ def _sweeps(root: Path) -> list[tuple[str, str]]:
     return done
 
 
-def publish(root: Path, *, figures: bool = True) -> list[str]:
+def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str]:
     """Solve every problem of root/problems into root/results; returns the written dirs."""
     import os
 
@@ -190,7 +244,7 @@ def publish(root: Path, *, figures: bool = True) -> list[str]:
     if (root / "problems").is_dir():
         os.environ["VSAOPT_PROBLEMS"] = str(root / "problems")
     try:
-        return _publish(root, figures=figures)
+        return _publish(root, figures=figures, heavy=heavy)
     finally:
         if old is None:
             os.environ.pop("VSAOPT_PROBLEMS", None)
@@ -198,7 +252,33 @@ def publish(root: Path, *, figures: bool = True) -> list[str]:
             os.environ["VSAOPT_PROBLEMS"] = old
 
 
-def _publish(root: Path, *, figures: bool) -> list[str]:
+#: Problems solved by `vsaopt publish`, in order: (name, what the directory holds, heavy).
+#: Heavy ones (OCPs) are skipped by publish(..., heavy=False), used by the determinism test.
+PUBLISHED = (
+    (
+        "paper-baseline",
+        "Table III reproduced: energy.*, stiffness.*, conventions.*, "
+        "sensitivity.*, baseline.json, trajectory.csv, Figs. 7, 8, 11, 12, 13 analogues, spring "
+        "compressions",
+        False,
+    ),
+    (
+        "paper-baseline-link-work",
+        "Table III under the alternative reading W_out = 19 J (serial link work calibrated)",
+        False,
+    ),
+    (
+        "optimal-stiffness",
+        "optimal stiffness per design x objective, baseline-OCP agreement "
+        "(baseline_ocp.*), mesh convergence (convergence.*), figures",
+        True,
+    ),
+    ("optimal-stiffness-losses", "optimal stiffness with motor losses, electrical objective", True),
+    ("free-throw", "motion and stiffness optimised together vs the tracked optimum", True),
+)
+
+
+def _publish(root: Path, *, figures: bool, heavy: bool = True) -> list[str]:
     if (root / "problems" / "README.md").is_file():
         _schema_block(root / "problems" / "README.md")
     results = root / "results"
@@ -207,32 +287,26 @@ def _publish(root: Path, *, figures: bool) -> list[str]:
         "# Results",
         "",
         "Every file here is written by `vsaopt publish` (run from the "
-        "repository root); do not edit by hand.",
+        "repository root); do not edit by hand, except results/benchmarks/, written by "
+        "`python tests/benchmarks/bench_ocp.py --out results/benchmarks` (timings), and "
+        "results/sweeps/sweep-throughput/throughput.*, written by "
+        "`vsaopt sweep sweep-throughput --measure-throughput`.",
         "",
-        f"vsaopt {__version__}, Python {platform.python_version()}, numpy {np.__version__}.",
+        f"vsaopt {__version__}, Python {platform.python_version()}, numpy {np.__version__}, "
+        f"casadi {_casadi_version()} (Ipopt, MUMPS). Solver settings of each run are in its "
+        "JSON (`settings`, `meta` or `ipopt`).",
         "",
         "| directory | made by | content |",
         "|---|---|---|",
     ]
-    doc, _ = solve_problem(
-        load_problem("paper-baseline"), results / "paper-baseline", figures=figures
-    )
-    written.append("paper-baseline")
-    alt, _ = solve_problem(
-        load_problem("paper-baseline-link-work"),
-        results / "paper-baseline-link-work",
-        figures=figures,
-    )
-    written.append("paper-baseline-link-work")
-    index.append(
-        "| paper-baseline-link-work/ | `vsaopt solve paper-baseline-link-work` | Table III "
-        "under the alternative reading W_out = 19 J (serial link work calibrated) |"
-    )
-    index.append(
-        "| paper-baseline/ | `vsaopt solve paper-baseline` | Table III reproduced: "
-        "energy.*, stiffness.*, conventions.*, sensitivity.*, baseline.json, "
-        "trajectory.csv, Figs. 7, 8, 11, 12, 13 analogues, spring compressions |"
-    )
+    docs = {}
+    for name, what, is_heavy in PUBLISHED:
+        if is_heavy and not heavy:
+            continue
+        docs[name], _ = solve_problem(load_problem(name), results / name, figures=figures)
+        written.append(name)
+        index.append(f"| {name}/ | `vsaopt solve {name}` | {what} |")
+    doc, alt = docs["paper-baseline"], docs["paper-baseline-link-work"]
     if importlib.util.find_spec("vsaopt.spring_report") is not None:
         from vsaopt.spring_report import write_spring_report
 
@@ -242,7 +316,7 @@ def _publish(root: Path, *, figures: bool) -> list[str]:
             "| spring/ | `vsaopt publish` (vsaopt.spring_report) | conical spring "
             "model, Figs. 9-10 analogues, regression, consistent law |"
         )
-    for name, sw_text in _sweeps(root):
+    for name, sw_text in _sweeps(root, heavy=heavy):
         written.append(f"sweeps/{name}")
         index.append(f"| sweeps/{name}/ | `vsaopt sweep {name}` | {sw_text} |")
     (results / "README.md").write_text("\n".join(index) + "\n")

@@ -105,83 +105,131 @@ def losses_from_settings(settings: dict):
     return ActuatorLosses(default=lin, per_drive=(("drive", rot),))
 
 
+def _stiffness_spec(settings: dict):
+    from vsaopt.ocp import StiffnessSpec
+
+    st = settings["stiffness"]
+    return StiffnessSpec(mode="free", k_min=st["k_min"], k_max=st["k_max"],
+                         rate_max=st["rate_max"])
+
+
+def _models(base_model, design: str, settings: dict):
+    """The design's model variants: one per serial drive form asked for (serial only)."""
+    if design != "serial":
+        return [base_model]
+    return [dataclasses.replace(base_model, serial_drive=f)
+            for f in settings["ocp"]["serial_drives"]]
+
+
 def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_start):
     """Optimal stiffness per design x objective (trajectory imposed), vs the Table I baseline.
 
-    Returns (document, text, warm) with warm = {"design/objective": WarmVector}.
+    Returns (document, text, warm) with warm = {"design/drive/objective": WarmVector}.
     """
     from vsaopt.baseline import run_baseline
-    from vsaopt.ocp import StiffnessSpec, write_optimal_stiffness
-    from vsaopt.ocp.optimal import run_one
+    from vsaopt.ocp import write_optimal_stiffness
+    from vsaopt.ocp.optimal import baseline_agreement, convergence_study, run_one, write_rows
     from vsaopt.report import write_atomically
     from vsaopt.tables import to_markdown
 
     s = problem.settings
     ocp = s["ocp"]
-    spec = dataclasses.replace(to_baseline_spec(problem), grid_points=1001)
-    base = run_baseline(spec)
+    base = run_baseline(dataclasses.replace(to_baseline_spec(problem), grid_points=1001))
     losses = losses_from_settings(s)
-    stiff = StiffnessSpec(
-        mode="free",
-        k_min=s["stiffness"]["k_min"],
-        k_max=s["stiffness"]["k_max"],
-        rate_max=s["stiffness"]["rate_max"],
-    )
+    stiff = _stiffness_spec(s)
     results, warm_out = [], {}
     for design in ocp["designs"]:
-        for objective in ocp["objectives"]:
-            key = f"{design}/{objective}"
-            res = run_one(
-                design,
-                objective,
-                base.trajectory,
-                base.profile,
-                base.spec.model,
-                n=ocp["intervals"],
-                transcription=ocp["transcription"],
-                stiffness=stiff,
-                losses=losses,
-                ipopt_options=ipopt_options(s),
-                warm_start=(warm_start or {}).get(key),
-            )
-            if not res.success:
-                raise SolverFailed(
-                    f"{key}: Ipopt returned {res.status} after {res.iterations} iterations"
+        for model in _models(base.spec.model, design, s):
+            for objective in ocp["objectives"]:
+                key = f"{design}/{model.serial_drive}/{objective}"
+                res = run_one(
+                    design, objective, base.trajectory, base.profile, model,
+                    n=ocp["intervals"], transcription=ocp["transcription"], stiffness=stiff,
+                    losses=losses, ipopt_options=ipopt_options(s),
+                    warm_start=(warm_start or {}).get(key),
                 )
-            results.append(res)
-            o = res.optimal
-            warm_out[key] = WarmVector(o.x, o.lam_x, o.lam_g)
+                if not res.success:
+                    raise SolverFailed(
+                        f"{key}: Ipopt returned {res.status} after {res.iterations} iterations"
+                    )
+                results.append(res)
+                o = res.optimal
+                warm_out[key] = WarmVector(o.x, o.lam_x, o.lam_g)
     rows = [r.row() for r in results]
-    doc = {
+    meta = {
         "problem": problem.name,
         "tuning_work_convention": base.spec.model.tuning_work_convention,
         "release_speed_rad_per_s": base.release_speed,
+        "calibrated": base.calibrated,
+        "transcription": ocp["transcription"],
+        "intervals": ocp["intervals"],
         "stiffness_bounds_Nm_per_rad": [stiff.k_min, stiff.k_max],
         "stiffness_rate_max_Nm_per_rad_s": stiff.rate_max,
         "losses": s["losses"],
-        "results": rows,
+        "ipopt": ipopt_options(s),
     }
+    doc = meta | {"results": rows}
+    studies = []
+    if ocp["studies"] and out is not None:
+        agree = []
+        for design in ocp["designs"]:
+            for model in _models(base.spec.model, design, s):
+                agree += baseline_agreement(base.trajectory, base.profile, model,
+                                            designs=(design,))
+        conv = convergence_study(base.trajectory, base.profile, base.spec.model)
+        studies = [(agree, "baseline_ocp", "Baseline as an OCP: Ipopt vs the closed form",
+                    "Stiffness fixed to Table I, trajectory imposed; closed form at 64001 "
+                    "nodes. The issue's acceptance: |rel_diff| <= 1e-3."),
+                   (conv, "convergence", "Mesh convergence of the baseline OCP",
+                    "Every interval halved per level; observed orders computed from the "
+                    "energies (self-convergence and against the closed form).")]
+        doc["baseline_ocp"] = agree
+        doc["convergence"] = conv
     if out is not None:
 
         def writer(tmp: Path) -> None:
-            write_optimal_stiffness(
-                results, tmp, profile=base.profile, meta={"problem": problem.name}
-            )
+            write_optimal_stiffness(results, tmp, profile=base.profile, meta=meta)
+            for rows_, name, title, notes in studies:
+                write_rows(rows_, tmp, name, title, notes)
 
         write_atomically(out, writer)
-    cols = [
-        "design",
-        "objective",
-        "baseline_energy_J",
-        "optimal_energy_J",
-        "saving_pct",
-        "reevaluated_energy_J",
-        "status",
-        "iterations",
-        "solve_time_s",
-    ]
+    cols = ["design", "serial_drive", "objective", "baseline_energy_J", "optimal_energy_J",
+            "saving_pct", "reevaluated_energy_J", "status", "iterations", "solve_time_s"]
     text = f"problem: {problem.name}\n\n" + to_markdown(rows, cols)
     return doc, text, warm_out
+
+
+def solve_free(problem: Problem, out: Path | None, *, figures: bool):
+    """Motion and stiffness optimised together (the free throw), against the tracked optimum."""
+    from vsaopt.baseline import run_baseline
+    from vsaopt.ocp.free_throw import motion_spec, run_free_throw, write_free_throw
+    from vsaopt.report import write_atomically
+    from vsaopt.tables import to_markdown
+
+    s = problem.settings
+    ocp = s["ocp"]
+    base = run_baseline(dataclasses.replace(to_baseline_spec(problem), grid_points=1001))
+    doc_rows, results = [], []
+    for objective in ocp["objectives"]:
+        res = run_free_throw(
+            base.trajectory, base.profile, base.spec.model, designs=tuple(ocp["designs"]),
+            objective=objective, n=ocp["intervals"], transcription=ocp["transcription"],
+            stiffness=_stiffness_spec(s), ipopt_options=ipopt_options(s),
+        )
+        for r in res:
+            if not r.success:
+                raise SolverFailed(f"free throw {r.design}/{objective}: Ipopt returned "
+                                   f"{r.status} after {r.iterations} iterations")
+        results += res
+        doc_rows += [r.row() for r in res]
+    mo = motion_spec(base.trajectory)
+    meta = {"problem": problem.name, "release_speed_rad_per_s": base.release_speed,
+            "intervals": ocp["intervals"], "transcription": ocp["transcription"],
+            "motion_bounds": dataclasses.asdict(mo)}
+    if out is not None:
+        write_atomically(out, lambda tmp: write_free_throw(results, tmp, meta=meta))
+    doc = meta | {"results": doc_rows}
+    return doc, f"problem: {problem.name}\n\n" + to_markdown(doc_rows), None
 
 
 def solve_problem_full(
@@ -195,6 +243,8 @@ def solve_problem_full(
         return doc, text, None
     if problem.kind == "optimal-stiffness":
         return solve_optimal(problem, out, figures=figures, warm_start=warm_start)
+    if problem.kind == "free-throw":
+        return solve_free(problem, out, figures=figures)
     raise InputError(f"problem kind {problem.kind!r} is not available yet")
 
 

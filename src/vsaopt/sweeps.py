@@ -192,9 +192,12 @@ def _flatten(doc: dict) -> dict:
             if isinstance(v, int | float | str | bool) or v is None:
                 row[f"{design}.{k}"] = v
     for r in doc.get("results", []):
-        prefix = f"{r.get('design')}.{r.get('objective')}"
+        design = r.get("design")
+        if design == "serial" and r.get("serial_drive") == "input":
+            design = "serial_input"  # the deflection form, apart from the paper's form
+        prefix = f"{design}.{r.get('objective')}"
         for k, v in r.items():
-            if k not in ("design", "objective") and (
+            if k not in ("design", "objective", "serial_drive") and (
                 isinstance(v, int | float | str | bool) or v is None
             ):
                 row[f"{prefix}.{k}"] = v

@@ -399,7 +399,13 @@ def build_problem(
                 pe = p_mech
             for j, p in enumerate(pe):
                 out(f"Pe_{name}_{j}", p)
-            obj = obj + _objective_terms(nlp, spec.objective, p_mech, pe, ml, h, tr, p_scale,
+            # the motor supplies the spring's power plus its own mechanical losses
+            # (b v^2 + smoothed Coulomb): mechanical objectives count both
+            p_motor = p_mech if ml.is_zero else [
+                p + loss_power(v, ml) for p, v in zip(p_mech, rates, strict=True)]
+            for j, p in enumerate(p_motor):
+                out(f"Pm_{name}_{j}", p)
+            obj = obj + _objective_terms(nlp, spec.objective, p_motor, pe, ml, h, tr, p_scale,
                                          f"s_{name}{si}")
         out("k", k)
         prev = {"k": ca.vec(k)[-1], "theta": ca.vec(th)[-1], "theta_d": ca.vec(om)[-1]}

@@ -167,35 +167,17 @@ def _plot(results: list[FreeThrowResult], out: Path) -> list[str]:
 
 
 def main(argv=None) -> int:
-    """python -m vsaopt.ocp.free_throw [--out DIR] [--n N]: publish results/free-throw."""
+    """python -m vsaopt.ocp.free_throw [--out DIR] [--n N]: `vsaopt solve free-throw`."""
     import argparse
 
-    from vsaopt.baseline import calibrate_release_speed
-    from vsaopt.stiffness import identify_stiffness
-    from vsaopt.throw import ThrowParams, reconstruct_throw
+    from vsaopt.cli import main as cli
 
-    ap = argparse.ArgumentParser(description="free throw: motion and stiffness optimised")
+    ap = argparse.ArgumentParser(description="free throw (vsaopt solve free-throw)")
     ap.add_argument("--out", default="results/free-throw")
-    ap.add_argument("--n", type=int, default=200)
-    ap.add_argument("--objective", default="positive")
+    ap.add_argument("--n", type=int, default=None)
     args = ap.parse_args(argv)
-    speed = calibrate_release_speed()
-    traj = reconstruct_throw(ThrowParams(release_speed=speed))
-    prof = identify_stiffness(traj).profile(traj.t_start, traj.t_end)
-    results = run_free_throw(traj, prof, Model(), n=args.n, objective=args.objective)
-    mo = motion_spec(traj)
-    meta = {"release_speed_rad_s": speed, "n": args.n, "transcription": "hermite-simpson",
-            "motion_bounds": {"theta_start_rad": mo.theta_start,
-                              "release_speed_rad_s": mo.release_speed,
-                              "theta_min_rad": mo.theta_min, "theta_max_rad": mo.theta_max,
-                              "accel_max_rad_s2": mo.accel_max},
-            "note": "tracked = trajectory imposed, stiffness free (vsaopt.ocp.optimal); free = "
-                    "motion and stiffness free; same objective, mesh and stiffness bounds"}
-    write_free_throw(results, args.out, meta=meta)
-    for r in results:
-        print(f"{r.design:12s} tracked {r.tracked_energy_J:9.3f} J free {r.free_energy_J:9.3f} J"
-              f" saving {r.saving_vs_tracked_pct:5.1f} % status {r.status} iters {r.iterations}")
-    return 0 if all(r.success for r in results) else 1
+    extra = ["--set", f"ocp.intervals={args.n}"] if args.n else []
+    return cli(["solve", "free-throw", "--out", args.out, *extra])
 
 
 if __name__ == "__main__":

@@ -125,7 +125,9 @@ def read_result(built: BuiltProblem, x, sol=None, *, status="not solved", succes
     eneg = 0.0
     losses = 0.0
     for d in drives:
-        p = [out[f"P_{d}_{j}"] for j in range(nq)]
+        # motor power: the spring's power plus the motor's mechanical losses (equal to the
+        # spring's power when there are none); the conventions count the motor's
+        p = [out.get(f"Pm_{d}_{j}", out[f"P_{d}_{j}"]) for j in range(nq)]
         pe = [out[f"Pe_{d}_{j}"] for j in range(nq)]
         jump = out.get(f"jump_{d}", np.zeros(0))
         w_net = float(np.sum(out[f"work_{d}"]) + np.sum(jump))
@@ -148,13 +150,19 @@ def read_result(built: BuiltProblem, x, sol=None, *, status="not solved", succes
     f = float(sol["f"]) * built.objective_scale - pen if sol is not None else float("nan")
     tot["objective_J"] = f
     tot["penalty_J"] = pen
-    unrec = {"net": 0.0, "positive": neg, "absolute": 2 * neg,
+    # with mechanical losses: positive = net + mech. losses + not recovered, so the part
+    # not recovered is pos - net - mech. losses (likewise for absolute)
+    mech = sum(float(np.sum(out.get(f"loss_{d}", 0.0))) for d in drives)
+    unrec = {"net": 0.0, "positive": pos - net - mech, "absolute": pos + neg - net - mech,
              "electrical": (1 - eta) * eneg}[spec.objective]
+    # copper loss is electrical only
+    losses_obj = mech if spec.objective in ("positive", "absolute") else losses
+    tot["mechanical_losses_J"] = mech
     ke, ball, spring = (float(out[k][0]) for k in ("E_link_ke_change", "E_ball",
                                                      "E_spring_change"))
-    rhs = ke + ball + spring + losses + unrec
+    rhs = ke + ball + spring + losses_obj + unrec
     tot["balance"] = {"input_work_J": f, "link_ke_change_J": ke, "ball_energy_J": ball,
-                      "spring_energy_change_J": spring, "losses_J": losses,
+                      "spring_energy_change_J": spring, "losses_J": losses_obj,
                       "not_recovered_J": unrec, "residual_J": f - rhs,
                       "quadrature_net_residual_J": net - (ke + ball + spring)}
     tot["link_work_J"] = ke + ball
