@@ -47,11 +47,24 @@ class BaselineResult:
     calibrated: bool
 
 
+def identification_body(throw: ThrowParams, model: Model):
+    """The body whose inertia turns the motion into torque for the identification (eq. 12).
+
+    With ``throw.reference_ball_mass`` the motion and its stiffness profile are those of the
+    reference ball (held, e.g. across a ball-mass sweep); otherwise the model's own body.
+    """
+    if throw.reference_ball_mass is None:
+        return model.body
+    return dataclasses.replace(model.body, m_ball=throw.reference_ball_mass)
+
+
 def _throw_energy(
     design: str, throw: ThrowParams, model: Model, n: int, quantity: str = "energy_J"
 ) -> float:
     traj = reconstruct_throw(throw, model.body)
-    prof = identify_stiffness(traj, model.body).profile(traj.t_start, traj.t_end)
+    prof = identify_stiffness(traj, identification_body(throw, model)).profile(
+        traj.t_start, traj.t_end
+    )
     return evaluate(design, traj, prof, model, n=n).totals[quantity]
 
 
@@ -118,7 +131,7 @@ def run_baseline(spec: BaselineSpec) -> BaselineResult:
             throw = dataclasses.replace(throw, release_speed=w)
         traj = reconstruct_throw(throw, model.body)
         speed = throw.release_speed
-    ident = identify_stiffness(traj, model.body)
+    ident = identify_stiffness(traj, identification_body(spec.throw, model))
     prof = ident.profile(traj.t_start, traj.t_end)
     evals = {d: evaluate(d, traj, prof, model, n=spec.grid_points) for d in DESIGNS}
     if spec.trajectory_csv is not None:

@@ -145,6 +145,12 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
             "calibrate",
             "elbow speed at release: the amplitude anchor",
         ),
+        "reference_ball_mass": Field(
+            'a number >= 0 [kg] or "body"',
+            lambda v: v == "body" or _num(0.0, strict=False)(v),
+            "body",
+            "ball mass the motion is reconstructed with (then held); body: body.m_ball",
+        ),
         "theta_push": Field("a number [rad]", _num(), 0.0, "angle at the push start"),
     },
     "trajectory": {
@@ -486,11 +492,13 @@ def to_baseline_spec(problem: Problem):
     )
     th = dict(s["throw"])
     speed = th.pop("release_speed")
+    ref = th.pop("reference_ball_mass")
     calib = s["calibration"]["design"]
     throw = ThrowParams(
         **{k: v for k, v in th.items() if k != "stiffness"},
         stiffness=tuple(float(x) for x in th["stiffness"]),
         release_speed=40.0 if speed == "calibrate" else float(speed),
+        reference_ball_mass=None if ref == "body" else float(ref),
     )
     csv = s["trajectory"]["csv"]
     return BaselineSpec(

@@ -169,6 +169,27 @@ def _extra_blocks(results: Path) -> str:
             "",
             to_markdown(rows),
         ]
+    tp = results / "sweeps" / "sweep-throughput" / "throughput.csv"
+    if tp.is_file():
+        with tp.open(newline="") as fh:
+            rows = [
+                {
+                    "workers": r["workers"],
+                    "warm start": r["warm_start"],
+                    "points/s": float(r["points_per_s"]),
+                    "speed-up": float(r["speedup_vs_1_worker_cold"]),
+                    "Ipopt iterations / point": float(r["iterations_per_point"]),
+                    "iterations vs cold": float(r["iterations_vs_cold"]),
+                }
+                for r in csv.DictReader(fh)
+            ]
+        parts += [
+            "",
+            "Sweep throughput, 50 optimal-stiffness points (measured by "
+            "`vsaopt sweep sweep-throughput --measure-throughput`):",
+            "",
+            to_markdown(rows),
+        ]
     for f in sorted((results / "sweeps").glob("*/finding.md")):
         text = f.read_text().split("\n", 2)
         title = text[0].lstrip("# ").strip()

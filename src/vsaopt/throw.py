@@ -21,10 +21,13 @@ Free parameters: ``release_speed`` (the amplitude; the slopes of Table I are inv
 when the angle is scaled, so the amplitude needs its own anchor: it is the one scalar
 calibrated against Table III), ``t_torque_min`` (when the braking torque peaks; not
 stated by the paper, assumed) and ``theta_push`` (an angle offset that changes no energy).
+The phase laws involve the inertia, so the motion depends on the ball held;
+``reference_ball_mass`` builds it with a given ball and holds it (sweeps over the ball).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import asdict, dataclass
 
@@ -47,6 +50,7 @@ class ThrowParams:
     release_speed: float = 40.0
     theta_push: float = 0.0
     t_window_end: float | None = None
+    reference_ball_mass: float | None = None
 
     def __post_init__(self) -> None:
         if not 0 < self.t_push < self.t_peak < self.t_release < self.t_torque_min:
@@ -114,6 +118,10 @@ def reconstruct_throw(
     """The reconstructed fast throw as a Trajectory (closed form in every phase)."""
     p = params or ThrowParams()
     b = body or BodyParams()
+    if p.reference_ball_mass is not None:
+        # the motion is built with this ball (e.g. the paper's) and then held, whatever
+        # ball the actuators later throw with it
+        b = dataclasses.replace(b, m_ball=p.reference_ball_mass)
     jb, ja = b.j_before, b.j_after
     u = _unit_throw(p, jb, ja)
     t0 = p.release_speed / u["om_r"]  # the torque at push start [Nm] that gives release_speed
