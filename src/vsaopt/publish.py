@@ -241,7 +241,7 @@ def _sweeps(root: Path, *, heavy: bool = True) -> list[tuple[str, str]]:
     done = []
     for name in list_problems():
         raw = tomllib.loads((problems_dir() / f"{name}.toml").read_text())
-        if raw.get("kind") != "sweep" or name == "sweep-throughput":
+        if raw.get("kind") != "sweep":
             continue
         base = raw.get("sweep", {}).get("problem", "")
         if not heavy and base != "paper-baseline":

@@ -134,7 +134,7 @@ def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_sta
 
     s = problem.settings
     ocp = s["ocp"]
-    base = run_baseline(dataclasses.replace(to_baseline_spec(problem), grid_points=1001))
+    base = run_baseline(to_baseline_spec(problem))
     losses = losses_from_settings(s)
     stiff = _stiffness_spec(s)
     results, warm_out = [], {}
@@ -208,7 +208,7 @@ def solve_free(problem: Problem, out: Path | None, *, figures: bool):
 
     s = problem.settings
     ocp = s["ocp"]
-    base = run_baseline(dataclasses.replace(to_baseline_spec(problem), grid_points=1001))
+    base = run_baseline(to_baseline_spec(problem))
     doc_rows, results = [], []
     for objective in ocp["objectives"]:
         res = run_free_throw(

@@ -159,9 +159,9 @@ def _plot(results: list[FreeThrowResult], out: Path) -> list[str]:
     axes[2].set_ylabel("k_tors [Nm/rad]")
     axes[2].set_xlabel("t [s]")
     axes[0].set_title(f"free throw vs human motion ({results[0].objective})")
-    fig.tight_layout()
-    fig.savefig(out / "free_throw.png", dpi=120)
-    plt.close(fig)
+    from vsaopt.figures import save
+
+    save(fig, out, "free_throw")  # PNG and PDF, deterministic metadata
     return ["free_throw.png"]
 
 

@@ -208,6 +208,8 @@ def _plot(results: list[OptimalResult], profile: StiffnessProfile, out_dir: Path
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from vsaopt.figures import save
+
     files = []
     groups = sorted({(r.design, r.serial_drive if r.design == "serial" else "") for r in results})
     for design, drive in groups:
@@ -232,11 +234,9 @@ def _plot(results: list[OptimalResult], profile: StiffnessProfile, out_dir: Path
         ax1.set_title(f"{label}: optimal stiffness (trajectory imposed)")
         ax1.legend(fontsize=8)
         ax2.legend(fontsize=8)
-        fig.tight_layout()
-        fname = f"optimal_stiffness_{design}{'_input' if drive == 'input' else ''}.png"
-        fig.savefig(out_dir / fname, dpi=120)
-        plt.close(fig)
-        files.append(fname)
+        stem = f"optimal_stiffness_{design}{'_input' if drive == 'input' else ''}"
+        save(fig, out_dir, stem)  # PNG and PDF, deterministic metadata
+        files.append(f"{stem}.png")
     return files
 
 
