@@ -101,8 +101,12 @@ def _link_work_increments(om: np.ndarray, j: np.ndarray, jumps: np.ndarray) -> n
     return inc
 
 
-def _range_report(name: str, x: np.ndarray, f: np.ndarray, law: SpringLaw) -> dict:
-    """Where a spring's compression and force leave its valid range (0..max, F >= 0)."""
+def range_report(name: str, x: np.ndarray, f: np.ndarray, law: SpringLaw) -> dict:
+    """Where a spring's compression, force and tangent stiffness leave the valid range.
+
+    Valid: 0 <= x <= max compression, F >= 0, dF/dx >= 0 (the paper's line k(x) itself is
+    negative below -k_offset/k_rate = 17.9 mm).
+    """
     return {
         f"{name}_compression_min_mm": float(x.min() * 1e3),
         f"{name}_compression_max_mm": float(x.max() * 1e3),
@@ -112,6 +116,7 @@ def _range_report(name: str, x: np.ndarray, f: np.ndarray, law: SpringLaw) -> di
         f"{name}_fraction_outside_compression_range": float(
             np.mean((x < 0) | (x > law.max_compression))
         ),
+        f"{name}_fraction_negative_stiffness": float(np.mean(law.tangent_stiffness(x) < 0)),
     }
 
 
@@ -165,7 +170,7 @@ def evaluate_antagonistic(
         "spring_energy": e_spring,
     }
     totals |= _peaks(hist)
-    rng = _range_report("spring1", x1, f1, law) | _range_report("spring2", x2, f2, law)
+    rng = range_report("spring1", x1, f1, law) | range_report("spring2", x2, f2, law)
     return Evaluation("antagonistic", hist, inc, totals, rng)
 
 
@@ -224,9 +229,9 @@ def evaluate_serial(
     totals |= _peaks(hist)
     # each spring's compression is the preload plus/minus the deflection r*T/k_tors (Fig. 4)
     defl = r * torque / k
-    rng = _range_report("springs", x, 0.5 * f_tune, law)
+    rng = range_report("springs", x, 0.5 * f_tune, law)
     xd = np.concatenate([x + defl, x - defl])
-    rng |= _range_report("springs_deflected", xd, law.force(xd), law)
+    rng |= range_report("springs_deflected", xd, law.force(xd), law)
     return Evaluation("serial", hist, inc, totals, rng)
 
 

@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from vsaopt import conical_spring as cs  # noqa: E402
-from vsaopt.evaluate import DESIGNS, Model, evaluate  # noqa: E402
+from vsaopt.evaluate import DESIGNS, Model, evaluate, range_report  # noqa: E402
 from vsaopt.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY, ActuatorParams, SpringParams  # noqa: E402
 from vsaopt.spring import consistent_law, paper_law  # noqa: E402
 from vsaopt.stiffness import identify_stiffness  # noqa: E402
@@ -173,22 +173,11 @@ def _energy_rows(w: float, laws: dict) -> list[dict]:
 
 
 def _range(name: str, x: np.ndarray, law, *, stiffness_only: bool = False) -> dict:
-    """Compression and force range of one spring, with where its tangent stiffness is < 0
-    (the paper's line is negative below x = -k_offset/k_rate = 17.9 mm)."""
-    out = {f"{name}_fraction_negative_stiffness": float(np.mean(law.tangent_stiffness(x) < 0))}
+    """Compression, force and tangent-stiffness range of one spring (evaluate.range_report)."""
+    out = range_report(name, x, law.force(x), law)
     if stiffness_only:
-        return out
-    f = law.force(x)
-    return {
-        f"{name}_compression_min_mm": float(x.min() * 1e3),
-        f"{name}_compression_max_mm": float(x.max() * 1e3),
-        f"{name}_force_min_N": float(f.min()),
-        f"{name}_force_max_N": float(f.max()),
-        f"{name}_fraction_negative_force": float(np.mean(f < 0)),
-        f"{name}_fraction_outside_compression_range": float(
-            np.mean((x < 0) | (x > law.max_compression))
-        ),
-    } | out
+        return {k: v for k, v in out.items() if k.endswith("negative_stiffness")}
+    return out
 
 
 def model_line_law(spring: cs.ConicalSpring) -> object:
