@@ -345,6 +345,8 @@ def _read(path: Path) -> dict:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{path}: not valid TOML ({exc})") from None
+    if raw.get("kind") == "sweep":
+        raise InputError(f"{path}: a sweep file; run it with `vsaopt sweep {path.stem}`")
     _validate(raw, str(path))
     return raw
 
