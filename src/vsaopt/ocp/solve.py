@@ -62,7 +62,10 @@ def make_solver(built: BuiltProblem, *, ipopt_options: dict | None = None, jit: 
                "warm_start_slack_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
                "mu_init": 1e-6}
     ip |= dict(ipopt_options or {})
-    opts = {"ipopt": ip, "print_time": False}
+    # no_nlp_grad: CasADi would otherwise build the Lagrangian's gradient function (for
+    # lam_p; these NLPs have no parameters), about 0.1 s of the setup at n = 400; Ipopt
+    # returns lam_x and lam_g itself
+    opts = {"ipopt": ip, "print_time": False, "no_nlp_grad": True}
     if jit:
         opts |= {"jit": True, "compiler": "shell",
                  "jit_options": {"flags": list(jit_flags), "verbose": False}}
