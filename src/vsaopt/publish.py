@@ -100,23 +100,35 @@ def _alt_block(doc: dict) -> str:
     )
 
 
+def _csv_table(path: Path, columns: dict[str, str]) -> list[dict]:
+    """Rows of a CSV file with renamed columns (shown name -> CSV column); numbers as floats."""
+    import csv
+
+    def value(v: str):
+        try:
+            return float(v)
+        except ValueError:
+            return v
+
+    with path.open(newline="") as fh:
+        return [{k: value(r[c]) for k, c in columns.items()} for r in csv.DictReader(fh)]
+
+
 def _extra_blocks(results: Path) -> str:
     """Spring-law comparison and sweep findings, read back from the files just written."""
-    import csv
 
     parts = []
     energies = results / "spring" / "energies.csv"
     if energies.is_file():
-        with energies.open(newline="") as fh:
-            rows = [
-                {
-                    "spring law": r["law"],
-                    "design": r["design"],
-                    "energy [J]": float(r["energy_J"]),
-                    "stored at end [J]": float(r["stored_energy_end_J"]),
-                }
-                for r in csv.DictReader(fh)
-            ]
+        rows = _csv_table(
+            energies,
+            {
+                "spring law": "law",
+                "design": "design",
+                "energy [J]": "energy_J",
+                "stored at end [J]": "stored_energy_end_J",
+            },
+        )
         parts += [
             "",
             "Paper's spring law vs the consistent law (dF/dx = k(x), "
@@ -171,18 +183,17 @@ def _extra_blocks(results: Path) -> str:
         ]
     tp = results / "sweeps" / "sweep-throughput" / "throughput.csv"
     if tp.is_file():
-        with tp.open(newline="") as fh:
-            rows = [
-                {
-                    "workers": r["workers"],
-                    "warm start": r["warm_start"],
-                    "points/s": float(r["points_per_s"]),
-                    "speed-up": float(r["speedup_vs_1_worker_cold"]),
-                    "Ipopt iterations / point": float(r["iterations_per_point"]),
-                    "iterations vs cold": float(r["iterations_vs_cold"]),
-                }
-                for r in csv.DictReader(fh)
-            ]
+        rows = _csv_table(
+            tp,
+            {
+                "workers": "workers",
+                "warm start": "warm_start",
+                "points/s": "points_per_s",
+                "speed-up": "speedup_vs_1_worker_cold",
+                "Ipopt iterations / point": "iterations_per_point",
+                "iterations vs cold": "iterations_vs_cold",
+            },
+        )
         parts += [
             "",
             "Sweep throughput, 50 optimal-stiffness points (measured by "
