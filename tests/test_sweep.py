@@ -87,43 +87,60 @@ def test_bad_sweep_files(tmp_path, body, needle):
         load_sweep(str(_sweep_file(tmp_path, body)))
 
 
-def test_killed_sweep_resumes_each_point_once(tmp_path):
-    body = """
+def _slow_sweep(tmp_path, num):
+    """A baseline sweep slow enough (fine grid) for a kill to land mid-way."""
+    body = f"""
 [sweep]
 problem = "paper-baseline"
 fix_calibration = true
 [sweep.grid]
-"body.m_ball" = {start = 0.0, stop = 0.5, num = 12}
+"body.m_ball" = {{start = 0.0, stop = 0.5, num = {num}}}
 [sweep.set]
 "evaluation.grid_points" = 20001
 """
-    f = _sweep_file(tmp_path, body)
-    out = tmp_path / "out"
+    return _sweep_file(tmp_path, body)
+
+
+def _start(f, out, *extra, stderr=subprocess.DEVNULL):
+    """Start `vsaopt sweep` and return once two points are on disk."""
     proc = subprocess.Popen(
-        [EXE, "sweep", str(f), "--out", str(out)],
-        cwd=tmp_path,
+        [EXE, "sweep", str(f), "--out", str(out), *extra],
+        cwd=f.parent,
         stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
+        stderr=stderr,
+        text=True,
     )
     deadline = time.time() + 120
     while time.time() < deadline and len(read_points(out)) < 2:
         time.sleep(0.05)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    partial = len(read_points(out))
-    assert 2 <= partial < 12, "the kill must land mid-sweep for this test to mean anything"
-    res = subprocess.run(
+    return proc
+
+
+def _resume(f, out):
+    return subprocess.run(
         [EXE, "sweep", str(f), "--out", str(out), "--resume"],
-        cwd=tmp_path,
+        cwd=f.parent,
         capture_output=True,
         text=True,
         timeout=300,
     )
+
+
+def test_killed_sweep_resumes_each_point_once(tmp_path):
+    f = _slow_sweep(tmp_path, 12)
+    out = tmp_path / "out"
+    proc = _start(f, out)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    before = [r["point_id"] for r in read_points(out)]
+    partial = len(before)
+    assert 2 <= partial < 12, "the kill must land mid-sweep for this test to mean anything"
+    res = _resume(f, out)
     assert res.returncode == 0, res.stderr
     ids = [r["point_id"] for r in read_points(out)]
     assert len(ids) == 12
     assert len(set(ids)) == 12
-    assert ids[:partial] == [r["point_id"] for r in read_points(out)][:partial]
+    assert ids[:partial] == before  # finished points are kept, not recomputed
 
 
 def test_dask_local_cluster_equals_local(tmp_path):
@@ -172,27 +189,9 @@ def test_cli_sweep_and_table(tmp_path):
 
 def test_killed_worker_then_resume(tmp_path):
     psutil = pytest.importorskip("psutil")
-    body = """
-[sweep]
-problem = "paper-baseline"
-fix_calibration = true
-[sweep.grid]
-"body.m_ball" = {start = 0.0, stop = 0.5, num = 16}
-[sweep.set]
-"evaluation.grid_points" = 20001
-"""
-    f = _sweep_file(tmp_path, body)
+    f = _slow_sweep(tmp_path, 16)
     out = tmp_path / "out"
-    proc = subprocess.Popen(
-        [EXE, "sweep", str(f), "--out", str(out), "--workers", "2"],
-        cwd=tmp_path,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    deadline = time.time() + 120
-    while time.time() < deadline and len(read_points(out)) < 2:
-        time.sleep(0.05)
+    proc = _start(f, out, "--workers", "2", stderr=subprocess.PIPE)
     kids = [
         c
         for c in psutil.Process(proc.pid).children(recursive=True)
@@ -206,13 +205,7 @@ fix_calibration = true
     assert proc.returncode == 1
     assert "rerun with --resume" in err
     assert "Traceback" not in err
-    res = subprocess.run(
-        [EXE, "sweep", str(f), "--out", str(out), "--resume"],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    res = _resume(f, out)
     assert res.returncode == 0, res.stderr
     ids = [r["point_id"] for r in read_points(out)]
     assert sorted(ids) == sorted({p.point_id for p in load_sweep(str(f)).points})

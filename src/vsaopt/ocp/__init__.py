@@ -27,9 +27,8 @@ transcription='hermite-simpson', stiffness=None, ipopt_options=None, jit=False)`
     status, iterations, free/tracked results) and ``write_free_throw(results, out_dir)``:
     motion and stiffness optimised together (vsaopt.ocp.free_throw).
 
-Publishing scripts: ``python -m vsaopt.ocp.optimal --out results/optimal-stiffness``,
-``python -m vsaopt.ocp.free_throw --out results/free-throw`` and
-``python tests/benchmarks/bench_ocp.py --out results/benchmarks``.
+Publishing: ``vsaopt solve optimal-stiffness``, ``vsaopt solve free-throw`` (or
+``vsaopt publish``) and ``python tests/benchmarks/bench_ocp.py --out results/benchmarks``.
 
 A result with ``success=False`` is a failed solve: the caller must turn it into exit
 code 1 (or pass raise_on_failure=True to get vsaopt.errors.SolverFailed).
@@ -45,17 +44,33 @@ from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory
 
 __all__ = [
-    "ActuatorLosses", "FreeMotionSpec", "FreeThrowResult", "MotorLosses", "OcpResult",
-    "OcpSpec", "OptimalResult", "StiffnessSpec", "build_problem", "run_free_throw",
-    "run_optimal_stiffness", "solve", "solve_baseline_ocp", "write_free_throw",
+    "ActuatorLosses",
+    "FreeMotionSpec",
+    "FreeThrowResult",
+    "MotorLosses",
+    "OcpResult",
+    "OcpSpec",
+    "OptimalResult",
+    "StiffnessSpec",
+    "build_problem",
+    "run_free_throw",
+    "run_optimal_stiffness",
+    "solve",
+    "solve_baseline_ocp",
+    "write_free_throw",
     "write_optimal_stiffness",
 ]
 
 # optimal and free_throw are imported on first use, so that ``python -m
 # vsaopt.ocp.optimal`` does not find its own module already imported by the package
-_LAZY = {"OptimalResult": "optimal", "run_optimal_stiffness": "optimal",
-         "write_optimal_stiffness": "optimal", "FreeThrowResult": "free_throw",
-         "run_free_throw": "free_throw", "write_free_throw": "free_throw"}
+_LAZY = {
+    "OptimalResult": "optimal",
+    "run_optimal_stiffness": "optimal",
+    "write_optimal_stiffness": "optimal",
+    "FreeThrowResult": "free_throw",
+    "run_free_throw": "free_throw",
+    "write_free_throw": "free_throw",
+}
 
 
 def __getattr__(name: str):
@@ -81,5 +96,8 @@ def solve_baseline_ocp(
 ) -> OcpResult:
     """The baseline as an OCP: stiffness fixed to ``profile``, trajectory imposed."""
     spec = OcpSpec(design, objective, transcription, n, losses=losses)
-    return solve(build_problem(spec, traj, model, profile=profile),
-                 ipopt_options=ipopt_options, raise_on_failure=raise_on_failure)
+    return solve(
+        build_problem(spec, traj, model, profile=profile),
+        ipopt_options=ipopt_options,
+        raise_on_failure=raise_on_failure,
+    )

@@ -180,8 +180,9 @@ class BuiltProblem:
         after the solve, so that it does not count as build time."""
         if self._outputs is None:
             names = sorted(self.output_exprs)
-            self._outputs = ca.Function("outputs", [self.nlp["x"]],
-                                        [self.output_exprs[k] for k in names], ["x"], names)
+            self._outputs = ca.Function(
+                "outputs", [self.nlp["x"]], [self.output_exprs[k] for k in names], ["x"], names
+            )
         return self._outputs
 
 
@@ -229,8 +230,18 @@ def _seg_data(traj, mesh, tr: Transcription, model: Model, profile):
             k[0] = profile.value(pts[:1], "right")[0]
         else:
             k = None
-        out.append({"nodes": nodes, "pts": pts, "h": np.diff(nodes), "J": j,
-                    "theta": th, "theta_d": om, "theta_dd": al, "k": k})
+        out.append(
+            {
+                "nodes": nodes,
+                "pts": pts,
+                "h": np.diff(nodes),
+                "J": j,
+                "theta": th,
+                "theta_d": om,
+                "theta_dd": al,
+                "k": k,
+            }
+        )
     return out
 
 
@@ -264,8 +275,9 @@ def build_problem(
         soft = [] if spec.motion is not None else list(traj.events.values())
         if not fixed:
             soft += list(profile.times[1:-1])
-        mesh = build_mesh(traj.t_start, traj.t_end, spec.n, hard=hard, soft=soft,
-                          refine=spec.refine)
+        mesh = build_mesh(
+            traj.t_start, traj.t_end, spec.n, hard=hard, soft=soft, refine=spec.refine
+        )
     segs = _seg_data(traj, mesh, tr, model, profile)
     law, r = model.law, model.actuator.pulley_radius
     p_scale, e_scale = _power_scale(spec.design)
@@ -287,11 +299,13 @@ def build_problem(
             th, om, al = (column(sd[k]) for k in ("theta", "theta_d", "theta_dd"))
         else:
             mo = spec.motion
-            th = nlp.var(f"theta{si}", npt, scale=1.0, lb=mo.theta_min, ub=mo.theta_max,
-                         x0=sd["theta"])
+            th = nlp.var(
+                f"theta{si}", npt, scale=1.0, lb=mo.theta_min, ub=mo.theta_max, x0=sd["theta"]
+            )
             om = nlp.var(f"theta_d{si}", npt, scale=10.0, x0=sd["theta_d"])
-            al = nlp.var(f"a{si}", npt, scale=1e3, lb=-mo.accel_max, ub=mo.accel_max,
-                         x0=sd["theta_dd"])
+            al = nlp.var(
+                f"a{si}", npt, scale=1e3, lb=-mo.accel_max, ub=mo.accel_max, x0=sd["theta_dd"]
+            )
             for d in tr.defects(th, om, h):
                 nlp.con(d, scale=1e-2)
             for d in tr.defects(om, al, h):
@@ -304,10 +318,22 @@ def build_problem(
             k = column(sd["k"])
         else:
             st = spec.stiffness
-            k = nlp.var(f"k{si}", npt, scale=100.0, lb=st.k_min, ub=st.k_max,
-                        x0=np.clip(sd["k"], st.k_min, st.k_max))
-            u = nlp.var(f"u{si}", tr.n_controls(h.numel()), scale=1e4, lb=-st.rate_max,
-                        ub=st.rate_max, x0=0.0)
+            k = nlp.var(
+                f"k{si}",
+                npt,
+                scale=100.0,
+                lb=st.k_min,
+                ub=st.k_max,
+                x0=np.clip(sd["k"], st.k_min, st.k_max),
+            )
+            u = nlp.var(
+                f"u{si}",
+                tr.n_controls(h.numel()),
+                scale=1e4,
+                lb=-st.rate_max,
+                ub=st.rate_max,
+                x0=0.0,
+            )
             for d in tr.control_defects(k, u, h):
                 nlp.con(d, scale=1.0)
             if st.rate_penalty:
@@ -345,13 +371,13 @@ def build_problem(
             if elim:
                 x = ser.preload(k, law, r)  # eq. (19)
                 st = spec.stiffness
-                implied = lo <= ser.preload(st.k_min, law, r) and ser.preload(
-                    st.k_max, law, r) <= hi  # eq. (19) is monotone in k
+                implied = (
+                    lo <= ser.preload(st.k_min, law, r) and ser.preload(st.k_max, law, r) <= hi
+                )  # eq. (19) is monotone in k
                 if not fixed and not implied:
                     nlp.con(x, scale=1e-3, lb=lo, ub=hi)
             else:
-                x = nlp.var(f"x{si}", npt, scale=1e-3, lb=lo, ub=hi,
-                            x0=ser.preload(kg, law, r))
+                x = nlp.var(f"x{si}", npt, scale=1e-3, lb=lo, ub=hi, x0=ser.preload(kg, law, r))
                 nlp.con(ser.torsional_stiffness(x, law, r) - k, scale=100.0)  # eq. (15)
             torque = ser.drive_torque(al, jj)  # eq. (12)
             drives["tune"] = (x, ser.tuning_force(x, law))  # eqs. (13), (23)
@@ -359,8 +385,12 @@ def build_problem(
                 th_in = ser.input_angle(th, torque, k)
                 drives["drive"] = (th_in, torque)
             elif model.serial_drive == "input":
-                th_in = nlp.var(f"theta_in{si}", npt, scale=1.0,
-                                x0=ser.input_angle(sd["theta"], torque_guess, kg))
+                th_in = nlp.var(
+                    f"theta_in{si}",
+                    npt,
+                    scale=1.0,
+                    x0=ser.input_angle(sd["theta"], torque_guess, kg),
+                )
                 nlp.con(k * (th_in - th) - torque, scale=100.0)  # eq. (10)
                 drives["drive"] = (th_in, torque)
             else:
@@ -381,8 +411,14 @@ def build_problem(
             p_mech = [f * v for f, v in zip(forces, rates, strict=True)]
             p_extra = [0, 0, 0][: len(p_mech)]
             if name in extras:
-                p_extra = [f * v for f, v in zip(tr.interval_values(extras[name][1]),
-                                                 tr.rates(extras[name][0], h), strict=True)]
+                p_extra = [
+                    f * v
+                    for f, v in zip(
+                        tr.interval_values(extras[name][1]),
+                        tr.rates(extras[name][0], h),
+                        strict=True,
+                    )
+                ]
                 p_mech = [p + q for p, q in zip(p_mech, p_extra, strict=True)]
             work = tr.weighted(p_mech, h)
             out(f"work_{name}", work)
@@ -391,9 +427,16 @@ def build_problem(
             if not ml.is_zero:
                 out(f"loss_{name}", tr.weighted([loss_power(v, ml) for v in rates], h))
                 pe = [electrical_power(f, v, ml) for f, v in zip(forces, rates, strict=True)]
-                out(f"copper_{name}", tr.weighted(
-                    [pe_j - f * v - loss_power(v, ml) for pe_j, f, v in
-                     zip(pe, forces, rates, strict=True)], h))
+                out(
+                    f"copper_{name}",
+                    tr.weighted(
+                        [
+                            pe_j - f * v - loss_power(v, ml)
+                            for pe_j, f, v in zip(pe, forces, rates, strict=True)
+                        ],
+                        h,
+                    ),
+                )
                 pe = [p + q for p, q in zip(pe, p_extra, strict=True)]
             else:
                 pe = p_mech
@@ -401,12 +444,16 @@ def build_problem(
                 out(f"Pe_{name}_{j}", p)
             # the motor supplies the spring's power plus its own mechanical losses
             # (b v^2 + smoothed Coulomb): mechanical objectives count both
-            p_motor = p_mech if ml.is_zero else [
-                p + loss_power(v, ml) for p, v in zip(p_mech, rates, strict=True)]
+            p_motor = (
+                p_mech
+                if ml.is_zero
+                else [p + loss_power(v, ml) for p, v in zip(p_mech, rates, strict=True)]
+            )
             for j, p in enumerate(p_motor):
                 out(f"Pm_{name}_{j}", p)
-            obj = obj + _objective_terms(nlp, spec.objective, p_motor, pe, ml, h, tr, p_scale,
-                                         f"s_{name}{si}")
+            obj = obj + _objective_terms(
+                nlp, spec.objective, p_motor, pe, ml, h, tr, p_scale, f"s_{name}{si}"
+            )
         out("k", k)
         prev = {"k": ca.vec(k)[-1], "theta": ca.vec(th)[-1], "theta_d": ca.vec(om)[-1]}
         # keep the data needed for jumps and energies
@@ -445,11 +492,22 @@ def build_problem(
         out(name, expr)
     if spec.objective == "net" and spec.net_form == "end-state":
         # lossless and conservative: net work = change of link KE + ball + springs
-        obj = penalty + energies["E_link_ke_change"] + energies["E_ball"] + energies[
-            "E_spring_change"]
+        obj = (
+            penalty
+            + energies["E_link_ke_change"]
+            + energies["E_ball"]
+            + energies["E_spring_change"]
+        )
     for name in ("theta", "theta_d", "theta_dd"):
-        out(name, ca.vertcat(*[ca.vec(s["sx"][{"theta": "th", "theta_d": "om",
-                                                  "theta_dd": "al"}[name]]) for s in segs]))
+        out(
+            name,
+            ca.vertcat(
+                *[
+                    ca.vec(s["sx"][{"theta": "th", "theta_d": "om", "theta_dd": "al"}[name]])
+                    for s in segs
+                ]
+            ),
+        )
     for name in segs[0]["sx"]["drives"]:
         out(f"pos_{name}", ca.vertcat(*[ca.vec(s["sx"]["drives"][name][0]) for s in segs]))
         out(f"force_{name}", ca.vertcat(*[ca.vec(s["sx"]["drives"][name][1]) for s in segs]))
@@ -463,15 +521,26 @@ def build_problem(
     x0 = np.concatenate(nlp.x0)
     f0 = float(ca.Function("f0", [x], [obj])(x0))
     scale = max(1.0, abs(f0))
-    static = {"points": [s["pts"] for s in segs], "nodes": [s["nodes"] for s in segs],
-              "inertia": [s["J"] for s in segs], "mesh": mesh, "f_guess": f0,
-              "objective_offset": 0.0}
+    static = {
+        "points": [s["pts"] for s in segs],
+        "nodes": [s["nodes"] for s in segs],
+        "inertia": [s["J"] for s in segs],
+        "mesh": mesh,
+        "f_guess": f0,
+        "objective_offset": 0.0,
+    }
     built = BuiltProblem(
-        spec, {"x": x, "f": obj / scale, "g": g},
-        np.concatenate(nlp.lbx), np.concatenate(nlp.ubx),
+        spec,
+        {"x": x, "f": obj / scale, "g": g},
+        np.concatenate(nlp.lbx),
+        np.concatenate(nlp.ubx),
         np.concatenate(nlp.lbg) if nlp.lbg else np.zeros(0),
         np.concatenate(nlp.ubg) if nlp.ubg else np.zeros(0),
-        x0, outputs, static, nlp.layout, scale,
+        x0,
+        outputs,
+        static,
+        nlp.layout,
+        scale,
     )
     built.build_time_s = time.perf_counter() - t0
     return built
@@ -496,9 +565,11 @@ def _objective_terms(nlp: _Nlp, objective, p_mech, pe, ml, h, tr, p_scale, tag):
         return ca.sum1(tr.weighted(p_mech, h))
     if all(isinstance(p, ca.DM) for p in [*p_mech, *pe]):
         eta = ml.regen_efficiency
-        pos = {"positive": [ca.fmax(p, 0) for p in p_mech],
-               "absolute": [ca.fabs(p) for p in p_mech],
-               "electrical": [(1 - eta) * ca.fmax(p, 0) + eta * p for p in pe]}[objective]
+        pos = {
+            "positive": [ca.fmax(p, 0) for p in p_mech],
+            "absolute": [ca.fabs(p) for p in p_mech],
+            "electrical": [(1 - eta) * ca.fmax(p, 0) + eta * p for p in pe],
+        }[objective]
         return ca.sum1(tr.weighted(pos, h))
     m = h.numel()
     if objective == "positive":
@@ -528,8 +599,11 @@ def _jump_objective(nlp: _Nlp, objective, w, ml, e_scale, tag):
     if isinstance(w, (ca.DM, float, int)):
         w = float(w)
         eta = ml.regen_efficiency
-        return {"positive": max(w, 0.0), "absolute": abs(w),
-                "electrical": (1 - eta) * max(w, 0.0) + eta * w}[objective]
+        return {
+            "positive": max(w, 0.0),
+            "absolute": abs(w),
+            "electrical": (1 - eta) * max(w, 0.0) + eta * w,
+        }[objective]
     if objective == "absolute":
         sp = nlp.var(f"{tag}_p", 1, scale=e_scale, lb=0.0)
         sn = nlp.var(f"{tag}_n", 1, scale=e_scale, lb=0.0)
@@ -548,10 +622,18 @@ def _exact_jump(design, name, left, right, model: Model):
     law, r = model.law, model.actuator.pulley_radius
     if design == "antagonistic":
         idx = {"q1": 0, "q2": 1}[name]
-        xl = ant.compressions(ca.vec(left["th"])[-1], ca.vec(left["drives"]["q1"][0])[-1],
-                              ca.vec(left["drives"]["q2"][0])[-1], r)[idx]
-        xr = ant.compressions(ca.vec(right["th"])[0], ca.vec(right["drives"]["q1"][0])[0],
-                              ca.vec(right["drives"]["q2"][0])[0], r)[idx]
+        xl = ant.compressions(
+            ca.vec(left["th"])[-1],
+            ca.vec(left["drives"]["q1"][0])[-1],
+            ca.vec(left["drives"]["q2"][0])[-1],
+            r,
+        )[idx]
+        xr = ant.compressions(
+            ca.vec(right["th"])[0],
+            ca.vec(right["drives"]["q1"][0])[0],
+            ca.vec(right["drives"]["q2"][0])[0],
+            r,
+        )[idx]
         return law.energy(xr) - law.energy(xl)
     if name == "tune":
         xl, xr = ca.vec(left["drives"]["tune"][0])[-1], ca.vec(right["drives"]["tune"][0])[0]
@@ -583,5 +665,8 @@ def _energies(spec: OcpSpec, segs, model: Model, traj) -> dict:
             e = e + ser.deflection_energy(ca.vec(dr["drive"][1])[i], k)
         return e
 
-    return {"E_link_ke_change": d_ke, "E_ball": ball,
-            "E_spring_change": spring(last, -1) - spring(first, 0)}
+    return {
+        "E_link_ke_change": d_ke,
+        "E_ball": ball,
+        "E_spring_change": spring(last, -1) - spring(first, 0),
+    }

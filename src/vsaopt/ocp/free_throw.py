@@ -55,14 +55,21 @@ class FreeThrowResult:
 
     def row(self) -> dict:
         h = self.free.histories
-        return {"design": self.design, "objective": self.objective,
-                "tracked_energy_J": self.tracked_energy_J, "free_energy_J": self.free_energy_J,
-                "baseline_energy_J": self.tracked.baseline_energy_J,
-                "saving_vs_tracked_pct": self.saving_vs_tracked_pct, "success": self.success,
-                "status": self.status, "iterations": self.iterations,
-                "solve_time_s": self.solve_time_s, "tracked_status": self.tracked.status,
-                "theta_range_rad": [float(np.min(h["theta"])), float(np.max(h["theta"]))],
-                "energy_balance": self.balance}
+        return {
+            "design": self.design,
+            "objective": self.objective,
+            "tracked_energy_J": self.tracked_energy_J,
+            "free_energy_J": self.free_energy_J,
+            "baseline_energy_J": self.tracked.baseline_energy_J,
+            "saving_vs_tracked_pct": self.saving_vs_tracked_pct,
+            "success": self.success,
+            "status": self.status,
+            "iterations": self.iterations,
+            "solve_time_s": self.solve_time_s,
+            "tracked_status": self.tracked.status,
+            "theta_range_rad": [float(np.min(h["theta"])), float(np.max(h["theta"]))],
+            "energy_balance": self.balance,
+        }
 
 
 def motion_spec(traj: Trajectory, *, accel_factor: float = 2.0) -> FreeMotionSpec:
@@ -95,30 +102,60 @@ def run_free_throw(
     tt = traj.grid(1001)
     th, om, _al = traj.sample(tt)
     for d in designs:
-        tracked = run_one(d, objective, traj, profile, model, n=n, transcription=transcription,
-                          stiffness=st, ipopt_options=ipopt_options)
-        spec = OcpSpec(d, objective, transcription, n, stiffness=st, motion=mo,
-                       drives="eliminated")
+        tracked = run_one(
+            d,
+            objective,
+            traj,
+            profile,
+            model,
+            n=n,
+            transcription=transcription,
+            stiffness=st,
+            ipopt_options=ipopt_options,
+        )
+        spec = OcpSpec(d, objective, transcription, n, stiffness=st, motion=mo, drives="eliminated")
         built = build_problem(spec, traj, model, profile=profile)
         opts = {"max_iter": 3000} | dict(ipopt_options or {})
         free = solve(built, ipopt_options=opts, warm_start=None)
         save = 100.0 * (tracked.optimal_energy_J - free.energy_J) / abs(tracked.optimal_energy_J)
-        out.append(FreeThrowResult(d, objective, tracked.optimal_energy_J, free.energy_J, save,
-                                   free.success and tracked.success, free.status,
-                                   free.iterations, free.solve_time_s, free.totals["balance"],
-                                   free, tracked, {"t": tt, "theta": th, "theta_d": om,
-                                    "release_time": traj.release_time}))
+        out.append(
+            FreeThrowResult(
+                d,
+                objective,
+                tracked.optimal_energy_J,
+                free.energy_J,
+                save,
+                free.success and tracked.success,
+                free.status,
+                free.iterations,
+                free.solve_time_s,
+                free.totals["balance"],
+                free,
+                tracked,
+                {"t": tt, "theta": th, "theta_d": om, "release_time": traj.release_time},
+            )
+        )
     return out
 
 
-def write_free_throw(results: list[FreeThrowResult], out_dir: str | Path, *,
-                     meta: dict | None = None) -> None:
+def write_free_throw(
+    results: list[FreeThrowResult], out_dir: str | Path, *, meta: dict | None = None
+) -> None:
     """table.md, table.csv, results.json and free_throw.png under out_dir."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rows = [r.row() for r in results]
-    cols = ["design", "objective", "baseline_energy_J", "tracked_energy_J", "free_energy_J",
-            "saving_vs_tracked_pct", "status", "iterations", "solve_time_s"]
+    cols = [
+        "design",
+        "objective",
+        "baseline_energy_J",
+        "tracked_energy_J",
+        "free_energy_J",
+        "saving_vs_tracked_pct",
+        "status",
+        "iterations",
+        "solve_time_s",
+    ]
     with (out / "table.csv").open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
@@ -126,8 +163,11 @@ def write_free_throw(results: list[FreeThrowResult], out_dir: str | Path, *,
             w.writerow([r[c] for c in cols])
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for r in rows:
-        lines.append("| " + " | ".join(f"{r[c]:.3f}" if isinstance(r[c], float) else str(r[c])
-                                       for c in cols) + " |")
+        lines.append(
+            "| "
+            + " | ".join(f"{r[c]:.3f}" if isinstance(r[c], float) else str(r[c]) for c in cols)
+            + " |"
+        )
     (out / "table.md").write_text("\n".join(lines) + "\n")
     figs = _plot(results, out) if results else []
     doc = {"results": rows, "figures": figs, "meta": meta or {}}
@@ -163,22 +203,3 @@ def _plot(results: list[FreeThrowResult], out: Path) -> list[str]:
 
     save(fig, out, "free_throw")  # PNG and PDF, deterministic metadata
     return ["free_throw.png"]
-
-
-
-def main(argv=None) -> int:
-    """python -m vsaopt.ocp.free_throw [--out DIR] [--n N]: `vsaopt solve free-throw`."""
-    import argparse
-
-    from vsaopt.cli import main as cli
-
-    ap = argparse.ArgumentParser(description="free throw (vsaopt solve free-throw)")
-    ap.add_argument("--out", default="results/free-throw")
-    ap.add_argument("--n", type=int, default=None)
-    args = ap.parse_args(argv)
-    extra = ["--set", f"ocp.intervals={args.n}"] if args.n else []
-    return cli(["solve", "free-throw", "--out", args.out, *extra])
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

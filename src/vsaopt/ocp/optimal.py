@@ -64,15 +64,21 @@ class OptimalResult:
     def row(self) -> dict:
         """The JSON/CSV record (scalars and the energy balance)."""
         return {
-            "design": self.design, "objective": self.objective,
+            "design": self.design,
+            "objective": self.objective,
             "serial_drive": self.serial_drive if self.design == "serial" else None,
-            "transcription": self.transcription, "n_intervals": self.n,
+            "transcription": self.transcription,
+            "n_intervals": self.n,
             "net_form": self.optimal.meta.get("net_form") if self.objective == "net" else None,
             "baseline_energy_J": self.baseline_energy_J,
             "baseline_closed_form_J": self.baseline_closed_form_J,
-            "optimal_energy_J": self.optimal_energy_J, "saving_pct": self.saving_pct,
-            "success": self.success, "status": self.status, "iterations": self.iterations,
-            "solve_time_s": self.solve_time_s, "build_time_s": self.build_time_s,
+            "optimal_energy_J": self.optimal_energy_J,
+            "saving_pct": self.saving_pct,
+            "success": self.success,
+            "status": self.status,
+            "iterations": self.iterations,
+            "solve_time_s": self.solve_time_s,
+            "build_time_s": self.build_time_s,
             "reevaluated_energy_J": self.reevaluated_energy_J,
             "reevaluation_rel_diff": self.reevaluation_rel_diff,
             "baseline_status": self.baseline.status,
@@ -92,8 +98,9 @@ def linear_profile(res: OcpResult) -> StiffnessProfile:
     return StiffnessProfile(tuple(t[keep]), tuple(k[keep]), kind="piecewise_linear")
 
 
-def reevaluate(design: str, traj: Trajectory, res: OcpResult, model: Model, *,
-               factor: int = 8) -> float:
+def reevaluate(
+    design: str, traj: Trajectory, res: OcpResult, model: Model, *, factor: int = 8
+) -> float:
     """Closed-form energy (vsaopt.evaluate) of the OCP's stiffness, under its objective."""
     ev = evaluate(design, traj, linear_profile(res), model, n=factor * res.n + 1)
     obj = "positive" if res.objective == "electrical" else res.objective
@@ -127,24 +134,46 @@ def run_one(
     st = stiffness or StiffnessSpec(mode="free")
     st = replace(st, mode="free")
     base_spec = OcpSpec(design, objective, transcription, n, losses=losses)
-    base = solve(build_problem(base_spec, traj, model, profile=profile),
-                 ipopt_options=ipopt_options, jit=jit)
+    base = solve(
+        build_problem(base_spec, traj, model, profile=profile), ipopt_options=ipopt_options, jit=jit
+    )
     net_form = "end-state" if (objective == "net" and end_state_net) else "quadrature"
     spec = replace(base_spec, stiffness=st, net_form=net_form, drives=drives)
-    opt = solve(build_problem(spec, traj, model, profile=profile), ipopt_options=ipopt_options,
-                jit=jit, warm_start=warm_start)
+    opt = solve(
+        build_problem(spec, traj, model, profile=profile),
+        ipopt_options=ipopt_options,
+        jit=jit,
+        warm_start=warm_start,
+    )
     closed = evaluate(design, traj, profile, model, n=max(4001, reevaluate_factor * n + 1))
     obj = "positive" if objective == "electrical" else objective
     closed_j = float(closed.totals[f"energy_{obj}_J"])
     zero_losses = losses is None or all(
-        m.is_zero for m in [losses.default, *(v for _k, v in losses.per_drive)])
+        m.is_zero for m in [losses.default, *(v for _k, v in losses.per_drive)]
+    )
     re_j = reevaluate(design, traj, opt, model, factor=reevaluate_factor) if zero_losses else None
     rel = (re_j - opt.energy_J) / max(abs(re_j), 1e-12) if re_j is not None else None
     saving = 100.0 * (base.energy_J - opt.energy_J) / abs(base.energy_J)
     return OptimalResult(
-        design, objective, model.serial_drive, transcription, opt.n, base.energy_J, closed_j,
-        opt.energy_J, saving, opt.success and base.success, opt.status, opt.iterations,
-        opt.solve_time_s, opt.build_time_s, re_j, rel, opt.totals["balance"], base, opt,
+        design,
+        objective,
+        model.serial_drive,
+        transcription,
+        opt.n,
+        base.energy_J,
+        closed_j,
+        opt.energy_J,
+        saving,
+        opt.success and base.success,
+        opt.status,
+        opt.iterations,
+        opt.solve_time_s,
+        opt.build_time_s,
+        re_j,
+        rel,
+        opt.totals["balance"],
+        base,
+        opt,
     )
 
 
@@ -165,10 +194,22 @@ def run_optimal_stiffness(
 ) -> list[OptimalResult]:
     """One OptimalResult per design x objective (the loop of run_one)."""
     return [
-        run_one(d, o, traj, profile, model, n=n, transcription=transcription,
-                stiffness=stiffness, losses=losses, ipopt_options=ipopt_options, jit=jit,
-                reevaluate_factor=reevaluate_factor)
-        for d in designs for o in objectives
+        run_one(
+            d,
+            o,
+            traj,
+            profile,
+            model,
+            n=n,
+            transcription=transcription,
+            stiffness=stiffness,
+            losses=losses,
+            ipopt_options=ipopt_options,
+            jit=jit,
+            reevaluate_factor=reevaluate_factor,
+        )
+        for d in designs
+        for o in objectives
     ]
 
 
@@ -182,9 +223,22 @@ def _fmt(v, digits=3):
 
 def write_table(rows: list[dict], out_dir: Path, name: str = "table") -> None:
     """Markdown and CSV tables of the scalar columns."""
-    cols = ["design", "serial_drive", "objective", "baseline_closed_form_J", "baseline_energy_J",
-            "optimal_energy_J", "saving_pct", "reevaluated_energy_J", "reevaluation_rel_diff",
-            "status", "iterations", "solve_time_s", "k_start_Nm_per_rad", "k_end_Nm_per_rad"]
+    cols = [
+        "design",
+        "serial_drive",
+        "objective",
+        "baseline_closed_form_J",
+        "baseline_energy_J",
+        "optimal_energy_J",
+        "saving_pct",
+        "reevaluated_energy_J",
+        "reevaluation_rel_diff",
+        "status",
+        "iterations",
+        "solve_time_s",
+        "k_start_Nm_per_rad",
+        "k_end_Nm_per_rad",
+    ]
     with (out_dir / f"{name}.csv").open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
@@ -196,8 +250,9 @@ def write_table(rows: list[dict], out_dir: Path, name: str = "table") -> None:
         for c in cols:
             v = r.get(c)
             digits = 2 if c.endswith("_pct") else (5 if c == "reevaluation_rel_diff" else 3)
-            cells.append(f"{v:.2e}" if c == "reevaluation_rel_diff" and v is not None
-                         else _fmt(v, digits))
+            cells.append(
+                f"{v:.2e}" if c == "reevaluation_rel_diff" and v is not None else _fmt(v, digits)
+            )
         lines.append("| " + " | ".join(cells) + " |")
     (out_dir / f"{name}.md").write_text("\n".join(lines) + "\n")
 
@@ -213,8 +268,11 @@ def _plot(results: list[OptimalResult], profile: StiffnessProfile, out_dir: Path
     files = []
     groups = sorted({(r.design, r.serial_drive if r.design == "serial" else "") for r in results})
     for design, drive in groups:
-        rs = [r for r in results if r.design == design
-              and (r.serial_drive if design == "serial" else "") == drive]
+        rs = [
+            r
+            for r in results
+            if r.design == design and (r.serial_drive if design == "serial" else "") == drive
+        ]
         fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
         tt = np.linspace(profile.times[0], profile.times[-1], 2001)
         ax1.plot(tt, profile.value(tt), "k--", lw=1.5, label="Table I (3 phases)")
@@ -240,9 +298,13 @@ def _plot(results: list[OptimalResult], profile: StiffnessProfile, out_dir: Path
     return files
 
 
-def write_optimal_stiffness(results: list[OptimalResult], out_dir: str | Path, *,
-                            profile: StiffnessProfile | None = None, meta: dict | None = None,
-                            ) -> None:
+def write_optimal_stiffness(
+    results: list[OptimalResult],
+    out_dir: str | Path,
+    *,
+    profile: StiffnessProfile | None = None,
+    meta: dict | None = None,
+) -> None:
     """Publish table.md, table.csv, results.json and PNG figures under out_dir."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -255,10 +317,18 @@ def write_optimal_stiffness(results: list[OptimalResult], out_dir: str | Path, *
     notes = _notes(results)
     doc = {"results": rows, "figures": figs, "meta": meta or {}, "notes": notes}
     (out / "results.json").write_text(json.dumps(doc, indent=2, default=_json_default) + "\n")
-    body = ["# Optimal stiffness (trajectory imposed)", "",
-            "Generated by `vsaopt solve optimal-stiffness`; numbers in table.md / table.csv / "
-            "results.json, figures optimal_stiffness_*.png.", "", "## Table", "",
-            (out / "table.md").read_text(), "## Findings", ""]
+    body = [
+        "# Optimal stiffness (trajectory imposed)",
+        "",
+        "Generated by `vsaopt solve optimal-stiffness`; numbers in table.md / table.csv / "
+        "results.json, figures optimal_stiffness_*.png.",
+        "",
+        "## Table",
+        "",
+        (out / "table.md").read_text(),
+        "## Findings",
+        "",
+    ]
     body += [f"- {n}" for n in notes]
     (out / "README.md").write_text("\n".join(body) + "\n")
 
@@ -290,31 +360,37 @@ def _notes(results: list[OptimalResult]) -> list[str]:
             notes.append(
                 f"antagonistic / net: Table I already starts at k_min and ends at k_max, the "
                 f"end values that minimise the springs' final energy; optimum "
-                f"{r.optimal_energy_J:.3f} J = baseline {r.baseline_energy_J:.3f} J.")
+                f"{r.optimal_energy_J:.3f} J = baseline {r.baseline_energy_J:.3f} J."
+            )
         if r.objective == "net" and r.design == "serial" and r.serial_drive == "output":
             notes.append(
                 f"serial / net: starting at k_max and ending at k_min the tuning spring gives "
                 f"its energy back: {r.optimal_energy_J:.3f} J vs {r.baseline_energy_J:.3f} J "
-                "(a 'saving' that is only an end-state choice).")
+                "(a 'saving' that is only an end-state choice)."
+            )
         if r.objective == "net" and r.design == "serial" and r.serial_drive == "input":
             notes.append(
                 f"serial (input drive) / net: {r.optimal_energy_J:.3f} J vs "
                 f"{r.baseline_energy_J:.3f} J, the same end-state optimum as the output form: "
                 "conservative because the tuning drive carries the reaction -T^2/2 d(1/k) of "
                 "the deflected springs (eq. (13) alone omits it; without it the form creates "
-                "energy).")
+                "energy)."
+            )
         if r.objective == "positive":
             notes.append(
                 f"{r.design}{' (' + r.serial_drive + ' drive)' if r.design == 'serial' else ''}"
                 f" / positive: {r.baseline_energy_J:.2f} J -> {r.optimal_energy_J:.2f} J "
                 f"({r.saving_pct:.1f} % saving); "
-                + (f"re-evaluated in closed form {r.reevaluated_energy_J:.2f} J "
-                   f"({100 * r.reevaluation_rel_diff:+.2f} %); "
-                   if r.reevaluated_energy_J is not None
-                   else "not re-evaluated (the closed form has no motor losses); ")
+                + (
+                    f"re-evaluated in closed form {r.reevaluated_energy_J:.2f} J "
+                    f"({100 * r.reevaluation_rel_diff:+.2f} %); "
+                    if r.reevaluated_energy_J is not None
+                    else "not re-evaluated (the closed form has no motor losses); "
+                )
                 + f"k from {r.optimal.histories['k'][0]:.0f} to "
                 f"{r.optimal.histories['k'][-1]:.0f} Nm/rad; Table I step work "
-                f"{r.baseline.totals['step_work_J']:.2f} J (net).")
+                f"{r.baseline.totals['step_work_J']:.2f} J (net)."
+            )
     return notes
 
 
@@ -332,9 +408,16 @@ def _json_default(o):
     raise TypeError(type(o).__name__)
 
 
-def baseline_agreement(traj, profile, model: Model, *, n_hs: int = 200, n_trap: int = 1600,
-                       objectives=("net", "positive", "absolute"),
-                       designs=("antagonistic", "serial")) -> list[dict]:
+def baseline_agreement(
+    traj,
+    profile,
+    model: Model,
+    *,
+    n_hs: int = 200,
+    n_trap: int = 1600,
+    objectives=("net", "positive", "absolute"),
+    designs=("antagonistic", "serial"),
+) -> list[dict]:
     """Baseline OCP (Ipopt) vs the closed form at n = 64001, per design x objective x
     transcription (issue 3, item 2)."""
     from vsaopt.ocp import solve_baseline_ocp
@@ -344,21 +427,36 @@ def baseline_agreement(traj, profile, model: Model, *, n_hs: int = 200, n_trap: 
         ref = evaluate(d, traj, profile, model, n=64001).totals
         for o in objectives:
             for tr, n in (("hermite-simpson", n_hs), ("trapezoidal", n_trap)):
-                r = solve_baseline_ocp(d, traj, profile, model, objective=o, transcription=tr,
-                                       n=n)
+                r = solve_baseline_ocp(d, traj, profile, model, objective=o, transcription=tr, n=n)
                 e = ref[f"energy_{o}_J"]
-                rows.append({"design": d, "serial_drive": model.serial_drive if d == "serial"
-                             else None, "objective": o, "transcription": tr,
-                             "n_intervals": r.n, "closed_form_J": e, "ocp_J": r.energy_J,
-                             "rel_diff": (r.energy_J - e) / abs(e), "status": r.status,
-                             "iterations": r.iterations, "solve_time_s": r.solve_time_s,
-                             "balance_residual_J": r.totals["balance"]["residual_J"]})
+                rows.append(
+                    {
+                        "design": d,
+                        "serial_drive": model.serial_drive if d == "serial" else None,
+                        "objective": o,
+                        "transcription": tr,
+                        "n_intervals": r.n,
+                        "closed_form_J": e,
+                        "ocp_J": r.energy_J,
+                        "rel_diff": (r.energy_J - e) / abs(e),
+                        "status": r.status,
+                        "iterations": r.iterations,
+                        "solve_time_s": r.solve_time_s,
+                        "balance_residual_J": r.totals["balance"]["residual_J"],
+                    }
+                )
     return rows
 
 
-def convergence_study(traj, profile, model: Model, *, levels: int = 5,
-                      objectives=("net", "positive"),
-                      designs=("antagonistic", "serial")) -> list[dict]:
+def convergence_study(
+    traj,
+    profile,
+    model: Model,
+    *,
+    levels: int = 5,
+    objectives=("net", "positive"),
+    designs=("antagonistic", "serial"),
+) -> list[dict]:
     """Energies on meshes halved per level and the observed orders (self-convergence,
     log2 |E_l - E_l+1| / |E_l+1 - E_l+2|, and against the closed form at n = 64001)."""
     rows = []
@@ -373,18 +471,28 @@ def convergence_study(traj, profile, model: Model, *, levels: int = 5,
                     es.append(r.energy_J)
                     ns.append(r.n)
                 diffs = np.abs(np.diff(es))
-                self_p = [None, None] + [float(np.log2(diffs[i] / diffs[i + 1]))
-                                         if diffs[i + 1] > 0 else None
-                                         for i in range(len(diffs) - 1)]
+                self_p = [None, None] + [
+                    float(np.log2(diffs[i] / diffs[i + 1])) if diffs[i + 1] > 0 else None
+                    for i in range(len(diffs) - 1)
+                ]
                 err = [abs(e - ref[f"energy_{o}_J"]) for e in es]
-                ref_p = [None] + [float(np.log2(err[i] / err[i + 1])) if err[i + 1] > 0 else None
-                                  for i in range(len(err) - 1)]
+                ref_p = [None] + [
+                    float(np.log2(err[i] / err[i + 1])) if err[i + 1] > 0 else None
+                    for i in range(len(err) - 1)
+                ]
                 for i in range(levels):
-                    rows.append({"design": d, "objective": o, "transcription": tr,
-                                 "n_intervals": ns[i], "energy_J": es[i],
-                                 "error_vs_closed_form_J": err[i],
-                                 "order_vs_closed_form": ref_p[i],
-                                 "self_convergence_order": self_p[i]})
+                    rows.append(
+                        {
+                            "design": d,
+                            "objective": o,
+                            "transcription": tr,
+                            "n_intervals": ns[i],
+                            "energy_J": es[i],
+                            "error_vs_closed_form_J": err[i],
+                            "order_vs_closed_form": ref_p[i],
+                            "self_convergence_order": self_p[i],
+                        }
+                    )
     return rows
 
 
@@ -395,8 +503,11 @@ def _rows_md(rows: list[dict], cols: list[str]) -> str:
         for c in cols:
             v = r.get(c)
             if isinstance(v, float):
-                cells.append(f"{v:.3e}" if (c.startswith(("rel", "error", "balance"))) else
-                             (f"{v:.2f}" if "order" in c else f"{v:.6g}"))
+                cells.append(
+                    f"{v:.3e}"
+                    if (c.startswith(("rel", "error", "balance")))
+                    else (f"{v:.2f}" if "order" in c else f"{v:.6g}")
+                )
             else:
                 cells.append("-" if v is None else str(v))
         lines.append("| " + " | ".join(cells) + " |")
@@ -410,21 +521,3 @@ def write_rows(rows: list[dict], out: Path, name: str, title: str, notes: str = 
         w.writeheader()
         w.writerows(rows)
     (out / f"{name}.md").write_text(f"# {title}\n\n{notes}\n\n" + _rows_md(rows, cols))
-
-
-def main(argv=None) -> int:
-    """python -m vsaopt.ocp.optimal [--out DIR] [--n N]: `vsaopt solve optimal-stiffness`."""
-    import argparse
-
-    from vsaopt.cli import main as cli
-
-    ap = argparse.ArgumentParser(description="optimal stiffness OCPs (vsaopt solve ...)")
-    ap.add_argument("--out", default="results/optimal-stiffness")
-    ap.add_argument("--n", type=int, default=None)
-    args = ap.parse_args(argv)
-    extra = ["--set", f"ocp.intervals={args.n}"] if args.n else []
-    return cli(["solve", "optimal-stiffness", "--out", args.out, *extra])
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

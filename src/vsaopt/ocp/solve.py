@@ -53,22 +53,35 @@ class OcpResult:
 JIT_FLAGS = ("-O1",)
 
 
-def make_solver(built: BuiltProblem, *, ipopt_options: dict | None = None, jit: bool = False,
-                warm: bool = False, jit_flags: tuple[str, ...] = JIT_FLAGS):
+def make_solver(
+    built: BuiltProblem,
+    *,
+    ipopt_options: dict | None = None,
+    jit: bool = False,
+    warm: bool = False,
+    jit_flags: tuple[str, ...] = JIT_FLAGS,
+):
     """An nlpsol('ipopt') for the built NLP; printing off unless ipopt_options say so."""
     ip = dict(DEFAULT_IPOPT)
     if warm:
-        ip |= {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
-               "warm_start_slack_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
-               "mu_init": 1e-6}
+        ip |= {
+            "warm_start_init_point": "yes",
+            "warm_start_bound_push": 1e-9,
+            "warm_start_slack_bound_push": 1e-9,
+            "warm_start_mult_bound_push": 1e-9,
+            "mu_init": 1e-6,
+        }
     ip |= dict(ipopt_options or {})
     # no_nlp_grad: CasADi would otherwise build the Lagrangian's gradient function (for
     # lam_p; these NLPs have no parameters), about 0.1 s of the setup at n = 400; Ipopt
     # returns lam_x and lam_g itself
     opts = {"ipopt": ip, "print_time": False, "no_nlp_grad": True}
     if jit:
-        opts |= {"jit": True, "compiler": "shell",
-                 "jit_options": {"flags": list(jit_flags), "verbose": False}}
+        opts |= {
+            "jit": True,
+            "compiler": "shell",
+            "jit_options": {"flags": list(jit_flags), "verbose": False},
+        }
     return ca.nlpsol("ocp", "ipopt", built.nlp, opts)
 
 
@@ -85,11 +98,11 @@ def solve(
     """Solve with Ipopt; see the module docstring for failure and warm-start semantics."""
     t0 = time.perf_counter()
     warm = warm_start is not None and warm_start.x.size == built.x0.size
-    solver = make_solver(built, ipopt_options=ipopt_options, jit=jit, warm=warm,
-                         jit_flags=jit_flags)
+    solver = make_solver(
+        built, ipopt_options=ipopt_options, jit=jit, warm=warm, jit_flags=jit_flags
+    )
     t_setup = time.perf_counter() - t0
-    args = {"x0": built.x0, "lbx": built.lbx, "ubx": built.ubx, "lbg": built.lbg,
-            "ubg": built.ubg}
+    args = {"x0": built.x0, "lbx": built.lbx, "ubx": built.ubx, "lbg": built.lbg, "ubg": built.ubg}
     if warm:
         args |= {"x0": warm_start.x, "lam_x0": warm_start.lam_x, "lam_g0": warm_start.lam_g}
     t1 = time.perf_counter()
@@ -99,9 +112,16 @@ def solve(
     status = str(stats.get("return_status", "unknown"))
     ok = status in SUCCESS or (accept_acceptable and status == "Solved_To_Acceptable_Level")
     x = np.asarray(sol["x"]).ravel()
-    res = read_result(built, x, sol, status=status, success=ok,
-                      iterations=int(stats.get("iter_count", -1)), solve_time=solve_time,
-                      build_time=built.build_time_s + t_setup)
+    res = read_result(
+        built,
+        x,
+        sol,
+        status=status,
+        success=ok,
+        iterations=int(stats.get("iter_count", -1)),
+        solve_time=solve_time,
+        build_time=built.build_time_s + t_setup,
+    )
     if raise_on_failure and not ok:
         raise SolverFailed(
             f"Ipopt did not converge for {built.spec.design}/{built.spec.objective} "
@@ -114,8 +134,17 @@ def _quad(tr: Transcription, cols: list[np.ndarray], h: np.ndarray) -> float:
     return float(np.sum(sum(w * c for w, c in zip(tr.weights, cols, strict=True)) * h))
 
 
-def read_result(built: BuiltProblem, x, sol=None, *, status="not solved", success=False,
-                iterations=0, solve_time=0.0, build_time=0.0) -> OcpResult:
+def read_result(
+    built: BuiltProblem,
+    x,
+    sol=None,
+    *,
+    status="not solved",
+    success=False,
+    iterations=0,
+    solve_time=0.0,
+    build_time=0.0,
+) -> OcpResult:
     """Evaluate the outputs at x: histories, energies under every convention, balance."""
     spec = built.spec
     tr = Transcription(spec.transcription)
@@ -143,12 +172,22 @@ def read_result(built: BuiltProblem, x, sol=None, *, status="not solved", succes
         tot[f"jump_work_{d}_J"] = float(np.sum(jump))
         tot[f"positive_work_{d}_J"] = w_pos
         tot[f"electrical_positive_{d}_J"] = e_pos
-        net, pos, neg, eneg, losses = net + w_net, pos + w_pos, neg + w_neg, eneg + e_neg, (
-            losses + d_loss)
+        net, pos, neg, eneg, losses = (
+            net + w_net,
+            pos + w_pos,
+            neg + w_neg,
+            eneg + e_neg,
+            (losses + d_loss),
+        )
     eta = _eta(built)
-    tot |= {"energy_net_J": net, "energy_positive_J": pos, "energy_absolute_J": pos + neg,
-            "energy_electrical_J": net + losses + (1 - eta) * eneg, "losses_J": losses,
-            "step_work_J": float(sum(np.sum(out.get(f"jump_{d}", 0.0)) for d in drives))}
+    tot |= {
+        "energy_net_J": net,
+        "energy_positive_J": pos,
+        "energy_absolute_J": pos + neg,
+        "energy_electrical_J": net + losses + (1 - eta) * eneg,
+        "losses_J": losses,
+        "step_work_J": float(sum(np.sum(out.get(f"jump_{d}", 0.0)) for d in drives)),
+    }
     pen = float(out["penalty"][0])
     f = float(sol["f"]) * built.objective_scale - pen if sol is not None else float("nan")
     tot["objective_J"] = f
@@ -156,28 +195,54 @@ def read_result(built: BuiltProblem, x, sol=None, *, status="not solved", succes
     # with mechanical losses: positive = net + mech. losses + not recovered, so the part
     # not recovered is pos - net - mech. losses (likewise for absolute)
     mech = sum(float(np.sum(out.get(f"loss_{d}", 0.0))) for d in drives)
-    unrec = {"net": 0.0, "positive": pos - net - mech, "absolute": pos + neg - net - mech,
-             "electrical": (1 - eta) * eneg}[spec.objective]
+    unrec = {
+        "net": 0.0,
+        "positive": pos - net - mech,
+        "absolute": pos + neg - net - mech,
+        "electrical": (1 - eta) * eneg,
+    }[spec.objective]
     # copper loss is electrical only
     losses_obj = mech if spec.objective in ("positive", "absolute") else losses
     tot["mechanical_losses_J"] = mech
-    ke, ball, spring = (float(out[k][0]) for k in ("E_link_ke_change", "E_ball",
-                                                     "E_spring_change"))
+    ke, ball, spring = (float(out[k][0]) for k in ("E_link_ke_change", "E_ball", "E_spring_change"))
     rhs = ke + ball + spring + losses_obj + unrec
-    tot["balance"] = {"input_work_J": f, "link_ke_change_J": ke, "ball_energy_J": ball,
-                      "spring_energy_change_J": spring, "losses_J": losses_obj,
-                      "not_recovered_J": unrec, "residual_J": f - rhs,
-                      "quadrature_net_residual_J": net - (ke + ball + spring)}
+    tot["balance"] = {
+        "input_work_J": f,
+        "link_ke_change_J": ke,
+        "ball_energy_J": ball,
+        "spring_energy_change_J": spring,
+        "losses_J": losses_obj,
+        "not_recovered_J": unrec,
+        "residual_J": f - rhs,
+        "quadrature_net_residual_J": net - (ke + ball + spring),
+    }
     tot["link_work_J"] = ke + ball
     hist = _histories(built, out, tr)
     lam_x = np.asarray(sol["lam_x"]).ravel() if sol is not None else np.zeros_like(x)
     lam_g = np.asarray(sol["lam_g"]).ravel() if sol is not None else np.zeros(built.lbg.size)
-    return OcpResult(spec.design, spec.objective, spec.transcription,
-                     int(h.size), bool(success), status, int(iterations), float(solve_time),
-                     float(build_time), f, tot, hist, np.asarray(x), lam_x, lam_g,
-                     {"layout": built.layout, "objective_scale": built.objective_scale,
-                      "net_form": spec.net_form,
-                      "mesh_boundaries": built.static["mesh"].boundaries})
+    return OcpResult(
+        spec.design,
+        spec.objective,
+        spec.transcription,
+        int(h.size),
+        bool(success),
+        status,
+        int(iterations),
+        float(solve_time),
+        float(build_time),
+        f,
+        tot,
+        hist,
+        np.asarray(x),
+        lam_x,
+        lam_g,
+        {
+            "layout": built.layout,
+            "objective_scale": built.objective_scale,
+            "net_form": spec.net_form,
+            "mesh_boundaries": built.static["mesh"].boundaries,
+        },
+    )
 
 
 def _eta(built: BuiltProblem) -> float:
