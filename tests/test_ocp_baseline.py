@@ -27,10 +27,10 @@ def reference(throw, profile):
 
 @pytest.mark.parametrize("design", DESIGNS)
 @pytest.mark.parametrize("objective", OBJECTIVES)
-def test_hermite_simpson_baseline_matches_closed_form(throw, profile, reference, design,
-                                                      objective):
-    res = solve_baseline_ocp(design, throw, profile, Model(), objective=objective,
-                             transcription="hermite-simpson", n=100)
+def test_hermite_simpson_baseline_matches_closed_form(throw, profile, reference, design, objective):
+    res = solve_baseline_ocp(
+        design, throw, profile, Model(), objective=objective, transcription="hermite-simpson", n=100
+    )
     assert res.success, res.status
     ref = reference[design, objective]
     # 0.1 %: the issue's acceptance tolerance (observed <= 2e-4 at n = 100, see results)
@@ -40,8 +40,15 @@ def test_hermite_simpson_baseline_matches_closed_form(throw, profile, reference,
 @pytest.mark.parametrize("design", DESIGNS)
 def test_trapezoidal_baseline_matches_closed_form(throw, profile, reference, design):
     for objective in OBJECTIVES:
-        res = solve_baseline_ocp(design, throw, profile, Model(), objective=objective,
-                                 transcription="trapezoidal", n=1600)
+        res = solve_baseline_ocp(
+            design,
+            throw,
+            profile,
+            Model(),
+            objective=objective,
+            transcription="trapezoidal",
+            n=1600,
+        )
         assert res.success, res.status
         ref = reference[design, objective]
         # 0.1 %: acceptance tolerance; trapezoidal is 2nd order, so it needs n ~ 1600
@@ -56,8 +63,7 @@ def test_mesh_nodes_on_every_discontinuity(throw, profile):
         assert min(abs(b - t) for b in bounds) == 0.0
 
 
-def observed_orders(throw, profile, transcription, objective, n, levels=4,
-                    design="antagonistic"):
+def observed_orders(throw, profile, transcription, objective, n, levels=4, design="antagonistic"):
     """Self-convergence orders log2(|E1 - E2| / |E2 - E3|) over meshes halved each level
     (no reference needed, so the closed form's own error cannot pollute the estimate)."""
     e = []
@@ -92,13 +98,22 @@ def test_energy_balance_of_baseline(throw, profile):
 def test_net_is_path_independent(throw, profile):
     """Same end values, different middle phase: equal net work, different positive work."""
     other = StiffnessProfile(profile.times, (profile.values[0], 100.0, profile.values[2]))
-    smooth = StiffnessProfile((profile.times[0], profile.times[-1]),
-                              (profile.values[0], profile.values[2]), kind="piecewise_linear")
-    cases = [("antagonistic", Model()), ("serial", Model()),
-             ("serial", Model(serial_drive="input"))]  # input: needs the tuning reaction
+    smooth = StiffnessProfile(
+        (profile.times[0], profile.times[-1]),
+        (profile.values[0], profile.values[2]),
+        kind="piecewise_linear",
+    )
+    cases = [
+        ("antagonistic", Model()),
+        ("serial", Model()),
+        ("serial", Model(serial_drive="input")),
+    ]  # input: needs the tuning reaction
     for design, model in cases:
-        e = [solve_baseline_ocp(design, throw, p, model, objective=o, n=100).energy_J
-             for p in (profile, other, smooth) for o in ("net", "positive")]
+        e = [
+            solve_baseline_ocp(design, throw, p, model, objective=o, n=100).energy_J
+            for p in (profile, other, smooth)
+            for o in ("net", "positive")
+        ]
         nets, pos = np.array(e[0::2]), np.array(e[1::2])
         # net: equal up to the 4th-order discretisation error (< 1e-5 relative at n = 100)
         assert np.ptp(nets) < 1e-4 * abs(nets[0]), nets

@@ -24,8 +24,14 @@ N = 80  # small mesh: the suite stays fast; larger meshes live in tests/benchmar
 
 @pytest.fixture(scope="module")
 def results(throw, profile):
-    return run_optimal_stiffness(throw, profile, Model(), designs=("antagonistic", "serial"),
-                                 objectives=("net", "positive", "absolute"), n=N)
+    return run_optimal_stiffness(
+        throw,
+        profile,
+        Model(),
+        designs=("antagonistic", "serial"),
+        objectives=("net", "positive", "absolute"),
+        n=N,
+    )
 
 
 def test_all_solves_succeed(results):
@@ -40,7 +46,9 @@ def test_optimal_not_worse_than_baseline(results):
         # the Table I steps are outside the free problem's rate bound, so "<=" holds up to
         # the discretisation error of the two OCPs (< 1e-3 relative at this mesh)
         assert r.optimal_energy_J <= r.baseline_energy_J + 1e-3 * abs(r.baseline_energy_J), (
-            r.design, r.objective)
+            r.design,
+            r.objective,
+        )
 
 
 def test_positive_and_absolute_strictly_improve(results):
@@ -62,7 +70,10 @@ def test_energy_balance_closes(results):
         b = r.balance
         # residual = discretisation error of the quadrature; < 0.5 % of the input work
         assert abs(b["residual_J"]) < 5e-3 * max(abs(b["input_work_J"]), 1.0), (
-            r.design, r.objective, b)
+            r.design,
+            r.objective,
+            b,
+        )
 
 
 def test_net_is_end_state_degenerate(results):
@@ -83,8 +94,14 @@ def test_net_is_end_state_degenerate(results):
 def test_infeasible_problem_reports_failure(throw, profile):
     # the antagonistic springs deflect ~+-60 mm at Table I stiffness: confining them to the
     # conical spring's 0..22.5 mm makes the tracked throw infeasible
-    spec = OcpSpec("antagonistic", "positive", "hermite-simpson", 30,
-                   stiffness=StiffnessSpec("free"), compression_bounds=(0.0, 22.5e-3))
+    spec = OcpSpec(
+        "antagonistic",
+        "positive",
+        "hermite-simpson",
+        30,
+        stiffness=StiffnessSpec("free"),
+        compression_bounds=(0.0, 22.5e-3),
+    )
     built = build_problem(spec, throw, Model(), profile=profile)
     res = solve(built, ipopt_options={"max_iter": 200})
     assert not res.success
@@ -109,8 +126,9 @@ def test_warm_start_reduces_iterations(throw, profile):
 def test_electrical_objective_and_losses(throw, profile):
     base = OcpSpec("serial", "electrical", "hermite-simpson", 40, stiffness=StiffnessSpec("free"))
     lossless = solve(build_problem(base, throw, Model(), profile=profile))
-    positive = solve(build_problem(replace(base, objective="positive"), throw, Model(),
-                                   profile=profile))
+    positive = solve(
+        build_problem(replace(base, objective="positive"), throw, Model(), profile=profile)
+    )
     # zero losses and no regeneration: electrical energy is the positive mechanical work
     assert lossless.energy_J == pytest.approx(positive.energy_J, rel=1e-6)
     lossy = ActuatorLosses(MotorLosses(viscous=0.5, coulomb=0.2, coulomb_eps=0.05, copper=1e-4))
@@ -141,8 +159,16 @@ def test_writer(results, tmp_path):
     write_optimal_stiffness(results, tmp_path)
     doc = json.loads((tmp_path / "results.json").read_text())
     assert len(doc["results"]) == 6
-    keys = {"design", "objective", "baseline_energy_J", "optimal_energy_J", "status",
-            "iterations", "solve_time_s", "reevaluated_energy_J"}
+    keys = {
+        "design",
+        "objective",
+        "baseline_energy_J",
+        "optimal_energy_J",
+        "status",
+        "iterations",
+        "solve_time_s",
+        "reevaluated_energy_J",
+    }
     for row in doc["results"]:
         assert keys <= set(row)
     assert (tmp_path / "table.md").exists()

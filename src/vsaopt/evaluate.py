@@ -62,6 +62,8 @@ def _segments(traj: Trajectory, profile: StiffnessProfile, n: int):
     """Time nodes per segment between discontinuities, and each segment's side flags."""
     cuts = {traj.t_start, traj.t_end, traj.release_time}
     cuts |= {s for s in profile.steps if traj.t_start < s < traj.t_end}
+    # and its corners (kinks of a piecewise-linear k), where the drive velocities jump
+    cuts |= {s for s in profile.corners if traj.t_start < s < traj.t_end}
     # the motion's own events (kinks of theta_dd) too, so each segment is smooth
     cuts |= {float(v) for v in traj.events.values() if traj.t_start < v < traj.t_end}
     cuts = sorted(cuts)

@@ -186,6 +186,13 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
         "k_min": Field(f"{POS} [Nm/rad]", _num(0.0), 124.0, "lower bound of the free stiffness"),
         "k_max": Field(f"{POS} [Nm/rad]", _num(0.0), 549.0, "upper bound of the free stiffness"),
         "rate_max": Field(f"{POS} [Nm/rad/s]", _num(0.0), 5e4, "bound on |dk/dt|"),
+        "ramp_time": Field(
+            NONNEG + " [s]",
+            _num(0.0, strict=False),
+            0.0,
+            "OCP problems: replace each Table I step by a linear ramp this long (needed "
+            "with motor inertia)",
+        ),
     },
     "losses": {
         "viscous_linear": Field(
@@ -225,6 +232,18 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
             _num(0.0, strict=False),
             0.0,
             "copper loss coefficient of the serial output drive",
+        ),
+        "inertia_linear": Field(
+            NONNEG + " [kg]",
+            _num(0.0, strict=False),
+            0.0,
+            "reflected motor inertia of linear drives (q1, q2, serial preload)",
+        ),
+        "inertia_rotary": Field(
+            NONNEG + " [kg m^2]",
+            _num(0.0, strict=False),
+            0.0,
+            "reflected motor inertia of the serial output drive",
         ),
         "regen_efficiency": Field(
             "a number in [0, 1]",
@@ -436,6 +455,17 @@ def _check_consistency(s: dict, where: str) -> None:
             raise InputError(
                 f"{where}: stiffness.{name} = {st[name]:g} Nm/rad needs a preload of "
                 f"{x * 1e3:.2f} mm (eq. 19), outside 0..{sp['max_compression'] * 1e3:g} mm"
+            )
+    ls = s["losses"]
+    if ls["inertia_linear"] > 0 or ls["inertia_rotary"] > 0:
+        if st["ramp_time"] <= 0:
+            raise InputError(
+                f"{where}: losses.inertia_* > 0 needs stiffness.ramp_time > 0 [s]: a "
+                "stiffness step would need an infinite motor force"
+            )
+        if s["ocp"]["transcription"] != "hermite-simpson":
+            raise InputError(
+                f'{where}: losses.inertia_* > 0 needs ocp.transcription = "hermite-simpson"'
             )
     if th["release_speed"] == "calibrate" and s["calibration"]["design"] == "none":
         raise InputError(

@@ -10,6 +10,7 @@ import numpy as np
 
 from vsaopt.errors import InputError, SolverFailed
 from vsaopt.problem import Problem, to_baseline_spec
+from vsaopt.stiffness import ramped
 
 
 def ipopt_options(settings: dict) -> dict:
@@ -97,6 +98,7 @@ def losses_from_settings(settings: dict):
             coulomb_eps=ls[f"coulomb_eps_{kind}"],
             copper=ls[f"copper_{kind}"],
             regen_efficiency=eta,
+            inertia=ls[f"inertia_{kind}"],
         )
 
     lin, rot = motor("linear"), motor("rotary")
@@ -109,16 +111,16 @@ def _stiffness_spec(settings: dict):
     from vsaopt.ocp import StiffnessSpec
 
     st = settings["stiffness"]
-    return StiffnessSpec(mode="free", k_min=st["k_min"], k_max=st["k_max"],
-                         rate_max=st["rate_max"])
+    return StiffnessSpec(mode="free", k_min=st["k_min"], k_max=st["k_max"], rate_max=st["rate_max"])
 
 
 def _models(base_model, design: str, settings: dict):
     """The design's model variants: one per serial drive form asked for (serial only)."""
     if design != "serial":
         return [base_model]
-    return [dataclasses.replace(base_model, serial_drive=f)
-            for f in settings["ocp"]["serial_drives"]]
+    return [
+        dataclasses.replace(base_model, serial_drive=f) for f in settings["ocp"]["serial_drives"]
+    ]
 
 
 def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_start):
@@ -137,15 +139,23 @@ def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_sta
     base = run_baseline(to_baseline_spec(problem))
     losses = losses_from_settings(s)
     stiff = _stiffness_spec(s)
+    profile = ramped(base.profile, s["stiffness"]["ramp_time"])
     results, warm_out = [], {}
     for design in ocp["designs"]:
         for model in _models(base.spec.model, design, s):
             for objective in ocp["objectives"]:
                 key = f"{design}/{model.serial_drive}/{objective}"
                 res = run_one(
-                    design, objective, base.trajectory, base.profile, model,
-                    n=ocp["intervals"], transcription=ocp["transcription"], stiffness=stiff,
-                    losses=losses, ipopt_options=ipopt_options(s),
+                    design,
+                    objective,
+                    base.trajectory,
+                    profile,
+                    model,
+                    n=ocp["intervals"],
+                    transcription=ocp["transcription"],
+                    stiffness=stiff,
+                    losses=losses,
+                    ipopt_options=ipopt_options(s),
                     warm_start=(warm_start or {}).get(key),
                 )
                 if not res.success:
@@ -165,6 +175,7 @@ def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_sta
         "intervals": ocp["intervals"],
         "stiffness_bounds_Nm_per_rad": [stiff.k_min, stiff.k_max],
         "stiffness_rate_max_Nm_per_rad_s": stiff.rate_max,
+        "stiffness_ramp_time_s": s["stiffness"]["ramp_time"],
         "losses": s["losses"],
         "ipopt": ipopt_options(s),
     }
@@ -174,27 +185,46 @@ def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_sta
         agree = []
         for design in ocp["designs"]:
             for model in _models(base.spec.model, design, s):
-                agree += baseline_agreement(base.trajectory, base.profile, model,
-                                            designs=(design,))
+                agree += baseline_agreement(base.trajectory, base.profile, model, designs=(design,))
         conv = convergence_study(base.trajectory, base.profile, base.spec.model)
-        studies = [(agree, "baseline_ocp", "Baseline as an OCP: Ipopt vs the closed form",
-                    "Stiffness fixed to Table I, trajectory imposed; closed form at 64001 "
-                    "nodes. The issue's acceptance: |rel_diff| <= 1e-3."),
-                   (conv, "convergence", "Mesh convergence of the baseline OCP",
-                    "Every interval halved per level; observed orders computed from the "
-                    "energies (self-convergence and against the closed form).")]
+        studies = [
+            (
+                agree,
+                "baseline_ocp",
+                "Baseline as an OCP: Ipopt vs the closed form",
+                "Stiffness fixed to Table I, trajectory imposed; closed form at 64001 "
+                "nodes. The issue's acceptance: |rel_diff| <= 1e-3.",
+            ),
+            (
+                conv,
+                "convergence",
+                "Mesh convergence of the baseline OCP",
+                "Every interval halved per level; observed orders computed from the "
+                "energies (self-convergence and against the closed form).",
+            ),
+        ]
         doc["baseline_ocp"] = agree
         doc["convergence"] = conv
     if out is not None:
 
         def writer(tmp: Path) -> None:
-            write_optimal_stiffness(results, tmp, profile=base.profile, meta=meta)
+            write_optimal_stiffness(results, tmp, profile=profile, meta=meta)
             for rows_, name, title, notes in studies:
                 write_rows(rows_, tmp, name, title, notes)
 
         write_atomically(out, writer)
-    cols = ["design", "serial_drive", "objective", "baseline_energy_J", "optimal_energy_J",
-            "saving_pct", "reevaluated_energy_J", "status", "iterations", "solve_time_s"]
+    cols = [
+        "design",
+        "serial_drive",
+        "objective",
+        "baseline_energy_J",
+        "optimal_energy_J",
+        "saving_pct",
+        "reevaluated_energy_J",
+        "status",
+        "iterations",
+        "solve_time_s",
+    ]
     text = f"problem: {problem.name}\n\n" + to_markdown(rows, cols)
     return doc, text, warm_out
 
@@ -212,20 +242,32 @@ def solve_free(problem: Problem, out: Path | None, *, figures: bool):
     doc_rows, results = [], []
     for objective in ocp["objectives"]:
         res = run_free_throw(
-            base.trajectory, base.profile, base.spec.model, designs=tuple(ocp["designs"]),
-            objective=objective, n=ocp["intervals"], transcription=ocp["transcription"],
-            stiffness=_stiffness_spec(s), ipopt_options=ipopt_options(s),
+            base.trajectory,
+            base.profile,
+            base.spec.model,
+            designs=tuple(ocp["designs"]),
+            objective=objective,
+            n=ocp["intervals"],
+            transcription=ocp["transcription"],
+            stiffness=_stiffness_spec(s),
+            ipopt_options=ipopt_options(s),
         )
         for r in res:
             if not r.success:
-                raise SolverFailed(f"free throw {r.design}/{objective}: Ipopt returned "
-                                   f"{r.status} after {r.iterations} iterations")
+                raise SolverFailed(
+                    f"free throw {r.design}/{objective}: Ipopt returned "
+                    f"{r.status} after {r.iterations} iterations"
+                )
         results += res
         doc_rows += [r.row() for r in res]
     mo = motion_spec(base.trajectory)
-    meta = {"problem": problem.name, "release_speed_rad_per_s": base.release_speed,
-            "intervals": ocp["intervals"], "transcription": ocp["transcription"],
-            "motion_bounds": dataclasses.asdict(mo)}
+    meta = {
+        "problem": problem.name,
+        "release_speed_rad_per_s": base.release_speed,
+        "intervals": ocp["intervals"],
+        "transcription": ocp["transcription"],
+        "motion_bounds": dataclasses.asdict(mo),
+    }
     if out is not None:
         write_atomically(out, lambda tmp: write_free_throw(results, tmp, meta=meta))
     doc = meta | {"results": doc_rows}

@@ -33,35 +33,85 @@ class StiffnessProfile:
 
     ``times`` (shape (m+1,)) are the breakpoints from start to end; ``values`` (shape (m,))
     the stiffness of each piece for ``kind='piecewise_constant'``, or (shape (m+1,)) the
-    nodal values for ``kind='piecewise_linear'``.
+    nodal values for ``kind='piecewise_linear'`` and ``kind='cubic_hermite'``. The cubic
+    Hermite kind also takes ``slopes`` [Nm/rad/s], shape (2m,): dk/dt at the start and at
+    the end of each piece, so that a rate control read off a collocation solution (equal
+    on both sides of a node inside a mesh segment) gives a C1 profile.
     """
 
     times: tuple[float, ...]
     values: tuple[float, ...]
     kind: str = "piecewise_constant"
+    slopes: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
-        if self.kind not in ("piecewise_constant", "piecewise_linear"):
+        if self.kind not in ("piecewise_constant", "piecewise_linear", "cubic_hermite"):
             raise ValueError(f"unknown stiffness profile kind {self.kind!r}")
         need = len(self.times) - (1 if self.kind == "piecewise_constant" else 0)
         if len(self.values) != need:
             raise ValueError("stiffness profile: wrong number of values for its breakpoints")
         if any(b <= a for a, b in zip(self.times, self.times[1:], strict=False)):
             raise ValueError("stiffness profile: breakpoints must increase")
+        if self.kind == "cubic_hermite" and len(self.slopes) != 2 * (len(self.times) - 1):
+            raise ValueError("stiffness profile: cubic_hermite needs 2 slopes per piece")
 
     @property
     def steps(self) -> tuple[float, ...]:
         """Interior times where the stiffness jumps [s]."""
         return self.times[1:-1] if self.kind == "piecewise_constant" else ()
 
+    @property
+    def corners(self) -> tuple[float, ...]:
+        """Interior breakpoints where k is continuous but dk/dt jumps [s] (none for the
+        C1 cubic Hermite kind, whose slopes are equal on both sides inside a segment)."""
+        return tuple(self.times[1:-1]) if self.kind == "piecewise_linear" else ()
+
     def value(self, t, side: str = "left") -> np.ndarray:
         """k_tors at times t (shape (n,)); at a step, side picks the left/right limit."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         if self.kind == "piecewise_linear":
             return np.interp(t, self.times, self.values)
+        if self.kind == "cubic_hermite":
+            return self._hermite(t)
         inner = np.asarray(self.times[1:-1])
         idx = np.searchsorted(inner, t, side="right" if side == "right" else "left")
         return np.asarray(self.values)[idx]
+
+    def _hermite(self, t: np.ndarray) -> np.ndarray:
+        tk, kk = np.asarray(self.times), np.asarray(self.values)
+        sl = np.asarray(self.slopes).reshape(-1, 2)
+        i = np.clip(np.searchsorted(tk, t, side="right") - 1, 0, tk.size - 2)
+        h = tk[i + 1] - tk[i]
+        s = np.clip((t - tk[i]) / h, 0.0, 1.0)
+        h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+        h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+        return h00 * kk[i] + h10 * h * sl[i, 0] + h01 * kk[i + 1] + h11 * h * sl[i, 1]
+
+
+def ramped(profile: StiffnessProfile, ramp_time: float) -> StiffnessProfile:
+    """The profile with every step replaced by a linear ramp of ``ramp_time`` [s],
+    centred on the step (a piecewise-linear profile; unchanged if it has no steps).
+
+    A stiffness step moves the drives instantly, which a motor with inertia cannot do
+    (infinite force and kinetic energy); the ramp is the modelling choice that makes the
+    Table I baseline defined when motor inertia is modelled.
+    """
+    if not profile.steps or ramp_time <= 0:
+        return profile
+    t, v = profile.times, profile.values
+    gaps = np.diff(t)
+    if ramp_time >= float(np.min(gaps)):
+        raise InputError(
+            f"stiffness.ramp_time = {ramp_time:g} s must be shorter than the shortest "
+            f"stiffness phase ({float(np.min(gaps)):g} s)"
+        )
+    times, values = [t[0]], [v[0]]
+    for s, a, b in zip(t[1:-1], v[:-1], v[1:], strict=True):
+        times += [s - 0.5 * ramp_time, s + 0.5 * ramp_time]
+        values += [a, b]
+    times.append(t[-1])
+    values.append(v[-1])
+    return StiffnessProfile(tuple(times), tuple(values), kind="piecewise_linear")
 
 
 @dataclass(frozen=True)

@@ -39,14 +39,22 @@ def _ours(design, traj, prof, n, tr, repeat):
     best = None
     for _ in range(repeat):
         t0 = time.perf_counter()
-        spec = OcpSpec(design, "positive", tr, n, stiffness=StiffnessSpec("free"),
-                       drives="eliminated")
+        spec = OcpSpec(
+            design, "positive", tr, n, stiffness=StiffnessSpec("free"), drives="eliminated"
+        )
         built = build_problem(spec, traj, Model(), profile=prof)
         res = solve(built)
         total = time.perf_counter() - t0
-        row = {"build_s": res.build_time_s, "solve_s": res.solve_time_s, "total_s": total,
-               "iterations": res.iterations, "objective_J": res.energy_J,
-               "status": res.status, "n_intervals": res.n, "nx": int(built.x0.size)}
+        row = {
+            "build_s": res.build_time_s,
+            "solve_s": res.solve_time_s,
+            "total_s": total,
+            "iterations": res.iterations,
+            "objective_J": res.energy_J,
+            "status": res.status,
+            "n_intervals": res.n,
+            "nx": int(built.x0.size),
+        }
         if best is None or row["total_s"] < best["total_s"]:
             best = row
     return best
@@ -56,29 +64,53 @@ def _hand(design, traj, prof, n, tr, repeat):
     best = None
     for _ in range(repeat):
         f, b, s, it, st = build_and_solve(design, traj, prof, Model(), n, transcription=tr)
-        row = {"build_s": b, "solve_s": s, "total_s": b + s, "iterations": it,
-               "objective_J": f, "status": st}
+        row = {
+            "build_s": b,
+            "solve_s": s,
+            "total_s": b + s,
+            "iterations": it,
+            "objective_J": f,
+            "status": st,
+        }
         if best is None or row["total_s"] < best["total_s"]:
             best = row
     return best
 
 
 def _jit(design, traj, prof, n):
-    spec = OcpSpec(design, "positive", "hermite-simpson", n, stiffness=StiffnessSpec("free"),
-                   drives="eliminated")
+    spec = OcpSpec(
+        design,
+        "positive",
+        "hermite-simpson",
+        n,
+        stiffness=StiffnessSpec("free"),
+        drives="eliminated",
+    )
     built = build_problem(spec, traj, Model(), profile=prof)
     plain = solve(built)
     jit = solve(built, jit=True, jit_flags=("-O1",))
-    return {"design": design, "n": n, "plain_build_s": plain.build_time_s,
-            "plain_solve_s": plain.solve_time_s, "jit_build_s": jit.build_time_s,
-            "jit_solve_s": jit.solve_time_s, "iterations": jit.iterations,
-            "same_objective": abs(jit.energy_J - plain.energy_J) < 1e-9 * abs(plain.energy_J)}
+    return {
+        "design": design,
+        "n": n,
+        "plain_build_s": plain.build_time_s,
+        "plain_solve_s": plain.solve_time_s,
+        "jit_build_s": jit.build_time_s,
+        "jit_solve_s": jit.solve_time_s,
+        "iterations": jit.iterations,
+        "same_objective": abs(jit.energy_J - plain.energy_J) < 1e-9 * abs(plain.energy_J),
+    }
 
 
 def _warm(design, traj, prof, n, change):
     """Solve, change one setting (a sweep step), re-solve cold and warm."""
-    spec = OcpSpec(design, "positive", "hermite-simpson", n, stiffness=StiffnessSpec("free"),
-                   drives="eliminated")
+    spec = OcpSpec(
+        design,
+        "positive",
+        "hermite-simpson",
+        n,
+        stiffness=StiffnessSpec("free"),
+        drives="eliminated",
+    )
     first = solve(build_problem(spec, traj, Model(), profile=prof))
     if change == "m_ball 0.15 -> 0.16 kg":
         new_spec, model = spec, Model(body=BodyParams(m_ball=0.16))
@@ -88,10 +120,17 @@ def _warm(design, traj, prof, n, change):
         new_spec, model = replace(spec, stiffness=StiffnessSpec("free", k_max=540.0)), Model()
     built = build_problem(new_spec, traj, model, profile=prof)
     cold, warm = solve(built), solve(built, warm_start=first)
-    return {"design": design, "change": change, "n": n, "cold_iterations": cold.iterations,
-            "warm_iterations": warm.iterations, "cold_solve_s": cold.solve_time_s,
-            "warm_solve_s": warm.solve_time_s, "warm_status": warm.status,
-            "objective_diff_J": warm.energy_J - cold.energy_J}
+    return {
+        "design": design,
+        "change": change,
+        "n": n,
+        "cold_iterations": cold.iterations,
+        "warm_iterations": warm.iterations,
+        "cold_solve_s": cold.solve_time_s,
+        "warm_solve_s": warm.solve_time_s,
+        "warm_status": warm.status,
+        "objective_diff_J": warm.energy_J - cold.energy_J,
+    }
 
 
 def main(argv=None) -> int:
@@ -110,17 +149,26 @@ def main(argv=None) -> int:
         for design in ("antagonistic", "serial"):
             for n in args.ns:
                 rep = args.repeat if n <= 400 else 1
-                ours, hand = _ours(design, traj, prof, n, tr, rep), _hand(design, traj, prof,
-                                                                         n, tr, rep)
-                rows.append({"transcription": tr, "design": design, "n": n, "ours": ours,
-                             "hand": hand})
-                print(f"{tr:16s} {design:12s} N={n:5d} build {ours['build_s']:.3f} s solve "
-                      f"{ours['solve_s']:.3f} s iters {ours['iterations']:4d} obj "
-                      f"{ours['objective_J']:.4f} | hand build {hand['build_s']:.3f} solve "
-                      f"{hand['solve_s']:.3f} iters {hand['iterations']} obj "
-                      f"{hand['objective_J']:.4f}", flush=True)
-    changes = ("m_ball 0.15 -> 0.16 kg", "rate_max 5e4 -> 4.5e4 Nm/rad/s",
-               "k_max 549 -> 540 Nm/rad")
+                ours, hand = (
+                    _ours(design, traj, prof, n, tr, rep),
+                    _hand(design, traj, prof, n, tr, rep),
+                )
+                rows.append(
+                    {"transcription": tr, "design": design, "n": n, "ours": ours, "hand": hand}
+                )
+                print(
+                    f"{tr:16s} {design:12s} N={n:5d} build {ours['build_s']:.3f} s solve "
+                    f"{ours['solve_s']:.3f} s iters {ours['iterations']:4d} obj "
+                    f"{ours['objective_J']:.4f} | hand build {hand['build_s']:.3f} solve "
+                    f"{hand['solve_s']:.3f} iters {hand['iterations']} obj "
+                    f"{hand['objective_J']:.4f}",
+                    flush=True,
+                )
+    changes = (
+        "m_ball 0.15 -> 0.16 kg",
+        "rate_max 5e4 -> 4.5e4 Nm/rad/s",
+        "k_max 549 -> 540 Nm/rad",
+    )
     warm = [_warm(d, traj, prof, 200, c) for d in ("antagonistic", "serial") for c in changes]
     for w in warm:
         print("warm start", w, flush=True)
@@ -129,29 +177,40 @@ def main(argv=None) -> int:
         print("jit", j, flush=True)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    meta = {"machine": platform.platform(), "python": platform.python_version(),
-            "processor": platform.processor(), "release_speed_rad_s": speed,
-            "repeat": args.repeat}
-    (out / "bench_ocp.json").write_text(json.dumps(
-        {"rows": rows, "warm_start": warm, "jit": jit, "meta": meta}, indent=2) + "\n")
+    meta = {
+        "machine": platform.platform(),
+        "python": platform.python_version(),
+        "processor": platform.processor(),
+        "release_speed_rad_s": speed,
+        "repeat": args.repeat,
+    }
+    (out / "bench_ocp.json").write_text(
+        json.dumps({"rows": rows, "warm_start": warm, "jit": jit, "meta": meta}, indent=2) + "\n"
+    )
     (out / "bench_ocp.md").write_text(_markdown(rows, warm, jit, meta))
     return 0
 
 
 def _markdown(rows, warm, jit, meta) -> str:
-    lines = ["# Optimal-stiffness OCP benchmark (`positive`, stiffness free, throw imposed)", "",
-             f"Machine: {meta['machine']}, Python {meta['python']}; best of {meta['repeat']} "
-             "runs for N <= 400, one run above. Generated by tests/benchmarks/bench_ocp.py.",
-             "", "| transcription | design | N | build [s] | solve [s] | build+solve [s] | "
-             "iterations | objective [J] | hand build [s] | hand solve [s] | hand total [s] | "
-             "hand iterations | hand objective [J] |", "|" + "---|" * 13]
+    lines = [
+        "# Optimal-stiffness OCP benchmark (`positive`, stiffness free, throw imposed)",
+        "",
+        f"Machine: {meta['machine']}, Python {meta['python']}; best of {meta['repeat']} "
+        "runs for N <= 400, one run above. Generated by tests/benchmarks/bench_ocp.py.",
+        "",
+        "| transcription | design | N | build [s] | solve [s] | build+solve [s] | "
+        "iterations | objective [J] | hand build [s] | hand solve [s] | hand total [s] | "
+        "hand iterations | hand objective [J] |",
+        "|" + "---|" * 13,
+    ]
     for r in rows:
         o, h = r["ours"], r["hand"]
         lines.append(
             f"| {r['transcription']} | {r['design']} | {o['n_intervals']} | {o['build_s']:.3f} "
             f"| {o['solve_s']:.3f} | {o['build_s'] + o['solve_s']:.3f} | {o['iterations']} | "
             f"{o['objective_J']:.4f} | {h['build_s']:.3f} | {h['solve_s']:.3f} | "
-            f"{h['total_s']:.3f} | {h['iterations']} | {h['objective_J']:.4f} |")
+            f"{h['total_s']:.3f} | {h['iterations']} | {h['objective_J']:.4f} |"
+        )
     lines += ["", "## Targets", ""]
     for tr in ("hermite-simpson", "trapezoidal"):
         for design in ("antagonistic", "serial"):
@@ -159,37 +218,57 @@ def _markdown(rows, warm, jit, meta) -> str:
             if 400 in sel:
                 o, h = sel[400]["ours"], sel[400]["hand"]
                 tot = o["build_s"] + o["solve_s"]
-                lines.append(f"- {tr}, {design}, N = 400: build+solve {tot:.3f} s "
-                             f"(target < 0.3 s: {'met' if tot < 0.3 else 'NOT met'}); "
-                             f"hand-written {h['total_s']:.3f} s "
-                             f"({'no slower' if tot <= 1.05 * h['total_s'] else 'slower'} "
-                             "within 5 % timing noise).")
+                lines.append(
+                    f"- {tr}, {design}, N = 400: build+solve {tot:.3f} s "
+                    f"(target < 0.3 s: {'met' if tot < 0.3 else 'NOT met'}); "
+                    f"hand-written {h['total_s']:.3f} s "
+                    f"({'no slower' if tot <= 1.05 * h['total_s'] else 'slower'} "
+                    "within 5 % timing noise)."
+                )
             if 200 in sel and 1600 in sel:
                 i0, i1 = sel[200]["ours"]["iterations"], sel[1600]["ours"]["iterations"]
                 ok = "met" if i1 <= 2 * i0 else "NOT met"
-                lines.append(f"- {tr}, {design}: iterations N=200 -> 1600: {i0} -> {i1} "
-                             f"(x{i1 / i0:.2f}; target <= 2x: {ok}).")
-    lines += ["", "## Warm start (a sweep step: one setting changed, re-solved cold and warm "
-              "from the previous optimum, Hermite-Simpson, N = 200)", "",
-              "| design | change | cold iterations | warm iterations | cold solve [s] | "
-              "warm solve [s] | objective difference [J] |", "|---|---|---|---|---|---|---|"]
+                lines.append(
+                    f"- {tr}, {design}: iterations N=200 -> 1600: {i0} -> {i1} "
+                    f"(x{i1 / i0:.2f}; target <= 2x: {ok})."
+                )
+    lines += [
+        "",
+        "## Warm start (a sweep step: one setting changed, re-solved cold and warm "
+        "from the previous optimum, Hermite-Simpson, N = 200)",
+        "",
+        "| design | change | cold iterations | warm iterations | cold solve [s] | "
+        "warm solve [s] | objective difference [J] |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for w in warm:
-        lines.append(f"| {w['design']} | {w['change']} | {w['cold_iterations']} | "
-                     f"{w['warm_iterations']} | "
-                     f"{w['cold_solve_s']:.3f} | {w['warm_solve_s']:.3f} | "
-                     f"{w['objective_diff_J']:.2e} |")
+        lines.append(
+            f"| {w['design']} | {w['change']} | {w['cold_iterations']} | "
+            f"{w['warm_iterations']} | "
+            f"{w['cold_solve_s']:.3f} | {w['warm_solve_s']:.3f} | "
+            f"{w['objective_diff_J']:.2e} |"
+        )
     if jit:
-        lines += ["", "## JIT (CasADi jit, shell compiler, gcc -O1)", "",
-                  "| design | N | plain build [s] | plain solve [s] | "
-                  "JIT build (incl. compile) [s] | JIT solve [s] | same objective |",
-                  "|---|---|---|---|---|---|---|"]
+        lines += [
+            "",
+            "## JIT (CasADi jit, shell compiler, gcc -O1)",
+            "",
+            "| design | N | plain build [s] | plain solve [s] | "
+            "JIT build (incl. compile) [s] | JIT solve [s] | same objective |",
+            "|---|---|---|---|---|---|---|",
+        ]
         for j in jit:
-            lines.append(f"| {j['design']} | {j['n']} | {j['plain_build_s']:.3f} | "
-                         f"{j['plain_solve_s']:.3f} | {j['jit_build_s']:.2f} | "
-                         f"{j['jit_solve_s']:.3f} | {j['same_objective']} |")
-        lines += ["", "At N = 400 (antagonistic, Hermite-Simpson) a separate measurement took "
-                  "650 s to compile and solved in 0.45 s vs 0.41 s without JIT: Ipopt's linear "
-                  "algebra, not function evaluation, dominates, so JIT does not pay here."]
+            lines.append(
+                f"| {j['design']} | {j['n']} | {j['plain_build_s']:.3f} | "
+                f"{j['plain_solve_s']:.3f} | {j['jit_build_s']:.2f} | "
+                f"{j['jit_solve_s']:.3f} | {j['same_objective']} |"
+            )
+        lines += [
+            "",
+            "At N = 400 (antagonistic, Hermite-Simpson) a separate measurement took "
+            "650 s to compile and solved in 0.45 s vs 0.41 s without JIT: Ipopt's linear "
+            "algebra, not function evaluation, dominates, so JIT does not pay here.",
+        ]
     return "\n".join(lines) + "\n"
 
 

@@ -17,16 +17,32 @@ import numpy as np
 from vsaopt.ocp.mesh import build_mesh
 
 
-def build_and_solve(design, traj, profile, model, n, *, transcription="hermite-simpson",
-                    k_min=124.0, k_max=549.0, rate_max=5e4, rate_penalty=1.0):
+def build_and_solve(
+    design,
+    traj,
+    profile,
+    model,
+    n,
+    *,
+    transcription="hermite-simpson",
+    k_min=124.0,
+    k_max=549.0,
+    rate_max=5e4,
+    rate_penalty=1.0,
+):
     """Build and solve; returns (objective J, build s, solve s, iterations, status)."""
     t0 = time.perf_counter()
     hs = transcription == "hermite-simpson"
     a, b = model.law.a, model.law.b
     c = model.law.c
     r = model.actuator.pulley_radius
-    mesh = build_mesh(traj.t_start, traj.t_end, n, hard=[traj.release_time],
-                      soft=[*traj.events.values(), *profile.times[1:-1]])
+    mesh = build_mesh(
+        traj.t_start,
+        traj.t_end,
+        n,
+        hard=[traj.release_time],
+        soft=[*traj.events.values(), *profile.times[1:-1]],
+    )
     w = (1 / 6, 4 / 6, 1 / 6) if hs else (0.5, 0.5)
     xs, lbx, ubx, x0, g, lbg, ubg = [], [], [], [], [], [], []
     obj = 0
@@ -48,7 +64,7 @@ def build_and_solve(design, traj, profile, model, n, *, transcription="hermite-s
 
     def split(v):
         m = v.numel()
-        return (v[0:m - 1:2], v[1:m:2], v[2:m:2]) if hs else (v[0:m - 1], v[1:m])
+        return (v[0 : m - 1 : 2], v[1:m:2], v[2:m:2]) if hs else (v[0 : m - 1], v[1:m])
 
     def rates(p, h):
         if hs:
@@ -83,7 +99,7 @@ def build_and_solve(design, traj, profile, model, n, *, transcription="hermite-s
         u = var(f"u{si}", m + 1 if hs else m, -rate_max, rate_max, 0.0, 1e4)
         if hs:
             k0, km, k1 = split(k)
-            u0, u1 = u[0:m], u[1:m + 1]
+            u0, u1 = u[0:m], u[1 : m + 1]
             con(km - 0.5 * (k0 + k1) - h / 8 * (u0 - u1), 1.0)
             con(k1 - k0 - 0.5 * h * (u0 + u1), 1.0)
             ur0, ur1 = u0 / rate_max, u1 / rate_max
@@ -105,8 +121,10 @@ def build_and_solve(design, traj, profile, model, n, *, transcription="hermite-s
             x = (k / (2 * r * r) - model.law.k_offset) / model.law.k_rate  # eq. (19)
             drives = {"tune": (x, 2 * force(x), x)}  # eq. (13)
             tq = split(j * ald)  # eq. (12), power (24) with the rate of theta's interpolant
-            pm = [np.maximum(np.asarray(t_ * v).ravel(), 0)
-                  for t_, v in zip(tq, rates(thd, h), strict=True)]
+            pm = [
+                np.maximum(np.asarray(t_ * v).ravel(), 0)
+                for t_, v in zip(tq, rates(thd, h), strict=True)
+            ]
             obj += float(np.sum(sum(wi * v for wi, v in zip(w, pm, strict=True)) * np.diff(nodes)))
         for name, (pos, f, _x) in drives.items():
             fs, vs = split(f), rates(pos, h)
@@ -116,8 +134,12 @@ def build_and_solve(design, traj, profile, model, n, *, transcription="hermite-s
                 con(s - fq * vq, p_scale, 0.0, np.inf)
                 slacks.append(s)
             obj += ca.sum1(sum(wi * s for wi, s in zip(w, slacks, strict=True)) * h)
-        ends.append({"k": k[pts.size - 1],
-                     "x": {nm: (v[2][0], v[2][pts.size - 1]) for nm, v in drives.items()}})
+        ends.append(
+            {
+                "k": k[pts.size - 1],
+                "x": {nm: (v[2][0], v[2][pts.size - 1]) for nm, v in drives.items()},
+            }
+        )
     for bnd in range(len(ends) - 1):
         for nm in ends[bnd]["x"]:
             xl, xr = ends[bnd]["x"][nm][1], ends[bnd + 1]["x"][nm][0]
@@ -129,12 +151,23 @@ def build_and_solve(design, traj, profile, model, n, *, transcription="hermite-s
     xv = ca.vertcat(*xs)
     x0v = np.concatenate(x0)
     scale = max(1.0, abs(float(ca.Function("f", [xv], [obj])(x0v))))
-    solver = ca.nlpsol("hand", "ipopt", {"x": xv, "f": obj / scale, "g": ca.vertcat(*g)},
-                       {"ipopt": {"print_level": 0, "sb": "yes", "tol": 1e-9,
-                                  "acceptable_tol": 1e-6}, "print_time": False})
+    solver = ca.nlpsol(
+        "hand",
+        "ipopt",
+        {"x": xv, "f": obj / scale, "g": ca.vertcat(*g)},
+        {
+            "ipopt": {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 1e-6},
+            "print_time": False,
+        },
+    )
     t1 = time.perf_counter()
-    sol = solver(x0=x0v, lbx=np.concatenate(lbx), ubx=np.concatenate(ubx),
-                 lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
+    sol = solver(
+        x0=x0v,
+        lbx=np.concatenate(lbx),
+        ubx=np.concatenate(ubx),
+        lbg=np.concatenate(lbg),
+        ubg=np.concatenate(ubg),
+    )
     t2 = time.perf_counter()
     st = solver.stats()
     f = float(sol["f"]) * scale - float(ca.Function("p", [xv], [pen])(sol["x"]))

@@ -273,8 +273,7 @@ def build_problem(
     if mesh is None:
         hard = [traj.release_time, *(profile.steps if fixed else ())]
         soft = [] if spec.motion is not None else list(traj.events.values())
-        if not fixed:
-            soft += list(profile.times[1:-1])
+        soft += list(profile.corners)
         mesh = build_mesh(
             traj.t_start, traj.t_end, spec.n, hard=hard, soft=soft, refine=spec.refine
         )
@@ -290,6 +289,14 @@ def build_problem(
     def out(name, expr):
         outs.setdefault(name, []).append(ca.vec(expr))
 
+    impulses: dict[str, list] = {}
+    if losses.has_inertia:
+        tr.acceleration(ca.DM.zeros(3, 1), ca.DM.ones(1, 1))  # hermite-simpson only
+        if fixed and profile.steps:
+            raise ValueError(
+                "motor inertia needs a continuous stiffness: a step moves the drives "
+                "instantly (infinite force); ramp the profile (vsaopt.stiffness.ramped)"
+            )
     prev = None
     for si, sd in enumerate(segs):
         npt, h = sd["pts"].size, column(sd["h"])
@@ -404,6 +411,7 @@ def build_problem(
             out("x_tune", x)
             out("torque", torque)
         # ---- powers, works and objective terms
+        v_ends = {}
         for name, (pos, force) in drives.items():
             ml = losses.for_drive(name)
             rates = tr.rates(pos, h)
@@ -424,15 +432,28 @@ def build_problem(
             out(f"work_{name}", work)
             for j, p in enumerate(p_mech):
                 out(f"P_{name}_{j}", p)
+            # the motor force: the spring's plus its inertia m a (vsaopt.ocp.losses); the
+            # interpolant's velocity jumps at nodes are impulses, counted below
+            f_motor, p_inertia = forces, [0, 0, 0][: len(p_mech)]
+            if ml.inertia:
+                acc = tr.acceleration(pos, h)
+                f_motor = [f + ml.inertia * acc for f in forces]
+                p_inertia = [ml.inertia * acc * v for v in rates]
+                out(f"inertial_{name}", tr.weighted(p_inertia, h))
+                v_l, v_r = ca.vec(rates[-1]), ca.vec(rates[0])
+                nv = v_l.numel()
+                imp = 0.5 * ml.inertia * (v_r[1:nv] ** 2 - v_l[0 : nv - 1] ** 2)
+                impulses.setdefault(name, []).append(imp)
+                v_ends[name] = (v_r[0], v_l[nv - 1])
             if not ml.is_zero:
                 out(f"loss_{name}", tr.weighted([loss_power(v, ml) for v in rates], h))
-                pe = [electrical_power(f, v, ml) for f, v in zip(forces, rates, strict=True)]
+                pe = [electrical_power(f, v, ml) for f, v in zip(f_motor, rates, strict=True)]
                 out(
                     f"copper_{name}",
                     tr.weighted(
                         [
                             pe_j - f * v - loss_power(v, ml)
-                            for pe_j, f, v in zip(pe, forces, rates, strict=True)
+                            for pe_j, f, v in zip(pe, f_motor, rates, strict=True)
                         ],
                         h,
                     ),
@@ -443,11 +464,14 @@ def build_problem(
             for j, p in enumerate(pe):
                 out(f"Pe_{name}_{j}", p)
             # the motor supplies the spring's power plus its own mechanical losses
-            # (b v^2 + smoothed Coulomb): mechanical objectives count both
+            # (b v^2 + smoothed Coulomb) and inertial power: mechanical objectives count all
             p_motor = (
                 p_mech
                 if ml.is_zero
-                else [p + loss_power(v, ml) for p, v in zip(p_mech, rates, strict=True)]
+                else [
+                    p + loss_power(v, ml) + q
+                    for p, v, q in zip(p_mech, rates, p_inertia, strict=True)
+                ]
             )
             for j, p in enumerate(p_motor):
                 out(f"Pm_{name}_{j}", p)
@@ -457,7 +481,15 @@ def build_problem(
         out("k", k)
         prev = {"k": ca.vec(k)[-1], "theta": ca.vec(th)[-1], "theta_d": ca.vec(om)[-1]}
         # keep the data needed for jumps and energies
-        sd["sx"] = {"th": th, "om": om, "al": al, "k": k, "drives": drives, "extras": extras}
+        sd["sx"] = {
+            "th": th,
+            "om": om,
+            "al": al,
+            "k": k,
+            "drives": drives,
+            "extras": extras,
+            "v_ends": v_ends,
+        }
     # ---- jumps at duplicated nodes
     conv = model.tuning_work_convention
     for b in range(len(segs) - 1):
@@ -475,6 +507,16 @@ def build_problem(
             out(f"jump_{name}", w)
             ml = losses.for_drive(name)
             obj = obj + _jump_objective(nlp, spec.objective, w, ml, e_scale, f"j_{name}{b}")
+            if ml.inertia:
+                (_s, v_l), (v_r, _e) = left["v_ends"][name], right["v_ends"][name]
+                impulses[name].append(0.5 * ml.inertia * (v_r**2 - v_l**2))
+    # ---- motor impulses: velocity jumps at nodes, start from rest, stop at rest
+    for name, parts in impulses.items():
+        ml = losses.for_drive(name)
+        v0, v1 = segs[0]["sx"]["v_ends"][name][0], segs[-1]["sx"]["v_ends"][name][1]
+        w = ca.vertcat(0.5 * ml.inertia * v0**2, *parts, -0.5 * ml.inertia * v1**2)
+        out(f"impulse_{name}", w)
+        obj = obj + _jump_objective(nlp, spec.objective, w, ml, e_scale, f"i_{name}")
     # ---- free-motion boundary conditions
     if spec.motion is not None:
         mo = spec.motion
@@ -593,28 +635,33 @@ def _objective_terms(nlp: _Nlp, objective, p_mech, pe, ml, h, tr, p_scale, tag):
 
 
 def _jump_objective(nlp: _Nlp, objective, w, ml, e_scale, tag):
-    """A jump's work under the objective (instantaneous: no friction or copper loss)."""
+    """Jump works (a scalar or a column) under the objective: instantaneous, so free of
+    friction and copper loss; one slack per jump (two for ``absolute``)."""
     if objective == "net":
-        return w
+        return ca.sum1(ca.vec(w)) if isinstance(w, (ca.SX, ca.DM)) else w
+    if isinstance(w, ca.SX) and w.is_constant():
+        w = ca.DM(w)
     if isinstance(w, (ca.DM, float, int)):
-        w = float(w)
+        w = np.asarray(ca.DM(w)).ravel()
         eta = ml.regen_efficiency
+        pos, neg = float(np.sum(np.maximum(w, 0.0))), float(np.sum(np.maximum(-w, 0.0)))
         return {
-            "positive": max(w, 0.0),
-            "absolute": abs(w),
-            "electrical": (1 - eta) * max(w, 0.0) + eta * w,
+            "positive": pos,
+            "absolute": pos + neg,
+            "electrical": (1 - eta) * pos - eta * neg,
         }[objective]
+    n = w.numel()
     if objective == "absolute":
-        sp = nlp.var(f"{tag}_p", 1, scale=e_scale, lb=0.0)
-        sn = nlp.var(f"{tag}_n", 1, scale=e_scale, lb=0.0)
+        sp = nlp.var(f"{tag}_p", n, scale=e_scale, lb=0.0)
+        sn = nlp.var(f"{tag}_n", n, scale=e_scale, lb=0.0)
         nlp.con(sp - sn - w, scale=e_scale)
-        return sp + sn
-    s = nlp.var(tag, 1, scale=e_scale, lb=0.0)
+        return ca.sum1(sp + sn)
+    s = nlp.var(tag, n, scale=e_scale, lb=0.0)
     nlp.con(s - w, scale=e_scale, lb=0.0, ub=INF)
     if objective == "electrical":
         eta = ml.regen_efficiency
-        return (1 - eta) * s + eta * w
-    return s
+        return ca.sum1((1 - eta) * s + eta * w)
+    return ca.sum1(s)
 
 
 def _exact_jump(design, name, left, right, model: Model):

@@ -12,6 +12,8 @@ CasADi column (SX or DM) of values at these points. Per interval the transcripti
 * ``rates(p)``: the time derivative at the quadrature points of the interpolating
   polynomial of an *algebraic* variable p (a drive position): linear through the nodes
   (trapezoidal) or quadratic through node, mid, node (Hermite-Simpson);
+* ``acceleration(p)``: the second derivative of that interpolant per interval
+  (Hermite-Simpson only);
 * ``defects(x, f)``: collocation defects of a differential state x with x' = f, trapezoid
   x1 - x0 - h/2 (f0 + f1), or Hermite-Simpson in separated form x_m - (x0 + x1)/2 -
   h/8 (f0 - f1) and x1 - x0 - h/6 (f0 + 4 f_m + f1);
@@ -103,6 +105,16 @@ class Transcription:
         p0, p1 = self.interval_values(p)
         d = (p1 - p0) / h
         return d, d
+
+    def acceleration(self, p, h):
+        """d2/dt2 of the interpolant of p per interval, shape (m,): constant on each
+        interval of the Hermite-Simpson quadratic, 4 (p0 - 2 p_m + p1) / h^2. The
+        trapezoidal interpolant is linear (its acceleration is all at the nodes), so it
+        has none to offer: ValueError."""
+        if not self.hs:
+            raise ValueError("motor inertia needs the hermite-simpson transcription")
+        p0, pm, p1 = self.interval_values(p)
+        return 4 * (p0 - 2 * pm + p1) / (h * h)
 
     def defects(self, x, f, h):
         """Collocation defects of x' = f, a list of columns (one or two per interval)."""

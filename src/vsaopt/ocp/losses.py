@@ -13,8 +13,17 @@ Each drive (antagonistic q1, q2; serial ``tune`` and ``drive``) may carry a moto
 The motor force is f_m = F_spring + b v + f_c * smooth_sign(v); its mechanical power
 P_m = f_m v, its electrical power P_e = P_m + c f_m^2. The ``electrical`` objective is
 integral of [max(P_e, 0) - eta * max(-P_e, 0)] dt, in the NLP (1 - eta) s + eta P_e with
-a slack s >= P_e, s >= 0. Reflected motor inertia is not modelled (the drive positions are
-algebraic variables whose interpolants give no reliable acceleration across nodes).
+a slack s >= P_e, s >= 0.
+
+``inertia`` m is the motor's reflected inertia on the drive coordinate [kg for linear
+drives, kg m^2 for the serial output/input drive]: the motor force gains m a, its power
+m a v. The drive positions are algebraic functions of the stiffness and the motion, so a
+drive's velocity jumps wherever the motion's torque has a kink (the throw's phase events)
+or dk/dt jumps; a motor with inertia then needs an impulse, whose work is the change of
+its kinetic energy 1/2 m (v+^2 - v-^2) (the limit of an ever stronger motor; counted with
+its own sign under ``positive``/``absolute``, and free of copper loss). The motors are at
+rest at both ends of the motion. A *position* jump (a stiffness step) would need infinite
+energy: with inertia, fixed profiles must be continuous (vsaopt.stiffness.ramped).
 
 No default motor data are shipped: the paper gives none, and every value here is a
 user's choice (defaults reproduce the paper: no losses).
@@ -34,9 +43,10 @@ class MotorLosses:
     coulomb_eps: float = 1e-3
     copper: float = 0.0
     regen_efficiency: float = 0.0
+    inertia: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("viscous", "coulomb", "copper"):
+        for name in ("viscous", "coulomb", "copper", "inertia"):
             if getattr(self, name) < 0:
                 raise ValueError(f"losses.{name} must be >= 0")
         if not self.coulomb_eps > 0:
@@ -46,7 +56,7 @@ class MotorLosses:
 
     @property
     def is_zero(self) -> bool:
-        return self.viscous == 0 and self.coulomb == 0 and self.copper == 0
+        return self.viscous == 0 and self.coulomb == 0 and self.copper == 0 and self.inertia == 0
 
 
 @dataclass(frozen=True)
@@ -58,6 +68,18 @@ class ActuatorLosses:
 
     def for_drive(self, name: str) -> MotorLosses:
         return dict(self.per_drive).get(name, self.default)
+
+    @property
+    def motors(self) -> tuple[MotorLosses, ...]:
+        return (self.default, *(m for _name, m in self.per_drive))
+
+    @property
+    def is_zero(self) -> bool:
+        return all(m.is_zero for m in self.motors)
+
+    @property
+    def has_inertia(self) -> bool:
+        return any(m.inertia > 0 for m in self.motors)
 
 
 def motor_force(spring_force, v, m: MotorLosses):

@@ -6,8 +6,9 @@ For each design x objective, with the elbow trajectory imposed:
 2. the optimal OCP: stiffness a free state k in [k_min, k_max] with rate control
    |k'| <= rate_max (builders.StiffnessSpec), initial guess the baseline profile;
 3. the independent re-evaluation of the optimum: vsaopt.evaluate on a grid
-   ``reevaluate_factor`` times finer, with StiffnessProfile(kind='piecewise_linear')
-   through the optimal k at every collocation point.
+   ``reevaluate_factor`` times finer, with the collocation's own k(t) (cubic Hermite
+   through the nodes with the rate control as slopes; piecewise linear for trapezoidal),
+   and the motor losses and inertia by finite differences (vsaopt.motor_work).
 
 Under ``net`` the energy of these lossless models depends only on the end states (the
 springs' energy at t_start and t_end, the link's kinetic energy and the ball's): the
@@ -30,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from vsaopt.evaluate import Model, evaluate
+from vsaopt.motor_work import motor_totals
 from vsaopt.ocp.builders import OcpSpec, StiffnessSpec, build_problem
 from vsaopt.ocp.losses import ActuatorLosses
 from vsaopt.ocp.solve import OcpResult, solve
@@ -98,13 +100,67 @@ def linear_profile(res: OcpResult) -> StiffnessProfile:
     return StiffnessProfile(tuple(t[keep]), tuple(k[keep]), kind="piecewise_linear")
 
 
-def reevaluate(
-    design: str, traj: Trajectory, res: OcpResult, model: Model, *, factor: int = 8
+def hermite_profile(res: OcpResult) -> StiffnessProfile:
+    """The Hermite-Simpson solution's own k(t): cubic Hermite through k at the nodes with
+    the rate control u as slopes (k' = u, u linear per interval: exact), C1 inside each
+    mesh segment. Needs a free-stiffness Hermite-Simpson result."""
+    t, k, u = res.histories["t"], res.histories["k"], res.histories["k_rate_control"]
+    cuts = np.nonzero(np.diff(t) == 0)[0] + 1
+    times, values, slopes = [], [], []
+    iu = 0
+    for ts, ks in zip(np.split(t, cuts), np.split(k, cuts), strict=True):
+        nodes, kn = ts[0::2], ks[0::2]
+        us = u[iu : iu + nodes.size]
+        iu += nodes.size
+        first = 0 if not times else 1
+        times += list(nodes[first:])
+        values += list(kn[first:])
+        slopes += [x for pair in zip(us[:-1], us[1:], strict=True) for x in pair]
+    return StiffnessProfile(tuple(times), tuple(values), kind="cubic_hermite", slopes=tuple(slopes))
+
+
+def reevaluation_profile(res: OcpResult) -> StiffnessProfile:
+    """The profile an optimum is re-evaluated with: the collocation's own interpolant
+    (cubic Hermite for Hermite-Simpson, linear for trapezoidal)."""
+    return hermite_profile(res) if res.transcription == "hermite-simpson" else linear_profile(res)
+
+
+def closed_form_energy(
+    design: str,
+    traj: Trajectory,
+    profile: StiffnessProfile,
+    model: Model,
+    objective: str,
+    losses: ActuatorLosses | None,
+    *,
+    n: int,
 ) -> float:
-    """Closed-form energy (vsaopt.evaluate) of the OCP's stiffness, under its objective."""
-    ev = evaluate(design, traj, linear_profile(res), model, n=factor * res.n + 1)
-    obj = "positive" if res.objective == "electrical" else res.objective
-    return float(ev.totals[f"energy_{obj}_J"])
+    """Energy [J] of a stiffness profile under an objective by the closed form (vsaopt.
+    evaluate), motor losses and inertia by finite differences (vsaopt.motor_work)."""
+    ev = evaluate(design, traj, profile, model, n=n)
+    return float(motor_totals(ev, losses)[f"energy_{objective}_J"])
+
+
+def reevaluate(
+    design: str,
+    traj: Trajectory,
+    res: OcpResult,
+    model: Model,
+    *,
+    factor: int = 8,
+    losses: ActuatorLosses | None = None,
+) -> float:
+    """Closed-form energy of the OCP's stiffness, under its objective, on a grid
+    ``factor`` times finer than the mesh (not the collocation equations)."""
+    return closed_form_energy(
+        design,
+        traj,
+        reevaluation_profile(res),
+        model,
+        res.objective,
+        losses,
+        n=factor * res.n + 1,
+    )
 
 
 def run_one(
@@ -133,7 +189,12 @@ def run_one(
     """
     st = stiffness or StiffnessSpec(mode="free")
     st = replace(st, mode="free")
-    base_spec = OcpSpec(design, objective, transcription, n, losses=losses)
+    # with motor inertia the drive positions' second derivatives enter the objective: the
+    # baseline then eliminates them too (nothing is left free; Ipopt only confirms), as the
+    # constraint form's Ipopt tolerance is hard to reach with hundreds of impulse slacks
+    inertia = losses is not None and losses.has_inertia
+    base_drives = "eliminated" if inertia else "constraints"
+    base_spec = OcpSpec(design, objective, transcription, n, losses=losses, drives=base_drives)
     base = solve(
         build_problem(base_spec, traj, model, profile=profile), ipopt_options=ipopt_options, jit=jit
     )
@@ -145,14 +206,11 @@ def run_one(
         jit=jit,
         warm_start=warm_start,
     )
-    closed = evaluate(design, traj, profile, model, n=max(4001, reevaluate_factor * n + 1))
-    obj = "positive" if objective == "electrical" else objective
-    closed_j = float(closed.totals[f"energy_{obj}_J"])
-    zero_losses = losses is None or all(
-        m.is_zero for m in [losses.default, *(v for _k, v in losses.per_drive)]
+    closed_j = closed_form_energy(
+        design, traj, profile, model, objective, losses, n=max(4001, reevaluate_factor * n + 1)
     )
-    re_j = reevaluate(design, traj, opt, model, factor=reevaluate_factor) if zero_losses else None
-    rel = (re_j - opt.energy_J) / max(abs(re_j), 1e-12) if re_j is not None else None
+    re_j = reevaluate(design, traj, opt, model, factor=reevaluate_factor, losses=losses)
+    rel = (re_j - opt.energy_J) / max(abs(re_j), 1e-12)
     saving = 100.0 * (base.energy_J - opt.energy_J) / abs(base.energy_J)
     return OptimalResult(
         design,
@@ -352,8 +410,10 @@ def _notes(results: list[OptimalResult]) -> list[str]:
         "antagonistic springs cannot be kept in their valid compression range along this "
         "throw at any k in that range: with those bounds the problem is infeasible (Ipopt "
         "reports it; tests/test_ocp_optimal.py).",
-        "Every optimum is re-evaluated by vsaopt.evaluate on a grid 8x finer with a "
-        "piecewise-linear k through the optimal collocation values (reevaluated_energy_J).",
+        "Every optimum is re-evaluated by vsaopt.evaluate on a grid 8x finer with the "
+        "collocation's own k(t) (cubic Hermite through the nodes, the rate control as "
+        "slopes), motor losses and inertia by finite differences (vsaopt.motor_work): "
+        "reevaluated_energy_J.",
     ]
     for r in results:
         if r.objective == "net" and r.design == "antagonistic":
@@ -381,12 +441,8 @@ def _notes(results: list[OptimalResult]) -> list[str]:
                 f"{r.design}{' (' + r.serial_drive + ' drive)' if r.design == 'serial' else ''}"
                 f" / positive: {r.baseline_energy_J:.2f} J -> {r.optimal_energy_J:.2f} J "
                 f"({r.saving_pct:.1f} % saving); "
-                + (
-                    f"re-evaluated in closed form {r.reevaluated_energy_J:.2f} J "
-                    f"({100 * r.reevaluation_rel_diff:+.2f} %); "
-                    if r.reevaluated_energy_J is not None
-                    else "not re-evaluated (the closed form has no motor losses); "
-                )
+                + f"re-evaluated in closed form {r.reevaluated_energy_J:.2f} J "
+                f"({100 * r.reevaluation_rel_diff:+.2f} %); "
                 + f"k from {r.optimal.histories['k'][0]:.0f} to "
                 f"{r.optimal.histories['k'][-1]:.0f} Nm/rad; Table I step work "
                 f"{r.baseline.totals['step_work_J']:.2f} J (net)."

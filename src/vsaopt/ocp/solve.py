@@ -161,15 +161,26 @@ def read_result(
         # spring's power when there are none); the conventions count the motor's
         p = [out.get(f"Pm_{d}_{j}", out[f"P_{d}_{j}"]) for j in range(nq)]
         pe = [out[f"Pe_{d}_{j}"] for j in range(nq)]
-        jump = out.get(f"jump_{d}", np.zeros(0))
-        w_net = float(np.sum(out[f"work_{d}"]) + np.sum(jump))
+        # jumps at duplicated nodes and, with motor inertia, the motor's impulses
+        jump = np.concatenate(
+            [out.get(f"jump_{d}", np.zeros(0)), out.get(f"impulse_{d}", np.zeros(0))]
+        )
+        # net: spring work + jumps (+ the motor's inertial work, quadrature and impulses,
+        # which cancels from rest to rest)
+        w_net = float(
+            np.sum(out[f"work_{d}"]) + np.sum(jump) + np.sum(out.get(f"inertial_{d}", 0.0))
+        )
         w_pos = _quad(tr, [np.maximum(c, 0) for c in p], h) + float(np.sum(np.maximum(jump, 0)))
         w_neg = _quad(tr, [np.maximum(-c, 0) for c in p], h) + float(np.sum(np.maximum(-jump, 0)))
         e_neg = _quad(tr, [np.maximum(-c, 0) for c in pe], h) + float(np.sum(np.maximum(-jump, 0)))
         e_pos = _quad(tr, [np.maximum(c, 0) for c in pe], h) + float(np.sum(np.maximum(jump, 0)))
         d_loss = float(np.sum(out.get(f"loss_{d}", 0.0)) + np.sum(out.get(f"copper_{d}", 0.0)))
         tot[f"work_{d}_J"] = w_net
-        tot[f"jump_work_{d}_J"] = float(np.sum(jump))
+        tot[f"jump_work_{d}_J"] = float(np.sum(out.get(f"jump_{d}", 0.0)))
+        if f"impulse_{d}" in out:
+            tot[f"impulse_work_{d}_J"] = float(np.sum(out[f"impulse_{d}"]))
+            tot[f"impulse_positive_{d}_J"] = float(np.sum(np.maximum(out[f"impulse_{d}"], 0)))
+            tot[f"inertial_work_{d}_J"] = float(np.sum(out[f"inertial_{d}"]))
         tot[f"positive_work_{d}_J"] = w_pos
         tot[f"electrical_positive_{d}_J"] = e_pos
         net, pos, neg, eneg, losses = (

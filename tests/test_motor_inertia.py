@@ -1,0 +1,142 @@
+"""Reflected motor inertia: hand-computed cases of the finite-difference motor model, the
+OCP against it (two independent computations), mesh convergence, the inertial identity,
+the optimum's re-evaluation, and the refusals (stiffness steps, trapezoidal)."""
+
+import numpy as np
+import pytest
+
+from vsaopt.errors import InputError
+from vsaopt.evaluate import Model
+from vsaopt.motor_work import drive_increments
+from vsaopt.ocp import ActuatorLosses, MotorLosses, OcpSpec, StiffnessSpec, build_problem, solve
+from vsaopt.ocp.optimal import closed_form_energy, hermite_profile, run_one
+from vsaopt.stiffness import StiffnessProfile, ramped
+
+M_LIN = 10.0  # kg on the linear drives
+R = 0.05  # pulley radius [m]: the rotary drive gets M_LIN * R^2
+
+
+def inertia(m=M_LIN):
+    return ActuatorLosses(
+        default=MotorLosses(inertia=m), per_drive=(("drive", MotorLosses(inertia=m * R * R)),)
+    )
+
+
+@pytest.fixture(scope="module")
+def smooth(profile):
+    return ramped(profile, 0.005)
+
+
+def test_a_sine_stroke_costs_three_halves_of_its_peak_kinetic_energy():
+    # q = A sin(w t) over one period with no spring: from rest the motor is kicked to
+    # v0 = A w (1/2 m v0^2), decelerates (not recovered), accelerates twice to |v0|
+    # (2 x 1/2 m v0^2), and is stopped at the end: positive 3/2 m v0^2, net 0. Second-
+    # order differences on 20001 points: error ~ (w dt)^2 ~ 1e-7.
+    a, w, m = 0.01, 40.0, 3.0
+    t = np.linspace(0.0, 2 * np.pi / w, 20001)
+    q = a * np.sin(w * t)
+    pm, _ = drive_increments(t, q, np.zeros_like(t), np.zeros(t.size - 1), MotorLosses(inertia=m))
+    v0 = a * w
+    assert np.sum(np.maximum(pm, 0)) == pytest.approx(1.5 * m * v0**2, rel=1e-5)
+    assert abs(np.sum(pm)) < 1e-9
+
+
+def test_viscous_drive_at_constant_speed_by_hand():
+    # q = V t for T seconds: loss b V^2 T exactly, plus the start kick 1/2 m V^2 and the
+    # stop -1/2 m V^2; the copper loss c (b V)^2 T with the friction force b V
+    vv, tt, b, m, c = 0.2, 0.5, 30.0, 2.0, 1e-3
+    t = np.linspace(0.0, tt, 101)
+    ml = MotorLosses(inertia=m, viscous=b, copper=c)
+    pm, pe = drive_increments(t, vv * t, np.zeros_like(t), np.zeros(100), ml)
+    assert np.sum(pm) == pytest.approx(b * vv**2 * tt, rel=1e-12)
+    assert np.sum(np.maximum(pm, 0)) == pytest.approx(b * vv**2 * tt + 0.5 * m * vv**2, rel=1e-12)
+    assert np.sum(pe) - np.sum(pm) == pytest.approx(c * (b * vv) ** 2 * tt, rel=1e-12)
+
+
+@pytest.mark.parametrize("design", ["antagonistic", "serial"])
+def test_ocp_baseline_with_inertia_matches_the_finite_difference_model(design, throw, smooth):
+    # two independent computations of the ramped Table I baseline with 10 kg drives: the
+    # OCP's interpolant accelerations and node impulses at 200 intervals, and
+    # numpy.gradient on the closed form's 16001 points (converged to 1e-5, measured).
+    # Measured: 0.5 % (antagonistic), 0.03 % (serial); the issue's tolerance is 1 %
+    ocp = solve(
+        build_problem(
+            OcpSpec(design, "positive", n=200, losses=inertia(), drives="eliminated"),
+            throw,
+            Model(),
+            profile=smooth,
+        )
+    )
+    closed = closed_form_energy(design, throw, smooth, Model(), "positive", inertia(), n=16001)
+    lossless = closed_form_energy(design, throw, smooth, Model(), "positive", None, n=16001)
+    assert ocp.success
+    assert ocp.energy_J == pytest.approx(closed, rel=1e-2)
+    assert closed > lossless * 1.05  # inertia costs energy under `positive`
+    # the inertial work telescopes exactly: 1/2 m v^2 from rest to rest
+    for d in ("q1", "q2") if design == "antagonistic" else ("tune", "drive"):
+        inert = ocp.totals[f"inertial_work_{d}_J"] + ocp.totals[f"impulse_work_{d}_J"]
+        assert abs(inert) < 1e-9 * ocp.totals[f"impulse_positive_{d}_J"] + 1e-12
+
+
+def test_inertia_baseline_converges_with_the_mesh(throw, smooth):
+    # the impulses at the throw's kinks are read from interpolant slopes, O(h^2): measured
+    # errors against the closed form 45, 12, 3 J at 100, 200, 400 intervals (ratio ~3.8
+    # per halving); demand at least 6x over two halvings (order > 1.3)
+    closed = closed_form_energy(
+        "antagonistic", throw, smooth, Model(), "positive", inertia(), n=16001
+    )
+    err = []
+    for n in (100, 400):
+        spec = OcpSpec("antagonistic", "positive", n=n, losses=inertia(), drives="eliminated")
+        err.append(
+            abs(solve(build_problem(spec, throw, Model(), profile=smooth)).energy_J - closed)
+        )
+    assert err[1] < err[0] / 6
+
+
+def test_optimal_stiffness_with_inertia_is_reevaluated_within_one_percent(throw, smooth):
+    res = run_one("serial", "positive", throw, smooth, Model(), n=200, losses=inertia())
+    assert res.success
+    assert res.optimal_energy_J <= res.baseline_energy_J
+    assert abs(res.reevaluation_rel_diff) < 1e-2
+    assert abs(res.balance["residual_J"]) < 1e-3 * res.optimal_energy_J
+
+
+def test_hermite_profile_is_the_collocation_stiffness(throw, smooth):
+    # Hermite-Simpson's k is quadratic per interval (k' = u linear): the cubic Hermite
+    # through the nodes with slopes u reproduces it at the midpoints to rounding
+    spec = OcpSpec(
+        "serial", "positive", n=60, stiffness=StiffnessSpec(mode="free"), drives="eliminated"
+    )
+    res = solve(build_problem(spec, throw, Model(), profile=smooth))
+    h = res.histories
+    k = hermite_profile(res).value(h["t"])
+    assert np.max(np.abs(k - h["k"])) < 1e-6 * np.max(h["k"])
+
+
+def test_ramped_profile_and_its_refusals(throw, profile, smooth):
+    s = profile.steps[0]
+    assert smooth.value([s - 0.0025])[0] == pytest.approx(profile.value([s - 0.01])[0])
+    assert smooth.value([s])[0] == pytest.approx(
+        0.5 * (profile.value([s - 0.01])[0] + profile.value([s + 0.01])[0])
+    )
+    assert ramped(profile, 0.0) is profile
+    with pytest.raises(InputError, match="ramp_time"):
+        ramped(profile, 1.0)
+    with pytest.raises(ValueError, match="continuous stiffness"):
+        build_problem(
+            OcpSpec("serial", "positive", n=40, losses=inertia()), throw, Model(), profile=profile
+        )
+    with pytest.raises(ValueError, match="hermite-simpson"):
+        build_problem(
+            OcpSpec("serial", "positive", "trapezoidal", n=40, losses=inertia()),
+            throw,
+            Model(),
+            profile=smooth,
+        )
+    step = StiffnessProfile((0.0, 0.1, 0.2), (200.0, 300.0))
+    t = np.array([0.0, 0.05, 0.1, 0.1, 0.15, 0.2])
+    q = np.array([0.0, 0.0, 0.0, 0.001, 0.001, 0.001])
+    with pytest.raises(ValueError, match="infinite energy"):
+        drive_increments(t, q, np.zeros(6), np.zeros(5), MotorLosses(inertia=1.0))
+    assert step.corners == ()
