@@ -60,8 +60,8 @@ def test_positive_and_absolute_strictly_improve(results):
 
 def test_independent_reevaluation_within_one_percent(results):
     for r in results:
-        # issue's acceptance tolerance; observed <= 0.5 % at n = 80 (kinks of max() and
-        # the linear interpolation of k between collocation points)
+        # issue's acceptance tolerance; observed <= 0.5 % at n = 80 (the kinks of max(),
+        # which the fine grid resolves and the collocation points do not)
         assert abs(r.reevaluation_rel_diff) < 1e-2, (r.design, r.objective)
 
 

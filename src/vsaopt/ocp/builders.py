@@ -204,6 +204,20 @@ class _Nlp:
         self.size += n
         return scale * s
 
+    def slack_ge(self, name, w, scale):
+        """s >= w, s >= 0 (s and w of the same size and scale); returns s."""
+        sv = self.var(name, w.numel(), scale=scale, lb=0.0)
+        self.con(sv - w, scale=scale, lb=0.0, ub=INF)
+        return sv
+
+    def slack_split(self, name, w, scale):
+        """w = s+ - s-, s+- >= 0; returns (s+, s-)."""
+        n = w.numel()
+        sp = self.var(f"{name}_p", n, scale=scale, lb=0.0)
+        sn = self.var(f"{name}_n", n, scale=scale, lb=0.0)
+        self.con(sp - sn - w, scale=scale)
+        return sp, sn
+
     def con(self, expr, *, scale=1.0, lb=0.0, ub=0.0):
         expr = ca.vec(expr)
         n = expr.numel()
@@ -273,7 +287,7 @@ def build_problem(
     if mesh is None:
         hard = [traj.release_time, *(profile.steps if fixed else ())]
         soft = [] if spec.motion is not None else list(traj.events.values())
-        soft += list(profile.corners)
+        soft += list(profile.corners if fixed else profile.times[1:-1])
         mesh = build_mesh(
             traj.t_start, traj.t_end, spec.n, hard=hard, soft=soft, refine=spec.refine
         )
@@ -613,24 +627,14 @@ def _objective_terms(nlp: _Nlp, objective, p_mech, pe, ml, h, tr, p_scale, tag):
             "electrical": [(1 - eta) * ca.fmax(p, 0) + eta * p for p in pe],
         }[objective]
         return ca.sum1(tr.weighted(pos, h))
-    m = h.numel()
     if objective == "positive":
-        s = [nlp.var(f"{tag}_{j}", m, scale=p_scale, lb=0.0, x0=0.0) for j in range(len(p_mech))]
-        for sj, p in zip(s, p_mech, strict=True):
-            nlp.con(sj - p, scale=p_scale, lb=0.0, ub=INF)
+        s = [nlp.slack_ge(f"{tag}_{j}", p, p_scale) for j, p in enumerate(p_mech)]
         return ca.sum1(tr.weighted(s, h))
     if objective == "absolute":
-        terms = []
-        for j, p in enumerate(p_mech):
-            sp = nlp.var(f"{tag}_p{j}", m, scale=p_scale, lb=0.0, x0=0.0)
-            sn = nlp.var(f"{tag}_n{j}", m, scale=p_scale, lb=0.0, x0=0.0)
-            nlp.con(sp - sn - p, scale=p_scale)
-            terms.append(sp + sn)
+        terms = [sum(nlp.slack_split(f"{tag}_{j}", p, p_scale)) for j, p in enumerate(p_mech)]
         return ca.sum1(tr.weighted(terms, h))
     eta = ml.regen_efficiency
-    s = [nlp.var(f"{tag}_{j}", m, scale=p_scale, lb=0.0, x0=0.0) for j in range(len(pe))]
-    for sj, p in zip(s, pe, strict=True):
-        nlp.con(sj - p, scale=p_scale, lb=0.0, ub=INF)
+    s = [nlp.slack_ge(f"{tag}_{j}", p, p_scale) for j, p in enumerate(pe)]
     return ca.sum1(tr.weighted([(1 - eta) * sj + eta * p for sj, p in zip(s, pe, strict=True)], h))
 
 
@@ -650,18 +654,13 @@ def _jump_objective(nlp: _Nlp, objective, w, ml, e_scale, tag):
             "absolute": pos + neg,
             "electrical": (1 - eta) * pos - eta * neg,
         }[objective]
-    n = w.numel()
     if objective == "absolute":
-        sp = nlp.var(f"{tag}_p", n, scale=e_scale, lb=0.0)
-        sn = nlp.var(f"{tag}_n", n, scale=e_scale, lb=0.0)
-        nlp.con(sp - sn - w, scale=e_scale)
-        return ca.sum1(sp + sn)
-    s = nlp.var(tag, n, scale=e_scale, lb=0.0)
-    nlp.con(s - w, scale=e_scale, lb=0.0, ub=INF)
+        return ca.sum1(sum(nlp.slack_split(tag, w, e_scale)))
+    sv = nlp.slack_ge(tag, w, e_scale)
     if objective == "electrical":
         eta = ml.regen_efficiency
-        return ca.sum1((1 - eta) * s + eta * w)
-    return ca.sum1(s)
+        return ca.sum1((1 - eta) * sv + eta * w)
+    return ca.sum1(sv)
 
 
 def _exact_jump(design, name, left, right, model: Model):
