@@ -9,6 +9,7 @@ from vsaopt.errors import InputError
 from vsaopt.evaluate import Model
 from vsaopt.motor_work import drive_increments
 from vsaopt.ocp import ActuatorLosses, MotorLosses, OcpSpec, StiffnessSpec, build_problem, solve
+from vsaopt.ocp.losses import impulse_works
 from vsaopt.ocp.optimal import closed_form_energy, hermite_profile, run_one
 from vsaopt.stiffness import StiffnessProfile, ramped
 
@@ -58,7 +59,7 @@ def test_ocp_baseline_with_inertia_matches_the_finite_difference_model(design, t
     # two independent computations of the ramped Table I baseline with 10 kg drives: the
     # OCP's interpolant accelerations and node impulses at 200 intervals, and
     # numpy.gradient on the closed form's 16001 points (converged to 1e-5, measured).
-    # Measured: 0.5 % (antagonistic), 0.03 % (serial); the tolerance is 1 %
+    # Measured: 0.49 % (antagonistic), 0.03 % (serial); the tolerance is 1 %
     ocp = solve(
         build_problem(
             OcpSpec(design, "positive", n=200, losses=inertia(), drives="eliminated"),
@@ -80,8 +81,8 @@ def test_ocp_baseline_with_inertia_matches_the_finite_difference_model(design, t
 
 def test_inertia_baseline_converges_with_the_mesh(throw, smooth):
     # the impulses at the throw's kinks are read from interpolant slopes, O(h^2): measured
-    # errors against the closed form 45, 12, 3 J at 100, 200, 400 intervals (ratio ~3.8
-    # per halving); demand at least 6x over two halvings (order > 1.3)
+    # errors against the closed form 41.5, 10.7, 2.9 J at 100, 200, 400 intervals (ratio
+    # ~3.8 per halving); demand at least 6x over two halvings (order > 1.3)
     closed = closed_form_energy(
         "antagonistic", throw, smooth, Model(), "positive", inertia(), n=16001
     )
@@ -140,3 +141,18 @@ def test_ramped_profile_and_its_refusals(throw, profile, smooth):
     with pytest.raises(ValueError, match="infinite energy"):
         drive_increments(t, q, np.zeros(6), np.zeros(5), MotorLosses(inertia=1.0))
     assert step.corners == ()
+
+
+def test_a_velocity_reversal_costs_the_driving_half_of_its_impulse():
+    # q = t then 2 - t (a kink at t = 1, duplicated node): v = +1 -> -1 instantly. From
+    # rest the motor is driven to +1 (1/2 m), at the kink braked to 0 (-1/2 m, lost) and
+    # driven to -1 (+1/2 m), at the end braked (-1/2 m): positive m, net 0. A single
+    # impulse 1/2 m (v+^2 - v-^2) = 0 would miss the driving half
+    m = 2.0
+    ta, tb = np.linspace(0.0, 1.0, 11), np.linspace(1.0, 2.0, 11)
+    t, q = np.concatenate([ta, tb]), np.concatenate([ta, 2.0 - tb])
+    pm, _ = drive_increments(t, q, np.zeros_like(t), np.zeros(t.size - 1), MotorLosses(inertia=m))
+    assert np.sum(np.maximum(pm, 0)) == pytest.approx(m, rel=1e-12)
+    assert np.sum(pm) == pytest.approx(0.0, abs=1e-12)
+    assert impulse_works(np.array([1.0]), np.array([-1.0]), m).tolist() == [-1.0, 1.0]
+    assert impulse_works(np.array([1.0]), np.array([2.0]), m).tolist() == [3.0, 0.0]

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from vsaopt.evaluate import Evaluation
-from vsaopt.ocp.losses import ActuatorLosses, MotorLosses, loss_power, motor_force
+from vsaopt.ocp.losses import ActuatorLosses, MotorLosses, impulse_works, loss_power, motor_force
 
 #: Per design: (drive name, position history, force history) in an Evaluation.
 DRIVE_HISTORIES = {
@@ -36,8 +36,9 @@ def drive_increments(
     spring_inc: np.ndarray,
     motor: MotorLosses,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Mechanical and electrical motor work per interval [J], plus the start and stop
-    impulses (two last entries): shapes (n+1,). Nodes duplicated at jumps (dt = 0)."""
+    """Mechanical and electrical motor work per interval [J], followed by the negative-
+    velocity parts of the joints' impulses and the start and stop impulses (split at
+    v = 0, four entries). Nodes duplicated at jumps (dt = 0)."""
     dt = np.diff(t)
     jumps = np.nonzero(dt == 0)[0]
     m = motor.inertia
@@ -60,9 +61,19 @@ def drive_increments(
     loss = np.where(dt > 0, loss_power(v_mid, motor) * dt, 0.0)
     f_m = motor_force(0.5 * (force[1:] + force[:-1]) + m * acc, v_mid, motor)
     copper = np.where(dt > 0, motor.copper * f_m * f_m * dt, 0.0)
+    # at a joint the velocity changes instantly: split the impulse at v = 0 (vsaopt.ocp.
+    # losses.impulse_works) so that a reversal counts its braking and driving parts apart
+    split = impulse_works(v[jumps], v[jumps + 1], m)
+    inertial[jumps] = split[: jumps.size]
     mech = spring_inc + inertial + loss
-    ends_imp = np.array([0.5 * m * v[0] ** 2, -0.5 * m * v[-1] ** 2])
-    return np.concatenate([mech, ends_imp]), np.concatenate([mech + copper, ends_imp])
+    extra = np.concatenate(
+        [
+            split[jumps.size :],
+            impulse_works(np.zeros(1), v[:1], m),
+            impulse_works(v[-1:], np.zeros(1), m),
+        ]
+    )
+    return np.concatenate([mech, extra]), np.concatenate([mech + copper, extra])
 
 
 def motor_totals(ev: Evaluation, losses: ActuatorLosses | None) -> dict:

@@ -72,7 +72,7 @@ from vsaopt.actuators import serial as ser
 from vsaopt.energy import jump_work
 from vsaopt.evaluate import Model
 from vsaopt.ocp.collocation import Transcription, column
-from vsaopt.ocp.losses import ActuatorLosses, electrical_power, loss_power
+from vsaopt.ocp.losses import ActuatorLosses, electrical_power, impulse_works, loss_power
 from vsaopt.ocp.mesh import Mesh, build_mesh
 from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory
@@ -456,7 +456,7 @@ def build_problem(
                 out(f"inertial_{name}", tr.weighted(p_inertia, h))
                 v_l, v_r = ca.vec(rates[-1]), ca.vec(rates[0])
                 nv = v_l.numel()
-                imp = 0.5 * ml.inertia * (v_r[1:nv] ** 2 - v_l[0 : nv - 1] ** 2)
+                imp = impulse_works(v_l[0 : nv - 1], v_r[1:nv], ml.inertia)
                 impulses.setdefault(name, []).append(imp)
                 v_ends[name] = (v_r[0], v_l[nv - 1])
             if not ml.is_zero:
@@ -523,12 +523,14 @@ def build_problem(
             obj = obj + _jump_objective(nlp, spec.objective, w, ml, e_scale, f"j_{name}{b}")
             if ml.inertia:
                 (_s, v_l), (v_r, _e) = left["v_ends"][name], right["v_ends"][name]
-                impulses[name].append(0.5 * ml.inertia * (v_r**2 - v_l**2))
+                impulses[name].append(impulse_works(v_l, v_r, ml.inertia))
     # ---- motor impulses: velocity jumps at nodes, start from rest, stop at rest
     for name, parts in impulses.items():
         ml = losses.for_drive(name)
         v0, v1 = segs[0]["sx"]["v_ends"][name][0], segs[-1]["sx"]["v_ends"][name][1]
-        w = ca.vertcat(0.5 * ml.inertia * v0**2, *parts, -0.5 * ml.inertia * v1**2)
+        w = ca.vertcat(
+            impulse_works(0 * v0, v0, ml.inertia), *parts, impulse_works(v1, 0 * v1, ml.inertia)
+        )
         out(f"impulse_{name}", w)
         obj = obj + _jump_objective(nlp, spec.objective, w, ml, e_scale, f"i_{name}")
     # ---- free-motion boundary conditions

@@ -21,9 +21,13 @@ m a v. The drive positions are algebraic functions of the stiffness and the moti
 drive's velocity jumps wherever the motion's torque has a kink (the throw's phase events)
 or dk/dt jumps; a motor with inertia then needs an impulse, whose work is the change of
 its kinetic energy 1/2 m (v+^2 - v-^2) (the limit of an ever stronger motor; counted with
-its own sign under ``positive``/``absolute``, and free of copper loss). The motors are at
-rest at both ends of the motion. A *position* jump (a stiffness step) would need infinite
-energy: with inertia, fixed profiles must be continuous (vsaopt.stiffness.ramped).
+its own sign under ``positive``/``absolute``, and free of copper loss). An impulse that
+reverses the velocity first brakes the motor (work -1/2 m v-^2, not recoverable) and then
+drives it (+1/2 m v+^2): impulse_works splits every impulse into the parts at positive and
+at negative velocity, each of one sign, so the positive part is right in every case. The
+motors are at rest at both ends of the motion. A *position* jump (a stiffness step) would
+need infinite energy: with inertia, fixed profiles must be continuous
+(vsaopt.stiffness.ramped).
 
 No default motor data are shipped: the paper gives none, and every value here is a
 user's choice (defaults reproduce the paper: no losses).
@@ -32,6 +36,9 @@ user's choice (defaults reproduce the paper: no losses).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
 
 
 @dataclass(frozen=True)
@@ -102,3 +109,23 @@ def electrical_power(spring_force, v, m: MotorLosses):
     """P_e = f_m v + copper * f_m^2 [W]."""
     fm = motor_force(spring_force, v, m)
     return fm * v + m.copper * fm * fm
+
+
+def _pos(x):
+    """max(x, 0) for numpy and CasADi."""
+    if isinstance(x, (ca.SX, ca.MX, ca.DM)):
+        return ca.fmax(x, 0)
+    return np.maximum(x, 0.0)
+
+
+def impulse_works(v_before, v_after, inertia: float):
+    """Work of instantaneous velocity changes v_before -> v_after of a motor of inertia m:
+    the parts done at positive and at negative velocity, stacked [J]. Each part has one
+    sign along the monotone change, so max(part, 0) summed is the positive work; their sum
+    is 1/2 m (v_after^2 - v_before^2). (max(v, 0)^2 is C1: fine for Ipopt.)"""
+    half = 0.5 * inertia
+    at_pos = half * (_pos(v_after) ** 2 - _pos(v_before) ** 2)
+    at_neg = half * (_pos(-v_after) ** 2 - _pos(-v_before) ** 2)
+    if isinstance(at_pos, (ca.SX, ca.MX, ca.DM)):
+        return ca.vertcat(at_pos, at_neg)
+    return np.concatenate([np.atleast_1d(at_pos), np.atleast_1d(at_neg)])
