@@ -106,6 +106,7 @@ def test_user_trajectory_replaces_the_throw(tmp_path):
         (["solve", "paper-baseline", "--set", "throw.release_speed=-3"], "release_speed"),
         (["solve", "paper-baseline", "--set", "model.tuning_work_convention=foo"], "one of"),
         (["solve", "paper-baseline", "--trajectory", "missing.csv"], "not found"),
+        (["solve", "optimal-stiffness", "--set", "losses.inertia_linear=5"], "ramp_time"),
         (["solve"], "error"),
     ],
 )

@@ -82,6 +82,13 @@ def test_csv_path_is_relative_to_the_problem_file(tmp_path):
         ('[calibration]\ndesign = "none"\n', 'release_speed is "calibrate"'),
         ('[trajectory]\ncsv = "a\\u0000b"\n', "trajectory.csv must be a path"),
         ('[trajectory]\ncsv = "missing.csv"\n', "trajectory file not found"),
+        ("[losses]\ninertia_linear = 1.0\n", "needs stiffness.ramp_time > 0"),
+        ("[losses]\ninertia_rotary = -1.0\n", "losses.inertia_rotary must be a number >= 0"),
+        (
+            "[losses]\ninertia_linear = 1.0\n[stiffness]\nramp_time = 0.005\n"
+            '[ocp]\ntranscription = "trapezoidal"\n',
+            'needs ocp.transcription = "hermite-simpson"',
+        ),
     ],
 )
 def test_validation_errors_are_one_line_and_name_the_field(tmp_path, text, needle):
