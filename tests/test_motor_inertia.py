@@ -12,6 +12,7 @@ from vsaopt.ocp import ActuatorLosses, MotorLosses, OcpSpec, StiffnessSpec, buil
 from vsaopt.ocp.losses import impulse_works
 from vsaopt.ocp.optimal import closed_form_energy, hermite_profile, run_one
 from vsaopt.stiffness import StiffnessProfile, ramped
+from vsaopt.trajectory import from_samples
 
 M_LIN = 10.0  # kg on the linear drives
 R = 0.05  # pulley radius [m]: the rotary drive gets M_LIN * R^2
@@ -71,7 +72,8 @@ def test_ocp_baseline_with_inertia_matches_the_finite_difference_model(design, t
     closed = closed_form_energy(design, throw, smooth, Model(), "positive", inertia(), n=16001)
     lossless = closed_form_energy(design, throw, smooth, Model(), "positive", None, n=16001)
     assert ocp.success
-    assert ocp.energy_J == pytest.approx(closed, rel=1e-2)
+    # per-design tolerances: 2.5x and 6x the measured differences
+    assert ocp.energy_J == pytest.approx(closed, rel=1.2e-2 if design == "antagonistic" else 2e-3)
     assert closed > lossless * 1.05  # inertia costs energy under `positive`
     # the inertial work telescopes exactly: 1/2 m v^2 from rest to rest
     for d in ("q1", "q2") if design == "antagonistic" else ("tune", "drive"):
@@ -96,10 +98,11 @@ def test_inertia_baseline_converges_with_the_mesh(throw, smooth):
 
 
 def test_optimal_stiffness_with_inertia_is_reevaluated_within_one_percent(throw, smooth):
+    # measured -0.036 %; 2e-3 leaves 5x
     res = run_one("serial", "positive", throw, smooth, Model(), n=200, losses=inertia())
     assert res.success
     assert res.optimal_energy_J <= res.baseline_energy_J
-    assert abs(res.reevaluation_rel_diff) < 1e-2
+    assert abs(res.reevaluation_rel_diff) < 2e-3
     assert abs(res.balance["residual_J"]) < 1e-3 * res.optimal_energy_J
 
 
@@ -156,3 +159,52 @@ def test_a_velocity_reversal_costs_the_driving_half_of_its_impulse():
     assert np.sum(pm) == pytest.approx(0.0, abs=1e-12)
     assert impulse_works(np.array([1.0]), np.array([-1.0]), m).tolist() == [-1.0, 1.0]
     assert impulse_works(np.array([1.0]), np.array([2.0]), m).tolist() == [3.0, 0.0]
+
+
+def test_antagonistic_optimum_with_inertia_is_reevaluated_within_one_percent(throw, smooth):
+    # measured -0.45 % at 200 intervals against a 16001-point re-evaluation (the OCP's
+    # spurious O(h) node impulses put it above the closed form)
+    res = run_one("antagonistic", "positive", throw, smooth, Model(), n=200, losses=inertia())
+    assert res.success
+    assert res.optimal_energy_J < 0.2 * res.baseline_energy_J
+    assert abs(res.reevaluation_rel_diff) < 1e-2
+    assert abs(res.balance["residual_J"]) < 1e-3 * res.optimal_energy_J
+
+
+@pytest.mark.parametrize("design", ["antagonistic", "serial"])
+def test_electrical_balance_with_regeneration_and_per_drive_efficiency(design, throw, profile):
+    # Table I steps, copper loss, 50 % regeneration (90 % on q2 for the antagonistic
+    # design): the objective, energy_electrical_J and the balance agree to the solver
+    # tolerance (measured residual 2e-5 J), and the closed form's finite-difference
+    # electrical energy to its discretisation error (measured 6e-5 relative)
+    losses = ActuatorLosses(
+        default=MotorLosses(copper=1e-5, regen_efficiency=0.5),
+        per_drive=(("q2", MotorLosses(copper=1e-5, regen_efficiency=0.9)),),
+    )
+    res = solve(
+        build_problem(
+            OcpSpec(design, "electrical", n=100, losses=losses), throw, Model(), profile=profile
+        )
+    )
+    closed = closed_form_energy(design, throw, profile, Model(), "electrical", losses, n=16001)
+    assert res.success
+    assert res.totals["energy_electrical_J"] == pytest.approx(res.energy_J, rel=1e-6)
+    assert abs(res.totals["balance"]["residual_J"]) < 1e-6 * res.energy_J + 1e-6
+    assert res.energy_J == pytest.approx(closed, rel=1e-3)
+
+
+def test_a_torque_jump_at_the_release_is_refused_with_inertia(throw, smooth):
+    # a sampled motion: theta_dd is continuous across the release but J drops, so J theta_dd
+    # (and the antagonistic drives) jump there: infinite motor energy, refused
+    t = np.linspace(throw.t_start, throw.t_end, 400)
+    sampled = from_samples(t, throw.sample(t)[0], release_time=throw.release_time)
+    with pytest.raises(InputError, match="torque J\\*theta_dd jumps"):
+        build_problem(
+            OcpSpec("antagonistic", "positive", n=100, losses=inertia(), drives="eliminated"),
+            sampled,
+            Model(),
+            profile=smooth,
+        )
+    # the serial output form moves no drive with the torque: accepted
+    spec = OcpSpec("serial", "positive", n=100, losses=inertia(), drives="eliminated")
+    assert build_problem(spec, sampled, Model(), profile=smooth).x0.size >= 1

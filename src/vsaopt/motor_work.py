@@ -51,8 +51,8 @@ def drive_increments(
         dq = np.abs(q[jumps + 1] - q[jumps])
         if dq.size and float(dq.max()) > 1e-12:
             raise ValueError(
-                "motor inertia needs continuous drive positions: a jump (a stiffness step) "
-                "would need infinite energy; ramp the profile (stiffness.ramp_time)"
+                "motor inertia needs continuous drive positions: a jump (a stiffness step, "
+                "or a torque jump at the release) would need infinite energy"
             )
     safe = np.where(dt > 0, dt, 1.0)
     v_mid = np.diff(q) / safe
@@ -79,21 +79,19 @@ def drive_increments(
 def motor_totals(ev: Evaluation, losses: ActuatorLosses | None) -> dict:
     """Energies [J] of an Evaluation's motors under every objective (vsaopt.energy names)."""
     losses = losses or ActuatorLosses()
-    eta = losses.default.regen_efficiency
     h = ev.history
-    mech, elec = [], []
+    mech, elec = [], 0.0
     for name, pos, force in DRIVE_HISTORIES[ev.design]:
-        pm, pe = drive_increments(
-            h["t"], h[pos], h[force], ev.increments[name], losses.for_drive(name)
-        )
+        motor = losses.for_drive(name)
+        pm, pe = drive_increments(h["t"], h[pos], h[force], ev.increments[name], motor)
         mech.append(pm)
-        elec.append(pe)
-    pm, pe = np.concatenate(mech), np.concatenate(elec)
+        elec += float(
+            np.sum(np.maximum(pe, 0.0)) - motor.regen_efficiency * np.sum(np.maximum(-pe, 0.0))
+        )
+    pm = np.concatenate(mech)
     return {
         "energy_net_J": float(np.sum(pm)),
         "energy_positive_J": float(np.sum(np.maximum(pm, 0.0))),
         "energy_absolute_J": float(np.sum(np.abs(pm))),
-        "energy_electrical_J": float(
-            np.sum(np.maximum(pe, 0.0)) - eta * np.sum(np.maximum(-pe, 0.0))
-        ),
+        "energy_electrical_J": elec,
     }

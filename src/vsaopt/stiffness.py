@@ -62,9 +62,15 @@ class StiffnessProfile:
 
     @property
     def corners(self) -> tuple[float, ...]:
-        """Interior breakpoints where k is continuous but dk/dt jumps [s] (none for the
-        C1 cubic Hermite kind, whose slopes are equal on both sides inside a segment)."""
-        return tuple(self.times[1:-1]) if self.kind == "piecewise_linear" else ()
+        """Interior breakpoints where k is continuous but dk/dt jumps [s]: every one of a
+        piecewise-linear profile, those of a cubic Hermite one whose two slopes differ."""
+        if self.kind == "piecewise_linear":
+            return tuple(self.times[1:-1])
+        if self.kind == "cubic_hermite":
+            sl = np.asarray(self.slopes).reshape(-1, 2)
+            jump = np.abs(sl[1:, 0] - sl[:-1, 1]) > 1e-9 * max(1.0, float(np.max(np.abs(sl))))
+            return tuple(float(t) for t, j in zip(self.times[1:-1], jump, strict=True) if j)
+        return ()
 
     def value(self, t, side: str = "left") -> np.ndarray:
         """k_tors at times t (shape (n,)); at a step, side picks the left/right limit."""

@@ -70,6 +70,7 @@ import numpy as np
 from vsaopt.actuators import antagonistic as ant
 from vsaopt.actuators import serial as ser
 from vsaopt.energy import jump_work
+from vsaopt.errors import InputError
 from vsaopt.evaluate import Model
 from vsaopt.ocp.collocation import Transcription, column
 from vsaopt.ocp.losses import ActuatorLosses, electrical_power, impulse_works, loss_power
@@ -456,8 +457,9 @@ def build_problem(
                 out(f"inertial_{name}", tr.weighted(p_inertia, h))
                 v_l, v_r = ca.vec(rates[-1]), ca.vec(rates[0])
                 nv = v_l.numel()
-                imp = impulse_works(v_l[0 : nv - 1], v_r[1:nv], ml.inertia)
-                impulses.setdefault(name, []).append(imp)
+                imps = impulses.setdefault(name, [])
+                if nv > 1:
+                    imps.append(impulse_works(v_l[0 : nv - 1], v_r[1:nv], ml.inertia))
                 v_ends[name] = (v_r[0], v_l[nv - 1])
             if not ml.is_zero:
                 out(f"loss_{name}", tr.weighted([loss_power(v, ml) for v in rates], h))
@@ -506,8 +508,11 @@ def build_problem(
         }
     # ---- jumps at duplicated nodes
     conv = model.tuning_work_convention
+    torque_moves_drives = spec.design == "antagonistic" or model.serial_drive == "input"
     for b in range(len(segs) - 1):
         left, right = segs[b]["sx"], segs[b + 1]["sx"]
+        if losses.has_inertia and torque_moves_drives:
+            _torque_continuity(nlp, segs[b], segs[b + 1], spec)
         for name in left["drives"]:
             pos_l, f_l = (ca.vec(v)[-1] for v in left["drives"][name])
             pos_r, f_r = (ca.vec(v)[0] for v in right["drives"][name])
@@ -604,6 +609,25 @@ def build_problem(
     return built
 
 
+def _torque_continuity(nlp: _Nlp, left: dict, right: dict, spec: OcpSpec) -> None:
+    """With motor inertia the drives cannot jump, so neither can the torque they hold
+    (antagonistic; serial 'input' form) at a duplicated node such as the release: data
+    that jump are refused, a free motion gets J- a- = J+ a+ as a constraint."""
+    t_l = left["J"] * ca.vec(left["sx"]["al"])[-1]
+    t_r = right["J"] * ca.vec(right["sx"]["al"])[0]
+    if spec.motion is not None:
+        nlp.con(t_r - t_l, scale=100.0)
+        return
+    jump = float(t_r - t_l)
+    if abs(jump) > 1e-6 * max(1.0, abs(float(t_l))):
+        raise InputError(
+            f"the joint torque J*theta_dd jumps by {jump:.4g} Nm at t = "
+            f"{float(left['nodes'][-1]):.6g} s (release): with motor inertia "
+            "(losses.inertia_*) the drives cannot follow; give a motion whose torque is "
+            "continuous there"
+        )
+
+
 def _rate_integral(tr: Transcription, ur, h):
     """Exact integral of ur(t)^2 dt: ur piecewise constant (trapezoidal) or linear (H-S)."""
     if tr.hs:
@@ -654,7 +678,7 @@ def _jump_objective(nlp: _Nlp, objective, w, ml, e_scale, tag):
         return {
             "positive": pos,
             "absolute": pos + neg,
-            "electrical": (1 - eta) * pos - eta * neg,
+            "electrical": pos - eta * neg,
         }[objective]
     if objective == "absolute":
         return ca.sum1(sum(nlp.slack_split(tag, w, e_scale)))

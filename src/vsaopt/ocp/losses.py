@@ -25,9 +25,18 @@ its own sign under ``positive``/``absolute``, and free of copper loss). An impul
 reverses the velocity first brakes the motor (work -1/2 m v-^2, not recoverable) and then
 drives it (+1/2 m v+^2): impulse_works splits every impulse into the parts at positive and
 at negative velocity, each of one sign, so the positive part is right in every case. The
-motors are at rest at both ends of the motion. A *position* jump (a stiffness step) would
-need infinite energy: with inertia, fixed profiles must be continuous
-(vsaopt.stiffness.ramped).
+motors are at rest at both ends of the motion (on the reconstructed throw the antagonistic
+drives still move at its end, where the jerk is not zero: their stop impulse is lost work,
+which counts under ``absolute`` and is partly recovered under ``electrical``). A *position*
+jump (a stiffness step, a torque jump at the release) would need infinite energy: with
+inertia, fixed profiles must be continuous (vsaopt.stiffness.ramped) and the torque is
+continuous at duplicated nodes (refused for data, constrained for a free motion).
+
+The impulsive limit is that of an ever stronger motor. A motor of finite bandwidth spreads
+each velocity change over a time tau, during which part of the braking energy flows into
+the spring instead of being lost; an independent review smoothed kinked references with a
+critically damped filter and found the positive work approaching this limit from below,
+like O(tau) with a spring force: the limit is an upper bound on the positive work.
 
 No default motor data are shipped: the paper gives none, and every value here is a
 user's choice (defaults reproduce the paper: no losses).

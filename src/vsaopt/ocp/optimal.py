@@ -207,9 +207,19 @@ def run_one(
         warm_start=warm_start,
     )
     closed_j = closed_form_energy(
-        design, traj, profile, model, objective, losses, n=max(4001, reevaluate_factor * n + 1)
+        design,
+        traj,
+        profile,
+        model,
+        objective,
+        losses,
+        n=max(16001 if inertia else 4001, reevaluate_factor * n + 1),
     )
-    re_j = reevaluate(design, traj, opt, model, factor=reevaluate_factor, losses=losses)
+    # the finite differences of the impulses converge like 1/n (measured: 240.5, 241.0,
+    # 241.1, 241.2 J at 1601 ... 64001 points, antagonistic with 10 kg drives): with inertia
+    # the re-evaluation grid has at least 16001 points
+    factor = max(reevaluate_factor, -(-16000 // opt.n)) if inertia else reevaluate_factor
+    re_j = reevaluate(design, traj, opt, model, factor=factor, losses=losses)
     rel = (re_j - opt.energy_J) / max(abs(re_j), 1e-12)
     saving = 100.0 * (base.energy_J - opt.energy_J) / abs(base.energy_J)
     return OptimalResult(

@@ -153,28 +153,29 @@ def read_result(
     nq = len(tr.weights)
     drives = sorted({k.split("_")[1] for k in out if k.startswith("work_")})
     tot: dict = {}
-    net = pos = neg = 0.0
-    eneg = 0.0
-    losses = 0.0
+    net = pos = neg = elec = unrec_elec = mech = copper = 0.0
     for d in drives:
-        # motor power: the spring's power plus the motor's mechanical losses (equal to the
-        # spring's power when there are none); the conventions count the motor's
+        # motor power: the spring's power plus the motor's mechanical losses and inertial
+        # power (equal to the spring's power when there are none); the conventions count it
         p = [out.get(f"Pm_{d}_{j}", out[f"P_{d}_{j}"]) for j in range(nq)]
         pe = [out[f"Pe_{d}_{j}"] for j in range(nq)]
         # jumps at duplicated nodes and, with motor inertia, the motor's impulses
         jump = np.concatenate(
             [out.get(f"jump_{d}", np.zeros(0)), out.get(f"impulse_{d}", np.zeros(0))]
         )
-        # net: spring work + jumps (+ the motor's inertial work, quadrature and impulses,
-        # which cancels from rest to rest)
+        d_mech = float(np.sum(out.get(f"loss_{d}", 0.0)))
+        d_copper = float(np.sum(out.get(f"copper_{d}", 0.0)))
+        # net motor work: spring work + jumps + mechanical losses + inertial work
+        # (quadrature and impulses; it cancels from rest to rest)
         w_net = float(
-            np.sum(out[f"work_{d}"]) + np.sum(jump) + np.sum(out.get(f"inertial_{d}", 0.0))
+            np.sum(out[f"work_{d}"]) + np.sum(jump) + np.sum(out.get(f"inertial_{d}", 0.0)) + d_mech
         )
-        w_pos = _quad(tr, [np.maximum(c, 0) for c in p], h) + float(np.sum(np.maximum(jump, 0)))
-        w_neg = _quad(tr, [np.maximum(-c, 0) for c in p], h) + float(np.sum(np.maximum(-jump, 0)))
-        e_neg = _quad(tr, [np.maximum(-c, 0) for c in pe], h) + float(np.sum(np.maximum(-jump, 0)))
-        e_pos = _quad(tr, [np.maximum(c, 0) for c in pe], h) + float(np.sum(np.maximum(jump, 0)))
-        d_loss = float(np.sum(out.get(f"loss_{d}", 0.0)) + np.sum(out.get(f"copper_{d}", 0.0)))
+        jp, jn = float(np.sum(np.maximum(jump, 0))), float(np.sum(np.maximum(-jump, 0)))
+        w_pos = _quad(tr, [np.maximum(c, 0) for c in p], h) + jp
+        w_neg = _quad(tr, [np.maximum(-c, 0) for c in p], h) + jn
+        e_pos = _quad(tr, [np.maximum(c, 0) for c in pe], h) + jp
+        e_neg = _quad(tr, [np.maximum(-c, 0) for c in pe], h) + jn
+        eta = _eta(built, d)
         tot[f"work_{d}_J"] = w_net
         tot[f"jump_work_{d}_J"] = float(np.sum(out.get(f"jump_{d}", 0.0)))
         if f"impulse_{d}" in out:
@@ -183,38 +184,32 @@ def read_result(
             tot[f"inertial_work_{d}_J"] = float(np.sum(out[f"inertial_{d}"]))
         tot[f"positive_work_{d}_J"] = w_pos
         tot[f"electrical_positive_{d}_J"] = e_pos
-        net, pos, neg, eneg, losses = (
-            net + w_net,
-            pos + w_pos,
-            neg + w_neg,
-            eneg + e_neg,
-            (losses + d_loss),
-        )
-    eta = _eta(built)
+        net, pos, neg = net + w_net, pos + w_pos, neg + w_neg
+        # electrical: what the supply gives minus the recovered share of what it gets back
+        elec, unrec_elec = elec + e_pos - eta * e_neg, unrec_elec + (1 - eta) * e_neg
+        mech, copper = mech + d_mech, copper + d_copper
     tot |= {
         "energy_net_J": net,
         "energy_positive_J": pos,
         "energy_absolute_J": pos + neg,
-        "energy_electrical_J": net + losses + (1 - eta) * eneg,
-        "losses_J": losses,
+        "energy_electrical_J": elec,
+        "losses_J": mech + copper,
+        "mechanical_losses_J": mech,
         "step_work_J": float(sum(np.sum(out.get(f"jump_{d}", 0.0)) for d in drives)),
     }
     pen = float(out["penalty"][0])
     f = float(sol["f"]) * built.objective_scale - pen if sol is not None else float("nan")
     tot["objective_J"] = f
     tot["penalty_J"] = pen
-    # with mechanical losses: positive = net + mech. losses + not recovered, so the part
-    # not recovered is pos - net - mech. losses (likewise for absolute)
-    mech = sum(float(np.sum(out.get(f"loss_{d}", 0.0))) for d in drives)
+    # balance: input = link KE + ball + springs + losses + not recovered, where net
+    # already holds the mechanical losses (and the copper loss is electrical only)
     unrec = {
         "net": 0.0,
-        "positive": pos - net - mech,
-        "absolute": pos + neg - net - mech,
-        "electrical": (1 - eta) * eneg,
+        "positive": pos - net,
+        "absolute": pos + neg - net,
+        "electrical": unrec_elec,
     }[spec.objective]
-    # copper loss is electrical only
-    losses_obj = mech if spec.objective in ("positive", "absolute") else losses
-    tot["mechanical_losses_J"] = mech
+    losses_obj = mech + copper if spec.objective == "electrical" else mech
     ke, ball, spring = (float(out[k][0]) for k in ("E_link_ke_change", "E_ball", "E_spring_change"))
     rhs = ke + ball + spring + losses_obj + unrec
     tot["balance"] = {
@@ -225,7 +220,7 @@ def read_result(
         "losses_J": losses_obj,
         "not_recovered_J": unrec,
         "residual_J": f - rhs,
-        "quadrature_net_residual_J": net - (ke + ball + spring),
+        "quadrature_net_residual_J": net - (ke + ball + spring + mech),
     }
     tot["link_work_J"] = ke + ball
     hist = _histories(built, out, tr)
@@ -256,9 +251,10 @@ def read_result(
     )
 
 
-def _eta(built: BuiltProblem) -> float:
+def _eta(built: BuiltProblem, drive: str) -> float:
+    """The regeneration efficiency of one drive's motor (0 without losses)."""
     losses = built.spec.losses
-    return losses.default.regen_efficiency if losses is not None else 0.0
+    return losses.for_drive(drive).regen_efficiency if losses is not None else 0.0
 
 
 def _histories(built: BuiltProblem, out: dict, tr: Transcription) -> dict:
