@@ -208,3 +208,28 @@ def test_a_torque_jump_at_the_release_is_refused_with_inertia(throw, smooth):
     # the serial output form moves no drive with the torque: accepted
     spec = OcpSpec("serial", "positive", n=100, losses=inertia(), drives="eliminated")
     assert build_problem(spec, sampled, Model(), profile=smooth).x0.size >= 1
+
+
+def test_a_free_motion_with_inertia_keeps_the_torque_continuous_at_the_release(throw, smooth):
+    # the free throw can choose theta_dd on both sides of the release; with motor inertia
+    # the drives cannot jump, so J- a- = J+ a+ is imposed (without it the optimum jumps the
+    # antagonistic drives by ~6 mm there, measured)
+    from vsaopt.ocp.free_throw import motion_spec
+
+    spec = OcpSpec(
+        "antagonistic",
+        "positive",
+        n=60,
+        stiffness=StiffnessSpec(mode="fixed"),
+        motion=motion_spec(throw),
+        drives="eliminated",
+        losses=inertia(),
+    )
+    built = build_problem(spec, throw, Model(), profile=smooth)
+    res = solve(built, ipopt_options={"max_iter": 1500})
+    assert res.success
+    out = {k: np.asarray(v).ravel() for k, v in built.outputs(x=res.x).items()}
+    t = np.concatenate(built.static["points"])
+    i = np.nonzero((np.diff(t) == 0) & (np.abs(t[:-1] - throw.release_time) < 1e-12))[0]
+    for name in ("pos_q1", "pos_q2"):
+        assert abs(out[name][i + 1][0] - out[name][i][0]) < 1e-9  # m, to the solver tolerance
