@@ -80,6 +80,11 @@ problem = "paper-baseline"
         ),
         ('[sweep]\nproblem = "paper-baseline"\n', "needs"),
         ('[sweep]\nproblm = "paper-baseline"\n', "did you mean"),
+        (
+            '[sweep]\nproblem = "paper-baseline"\n[sweep.grid]\n"body.m_ball" = [0.1]\n'
+            '[sweep.report]\nx = "body.m_ball"\ny = ["serial.energy_J"]\nyscale = "ln"\n',
+            "yscale must be",
+        ),
     ],
 )
 def test_bad_sweep_files(tmp_path, body, needle):

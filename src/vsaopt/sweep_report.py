@@ -22,7 +22,7 @@ from vsaopt.params import TABLE_III_ENERGY  # noqa: E402
 
 PAPER_EXCESS_PCT = 100.0 * (TABLE_III_ENERGY["antagonistic"] / TABLE_III_ENERGY["serial"] - 1.0)
 
-REPORT_KEYS = ("x", "y", "ratio", "title", "group")
+REPORT_KEYS = ("x", "y", "ratio", "title", "group", "yscale")
 
 
 def check_report(spec: dict, where: str) -> dict:
@@ -35,6 +35,8 @@ def check_report(spec: dict, where: str) -> dict:
     y = spec.get("y")
     if not (isinstance(y, list) and y and all(isinstance(v, str) for v in y)):
         raise InputError(f"{where}: sweep.report.y must be a list of result columns")
+    if spec.get("yscale", "linear") not in ("linear", "log"):
+        raise InputError(f'{where}: sweep.report.yscale must be "linear" or "log"')
     r = spec.get("ratio")
     if r is not None and not (isinstance(r, list) and len(r) == 2):
         raise InputError(f"{where}: sweep.report.ratio must be [numerator, denominator]")
@@ -65,8 +67,10 @@ def finding(rows: list[dict], spec: dict) -> str:
             lines.append(f"- {key}: no finite values.")
             continue
         slope = np.polyfit(x[good], y[good], 1)[0]
+        first, last = y[good][0], y[good][-1]
+        factor = f", x{last / first:.3g}" if first != 0 and np.sign(first) == np.sign(last) else ""
         lines.append(
-            f"- {key} goes from {y[good][0]:.4g} to {y[good][-1]:.4g} "
+            f"- {key} goes from {first:.4g} to {last:.4g}{factor} "
             f"(range {np.nanmin(y):.4g} .. {np.nanmax(y):.4g}; least-squares slope "
             f"{slope:.4g} per unit of {spec['x']})."
         )
@@ -112,7 +116,10 @@ def plot(rows: list[dict], spec: dict, out: Path, stem: str = "sweep") -> None:
     ax.set_ylabel("energy [J]")
     ax.legend(fontsize=7)
     ax.set_title(spec.get("title", stem))
-    ax.axhline(0, color="k", lw=0.5)
+    if spec.get("yscale", "linear") == "log":
+        ax.set_yscale("log")
+    else:
+        ax.axhline(0, color="k", lw=0.5)
     if spec.get("ratio"):
         num, den = (_column(ok, k) for k in spec["ratio"])
         with np.errstate(divide="ignore", invalid="ignore"):
