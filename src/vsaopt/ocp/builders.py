@@ -75,12 +75,12 @@ from vsaopt.evaluate import Model
 from vsaopt.ocp.collocation import Transcription, column
 from vsaopt.ocp.losses import ActuatorLosses, electrical_power, impulse_works, loss_power
 from vsaopt.ocp.mesh import Mesh, build_mesh
+from vsaopt.ocp.nlp import Nlp, jump_objective, objective_terms, rate_integral
 from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory
 
 OBJECTIVES = ("net", "positive", "absolute", "electrical")
 DESIGNS = ("antagonistic", "serial")
-INF = float("inf")
 
 
 @dataclass(frozen=True)
@@ -187,48 +187,6 @@ class BuiltProblem:
         return self._outputs
 
 
-class _Nlp:
-    """Collects scaled variables and constraints."""
-
-    def __init__(self) -> None:
-        self.x, self.lbx, self.ubx, self.x0, self.layout = [], [], [], [], []
-        self.g, self.lbg, self.ubg = [], [], []
-        self.size = 0
-
-    def var(self, name, n, *, scale=1.0, lb=-INF, ub=INF, x0=0.0):
-        s = ca.SX.sym(name, n)
-        self.x.append(s)
-        self.lbx.append(np.broadcast_to(np.asarray(lb, dtype=float) / scale, (n,)))
-        self.ubx.append(np.broadcast_to(np.asarray(ub, dtype=float) / scale, (n,)))
-        self.x0.append(np.broadcast_to(np.asarray(x0, dtype=float) / scale, (n,)))
-        self.layout.append((name, self.size, n, scale))
-        self.size += n
-        return scale * s
-
-    def slack_ge(self, name, w, scale):
-        """s >= w, s >= 0 (s and w of the same size and scale); returns s."""
-        sv = self.var(name, w.numel(), scale=scale, lb=0.0)
-        self.con(sv - w, scale=scale, lb=0.0, ub=INF)
-        return sv
-
-    def slack_split(self, name, w, scale):
-        """w = s+ - s-, s+- >= 0; returns (s+, s-)."""
-        n = w.numel()
-        sp = self.var(f"{name}_p", n, scale=scale, lb=0.0)
-        sn = self.var(f"{name}_n", n, scale=scale, lb=0.0)
-        self.con(sp - sn - w, scale=scale)
-        return sp, sn
-
-    def con(self, expr, *, scale=1.0, lb=0.0, ub=0.0):
-        expr = ca.vec(expr)
-        n = expr.numel()
-        if n == 0:
-            return
-        self.g.append(expr / scale)
-        self.lbg.append(np.full(n, lb / scale))
-        self.ubg.append(np.full(n, ub / scale))
-
-
 def _seg_data(traj, mesh, tr: Transcription, model: Model, profile):
     """Per segment: points, h, J, trajectory data and profile k (one-sided at the start)."""
     body = model.body
@@ -296,7 +254,7 @@ def build_problem(
     law, r = model.law, model.actuator.pulley_radius
     p_scale, e_scale = _power_scale(spec.design)
     losses = spec.losses or ActuatorLosses()
-    nlp = _Nlp()
+    nlp = Nlp()
     obj = 0
     penalty = 0
     outs: dict[str, list] = {}
@@ -359,7 +317,7 @@ def build_problem(
             for d in tr.control_defects(k, u, h):
                 nlp.con(d, scale=1.0)
             if st.rate_penalty:
-                penalty = penalty + st.rate_penalty * _rate_integral(tr, u / st.rate_max, h)
+                penalty = penalty + st.rate_penalty * rate_integral(tr, u / st.rate_max, h)
             if prev is not None:
                 nlp.con(k[0] - prev["k"], scale=1.0)
             out("u", u)
@@ -491,7 +449,7 @@ def build_problem(
             )
             for j, p in enumerate(p_motor):
                 out(f"Pm_{name}_{j}", p)
-            obj = obj + _objective_terms(
+            obj = obj + objective_terms(
                 nlp, spec.objective, p_motor, pe, ml, h, tr, p_scale, f"s_{name}{si}"
             )
         out("k", k)
@@ -525,7 +483,7 @@ def build_problem(
                 w = w + jump_work(conv, g_l, g_r, c_r - c_l, g_l * (c_r - c_l))
             out(f"jump_{name}", w)
             ml = losses.for_drive(name)
-            obj = obj + _jump_objective(nlp, spec.objective, w, ml, e_scale, f"j_{name}{b}")
+            obj = obj + jump_objective(nlp, spec.objective, w, ml, e_scale, f"j_{name}{b}")
             if ml.inertia:
                 (_s, v_l), (v_r, _e) = left["v_ends"][name], right["v_ends"][name]
                 impulses[name].append(impulse_works(v_l, v_r, ml.inertia))
@@ -537,7 +495,7 @@ def build_problem(
             impulse_works(0 * v0, v0, ml.inertia), *parts, impulse_works(v1, 0 * v1, ml.inertia)
         )
         out(f"impulse_{name}", w)
-        obj = obj + _jump_objective(nlp, spec.objective, w, ml, e_scale, f"i_{name}")
+        obj = obj + jump_objective(nlp, spec.objective, w, ml, e_scale, f"i_{name}")
     # ---- free-motion boundary conditions
     if spec.motion is not None:
         mo = spec.motion
@@ -609,7 +567,7 @@ def build_problem(
     return built
 
 
-def _torque_continuity(nlp: _Nlp, left: dict, right: dict, spec: OcpSpec) -> None:
+def _torque_continuity(nlp: Nlp, left: dict, right: dict, spec: OcpSpec) -> None:
     """With motor inertia the drives cannot jump, so neither can the torque they hold
     (antagonistic; serial 'input' form) at a duplicated node such as the release: data
     that jump are refused, a free motion gets J- a- = J+ a+ as a constraint."""
@@ -626,67 +584,6 @@ def _torque_continuity(nlp: _Nlp, left: dict, right: dict, spec: OcpSpec) -> Non
             "(losses.inertia_*) the drives cannot follow; give a motion whose torque is "
             "continuous there"
         )
-
-
-def _rate_integral(tr: Transcription, ur, h):
-    """Exact integral of ur(t)^2 dt: ur piecewise constant (trapezoidal) or linear (H-S)."""
-    if tr.hs:
-        n = ur.numel()
-        u0, u1 = ur[0 : n - 1], ur[1:n]
-        return ca.sum1(h / 3 * (u0 * u0 + u0 * u1 + u1 * u1))
-    return ca.sum1(h * ur * ur)
-
-
-def _objective_terms(nlp: _Nlp, objective, p_mech, pe, ml, h, tr, p_scale, tag):
-    """The objective's integral over one segment and drive, with its slacks.
-
-    A power that is data (the serial 'output' drive along an imposed motion) needs no
-    slack: its positive part is computed numerically.
-    """
-    if objective == "net":
-        return ca.sum1(tr.weighted(p_mech, h))
-    if all(isinstance(p, ca.DM) for p in [*p_mech, *pe]):
-        eta = ml.regen_efficiency
-        pos = {
-            "positive": [ca.fmax(p, 0) for p in p_mech],
-            "absolute": [ca.fabs(p) for p in p_mech],
-            "electrical": [(1 - eta) * ca.fmax(p, 0) + eta * p for p in pe],
-        }[objective]
-        return ca.sum1(tr.weighted(pos, h))
-    if objective == "positive":
-        s = [nlp.slack_ge(f"{tag}_{j}", p, p_scale) for j, p in enumerate(p_mech)]
-        return ca.sum1(tr.weighted(s, h))
-    if objective == "absolute":
-        terms = [sum(nlp.slack_split(f"{tag}_{j}", p, p_scale)) for j, p in enumerate(p_mech)]
-        return ca.sum1(tr.weighted(terms, h))
-    eta = ml.regen_efficiency
-    s = [nlp.slack_ge(f"{tag}_{j}", p, p_scale) for j, p in enumerate(pe)]
-    return ca.sum1(tr.weighted([(1 - eta) * sj + eta * p for sj, p in zip(s, pe, strict=True)], h))
-
-
-def _jump_objective(nlp: _Nlp, objective, w, ml, e_scale, tag):
-    """Jump works (a scalar or a column) under the objective: instantaneous, so free of
-    friction and copper loss; one slack per jump (two for ``absolute``)."""
-    if objective == "net":
-        return ca.sum1(ca.vec(w)) if isinstance(w, (ca.SX, ca.DM)) else w
-    if isinstance(w, ca.SX) and w.is_constant():
-        w = ca.DM(w)
-    if isinstance(w, (ca.DM, float, int)):
-        w = np.asarray(ca.DM(w)).ravel()
-        eta = ml.regen_efficiency
-        pos, neg = float(np.sum(np.maximum(w, 0.0))), float(np.sum(np.maximum(-w, 0.0)))
-        return {
-            "positive": pos,
-            "absolute": pos + neg,
-            "electrical": pos - eta * neg,
-        }[objective]
-    if objective == "absolute":
-        return ca.sum1(sum(nlp.slack_split(tag, w, e_scale)))
-    sv = nlp.slack_ge(tag, w, e_scale)
-    if objective == "electrical":
-        eta = ml.regen_efficiency
-        return ca.sum1((1 - eta) * sv + eta * w)
-    return ca.sum1(sv)
 
 
 def _exact_jump(design, name, left, right, model: Model):

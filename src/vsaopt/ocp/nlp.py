@@ -1,0 +1,121 @@
+"""The NLP under construction and the objectives' slack formulations (vsaopt.energy names).
+
+``Nlp`` collects scaled decision variables (physical = scale * NLP variable) and scaled
+constraints; ``objective_terms`` and ``jump_objective`` turn a drive's power at the
+quadrature points, or its jump and impulse works, into the objective: ``net`` the signed
+sum, ``positive`` slacks s >= P, s >= 0, ``absolute`` P = s+ - s-, ``electrical``
+(1 - eta) s + eta P_e with s >= P_e, s >= 0 (no max() inside the NLP). Works that are
+data (nothing free) are summed numerically.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from vsaopt.ocp.collocation import Transcription
+
+INF = float("inf")
+
+
+class Nlp:
+    """Collects scaled variables and constraints."""
+
+    def __init__(self) -> None:
+        self.x, self.lbx, self.ubx, self.x0, self.layout = [], [], [], [], []
+        self.g, self.lbg, self.ubg = [], [], []
+        self.size = 0
+
+    def var(self, name, n, *, scale=1.0, lb=-INF, ub=INF, x0=0.0):
+        s = ca.SX.sym(name, n)
+        self.x.append(s)
+        self.lbx.append(np.broadcast_to(np.asarray(lb, dtype=float) / scale, (n,)))
+        self.ubx.append(np.broadcast_to(np.asarray(ub, dtype=float) / scale, (n,)))
+        self.x0.append(np.broadcast_to(np.asarray(x0, dtype=float) / scale, (n,)))
+        self.layout.append((name, self.size, n, scale))
+        self.size += n
+        return scale * s
+
+    def slack_ge(self, name, w, scale):
+        """s >= w, s >= 0 (s and w of the same size and scale); returns s."""
+        sv = self.var(name, w.numel(), scale=scale, lb=0.0)
+        self.con(sv - w, scale=scale, lb=0.0, ub=INF)
+        return sv
+
+    def slack_split(self, name, w, scale):
+        """w = s+ - s-, s+- >= 0; returns (s+, s-)."""
+        n = w.numel()
+        sp = self.var(f"{name}_p", n, scale=scale, lb=0.0)
+        sn = self.var(f"{name}_n", n, scale=scale, lb=0.0)
+        self.con(sp - sn - w, scale=scale)
+        return sp, sn
+
+    def con(self, expr, *, scale=1.0, lb=0.0, ub=0.0):
+        expr = ca.vec(expr)
+        n = expr.numel()
+        if n == 0:
+            return
+        self.g.append(expr / scale)
+        self.lbg.append(np.full(n, lb / scale))
+        self.ubg.append(np.full(n, ub / scale))
+
+
+def rate_integral(tr: Transcription, ur, h):
+    """Exact integral of ur(t)^2 dt: ur piecewise constant (trapezoidal) or linear (H-S)."""
+    if tr.hs:
+        n = ur.numel()
+        u0, u1 = ur[0 : n - 1], ur[1:n]
+        return ca.sum1(h / 3 * (u0 * u0 + u0 * u1 + u1 * u1))
+    return ca.sum1(h * ur * ur)
+
+
+def objective_terms(nlp: Nlp, objective, p_mech, pe, ml, h, tr, p_scale, tag):
+    """The objective's integral over one segment and drive, with its slacks.
+
+    A power that is data (the serial 'output' drive along an imposed motion) needs no
+    slack: its positive part is computed numerically.
+    """
+    if objective == "net":
+        return ca.sum1(tr.weighted(p_mech, h))
+    if all(isinstance(p, ca.DM) for p in [*p_mech, *pe]):
+        eta = ml.regen_efficiency
+        pos = {
+            "positive": [ca.fmax(p, 0) for p in p_mech],
+            "absolute": [ca.fabs(p) for p in p_mech],
+            "electrical": [(1 - eta) * ca.fmax(p, 0) + eta * p for p in pe],
+        }[objective]
+        return ca.sum1(tr.weighted(pos, h))
+    if objective == "positive":
+        s = [nlp.slack_ge(f"{tag}_{j}", p, p_scale) for j, p in enumerate(p_mech)]
+        return ca.sum1(tr.weighted(s, h))
+    if objective == "absolute":
+        terms = [sum(nlp.slack_split(f"{tag}_{j}", p, p_scale)) for j, p in enumerate(p_mech)]
+        return ca.sum1(tr.weighted(terms, h))
+    eta = ml.regen_efficiency
+    s = [nlp.slack_ge(f"{tag}_{j}", p, p_scale) for j, p in enumerate(pe)]
+    return ca.sum1(tr.weighted([(1 - eta) * sj + eta * p for sj, p in zip(s, pe, strict=True)], h))
+
+
+def jump_objective(nlp: Nlp, objective, w, ml, e_scale, tag):
+    """Jump works (a scalar or a column) under the objective: instantaneous, so free of
+    friction and copper loss; one slack per jump (two for ``absolute``)."""
+    if objective == "net":
+        return ca.sum1(ca.vec(w)) if isinstance(w, (ca.SX, ca.DM)) else w
+    if isinstance(w, ca.SX) and w.is_constant():
+        w = ca.DM(w)
+    if isinstance(w, (ca.DM, float, int)):
+        w = np.asarray(ca.DM(w)).ravel()
+        eta = ml.regen_efficiency
+        pos, neg = float(np.sum(np.maximum(w, 0.0))), float(np.sum(np.maximum(-w, 0.0)))
+        return {
+            "positive": pos,
+            "absolute": pos + neg,
+            "electrical": pos - eta * neg,
+        }[objective]
+    if objective == "absolute":
+        return ca.sum1(sum(nlp.slack_split(tag, w, e_scale)))
+    sv = nlp.slack_ge(tag, w, e_scale)
+    if objective == "electrical":
+        eta = ml.regen_efficiency
+        return ca.sum1((1 - eta) * sv + eta * w)
+    return ca.sum1(sv)
