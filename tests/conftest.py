@@ -17,3 +17,20 @@ def throw():
 @pytest.fixture(scope="session")
 def profile(throw):
     return identify_stiffness(throw).profile(throw.t_start, throw.t_end)
+
+
+@pytest.fixture(scope="session")
+def optimal_result_keys():
+    """Keys the issue asks of every optimal-stiffness result (``--json`` ``results``)."""
+    return frozenset(
+        {
+            "design",
+            "objective",
+            "baseline_energy_J",
+            "optimal_energy_J",
+            "status",
+            "iterations",
+            "solve_time_s",
+            "reevaluated_energy_J",
+        }
+    )

@@ -141,7 +141,7 @@ def test_list_and_show(tmp_path):
     assert json.loads(proc.stdout)["model"]["tuning_work_convention"] == "exact"
 
 
-def test_optimal_stiffness_json_contract(tmp_path):
+def test_optimal_stiffness_json_contract(tmp_path, optimal_result_keys):
     proc = run(
         "solve",
         "optimal-stiffness",
@@ -162,16 +162,7 @@ def test_optimal_stiffness_json_contract(tmp_path):
         "output",
         "input",
     }
-    keys = {
-        "design",
-        "objective",
-        "baseline_energy_J",
-        "optimal_energy_J",
-        "status",
-        "iterations",
-        "solve_time_s",
-        "reevaluated_energy_J",
-    }
+    keys = optimal_result_keys
     for r in doc["results"]:
         assert keys <= set(r)
         assert r["status"] == "Solve_Succeeded"

@@ -233,3 +233,17 @@ def test_a_free_motion_with_inertia_keeps_the_torque_continuous_at_the_release(t
     i = np.nonzero((np.diff(t) == 0) & (np.abs(t[:-1] - throw.release_time) < 1e-12))[0]
     for name in ("pos_q1", "pos_q2"):
         assert abs(out[name][i + 1][0] - out[name][i][0]) < 1e-9  # m, to the solver tolerance
+
+
+def test_cubic_hermite_corners_are_where_the_slopes_differ():
+    # a cubic Hermite profile is C1 where the two slopes at a breakpoint agree; where a
+    # mesh-segment joint lets dk/dt jump the drive velocities jump, and the closed form
+    # must cut its grid there (vsaopt.evaluate._segments)
+    prof = StiffnessProfile(
+        (0.0, 0.1, 0.2, 0.3),
+        (200.0, 210.0, 230.0, 240.0),
+        kind="cubic_hermite",
+        slopes=(100.0, 100.0, 100.0, 300.0, 100.0, 100.0),
+    )
+    assert prof.corners == (0.2,)
+    assert prof.value([0.1, 0.2])[:2].tolist() == pytest.approx([210.0, 230.0])

@@ -155,20 +155,11 @@ def test_serial_input_drive_form(throw, profile):
     assert res.energy_J == pytest.approx(ref, rel=1e-3)
 
 
-def test_writer(results, tmp_path):
+def test_writer(results, tmp_path, optimal_result_keys):
     write_optimal_stiffness(results, tmp_path)
     doc = json.loads((tmp_path / "results.json").read_text())
     assert len(doc["results"]) == 6
-    keys = {
-        "design",
-        "objective",
-        "baseline_energy_J",
-        "optimal_energy_J",
-        "status",
-        "iterations",
-        "solve_time_s",
-        "reevaluated_energy_J",
-    }
+    keys = optimal_result_keys
     for row in doc["results"]:
         assert keys <= set(row)
     assert (tmp_path / "table.md").exists()

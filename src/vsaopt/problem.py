@@ -81,6 +81,13 @@ def _list_of(names: tuple[str, ...]):
 
 POS = "a number > 0"
 NONNEG = "a number >= 0"
+
+
+def _zero_default(unit: str, meaning: str) -> Field:
+    """A non-negative setting [unit] that is off (0) by default (losses, ramps)."""
+    return Field(f"{NONNEG} [{unit}]", _num(0.0, strict=False), 0.0, meaning)
+
+
 DESIGN_NAMES = ("antagonistic", "serial")
 SCHEMA: dict[str, dict[str, Field] | Field] = {
     "name": Field("a string", _str, "", "problem name (defaults to the file name)"),
@@ -186,64 +193,34 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
         "k_min": Field(f"{POS} [Nm/rad]", _num(0.0), 124.0, "lower bound of the free stiffness"),
         "k_max": Field(f"{POS} [Nm/rad]", _num(0.0), 549.0, "upper bound of the free stiffness"),
         "rate_max": Field(f"{POS} [Nm/rad/s]", _num(0.0), 5e4, "bound on |dk/dt|"),
-        "ramp_time": Field(
-            NONNEG + " [s]",
-            _num(0.0, strict=False),
-            0.0,
+        "ramp_time": _zero_default(
+            "s",
             "OCP problems: replace each Table I step by a linear ramp this long (needed "
             "with motor inertia)",
         ),
     },
     "losses": {
-        "viscous_linear": Field(
-            NONNEG + " [N s/m]",
-            _num(0.0, strict=False),
-            0.0,
-            "viscous damping of linear drives (q1, q2, serial preload)",
+        "viscous_linear": _zero_default(
+            "N s/m", "viscous damping of linear drives (q1, q2, serial preload)"
         ),
-        "viscous_rotary": Field(
-            NONNEG + " [Nm s/rad]",
-            _num(0.0, strict=False),
-            0.0,
-            "viscous damping of the serial output drive",
-        ),
-        "coulomb_linear": Field(
-            NONNEG + " [N]",
-            _num(0.0, strict=False),
-            0.0,
-            "Coulomb friction of linear drives (smoothed)",
-        ),
-        "coulomb_rotary": Field(
-            NONNEG + " [Nm]",
-            _num(0.0, strict=False),
-            0.0,
-            "Coulomb friction of the serial output drive (smoothed)",
+        "viscous_rotary": _zero_default("Nm s/rad", "viscous damping of the serial output drive"),
+        "coulomb_linear": _zero_default("N", "Coulomb friction of linear drives (smoothed)"),
+        "coulomb_rotary": _zero_default(
+            "Nm", "Coulomb friction of the serial output drive (smoothed)"
         ),
         "coulomb_eps_linear": Field(f"{POS} [m/s]", _num(0.0), 1e-3, "friction smoothing"),
         "coulomb_eps_rotary": Field(f"{POS} [rad/s]", _num(0.0), 1e-2, "friction smoothing"),
-        "copper_linear": Field(
-            NONNEG + " [W/N^2]",
-            _num(0.0, strict=False),
-            0.0,
-            "copper loss coefficient R/(k_t G)^2 of linear drives",
+        "copper_linear": _zero_default(
+            "W/N^2", "copper loss coefficient R/(k_t G)^2 of linear drives"
         ),
-        "copper_rotary": Field(
-            NONNEG + " [W/(Nm)^2]",
-            _num(0.0, strict=False),
-            0.0,
-            "copper loss coefficient of the serial output drive",
+        "copper_rotary": _zero_default(
+            "W/(Nm)^2", "copper loss coefficient of the serial output drive"
         ),
-        "inertia_linear": Field(
-            NONNEG + " [kg]",
-            _num(0.0, strict=False),
-            0.0,
-            "reflected motor inertia of linear drives (q1, q2, serial preload)",
+        "inertia_linear": _zero_default(
+            "kg", "reflected motor inertia of linear drives (q1, q2, serial preload)"
         ),
-        "inertia_rotary": Field(
-            NONNEG + " [kg m^2]",
-            _num(0.0, strict=False),
-            0.0,
-            "reflected motor inertia of the serial output drive",
+        "inertia_rotary": _zero_default(
+            "kg m^2", "reflected motor inertia of the serial output drive"
         ),
         "regen_efficiency": Field(
             "a number in [0, 1]",

@@ -114,93 +114,87 @@ def _csv_table(path: Path, columns: dict[str, str]) -> list[dict]:
         return [{k: value(r[c]) for k, c in columns.items()} for r in csv.DictReader(fh)]
 
 
-def _extra_blocks(results: Path) -> str:
-    """Spring-law comparison and sweep findings, read back from the files just written."""
-
-    parts = []
-    energies = results / "spring" / "energies.csv"
-    if energies.is_file():
-        rows = _csv_table(
-            energies,
-            {
-                "spring law": "law",
-                "design": "design",
-                "energy [J]": "energy_J",
-                "stored at end [J]": "stored_energy_end_J",
-            },
-        )
-        parts += [
-            "",
-            "Paper's spring law vs the consistent law (dF/dx = k(x), "
-            "[results/spring/](results/spring/README.md)), same throw:",
-            "",
-            to_markdown(rows),
-        ]
+def _json_table(path: Path, columns: dict[str, str]) -> list[dict]:
+    """Rows of a results.json's ``results`` list with renamed columns (shown name -> key);
+    a missing or null value shows as '-'."""
     import json
 
-    opt = results / "optimal-stiffness" / "results.json"
-    if opt.is_file():
-        rows = [
-            {
-                "design": r["design"],
-                "serial drive": r.get("serial_drive") or "-",
-                "objective": r["objective"],
-                "Table I [J]": r["baseline_energy_J"],
-                "optimal [J]": r["optimal_energy_J"],
-                "saving [%]": r["saving_pct"],
-                "re-evaluated [J]": r["reevaluated_energy_J"],
-                "status": r["status"],
-                "iterations": r["iterations"],
-            }
-            for r in json.loads(opt.read_text())["results"]
-        ]
-        parts += [
-            "",
-            "Optimal stiffness, throw imposed "
-            "([results/optimal-stiffness/](results/optimal-stiffness/README.md)):",
-            "",
-            to_markdown(rows),
-        ]
-    free = results / "free-throw" / "results.json"
-    if free.is_file():
-        rows = [
-            {
-                "design": r["design"],
-                "objective": r["objective"],
-                "tracked optimum [J]": r["tracked_energy_J"],
-                "free throw [J]": r["free_energy_J"],
-                "saving [%]": r["saving_vs_tracked_pct"],
-                "status": r["status"],
-            }
-            for r in json.loads(free.read_text())["results"]
-        ]
-        parts += [
-            "",
-            "Free throw, motion and stiffness optimised together "
-            "([results/free-throw/](results/free-throw/)):",
-            "",
-            to_markdown(rows),
-        ]
-    tp = results / "sweeps" / "sweep-throughput" / "throughput.csv"
-    if tp.is_file():
-        rows = _csv_table(
-            tp,
-            {
-                "workers": "workers",
-                "warm start": "warm_start",
-                "points/s": "points_per_s",
-                "speed-up": "speedup_vs_1_worker_cold",
-                "Ipopt iterations / point": "iterations_per_point",
-                "iterations vs cold": "iterations_vs_cold",
-            },
-        )
-        parts += [
-            "",
-            "Sweep throughput, 50 optimal-stiffness points (measured by "
-            "`vsaopt sweep sweep-throughput --measure-throughput`):",
-            "",
-            to_markdown(rows),
-        ]
+    rows = json.loads(path.read_text())["results"]
+    return [{k: "-" if r.get(c) is None else r[c] for k, c in columns.items()} for r in rows]
+
+
+def _block(caption: str, rows: list[dict]) -> list[str]:
+    """A captioned Markdown table for the README block."""
+    return ["", caption, "", to_markdown(rows)]
+
+
+#: README tables read back from results/: (file, caption, shown name -> column).
+_TABLES = (
+    (
+        "spring/energies.csv",
+        "Paper's spring law vs the consistent law (dF/dx = k(x), "
+        "[results/spring/](results/spring/README.md)), same throw:",
+        {
+            "spring law": "law",
+            "design": "design",
+            "energy [J]": "energy_J",
+            "stored at end [J]": "stored_energy_end_J",
+        },
+    ),
+    (
+        "optimal-stiffness/results.json",
+        "Optimal stiffness, throw imposed "
+        "([results/optimal-stiffness/](results/optimal-stiffness/README.md)):",
+        {
+            "design": "design",
+            "serial drive": "serial_drive",
+            "objective": "objective",
+            "Table I [J]": "baseline_energy_J",
+            "optimal [J]": "optimal_energy_J",
+            "saving [%]": "saving_pct",
+            "re-evaluated [J]": "reevaluated_energy_J",
+            "status": "status",
+            "iterations": "iterations",
+        },
+    ),
+    (
+        "free-throw/results.json",
+        "Free throw, motion and stiffness optimised together "
+        "([results/free-throw/](results/free-throw/)):",
+        {
+            "design": "design",
+            "objective": "objective",
+            "tracked optimum [J]": "tracked_energy_J",
+            "free throw [J]": "free_energy_J",
+            "saving [%]": "saving_vs_tracked_pct",
+            "status": "status",
+        },
+    ),
+    (
+        "sweeps/sweep-throughput/throughput.csv",
+        "Sweep throughput, 50 optimal-stiffness points (measured by "
+        "`vsaopt sweep sweep-throughput --measure-throughput`):",
+        {
+            "workers": "workers",
+            "warm start": "warm_start",
+            "points/s": "points_per_s",
+            "speed-up": "speedup_vs_1_worker_cold",
+            "Ipopt iterations / point": "iterations_per_point",
+            "iterations vs cold": "iterations_vs_cold",
+        },
+    ),
+)
+
+
+def _extra_blocks(results: Path) -> str:
+    """Spring-law comparison, optimal stiffness, free throw, throughput and sweep findings,
+    read back from the files just written."""
+    parts = []
+    for name, caption, columns in _TABLES:
+        path = results / name
+        if path.is_file():
+            read = _json_table if path.suffix == ".json" else _csv_table
+            parts += _block(caption, read(path, columns))
     for f in sorted((results / "sweeps").glob("*/finding.md")):
         text = f.read_text().split("\n", 2)
         title = text[0].lstrip("# ").strip()

@@ -101,10 +101,8 @@ def losses_from_settings(settings: dict):
             inertia=ls[f"inertia_{kind}"],
         )
 
-    lin, rot = motor("linear"), motor("rotary")
-    if lin.is_zero and rot.is_zero:
-        return None
-    return ActuatorLosses(default=lin, per_drive=(("drive", rot),))
+    losses = ActuatorLosses(default=motor("linear"), per_drive=(("drive", motor("rotary")),))
+    return None if losses.is_zero else losses
 
 
 def _stiffness_spec(settings: dict):

@@ -35,13 +35,16 @@ from vsaopt.stiffness import identify_stiffness  # noqa: E402
 from vsaopt.throw import ThrowParams, reconstruct_throw  # noqa: E402
 
 
+def _spec(design: str, n: int, tr: str = "hermite-simpson") -> OcpSpec:
+    """The benchmarked problem: positive work, stiffness free, drives eliminated."""
+    return OcpSpec(design, "positive", tr, n, stiffness=StiffnessSpec("free"), drives="eliminated")
+
+
 def _ours(design, traj, prof, n, tr, repeat):
     best = None
     for _ in range(repeat):
         t0 = time.perf_counter()
-        spec = OcpSpec(
-            design, "positive", tr, n, stiffness=StiffnessSpec("free"), drives="eliminated"
-        )
+        spec = _spec(design, n, tr)
         built = build_problem(spec, traj, Model(), profile=prof)
         res = solve(built)
         total = time.perf_counter() - t0
@@ -78,14 +81,7 @@ def _hand(design, traj, prof, n, tr, repeat):
 
 
 def _jit(design, traj, prof, n):
-    spec = OcpSpec(
-        design,
-        "positive",
-        "hermite-simpson",
-        n,
-        stiffness=StiffnessSpec("free"),
-        drives="eliminated",
-    )
+    spec = _spec(design, n)
     built = build_problem(spec, traj, Model(), profile=prof)
     plain = solve(built)
     jit = solve(built, jit=True, jit_flags=("-O1",))
@@ -103,14 +99,7 @@ def _jit(design, traj, prof, n):
 
 def _warm(design, traj, prof, n, change):
     """Solve, change one setting (a sweep step), re-solve cold and warm."""
-    spec = OcpSpec(
-        design,
-        "positive",
-        "hermite-simpson",
-        n,
-        stiffness=StiffnessSpec("free"),
-        drives="eliminated",
-    )
+    spec = _spec(design, n)
     first = solve(build_problem(spec, traj, Model(), profile=prof))
     if change == "m_ball 0.15 -> 0.16 kg":
         new_spec, model = spec, Model(body=BodyParams(m_ball=0.16))

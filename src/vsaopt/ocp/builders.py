@@ -264,7 +264,8 @@ def build_problem(
 
     impulses: dict[str, list] = {}
     if losses.has_inertia:
-        tr.acceleration(ca.DM.zeros(3, 1), ca.DM.ones(1, 1))  # hermite-simpson only
+        if not tr.hs:  # the trapezoidal interpolant has no acceleration inside intervals
+            raise ValueError("motor inertia needs the hermite-simpson transcription")
         if fixed and profile.steps:
             raise ValueError(
                 "motor inertia needs a continuous stiffness: a step moves the drives "
