@@ -3,8 +3,11 @@
 Layers: ``mesh`` (nodes on every discontinuity, duplicated), ``collocation``
 (trapezoidal / Hermite-Simpson, physics-free), ``builders`` (the paper's physics from
 vsaopt.actuators placed on the mesh: variables, constraints, objectives; NLP layout in
-its docstring), ``solve`` (Ipopt, status, warm start, JIT), ``losses`` (motor losses,
-default zero), ``optimal`` (optimal stiffness runner and writer), ``free_throw``.
+its docstring) with ``drives`` (each design's drive positions and forces on a segment)
+and ``works`` (powers, works, jumps, impulses and their objective terms), ``nlp`` (the
+variable/constraint collector and the slack formulations), ``solve`` (Ipopt, status,
+warm start, JIT), ``losses`` (motor losses, default zero), ``optimal`` (optimal
+stiffness runner and writer), ``free_throw``.
 
 API for the CLI
 ---------------

@@ -3,7 +3,8 @@
 The physics is *not* rewritten here: every relation comes from vsaopt.actuators
 (eqs. (1)-(19)) and vsaopt.spring; this module only places it on the collocation points
 of a transcription (vsaopt.ocp.collocation) and adds variables, constraints and
-objectives.
+objectives. Each design's drives are in vsaopt.ocp.drives, the powers, works and their
+objective terms in vsaopt.ocp.works; ``build_problem`` strings them together.
 
 Problem (per design; motion imposed or free, stiffness fixed or free)
 --------------------------------------------------------------------
@@ -62,20 +63,20 @@ offset, size, scale) of every block. Constraints are scaled likewise (Nm by 100,
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
-from vsaopt.actuators import antagonistic as ant
-from vsaopt.actuators import serial as ser
-from vsaopt.energy import jump_work
 from vsaopt.errors import InputError
 from vsaopt.evaluate import Model
 from vsaopt.ocp.collocation import Transcription, column
-from vsaopt.ocp.losses import ActuatorLosses, electrical_power, impulse_works, loss_power
+from vsaopt.ocp.drives import DESIGN_DRIVES, spring_energy, torque_jump
+from vsaopt.ocp.losses import ActuatorLosses
 from vsaopt.ocp.mesh import Mesh, build_mesh
-from vsaopt.ocp.nlp import Nlp, jump_objective, objective_terms, rate_integral
+from vsaopt.ocp.nlp import Nlp, rate_integral
+from vsaopt.ocp.works import impulse_terms, jump_terms, segment_terms
 from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory
 
@@ -223,357 +224,71 @@ def _power_scale(design: str) -> tuple[float, float]:
     return (1e4, 1e2) if design == "antagonistic" else (1e3, 1e1)
 
 
-def build_problem(
-    spec: OcpSpec,
-    traj: Trajectory,
-    model: Model,
-    *,
-    profile: StiffnessProfile | None = None,
-    mesh: Mesh | None = None,
-) -> BuiltProblem:
-    """Build the NLP of ``spec`` (see module docstring for the layout).
-
-    ``profile`` is the fixed stiffness (mode 'fixed') or the initial guess (mode 'free');
-    its steps become hard mesh breakpoints when fixed.
-    """
-    import time
-
-    t0 = time.perf_counter()
-    tr = Transcription(spec.transcription)
-    fixed = spec.stiffness.mode == "fixed"
-    if profile is None:
-        raise ValueError("build_problem needs a stiffness profile (fixed value or guess)")
-    if mesh is None:
-        hard = [traj.release_time, *(profile.steps if fixed else ())]
-        soft = [] if spec.motion is not None else list(traj.events.values())
-        soft += list(profile.corners if fixed else profile.times[1:-1])
-        mesh = build_mesh(
-            traj.t_start, traj.t_end, spec.n, hard=hard, soft=soft, refine=spec.refine
+def _check_inertia(losses: ActuatorLosses, tr: Transcription, profile, fixed: bool) -> None:
+    """Motor inertia needs an acceleration inside intervals and no stiffness step."""
+    if not losses.has_inertia:
+        return
+    if not tr.hs:  # the trapezoidal interpolant has no acceleration inside intervals
+        raise ValueError("motor inertia needs the hermite-simpson transcription")
+    if fixed and profile.steps:
+        raise ValueError(
+            "motor inertia needs a continuous stiffness: a step moves the drives "
+            "instantly (infinite force); ramp the profile (vsaopt.stiffness.ramped)"
         )
-    segs = _seg_data(traj, mesh, tr, model, profile)
-    law, r = model.law, model.actuator.pulley_radius
-    p_scale, e_scale = _power_scale(spec.design)
-    losses = spec.losses or ActuatorLosses()
-    nlp = Nlp()
-    obj = 0
-    penalty = 0
-    outs: dict[str, list] = {}
 
-    def out(name, expr):
-        outs.setdefault(name, []).append(ca.vec(expr))
 
-    impulses: dict[str, list] = {}
-    if losses.has_inertia:
-        if not tr.hs:  # the trapezoidal interpolant has no acceleration inside intervals
-            raise ValueError("motor inertia needs the hermite-simpson transcription")
-        if fixed and profile.steps:
-            raise ValueError(
-                "motor inertia needs a continuous stiffness: a step moves the drives "
-                "instantly (infinite force); ramp the profile (vsaopt.stiffness.ramped)"
-            )
-    prev = None
-    for si, sd in enumerate(segs):
-        npt, h = sd["pts"].size, column(sd["h"])
-        jj = sd["J"]
-        # ---- link
-        if spec.motion is None:
-            th, om, al = (column(sd[k]) for k in ("theta", "theta_d", "theta_dd"))
-        else:
-            mo = spec.motion
-            th = nlp.var(
-                f"theta{si}", npt, scale=1.0, lb=mo.theta_min, ub=mo.theta_max, x0=sd["theta"]
-            )
-            om = nlp.var(f"theta_d{si}", npt, scale=10.0, x0=sd["theta_d"])
-            al = nlp.var(
-                f"a{si}", npt, scale=1e3, lb=-mo.accel_max, ub=mo.accel_max, x0=sd["theta_dd"]
-            )
-            for d in tr.defects(th, om, h):
-                nlp.con(d, scale=1e-2)
-            for d in tr.defects(om, al, h):
-                nlp.con(d, scale=1.0)
-            if prev is not None:
-                nlp.con(th[0] - prev["theta"], scale=1e-2)
-                nlp.con(om[0] - prev["theta_d"], scale=1.0)
-        # ---- stiffness
-        if fixed:
-            k = column(sd["k"])
-        else:
-            st = spec.stiffness
-            k = nlp.var(
-                f"k{si}",
-                npt,
-                scale=100.0,
-                lb=st.k_min,
-                ub=st.k_max,
-                x0=np.clip(sd["k"], st.k_min, st.k_max),
-            )
-            u = nlp.var(
-                f"u{si}",
-                tr.n_controls(h.numel()),
-                scale=1e4,
-                lb=-st.rate_max,
-                ub=st.rate_max,
-                x0=0.0,
-            )
-            for d in tr.control_defects(k, u, h):
-                nlp.con(d, scale=1.0)
-            if st.rate_penalty:
-                penalty = penalty + st.rate_penalty * rate_integral(tr, u / st.rate_max, h)
-            if prev is not None:
-                nlp.con(k[0] - prev["k"], scale=1.0)
-            out("u", u)
-        # ---- design
-        torque_guess = jj * sd["theta_dd"]
-        kg = np.clip(sd["k"], spec.stiffness.k_min, spec.stiffness.k_max) if not fixed else sd["k"]
-        drives = {}
-        extras = {}  # drive -> (position, force) of a second work term of the same drive
-        elim = spec.drives == "eliminated"
-        if spec.design == "antagonistic" and elim:
-            q1, q2 = ant.drive_positions(th, al, k, jj, law, r)  # eqs. (8), (9)
-        elif spec.design == "antagonistic":
-            q1g, q2g = ant.drive_positions(sd["theta"], sd["theta_dd"], kg, jj, law, r)
-            q1 = nlp.var(f"q1_{si}", npt, scale=1e-3, x0=q1g)
-            q2 = nlp.var(f"q2_{si}", npt, scale=1e-3, x0=q2g)
-            nlp.con(ant.link_residual(th, al, q1, q2, jj, law, r), scale=100.0)  # eq. (7)
-            nlp.con(ant.torsional_stiffness(q1, q2, law, r) - k, scale=100.0)  # eq. (6)
-        if spec.design == "antagonistic":
-            f1, f2 = ant.forces(th, q1, q2, law, r)
-            drives = {"q1": (q1, f1), "q2": (q2, f2)}
-            x1, x2 = ant.compressions(th, q1, q2, r)
-            if spec.compression_bounds is not None:
-                lo, hi = spec.compression_bounds
-                nlp.con(x1, scale=1e-3, lb=lo, ub=hi)
-                nlp.con(x2, scale=1e-3, lb=lo, ub=hi)
-            out("x1", x1)
-            out("x2", x2)
-            out("torque", ant.joint_torque(th, q1, q2, law, r))
-        else:
-            lo, hi = spec.compression_bounds or (0.0, law.max_compression)
-            if elim:
-                x = ser.preload(k, law, r)  # eq. (19)
-                st = spec.stiffness
-                implied = (
-                    lo <= ser.preload(st.k_min, law, r) and ser.preload(st.k_max, law, r) <= hi
-                )  # eq. (19) is monotone in k
-                if not fixed and not implied:
-                    nlp.con(x, scale=1e-3, lb=lo, ub=hi)
-            else:
-                x = nlp.var(f"x{si}", npt, scale=1e-3, lb=lo, ub=hi, x0=ser.preload(kg, law, r))
-                nlp.con(ser.torsional_stiffness(x, law, r) - k, scale=100.0)  # eq. (15)
-            torque = ser.drive_torque(al, jj)  # eq. (12)
-            drives["tune"] = (x, ser.tuning_force(x, law))  # eqs. (13), (23)
-            if model.serial_drive == "input" and elim:
-                th_in = ser.input_angle(th, torque, k)
-                drives["drive"] = (th_in, torque)
-            elif model.serial_drive == "input":
-                th_in = nlp.var(
-                    f"theta_in{si}",
-                    npt,
-                    scale=1.0,
-                    x0=ser.input_angle(sd["theta"], torque_guess, kg),
-                )
-                nlp.con(k * (th_in - th) - torque, scale=100.0)  # eq. (10)
-                drives["drive"] = (th_in, torque)
-            else:
-                drives["drive"] = (th, torque)  # eq. (24) with eq. (12)
-            if model.serial_drive == "input":
-                # changing the stiffness of the deflected springs works against them: the
-                # tuning drive's share -T^2/2 d(1/k), which eq. (13) omits (as in
-                # vsaopt.evaluate.evaluate_serial): without it the input form is not
-                # conservative
-                extras["tune"] = (1.0 / k, ser.compliance_reaction(torque))
-            out("x_tune", x)
-            out("torque", torque)
-        # ---- powers, works and objective terms
-        v_ends = {}
-        for name, (pos, force) in drives.items():
-            ml = losses.for_drive(name)
-            rates = tr.rates(pos, h)
-            forces = tr.interval_values(force)
-            p_mech = [f * v for f, v in zip(forces, rates, strict=True)]
-            p_extra = [0, 0, 0][: len(p_mech)]
-            if name in extras:
-                p_extra = [
-                    f * v
-                    for f, v in zip(
-                        tr.interval_values(extras[name][1]),
-                        tr.rates(extras[name][0], h),
-                        strict=True,
-                    )
-                ]
-                p_mech = [p + q for p, q in zip(p_mech, p_extra, strict=True)]
-            work = tr.weighted(p_mech, h)
-            out(f"work_{name}", work)
-            for j, p in enumerate(p_mech):
-                out(f"P_{name}_{j}", p)
-            # the motor force: the spring's plus its inertia m a (vsaopt.ocp.losses); the
-            # interpolant's velocity jumps at nodes are impulses, counted below
-            f_motor, p_inertia = forces, [0, 0, 0][: len(p_mech)]
-            if ml.inertia:
-                acc = tr.acceleration(pos, h)
-                f_motor = [f + ml.inertia * acc for f in forces]
-                p_inertia = [ml.inertia * acc * v for v in rates]
-                out(f"inertial_{name}", tr.weighted(p_inertia, h))
-                v_l, v_r = ca.vec(rates[-1]), ca.vec(rates[0])
-                nv = v_l.numel()
-                imps = impulses.setdefault(name, [])
-                if nv > 1:
-                    imps.append(impulse_works(v_l[0 : nv - 1], v_r[1:nv], ml.inertia))
-                v_ends[name] = (v_r[0], v_l[nv - 1])
-            if not ml.is_zero:
-                out(f"loss_{name}", tr.weighted([loss_power(v, ml) for v in rates], h))
-                pe = [electrical_power(f, v, ml) for f, v in zip(f_motor, rates, strict=True)]
-                out(
-                    f"copper_{name}",
-                    tr.weighted(
-                        [
-                            pe_j - f * v - loss_power(v, ml)
-                            for pe_j, f, v in zip(pe, f_motor, rates, strict=True)
-                        ],
-                        h,
-                    ),
-                )
-                pe = [p + q for p, q in zip(pe, p_extra, strict=True)]
-            else:
-                pe = p_mech
-            for j, p in enumerate(pe):
-                out(f"Pe_{name}_{j}", p)
-            # the motor supplies the spring's power plus its own mechanical losses
-            # (b v^2 + smoothed Coulomb) and inertial power: mechanical objectives count all
-            p_motor = (
-                p_mech
-                if ml.is_zero
-                else [
-                    p + loss_power(v, ml) + q
-                    for p, v, q in zip(p_mech, rates, p_inertia, strict=True)
-                ]
-            )
-            for j, p in enumerate(p_motor):
-                out(f"Pm_{name}_{j}", p)
-            obj = obj + objective_terms(
-                nlp, spec.objective, p_motor, pe, ml, h, tr, p_scale, f"s_{name}{si}"
-            )
-        out("k", k)
-        prev = {"k": ca.vec(k)[-1], "theta": ca.vec(th)[-1], "theta_d": ca.vec(om)[-1]}
-        # keep the data needed for jumps and energies
-        sd["sx"] = {
-            "th": th,
-            "om": om,
-            "al": al,
-            "k": k,
-            "drives": drives,
-            "extras": extras,
-            "v_ends": v_ends,
-        }
-    # ---- jumps at duplicated nodes
-    conv = model.tuning_work_convention
-    torque_moves_drives = spec.design == "antagonistic" or model.serial_drive == "input"
-    for b in range(len(segs) - 1):
-        left, right = segs[b]["sx"], segs[b + 1]["sx"]
-        if losses.has_inertia and torque_moves_drives:
-            _torque_continuity(nlp, segs[b], segs[b + 1], spec)
-        for name in left["drives"]:
-            pos_l, f_l = (ca.vec(v)[-1] for v in left["drives"][name])
-            pos_r, f_r = (ca.vec(v)[0] for v in right["drives"][name])
-            exact = _exact_jump(spec.design, name, left, right, model)
-            w = jump_work(conv, f_l, f_r, pos_r - pos_l, exact)
-            if name in left["extras"]:
-                c_l, g_l = (ca.vec(v)[-1] for v in left["extras"][name])
-                c_r, g_r = (ca.vec(v)[0] for v in right["extras"][name])
-                # path: k steps at the left torque (exact = g_l * dc), as in vsaopt.evaluate
-                w = w + jump_work(conv, g_l, g_r, c_r - c_l, g_l * (c_r - c_l))
-            out(f"jump_{name}", w)
-            ml = losses.for_drive(name)
-            obj = obj + jump_objective(nlp, spec.objective, w, ml, e_scale, f"j_{name}{b}")
-            if ml.inertia:
-                (_s, v_l), (v_r, _e) = left["v_ends"][name], right["v_ends"][name]
-                impulses[name].append(impulse_works(v_l, v_r, ml.inertia))
-    # ---- motor impulses: velocity jumps at nodes, start from rest, stop at rest
-    for name, parts in impulses.items():
-        ml = losses.for_drive(name)
-        v0, v1 = segs[0]["sx"]["v_ends"][name][0], segs[-1]["sx"]["v_ends"][name][1]
-        w = ca.vertcat(
-            impulse_works(0 * v0, v0, ml.inertia), *parts, impulse_works(v1, 0 * v1, ml.inertia)
-        )
-        out(f"impulse_{name}", w)
-        obj = obj + jump_objective(nlp, spec.objective, w, ml, e_scale, f"i_{name}")
-    # ---- free-motion boundary conditions
-    if spec.motion is not None:
-        mo = spec.motion
-        first, last = segs[0]["sx"], segs[-1]["sx"]
-        nlp.con(ca.vec(first["th"])[0] - mo.theta_start, scale=1e-2)
-        nlp.con(ca.vec(first["om"])[0], scale=1.0)
-        nlp.con(ca.vec(last["om"])[-1], scale=1.0)
-        ir = [i for i, s in enumerate(segs) if abs(s["nodes"][0] - traj.release_time) < 1e-12]
-        nlp.con(ca.vec(segs[ir[0]]["sx"]["om"])[0] - mo.release_speed, scale=1.0)
-    out("penalty", penalty + 0 * ca.SX(1))
-    obj = obj + penalty
-    # ---- energies for the balance
-    energies = _energies(spec, segs, model, traj)
-    for name, expr in energies.items():
-        out(name, expr)
-    if spec.objective == "net" and spec.net_form == "end-state":
-        # lossless and conservative: net work = change of link KE + ball + springs
-        obj = (
-            penalty
-            + energies["E_link_ke_change"]
-            + energies["E_ball"]
-            + energies["E_spring_change"]
-        )
-    for name in ("theta", "theta_d", "theta_dd"):
-        out(
-            name,
-            ca.vertcat(
-                *[
-                    ca.vec(s["sx"][{"theta": "th", "theta_d": "om", "theta_dd": "al"}[name]])
-                    for s in segs
-                ]
-            ),
-        )
-    for name in segs[0]["sx"]["drives"]:
-        out(f"pos_{name}", ca.vertcat(*[ca.vec(s["sx"]["drives"][name][0]) for s in segs]))
-        out(f"force_{name}", ca.vertcat(*[ca.vec(s["sx"]["drives"][name][1]) for s in segs]))
-    if nlp.size == 0:  # nothing free (fixed stiffness, eliminated drives, net): one dummy
-        nlp.var("fixed", 1, lb=0.0, ub=0.0)
-    x = ca.vertcat(*nlp.x)
-    g = ca.vertcat(*nlp.g) if nlp.g else ca.SX(0, 1)
-    names = sorted(outs)
-    exprs = [ca.SX(ca.vertcat(*outs[nm])) for nm in names]
-    outputs = dict(zip(names, exprs, strict=True))
-    x0 = np.concatenate(nlp.x0)
-    f0 = float(ca.Function("f0", [x], [obj])(x0))
-    scale = max(1.0, abs(f0))
-    static = {
-        "points": [s["pts"] for s in segs],
-        "nodes": [s["nodes"] for s in segs],
-        "inertia": [s["J"] for s in segs],
-        "mesh": mesh,
-        "f_guess": f0,
-        "objective_offset": 0.0,
-    }
-    built = BuiltProblem(
-        spec,
-        {"x": x, "f": obj / scale, "g": g},
-        np.concatenate(nlp.lbx),
-        np.concatenate(nlp.ubx),
-        np.concatenate(nlp.lbg) if nlp.lbg else np.zeros(0),
-        np.concatenate(nlp.ubg) if nlp.ubg else np.zeros(0),
-        x0,
-        outputs,
-        static,
-        nlp.layout,
-        scale,
+def _link(nlp: Nlp, tr: Transcription, sd: dict, si: int, motion, prev) -> tuple:
+    """theta, theta_d, theta_dd at the points: data, or free-throw states and control."""
+    if motion is None:
+        return tuple(column(sd[k]) for k in ("theta", "theta_d", "theta_dd"))
+    npt, h = sd["pts"].size, column(sd["h"])
+    th = nlp.var(
+        f"theta{si}", npt, scale=1.0, lb=motion.theta_min, ub=motion.theta_max, x0=sd["theta"]
     )
-    built.build_time_s = time.perf_counter() - t0
-    return built
+    om = nlp.var(f"theta_d{si}", npt, scale=10.0, x0=sd["theta_d"])
+    al = nlp.var(
+        f"a{si}", npt, scale=1e3, lb=-motion.accel_max, ub=motion.accel_max, x0=sd["theta_dd"]
+    )
+    for d in tr.defects(th, om, h):
+        nlp.con(d, scale=1e-2)
+    for d in tr.defects(om, al, h):
+        nlp.con(d, scale=1.0)
+    if prev is not None:
+        nlp.con(th[0] - prev["theta"], scale=1e-2)
+        nlp.con(om[0] - prev["theta_d"], scale=1.0)
+    return th, om, al
+
+
+def _stiffness(nlp: Nlp, tr: Transcription, sd: dict, si: int, st: StiffnessSpec, prev, out):
+    """k at the points and its rate penalty: data (fixed) or a state with rate control."""
+    if st.mode == "fixed":
+        return column(sd["k"]), 0
+    npt, h = sd["pts"].size, column(sd["h"])
+    k = nlp.var(
+        f"k{si}",
+        npt,
+        scale=100.0,
+        lb=st.k_min,
+        ub=st.k_max,
+        x0=np.clip(sd["k"], st.k_min, st.k_max),
+    )
+    u = nlp.var(
+        f"u{si}", tr.n_controls(h.numel()), scale=1e4, lb=-st.rate_max, ub=st.rate_max, x0=0.0
+    )
+    for d in tr.control_defects(k, u, h):
+        nlp.con(d, scale=1.0)
+    penalty = st.rate_penalty * rate_integral(tr, u / st.rate_max, h) if st.rate_penalty else 0
+    if prev is not None:
+        nlp.con(k[0] - prev["k"], scale=1.0)
+    out("u", u)
+    return k, penalty
 
 
 def _torque_continuity(nlp: Nlp, left: dict, right: dict, spec: OcpSpec) -> None:
     """With motor inertia the drives cannot jump, so neither can the torque they hold
     (antagonistic; serial 'input' form) at a duplicated node such as the release: data
     that jump are refused, a free motion gets J- a- = J+ a+ as a constraint."""
-    t_l = left["J"] * ca.vec(left["sx"]["al"])[-1]
-    t_r = right["J"] * ca.vec(right["sx"]["al"])[0]
+    t_l, t_r = torque_jump(left, right)
     if spec.motion is not None:
         nlp.con(t_r - t_l, scale=100.0)
         return
@@ -587,56 +302,163 @@ def _torque_continuity(nlp: Nlp, left: dict, right: dict, spec: OcpSpec) -> None
         )
 
 
-def _exact_jump(design, name, left, right, model: Model):
-    """The 'exact' (integral of F dq) work of a drive across a duplicated node."""
-    law, r = model.law, model.actuator.pulley_radius
-    if design == "antagonistic":
-        idx = {"q1": 0, "q2": 1}[name]
-        xl = ant.compressions(
-            ca.vec(left["th"])[-1],
-            ca.vec(left["drives"]["q1"][0])[-1],
-            ca.vec(left["drives"]["q2"][0])[-1],
-            r,
-        )[idx]
-        xr = ant.compressions(
-            ca.vec(right["th"])[0],
-            ca.vec(right["drives"]["q1"][0])[0],
-            ca.vec(right["drives"]["q2"][0])[0],
-            r,
-        )[idx]
-        return law.energy(xr) - law.energy(xl)
-    if name == "tune":
-        xl, xr = ca.vec(left["drives"]["tune"][0])[-1], ca.vec(right["drives"]["tune"][0])[0]
-        return ser.tuning_energy(xr, law) - ser.tuning_energy(xl, law)
-    if model.serial_drive == "output":
-        return 0.0 * ca.vec(left["th"])[-1]
-    t_lo, t_hi = ca.vec(left["drives"]["drive"][1])[-1], ca.vec(right["drives"]["drive"][1])[0]
-    return ser.input_drive_jump_work(t_lo, t_hi, ca.vec(left["k"])[-1], ca.vec(right["k"])[0])
+def _release_index(segs: list, traj: Trajectory) -> list[int]:
+    """Indices of the segments starting at the release."""
+    return [i for i, s in enumerate(segs) if abs(s["nodes"][0] - traj.release_time) < 1e-12]
+
+
+def _free_motion_conditions(nlp: Nlp, segs: list, mo: FreeMotionSpec, traj) -> None:
+    """Rest in the loading posture at t_start, release speed, rest at t_end."""
+    first, last = segs[0]["sx"], segs[-1]["sx"]
+    nlp.con(ca.vec(first["th"])[0] - mo.theta_start, scale=1e-2)
+    nlp.con(ca.vec(first["om"])[0], scale=1.0)
+    nlp.con(ca.vec(last["om"])[-1], scale=1.0)
+    ir = _release_index(segs, traj)
+    nlp.con(ca.vec(segs[ir[0]]["sx"]["om"])[0] - mo.release_speed, scale=1.0)
 
 
 def _energies(spec: OcpSpec, segs, model: Model, traj) -> dict:
     """Terms of the energy balance as SX scalars [J]: link KE change, ball, springs."""
-    law, r = model.law, model.actuator.pulley_radius
-    body = model.body
     first, last = segs[0]["sx"], segs[-1]["sx"]
     om0, om1 = ca.vec(first["om"])[0], ca.vec(last["om"])[-1]
     d_ke = 0.5 * segs[-1]["J"] * om1**2 - 0.5 * segs[0]["J"] * om0**2
-    ir = [i for i, s in enumerate(segs) if abs(s["nodes"][0] - traj.release_time) < 1e-12]
+    ir = _release_index(segs, traj)
     om_r = ca.vec(segs[ir[0]]["sx"]["om"])[0] if ir else 0.0 * om0
-    ball = 0.5 * body.j_ball * om_r**2
-
-    def spring(sx, i):
-        th, k = ca.vec(sx["th"])[i], ca.vec(sx["k"])[i]
-        dr = sx["drives"]
-        if spec.design == "antagonistic":
-            return ant.spring_energy(th, ca.vec(dr["q1"][0])[i], ca.vec(dr["q2"][0])[i], law, r)
-        e = ser.tuning_energy(ca.vec(dr["tune"][0])[i], law)
-        if model.serial_drive == "input":
-            e = e + ser.deflection_energy(ca.vec(dr["drive"][1])[i], k)
-        return e
-
     return {
         "E_link_ke_change": d_ke,
-        "E_ball": ball,
-        "E_spring_change": spring(last, -1) - spring(first, 0),
+        "E_ball": 0.5 * model.body.j_ball * om_r**2,
+        "E_spring_change": spring_energy(spec.design, last, -1, model)
+        - spring_energy(spec.design, first, 0, model),
     }
+
+
+def _default_mesh(spec: OcpSpec, traj: Trajectory, profile: StiffnessProfile) -> Mesh:
+    """Nodes on the release (and on the steps of a fixed profile), soft on events/corners."""
+    fixed = spec.stiffness.mode == "fixed"
+    hard = [traj.release_time, *(profile.steps if fixed else ())]
+    soft = [] if spec.motion is not None else list(traj.events.values())
+    soft += list(profile.corners if fixed else profile.times[1:-1])
+    return build_mesh(traj.t_start, traj.t_end, spec.n, hard=hard, soft=soft, refine=spec.refine)
+
+
+def build_problem(
+    spec: OcpSpec,
+    traj: Trajectory,
+    model: Model,
+    *,
+    profile: StiffnessProfile | None = None,
+    mesh: Mesh | None = None,
+) -> BuiltProblem:
+    """Build the NLP of ``spec`` (see module docstring for the layout).
+
+    ``profile`` is the fixed stiffness (mode 'fixed') or the initial guess (mode 'free');
+    its steps become hard mesh breakpoints when fixed.
+    """
+    t0 = time.perf_counter()
+    tr = Transcription(spec.transcription)
+    st = spec.stiffness
+    fixed = st.mode == "fixed"
+    if profile is None:
+        raise ValueError("build_problem needs a stiffness profile (fixed value or guess)")
+    mesh = mesh or _default_mesh(spec, traj, profile)
+    segs = _seg_data(traj, mesh, tr, model, profile)
+    p_scale, e_scale = _power_scale(spec.design)
+    losses = spec.losses or ActuatorLosses()
+    _check_inertia(losses, tr, profile, fixed)
+    nlp = Nlp()
+    obj, penalty = 0, 0
+    outs: dict[str, list] = {}
+
+    def out(name, expr):
+        outs.setdefault(name, []).append(ca.vec(expr))
+
+    prev = None
+    for si, sd in enumerate(segs):
+        th, om, al = _link(nlp, tr, sd, si, spec.motion, prev)
+        k, pen = _stiffness(nlp, tr, sd, si, st, prev, out)
+        penalty = penalty + pen
+        kg = sd["k"] if fixed else np.clip(sd["k"], st.k_min, st.k_max)
+        sdr = DESIGN_DRIVES[spec.design](nlp, sd, si, th, al, k, kg, spec, model, out)
+        h = column(sd["h"])
+        terms, v_ends = segment_terms(nlp, tr, sdr, h, si, spec.objective, losses, p_scale, out)
+        obj = obj + terms
+        out("k", k)
+        prev = {"k": ca.vec(k)[-1], "theta": ca.vec(th)[-1], "theta_d": ca.vec(om)[-1]}
+        sd["sx"] = {
+            "th": th,
+            "om": om,
+            "al": al,
+            "k": k,
+            "drives": sdr.drives,
+            "extras": sdr.extras,
+            "v_ends": v_ends,
+        }
+    torque_moves_drives = spec.design == "antagonistic" or model.serial_drive == "input"
+    for b in range(len(segs) - 1):
+        if losses.has_inertia and torque_moves_drives:
+            _torque_continuity(nlp, segs[b], segs[b + 1], spec)
+        obj = obj + jump_terms(nlp, b, segs[b]["sx"], segs[b + 1]["sx"], spec, model, e_scale, out)
+    if losses.has_inertia:
+        obj = obj + impulse_terms(nlp, segs, spec.objective, losses, e_scale, out)
+    if spec.motion is not None:
+        _free_motion_conditions(nlp, segs, spec.motion, traj)
+    out("penalty", penalty + 0 * ca.SX(1))
+    obj = obj + penalty
+    energies = _energies(spec, segs, model, traj)
+    for name, expr in energies.items():
+        out(name, expr)
+    if spec.objective == "net" and spec.net_form == "end-state":
+        # lossless and conservative: net work = change of link KE + ball + springs
+        obj = (
+            penalty
+            + energies["E_link_ke_change"]
+            + energies["E_ball"]
+            + energies["E_spring_change"]
+        )
+    _histories(segs, out)
+    built = _assemble(spec, nlp, obj, outs, segs, mesh)
+    built.build_time_s = time.perf_counter() - t0
+    return built
+
+
+def _histories(segs: list, out) -> None:
+    """The link, drive positions and forces over all segments, as outputs."""
+    for name, key in (("theta", "th"), ("theta_d", "om"), ("theta_dd", "al")):
+        out(name, ca.vertcat(*[ca.vec(s["sx"][key]) for s in segs]))
+    for name in segs[0]["sx"]["drives"]:
+        out(f"pos_{name}", ca.vertcat(*[ca.vec(s["sx"]["drives"][name][0]) for s in segs]))
+        out(f"force_{name}", ca.vertcat(*[ca.vec(s["sx"]["drives"][name][1]) for s in segs]))
+
+
+def _assemble(spec: OcpSpec, nlp: Nlp, obj, outs: dict, segs: list, mesh: Mesh) -> BuiltProblem:
+    """The BuiltProblem: objective divided by |f(x0)| (at least 1), bounds, outputs."""
+    if nlp.size == 0:  # nothing free (fixed stiffness, eliminated drives, net): one dummy
+        nlp.var("fixed", 1, lb=0.0, ub=0.0)
+    x = ca.vertcat(*nlp.x)
+    g = ca.vertcat(*nlp.g) if nlp.g else ca.SX(0, 1)
+    names = sorted(outs)
+    outputs = {nm: ca.SX(ca.vertcat(*outs[nm])) for nm in names}
+    x0 = np.concatenate(nlp.x0)
+    f0 = float(ca.Function("f0", [x], [obj])(x0))
+    scale = max(1.0, abs(f0))
+    static = {
+        "points": [s["pts"] for s in segs],
+        "nodes": [s["nodes"] for s in segs],
+        "inertia": [s["J"] for s in segs],
+        "mesh": mesh,
+        "f_guess": f0,
+        "objective_offset": 0.0,
+    }
+    return BuiltProblem(
+        spec,
+        {"x": x, "f": obj / scale, "g": g},
+        np.concatenate(nlp.lbx),
+        np.concatenate(nlp.ubx),
+        np.concatenate(nlp.lbg) if nlp.lbg else np.zeros(0),
+        np.concatenate(nlp.ubg) if nlp.ubg else np.zeros(0),
+        x0,
+        outputs,
+        static,
+        nlp.layout,
+        scale,
+    )
