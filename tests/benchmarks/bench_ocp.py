@@ -1,14 +1,16 @@
 """Benchmark of the optimal-stiffness OCP (issue 3, item 6); not a test.
 
 Run:  /tmp/venv/bin/python tests/benchmarks/bench_ocp.py [--out results/benchmarks]
-      [--ns 200 400 800 1600] [--jit-n 40] [--no-jit]
+      [--ns 200 400 800 1600] [--jit-n 40] [--no-jit] [--detail-n 400]
 
 For both designs, the ``positive`` optimal-stiffness OCP (stiffness free, trajectory
 imposed, Hermite-Simpson and trapezoidal, drives eliminated) is built and solved at each
 N; the hand-written CasADi script (handwritten_ocp.py) solves the same discrete problem
-in the same run. Also measured: JIT (compile + solve vs plain) at a small N, and warm
-start (a sweep step: ball mass, rate bound or k_max changed, re-solved cold and warm).
-Prints the table and writes
+in the same run. Also measured: JIT (compile + solve vs plain) at a small N, warm
+start (a sweep step: ball mass, rate bound or k_max changed, re-solved cold and warm),
+where the time of one N = 400 solve goes (build, nlpsol setup, function evaluations,
+Ipopt's own work) and how the iterations depend on Ipopt's tol. Prints the table and
+writes
 results/benchmarks/bench_ocp.md and .json. Timings are wall-clock on this machine, each
 the best of ``--repeat`` runs.
 """
@@ -30,6 +32,7 @@ from handwritten_ocp import build_and_solve  # noqa: E402
 from vsaopt.baseline import calibrate_release_speed  # noqa: E402
 from vsaopt.evaluate import Model  # noqa: E402
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve  # noqa: E402
+from vsaopt.ocp.solve import make_solver  # noqa: E402
 from vsaopt.params import BodyParams  # noqa: E402
 from vsaopt.stiffness import identify_stiffness  # noqa: E402
 from vsaopt.throw import ThrowParams, reconstruct_throw  # noqa: E402
@@ -97,6 +100,54 @@ def _jit(design, traj, prof, n):
     }
 
 
+def _breakdown(design, traj, prof, n, tr):
+    """Where one build + solve spends its time: build_problem, nlpsol's setup (derivative
+    functions), the NLP function evaluations (CasADi's timers) and Ipopt's own work
+    (the KKT factorisations and solves), per iteration."""
+    t0 = time.perf_counter()
+    built = build_problem(_spec(design, n, tr), traj, Model(), profile=prof)
+    t1 = time.perf_counter()
+    solver = make_solver(built)
+    t2 = time.perf_counter()
+    solver(x0=built.x0, lbx=built.lbx, ubx=built.ubx, lbg=built.lbg, ubg=built.ubg)
+    t3 = time.perf_counter()
+    st = solver.stats()
+    t_fun = sum(v for k, v in st.items() if k.startswith("t_wall_nlp_"))
+    return {
+        "design": design,
+        "transcription": tr,
+        "n": n,
+        "build_s": t1 - t0,
+        "setup_s": t2 - t1,
+        "solve_s": t3 - t2,
+        "functions_s": t_fun,
+        "ipopt_s": t3 - t2 - t_fun,
+        "iterations": int(st["iter_count"]),
+        "status": str(st["return_status"]),
+    }
+
+
+def _tolerance(design, traj, prof, n, tols):
+    """Iterations and objective against Ipopt's tol (Hermite-Simpson): how much of the
+    solve is the final polishing."""
+    built = build_problem(_spec(design, n), traj, Model(), profile=prof)
+    rows = []
+    for tol in tols:
+        res = solve(built, ipopt_options={"tol": tol})
+        rows.append(
+            {
+                "design": design,
+                "n": n,
+                "tol": tol,
+                "iterations": res.iterations,
+                "solve_s": res.solve_time_s,
+                "objective_J": res.energy_J,
+                "status": res.status,
+            }
+        )
+    return rows
+
+
 def _warm(design, traj, prof, n, change):
     """Solve, change one setting (a sweep step), re-solve cold and warm."""
     spec = _spec(design, n)
@@ -129,6 +180,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--jit-n", type=int, default=40)
     ap.add_argument("--no-jit", action="store_true")
+    ap.add_argument("--detail-n", type=int, default=400, help="N of the time breakdown")
     args = ap.parse_args(argv)
     speed = calibrate_release_speed()
     traj = reconstruct_throw(ThrowParams(release_speed=speed))
@@ -161,9 +213,25 @@ def main(argv=None) -> int:
     warm = [_warm(d, traj, prof, 200, c) for d in ("antagonistic", "serial") for c in changes]
     for w in warm:
         print("warm start", w, flush=True)
-    jit = [] if args.no_jit else [_jit("serial", traj, prof, args.jit_n)]
+    jit = (
+        [] if args.no_jit else [_jit(d, traj, prof, args.jit_n) for d in ("serial", "antagonistic")]
+    )
     for j in jit:
         print("jit", j, flush=True)
+    breakdown = [
+        _breakdown(d, traj, prof, args.detail_n, tr)
+        for tr in ("hermite-simpson", "trapezoidal")
+        for d in ("antagonistic", "serial")
+    ]
+    for b in breakdown:
+        print("breakdown", b, flush=True)
+    tols = [
+        r
+        for d in ("antagonistic", "serial")
+        for r in _tolerance(d, traj, prof, args.detail_n, TOLS)
+    ]
+    for r in tols:
+        print("tolerance", r, flush=True)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     meta = {
@@ -174,13 +242,27 @@ def main(argv=None) -> int:
         "repeat": args.repeat,
     }
     (out / "bench_ocp.json").write_text(
-        json.dumps({"rows": rows, "warm_start": warm, "jit": jit, "meta": meta}, indent=2) + "\n"
+        json.dumps(
+            {
+                "rows": rows,
+                "warm_start": warm,
+                "jit": jit,
+                "breakdown": breakdown,
+                "tolerance": tols,
+                "meta": meta,
+            },
+            indent=2,
+        )
+        + "\n"
     )
-    (out / "bench_ocp.md").write_text(_markdown(rows, warm, jit, meta))
+    (out / "bench_ocp.md").write_text(_markdown(rows, warm, jit, breakdown, tols, meta))
     return 0
 
 
-def _markdown(rows, warm, jit, meta) -> str:
+TOLS = (1e-9, 1e-8, 1e-7, 1e-6)
+
+
+def _markdown(rows, warm, jit, breakdown, tols, meta) -> str:
     lines = [
         "# Optimal-stiffness OCP benchmark (`positive`, stiffness free, throw imposed)",
         "",
@@ -252,12 +334,45 @@ def _markdown(rows, warm, jit, meta) -> str:
                 f"{j['plain_solve_s']:.3f} | {j['jit_build_s']:.2f} | "
                 f"{j['jit_solve_s']:.3f} | {j['same_objective']} |"
             )
+    lines += [
+        "",
+        f"## Where the time goes (N = {breakdown[0]['n'] if breakdown else '-'}, one run)",
+        "",
+        "| transcription | design | build [s] | nlpsol setup [s] | solve [s] | "
+        "function evaluations [s] | Ipopt's own [s] | iterations | per iteration [ms] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for b in breakdown:
+        lines.append(
+            f"| {b['transcription']} | {b['design']} | {b['build_s']:.3f} | {b['setup_s']:.3f} "
+            f"| {b['solve_s']:.3f} | {b['functions_s']:.3f} "
+            f"({100 * b['functions_s'] / b['solve_s']:.0f} %) | {b['ipopt_s']:.3f} | "
+            f"{b['iterations']} | {1e3 * b['solve_s'] / max(b['iterations'], 1):.2f} |"
+        )
+    hs = [b for b in breakdown if b["transcription"] == "hermite-simpson"]
+    if hs:
+        share = max(b["functions_s"] / b["solve_s"] for b in hs)
         lines += [
             "",
-            "At N = 400 (antagonistic, Hermite-Simpson) a separate measurement took "
-            "650 s to compile and solved in 0.45 s vs 0.41 s without JIT: Ipopt's linear "
-            "algebra, not function evaluation, dominates, so JIT does not pay here.",
+            f"Function evaluations are at most {100 * share:.0f} % of a Hermite-Simpson "
+            "solve: that bounds what JIT-compiled functions could save. Ipopt's own work "
+            "(MUMPS factorisations of the KKT system, more than one per iteration when "
+            "the Hessian needs regularisation) is the rest.",
         ]
+    lines += [
+        "",
+        f"## Ipopt tolerance (Hermite-Simpson, N = {tols[0]['n'] if tols else '-'}; "
+        "the default is tol = 1e-9)",
+        "",
+        "| design | tol | iterations | solve [s] | objective [J] | difference from 1e-9 [J] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in tols:
+        ref = next(q for q in tols if q["design"] == r["design"] and q["tol"] == TOLS[0])
+        lines.append(
+            f"| {r['design']} | {r['tol']:.0e} | {r['iterations']} | {r['solve_s']:.3f} | "
+            f"{r['objective_J']:.6f} | {r['objective_J'] - ref['objective_J']:.2e} |"
+        )
     return "\n".join(lines) + "\n"
 
 

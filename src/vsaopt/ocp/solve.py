@@ -6,10 +6,9 @@ solve is returned with success=False, or raised as vsaopt.errors.SolverFailed wh
 ``raise_on_failure``. Warm start: pass a previous OcpResult of the same layout; its primal
 and dual solution seed Ipopt (warm_start_init_point). JIT: CasADi compiles the NLP's
 functions to C with the system compiler before the solve (``jit=True``); build_time_s
-includes the compilation. Measured (tests/benchmarks/bench_ocp.py): the compilation of the
-exact-Hessian code takes minutes at n = 400 and the solve is not faster, because Ipopt's
-linear algebra, not function evaluation, dominates (function evaluations ~10 % of the
-solve); JIT is therefore off by default.
+includes the compilation. JIT is off by default: the compilation costs seconds already at
+n = 40 and grows with n, while function evaluations are only a small share of a solve
+(Ipopt's linear algebra dominates); results/benchmarks/bench_ocp.md measures both.
 """
 
 from __future__ import annotations

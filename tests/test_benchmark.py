@@ -1,0 +1,53 @@
+"""The benchmark's two independent NLPs agree, and its report is complete (small N).
+
+tests/benchmarks/handwritten_ocp.py writes the optimal-stiffness ``positive`` OCP out
+flat, with the physics inlined; vsaopt.ocp builds it from the actuator modules. They are
+the same discrete problem, so their Ipopt optima must agree to the solver's tolerance
+(tol 1e-9 on the scaled problem: 1e-7 relative on the energy leaves room for a different
+path to the same local optimum).
+"""
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent / "benchmarks"))
+
+import bench_ocp  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    rc = bench_ocp.main(
+        ["--out", str(out), "--ns", "20", "40", "--repeat", "1", "--no-jit", "--detail-n", "20"]
+    )
+    assert rc == 0
+    return json.loads((out / "bench_ocp.json").read_text()), (out / "bench_ocp.md").read_text()
+
+
+def test_handwritten_script_and_library_agree(report):
+    data, _md = report
+    assert len(data["rows"]) == 2 * 2 * 2  # transcriptions x designs x N
+    for row in data["rows"]:
+        ours, hand = row["ours"], row["hand"]
+        assert ours["status"] == hand["status"] == "Solve_Succeeded", row
+        assert ours["objective_J"] == pytest.approx(hand["objective_J"], rel=1e-7), row
+
+
+def test_breakdown_adds_up(report):
+    data, md = report
+    for b in data["breakdown"]:
+        assert b["status"] == "Solve_Succeeded"
+        assert 0 < b["functions_s"] < b["solve_s"]
+        assert b["ipopt_s"] == pytest.approx(b["solve_s"] - b["functions_s"])
+    tol_rows = data["tolerance"]
+    assert {r["tol"] for r in tol_rows} == set(bench_ocp.TOLS)
+    for r in tol_rows:  # a looser tolerance stops no later and moves the optimum little
+        ref = next(q for q in tol_rows if q["design"] == r["design"] and q["tol"] == 1e-9)
+        assert r["iterations"] <= ref["iterations"] + 5
+        assert r["objective_J"] == pytest.approx(ref["objective_J"], rel=1e-3)
+    for section in ("## Targets", "## Warm start", "## Where the time goes", "## Ipopt tolerance"):
+        assert section in md
