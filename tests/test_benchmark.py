@@ -22,7 +22,19 @@ import bench_ocp  # noqa: E402
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
     rc = bench_ocp.main(
-        ["--out", str(out), "--ns", "20", "40", "--repeat", "1", "--no-jit", "--detail-n", "20"]
+        [
+            "--out",
+            str(out),
+            "--ns",
+            "20",
+            "30",
+            "40",
+            "--repeat",
+            "1",
+            "--no-jit",
+            "--detail-n",
+            "20",
+        ]
     )
     assert rc == 0
     return json.loads((out / "bench_ocp.json").read_text()), (out / "bench_ocp.md").read_text()
@@ -30,7 +42,7 @@ def report(tmp_path_factory):
 
 def test_handwritten_script_and_library_agree(report):
     data, _md = report
-    assert len(data["rows"]) == 2 * 2 * 2  # transcriptions x designs x N
+    assert len(data["rows"]) == 2 * 2 * 3  # transcriptions x designs x N
     for row in data["rows"]:
         ours, hand = row["ours"], row["hand"]
         assert ours["status"] == hand["status"] == "Solve_Succeeded", row
@@ -49,5 +61,6 @@ def test_breakdown_adds_up(report):
         ref = next(q for q in tol_rows if q["design"] == r["design"] and q["tol"] == 1e-9)
         assert r["iterations"] <= ref["iterations"] + 5
         assert r["objective_J"] == pytest.approx(ref["objective_J"], rel=1e-3)
+    assert md.count("build+solve time ~ N^") == 4  # per transcription x design
     for section in ("## Targets", "## Warm start", "## Where the time goes", "## Ipopt tolerance"):
         assert section in md

@@ -25,6 +25,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from handwritten_ocp import build_and_solve  # noqa: E402
@@ -260,6 +262,15 @@ def main(argv=None) -> int:
 
 
 TOLS = (1e-9, 1e-8, 1e-7, 1e-6)
+LINEAR_EXPONENT = 1.2
+
+
+def _time_exponent(sel: dict) -> float:
+    """Least-squares slope of log(build + solve time) against log(N)."""
+    ns = sorted(sel)
+    x = np.log(np.array(ns, float))
+    y = np.log([sel[n]["ours"]["build_s"] + sel[n]["ours"]["solve_s"] for n in ns])
+    return float(np.polyfit(x, y, 1)[0])
 
 
 def _markdown(rows, warm, jit, breakdown, tols, meta) -> str:
@@ -302,6 +313,14 @@ def _markdown(rows, warm, jit, breakdown, tols, meta) -> str:
                 lines.append(
                     f"- {tr}, {design}: iterations N=200 -> 1600: {i0} -> {i1} "
                     f"(x{i1 / i0:.2f}; target <= 2x: {ok})."
+                )
+            if len(sel) >= 3:
+                p = _time_exponent(sel)
+                lines.append(
+                    f"- {tr}, {design}: build+solve time ~ N^{p:.2f} over N = "
+                    f"{min(sel)} .. {max(sel)} (least squares in log-log; 'close to "
+                    f"linear' taken as an exponent <= {LINEAR_EXPONENT}: "
+                    f"{'met' if p <= LINEAR_EXPONENT else 'NOT met'})."
                 )
     lines += [
         "",
