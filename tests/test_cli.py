@@ -107,6 +107,14 @@ def test_user_trajectory_replaces_the_throw(tmp_path):
         (["solve", "paper-baseline", "--set", "model.tuning_work_convention=foo"], "one of"),
         (["solve", "paper-baseline", "--trajectory", "missing.csv"], "not found"),
         (["solve", "optimal-stiffness", "--set", "losses.inertia_linear=5"], "ramp_time"),
+        (["solve", "paper-baseline", "--set", "kind=sweep"], "--set kind: cannot be overridden"),
+        (["solve", "paper-baseline", "--set", "extends=free-throw"], "cannot be overridden"),
+        (["solve", "paper-baseline", "--set", "throw.m_ball=0.2"], "m_ball belongs in [body]"),
+        (
+            ["solve", "optimal-stiffness", "--set", "stiffness.k_min=600"],
+            "with --set stiffness.k_min: stiffness.k_min must be < stiffness.k_max [Nm/rad], "
+            "got 600 and 549",
+        ),
         (["solve"], "error"),
     ],
 )
@@ -120,6 +128,29 @@ def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, args, needle):
     assert "Traceback" not in proc.stderr
     assert not (tmp_path / "out").exists()
     assert proc.stdout == ""
+
+
+@pytest.mark.parametrize("command", ["solve paper-baseline", "sweep sweep-ball-mass"])
+def test_unwritable_out_is_refused_before_any_work(tmp_path, command):
+    (tmp_path / "a_file").write_text("x")
+    for out, needle in (("a_file", "exists and is not a directory"), ("/proc/vsaopt/o", "/proc")):
+        proc = run(*command.split(), "--out", out, cwd=tmp_path)
+        assert proc.returncode == 2, proc.stderr
+        assert proc.stderr.startswith(f"vsaopt: error: --out {out}: ")
+        assert needle in proc.stderr
+        assert len(proc.stderr.strip().splitlines()) == 1
+        assert proc.stdout == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
+
+
+def test_list_resolves_the_kind_of_extended_problems(tmp_path):
+    proc = run("list", cwd=tmp_path)
+    assert proc.returncode == 0
+    kinds = {line.split()[0]: line.split()[1] for line in proc.stdout.splitlines()}
+    # optimal-stiffness-losses.toml has no kind of its own: it extends optimal-stiffness
+    assert kinds["optimal-stiffness-losses"] == "optimal-stiffness"
+    assert kinds["sweep-ball-mass"] == "sweep"
+    assert kinds["paper-baseline"] == "baseline"
 
 
 def test_bad_csv_through_the_cli(tmp_path):

@@ -70,6 +70,9 @@ def test_csv_path_is_relative_to_the_problem_file(tmp_path):
         ("[body]\nm_forearm = 0.0\n", "body.m_forearm must be a number > 0"),
         ("[body]\nm_ball = -0.1\n", "body.m_ball must be a number >= 0"),
         ("[throw]\nt_peak = 0.1\n", "throw times must satisfy"),
+        ("[throw]\nt_peak = 0.1\n", "got throw.t_push = 0.16, throw.t_peak = 0.1,"),
+        ("m_ball = 0.1\n", "unknown key m_ball (m_ball belongs in [body])"),
+        ("[throw]\nm_ball = 0.1\n", "unknown key throw.m_ball (m_ball belongs in [body])"),
         ("[throw]\nstiffness = [124, 252]\n", "three numbers"),
         ("[throw]\nstiffness = [124, 252, 900]\n", "outside the spring's range"),
         ("[spring]\nmax_compression = 0.02\n", "outside the spring's range"),
@@ -82,6 +85,7 @@ def test_csv_path_is_relative_to_the_problem_file(tmp_path):
         ('[calibration]\ndesign = "none"\n', 'release_speed is "calibrate"'),
         ('[trajectory]\ncsv = "a\\u0000b"\n', "trajectory.csv must be a path"),
         ('[trajectory]\ncsv = "missing.csv"\n', "trajectory file not found"),
+        ('[trajectory]\ncsv = "missing.csv"\n', ".toml: trajectory.csv: "),
         ("[losses]\ninertia_linear = 1.0\n", "needs stiffness.ramp_time > 0"),
         ("[losses]\ninertia_rotary = -1.0\n", "losses.inertia_rotary must be a number >= 0"),
         (

@@ -148,6 +148,19 @@ def test_killed_sweep_resumes_each_point_once(tmp_path):
     assert ids[:partial] == before  # finished points are kept, not recomputed
 
 
+def test_unreachable_scheduler_writes_nothing(tmp_path, monkeypatch):
+    distributed = pytest.importorskip("distributed")
+
+    def refuse(address, timeout=None):
+        raise OSError(f"Timed out trying to connect to {address}")
+
+    monkeypatch.setattr(distributed, "Client", refuse)
+    sw = load_sweep(str(_sweep_file(tmp_path, SMALL)))
+    with pytest.raises(InputError, match="--scheduler tcp://nowhere:1: cannot connect"):
+        run_sweep(sw, tmp_path / "out", scheduler="tcp://nowhere:1", progress=False)
+    assert not (tmp_path / "out").exists()
+
+
 def test_dask_local_cluster_equals_local(tmp_path):
     distributed = pytest.importorskip("distributed")
     sw = load_sweep(str(_sweep_file(tmp_path, SMALL)))

@@ -90,15 +90,23 @@ def _overrides(items: list[str]) -> dict:
 def _cmd_list() -> int:
     import tomllib
 
-    from vsaopt.problem import list_problems, problems_dir
+    from vsaopt.problem import list_problems, load_problem, problems_dir
 
     for name in list_problems():
         try:
             raw = tomllib.loads((problems_dir() / f"{name}.toml").read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
-            raw = {"description": "(unreadable: `vsaopt show` tells why)"}
-        kind = raw.get("kind", "baseline")
-        print(f"{name:28s} {kind:18s} {raw.get('description', '')}")
+            # a problem's kind may come from the problem it extends: resolve it
+            kind, desc = (
+                ("sweep", raw.get("description", ""))
+                if raw.get("kind") == "sweep"
+                else (
+                    (prob := load_problem(name)).kind,
+                    prob.description,
+                )
+            )
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, InputError):
+            kind, desc = "invalid", "(`vsaopt show` tells why)"
+        print(f"{name:28s} {kind:18s} {desc}")
     return 0
 
 
@@ -134,14 +142,22 @@ def _cmd_show(args) -> int:
 
 def _cmd_solve(args) -> int:
     from vsaopt.problem import load_problem
+    from vsaopt.report import check_out_dir
     from vsaopt.runner import solve_problem
 
     ov = _overrides(args.set)
     if args.trajectory:
+        from vsaopt.trajectory import read_csv
+
         p = Path(args.trajectory).resolve()
+        try:
+            read_csv(p)
+        except InputError as exc:
+            raise InputError(f"--trajectory: {exc}") from None
         ov = ov | {"trajectory": ov.get("trajectory", {}) | {"csv": str(p)}}
     prob = load_problem(args.problem, ov)
     out = Path(args.out) if args.out else Path("results") / prob.name
+    check_out_dir(out)
     doc, text = solve_problem(prob, out, figures=not args.no_figures)
     if args.json:
         print(json.dumps(doc, indent=2))
@@ -156,8 +172,11 @@ def _cmd_sweep(args) -> int:
 
     if args.workers < 1:
         raise InputError("--workers must be an integer >= 1")
+    from vsaopt.report import check_out_dir
+
     sw = load_sweep(args.problem)
     out = Path(args.out) if args.out else Path("results") / "sweeps" / sw.name
+    check_out_dir(out)
     rows = run_sweep(
         sw,
         out,
@@ -224,6 +243,10 @@ def main(argv: list[str] | None = None) -> int:
     except SweepInterrupted as exc:
         print(f"vsaopt: sweep interrupted: {exc}", file=sys.stderr)
         return 1
+    except OSError as exc:  # a write that failed after the checks (disk full, permissions)
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"vsaopt: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("vsaopt: interrupted", file=sys.stderr)
         return 130

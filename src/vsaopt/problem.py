@@ -295,19 +295,30 @@ def _suggest(key: str, valid: list[str]) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
+def _elsewhere(key: str, section: str) -> str:
+    """' (key belongs in [other])' when another section has that key, else ''."""
+    homes = [
+        name
+        for name, entry in SCHEMA.items()
+        if isinstance(entry, dict) and key in entry and name != section
+    ]
+    return f" ({key} belongs in [{homes[0]}])" if homes else ""
+
+
 def _validate(raw: dict, where: str) -> None:
     for key, value in raw.items():
         if key not in SCHEMA:
-            raise InputError(f"{where}: unknown key {key!r}{_suggest(key, list(SCHEMA))}")
+            raise InputError(
+                f"{where}: unknown key {key}{_elsewhere(key, '') or _suggest(key, list(SCHEMA))}"
+            )
         entry = SCHEMA[key]
         if isinstance(entry, dict):
             if not isinstance(value, dict):
                 raise InputError(f"{where}: [{key}] must be a table of settings")
             for sub, v in value.items():
                 if sub not in entry:
-                    raise InputError(
-                        f"{where}: unknown key {key}.{sub!r}{_suggest(sub, list(entry))}"
-                    )
+                    hint = _elsewhere(sub, key) or _suggest(sub, list(entry))
+                    raise InputError(f"{where}: unknown key {key}.{sub}{hint}")
                 if not entry[sub].check(v):
                     raise InputError(f"{where}: {key}.{sub} must be {entry[sub].form}, got {v!r}")
         elif not entry.check(value):
@@ -388,19 +399,38 @@ def load_problem(name_or_path: str, overrides: dict | None = None) -> Problem:
     """Load, merge (extends, overrides) and validate a problem."""
     path = resolve_path(name_or_path)
     settings = _load_raw(path, ())
+    where = str(path)
     if overrides:
+        for fixed in ("kind", "extends"):
+            if fixed in overrides:
+                raise InputError(
+                    f"--set {fixed}: cannot be overridden; it is part of the problem file "
+                    "(write a problem file that extends this one instead)"
+                )
         _validate(overrides, "--set")
         settings = _merge(settings, overrides)
+        where = f"{path} with --set {', '.join(_flat_keys(overrides))}"
     settings["name"] = settings.get("name") or path.stem
-    _check_consistency(settings, str(path))
+    _check_consistency(settings, where)
     return Problem(settings["name"], path, settings)
+
+
+def _flat_keys(tree: dict, prefix: str = "") -> list[str]:
+    """'section.key' of every leaf of an overrides tree."""
+    out = []
+    for k, v in tree.items():
+        out += _flat_keys(v, f"{prefix}{k}.") if isinstance(v, dict) else [f"{prefix}{k}"]
+    return out
 
 
 def _check_consistency(s: dict, where: str) -> None:
     th = s["throw"]
-    if not th["t_push"] < th["t_peak"] < th["t_release"] < th["t_torque_min"]:
+    times = ("t_push", "t_peak", "t_release", "t_torque_min")
+    if not all(th[a] < th[b] for a, b in zip(times, times[1:], strict=False)):
+        got = ", ".join(f"throw.{t} = {th[t]:g}" for t in times)
         raise InputError(
-            f"{where}: throw times must satisfy t_push < t_peak < t_release < t_torque_min"
+            f"{where}: throw times must satisfy t_push < t_peak < t_release < t_torque_min "
+            f"[s], got {got}"
         )
     sp, r = s["spring"], s["actuator"]["pulley_radius"]
     for k in th["stiffness"]:
@@ -414,7 +444,10 @@ def _check_consistency(s: dict, where: str) -> None:
     if csv:
         from vsaopt.trajectory import read_csv
 
-        t, _ = read_csv(csv)
+        try:
+            t, _ = read_csv(csv)
+        except InputError as exc:
+            raise InputError(f"{where}: trajectory.csv: {exc}") from None
         if not t[0] < th["t_release"] < t[-1]:
             raise InputError(
                 f"{csv}: release time {th['t_release']} s must lie inside the trajectory "
@@ -425,7 +458,10 @@ def _check_consistency(s: dict, where: str) -> None:
             raise InputError(f"{csv}: need at least {need} rows for derivatives, found {t.size}")
     st = s["stiffness"]
     if not st["k_min"] < st["k_max"]:
-        raise InputError(f"{where}: stiffness.k_min must be < stiffness.k_max [Nm/rad]")
+        raise InputError(
+            f"{where}: stiffness.k_min must be < stiffness.k_max [Nm/rad], got "
+            f"{st['k_min']:g} and {st['k_max']:g}"
+        )
     for name in ("k_min", "k_max"):
         x = (st[name] / (2 * r * r) - sp["k_offset"]) / sp["k_rate"]
         if not 0 < x <= sp["max_compression"] * (1 + 1e-9):

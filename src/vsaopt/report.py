@@ -20,6 +20,7 @@ import numpy as np
 
 from vsaopt import __version__
 from vsaopt.baseline import BaselineResult, convention_table, sensitivity_table
+from vsaopt.errors import InputError
 from vsaopt.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY
 from vsaopt.tables import to_csv, to_latex, to_markdown
 
@@ -173,6 +174,23 @@ def _write_tables(out: Path, stem: str, rows: list[dict], digits: int = 5) -> No
     (out / f"{stem}.md").write_text(to_markdown(rows, digits=digits))
     (out / f"{stem}.csv").write_text(to_csv(rows))
     (out / f"{stem}.tex").write_text(to_latex(rows, digits=digits))
+
+
+def check_out_dir(out_dir: Path, option: str = "--out") -> None:
+    """Refuse, before any work, an output directory that cannot be made or written: an
+    existing non-directory, or a nearest existing ancestor in which no directory can be
+    created (probed with a temporary directory, removed at once)."""
+    p = Path(out_dir)
+    if p.exists() and not p.is_dir():
+        raise InputError(f"{option} {p}: exists and is not a directory")
+    anc = p if p.exists() else next(a for a in p.absolute().parents if a.exists())
+    if not anc.is_dir():
+        raise InputError(f"{option} {p}: {anc} is not a directory")
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".vsaopt-probe-", dir=anc))
+    except OSError as exc:
+        reason = exc.strerror or exc.__class__.__name__
+        raise InputError(f"{option} {p}: cannot create a directory in {anc} ({reason})") from None
 
 
 def write_atomically(out_dir: Path, writer) -> None:

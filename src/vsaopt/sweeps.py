@@ -297,6 +297,7 @@ def run_sweep(
 ) -> list[dict]:
     """Solve every missing point; returns the tidy table (one dict per point, in order)."""
     out_dir = Path(out_dir)
+    client = _connect(scheduler) if scheduler else None  # before anything is written
     out_dir.mkdir(parents=True, exist_ok=True)
     store = out_dir / "points.jsonl"
     if not resume and store.exists():
@@ -320,8 +321,8 @@ def run_sweep(
             prog.step(pt.point_id, res["status"])
 
     lanes = _lanes(todo, n_lanes)
-    if scheduler:
-        _run_dask(scheduler, sweep.name, lanes, warm, record)
+    if client is not None:
+        _run_dask(client, sweep.name, lanes, warm, record)
     elif workers <= 1:
         for lane in lanes:
             prev = None
@@ -368,15 +369,23 @@ def _run_local(workers, name, lanes, warm, record) -> None:
                 raise
 
 
-def _run_dask(address, name, lanes, warm, record) -> None:
+def _connect(address: str):
+    """A Dask distributed Client for the scheduler at ``address``."""
     try:
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError:
         raise InputError("--scheduler needs dask distributed: pip install 'vsaopt[dask]'") from None
     try:
-        client = Client(address, timeout="10s")
+        return Client(address, timeout="10s")
     except (OSError, TimeoutError) as exc:
         raise InputError(f"--scheduler {address}: cannot connect ({exc})") from None
+
+
+def _run_dask(client, name, lanes, warm, record) -> None:
+    """Lanes on a Dask cluster (each point depends on its lane's previous one); closes the
+    client."""
+    from distributed import as_completed
+
     try:
         futures = {}
         for lane in lanes:
