@@ -155,6 +155,7 @@ _TABLES = (
             "re-evaluated [J]": "reevaluated_energy_J",
             "status": "status",
             "iterations": "iterations",
+            "intervals": "n_intervals",
         },
     ),
     (
@@ -168,6 +169,7 @@ _TABLES = (
             "free throw [J]": "free_energy_J",
             "saving [%]": "saving_vs_tracked_pct",
             "status": "status",
+            "intervals": "n_intervals",
         },
     ),
     (

@@ -206,7 +206,9 @@ def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_sta
     if out is not None:
 
         def writer(tmp: Path) -> None:
-            write_optimal_stiffness(results, tmp, profile=profile, meta=meta)
+            write_optimal_stiffness(
+                results, tmp, profile=profile, meta=meta, command=f"vsaopt solve {problem.name}"
+            )
             for rows_, name, title, notes in studies:
                 write_rows(rows_, tmp, name, title, notes)
 

@@ -3,7 +3,8 @@
 A sweep file's ``[sweep.report]`` table names the abscissa ``x`` (a swept key), the curves
 ``y`` (result columns) and optionally ``ratio = [num, den]`` for the relative excess
 num/den - 1 (the paper's "40 % more" conclusion). The finding is composed from the numbers
-only: ranges, linear slopes and whether the difference of the first two curves is constant.
+only: ranges, linear slopes, whether the difference of the first two curves is constant,
+how far each curve is from its independent evaluation, and the settings held fixed.
 """
 
 from __future__ import annotations
@@ -48,6 +49,45 @@ def _column(rows: list[dict], key: str) -> np.ndarray:
     return np.array([np.nan if v is None or isinstance(v, str) else float(v) for v in vals])
 
 
+_CHECKS = {  # a result column -> its independent evaluation in the same row
+    "baseline_energy_J": "baseline_closed_form_J",
+    "optimal_energy_J": "reevaluated_energy_J",
+}
+
+
+def _agreement(ok: list[dict], spec: dict, x: np.ndarray) -> list[str]:
+    """For each curve with an independent evaluation beside it (the closed form of the
+    baseline, the re-evaluation of an optimum), the largest relative difference."""
+    out = []
+    for key in spec["y"]:
+        stem, _, leaf = key.rpartition(".")
+        ref = f"{stem}.{_CHECKS[leaf]}" if leaf in _CHECKS else None
+        if ref is None or ref not in ok[0]:
+            continue
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = _column(ok, key) / _column(ok, ref) - 1.0
+        if not np.isfinite(rel).any():
+            continue
+        i = int(np.nanargmax(np.abs(rel)))
+        out.append(
+            f"- {key} against the independent {_CHECKS[leaf]}: within "
+            f"{100 * abs(rel[i]):.2g} % (largest at {spec['x']} = {x[i]:.4g})."
+        )
+    return out
+
+
+def _held_fixed(ok: list[dict], x_key: str) -> str:
+    """The settings columns (section.key) that are the same at every point."""
+    from vsaopt.problem import SCHEMA
+
+    def fmt(v):
+        return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+    keys = [k for k in ok[0] if k.split(".")[0] in SCHEMA and "." in k and k != x_key]
+    fixed = [k for k in keys if all(r.get(k) == ok[0][k] for r in ok)]
+    return ", ".join(f"{k} = {fmt(ok[0][k])}" for k in fixed)
+
+
 def finding(rows: list[dict], spec: dict) -> str:
     """A few sentences describing the curves, written from the numbers."""
     ok = [r for r in rows if r.get("status") == "ok"]
@@ -87,6 +127,16 @@ def finding(rows: list[dict], spec: dict) -> str:
                 if const
                 else "."
             )
+        )
+    lines += _agreement(ok, spec, x)
+    held = _held_fixed(ok, spec["x"])
+    if held:
+        lines.append(f"- Held fixed: {held}.")
+    if float(ok[0].get("stiffness.ramp_time") or 0.0) > 0:
+        lines.append(
+            f"- Table I's steps are {1e3 * float(ok[0]['stiffness.ramp_time']):.4g} ms linear "
+            "ramps here (stiffness.ramp_time), so its baseline is not the stepped Table I of "
+            "the other studies."
         )
     if spec.get("ratio"):
         num, den = (_column(ok, k) for k in spec["ratio"])

@@ -5,6 +5,7 @@ A sweep file is a problem file of ``kind = "sweep"`` with a ``[sweep]`` table:
     [sweep]
     problem = "paper-baseline"      # the base problem (name or path)
     fix_calibration = true          # calibrate the release speed once, on the base problem
+                                    # with the [sweep.set] overrides (grid included)
     warm_start = true               # warm-start each point from its finished neighbour
     [sweep.grid]                    # cartesian product of these lists
     "body.m_ball" = [0.0, 0.1, 0.2]

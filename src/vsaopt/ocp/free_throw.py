@@ -66,6 +66,7 @@ class FreeThrowResult:
             "status": self.status,
             "iterations": self.iterations,
             "solve_time_s": self.solve_time_s,
+            "n_intervals": self.free.n,
             "tracked_status": self.tracked.status,
             "theta_range_rad": [float(np.min(h["theta"])), float(np.max(h["theta"]))],
             "energy_balance": self.balance,
