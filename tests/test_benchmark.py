@@ -3,8 +3,8 @@
 tests/benchmarks/handwritten_ocp.py writes the optimal-stiffness ``positive`` OCP out
 flat, with the physics inlined; vsaopt.ocp builds it from the actuator modules. They are
 the same discrete problem, so their Ipopt optima must agree to the solver's tolerance
-(tol 1e-9 on the scaled problem: 1e-7 relative on the energy leaves room for a different
-path to the same local optimum).
+(the problem file's ocp.ipopt_tol on the scaled problem; 1e-7 relative on the energy leaves
+room for a different path to the same local optimum).
 """
 
 import json
@@ -16,6 +16,8 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent / "benchmarks"))
 
 import bench_ocp  # noqa: E402
+
+from vsaopt.problem import load_problem  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -59,8 +61,14 @@ def test_breakdown_adds_up(report):
     assert {r["tol"] for r in tol_rows} == set(bench_ocp.TOLS)
     for r in tol_rows:  # a looser tolerance stops no later and moves the optimum little
         ref = next(q for q in tol_rows if q["design"] == r["design"] and q["tol"] == 1e-9)
+        # the tolerance table's reference is the tightest tolerance
         assert r["iterations"] <= ref["iterations"] + 5
         assert r["objective_J"] == pytest.approx(ref["objective_J"], rel=1e-3)
     assert md.count("build+solve time ~ N^") == 4  # per transcription x design
+    # benchmarked with the problem file's Ipopt settings, as `vsaopt solve` runs it
+    assert (
+        data["meta"]["ipopt"]["tol"]
+        == load_problem("optimal-stiffness").settings["ocp"]["ipopt_tol"]
+    )
     for section in ("## Targets", "## Warm start", "## Where the time goes", "## Ipopt tolerance"):
         assert section in md

@@ -22,7 +22,7 @@ import json
 import platform
 import sys
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -31,27 +31,52 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from handwritten_ocp import build_and_solve  # noqa: E402
 
-from vsaopt.baseline import calibrate_release_speed  # noqa: E402
+from vsaopt.baseline import run_baseline  # noqa: E402
 from vsaopt.evaluate import Model  # noqa: E402
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve  # noqa: E402
-from vsaopt.ocp.solve import make_solver  # noqa: E402
-from vsaopt.params import BodyParams  # noqa: E402
-from vsaopt.stiffness import identify_stiffness  # noqa: E402
-from vsaopt.throw import ThrowParams, reconstruct_throw  # noqa: E402
+from vsaopt.ocp.solve import DEFAULT_IPOPT, make_solver  # noqa: E402
+from vsaopt.problem import load_problem, to_baseline_spec  # noqa: E402
+from vsaopt.runner import _stiffness_spec, ipopt_options  # noqa: E402
 
 
-def _spec(design: str, n: int, tr: str = "hermite-simpson") -> OcpSpec:
+@dataclass(frozen=True)
+class Setup:
+    """What `vsaopt solve optimal-stiffness` uses: its throw, Table I profile, model,
+    free-stiffness bounds and Ipopt options (problems/optimal-stiffness.toml)."""
+
+    traj: object
+    prof: object
+    model: Model
+    stiffness: StiffnessSpec
+    ipopt: dict
+    release_speed: float
+
+
+def _setup(problem: str = "optimal-stiffness") -> Setup:
+    prob = load_problem(problem)
+    base = run_baseline(to_baseline_spec(prob))
+    return Setup(
+        base.trajectory,
+        base.profile,
+        base.spec.model,
+        _stiffness_spec(prob.settings),
+        ipopt_options(prob.settings),
+        base.release_speed,
+    )
+
+
+def _spec(design: str, n: int, su: Setup, tr: str = "hermite-simpson") -> OcpSpec:
     """The benchmarked problem: positive work, stiffness free, drives eliminated."""
-    return OcpSpec(design, "positive", tr, n, stiffness=StiffnessSpec("free"), drives="eliminated")
+    return OcpSpec(design, "positive", tr, n, stiffness=su.stiffness, drives="eliminated")
 
 
-def _ours(design, traj, prof, n, tr, repeat):
+def _ours(design, su, n, tr, repeat):
     best = None
     for _ in range(repeat):
         t0 = time.perf_counter()
-        spec = _spec(design, n, tr)
-        built = build_problem(spec, traj, Model(), profile=prof)
-        res = solve(built)
+        spec = _spec(design, n, su, tr)
+        built = build_problem(spec, su.traj, su.model, profile=su.prof)
+        res = solve(built, ipopt_options=su.ipopt)
         total = time.perf_counter() - t0
         row = {
             "build_s": res.build_time_s,
@@ -68,10 +93,22 @@ def _ours(design, traj, prof, n, tr, repeat):
     return best
 
 
-def _hand(design, traj, prof, n, tr, repeat):
+def _hand(design, su, n, tr, repeat):
     best = None
     for _ in range(repeat):
-        f, b, s, it, st = build_and_solve(design, traj, prof, Model(), n, transcription=tr)
+        f, b, s, it, st = build_and_solve(
+            design,
+            su.traj,
+            su.prof,
+            su.model,
+            n,
+            transcription=tr,
+            k_min=su.stiffness.k_min,
+            k_max=su.stiffness.k_max,
+            rate_max=su.stiffness.rate_max,
+            rate_penalty=su.stiffness.rate_penalty,
+            tol=su.ipopt["tol"],
+        )
         row = {
             "build_s": b,
             "solve_s": s,
@@ -85,11 +122,11 @@ def _hand(design, traj, prof, n, tr, repeat):
     return best
 
 
-def _jit(design, traj, prof, n):
-    spec = _spec(design, n)
-    built = build_problem(spec, traj, Model(), profile=prof)
-    plain = solve(built)
-    jit = solve(built, jit=True, jit_flags=("-O1",))
+def _jit(design, su, n):
+    spec = _spec(design, n, su)
+    built = build_problem(spec, su.traj, su.model, profile=su.prof)
+    plain = solve(built, ipopt_options=su.ipopt)
+    jit = solve(built, ipopt_options=su.ipopt, jit=True, jit_flags=("-O1",))
     return {
         "design": design,
         "n": n,
@@ -102,14 +139,14 @@ def _jit(design, traj, prof, n):
     }
 
 
-def _breakdown(design, traj, prof, n, tr):
+def _breakdown(design, su, n, tr):
     """Where one build + solve spends its time: build_problem, nlpsol's setup (derivative
     functions), the NLP function evaluations (CasADi's timers) and Ipopt's own work
     (the KKT factorisations and solves), per iteration."""
     t0 = time.perf_counter()
-    built = build_problem(_spec(design, n, tr), traj, Model(), profile=prof)
+    built = build_problem(_spec(design, n, su, tr), su.traj, su.model, profile=su.prof)
     t1 = time.perf_counter()
-    solver = make_solver(built)
+    solver = make_solver(built, ipopt_options=su.ipopt)
     t2 = time.perf_counter()
     solver(x0=built.x0, lbx=built.lbx, ubx=built.ubx, lbg=built.lbg, ubg=built.ubg)
     t3 = time.perf_counter()
@@ -129,13 +166,13 @@ def _breakdown(design, traj, prof, n, tr):
     }
 
 
-def _tolerance(design, traj, prof, n, tols):
+def _tolerance(design, su, n, tols):
     """Iterations and objective against Ipopt's tol (Hermite-Simpson): how much of the
     solve is the final polishing."""
-    built = build_problem(_spec(design, n), traj, Model(), profile=prof)
+    built = build_problem(_spec(design, n, su), su.traj, su.model, profile=su.prof)
     rows = []
     for tol in tols:
-        res = solve(built, ipopt_options={"tol": tol})
+        res = solve(built, ipopt_options=su.ipopt | {"tol": tol})
         rows.append(
             {
                 "design": design,
@@ -150,18 +187,19 @@ def _tolerance(design, traj, prof, n, tols):
     return rows
 
 
-def _warm(design, traj, prof, n, change):
+def _warm(design, su, n, change):
     """Solve, change one setting (a sweep step), re-solve cold and warm."""
-    spec = _spec(design, n)
-    first = solve(build_problem(spec, traj, Model(), profile=prof))
+    spec = _spec(design, n, su)
+    first = solve(build_problem(spec, su.traj, su.model, profile=su.prof), ipopt_options=su.ipopt)
     if change == "m_ball 0.15 -> 0.16 kg":
-        new_spec, model = spec, Model(body=BodyParams(m_ball=0.16))
+        new_spec, model = spec, replace(su.model, body=replace(su.model.body, m_ball=0.16))
     elif change == "rate_max 5e4 -> 4.5e4 Nm/rad/s":
-        new_spec, model = replace(spec, stiffness=StiffnessSpec("free", rate_max=4.5e4)), Model()
+        new_spec, model = replace(spec, stiffness=replace(su.stiffness, rate_max=4.5e4)), su.model
     else:
-        new_spec, model = replace(spec, stiffness=StiffnessSpec("free", k_max=540.0)), Model()
-    built = build_problem(new_spec, traj, model, profile=prof)
-    cold, warm = solve(built), solve(built, warm_start=first)
+        new_spec, model = replace(spec, stiffness=replace(su.stiffness, k_max=540.0)), su.model
+    built = build_problem(new_spec, su.traj, model, profile=su.prof)
+    cold = solve(built, ipopt_options=su.ipopt)
+    warm = solve(built, ipopt_options=su.ipopt, warm_start=first)
     return {
         "design": design,
         "change": change,
@@ -184,17 +222,15 @@ def main(argv=None) -> int:
     ap.add_argument("--no-jit", action="store_true")
     ap.add_argument("--detail-n", type=int, default=400, help="N of the time breakdown")
     args = ap.parse_args(argv)
-    speed = calibrate_release_speed()
-    traj = reconstruct_throw(ThrowParams(release_speed=speed))
-    prof = identify_stiffness(traj).profile(traj.t_start, traj.t_end)
+    su = _setup()
     rows = []
     for tr in ("hermite-simpson", "trapezoidal"):
         for design in ("antagonistic", "serial"):
             for n in args.ns:
                 rep = args.repeat if n <= 400 else 1
                 ours, hand = (
-                    _ours(design, traj, prof, n, tr, rep),
-                    _hand(design, traj, prof, n, tr, rep),
+                    _ours(design, su, n, tr, rep),
+                    _hand(design, su, n, tr, rep),
                 )
                 rows.append(
                     {"transcription": tr, "design": design, "n": n, "ours": ours, "hand": hand}
@@ -212,26 +248,20 @@ def main(argv=None) -> int:
         "rate_max 5e4 -> 4.5e4 Nm/rad/s",
         "k_max 549 -> 540 Nm/rad",
     )
-    warm = [_warm(d, traj, prof, 200, c) for d in ("antagonistic", "serial") for c in changes]
+    warm = [_warm(d, su, 200, c) for d in ("antagonistic", "serial") for c in changes]
     for w in warm:
         print("warm start", w, flush=True)
-    jit = (
-        [] if args.no_jit else [_jit(d, traj, prof, args.jit_n) for d in ("serial", "antagonistic")]
-    )
+    jit = [] if args.no_jit else [_jit(d, su, args.jit_n) for d in ("serial", "antagonistic")]
     for j in jit:
         print("jit", j, flush=True)
     breakdown = [
-        _breakdown(d, traj, prof, args.detail_n, tr)
+        _breakdown(d, su, args.detail_n, tr)
         for tr in ("hermite-simpson", "trapezoidal")
         for d in ("antagonistic", "serial")
     ]
     for b in breakdown:
         print("breakdown", b, flush=True)
-    tols = [
-        r
-        for d in ("antagonistic", "serial")
-        for r in _tolerance(d, traj, prof, args.detail_n, TOLS)
-    ]
+    tols = [r for d in ("antagonistic", "serial") for r in _tolerance(d, su, args.detail_n, TOLS)]
     for r in tols:
         print("tolerance", r, flush=True)
     out = Path(args.out)
@@ -240,7 +270,9 @@ def main(argv=None) -> int:
         "machine": platform.platform(),
         "python": platform.python_version(),
         "processor": platform.processor(),
-        "release_speed_rad_s": speed,
+        "release_speed_rad_s": su.release_speed,
+        "problem": "optimal-stiffness",
+        "ipopt": su.ipopt,
         "repeat": args.repeat,
     }
     (out / "bench_ocp.json").write_text(
@@ -278,7 +310,10 @@ def _markdown(rows, warm, jit, breakdown, tols, meta) -> str:
         "# Optimal-stiffness OCP benchmark (`positive`, stiffness free, throw imposed)",
         "",
         f"Machine: {meta['machine']}, Python {meta['python']}; best of {meta['repeat']} "
-        "runs for N <= 400, one run above. Generated by tests/benchmarks/bench_ocp.py.",
+        "runs for N <= 400, one run above. Generated by tests/benchmarks/bench_ocp.py with the "
+        f"settings of problems/{meta['problem']}.toml (its throw, release speed "
+        f"{meta['release_speed_rad_s']:.6g} rad/s, stiffness bounds, Ipopt tol "
+        f"{meta['ipopt']['tol']:g}).",
         "",
         "| transcription | design | N | build [s] | solve [s] | build+solve [s] | "
         "iterations | objective [J] | hand build [s] | hand solve [s] | hand total [s] | "
@@ -380,10 +415,13 @@ def _markdown(rows, warm, jit, breakdown, tols, meta) -> str:
         ]
     lines += [
         "",
-        f"## Ipopt tolerance (Hermite-Simpson, N = {tols[0]['n'] if tols else '-'}; "
-        "the default is tol = 1e-9)",
+        f"## Ipopt tolerance (Hermite-Simpson, N = {tols[0]['n'] if tols else '-'})",
         "",
-        "| design | tol | iterations | solve [s] | objective [J] | difference from 1e-9 [J] |",
+        f"The problem files use tol = {meta['ipopt']['tol']:g} (`ocp.ipopt_tol`), the library "
+        f"default (vsaopt.ocp.solve.DEFAULT_IPOPT) is {DEFAULT_IPOPT['tol']:g}; differences "
+        f"are from the tightest, {TOLS[0]:g}.",
+        "",
+        "| design | tol | iterations | solve [s] | objective [J] | difference [J] |",
         "|---|---|---|---|---|---|",
     ]
     for r in tols:

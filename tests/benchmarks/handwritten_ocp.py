@@ -29,6 +29,7 @@ def build_and_solve(
     k_max=549.0,
     rate_max=5e4,
     rate_penalty=1.0,
+    tol=1e-9,
 ):
     """Build and solve; returns (objective J, build s, solve s, iterations, status)."""
     t0 = time.perf_counter()
@@ -156,7 +157,7 @@ def build_and_solve(
         "ipopt",
         {"x": xv, "f": obj / scale, "g": ca.vertcat(*g)},
         {
-            "ipopt": {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 1e-6},
+            "ipopt": {"print_level": 0, "sb": "yes", "tol": tol, "acceptable_tol": 1e-6},
             "print_time": False,
         },
     )
