@@ -1,7 +1,9 @@
 """The console script end to end, from a temporary directory."""
 
 import json
+import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -12,6 +14,7 @@ import pytest
 
 from vsaopt.throw import ThrowParams, reconstruct_throw
 
+ROOT = Path(__file__).resolve().parents[1]
 EXE = shutil.which("vsaopt", path=str(Path(sys.executable).parent)) or shutil.which("vsaopt")
 
 
@@ -65,6 +68,36 @@ def test_solve_writes_results_and_prints_json(baseline_run):
         assert (out / f).is_file(), f
     on_disk = json.loads((out / "baseline.json").read_text())
     assert on_disk["designs"]["serial"]["energy_J"] == doc["designs"]["serial"]["energy_J"]
+
+
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def _same_text(a: str, b: str, rel: float) -> bool:
+    """Equal text, numbers equal to ``rel`` (another machine's last digits may differ)."""
+    if _NUMBER.split(a) != _NUMBER.split(b):
+        return False
+    na, nb = _NUMBER.findall(a), _NUMBER.findall(b)
+    return len(na) == len(nb) and all(
+        math.isclose(float(x), float(y), rel_tol=rel, abs_tol=1e-9)
+        for x, y in zip(na, nb, strict=True)
+    )
+
+
+def test_main_job_reproduces_the_committed_results(baseline_run):
+    """README's main job writes what results/paper-baseline/ holds: a newcomer's run leaves
+    the checkout unchanged (numbers to 1e-6 relative, the rest exactly; figures excluded,
+    their pixels depend on the matplotlib version)."""
+    cwd, proc = baseline_run
+    assert proc.returncode == 0, proc.stderr
+    committed = ROOT / "results" / "paper-baseline"
+    written = cwd / "results" / "paper-baseline"
+    names = sorted(
+        p.name for p in committed.iterdir() if p.suffix in (".json", ".csv", ".md", ".tex")
+    )
+    assert len(names) >= 10
+    for name in names:
+        assert _same_text((written / name).read_text(), (committed / name).read_text(), 1e-6), name
 
 
 def test_user_trajectory_replaces_the_throw(tmp_path):

@@ -48,7 +48,6 @@ def confirm_by_ocp(result, settings: dict) -> dict:
             "ocp_energy_J": res.energy_J,
             "ocp_status": res.status,
             "ocp_iterations": res.iterations,
-            "ocp_solve_time_s": res.solve_time_s,
             "ocp_transcription": ocp["transcription"],
             "ocp_intervals": ocp["intervals"],
             "ocp_rel_diff_to_closed_form": (res.energy_J - closed) / max(abs(closed), 1e-12),
