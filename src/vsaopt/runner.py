@@ -206,7 +206,12 @@ def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_sta
 
         def writer(tmp: Path) -> None:
             write_optimal_stiffness(
-                results, tmp, profile=profile, meta=meta, command=f"vsaopt solve {problem.name}"
+                results,
+                tmp,
+                profile=profile,
+                meta=meta,
+                command=f"vsaopt solve {problem.name}",
+                max_compression=base.spec.model.law.max_compression,
             )
             for rows_, name, title, notes in studies:
                 write_rows(rows_, tmp, name, title, notes)
