@@ -72,6 +72,15 @@ problem = "paper-baseline"
             '[sweep]\nproblem = "paper-baseline"\n[sweep.grid]\n"body.m_bal" = [0.1]\n',
             "did you mean",
         ),
+        (  # the error names the sweep's point, not a command-line --set
+            '[sweep]\nproblem = "paper-baseline"\n[sweep.grid]\n"body.m_bal" = [0.1]\n',
+            r"point \{'body.m_bal': 0.1\}: sweep point: unknown key body.m_bal",
+        ),
+        (
+            '[sweep]\nproblem = "paper-baseline"\n[sweep.set]\n"throw.t_peak" = 0.3\n'
+            '[sweep.grid]\n"body.m_ball" = [0.1]\n',
+            r"with sweep.set throw.t_peak: throw times must satisfy",
+        ),
         ('[sweep]\nproblem = "paper-baseline"\n[sweep.grid]\n"body.m_ball" = [-1.0]\n', "m_ball"),
         (
             '[sweep]\nproblem = "paper-baseline"\n[sweep.zip]\n"body.m_ball" = [0.1]\n'

@@ -395,8 +395,11 @@ def _load_raw(path: Path, seen: tuple[Path, ...]) -> dict:
     return _merge(base, raw)
 
 
-def load_problem(name_or_path: str, overrides: dict | None = None) -> Problem:
-    """Load, merge (extends, overrides) and validate a problem."""
+def load_problem(
+    name_or_path: str, overrides: dict | None = None, *, source: str = "--set"
+) -> Problem:
+    """Load, merge (extends, overrides) and validate a problem; ``source`` names where
+    the overrides come from in error messages (``--set``, a sweep's point)."""
     path = resolve_path(name_or_path)
     settings = _load_raw(path, ())
     where = str(path)
@@ -404,12 +407,12 @@ def load_problem(name_or_path: str, overrides: dict | None = None) -> Problem:
         for fixed in ("kind", "extends"):
             if fixed in overrides:
                 raise InputError(
-                    f"--set {fixed}: cannot be overridden; it is part of the problem file "
+                    f"{source} {fixed}: cannot be overridden; it is part of the problem file "
                     "(write a problem file that extends this one instead)"
                 )
-        _validate(overrides, "--set")
+        _validate(overrides, source)
         settings = _merge(settings, overrides)
-        where = f"{path} with --set {', '.join(_flat_keys(overrides))}"
+        where = f"{path} with {source} {', '.join(_flat_keys(overrides))}"
     settings["name"] = settings.get("name") or path.stem
     _check_consistency(settings, where)
     return Problem(settings["name"], path, settings)

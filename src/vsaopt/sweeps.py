@@ -141,7 +141,7 @@ def load_sweep(name_or_path: str) -> Sweep:
         raise InputError(f"{where}: sweep.warm_start must be true or false")
     if lanes is not None and not (isinstance(lanes, int) and lanes >= 1):
         raise InputError(f"{where}: sweep.lanes must be an integer >= 1")
-    base_problem = load_problem(base_ref, fixed)
+    base_problem = load_problem(base_ref, fixed, source="sweep.set")
     if sw.get("fix_calibration", False):
         fixed = _merge(fixed, _calibrated_speed(base_problem))
     combos = [dict(zip(grid, c, strict=True)) for c in itertools.product(*grid.values())]
@@ -151,7 +151,7 @@ def load_sweep(name_or_path: str) -> Sweep:
         dotted = g | z
         ov = _merge(fixed, _nested(dotted))
         try:
-            prob = load_problem(base_ref, ov)
+            prob = load_problem(base_ref, ov, source="sweep point")
         except InputError as exc:
             raise InputError(f"{where}: point {dotted}: {exc}") from None
         points.append(SweepPoint(i, point_id(ov), ov, prob.settings))
