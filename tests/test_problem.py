@@ -87,6 +87,11 @@ def test_csv_path_is_relative_to_the_problem_file(tmp_path):
         ('[trajectory]\ncsv = "missing.csv"\n', "trajectory file not found"),
         ('[trajectory]\ncsv = "missing.csv"\n', ".toml: trajectory.csv: "),
         ("[losses]\ninertia_linear = 1.0\n", "needs stiffness.ramp_time > 0"),
+        (
+            '[ocp]\nobjectives = ["positive", "positive"]\n',
+            "ocp.objectives must be a list of distinct",
+        ),
+        ("[ocp]\nobjectives = [{a = 1}]\n", "ocp.objectives must be a list of distinct"),
         ("[losses]\ninertia_rotary = -1.0\n", "losses.inertia_rotary must be a number >= 0"),
         (
             "[losses]\ninertia_linear = 1.0\n[stiffness]\nramp_time = 0.005\n"

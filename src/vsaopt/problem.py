@@ -76,7 +76,13 @@ def _speed(v: Any) -> bool:
 
 
 def _list_of(names: tuple[str, ...]):
-    return lambda v: isinstance(v, list) and len(v) > 0 and all(x in names for x in v)
+    """A non-empty list of distinct names from ``names``."""
+    return lambda v: (
+        isinstance(v, list)
+        and len(v) > 0
+        and all(isinstance(x, str) and x in names for x in v)
+        and len(set(v)) == len(v)
+    )
 
 
 POS = "a number > 0"
@@ -238,19 +244,19 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
         ),
         "intervals": Field("an integer >= 10", _int(10), 400, "mesh intervals"),
         "designs": Field(
-            "a list of antagonistic, serial",
+            "a list of distinct antagonistic, serial",
             _list_of(DESIGN_NAMES),
             ["antagonistic", "serial"],
             "designs solved",
         ),
         "objectives": Field(
-            f"a list of {', '.join(OBJECTIVES_ALL)}",
+            f"a list of distinct {', '.join(OBJECTIVES_ALL)}",
             _list_of(OBJECTIVES_ALL),
             ["net", "positive", "absolute"],
             "energy conventions optimised",
         ),
         "serial_drives": Field(
-            "a list of output, input",
+            "a list of distinct output, input",
             _list_of(("output", "input")),
             ["output"],
             "serial drive power forms solved (optimal-stiffness problems)",
