@@ -176,6 +176,22 @@ def test_unwritable_out_is_refused_before_any_work(tmp_path, command):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
 
 
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["show", "sweep-ball-mass", "--set", "body.m_ball=1"], "is a sweep file"),
+        (["publish", "--root", "."], "no problems/ directory"),
+    ],
+)
+def test_misused_commands_are_refused(tmp_path, args, needle):
+    proc = run(*args, cwd=tmp_path)
+    assert proc.returncode == 2
+    assert needle in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert proc.stdout == ""
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_list_resolves_the_kind_of_extended_problems(tmp_path):
     proc = run("list", cwd=tmp_path)
     assert proc.returncode == 0

@@ -123,6 +123,12 @@ def _cmd_show(args) -> int:
     if kind == "sweep":
         from vsaopt.sweeps import load_sweep
 
+        if args.set:
+            raise InputError(
+                f"--set: {path} is a sweep file; its settings are its [sweep.set] table "
+                "(--set applies to problems)"
+            )
+
         sw = load_sweep(str(path))
         doc = {
             "name": sw.name,
@@ -230,8 +236,15 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_table(args)
         if args.command == "publish":
             from vsaopt.publish import publish
+            from vsaopt.report import check_out_dir
 
-            for d in publish(Path(args.root)):
+            root = Path(args.root)
+            if not (root / "problems").is_dir():
+                raise InputError(
+                    f"--root {root}: no problems/ directory there (give the repository root)"
+                )
+            check_out_dir(root / "results", "--root")
+            for d in publish(root):
                 print(f"wrote results/{d}/")
             return 0
     except InputError as exc:
