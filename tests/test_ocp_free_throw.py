@@ -38,3 +38,64 @@ def test_write_free_throw(free, tmp_path):
     write_free_throw(free, tmp_path)
     assert (tmp_path / "free_throw.png").stat().st_size > 0
     assert (tmp_path / "results.json").exists()
+
+
+def test_collocated_motion_interpolates_the_collocation(free, throw):
+    """The re-evaluation's Trajectory passes through every collocation point (nodes and
+    midpoints, each side of the release) and its theta_d is the integral of its theta_dd
+    (Simpson on the fine grid, to 1e-6 of the speed range)."""
+    from vsaopt.ocp.free_throw import collocated_motion
+
+    for r in free:
+        h = r.free.histories
+        traj = collocated_motion(r.free, throw.release_time)
+        t = h["t"]
+        right = np.r_[False, np.diff(t) == 0]  # the second copy of a duplicated node
+        for side, sel in (("left", ~right), ("right", right)):
+            th, om, al = traj.sample(t[sel], side)
+            assert th == pytest.approx(h["theta"][sel], abs=1e-12)
+            assert om == pytest.approx(h["theta_d"][sel], abs=1e-9)
+            assert al == pytest.approx(h["theta_dd"][sel], rel=1e-9, abs=1e-6)
+        tt = np.linspace(throw.release_time, traj.t_end, 20001)
+        _th, om, al = traj.sample(tt, "right")
+        integral = np.concatenate([[0.0], np.cumsum(0.5 * (al[1:] + al[:-1]) * np.diff(tt))])
+        span = np.ptp(h["theta_d"])
+        assert om - om[0] == pytest.approx(integral, abs=1e-6 * span)
+
+
+def test_free_throw_reevaluated_independently(free, throw, profile):
+    """The closed form on the collocated motion and k(t), 8x finer. The free throw does
+    NOT meet the 1 % of the tracked optima: its OCP undercounts max(P, 0) where the power
+    changes sign inside an interval, so the re-evaluation is higher, by less than 10 % at
+    n = 60; for the serial design the gap at least halves from n = 60 to 120 (about first
+    order: results/free-throw/mesh.md has the published meshes)."""
+    from vsaopt.ocp.free_throw import solve_free
+
+    for r in free:
+        assert r.reevaluated_energy_J is not None
+        assert 0 < r.reevaluation_rel_diff < 0.10, (r.design, r.reevaluation_rel_diff)
+    coarse = next(r for r in free if r.design == "serial")
+    fine, reeval = solve_free("serial", "positive", throw, profile, Model(), n=120)
+    assert fine.success
+    assert reeval / fine.energy_J - 1 < 0.5 * coarse.reevaluation_rel_diff
+
+
+def test_serial_free_throw_pays_the_kinetic_energy_at_release(free):
+    """Positive work from rest is at least the link's kinetic energy at release,
+    1/2 J_before w_r^2 (hand bound); the serial free throw attains it (1e-4 relative)."""
+    r = next(r for r in free if r.design == "serial")
+    assert r.free_energy_J >= r.kinetic_bound_J * (1 - 1e-6)
+    assert r.free_energy_J == pytest.approx(r.kinetic_bound_J, rel=1e-4)
+    assert r.reevaluated_energy_J > r.kinetic_bound_J
+
+
+def test_write_free_throw_with_mesh_study(free, tmp_path, throw, profile):
+    from vsaopt.ocp.free_throw import mesh_study
+
+    mesh = mesh_study(throw, profile, Model(), designs=("serial",), ns=(30, 60))
+    write_free_throw(free, tmp_path, mesh=mesh)
+    text = (tmp_path / "README.md").read_text()
+    assert "## Mesh study" in text
+    assert "serial, mesh study" in text
+    assert "NOT within the 1 %" in text  # the gap is reported, not hidden
+    assert len((tmp_path / "mesh.csv").read_text().splitlines()) == 1 + 2

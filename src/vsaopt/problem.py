@@ -265,7 +265,8 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
             "true or false",
             lambda v: isinstance(v, bool),
             False,
-            "also publish the baseline-OCP agreement and mesh-convergence tables",
+            "also publish the baseline-OCP agreement and mesh-convergence tables (free "
+            "throw: its optimum on half and twice the mesh)",
         ),
         "ipopt_max_iter": Field("an integer >= 0", _int(0), 3000, "Ipopt max_iter"),
         "ipopt_tol": Field("a number > 0", _num(0.0), 1e-8, "Ipopt tol"),

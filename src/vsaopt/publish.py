@@ -161,13 +161,14 @@ _TABLES = (
     (
         "free-throw/results.json",
         "Free throw, motion and stiffness optimised together "
-        "([results/free-throw/](results/free-throw/)):",
+        "([results/free-throw/](results/free-throw/README.md)):",
         {
             "design": "design",
             "objective": "objective",
             "tracked optimum [J]": "tracked_energy_J",
             "free throw [J]": "free_energy_J",
             "saving [%]": "saving_vs_tracked_pct",
+            "re-evaluated [J]": "reevaluated_energy_J",
             "status": "status",
             "intervals": "n_intervals",
         },

@@ -272,9 +272,27 @@ def solve_free(problem: Problem, out: Path | None, *, figures: bool):
         "transcription": ocp["transcription"],
         "motion_bounds": dataclasses.asdict(mo),
     }
+    mesh = None
+    if ocp["studies"]:  # the free throw on half and twice the mesh too
+        from vsaopt.ocp.free_throw import mesh_study
+
+        n = ocp["intervals"]
+        mesh = []
+        for objective in ocp["objectives"]:
+            mesh += mesh_study(
+                base.trajectory,
+                base.profile,
+                base.spec.model,
+                designs=tuple(ocp["designs"]),
+                objective=objective,
+                ns=(n // 2, n, 2 * n),
+                transcription=ocp["transcription"],
+                stiffness=_stiffness_spec(s),
+                ipopt_options=ipopt_options(s),
+            )
     if out is not None:
-        write_atomically(out, lambda tmp: write_free_throw(results, tmp, meta=meta))
-    doc = meta | {"results": doc_rows}
+        write_atomically(out, lambda tmp: write_free_throw(results, tmp, meta=meta, mesh=mesh))
+    doc = meta | {"results": doc_rows} | ({"mesh": mesh} if mesh else {})
     return doc, f"problem: {problem.name}\n\n" + to_markdown(doc_rows), None
 
 

@@ -13,9 +13,10 @@ stiffness a state with rate control as in vsaopt.ocp.optimal. Boundary condition
   |a| <= 2 x the human's peak |theta_dd| (motion_spec(accel_factor=2)).
 
 The energy is compared with the tracked-trajectory optimum (motion imposed, stiffness
-free) under the same objective. No independent closed-form re-evaluation is made here:
-vsaopt.evaluate needs a Trajectory with exact derivatives, which the collocated motion
-provides only at its points.
+free) under the same objective. Each free optimum is re-evaluated independently: its
+motion becomes a Trajectory through the collocation's own interpolants
+(``collocated_motion``) and its k(t) the cubic Hermite profile of vsaopt.ocp.optimal, and
+the closed form (vsaopt.evaluate) computes the energy on a grid 8x finer than the mesh.
 """
 
 from __future__ import annotations
@@ -29,7 +30,13 @@ import numpy as np
 
 from vsaopt.evaluate import Model
 from vsaopt.ocp.builders import FreeMotionSpec, OcpSpec, StiffnessSpec, build_problem
-from vsaopt.ocp.optimal import OptimalResult, _json_default, run_one
+from vsaopt.ocp.optimal import (
+    OptimalResult,
+    _json_default,
+    closed_form_energy,
+    hermite_profile,
+    run_one,
+)
 from vsaopt.ocp.solve import OcpResult, solve
 from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory
@@ -52,6 +59,21 @@ class FreeThrowResult:
     free: OcpResult = field(repr=False)
     tracked: OptimalResult = field(repr=False)
     human: dict = field(repr=False, default_factory=dict)
+    reevaluated_energy_J: float | None = None
+    accel_max: float = float("inf")
+    kinetic_bound_J: float = 0.0  # 1/2 J_before w_release^2: the link's energy at release
+
+    @property
+    def reevaluation_rel_diff(self) -> float | None:
+        if self.reevaluated_energy_J is None:
+            return None
+        return self.reevaluated_energy_J / self.free_energy_J - 1.0
+
+    @property
+    def accel_bound_fraction(self) -> float:
+        """Share of the collocation points where |theta_dd| is at its bound (within 1 %)."""
+        a = np.abs(self.free.histories["theta_dd"])
+        return float(np.mean(a >= 0.99 * self.accel_max))
 
     def row(self) -> dict:
         h = self.free.histories
@@ -67,6 +89,10 @@ class FreeThrowResult:
             "iterations": self.iterations,
             "solve_time_s": self.solve_time_s,
             "n_intervals": self.free.n,
+            "reevaluated_energy_J": self.reevaluated_energy_J,
+            "reevaluation_rel_diff": self.reevaluation_rel_diff,
+            "accel_bound_fraction": self.accel_bound_fraction,
+            "kinetic_bound_J": self.kinetic_bound_J,
             "tracked_status": self.tracked.status,
             "theta_range_rad": [float(np.min(h["theta"])), float(np.max(h["theta"]))],
             "energy_balance": self.balance,
@@ -82,6 +108,136 @@ def motion_spec(traj: Trajectory, *, accel_factor: float = 2.0) -> FreeMotionSpe
     th0 = traj.sample(np.array([traj.t_start]))[0][0]
     om_r = traj.sample(np.array([traj.release_time]), "left")[1][0]
     return FreeMotionSpec(float(th0), float(om_r), float(th.min()), float(th.max()), accel_max)
+
+
+def _hermite(s, h, y0, d0, y1, d1):
+    """Cubic Hermite on [0, 1] (s), interval length h, values y and slopes d."""
+    s2, s3 = s * s, s * s * s
+    return (
+        (2 * s3 - 3 * s2 + 1) * y0
+        + (s3 - 2 * s2 + s) * h * d0
+        + (-2 * s3 + 3 * s2) * y1
+        + (s3 - s2) * h * d1
+    )
+
+
+def collocated_motion(res: OcpResult, release_time: float) -> Trajectory:
+    """The Hermite-Simpson free motion as a Trajectory, interval by interval: theta the
+    cubic Hermite with slopes theta_d, theta_d the cubic Hermite with slopes a, and
+    theta_dd = a the quadratic through node, midpoint and node (the derivative of
+    theta_d's cubic, by the collocation defect). Segments meet at duplicated nodes (the
+    release): ``side`` picks the left or right one there."""
+    if res.transcription != "hermite-simpson":
+        raise ValueError("collocated_motion needs a hermite-simpson result")
+    h = res.histories
+    t = h["t"]
+    cuts = np.nonzero(np.diff(t) == 0)[0] + 1
+    segs = [
+        tuple(np.split(h[k], cuts)[i] for k in ("t", "theta", "theta_d", "theta_dd"))
+        for i in range(cuts.size + 1)
+    ]
+    starts = np.array([sg[0][0] for sg in segs])
+    ends = np.array([sg[0][-1] for sg in segs])
+
+    def sampler(tq: np.ndarray, side: str):
+        if side == "left":
+            which = np.clip(np.searchsorted(ends, tq, side="left"), 0, len(segs) - 1)
+        else:
+            which = np.clip(np.searchsorted(starts, tq, side="right") - 1, 0, len(segs) - 1)
+        out = [np.empty_like(tq) for _ in range(3)]
+        for i, (ts, th, om, al) in enumerate(segs):
+            sel = which == i
+            nodes = ts[0::2]
+            j = np.clip(np.searchsorted(nodes, tq[sel], side="right") - 1, 0, nodes.size - 2)
+            hj = nodes[j + 1] - nodes[j]
+            s = (tq[sel] - nodes[j]) / hj
+            th0, th1 = th[2 * j], th[2 * j + 2]
+            om0, om1 = om[2 * j], om[2 * j + 2]
+            a0, am, a1 = al[2 * j], al[2 * j + 1], al[2 * j + 2]
+            out[0][sel] = _hermite(s, hj, th0, om0, th1, om1)
+            out[1][sel] = _hermite(s, hj, om0, a0, om1, a1)
+            out[2][sel] = (
+                2 * (s - 0.5) * (s - 1) * a0 - 4 * s * (s - 1) * am + 2 * s * (s - 0.5) * a1
+            )
+        return tuple(out)
+
+    return Trajectory(
+        float(starts[0]), float(ends[-1]), release_time, sampler, source="free throw (collocated)"
+    )
+
+
+def solve_free(
+    design: str,
+    objective: str,
+    traj: Trajectory,
+    profile: StiffnessProfile,
+    model: Model,
+    *,
+    n: int,
+    transcription: str = "hermite-simpson",
+    stiffness: StiffnessSpec | None = None,
+    ipopt_options: dict | None = None,
+) -> tuple[OcpResult, float | None]:
+    """The free-throw OCP of one design and its independent re-evaluation [J] (the closed
+    form on the collocated motion and k(t), 8x finer; None if the solve failed or the
+    transcription is trapezoidal, whose motion has no acceleration inside intervals)."""
+    st = stiffness or StiffnessSpec(mode="free")
+    mo = motion_spec(traj)
+    spec = OcpSpec(
+        design, objective, transcription, n, stiffness=st, motion=mo, drives="eliminated"
+    )
+    built = build_problem(spec, traj, model, profile=profile)
+    opts = {"max_iter": 3000} | dict(ipopt_options or {})
+    free = solve(built, ipopt_options=opts, warm_start=None)
+    if not free.success or transcription != "hermite-simpson":
+        return free, None
+    motion = collocated_motion(free, traj.release_time)
+    reeval = closed_form_energy(
+        design, motion, hermite_profile(free), model, objective, None, n=8 * free.n + 1
+    )
+    return free, reeval
+
+
+def mesh_study(
+    traj: Trajectory,
+    profile: StiffnessProfile,
+    model: Model,
+    *,
+    designs=("antagonistic", "serial"),
+    objective: str = "positive",
+    ns=(100, 200, 400),
+    transcription: str = "hermite-simpson",
+    stiffness: StiffnessSpec | None = None,
+    ipopt_options: dict | None = None,
+) -> list[dict]:
+    """The free-throw optimum and its re-evaluation on several meshes (rows)."""
+    rows = []
+    for d in designs:
+        for n in ns:
+            free, reeval = solve_free(
+                d,
+                objective,
+                traj,
+                profile,
+                model,
+                n=n,
+                transcription=transcription,
+                stiffness=stiffness,
+                ipopt_options=ipopt_options,
+            )
+            rows.append(
+                {
+                    "design": d,
+                    "objective": objective,
+                    "n_intervals": free.n,
+                    "status": free.status,
+                    "iterations": free.iterations,
+                    "free_energy_J": free.energy_J,
+                    "reevaluated_energy_J": reeval,
+                    "reevaluation_rel_diff": None if reeval is None else reeval / free.energy_J - 1,
+                }
+            )
+    return rows
 
 
 def run_free_throw(
@@ -114,10 +270,17 @@ def run_free_throw(
             stiffness=st,
             ipopt_options=ipopt_options,
         )
-        spec = OcpSpec(d, objective, transcription, n, stiffness=st, motion=mo, drives="eliminated")
-        built = build_problem(spec, traj, model, profile=profile)
-        opts = {"max_iter": 3000} | dict(ipopt_options or {})
-        free = solve(built, ipopt_options=opts, warm_start=None)
+        free, reeval = solve_free(
+            d,
+            objective,
+            traj,
+            profile,
+            model,
+            n=n,
+            transcription=transcription,
+            stiffness=st,
+            ipopt_options=ipopt_options,
+        )
         save = 100.0 * (tracked.optimal_energy_J - free.energy_J) / abs(tracked.optimal_energy_J)
         out.append(
             FreeThrowResult(
@@ -134,45 +297,157 @@ def run_free_throw(
                 free,
                 tracked,
                 {"t": tt, "theta": th, "theta_d": om, "release_time": traj.release_time},
+                reeval,
+                mo.accel_max,
+                0.5 * model.body.j_before * mo.release_speed**2,
             )
         )
     return out
 
 
-def write_free_throw(
-    results: list[FreeThrowResult], out_dir: str | Path, *, meta: dict | None = None
-) -> None:
-    """table.md, table.csv, results.json and free_throw.png under out_dir."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    rows = [r.row() for r in results]
-    cols = [
-        "design",
-        "objective",
-        "baseline_energy_J",
-        "tracked_energy_J",
-        "free_energy_J",
-        "saving_vs_tracked_pct",
-        "status",
-        "iterations",
-        "solve_time_s",
-    ]
-    with (out / "table.csv").open("w", newline="") as fh:
+FREE_COLUMNS = [
+    "design",
+    "objective",
+    "baseline_energy_J",
+    "tracked_energy_J",
+    "free_energy_J",
+    "saving_vs_tracked_pct",
+    "reevaluated_energy_J",
+    "reevaluation_rel_diff",
+    "accel_bound_fraction",
+    "status",
+    "iterations",
+    "n_intervals",
+    "solve_time_s",
+]
+MESH_COLUMNS = [
+    "design",
+    "objective",
+    "n_intervals",
+    "free_energy_J",
+    "reevaluated_energy_J",
+    "reevaluation_rel_diff",
+    "status",
+    "iterations",
+]
+
+
+def _cell(col: str, v) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}" if ("rel_diff" in col or "fraction" in col) else f"{v:.3f}"
+    return str(v)
+
+
+def _write_rows(rows: list[dict], cols: list[str], out: Path, stem: str) -> None:
+    with (out / f"{stem}.csv").open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
         for r in rows:
             w.writerow([r[c] for c in cols])
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for r in rows:
-        lines.append(
-            "| "
-            + " | ".join(f"{r[c]:.3f}" if isinstance(r[c], float) else str(r[c]) for c in cols)
-            + " |"
+        cells = [_cell(c, r[c]) for c in cols]
+        lines.append("| " + " | ".join(cells) + " |")
+    (out / f"{stem}.md").write_text("\n".join(lines) + "\n")
+
+
+def _free_notes(results: list[FreeThrowResult], mesh: list[dict] | None) -> list[str]:
+    """Findings written from the numbers."""
+    notes = []
+    for r in results:
+        rel = r.reevaluation_rel_diff
+        check = (
+            f"re-evaluated {r.reevaluated_energy_J:.2f} J ({100 * rel:+.2f} %)"
+            if rel is not None
+            else "not re-evaluated"
         )
-    (out / "table.md").write_text("\n".join(lines) + "\n")
+        notes.append(
+            f"{r.design} / {r.objective}: tracked optimum {r.tracked_energy_J:.2f} J -> free "
+            f"throw {r.free_energy_J:.2f} J ({r.saving_vs_tracked_pct:.1f} % less); {check}; "
+            f"|theta_dd| at its bound (2x the human peak) at {100 * r.accel_bound_fraction:.1f} "
+            "% of the points."
+        )
+        if r.design == "serial" and r.objective == "positive":
+            notes.append(
+                f"serial: every throw from rest must give the link its kinetic energy at "
+                f"release, 1/2 J_before w_r^2 = {r.kinetic_bound_J:.4f} J, which positive work "
+                f"cannot recover; the free throw's OCP energy is "
+                f"{r.free_energy_J - r.kinetic_bound_J:+.2e} J from that bound."
+            )
+    rels = [r.reevaluation_rel_diff for r in results if r.reevaluation_rel_diff is not None]
+    rels += [
+        m["reevaluation_rel_diff"] for m in mesh or [] if m["reevaluation_rel_diff"] is not None
+    ]
+    if rels:
+        worst = max(rels, key=abs)
+        notes.append(
+            f"The independent re-evaluation (closed form on the collocated motion, 8x finer) "
+            f"differs by up to {100 * worst:+.2f} % "
+            f"({'within' if abs(worst) <= 0.01 else 'NOT within'} the 1 % that every "
+            "tracked optimum meets). The objective counts max(P, 0) at node, midpoint and "
+            "node of each interval; where a drive's power changes sign inside an interval "
+            "this undercounts, and with the motion free too the optimiser can place such "
+            "sign changes (velocity reversals of the link or of a drive) where they pay. The "
+            "free-throw energies are therefore the discrete problem's, optimistic by about "
+            "that gap."
+        )
+    for d in sorted({m["design"] for m in mesh or []}):
+        rows = [m for m in mesh if m["design"] == d]
+        parts = ", ".join(
+            f"n = {m['n_intervals']}: {m['free_energy_J']:.2f} J"
+            + (
+                f" (re-evaluated {100 * m['reevaluation_rel_diff']:+.2f} %)"
+                if m["reevaluation_rel_diff"] is not None
+                else ""
+            )
+            for m in rows
+        )
+        e = [m["free_energy_J"] for m in rows]
+        spread = (max(e) - min(e)) / min(e)
+        kind = (
+            "different local optima on different meshes (the problem is nonconvex)"
+            if spread > 0.05
+            else "mesh-independent to within the gaps"
+        )
+        notes.append(f"{d}, mesh study (mesh.md): {parts}; {kind}.")
+    return notes
+
+
+def write_free_throw(
+    results: list[FreeThrowResult],
+    out_dir: str | Path,
+    *,
+    meta: dict | None = None,
+    mesh: list[dict] | None = None,
+) -> None:
+    """table.md/.csv, mesh.md/.csv (with a mesh study), results.json, README.md (findings)
+    and free_throw.png under out_dir."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = [r.row() for r in results]
+    _write_rows(rows, FREE_COLUMNS, out, "table")
+    if mesh:
+        _write_rows(mesh, MESH_COLUMNS, out, "mesh")
     figs = _plot(results, out) if results else []
-    doc = {"results": rows, "figures": figs, "meta": meta or {}}
+    notes = _free_notes(results, mesh)
+    doc = {"results": rows, "mesh": mesh or [], "figures": figs, "meta": meta or {}, "notes": notes}
     (out / "results.json").write_text(json.dumps(doc, indent=2, default=_json_default) + "\n")
+    body = [
+        "# Free throw: motion and stiffness optimised together",
+        "",
+        "Generated by `vsaopt solve free-throw`; numbers in table.md / table.csv / "
+        "results.json"
+        + (", the mesh study in mesh.md / mesh.csv" if mesh else "")
+        + ", figure free_throw.png (motion against the human one, stiffness).",
+        "",
+        "## Table",
+        "",
+        (out / "table.md").read_text(),
+    ]
+    if mesh:
+        body += ["## Mesh study", "", (out / "mesh.md").read_text()]
+    body += ["## Findings", ""] + [f"- {n}" for n in notes]
+    (out / "README.md").write_text("\n".join(body) + "\n")
 
 
 def _plot(results: list[FreeThrowResult], out: Path) -> list[str]:
