@@ -303,7 +303,12 @@ PUBLISHED = (
         True,
     ),
     ("optimal-stiffness-losses", "optimal stiffness with motor losses, electrical objective", True),
-    ("free-throw", "motion and stiffness optimised together vs the tracked optimum", True),
+    (
+        "free-throw",
+        "motion and stiffness optimised together vs the tracked optimum, re-evaluated "
+        "independently, on three meshes",
+        True,
+    ),
 )
 
 
