@@ -148,6 +148,10 @@ def test_user_trajectory_replaces_the_throw(tmp_path):
             "with --set stiffness.k_min: stiffness.k_min must be < stiffness.k_max [Nm/rad], "
             "got 600 and 549",
         ),
+        (
+            ["solve", "optimal-stiffness", "--set", "stiffness.k_min=200"],
+            'stiffness.start = "baseline": the baseline starts at 124 Nm/rad',
+        ),
         (["solve"], "error"),
     ],
 )

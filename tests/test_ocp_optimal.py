@@ -165,3 +165,32 @@ def test_writer(results, tmp_path, optimal_result_keys):
     assert (tmp_path / "table.md").exists()
     assert (tmp_path / "table.csv").exists()
     assert (tmp_path / "optimal_stiffness_antagonistic.png").stat().st_size > 0
+
+
+def test_start_from_the_baseline_stiffness(throw, profile):
+    """stiffness.start = "baseline": k(t_start) is Table I's first value, so elastic energy
+    stored before the window is not free. Fixing it restricts the free-start problem: its
+    optimum can only cost more (1e-6 relative for the solver's tolerance), and still no
+    more than the baseline. The serial input form is where it matters (it starts at k_max
+    when free)."""
+    from vsaopt.ocp.optimal import run_one
+
+    model = replace(Model(), serial_drive="input")
+    k0 = float(profile.value(profile.times[:1], "right")[0])
+    free = run_one("serial", "positive", throw, profile, model, n=N)
+    fixed = run_one(
+        "serial",
+        "positive",
+        throw,
+        profile,
+        model,
+        n=N,
+        stiffness=StiffnessSpec("free", k_start=k0),
+    )
+    assert fixed.success
+    assert fixed.optimal.histories["k"][0] == pytest.approx(k0, abs=1e-6)
+    assert free.optimal.histories["k"][0] > k0 + 100  # the free start is used
+    assert fixed.optimal_energy_J >= free.optimal_energy_J * (1 - 1e-6)
+    assert fixed.optimal_energy_J <= fixed.baseline_energy_J * (1 + 1e-6)
+    with pytest.raises(ValueError, match="k_start"):
+        StiffnessSpec("free", k_start=1000.0)

@@ -92,6 +92,7 @@ def test_csv_path_is_relative_to_the_problem_file(tmp_path):
             "ocp.objectives must be a list of distinct",
         ),
         ("[ocp]\nobjectives = [{a = 1}]\n", "ocp.objectives must be a list of distinct"),
+        ('[stiffness]\nstart = "table"\n', "stiffness.start must be one of baseline, free"),
         ("[losses]\ninertia_rotary = -1.0\n", "losses.inertia_rotary must be a number >= 0"),
         (
             "[losses]\ninertia_linear = 1.0\n[stiffness]\nramp_time = 0.005\n"

@@ -199,6 +199,13 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
         "k_min": Field(f"{POS} [Nm/rad]", _num(0.0), 124.0, "lower bound of the free stiffness"),
         "k_max": Field(f"{POS} [Nm/rad]", _num(0.0), 549.0, "upper bound of the free stiffness"),
         "rate_max": Field(f"{POS} [Nm/rad/s]", _num(0.0), 5e4, "bound on |dk/dt|"),
+        "start": Field(
+            "one of baseline, free",
+            lambda v: v in ("baseline", "free"),
+            "baseline",
+            "free stiffness at t_start: the baseline's (Table I's first value; energy "
+            "stored before the window is not free) or free",
+        ),
         "ramp_time": _zero_default(
             "s",
             "OCP problems: replace each Table I step by a linear ramp this long (needed "

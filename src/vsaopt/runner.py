@@ -104,11 +104,30 @@ def losses_from_settings(settings: dict):
     return None if losses.is_zero else losses
 
 
-def _stiffness_spec(settings: dict):
+def _stiffness_spec(settings: dict, profile=None):
+    """The free stiffness of an OCP problem; with ``stiffness.start = "baseline"`` its
+    k(t_start) is the baseline profile's first value (``profile``, Table I)."""
     from vsaopt.ocp import StiffnessSpec
 
     st = settings["stiffness"]
-    return StiffnessSpec(mode="free", k_min=st["k_min"], k_max=st["k_max"], rate_max=st["rate_max"])
+    k_start = None
+    if st["start"] == "baseline" and profile is not None:
+        k0 = float(profile.value(np.array([profile.times[0]]), "right")[0])
+        tol = 1e-9 * st["k_max"]
+        if not st["k_min"] - tol <= k0 <= st["k_max"] + tol:
+            raise InputError(
+                f'stiffness.start = "baseline": the baseline starts at {k0:g} Nm/rad, outside '
+                f"stiffness.k_min .. k_max = {st['k_min']:g} .. {st['k_max']:g}; widen the "
+                'bounds or set stiffness.start = "free"'
+            )
+        k_start = min(max(k0, st["k_min"]), st["k_max"])  # rounding only
+    return StiffnessSpec(
+        mode="free",
+        k_min=st["k_min"],
+        k_max=st["k_max"],
+        rate_max=st["rate_max"],
+        k_start=k_start,
+    )
 
 
 def _models(base_model, design: str, settings: dict):
@@ -135,8 +154,8 @@ def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_sta
     ocp = s["ocp"]
     base = run_baseline(to_baseline_spec(problem))
     losses = losses_from_settings(s)
-    stiff = _stiffness_spec(s)
     profile = ramped(base.profile, s["stiffness"]["ramp_time"])
+    stiff = _stiffness_spec(s, profile)
     results, warm_out = [], {}
     for design in ocp["designs"]:
         for model in _models(base.spec.model, design, s):
@@ -172,6 +191,7 @@ def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_sta
         "intervals": ocp["intervals"],
         "stiffness_bounds_Nm_per_rad": [stiff.k_min, stiff.k_max],
         "stiffness_rate_max_Nm_per_rad_s": stiff.rate_max,
+        "stiffness_start_Nm_per_rad": stiff.k_start,
         "stiffness_ramp_time_s": s["stiffness"]["ramp_time"],
         "losses": s["losses"],
         "ipopt": ipopt_options(s),
@@ -253,7 +273,7 @@ def solve_free(problem: Problem, out: Path | None, *, figures: bool):
             objective=objective,
             n=ocp["intervals"],
             transcription=ocp["transcription"],
-            stiffness=_stiffness_spec(s),
+            stiffness=_stiffness_spec(s, base.profile),
             ipopt_options=ipopt_options(s),
         )
         for r in res:
@@ -287,7 +307,7 @@ def solve_free(problem: Problem, out: Path | None, *, figures: bool):
                 objective=objective,
                 ns=(n // 2, n, 2 * n),
                 transcription=ocp["transcription"],
-                stiffness=_stiffness_spec(s),
+                stiffness=_stiffness_spec(s, base.profile),
                 ipopt_options=ipopt_options(s),
             )
     if out is not None:

@@ -59,7 +59,7 @@ def _setup(problem: str = "optimal-stiffness") -> Setup:
         base.trajectory,
         base.profile,
         base.spec.model,
-        _stiffness_spec(prob.settings),
+        _stiffness_spec(prob.settings, base.profile),
         ipopt_options(prob.settings),
         base.release_speed,
     )
@@ -107,6 +107,7 @@ def _hand(design, su, n, tr, repeat):
             k_max=su.stiffness.k_max,
             rate_max=su.stiffness.rate_max,
             rate_penalty=su.stiffness.rate_penalty,
+            k_start=su.stiffness.k_start,
             tol=su.ipopt["tol"],
         )
         row = {

@@ -30,6 +30,7 @@ def build_and_solve(
     rate_max=5e4,
     rate_penalty=1.0,
     tol=1e-9,
+    k_start=None,
 ):
     """Build and solve; returns (objective J, build s, solve s, iterations, status)."""
     t0 = time.perf_counter()
@@ -111,6 +112,8 @@ def build_and_solve(
             pen += rate_penalty * ca.sum1(h * (u / rate_max) ** 2)
         if ends:
             con(k[0] - ends[-1]["k"], 1.0)
+        elif k_start is not None:
+            con(k[0] - k_start, 100.0)
         thd, ald = ca.DM(th), ca.DM(al)
         if design == "antagonistic":
             qsum = (k / (2 * r * r) - b) / a  # eq. (6) solved, eq. (8)

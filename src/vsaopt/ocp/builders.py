@@ -94,7 +94,9 @@ class StiffnessSpec:
     Table I phase). ``rate_penalty`` [J/s] adds rate_penalty * integral of
     (u / rate_max)^2 dt to the objective, a regulariser that picks one smooth solution
     where the objective is degenerate (``net``; serial design); it is reported apart
-    (``penalty_J``) and excluded from every energy.
+    (``penalty_J``) and excluded from every energy. ``k_start`` [Nm/rad] fixes k(t_start)
+    (None: free): starting from the baseline's stiffness, the optimum cannot draw on
+    elastic energy stored before the window for free.
     """
 
     mode: str = "fixed"
@@ -102,6 +104,7 @@ class StiffnessSpec:
     k_max: float = 549.0
     rate_max: float = 5e4
     rate_penalty: float = 1.0
+    k_start: float | None = None
 
     def __post_init__(self) -> None:
         if self.mode not in ("fixed", "free"):
@@ -110,6 +113,9 @@ class StiffnessSpec:
             raise ValueError("stiffness bounds must satisfy 0 < k_min <= k_max")
         if not self.rate_max > 0:
             raise ValueError("stiffness rate_max must be > 0")
+        tol = 1e-9 * self.k_max  # a profile's value may miss a bound by rounding
+        if self.k_start is not None and not self.k_min - tol <= self.k_start <= self.k_max + tol:
+            raise ValueError("stiffness k_start must lie in [k_min, k_max]")
 
 
 @dataclass(frozen=True)
@@ -280,6 +286,8 @@ def _stiffness(nlp: Nlp, tr: Transcription, sd: dict, si: int, st: StiffnessSpec
     penalty = st.rate_penalty * rate_integral(tr, u / st.rate_max, h) if st.rate_penalty else 0
     if prev is not None:
         nlp.con(k[0] - prev["k"], scale=1.0)
+    elif st.k_start is not None:
+        nlp.con(k[0] - st.k_start, scale=100.0)
     out("u", u)
     return k, penalty
 

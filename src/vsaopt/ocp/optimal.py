@@ -424,7 +424,7 @@ def write_optimal_stiffness(
     if results:
         prof = profile or _baseline_profile(results[0])
         figs = _plot(results, prof, out, max_compression)
-    notes = _notes(results)
+    notes = _notes(results, (meta or {}).get("stiffness_start_Nm_per_rad"))
     doc = {"results": rows, "figures": figs, "meta": meta or {}, "notes": notes}
     (out / "results.json").write_text(json.dumps(doc, indent=2, default=_json_default) + "\n")
     body = [
@@ -444,7 +444,7 @@ def write_optimal_stiffness(
     (out / "README.md").write_text("\n".join(body) + "\n")
 
 
-def _notes(results: list[OptimalResult]) -> list[str]:
+def _notes(results: list[OptimalResult], k_start: float | None = None) -> list[str]:
     """Findings written from the numbers (only those about what was solved)."""
     objectives = {r.objective for r in results}
     notes = []
@@ -467,8 +467,15 @@ def _notes(results: list[OptimalResult]) -> list[str]:
     notes += [
         "Bounds: k_tors within [k_min, k_max] and |dk/dt| <= rate_max (values in results.json, "
         "`meta`; by default Table I's range, which for the serial design keeps the preload "
-        "inside the spring's maximum compression, eq. (19)), k(t_start) and k(t_end) free. The "
-        "antagonistic springs cannot be kept in their valid compression range along this "
+        "inside the spring's maximum compression, eq. (19)); "
+        + (
+            f"k(t_start) = {k_start:g} Nm/rad, the baseline's (`stiffness.start`), so no "
+            "elastic energy stored before the window comes free; k(t_end) free. The "
+            if k_start is not None
+            else 'k(t_start) and k(t_end) free (`stiffness.start = "free"`: energy stored '
+            "in the springs at t_start is not charged). The "
+        )
+        + "antagonistic springs cannot be kept in their valid compression range along this "
         "throw at any k in that range: with those bounds the problem is infeasible (Ipopt "
         "reports it; tests/test_ocp_optimal.py).",
         "Every optimum is re-evaluated by vsaopt.evaluate on a grid 8x finer with the "
