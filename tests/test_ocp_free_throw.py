@@ -75,9 +75,9 @@ def test_free_throw_reevaluated_independently(free, throw, profile):
         assert r.reevaluated_energy_J is not None
         assert 0 < r.reevaluation_rel_diff < 0.10, (r.design, r.reevaluation_rel_diff)
     coarse = next(r for r in free if r.design == "serial")
-    fine, reeval = solve_free("serial", "positive", throw, profile, Model(), n=120)
-    assert fine.success
-    assert reeval / fine.energy_J - 1 < 0.5 * coarse.reevaluation_rel_diff
+    fs = solve_free("serial", "positive", throw, profile, Model(), n=120)
+    assert fs.result.success
+    assert fs.reevaluated_energy_J / fs.result.energy_J - 1 < 0.5 * coarse.reevaluation_rel_diff
 
 
 def test_serial_free_throw_pays_the_kinetic_energy_at_release(free):
@@ -99,3 +99,11 @@ def test_write_free_throw_with_mesh_study(free, tmp_path, throw, profile):
     assert "serial, mesh study" in text
     assert "NOT within the 1 %" in text  # the gap is reported, not hidden
     assert len((tmp_path / "mesh.csv").read_text().splitlines()) == 1 + 2
+
+
+def test_the_lower_start_is_kept(free):
+    """Both starts are solved and reported; the optimum kept is the lower (nonconvex)."""
+    for r in free:
+        direct, cont = r.starts_J["direct"], r.starts_J["continuation"]
+        assert r.free_energy_J == pytest.approx(min(direct, cont), rel=1e-12)
+        assert r.starts_J["kept"] in ("direct", "continuation")

@@ -340,7 +340,7 @@ def _energies(spec: OcpSpec, segs, model: Model, traj) -> dict:
     }
 
 
-def _default_mesh(spec: OcpSpec, traj: Trajectory, profile: StiffnessProfile) -> Mesh:
+def default_mesh(spec: OcpSpec, traj: Trajectory, profile: StiffnessProfile) -> Mesh:
     """Nodes on the release (and on the steps of a fixed profile), soft on events/corners."""
     fixed = spec.stiffness.mode == "fixed"
     hard = [traj.release_time, *(profile.steps if fixed else ())]
@@ -368,7 +368,7 @@ def build_problem(
     fixed = st.mode == "fixed"
     if profile is None:
         raise ValueError("build_problem needs a stiffness profile (fixed value or guess)")
-    mesh = mesh or _default_mesh(spec, traj, profile)
+    mesh = mesh or default_mesh(spec, traj, profile)
     segs = _seg_data(traj, mesh, tr, model, profile)
     p_scale, e_scale = _power_scale(spec.design)
     losses = spec.losses or ActuatorLosses()

@@ -29,7 +29,13 @@ from pathlib import Path
 import numpy as np
 
 from vsaopt.evaluate import Model
-from vsaopt.ocp.builders import FreeMotionSpec, OcpSpec, StiffnessSpec, build_problem
+from vsaopt.ocp.builders import (
+    FreeMotionSpec,
+    OcpSpec,
+    StiffnessSpec,
+    build_problem,
+    default_mesh,
+)
 from vsaopt.ocp.optimal import (
     OptimalResult,
     _json_default,
@@ -62,6 +68,7 @@ class FreeThrowResult:
     reevaluated_energy_J: float | None = None
     accel_max: float = float("inf")
     kinetic_bound_J: float = 0.0  # 1/2 J_before w_release^2: the link's energy at release
+    starts_J: dict = field(default_factory=dict)  # energy per start, and the one kept
 
     @property
     def reevaluation_rel_diff(self) -> float | None:
@@ -93,6 +100,8 @@ class FreeThrowResult:
             "reevaluation_rel_diff": self.reevaluation_rel_diff,
             "accel_bound_fraction": self.accel_bound_fraction,
             "kinetic_bound_J": self.kinetic_bound_J,
+            "direct_J": self.starts_J.get("direct"),
+            "continuation_J": self.starts_J.get("continuation"),
             "tracked_status": self.tracked.status,
             "theta_range_rad": [float(np.min(h["theta"])), float(np.max(h["theta"]))],
             "energy_balance": self.balance,
@@ -108,6 +117,9 @@ def motion_spec(traj: Trajectory, *, accel_factor: float = 2.0) -> FreeMotionSpe
     th0 = traj.sample(np.array([traj.t_start]))[0][0]
     om_r = traj.sample(np.array([traj.release_time]), "left")[1][0]
     return FreeMotionSpec(float(th0), float(om_r), float(th.min()), float(th.max()), accel_max)
+
+
+CONTINUATION_MIN_N = 20
 
 
 def _hermite(s, h, y0, d0, y1, d1):
@@ -166,6 +178,40 @@ def collocated_motion(res: OcpResult, release_time: float) -> Trajectory:
     )
 
 
+@dataclass(frozen=True)
+class FreeSolve:
+    """The free-throw optimum kept (the lowest of the starts tried), its re-evaluation
+    [J] and the energy every start reached [J] (None: that start failed)."""
+
+    result: OcpResult
+    reevaluated_energy_J: float | None
+    starts_J: dict
+
+
+def _solve_chain(design, objective, traj, profile, model, n, transcription, st, opts, levels):
+    """Solve on each mesh size of ``levels`` then on n, each from the previous optimum's
+    motion and k(t) (the human motion and Table I seed the first); returns the last
+    result and its collocated motion (None for trapezoidal or on failure)."""
+    mo = motion_spec(traj)
+    hs = transcription == "hermite-simpson"
+    guess_traj, guess_profile, motion = traj, profile, None
+    for m in [*levels, n]:
+        spec = OcpSpec(
+            design, objective, transcription, m, stiffness=st, motion=mo, drives="eliminated"
+        )
+        mesh = default_mesh(spec, traj, profile)  # the mesh a direct solve would use
+        free = solve(
+            build_problem(spec, guess_traj, model, profile=guess_profile, mesh=mesh),
+            ipopt_options=opts,
+        )
+        if not free.success:
+            return free, None
+        if hs:
+            motion = guess_traj = collocated_motion(free, traj.release_time)
+            guess_profile = hermite_profile(free)
+    return free, motion
+
+
 def solve_free(
     design: str,
     objective: str,
@@ -177,25 +223,39 @@ def solve_free(
     transcription: str = "hermite-simpson",
     stiffness: StiffnessSpec | None = None,
     ipopt_options: dict | None = None,
-) -> tuple[OcpResult, float | None]:
-    """The free-throw OCP of one design and its independent re-evaluation [J] (the closed
-    form on the collocated motion and k(t), 8x finer; None if the solve failed or the
-    transcription is trapezoidal, whose motion has no acceleration inside intervals)."""
+    continuation: bool = True,
+) -> FreeSolve:
+    """The free-throw OCP of one design, solved from two starts, and the independent
+    re-evaluation of the optimum kept (the closed form on the collocated motion and k(t),
+    8x finer; None for trapezoidal, whose motion has no acceleration inside intervals).
+
+    The problem is nonconvex: different starts and meshes reach different local optima.
+    Starts: ``direct`` (from the human motion and Table I) and, with ``continuation``
+    (Hermite-Simpson), ``continuation`` (solved on n/4 and n/2 intervals first, each from
+    the coarser optimum). The lowest successful one is kept; its iterations and solve
+    time are those of its last solve."""
     st = stiffness or StiffnessSpec(mode="free")
-    mo = motion_spec(traj)
-    spec = OcpSpec(
-        design, objective, transcription, n, stiffness=st, motion=mo, drives="eliminated"
-    )
-    built = build_problem(spec, traj, model, profile=profile)
     opts = {"max_iter": 3000} | dict(ipopt_options or {})
-    free = solve(built, ipopt_options=opts, warm_start=None)
-    if not free.success or transcription != "hermite-simpson":
-        return free, None
-    motion = collocated_motion(free, traj.release_time)
-    reeval = closed_form_energy(
-        design, motion, hermite_profile(free), model, objective, None, n=8 * free.n + 1
-    )
-    return free, reeval
+    hs = transcription == "hermite-simpson"
+    chains = {"direct": []}
+    if continuation and hs:
+        levels = [m for m in (n // 4, n // 2) if m >= CONTINUATION_MIN_N]
+        if levels:
+            chains["continuation"] = levels
+    runs = {
+        name: _solve_chain(design, objective, traj, profile, model, n, transcription, st, opts, lv)
+        for name, lv in chains.items()
+    }
+    starts = {k: (r.energy_J if r.success else None) for k, (r, _m) in runs.items()}
+    ok = [k for k, (r, _m) in runs.items() if r.success]
+    best = min(ok, key=lambda k: runs[k][0].energy_J) if ok else "direct"
+    free, motion = runs[best]
+    reeval = None
+    if free.success and motion is not None:
+        reeval = closed_form_energy(
+            design, motion, hermite_profile(free), model, objective, None, n=8 * free.n + 1
+        )
+    return FreeSolve(free, reeval, starts | {"kept": best})
 
 
 def mesh_study(
@@ -214,7 +274,7 @@ def mesh_study(
     rows = []
     for d in designs:
         for n in ns:
-            free, reeval = solve_free(
+            fs = solve_free(
                 d,
                 objective,
                 traj,
@@ -225,6 +285,7 @@ def mesh_study(
                 stiffness=stiffness,
                 ipopt_options=ipopt_options,
             )
+            free, reeval = fs.result, fs.reevaluated_energy_J
             rows.append(
                 {
                     "design": d,
@@ -235,6 +296,8 @@ def mesh_study(
                     "free_energy_J": free.energy_J,
                     "reevaluated_energy_J": reeval,
                     "reevaluation_rel_diff": None if reeval is None else reeval / free.energy_J - 1,
+                    "direct_J": fs.starts_J.get("direct"),
+                    "continuation_J": fs.starts_J.get("continuation"),
                 }
             )
     return rows
@@ -270,7 +333,7 @@ def run_free_throw(
             stiffness=st,
             ipopt_options=ipopt_options,
         )
-        free, reeval = solve_free(
+        fs = solve_free(
             d,
             objective,
             traj,
@@ -281,6 +344,7 @@ def run_free_throw(
             stiffness=st,
             ipopt_options=ipopt_options,
         )
+        free, reeval = fs.result, fs.reevaluated_energy_J
         save = 100.0 * (tracked.optimal_energy_J - free.energy_J) / abs(tracked.optimal_energy_J)
         out.append(
             FreeThrowResult(
@@ -300,6 +364,7 @@ def run_free_throw(
                 reeval,
                 mo.accel_max,
                 0.5 * model.body.j_before * mo.release_speed**2,
+                fs.starts_J,
             )
         )
     return out
@@ -314,6 +379,8 @@ FREE_COLUMNS = [
     "saving_vs_tracked_pct",
     "reevaluated_energy_J",
     "reevaluation_rel_diff",
+    "direct_J",
+    "continuation_J",
     "accel_bound_fraction",
     "status",
     "iterations",
@@ -327,6 +394,8 @@ MESH_COLUMNS = [
     "free_energy_J",
     "reevaluated_energy_J",
     "reevaluation_rel_diff",
+    "direct_J",
+    "continuation_J",
     "status",
     "iterations",
 ]
@@ -374,6 +443,12 @@ def _free_notes(results: list[FreeThrowResult], mesh: list[dict] | None) -> list
                 f"cannot recover; the free throw's OCP energy is "
                 f"{r.free_energy_J - r.kinetic_bound_J:+.2e} J from that bound."
             )
+    notes.append(
+        "Two starts per solve, the lower optimum kept (both in direct_J / continuation_J): "
+        "directly from the human motion and Table I, and by mesh continuation (n/4 and n/2 "
+        "intervals first, each from the coarser optimum's motion and k(t)). The problem is "
+        "nonconvex; where the two differ, each is a local optimum."
+    )
     rels = [r.reevaluation_rel_diff for r in results if r.reevaluation_rel_diff is not None]
     rels += [
         m["reevaluation_rel_diff"] for m in mesh or [] if m["reevaluation_rel_diff"] is not None
@@ -404,12 +479,17 @@ def _free_notes(results: list[FreeThrowResult], mesh: list[dict] | None) -> list
         )
         e = [m["free_energy_J"] for m in rows]
         spread = (max(e) - min(e)) / min(e)
+        gaps = [abs(m["reevaluation_rel_diff"] or 0.0) for m in rows]
         kind = (
-            "different local optima on different meshes (the problem is nonconvex)"
-            if spread > 0.05
-            else "mesh-independent to within the gaps"
+            " - more than the re-evaluation gaps: part of it is the meshes reaching "
+            "different local optima of this nonconvex problem"
+            if spread > max(gaps)
+            else ", within the re-evaluation gaps"
         )
-        notes.append(f"{d}, mesh study (mesh.md): {parts}; {kind}.")
+        notes.append(
+            f"{d}, mesh study (mesh.md): {parts}; the energies spread by "
+            f"{100 * spread:.1f} %{kind}."
+        )
     return notes
 
 
