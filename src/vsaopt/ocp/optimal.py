@@ -491,10 +491,13 @@ def _notes(results: list[OptimalResult], k_start: float | None = None) -> list[s
                 f"{r.optimal_energy_J:.3f} J = baseline {r.baseline_energy_J:.3f} J."
             )
         if r.objective == "net" and r.design == "serial" and r.serial_drive == "output":
+            k_opt, k_base = r.optimal.histories["k"], r.baseline.histories["k"]
             notes.append(
-                f"serial / net: starting at k_max and ending at k_min the tuning spring gives "
-                f"its energy back: {r.optimal_energy_J:.3f} J vs {r.baseline_energy_J:.3f} J "
-                "(a 'saving' that is only an end-state choice)."
+                f"serial / net: {r.optimal_energy_J:.3f} J vs {r.baseline_energy_J:.3f} J, k "
+                f"from {k_opt[0]:.0f} to {k_opt[-1]:.0f} Nm/rad against Table I's "
+                f"{k_base[0]:.0f} to {k_base[-1]:.0f}: the net work is the ball's and link's "
+                "energy plus the change of the tuning springs' energy, so the optimum ends "
+                "where they hold the least (a 'saving' that is only an end-state choice)."
             )
         if r.objective == "net" and r.design == "serial" and r.serial_drive == "input":
             notes.append(
