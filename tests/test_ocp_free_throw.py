@@ -4,12 +4,16 @@ import numpy as np
 import pytest
 
 from vsaopt.evaluate import Model
-from vsaopt.ocp import run_free_throw, write_free_throw
+from vsaopt.ocp import StiffnessSpec, run_free_throw, write_free_throw
 
 
 @pytest.fixture(scope="module")
 def free(throw, profile):
-    return run_free_throw(throw, profile, Model(), n=60)
+    """As `vsaopt solve free-throw` runs it: k(t_start) the baseline's (stiffness.start)."""
+    k0 = float(profile.value(profile.times[:1], "right")[0])
+    return run_free_throw(
+        throw, profile, Model(), n=60, stiffness=StiffnessSpec("free", k_start=k0)
+    )
 
 
 def test_free_throw_solves_and_beats_tracked(free):
@@ -20,12 +24,16 @@ def test_free_throw_solves_and_beats_tracked(free):
         assert r.free_energy_J <= r.tracked_energy_J * (1 + 1e-3)
 
 
-def test_free_throw_boundary_conditions(free, throw):
+def test_free_throw_boundary_conditions(free, throw, profile):
     om_r = throw.sample(np.array([throw.release_time]))[1][0]
     for r in free:
         h = r.free.histories
         assert h["theta_d"][0] == pytest.approx(0.0, abs=1e-8)
         assert h["theta_d"][-1] == pytest.approx(0.0, abs=1e-8)
+        # true rest: no net torque at either end, so no spring starts wound up
+        assert h["theta_dd"][0] == pytest.approx(0.0, abs=1e-5)
+        assert h["theta_dd"][-1] == pytest.approx(0.0, abs=1e-5)
+        assert h["k"][0] == pytest.approx(float(profile.value(profile.times[:1], "right")[0]))
         i = int(np.nonzero(h["t"] == throw.release_time)[0][-1])  # right side of the node
         assert h["theta_d"][i] == pytest.approx(om_r, rel=1e-8)
         # ball carries off the same energy as in the human throw
@@ -41,9 +49,12 @@ def test_write_free_throw(free, tmp_path):
 
 
 def test_collocated_motion_interpolates_the_collocation(free, throw):
-    """The re-evaluation's Trajectory passes through every collocation point (nodes and
-    midpoints, each side of the release) and its theta_d is the integral of its theta_dd
-    (Simpson on the fine grid, to 1e-6 of the speed range)."""
+    """The re-evaluation's Trajectory passes through every collocation point: theta_d and
+    theta_dd exactly; theta (the integral of theta_d, a quartic) exactly at the nodes and,
+    at the midpoints, within O(h^2 * jump of a) of Hermite-Simpson's cubic midpoint
+    (about 1e-3 rad at n = 60 where the serial optimum's acceleration jumps; 5e-3 allowed);
+    and its theta_d is the integral of its theta_dd (trapezoid on 20001 points, 1e-6 of
+    the speed range)."""
     from vsaopt.ocp.free_throw import collocated_motion
 
     for r in free:
@@ -51,11 +62,16 @@ def test_collocated_motion_interpolates_the_collocation(free, throw):
         traj = collocated_motion(r.free, throw.release_time)
         t = h["t"]
         right = np.r_[False, np.diff(t) == 0]  # the second copy of a duplicated node
+        node = np.zeros(t.size, bool)
+        for seg in np.split(np.arange(t.size), np.nonzero(np.diff(t) == 0)[0] + 1):
+            node[seg[0::2]] = True
         for side, sel in (("left", ~right), ("right", right)):
             th, om, al = traj.sample(t[sel], side)
-            assert th == pytest.approx(h["theta"][sel], abs=1e-12)
             assert om == pytest.approx(h["theta_d"][sel], abs=1e-9)
             assert al == pytest.approx(h["theta_dd"][sel], rel=1e-9, abs=1e-6)
+            at_node = node[sel]
+            assert th[at_node] == pytest.approx(h["theta"][sel][at_node], abs=1e-12)
+            assert np.max(np.abs(th - h["theta"][sel])) < 5e-3
         tt = np.linspace(throw.release_time, traj.t_end, 20001)
         _th, om, al = traj.sample(tt, "right")
         integral = np.concatenate([[0.0], np.cumsum(0.5 * (al[1:] + al[:-1]) * np.diff(tt))])
@@ -64,18 +80,27 @@ def test_collocated_motion_interpolates_the_collocation(free, throw):
 
 
 def test_free_throw_reevaluated_independently(free, throw, profile):
-    """The closed form on the collocated motion and k(t), 8x finer. The free throw does
+    """The closed form on the collocated motion and k(t), 64x finer. The free throw does
     NOT meet the 1 % of the tracked optima: its OCP undercounts max(P, 0) where the power
-    changes sign inside an interval, so the re-evaluation is higher, by less than 10 % at
-    n = 60; for the serial design the gap at least halves from n = 60 to 120 (about first
-    order: results/free-throw/mesh.md has the published meshes)."""
+    changes sign inside an interval, so the re-evaluation is higher (measured at n = 60:
+    +17 % antagonistic, +3 % serial; 25 % allowed); for the serial design the gap at least
+    halves from n = 60 to 120 (results/free-throw/mesh.md has the published meshes)."""
     from vsaopt.ocp.free_throw import solve_free
 
     for r in free:
         assert r.reevaluated_energy_J is not None
-        assert 0 < r.reevaluation_rel_diff < 0.10, (r.design, r.reevaluation_rel_diff)
+        assert 0 < r.reevaluation_rel_diff < 0.25, (r.design, r.reevaluation_rel_diff)
     coarse = next(r for r in free if r.design == "serial")
-    fs = solve_free("serial", "positive", throw, profile, Model(), n=120)
+    k0 = float(profile.value(profile.times[:1], "right")[0])
+    fs = solve_free(
+        "serial",
+        "positive",
+        throw,
+        profile,
+        Model(),
+        n=120,
+        stiffness=StiffnessSpec("free", k_start=k0),
+    )
     assert fs.result.success
     assert fs.reevaluated_energy_J / fs.result.energy_J - 1 < 0.5 * coarse.reevaluation_rel_diff
 
@@ -84,6 +109,7 @@ def test_serial_free_throw_pays_the_kinetic_energy_at_release(free):
     """Positive work from rest is at least the link's kinetic energy at release,
     1/2 J_before w_r^2 (hand bound); the serial free throw attains it (1e-4 relative)."""
     r = next(r for r in free if r.design == "serial")
+    assert next(q for q in free if q.design == "antagonistic").kinetic_bound_J is None
     assert r.free_energy_J >= r.kinetic_bound_J * (1 - 1e-6)
     assert r.free_energy_J == pytest.approx(r.kinetic_bound_J, rel=1e-4)
     assert r.reevaluated_energy_J > r.kinetic_bound_J

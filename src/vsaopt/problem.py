@@ -203,8 +203,8 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
             "one of baseline, free",
             lambda v: v in ("baseline", "free"),
             "baseline",
-            "free stiffness at t_start: the baseline's (Table I's first value; energy "
-            "stored before the window is not free) or free",
+            "free stiffness at t_start: the baseline's (Table I's first value: the optimum "
+            "starts with the baseline's stored energy) or free",
         ),
         "ramp_time": _zero_default(
             "s",

@@ -95,8 +95,8 @@ class StiffnessSpec:
     (u / rate_max)^2 dt to the objective, a regulariser that picks one smooth solution
     where the objective is degenerate (``net``; serial design); it is reported apart
     (``penalty_J``) and excluded from every energy. ``k_start`` [Nm/rad] fixes k(t_start)
-    (None: free): starting from the baseline's stiffness, the optimum cannot draw on
-    elastic energy stored before the window for free.
+    (None: free): from the baseline's stiffness, the optimum starts with the baseline's
+    stored energy and cannot buy a saving with a pre-loaded start.
     """
 
     mode: str = "fixed"
@@ -120,14 +120,16 @@ class StiffnessSpec:
 
 @dataclass(frozen=True)
 class FreeMotionSpec:
-    """Free throw: rest in the loading posture at t_start, release speed at release_time,
-    rest at t_end, theta within [theta_min, theta_max] [rad]."""
+    """Free throw: rest (theta_d = 0, and theta_dd = 0 with ``rest_accel``) in the loading
+    posture at t_start, release speed at release_time, rest at t_end, theta within
+    [theta_min, theta_max] [rad]."""
 
     theta_start: float
     release_speed: float
     theta_min: float
     theta_max: float
     accel_max: float = 2e4
+    rest_accel: bool = True  # theta_dd = 0 at t_start and t_end as well (true rest)
 
 
 @dataclass(frozen=True)
@@ -316,11 +318,17 @@ def _release_index(segs: list, traj: Trajectory) -> list[int]:
 
 
 def _free_motion_conditions(nlp: Nlp, segs: list, mo: FreeMotionSpec, traj) -> None:
-    """Rest in the loading posture at t_start, release speed, rest at t_end."""
+    """Rest in the loading posture at t_start, release speed, rest at t_end. Rest is
+    theta_d = 0 and theta_dd = 0 (no net torque): with theta_dd(t_start) free the springs
+    could start wound up, holding energy no motor paid for (as the human throw does not:
+    its theta_dd is 0 at both ends)."""
     first, last = segs[0]["sx"], segs[-1]["sx"]
     nlp.con(ca.vec(first["th"])[0] - mo.theta_start, scale=1e-2)
     nlp.con(ca.vec(first["om"])[0], scale=1.0)
     nlp.con(ca.vec(last["om"])[-1], scale=1.0)
+    if mo.rest_accel:
+        nlp.con(ca.vec(first["al"])[0], scale=1e3)
+        nlp.con(ca.vec(last["al"])[-1], scale=1e3)
     ir = _release_index(segs, traj)
     nlp.con(ca.vec(segs[ir[0]]["sx"]["om"])[0] - mo.release_speed, scale=1.0)
 

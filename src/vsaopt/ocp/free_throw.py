@@ -4,11 +4,12 @@ Beyond the paper: the elbow motion is no longer imposed. theta, theta_d are diff
 states and the acceleration a an algebraic variable (builders, ``OcpSpec.motion``), the
 stiffness a state with rate control as in vsaopt.ocp.optimal. Boundary conditions:
 
-* rest in the loading posture at t_start: theta = theta_human(t_start), theta_d = 0;
+* rest in the loading posture at t_start: theta = theta_human(t_start), theta_d = 0 and
+  theta_dd = 0 (no net torque: the springs do not start wound up);
 * the human release speed at the release (0.225 s): theta_d = theta_d_human(release),
   so the ball carries off the same energy; the inertia drops there, theta and theta_d
   stay continuous;
-* rest at t_end (the human window's end): theta_d = 0;
+* rest at t_end (the human window's end): theta_d = 0, theta_dd = 0;
 * joint limits: the human throw's own range of motion [min, max] of theta_human, and
   |a| <= 2 x the human's peak |theta_dd| (motion_spec(accel_factor=2)).
 
@@ -16,7 +17,7 @@ The energy is compared with the tracked-trajectory optimum (motion imposed, stif
 free) under the same objective. Each free optimum is re-evaluated independently: its
 motion becomes a Trajectory through the collocation's own interpolants
 (``collocated_motion``) and its k(t) the cubic Hermite profile of vsaopt.ocp.optimal, and
-the closed form (vsaopt.evaluate) computes the energy on a grid 8x finer than the mesh.
+the closed form (vsaopt.evaluate) computes the energy on a grid 64x finer than the mesh.
 """
 
 from __future__ import annotations
@@ -67,7 +68,9 @@ class FreeThrowResult:
     human: dict = field(repr=False, default_factory=dict)
     reevaluated_energy_J: float | None = None
     accel_max: float = float("inf")
-    kinetic_bound_J: float = 0.0  # 1/2 J_before w_release^2: the link's energy at release
+    # serial 'output' form: 1/2 J_before w_release^2, the link's energy at release, a lower
+    # bound of positive work from rest (None for the other designs and forms)
+    kinetic_bound_J: float | None = None
     starts_J: dict = field(default_factory=dict)  # energy per start, and the one kept
 
     @property
@@ -120,6 +123,9 @@ def motion_spec(traj: Trajectory, *, accel_factor: float = 2.0) -> FreeMotionSpe
 
 
 CONTINUATION_MIN_N = 20
+#: Re-evaluation grid / mesh: the free motion's bang-bang turns need a finer grid than the
+#: tracked optima's 8x (at 8x the serial free throw's closed form was still 0.6 % off).
+REEVALUATION_FACTOR = 64
 
 
 def _hermite(s, h, y0, d0, y1, d1):
@@ -133,12 +139,24 @@ def _hermite(s, h, y0, d0, y1, d1):
     )
 
 
+def _hermite_integral(s, h, y0, d0, y1, d1):
+    """Integral over [0, s] (times h) of the cubic Hermite of ``_hermite``."""
+    s2, s3, s4 = s * s, s**3, s**4
+    return h * (
+        (s4 / 2 - s3 + s) * y0
+        + (s4 / 4 - 2 * s3 / 3 + s2 / 2) * h * d0
+        + (-s4 / 2 + s3) * y1
+        + (s4 / 4 - s3 / 3) * h * d1
+    )
+
+
 def collocated_motion(res: OcpResult, release_time: float) -> Trajectory:
-    """The Hermite-Simpson free motion as a Trajectory, interval by interval: theta the
-    cubic Hermite with slopes theta_d, theta_d the cubic Hermite with slopes a, and
-    theta_dd = a the quadratic through node, midpoint and node (the derivative of
-    theta_d's cubic, by the collocation defect). Segments meet at duplicated nodes (the
-    release): ``side`` picks the left or right one there."""
+    """The Hermite-Simpson free motion as a Trajectory, interval by interval: theta_d the
+    cubic Hermite with slopes a, theta_dd = a the quadratic through node, midpoint and node
+    (the derivative of theta_d's cubic, by the collocation defect) and theta the integral
+    of theta_d (a quartic through the theta nodes, by the defect of theta), so that the
+    three are one consistent motion. Segments meet at duplicated nodes (the release):
+    ``side`` picks the left or right one there."""
     if res.transcription != "hermite-simpson":
         raise ValueError("collocated_motion needs a hermite-simpson result")
     h = res.histories
@@ -163,10 +181,10 @@ def collocated_motion(res: OcpResult, release_time: float) -> Trajectory:
             j = np.clip(np.searchsorted(nodes, tq[sel], side="right") - 1, 0, nodes.size - 2)
             hj = nodes[j + 1] - nodes[j]
             s = (tq[sel] - nodes[j]) / hj
-            th0, th1 = th[2 * j], th[2 * j + 2]
+            th0 = th[2 * j]
             om0, om1 = om[2 * j], om[2 * j + 2]
             a0, am, a1 = al[2 * j], al[2 * j + 1], al[2 * j + 2]
-            out[0][sel] = _hermite(s, hj, th0, om0, th1, om1)
+            out[0][sel] = th0 + _hermite_integral(s, hj, om0, a0, om1, a1)
             out[1][sel] = _hermite(s, hj, om0, a0, om1, a1)
             out[2][sel] = (
                 2 * (s - 0.5) * (s - 1) * a0 - 4 * s * (s - 1) * am + 2 * s * (s - 0.5) * a1
@@ -227,7 +245,7 @@ def solve_free(
 ) -> FreeSolve:
     """The free-throw OCP of one design, solved from two starts, and the independent
     re-evaluation of the optimum kept (the closed form on the collocated motion and k(t),
-    8x finer; None for trapezoidal, whose motion has no acceleration inside intervals).
+    64x finer; None for trapezoidal, whose motion has no acceleration inside intervals).
 
     The problem is nonconvex: different starts and meshes reach different local optima.
     Starts: ``direct`` (from the human motion and Table I) and, with ``continuation``
@@ -253,7 +271,13 @@ def solve_free(
     reeval = None
     if free.success and motion is not None:
         reeval = closed_form_energy(
-            design, motion, hermite_profile(free), model, objective, None, n=8 * free.n + 1
+            design,
+            motion,
+            hermite_profile(free),
+            model,
+            objective,
+            None,
+            n=REEVALUATION_FACTOR * free.n + 1,
         )
     return FreeSolve(free, reeval, starts | {"kept": best})
 
@@ -363,7 +387,9 @@ def run_free_throw(
                 {"t": tt, "theta": th, "theta_d": om, "release_time": traj.release_time},
                 reeval,
                 mo.accel_max,
-                0.5 * model.body.j_before * mo.release_speed**2,
+                0.5 * model.body.j_before * mo.release_speed**2
+                if d == "serial" and model.serial_drive == "output"
+                else None,
                 fs.starts_J,
             )
         )
@@ -436,7 +462,7 @@ def _free_notes(results: list[FreeThrowResult], mesh: list[dict] | None) -> list
             f"|theta_dd| at its bound (2x the human peak) at {100 * r.accel_bound_fraction:.1f} "
             "% of the points."
         )
-        if r.design == "serial" and r.objective == "positive":
+        if r.kinetic_bound_J is not None and r.objective == "positive":
             notes.append(
                 f"serial: every throw from rest must give the link its kinetic energy at "
                 f"release, 1/2 J_before w_r^2 = {r.kinetic_bound_J:.4f} J, which positive work "
@@ -456,15 +482,18 @@ def _free_notes(results: list[FreeThrowResult], mesh: list[dict] | None) -> list
     if rels:
         worst = max(rels, key=abs)
         notes.append(
-            f"The independent re-evaluation (closed form on the collocated motion, 8x finer) "
+            f"The independent re-evaluation (closed form on the collocated motion, "
+            f"{REEVALUATION_FACTOR}x finer) "
             f"differs by up to {100 * worst:+.2f} % "
             f"({'within' if abs(worst) <= 0.01 else 'NOT within'} the 1 % that every "
             "tracked optimum meets). The objective counts max(P, 0) at node, midpoint and "
             "node of each interval; where a drive's power changes sign inside an interval "
-            "this undercounts, and with the motion free too the optimiser can place such "
-            "sign changes (velocity reversals of the link or of a drive) where they pay. The "
-            "free-throw energies are therefore the discrete problem's, optimistic by about "
-            "that gap."
+            "this undercounts, and with the motion free too the optimiser can arrange such "
+            "sign changes where they pay: a drive may stand still at the three points while "
+            "its closed-form position, a nonlinear function of theta, theta_dd and k, moves "
+            "between them, or the link may turn with a bang-bang acceleration inside an "
+            "interval. The free-throw energies are therefore the discrete problem's, "
+            "optimistic by about that gap; the re-evaluated ones are the physical estimate."
         )
     for d in sorted({m["design"] for m in mesh or []}):
         rows = [m for m in mesh if m["design"] == d]

@@ -469,8 +469,10 @@ def _notes(results: list[OptimalResult], k_start: float | None = None) -> list[s
         "`meta`; by default Table I's range, which for the serial design keeps the preload "
         "inside the spring's maximum compression, eq. (19)); "
         + (
-            f"k(t_start) = {k_start:g} Nm/rad, the baseline's (`stiffness.start`), so no "
-            "elastic energy stored before the window comes free; k(t_end) free. The "
+            f"k(t_start) = {k_start:g} Nm/rad, the baseline's (`stiffness.start`): the optimum "
+            "starts from the baseline's state, with the same stored energy, so a pre-loaded "
+            "start cannot buy a saving; k(t_end) free, as Table I's end is for the baseline "
+            "(both may end holding less elastic energy than they started with). The "
             if k_start is not None
             else 'k(t_start) and k(t_end) free (`stiffness.start = "free"`: energy stored '
             "in the springs at t_start is not charged). The "
