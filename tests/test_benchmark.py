@@ -60,9 +60,12 @@ def test_breakdown_adds_up(report):
     tol_rows = data["tolerance"]
     assert {r["tol"] for r in tol_rows} == set(bench_ocp.TOLS)
     for r in tol_rows:  # a looser tolerance stops no later and moves the optimum little
-        ref = next(q for q in tol_rows if q["design"] == r["design"] and q["tol"] == 1e-9)
         # the tolerance table's reference is the tightest tolerance
+        ref = next(q for q in tol_rows if q["design"] == r["design"] and q["tol"] == 1e-9)
+        # Ipopt's path is the same until the looser test is met, but its final barrier
+        # steps may differ: a few iterations of slack
         assert r["iterations"] <= ref["iterations"] + 5
+        # tol 1e-6 moves the serial optimum by 3e-4 relative at N = 400 (bench_ocp.md)
         assert r["objective_J"] == pytest.approx(ref["objective_J"], rel=1e-3)
     assert md.count("build+solve time ~ N^") == 4  # per transcription x design
     # benchmarked with the problem file's Ipopt settings, as `vsaopt solve` runs it

@@ -18,6 +18,16 @@ ROOT = Path(__file__).resolve().parents[1]
 EXE = shutil.which("vsaopt", path=str(Path(sys.executable).parent)) or shutil.which("vsaopt")
 
 
+def assert_refused(proc, needle, code=2):
+    """The error rule: exit ``code``, one stderr line naming ``needle``, no traceback,
+    nothing on stdout."""
+    assert proc.returncode == code, proc.stderr
+    assert needle in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in proc.stderr
+    assert proc.stdout == ""
+
+
 def run(*args, cwd):
     env = os.environ | {"MPLBACKEND": "Agg"}
     return subprocess.run(
@@ -159,12 +169,8 @@ def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, args, needle):
     proc = (
         run(*args, "--out", "out", cwd=tmp_path) if args != ["solve"] else run(*args, cwd=tmp_path)
     )
-    assert proc.returncode == 2
-    assert needle in proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1
-    assert "Traceback" not in proc.stderr
+    assert_refused(proc, needle)
     assert not (tmp_path / "out").exists()
-    assert proc.stdout == ""
 
 
 @pytest.mark.parametrize("command", ["solve paper-baseline", "sweep sweep-ball-mass"])
@@ -172,11 +178,8 @@ def test_unwritable_out_is_refused_before_any_work(tmp_path, command):
     (tmp_path / "a_file").write_text("x")
     for out, needle in (("a_file", "exists and is not a directory"), ("/proc/vsaopt/o", "/proc")):
         proc = run(*command.split(), "--out", out, cwd=tmp_path)
-        assert proc.returncode == 2, proc.stderr
+        assert_refused(proc, needle)
         assert proc.stderr.startswith(f"vsaopt: error: --out {out}: ")
-        assert needle in proc.stderr
-        assert len(proc.stderr.strip().splitlines()) == 1
-        assert proc.stdout == ""
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
 
 
@@ -189,10 +192,7 @@ def test_unwritable_out_is_refused_before_any_work(tmp_path, command):
 )
 def test_misused_commands_are_refused(tmp_path, args, needle):
     proc = run(*args, cwd=tmp_path)
-    assert proc.returncode == 2
-    assert needle in proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1
-    assert proc.stdout == ""
+    assert_refused(proc, needle)
     assert list(tmp_path.iterdir()) == []
 
 

@@ -30,7 +30,8 @@ def test_free_throw_boundary_conditions(free, throw, profile):
         h = r.free.histories
         assert h["theta_d"][0] == pytest.approx(0.0, abs=1e-8)
         assert h["theta_d"][-1] == pytest.approx(0.0, abs=1e-8)
-        # true rest: no net torque at either end, so no spring starts wound up
+        # true rest: no net torque at either end, so no spring starts wound up (a
+        # constraint scaled by 1e3 rad/s^2 at Ipopt's tol: 1e-5 rad/s^2 leaves room)
         assert h["theta_dd"][0] == pytest.approx(0.0, abs=1e-5)
         assert h["theta_dd"][-1] == pytest.approx(0.0, abs=1e-5)
         assert h["k"][0] == pytest.approx(float(profile.value(profile.times[:1], "right")[0]))

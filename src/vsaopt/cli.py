@@ -95,15 +95,11 @@ def _cmd_list() -> int:
     for name in list_problems():
         try:
             raw = tomllib.loads((problems_dir() / f"{name}.toml").read_text(encoding="utf-8"))
-            # a problem's kind may come from the problem it extends: resolve it
-            kind, desc = (
-                ("sweep", raw.get("description", ""))
-                if raw.get("kind") == "sweep"
-                else (
-                    (prob := load_problem(name)).kind,
-                    prob.description,
-                )
-            )
+            if raw.get("kind") == "sweep":
+                kind, desc = "sweep", raw.get("description", "")
+            else:  # a problem's kind may come from the problem it extends: resolve it
+                prob = load_problem(name)
+                kind, desc = prob.kind, prob.description
         except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, InputError):
             kind, desc = "invalid", "(`vsaopt show` tells why)"
         print(f"{name:28s} {kind:18s} {desc}")

@@ -299,6 +299,7 @@ def solve_free(problem: Problem, out: Path | None, *, figures: bool):
         n = ocp["intervals"]
         mesh = []
         for objective in ocp["objectives"]:
+            known = {(r.design, n): r.solved for r in results if r.objective == objective}
             mesh += mesh_study(
                 base.trajectory,
                 base.profile,
@@ -309,6 +310,7 @@ def solve_free(problem: Problem, out: Path | None, *, figures: bool):
                 transcription=ocp["transcription"],
                 stiffness=_stiffness_spec(s, base.profile),
                 ipopt_options=ipopt_options(s),
+                known=known,
             )
     if out is not None:
         write_atomically(out, lambda tmp: write_free_throw(results, tmp, meta=meta, mesh=mesh))

@@ -75,9 +75,12 @@ class FreeThrowResult:
 
     @property
     def reevaluation_rel_diff(self) -> float | None:
-        if self.reevaluated_energy_J is None:
-            return None
-        return self.reevaluated_energy_J / self.free_energy_J - 1.0
+        return _rel_diff(self.reevaluated_energy_J, self.free_energy_J)
+
+    @property
+    def solved(self) -> FreeSolve:
+        """The free solve behind this result (reusable by mesh_study)."""
+        return FreeSolve(self.free, self.reevaluated_energy_J, self.starts_J)
 
     @property
     def accel_bound_fraction(self) -> float:
@@ -123,6 +126,13 @@ def motion_spec(traj: Trajectory, *, accel_factor: float = 2.0) -> FreeMotionSpe
 
 
 CONTINUATION_MIN_N = 20
+
+
+def _rel_diff(reevaluated: float | None, energy: float) -> float | None:
+    """reevaluated / energy - 1 (None when not re-evaluated)."""
+    return None if reevaluated is None else reevaluated / energy - 1.0
+
+
 #: Re-evaluation grid / mesh: the free motion's bang-bang turns need a finer grid than the
 #: tracked optima's 8x (at 8x the serial free throw's closed form was still 0.6 % off).
 REEVALUATION_FACTOR = 64
@@ -206,11 +216,10 @@ class FreeSolve:
     starts_J: dict
 
 
-def _solve_chain(design, objective, traj, profile, model, n, transcription, st, opts, levels):
+def _solve_chain(design, objective, traj, profile, model, n, transcription, st, mo, opts, levels):
     """Solve on each mesh size of ``levels`` then on n, each from the previous optimum's
     motion and k(t) (the human motion and Table I seed the first); returns the last
     result and its collocated motion (None for trapezoidal or on failure)."""
-    mo = motion_spec(traj)
     hs = transcription == "hermite-simpson"
     guess_traj, guess_profile, motion = traj, profile, None
     for m in [*levels, n]:
@@ -253,6 +262,7 @@ def solve_free(
     the coarser optimum). The lowest successful one is kept; its iterations and solve
     time are those of its last solve."""
     st = stiffness or StiffnessSpec(mode="free")
+    mo = motion_spec(traj)
     opts = {"max_iter": 3000} | dict(ipopt_options or {})
     hs = transcription == "hermite-simpson"
     chains = {"direct": []}
@@ -261,7 +271,9 @@ def solve_free(
         if levels:
             chains["continuation"] = levels
     runs = {
-        name: _solve_chain(design, objective, traj, profile, model, n, transcription, st, opts, lv)
+        name: _solve_chain(
+            design, objective, traj, profile, model, n, transcription, st, mo, opts, lv
+        )
         for name, lv in chains.items()
     }
     starts = {k: (r.energy_J if r.success else None) for k, (r, _m) in runs.items()}
@@ -282,6 +294,22 @@ def solve_free(
     return FreeSolve(free, reeval, starts | {"kept": best})
 
 
+def _mesh_row(design: str, objective: str, fs: FreeSolve) -> dict:
+    free, reeval = fs.result, fs.reevaluated_energy_J
+    return {
+        "design": design,
+        "objective": objective,
+        "n_intervals": free.n,
+        "status": free.status,
+        "iterations": free.iterations,
+        "free_energy_J": free.energy_J,
+        "reevaluated_energy_J": reeval,
+        "reevaluation_rel_diff": _rel_diff(reeval, free.energy_J),
+        "direct_J": fs.starts_J.get("direct"),
+        "continuation_J": fs.starts_J.get("continuation"),
+    }
+
+
 def mesh_study(
     traj: Trajectory,
     profile: StiffnessProfile,
@@ -293,12 +321,14 @@ def mesh_study(
     transcription: str = "hermite-simpson",
     stiffness: StiffnessSpec | None = None,
     ipopt_options: dict | None = None,
+    known: dict | None = None,
 ) -> list[dict]:
-    """The free-throw optimum and its re-evaluation on several meshes (rows)."""
+    """The free-throw optimum and its re-evaluation on several meshes (rows); ``known``
+    maps (design, n) to a FreeSolve already computed with the same settings, reused."""
     rows = []
     for d in designs:
         for n in ns:
-            fs = solve_free(
+            fs = (known or {}).get((d, n)) or solve_free(
                 d,
                 objective,
                 traj,
@@ -309,21 +339,7 @@ def mesh_study(
                 stiffness=stiffness,
                 ipopt_options=ipopt_options,
             )
-            free, reeval = fs.result, fs.reevaluated_energy_J
-            rows.append(
-                {
-                    "design": d,
-                    "objective": objective,
-                    "n_intervals": free.n,
-                    "status": free.status,
-                    "iterations": free.iterations,
-                    "free_energy_J": free.energy_J,
-                    "reevaluated_energy_J": reeval,
-                    "reevaluation_rel_diff": None if reeval is None else reeval / free.energy_J - 1,
-                    "direct_J": fs.starts_J.get("direct"),
-                    "continuation_J": fs.starts_J.get("continuation"),
-                }
-            )
+            rows.append(_mesh_row(d, objective, fs))
     return rows
 
 
