@@ -9,6 +9,7 @@ extending file wins); a CSV path is relative to the problem file. Files are data
 from __future__ import annotations
 
 import difflib
+import itertools
 import math
 import os
 import tomllib
@@ -443,7 +444,7 @@ def _flat_keys(tree: dict, prefix: str = "") -> list[str]:
 def _check_consistency(s: dict, where: str) -> None:
     th = s["throw"]
     times = ("t_push", "t_peak", "t_release", "t_torque_min")
-    if not all(th[a] < th[b] for a, b in zip(times, times[1:], strict=False)):
+    if not all(th[a] < th[b] for a, b in itertools.pairwise(times)):
         got = ", ".join(f"throw.{t} = {th[t]:g}" for t in times)
         raise InputError(
             f"{where}: throw times must satisfy t_push < t_peak < t_release < t_torque_min "
