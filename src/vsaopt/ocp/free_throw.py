@@ -361,29 +361,11 @@ def run_free_throw(
     out = []
     tt = traj.grid(1001)
     th, om, _al = traj.sample(tt)
+    # the tracked and the free optimum are solved with the same mesh, bounds and options
+    same = {"n": n, "transcription": transcription, "stiffness": st, "ipopt_options": ipopt_options}
     for d in designs:
-        tracked = run_one(
-            d,
-            objective,
-            traj,
-            profile,
-            model,
-            n=n,
-            transcription=transcription,
-            stiffness=st,
-            ipopt_options=ipopt_options,
-        )
-        fs = solve_free(
-            d,
-            objective,
-            traj,
-            profile,
-            model,
-            n=n,
-            transcription=transcription,
-            stiffness=st,
-            ipopt_options=ipopt_options,
-        )
+        tracked = run_one(d, objective, traj, profile, model, **same)
+        fs = solve_free(d, objective, traj, profile, model, **same)
         free, reeval = fs.result, fs.reevaluated_energy_J
         save = 100.0 * (tracked.optimal_energy_J - free.energy_J) / abs(tracked.optimal_energy_J)
         out.append(
