@@ -11,6 +11,8 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from scipy.optimize import brentq
+
 from vsaopt.energy import STEP_CONVENTIONS
 from vsaopt.errors import InputError
 from vsaopt.evaluate import DESIGNS, Evaluation, Model, evaluate
@@ -32,6 +34,7 @@ class BaselineSpec:
     trajectory_csv: Path | None = None
     csv_half_window: int = 3
     grid_points: int = 4001
+    readings: bool = False
 
 
 @dataclass(frozen=True)
@@ -45,6 +48,7 @@ class BaselineResult:
     evaluations: dict[str, Evaluation]
     release_speed: float
     calibrated: bool
+    readings: tuple[dict, ...] = ()
 
 
 def identification_body(throw: ThrowParams, model: Model):
@@ -97,16 +101,9 @@ def calibrate_release_speed(
             f"calibration: {design} energy cannot reach {target_J} J for release speeds in "
             f"[{lo}, {hi}] rad/s (it spans {g_lo + target_J:.3g} .. {g_hi + target_J:.3g} J)"
         )
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        g_mid = gap(mid)
-        if (g_mid < 0) == (g_lo < 0):
-            lo, g_lo = mid, g_mid
-        else:
-            hi = mid
-        if hi - lo < 1e-9 * hi:
-            break
-    return 0.5 * (lo + hi)
+    if g_lo == 0:
+        return lo
+    return float(brentq(gap, lo, hi, xtol=1e-12, rtol=1e-12))
 
 
 def run_baseline(spec: BaselineSpec) -> BaselineResult:
@@ -137,7 +134,12 @@ def run_baseline(spec: BaselineSpec) -> BaselineResult:
     if spec.trajectory_csv is not None:
         th, om, _ = traj.sample([release])
         speed = float(om[0])
-    return BaselineResult(spec, traj, ident, prof, evals, speed, calibrated)
+    rows: tuple[dict, ...] = ()
+    if spec.readings and spec.trajectory_csv is None:
+        from vsaopt.readings import reading_map
+
+        rows = tuple(reading_map(spec.throw, model, n=spec.grid_points))
+    return BaselineResult(spec, traj, ident, prof, evals, speed, calibrated, rows)
 
 
 def convention_table(result: BaselineResult) -> list[dict]:

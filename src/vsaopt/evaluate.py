@@ -60,7 +60,9 @@ class Evaluation:
 
 def _segments(traj: Trajectory, profile: StiffnessProfile, n: int):
     """Time nodes per segment between discontinuities, and each segment's side flags."""
-    cuts = {traj.t_start, traj.t_end, traj.release_time}
+    cuts = {traj.t_start, traj.t_end}
+    if traj.t_start < traj.release_time < traj.t_end:
+        cuts.add(traj.release_time)
     cuts |= {s for s in profile.steps if traj.t_start < s < traj.t_end}
     # and its corners (kinks of a piecewise-linear k), where the drive velocities jump
     cuts |= {s for s in profile.corners if traj.t_start < s < traj.t_end}
@@ -122,6 +124,13 @@ def range_report(name: str, x: np.ndarray, f: np.ndarray, law: SpringLaw) -> dic
     }
 
 
+def _release_speed(t: np.ndarray, om: np.ndarray, release_time: float) -> float:
+    """theta_d at the release [rad/s]; 0 if the window ends before it (no ball thrown)."""
+    if release_time > t[-1]:
+        return 0.0
+    return float(om[int(np.searchsorted(t, release_time))])
+
+
 def _totals(increments: dict, link_inc: np.ndarray, ball_j: float, om_r: float) -> dict:
     out = {}
     for conv in POWER_CONVENTIONS:
@@ -152,8 +161,7 @@ def evaluate_antagonistic(
         exact = law.energy(x[hi]) - law.energy(x[lo])
         inc[name][jumps] = jump_work(conv, f[lo], f[hi], q[hi] - q[lo], exact)
     link = _link_work_increments(om, j, jumps)
-    i_rel = int(np.searchsorted(t, traj.release_time))
-    totals = _totals(inc, link, model.body.j_ball, om[i_rel])
+    totals = _totals(inc, link, model.body.j_ball, _release_speed(t, om, traj.release_time))
     totals["step_work_J"] = float(sum(np.sum(v[jumps]) for v in inc.values()))
     totals["spring_energy_change_J"] = float(e_spring[-1] - e_spring[0])
     totals["stored_energy_end_J"] = totals["energy_J"] - totals["link_work_J"]
@@ -211,8 +219,7 @@ def evaluate_serial(
         tune = tune + reaction
     inc = {"tune": tune, "drive": drive}
     link = _link_work_increments(om, j, jumps)
-    i_rel = int(np.searchsorted(t, traj.release_time))
-    totals = _totals(inc, link, model.body.j_ball, om[i_rel])
+    totals = _totals(inc, link, model.body.j_ball, _release_speed(t, om, traj.release_time))
     totals["tuning_work_J"] = float(np.sum(tune))
     totals["step_work_J"] = float(np.sum(tune[jumps]) + np.sum(drive[jumps]))
     totals["stored_energy_end_J"] = totals["energy_J"] - totals["link_work_J"]
@@ -260,13 +267,23 @@ def _history(t, th, om, al, j, k, inc, link, jumps) -> dict:
     }
 
 
+#: The stored-energy peak's time is the first time within this share of the peak's value
+#: (a flat maximum, e.g. the serial preload's plateau, would otherwise place it by rounding).
+PEAK_SHARE = 1e-3
+
+
 def _peaks(hist: dict) -> dict:
-    i = int(np.argmax(hist["stored"]))
+    stored = hist["stored"]
+    peak = float(np.max(stored))
+    i = int(np.argmax(stored >= peak - PEAK_SHARE * max(abs(peak), 1e-12)))
+    torque = hist["inertia"] * hist["theta_dd"]
     return {
         "peak_power_W": float(np.max(hist["power"])),
         "min_power_W": float(np.min(hist["power"])),
-        "stored_energy_peak_J": float(hist["stored"][i]),
+        "stored_energy_peak_J": peak,
         "stored_energy_peak_time_s": float(hist["t"][i]),
+        "final_torque_Nm": float(torque[-1]),
+        "initial_torque_Nm": float(torque[0]),
     }
 
 

@@ -166,6 +166,19 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
             "ball mass the motion is reconstructed with (then held); body: body.m_ball",
         ),
         "theta_push": Field("a number [rad]", _num(), 0.0, "angle at the push start"),
+        "window_end": Field(
+            "one of rest, stop, cut",
+            _one_of("rest", "stop", "cut"),
+            "rest",
+            "where the window ends: forearm at rest with the torque relaxed to zero; at the "
+            "forearm's stop with the phase-3 law acting; or cut at t_window_end (vsaopt.throw)",
+        ),
+        "t_window_end": Field(
+            f"{POS} [s]",
+            _num(0.0),
+            None,
+            'end of the window with window_end = "cut" (in the braking phase)',
+        ),
     },
     "trajectory": {
         "csv": Field(
@@ -195,6 +208,12 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
     },
     "evaluation": {
         "grid_points": Field("an integer >= 101", _int(101), 4001, "closed-form grid size"),
+        "readings": Field(
+            "true or false",
+            lambda v: isinstance(v, bool),
+            False,
+            "baseline: also write the reading map (readings.csv/md, vsaopt.readings)",
+        ),
     },
     "stiffness": {
         "k_min": Field(f"{POS} [Nm/rad]", _num(0.0), 124.0, "lower bound of the free stiffness"),
@@ -450,6 +469,12 @@ def _check_consistency(s: dict, where: str) -> None:
             f"{where}: throw times must satisfy t_push < t_peak < t_release < t_torque_min "
             f"[s], got {got}"
         )
+    if (th["window_end"] == "cut") != (th["t_window_end"] is not None):
+        raise InputError(
+            f'{where}: throw.t_window_end [s] is required with throw.window_end = "cut" and '
+            f"only then; got window_end = {th['window_end']!r}, t_window_end = "
+            f"{th['t_window_end']!r}"
+        )
     sp, r = s["spring"], s["actuator"]["pulley_radius"]
     for k in th["stiffness"]:
         x = (k / (2 * r * r) - sp["k_offset"]) / sp["k_rate"]
@@ -574,6 +599,7 @@ def to_baseline_spec(problem: Problem):
         trajectory_csv=Path(csv) if csv else None,
         csv_half_window=s["trajectory"]["half_window"],
         grid_points=s["evaluation"]["grid_points"],
+        readings=s["evaluation"]["readings"],
     )
 
 

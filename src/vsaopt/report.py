@@ -105,6 +105,7 @@ def design_document(result: BaselineResult) -> dict:
         if design == "serial":
             d["tuning_work_J"] = t.pop("tuning_work_J")
         d |= t
+        d["stored_end_J"] = ev.totals["stored_energy_end_J"]
         d["spring_range"] = ev.spring_range
         d["spring_range_violated"] = any(
             v > 0
@@ -151,9 +152,16 @@ def settings_document(result: BaselineResult) -> dict:
 
 def baseline_document(result: BaselineResult, problem: str, *, extra: dict | None = None) -> dict:
     """The whole JSON document of a baseline run."""
+    from vsaopt.readings import reading_of
+
+    spec = result.spec
     doc = {
         "problem": problem,
-        "tuning_work_convention": result.spec.model.tuning_work_convention,
+        "tuning_work_convention": spec.model.tuning_work_convention,
+        "reading": reading_of(spec.model, spec.throw).as_dict(),
+        "calibrated": (
+            {"release_speed_rad_per_s": result.release_speed} if result.calibrated else {}
+        ),
         "stiffness_phases": [
             {k: r[k] for k in ("phase", "t_start_s", "t_end_s", "stiffness_Nm_per_rad")}
             | {"paper_Nm_per_rad": r["paper_Nm_per_rad"]}
@@ -220,6 +228,11 @@ def write_baseline(
         _write_tables(tmp, "energy", energy_rows(result, doc))
         _write_tables(tmp, "stiffness", stiffness_phases(result))
         _write_tables(tmp, "conventions", conv_rows)
+        if result.readings:
+            from vsaopt.readings_report import readings_markdown
+
+            (tmp / "readings.csv").write_text(to_csv(list(result.readings)))
+            (tmp / "readings.md").write_text(readings_markdown(result, doc))
         if sens_rows:
             _write_tables(tmp, "sensitivity", sens_rows)
         (tmp / "baseline.json").write_text(json.dumps(_clean(doc), indent=2) + "\n")
@@ -236,11 +249,17 @@ def summary_text(result: BaselineResult, doc: dict) -> str:
         f"problem: {doc['problem']}   step-work convention: "
         f"{doc['tuning_work_convention']}   serial drive: {result.spec.model.serial_drive}"
     ]
+    r = doc["reading"]
+    lines.append(
+        f"reading: antagonistic {r['antagonistic_convention']}, serial {r['serial_convention']}"
+        f" step work, serial drive {r['serial_drive']}, window ends at {r['window_end']}"
+    )
     if result.calibrated:
         lines.append(
-            f"calibrated: release speed {result.release_speed:.3f} rad/s so that "
+            f"calibrated: release speed {result.release_speed:.6g} rad/s so that "
             f"{result.spec.calibrate} {result.spec.calibration_quantity} = "
-            f"{result.spec.calibration_target_J:g} J"
+            f"{result.spec.calibration_target_J:g} J, under these settings (they change it: "
+            f"hold it with --set throw.release_speed={result.release_speed:.10g})"
         )
     lines.append("")
     lines.append(

@@ -17,6 +17,20 @@ the forearm obeys J*theta_dd = T. Each phase is then a closed-form solution
 * settling (t_min .. t_rest): the braking torque returns linearly in time to zero and the
   forearm reaches rest; its duration follows from momentum, 2*J_after*theta_d/|T_min|.
 
+Where the window ends is a named choice of the reconstruction (``window_end``), since the
+paper's data window is not stated and the joint torque at its end enters the energies
+(vsaopt.readings):
+
+* ``rest``: as above; the window ends at t_rest with the forearm at rest and the torque
+  relaxed to zero: a rest-to-rest motion, nothing left in the springs' deflection.
+* ``stop``: the phase-3 law T = -k3*(theta - theta_zero) keeps acting after the release
+  until the forearm's velocity returns to zero (t_stop); the window ends there, at the
+  largest braking torque, the follow-through's deflection energy still in the springs.
+  ``t_torque_min`` plays no part.
+* ``cut``: the ``rest`` motion cut at ``t_window_end`` (after the torque zero, at most
+  t_rest): a data window ending inside the braking phase, the forearm still moving and
+  the braking torque still acting.
+
 Free parameters: ``release_speed`` (the amplitude; the slopes of Table I are invariant
 when the angle is scaled, so the amplitude needs its own anchor: it is the one scalar
 calibrated against Table III), ``t_torque_min`` (when the braking torque peaks; not
@@ -38,6 +52,10 @@ from vsaopt.params import RELEASE_TIME, TABLE_I_STIFFNESS, BodyParams
 from vsaopt.trajectory import Trajectory
 
 
+#: Named endings of the reconstructed window (module docstring).
+WINDOW_ENDS = ("rest", "stop", "cut")
+
+
 @dataclass(frozen=True)
 class ThrowParams:
     """Settings of the reconstructed throw; times [s], stiffness [Nm/rad], speed [rad/s]."""
@@ -49,6 +67,7 @@ class ThrowParams:
     stiffness: tuple[float, float, float] = TABLE_I_STIFFNESS
     release_speed: float = 40.0
     theta_push: float = 0.0
+    window_end: str = "rest"
     t_window_end: float | None = None
     reference_ball_mass: float | None = None
 
@@ -61,6 +80,12 @@ class ThrowParams:
             raise InputError("throw.stiffness must be three positive values [Nm/rad]")
         if not self.release_speed > 0:
             raise InputError("throw.release_speed must be > 0 [rad/s]")
+        if self.window_end not in WINDOW_ENDS:
+            raise InputError(f"throw.window_end must be one of {', '.join(WINDOW_ENDS)}")
+        if (self.window_end == "cut") != (self.t_window_end is not None):
+            raise InputError(
+                "throw.t_window_end [s] is required with window_end = \"cut\" and only then"
+            )
 
 
 def _unit_throw(p: ThrowParams, jb: float, ja: float) -> dict:
@@ -89,12 +114,14 @@ def _unit_throw(p: ThrowParams, jb: float, ja: float) -> dict:
     tau4 = p.t_torque_min - p.t_release
     d_m = d_r * math.cos(w3a * tau4) + om_r / w3a * math.sin(w3a * tau4)
     om_m = -d_r * w3a * math.sin(w3a * tau4) + om_r * math.cos(w3a * tau4)
-    if not (om_r > 0 and om_m > 0):
+    if not om_r > 0 or (p.window_end != "stop" and not om_m > 0):
         raise InputError(
             "throw: the forearm stops before t_torque_min; choose an earlier t_torque_min"
         )
     t_min = -k3 * d_m
     settle = 2.0 * ja * om_m / abs(t_min)
+    # phase-3 law continued after the release: theta_d = 0 where tan(w3a*tau) = om_r/(w3a*d_r)
+    tau_stop = math.atan2(om_r, w3a * d_r) / w3a
     return {
         "w": (w1, w2, w3b, w3a),
         "th_k": th_k,
@@ -109,6 +136,7 @@ def _unit_throw(p: ThrowParams, jb: float, ja: float) -> dict:
         "om_m": om_m,
         "t_min": t_min,
         "t_rest": p.t_torque_min + settle,
+        "t_stop": p.t_release + tau_stop,
     }
 
 
@@ -135,7 +163,17 @@ def reconstruct_throw(
         p.t_torque_min,
         u["t_rest"],
     )
-    t_end = max(te, p.t_window_end or te)
+    if p.window_end == "stop":
+        # the phase-3 law acts to the forearm's stop: no settling piece
+        tm = te = u["t_stop"]
+    t_end = te
+    if p.window_end == "cut":
+        if not tz < p.t_window_end <= te:
+            raise InputError(
+                f"throw.t_window_end must lie in the braking phase, ({tz:.6g}, {te:.6g}] s "
+                f"(after the torque zero, at most the rest); got {p.t_window_end:.6g}"
+            )
+        t_end = p.t_window_end
     a0 = t0 / jb
     th_start = p.theta_push + a0 * tp**2 / 20.0
     settle = te - tm
@@ -168,13 +206,15 @@ def reconstruct_throw(
         th[m] = p.theta_push + t0 * u["th_z"] + d
         om[m] = t0 * u["om_z"] * np.cos(w3b * tau)
         al[m] = -k3 * d / jb
-        m = ~before & (t < tm)
+        m = ~before & ((t < tm) | (p.window_end == "stop"))
         tau = t[m] - tr
         d = t0 * (u["d_r"] * np.cos(w3a * tau) + u["om_r"] / w3a * np.sin(w3a * tau))
         th[m] = p.theta_push + t0 * u["th_z"] + d
         om[m] = t0 * (-u["d_r"] * w3a * np.sin(w3a * tau) + u["om_r"] * np.cos(w3a * tau))
         al[m] = -k3 * d / ja
         m = t >= tm
+        if p.window_end == "stop":
+            m = np.zeros_like(m)
         tau = np.minimum(t[m] - tm, settle)
         a_m = t0 * u["t_min"] / ja
         om_m = t0 * u["om_m"]
@@ -194,8 +234,9 @@ def reconstruct_throw(
         "torque_zero": tz,
         "release": tr,
         "torque_min": tm,
-        "rest": te,
+        "stop" if p.window_end == "stop" else "rest": te,
     }
+    events = {k: v for k, v in events.items() if v <= t_end}
     record = asdict(p) | {"torque_at_push_start_Nm": t0, "t_end": t_end}
     return Trajectory(
         0.0, t_end, tr, sampler, source="reconstructed-throw", events=events, parameters=record
