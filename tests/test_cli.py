@@ -47,7 +47,22 @@ def test_solve_writes_results_and_prints_json(baseline_run):
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(proc.stdout)
     assert doc["problem"] == "paper-baseline"
-    assert doc["tuning_work_convention"] == "exact"
+    # the main job's reading (issue 10): one convention for both designs, named in the JSON
+    reading = doc["reading"]
+    assert set(reading) == {
+        "antagonistic_convention",
+        "serial_convention",
+        "serial_drive",
+        "window_end",
+    }
+    assert doc["tuning_work_convention"] == reading["serial_convention"]
+    assert list(doc["calibrated"]) == ["release_speed_rad_per_s"]
+    # both Table III numbers within 5 % with that one scalar: the serial one is the
+    # calibration (to the root finder's 1e-9 J), the antagonistic one a prediction
+    assert doc["designs"]["serial"]["energy_J"] == pytest.approx(19.0, abs=1e-8)
+    assert doc["designs"]["antagonistic"]["energy_J"] == pytest.approx(26.5, rel=0.05)
+    for d in ("antagonistic", "serial"):
+        assert {"final_torque_Nm", "stored_end_J"} <= set(doc["designs"][d])
     assert [p["phase"] for p in doc["stiffness_phases"]] == [1, 2, 3]
     for p in doc["stiffness_phases"]:
         assert set(p) >= {"t_start_s", "t_end_s", "stiffness_Nm_per_rad"}
@@ -74,6 +89,8 @@ def test_solve_writes_results_and_prints_json(baseline_run):
         "fig11_work.png",
         "fig12_power.png",
         "fig13_stored.png",
+        "readings.csv",
+        "readings.md",
     ):
         assert (out / f).is_file(), f
     on_disk = json.loads((out / "baseline.json").read_text())
@@ -222,7 +239,7 @@ def test_list_and_show(tmp_path):
     assert "paper-baseline" in proc.stdout
     proc = run("show", "paper-baseline", cwd=tmp_path)
     assert proc.returncode == 0
-    assert json.loads(proc.stdout)["model"]["tuning_work_convention"] == "exact"
+    assert json.loads(proc.stdout)["model"]["tuning_work_convention"] == "zoh-after"
 
 
 def test_optimal_stiffness_json_contract(tmp_path, optimal_result_keys):

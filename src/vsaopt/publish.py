@@ -56,7 +56,11 @@ def _baseline_block(doc: dict) -> str:
         for r in doc.get("conventions", [])
     ]
     ev = doc["events_s"]
+    rd = doc["reading"]
     lines = [
+        f"Reading: step work `{rd['antagonistic_convention']}` (antagonistic) and "
+        f"`{rd['serial_convention']}` (serial), serial drive `{rd['serial_drive']}`, window "
+        f"end `{rd['window_end']}`. "
         f"Calibrated scalar: `throw.release_speed` = {cal['release_speed_rad_per_s']:.3f} rad/s, "
         f"so that the {cal['design']} design's `{cal['quantity']}` is "
         f"{cal['target_energy_J']:g} J. "
@@ -73,6 +77,74 @@ def _baseline_block(doc: dict) -> str:
         to_markdown(conv),
     ]
     return "\n".join(lines)
+
+
+def _readings_block(results: Path) -> str:
+    """The reading map's reproducing rows (results/paper-baseline/readings.csv)."""
+    path = results / "paper-baseline" / "readings.csv"
+    if not path.is_file():
+        return ""
+    cols = {
+        "antagonistic step": "antagonistic_convention",
+        "serial step": "serial_convention",
+        "serial drive": "serial_drive",
+        "window end": "window_end",
+        "fitted": "fitted",
+        "antagonistic [J]": "antagonistic_J",
+        "serial [J]": "serial_J",
+        "final torque [Nm]": "final_torque_Nm",
+        "stored difference at end [J]": "stored_difference_end_J",
+        "reproduces": "reproduces_table_iii",
+    }
+    rows = _csv_table(path, cols)
+    one = [r for r in rows if r["fitted"] == "release_speed"]
+    rep = [r for r in rows if r["reproduces"] == "True"]
+    rep1 = [r for r in rep if r["fitted"] == "release_speed"]
+    rest = [
+        r
+        for r in one
+        if (r["antagonistic step"], r["serial step"], r["window end"]) == ("exact", "exact", "rest")
+    ]
+    return "\n".join(
+        [
+            "",
+            f"Reading map (`results/paper-baseline/readings.md`): {len(rows)} readings, "
+            f"{len(rep1)} of the {len(one)} with one fitted scalar and "
+            f"{len(rep) - len(rep1)} of the {len(rows) - len(one)} with two reproduce both "
+            "Table III numbers within 5 %. The one-scalar ones, and exact step work on the "
+            "rest-to-rest window:",
+            "",
+            to_markdown(rep1 + rest),
+        ]
+    )
+
+
+def _exact_block(doc: dict) -> str:
+    """Both designs under exact step work on the rest-to-rest window (paper-baseline-exact)."""
+    cal = doc["settings"]["calibration"]
+    rows = [
+        {
+            "design": d,
+            "energy [J]": v["energy_J"],
+            "paper [J]": v["paper_energy_J"],
+            "link work [J]": v["link_work_J"],
+            "stored at end [J]": v["stored_energy_end_J"],
+            "final torque [Nm]": v["final_torque_Nm"],
+        }
+        for d, v in doc["designs"].items()
+    ]
+    diff = doc["designs"]["antagonistic"]["energy_J"] - doc["designs"]["serial"]["energy_J"]
+    return "\n".join(
+        [
+            "",
+            "The cleanest accounting (`paper-baseline-exact`): exact step work, the massless "
+            "serial drive, a rest-to-rest window, release speed "
+            f"{cal['release_speed_rad_per_s']:.3f} rad/s; W_ant - W_ser = {diff:.3f} J, the "
+            "end stiffnesses' D(k0, kf) alone (vsaopt.readings):",
+            "",
+            to_markdown(rows),
+        ]
+    )
 
 
 def _alt_block(doc: dict) -> str:
@@ -167,8 +239,9 @@ _TABLES = (
             "objective": "objective",
             "tracked optimum [J]": "tracked_energy_J",
             "free throw [J]": "free_energy_J",
-            "saving [%]": "saving_vs_tracked_pct",
+            "saving, OCP energies [%]": "saving_vs_tracked_pct",
             "re-evaluated [J]": "reevaluated_energy_J",
+            "saving, re-evaluated [%]": "saving_reevaluated_pct",
             "status": "status",
             "intervals": "n_intervals",
         },
@@ -286,9 +359,14 @@ def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str
 PUBLISHED = (
     (
         "paper-baseline",
-        "Table III reproduced: energy.*, stiffness.*, conventions.*, "
-        "sensitivity.*, baseline.json, trajectory.csv, Figs. 7, 8, 11, 12, 13 analogues, spring "
-        "compressions",
+        "Table III reproduced: energy.*, stiffness.*, conventions.*, readings.* (the reading "
+        "map), sensitivity.*, baseline.json, trajectory.csv, Figs. 7, 8, 11, 12, 13 analogues, "
+        "spring compressions",
+        False,
+    ),
+    (
+        "paper-baseline-exact",
+        "Table III under exact step work on a rest-to-rest window (the cleanest accounting)",
         False,
     ),
     (
@@ -341,6 +419,7 @@ def _publish(root: Path, *, figures: bool, heavy: bool = True) -> list[str]:
         written.append(name)
         index.append(f"| {name}/ | `vsaopt solve {name}` | {what} |")
     doc, alt = docs["paper-baseline"], docs["paper-baseline-link-work"]
+    exact = docs["paper-baseline-exact"]
     if importlib.util.find_spec("vsaopt.spring_report") is not None:
         from vsaopt.spring_report import write_spring_report
 
@@ -356,5 +435,12 @@ def _publish(root: Path, *, figures: bool, heavy: bool = True) -> list[str]:
     (results / "README.md").write_text("\n".join(index) + "\n")
     readme = root / "README.md"
     if readme.is_file():
-        _replace_block(readme, _baseline_block(doc) + _alt_block(alt) + _extra_blocks(results))
+        _replace_block(
+            readme,
+            _baseline_block(doc)
+            + _readings_block(results)
+            + _exact_block(exact)
+            + _alt_block(alt)
+            + _extra_blocks(results),
+        )
     return written

@@ -44,7 +44,7 @@ from scipy.optimize import brentq
 from vsaopt.energy import STEP_CONVENTIONS
 from vsaopt.errors import InputError
 from vsaopt.evaluate import SERIAL_DRIVES, Evaluation, Model, evaluate
-from vsaopt.params import BodyParams, TABLE_III_ENERGY
+from vsaopt.params import TABLE_III_ENERGY, BodyParams
 from vsaopt.spring import SpringLaw
 from vsaopt.stiffness import identify_stiffness
 from vsaopt.throw import WINDOW_ENDS, ThrowParams, _unit_throw, reconstruct_throw
@@ -89,7 +89,9 @@ class Reading:
     def model(self, design: str, base: Model) -> Model:
         """The Model that evaluates ``design`` under this reading."""
         conv = self.antagonistic_convention if design == "antagonistic" else self.serial_convention
-        return dataclasses.replace(base, tuning_work_convention=conv, serial_drive=self.serial_drive)
+        return dataclasses.replace(
+            base, tuning_work_convention=conv, serial_drive=self.serial_drive
+        )
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -159,6 +161,8 @@ def _identification_body(throw: ThrowParams, model: Model) -> BodyParams:
     return dataclasses.replace(model.body, m_ball=throw.reference_ball_mass)
 
 
+#: Every (step convention, serial drive) pair of the serial design.
+SERIAL_KEYS = tuple(itertools.product(STEP_CONVENTIONS, SERIAL_DRIVES))
 #: Release speeds [rad/s] at which the energies are probed to build their cubic curves.
 PROBE_SPEEDS = (10.0, 25.0, 50.0, 100.0)
 
@@ -201,7 +205,7 @@ def energy_curves(
     *,
     n: int,
     ant_conventions=STEP_CONVENTIONS,
-    serial_keys=tuple(itertools.product(STEP_CONVENTIONS, SERIAL_DRIVES)),
+    serial_keys=SERIAL_KEYS,
 ) -> EnergyCurves:
     """The cubic energy curves of ``throw``'s window (its release speed is ignored)."""
     prof = None
@@ -302,8 +306,9 @@ def _cut_gap(curves: EnergyCurves, ac: str, key: tuple, targets: dict) -> float:
     w = lowest_root(curves.serial[key], targets["serial"])
     if w is None:
         return math.nan
-    return float(np.polynomial.polynomial.polyval(w, curves.antagonistic[ac])) - (
-        targets["antagonistic"]
+    return (
+        float(np.polynomial.polynomial.polyval(w, curves.antagonistic[ac]))
+        - (targets["antagonistic"])
     )
 
 
@@ -355,10 +360,7 @@ def fit_cut(
     for i in reversed(brackets):
         a, b = float(ts[i]), float(ts[i + 1])
         ga, gb = gs[i], gs[i + 1]
-        if ga == 0 or gb == 0:
-            tc = a if ga == 0 else b
-        else:
-            tc = float(brentq(gap, a, b, xtol=1e-9))
+        tc = (a if ga == 0 else b) if ga * gb == 0 else float(brentq(gap, a, b, xtol=1e-9))
         thr = dataclasses.replace(throw, window_end="cut", t_window_end=tc)
         w = fit_release_speed(reading, thr, model, target_J=targets["serial"], n=n)
         if w is not None:
@@ -489,9 +491,7 @@ def reading_map(
                 metrics, w, tc = dict.fromkeys(_EMPTY, math.nan), None, None
             else:
                 w, tc = fit
-                thr = dataclasses.replace(
-                    throw, release_speed=w, window_end="cut", t_window_end=tc
-                )
+                thr = dataclasses.replace(throw, release_speed=w, window_end="cut", t_window_end=tc)
                 ev, traj = evaluate_reading(r, thr, model, n=n)
                 metrics = reading_metrics(ev, traj)
             rows.append(_row(r, ("release_speed", "t_window_end"), w, tc, metrics, targets))

@@ -73,9 +73,8 @@ def readings_markdown(result, doc: dict) -> str:
     rep2 = [x for x in two if x["reproduces_table_iii"]]
     pick = select_reading(rows)
     mine = next((x for x in one if _same(x, reading)), None)
-    exact_rest = next(
-        x for x in one if _same(x, dict(zip(_KEYS, ("exact", "exact", "output", "rest"), strict=True)))
-    )
+    clean = dict(zip(_KEYS, ("exact", "exact", "output", "rest"), strict=True))
+    exact_rest = next(x for x in one if _same(x, clean))
     lines = [
         "# Readings of Table III",
         "",
@@ -94,8 +93,12 @@ def readings_markdown(result, doc: dict) -> str:
         "",
         f"- {len(rows)} rows; {len(rep1)} of the {len(one)} one-scalar rows and {len(rep2)} of "
         f"the {len(two)} two-scalar rows reproduce Table III"
-        + (f" ({sum(1 for x in two if not math.isfinite(x['antagonistic_J']))} two-scalar "
-           "fits have no solution in the braking phase)." if two else "."),
+        + (
+            f" ({sum(1 for x in two if not math.isfinite(x['antagonistic_J']))} two-scalar "
+            "fits have no solution in the braking phase)."
+            if two
+            else "."
+        ),
     ]
     for x in rep1:
         lines.append(
@@ -112,14 +115,16 @@ def readings_markdown(result, doc: dict) -> str:
             f"then the smallest error) picks `{_name(pick)}`.",
         ]
     if mine is None:
-        lines.append(f"- This run's reading `{'/'.join(reading[k] for k in _KEYS)}` is not a "
-                     "one-scalar row of the map.")
+        lines.append(
+            f"- This run's reading `{'/'.join(reading[k] for k in _KEYS)}` is not a "
+            "one-scalar row of the map."
+        )
     else:
         same = pick is not None and _same(mine, pick)
         lines.append(
             f"- This run's reading is `{_name(mine)}`: "
             + ("the one the rule picks." if same else "NOT the one the rule picks.")
-            + f" Against the paper's statements (Section VII, Figs. 11-13):"
+            + " Against the paper's statements (Section VII, Figs. 11-13):"
         )
         lines += _statement_lines(mine)
     d = stiffening_difference(k0, kf, law, r)
@@ -130,11 +135,16 @@ def readings_markdown(result, doc: dict) -> str:
         f"cleanest: antagonistic {exact_rest['antagonistic_J']:.4g} J, serial "
         f"{exact_rest['serial_J']:.4g} J. Their difference {diff:.4f} J is the full relation "
         f"D(k0, kf) + Tf^2/(2 kf) - T0^2/(2 k0) = {rel:.4f} J with D({k0:.4g}, {kf:.4g}) = "
-        f"{d:.4f} J and Tf = {exact_rest['final_torque_Nm']:.3g} Nm: on a rest-to-rest window "
-        "no motion changes it.",
+        f"{d:.4f} J and Tf = {round(exact_rest['final_torque_Nm'], 9) + 0.0:.3g} Nm: on a "
+        "rest-to-rest window no motion changes it.",
     ]
-    rel_cut = [x for x in rep2 if x["antagonistic_convention"] == "exact"
-               and x["serial_convention"] == "exact" and x["serial_drive"] == "output"]
+    rel_cut = [
+        x
+        for x in rep2
+        if x["antagonistic_convention"] == "exact"
+        and x["serial_convention"] == "exact"
+        and x["serial_drive"] == "output"
+    ]
     for x in rel_cut:
         lines.append(
             f"- With exact step work, the window cut at {x['t_window_end_s']:.5g} s leaves "
@@ -155,4 +165,3 @@ def readings_markdown(result, doc: dict) -> str:
         to_markdown([{k: x[k] for k in _SHORT} for x in rows], digits=4),
     ]
     return "\n".join(lines).rstrip() + "\n"
-

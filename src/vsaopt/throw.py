@@ -51,7 +51,6 @@ from vsaopt.errors import InputError
 from vsaopt.params import RELEASE_TIME, TABLE_I_STIFFNESS, BodyParams
 from vsaopt.trajectory import Trajectory
 
-
 #: Named endings of the reconstructed window (module docstring).
 WINDOW_ENDS = ("rest", "stop", "cut")
 
@@ -84,7 +83,7 @@ class ThrowParams:
             raise InputError(f"throw.window_end must be one of {', '.join(WINDOW_ENDS)}")
         if (self.window_end == "cut") != (self.t_window_end is not None):
             raise InputError(
-                "throw.t_window_end [s] is required with window_end = \"cut\" and only then"
+                'throw.t_window_end [s] is required with window_end = "cut" and only then'
             )
 
 

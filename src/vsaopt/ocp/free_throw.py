@@ -78,6 +78,18 @@ class FreeThrowResult:
         return _rel_diff(self.reevaluated_energy_J, self.free_energy_J)
 
     @property
+    def saving_reevaluated_pct(self) -> float | None:
+        """Saving against the tracked optimum, both re-evaluated independently [%].
+
+        The OCP's own energies undercount the positive part where a drive's power changes
+        sign inside an interval, which a free motion can arrange; the re-evaluation does not.
+        """
+        a, b = self.tracked.reevaluated_energy_J, self.reevaluated_energy_J
+        if a is None or b is None or not a:
+            return None
+        return 100.0 * (a - b) / abs(a)
+
+    @property
     def solved(self) -> FreeSolve:
         """The free solve behind this result (reusable by mesh_study)."""
         return FreeSolve(self.free, self.reevaluated_energy_J, self.starts_J)
@@ -97,6 +109,7 @@ class FreeThrowResult:
             "free_energy_J": self.free_energy_J,
             "baseline_energy_J": self.tracked.baseline_energy_J,
             "saving_vs_tracked_pct": self.saving_vs_tracked_pct,
+            "saving_reevaluated_pct": self.saving_reevaluated_pct,
             "success": self.success,
             "status": self.status,
             "iterations": self.iterations,
@@ -401,6 +414,7 @@ FREE_COLUMNS = [
     "tracked_energy_J",
     "free_energy_J",
     "saving_vs_tracked_pct",
+    "saving_reevaluated_pct",
     "reevaluated_energy_J",
     "reevaluation_rel_diff",
     "direct_J",
@@ -456,7 +470,14 @@ def _free_notes(results: list[FreeThrowResult], mesh: list[dict] | None) -> list
         )
         notes.append(
             f"{r.design} / {r.objective}: tracked optimum {r.tracked_energy_J:.2f} J -> free "
-            f"throw {r.free_energy_J:.2f} J ({r.saving_vs_tracked_pct:.1f} % less); {check}; "
+            f"throw {r.free_energy_J:.2f} J ({r.saving_vs_tracked_pct:.1f} % less by the OCP's "
+            "energies"
+            + (
+                f", {r.saving_reevaluated_pct:.1f} % less by both re-evaluated"
+                if r.saving_reevaluated_pct is not None
+                else ""
+            )
+            + f"); {check}; "
             f"|theta_dd| at its bound (2x the human peak) at {100 * r.accel_bound_fraction:.1f} "
             "% of the points."
         )

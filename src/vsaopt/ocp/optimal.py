@@ -487,10 +487,24 @@ def _notes(results: list[OptimalResult], k_start: float | None = None) -> list[s
     ]
     for r in results:
         if r.objective == "net" and r.design == "antagonistic":
+            k_opt, k_base = r.optimal.histories["k"], r.baseline.histories["k"]
+            same_ends = (
+                abs(k_opt[0] - k_base[0]) <= 1e-3 * k_base[0]
+                and abs(k_opt[-1] - k_base[-1]) <= 1e-3 * k_base[-1]
+            )
+            gap = r.optimal_energy_J - r.baseline_energy_J
             notes.append(
-                f"antagonistic / net: Table I already starts at k_min and ends at k_max, the "
-                f"end values that minimise the springs' final energy; optimum "
-                f"{r.optimal_energy_J:.3f} J = baseline {r.baseline_energy_J:.3f} J."
+                f"antagonistic / net: optimum {r.optimal_energy_J:.3f} J vs baseline "
+                f"{r.baseline_energy_J:.3f} J ({gap:+.3g} J), k from {k_opt[0]:.0f} to "
+                f"{k_opt[-1]:.0f} Nm/rad against Table I's {k_base[0]:.0f} to "
+                f"{k_base[-1]:.0f}: "
+                + (
+                    "the optimum ends at Table I's end values, so the end-state net work "
+                    "cannot differ."
+                    if same_ends
+                    else "the optimum ends at other stiffnesses than Table I, and the net "
+                    "work follows the springs' end-state energy."
+                )
             )
         if r.objective == "net" and r.design == "serial" and r.serial_drive == "output":
             k_opt, k_base = r.optimal.histories["k"], r.baseline.histories["k"]
