@@ -1,0 +1,457 @@
+"""Sizing springs and pulley radius so that the Table I profile is realizable (issue 13, item 3).
+
+What is sized: for each design, a conical helical compression spring (both springs of a
+design are equal) and the pulley radius r, minimising the mass of the two springs, such
+that along the reconstructed throw with the Table I stiffness (vsaopt.baseline, calibrated
+as the paper baseline) every spring stays within [0, max compression], its force >= 0 and
+its Wahl-corrected stress <= the static allowable (vsaopt.realizability). The model is the
+paper's, with the spring's *consistent* quadratic law (dF/dx = k_rate x + k_offset fitted
+to the spring's rate over the compressions actually used, as the paper fits Fig. 10,
+vsaopt.spring_design.fit_quadratic_law); the fit's force error is a constraint too
+(``max_fit_error``), so that the quadratic law the models use stays a fair image of the
+spring. A cylindrical spring has a constant rate and cannot tune the stiffness at all (the
+preload would not change k_tors), so only conical springs are searched.
+
+Why the duty is the same for both designs: with a quadratic law, eq. (6) gives each
+antagonistic spring the rate k_tors / (2 r^2) at the mean compression S/2 and
+x1,2 = S/2 -/+ r T / k_tors exactly (T = r (F1 - F2)); the serial springs sit at the
+preload of eq. (19), where the law's rate is the same k_tors / (2 r^2), deflected by
+-/+ r T / k_tors (eq. 14). With the consistent law S/2 and the serial preload coincide, so
+both designs load their springs identically and the sizing gives both the same spring;
+they differ in energy (the antagonistic drives exchange work, see
+vsaopt.realizability.drive_exchange). The search is nevertheless run per design, on that
+design's own evaluation, and the sized spring is verified on it.
+
+The search (deterministic; its counts and time are in the result):
+
+1. Shape: the compression conditions depend on the spring only through its rate curve
+   normalised by its travel, i.e. on beta = D_small / D_large, s = k0 / k_min (k0 the
+   initial rate, k_min = min k_tors / (2 r^2)) and rho = r / travel. For each (beta, s) of
+   a grid the largest rho that keeps every spring in range with F >= 0 (and the fit within
+   ``max_fit_error``) is found by a descending scan, then refined by bisection; a relative
+   margin ``rho_margin`` is kept below it.
+2. Size: for every (beta, s) that has a feasible rho, every pulley radius r, wire diameter
+   d (preferred sizes within the material's range) and index C = D_large / d of a grid, the
+   active coils follow from k0 (conical rate formula) and the travel from rho; candidates
+   that break the geometric rules (3 <= n <= 30, C_small >= 4, C_large <= 14, nesting
+   coils, buckling) are dropped, the rest sorted by mass and checked for stress in that
+   order: the first that passes is the lightest of the grid.
+3. Refinement: a finer grid around the best (beta, s, r, C), same procedure.
+4. Verification: the sized spring in the full closed-form evaluation on a finer time grid
+   than the search's, with vsaopt.realizability.
+
+Not the OCP's decision variables: an outer search is cheaper here (each candidate needs a
+law fit and a closed-form check, milliseconds) and the later OCP can take the result as
+its fixed spring.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vsaopt.baseline import BaselineSpec, run_baseline
+from vsaopt.evaluate import DESIGNS, evaluate
+from vsaopt.params import ActuatorParams
+from vsaopt.realizability import realizability
+from vsaopt.spring_design import (
+    CHROME_SILICON,
+    END_TYPES,
+    HelicalSpring,
+    Material,
+    fit_quadratic_law,
+)
+
+#: Preferred wire diameters [mm] (ISO/SMI preferred series, as tabulated in spring texts).
+PREFERRED_WIRE_MM = (
+    1.6, 1.8, 2.0, 2.2, 2.5, 2.8, 3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0, 6.5, 7.0, 8.0, 9.0,
+    10.0, 11.0, 12.0,
+)
+
+
+@dataclass(frozen=True)
+class Duty:
+    """What the throw asks of the springs, independent of the spring law: times [s],
+    joint stiffness k_tors [Nm/rad] and torque |T| = |J theta_dd| [Nm] at the nodes."""
+
+    t: np.ndarray
+    k_tors: np.ndarray
+    torque: np.ndarray
+
+    def compressions(self, law, r: float) -> np.ndarray:
+        """Both springs' compressions x0 +/- r T / k_tors [m], x0 where law's rate is
+        k_tors / (2 r^2), shape (2, n)."""
+        x0 = law.compression_for_stiffness(self.k_tors / (2.0 * r * r))
+        d = r * self.torque / self.k_tors
+        return np.stack([x0 + d, x0 - d])
+
+
+def duty_from(evaluation) -> Duty:
+    """The duty of an Evaluation (either design): t, k_tors and T = J theta_dd."""
+    h = evaluation.history
+    torque = h["inertia"] * h["theta_dd"]
+    return Duty(np.asarray(h["t"]), np.asarray(h["k_tors"]), np.asarray(torque))
+
+
+@dataclass(frozen=True)
+class Screen:
+    """Outcome of checking one (spring, r) on a duty with the law-fit iteration."""
+
+    feasible_range: bool
+    feasible: bool
+    fit: object
+    x_min: float
+    x_max: float
+    f_min: float
+    tau_max: float
+
+
+def screen(
+    spring: HelicalSpring,
+    r: float,
+    duty: Duty,
+    *,
+    max_fit_error: float,
+    check_stress: bool = True,
+    iterations: int = 4,
+) -> Screen:
+    """Fit the consistent law on the compressions used (fixed-point iteration from the
+    whole usable range), then check range, force, fit error and (optionally) stress."""
+    lo, hi = 0.0, spring.max_compression
+    fit = None
+    for _ in range(iterations):
+        fit = fit_quadratic_law(spring, lo, hi, n=201)
+        if not fit.law.k_rate > 0:
+            return Screen(False, False, fit, np.nan, np.nan, np.nan, np.nan)
+        xs = duty.compressions(fit.law, r)
+        lo_new = max(0.0, float(xs.min()))
+        hi_new = min(spring.max_compression, float(xs.max()))
+        if not hi_new > lo_new:
+            break
+        if abs(lo_new - lo) + abs(hi_new - hi) < 1e-6 * spring.max_compression:
+            break
+        lo, hi = lo_new, hi_new
+    xs = duty.compressions(fit.law, r)
+    f = fit.law.force(xs)
+    ok = (
+        xs.min() >= 0.0
+        and xs.max() <= spring.max_compression
+        and f.min() >= 0.0
+        and fit.max_force_error_rel <= max_fit_error
+    )
+    tau = float(np.max(spring.shear_stress(f))) if check_stress else np.nan
+    ok_all = bool(ok and (not check_stress or tau <= spring.allowable_shear_stress))
+    return Screen(
+        bool(ok), ok_all, fit, float(xs.min()), float(xs.max()), float(f.min()), tau
+    )
+
+
+def conical_spring_for(
+    r: float,
+    beta: float,
+    s: float,
+    rho: float,
+    d: float,
+    c_large: float,
+    k_min_tors: float,
+    material: Material,
+    end_type: str,
+    clash_allowance: float,
+) -> tuple[float, float, float]:
+    """(active coils n, travel to solid [m], free length [m]) of the conical spring with
+    initial rate k0 = s k_min_tors / (2 r^2), D_large = c_large d, D_small = beta D_large,
+    travel r / rho."""
+    k0 = s * k_min_tors / (2.0 * r * r)
+    r2 = 0.5 * c_large * d
+    r1 = beta * r2
+    n = material.shear_modulus * d**4 / (16.0 * k0 * (r1 + r2) * (r1 * r1 + r2 * r2))
+    travel = r / rho
+    free = (n + END_TYPES[end_type]) * d + travel
+    return n, travel, free
+
+
+@dataclass(frozen=True)
+class SizingSettings:
+    """The search's grids and limits (defaults: those of the reported run)."""
+
+    material: Material = field(default=CHROME_SILICON)
+    end_type: str = "squared-ground"
+    clash_allowance: float = 0.15
+    max_fit_error: float = 0.10
+    rho_margin: float = 0.02
+    betas: tuple[float, ...] = (0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6)
+    s_values: tuple[float, ...] = (0.5, 0.6, 0.7, 0.8, 1.0)
+    radii: tuple[float, ...] = (0.02, 0.03, 0.04, 0.05, 0.06, 0.08, 0.10, 0.13, 0.16, 0.2)
+    c_large: tuple[float, ...] = (5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 14.0, 17.0, 20.0, 24.0)
+    n_min: float = 3.0
+    n_max: float = 30.0
+    c_small_min: float = 4.0
+    search_grid_points: int = 801
+    verify_grid_points: int = 16001
+    refine: bool = True
+
+
+@dataclass(frozen=True)
+class Shape:
+    """A feasible normalised shape: (beta, s, rho) with its normalised load extremes."""
+
+    beta: float
+    s: float
+    rho: float
+    phi_max: float  # largest law force / (k0 * travel)
+    rstar_ratio: float  # largest active coil radius / R_large at that force
+    fit_error: float
+
+
+def _reference_spring(beta, s, rho, st: SizingSettings, k_min: float, r=0.05, d=4e-3, c=10.0):
+    n, _, free = conical_spring_for(
+        r, beta, s, rho, d, c, k_min, st.material, st.end_type, st.clash_allowance
+    )
+    return HelicalSpring(
+        d, beta * c * d, c * d, n, free, st.end_type, st.material, st.clash_allowance
+    ), r
+
+
+def feasible_shapes(
+    duty: Duty, st: SizingSettings, betas, s_values, rhos, k_min: float
+) -> tuple[list[Shape], int]:
+    """Every (beta, s, rho) of the grid whose compressions stay in range with F >= 0 and
+    whose law fit is within st.max_fit_error (independent of the spring's size)."""
+    out, count = [], 0
+    for beta in betas:
+        for s in s_values:
+            for rho in rhos:
+                sp, r = _reference_spring(beta, s, rho, st, k_min)
+                sc = screen(sp, r, duty, max_fit_error=st.max_fit_error, check_stress=False)
+                count += 1
+                if not sc.feasible_range:
+                    continue
+                f = sc.fit.law.force(duty.compressions(sc.fit.law, r))
+                f_max = float(f.max())
+                ratio = float(sp.active_radius(f_max)) / (0.5 * sp.mean_diameter_large)
+                out.append(
+                    Shape(
+                        beta, s, rho, f_max / (sp.initial_rate * sp.travel_to_solid), ratio,
+                        sc.fit.max_force_error_rel,
+                    )
+                )
+    return out, count
+
+
+def _candidates(shapes, st: SizingSettings, radii, wires, c_grid, k_min: float):
+    """Vectorised geometric filter, mass and stress estimate of every sized candidate."""
+    rows = []
+    closest = {"stress_ratio": np.inf}
+    m = st.material
+    for sh in shapes:
+        r, d, c = np.meshgrid(np.asarray(radii), np.asarray(wires), np.asarray(c_grid))
+        r, d, c = r.ravel(), d.ravel(), c.ravel()
+        k0 = sh.s * k_min / (2.0 * r * r)
+        r2 = 0.5 * c * d
+        r1 = sh.beta * r2
+        n = m.shear_modulus * d**4 / (16.0 * k0 * (r1 + r2) * (r1 * r1 + r2 * r2))
+        travel = r / sh.rho
+        free = (n + END_TYPES[st.end_type]) * d + travel
+        nest = 0.5 * (r2 - r1) * 2.0 / n < d
+        d_avg = r1 + r2
+        ok = (n >= st.n_min) & (n <= st.n_max) & (sh.beta * c >= st.c_small_min) & nest
+        ok &= free < 2.63 * d_avg / 0.5
+        f_max = sh.phi_max * k0 * travel
+        d_star = 2.0 * r2 * sh.rstar_ratio
+        cs = d_star / d
+        tau = ((4 * cs - 1) / (4 * cs - 4) + 0.615 / cs) * 8 * f_max * d_star / (np.pi * d**3)
+        ratio = tau / m.allowable_shear_stress(d)
+        if ok.any():
+            j = int(np.argmin(np.where(ok, ratio, np.inf)))
+            if ratio[j] < closest["stress_ratio"]:
+                closest = {
+                    "stress_ratio": float(ratio[j]),
+                    "beta": sh.beta,
+                    "s": sh.s,
+                    "rho": sh.rho,
+                    "pulley_radius_m": float(r[j]),
+                    "wire_diameter_mm": float(d[j] * 1e3),
+                    "mean_diameter_large_mm": float(2e3 * r2[j]),
+                    "active_coils": float(n[j]),
+                    "free_length_mm": float(free[j] * 1e3),
+                    "max_force_N": float(f_max[j]),
+                    "max_shear_stress_MPa": float(tau[j] * 1e-6),
+                    "allowable_shear_stress_MPa": float(m.allowable_shear_stress(d[j]) * 1e-6),
+                    "law_fit_error_rel": sh.fit_error,
+                }
+        ok &= ratio <= 1.0
+        n_t = n + (2.0 if st.end_type.startswith("squared") else 0.0)
+        mass = m.density * 0.25 * np.pi * d**2 * np.pi * d_avg * n_t
+        for i in np.nonzero(ok)[0]:
+            rows.append((float(mass[i]), sh, float(r[i]), float(d[i]), float(c[i]), float(n[i])))
+    rows.sort(key=lambda row: row[0])
+    return rows, closest
+
+
+@dataclass(frozen=True)
+class DesignSizing:
+    """The sized spring and pulley of one design, verified."""
+
+    design: str
+    found: bool
+    spring: HelicalSpring | None
+    pulley_radius: float | None
+    fit: object
+    realizability: dict
+    energies: dict
+    shape: dict
+    binding: str
+
+    def to_dict(self) -> dict:
+        out = {"design": self.design, "found": self.found, "binding": self.binding}
+        if not self.found:
+            out["closest_candidate"] = self.shape.get("closest", {})
+        if self.found:
+            law = self.fit.law
+            out |= {
+                "spring": self.spring.to_dict(),
+                "spring_mass_kg": 2.0 * float(self.spring.mass),
+                "pulley_radius_m": self.pulley_radius,
+                "law": self.fit.to_dict(),
+                "spring_rate_range_N_per_mm": [
+                    float(law.stiffness(self.fit.x_lo)) * 1e-3,
+                    float(law.stiffness(self.fit.x_hi)) * 1e-3,
+                ],
+                "joint_stiffness_range_Nm_per_rad": [124.0, 549.0],
+                "shape": self.shape,
+            }
+        return out | self.realizability | self.energies
+
+
+@dataclass(frozen=True)
+class SizingResult:
+    """Per-design sizing, the search's counts and wall time."""
+
+    designs: dict
+    settings: dict
+    search: dict
+
+    def to_dict(self) -> dict:
+        return {
+            "designs": {k: v.to_dict() for k, v in self.designs.items()},
+            "settings": self.settings,
+            "search": self.search,
+        }
+
+
+def _refined(values, best, factor=0.5):
+    v = sorted(values)
+    i = v.index(best)
+    lo = v[i - 1] if i > 0 else best
+    hi = v[i + 1] if i + 1 < len(v) else best
+    pts = np.unique(np.concatenate([np.linspace(lo, best, 4), np.linspace(best, hi, 4)]))
+    return tuple(float(p) for p in pts)
+
+
+def _search(duty, st, betas, s_values, rhos, radii, c_grid, k_min, stats):
+    shapes, count = feasible_shapes(duty, st, betas, s_values, rhos, k_min)
+    stats["shape_screens"] += count
+    stats["feasible_shapes"] += len(shapes)
+    mat = st.material
+    wires = [w * 1e-3 for w in PREFERRED_WIRE_MM if mat.d_min <= w * 1e-3 <= mat.d_max]
+    rows, closest = _candidates(shapes, st, radii, wires, c_grid, k_min)
+    if closest["stress_ratio"] < stats["closest"].get("stress_ratio", np.inf):
+        stats["closest"] = closest
+    stats["size_candidates"] += len(shapes) * len(radii) * len(wires) * len(c_grid)
+    for _mass, sh, r, d, c, n in rows:
+        _, _, free = conical_spring_for(
+            r, sh.beta, sh.s, sh.rho, d, c, k_min, st.material, st.end_type, st.clash_allowance
+        )
+        sp = HelicalSpring(
+            d, sh.beta * c * d, c * d, n, free, st.end_type, st.material, st.clash_allowance
+        )
+        sc = screen(sp, r, duty, max_fit_error=st.max_fit_error)
+        stats["full_screens"] += 1
+        if sc.feasible:
+            return sp, r, sh, sc, c
+        if stats["full_screens"] > 2000:
+            break
+    return None
+
+
+def size_design(design: str, settings: SizingSettings | None = None, baseline=None):
+    """Size one design (see the module doc); returns (DesignSizing, search stats)."""
+    st = settings or SizingSettings()
+    base = baseline or run_baseline(BaselineSpec())
+    k_min = float(min(base.profile.values))
+    ev = evaluate(design, base.trajectory, base.profile, base.spec.model, n=st.search_grid_points)
+    duty = duty_from(ev)
+    stats = {
+        "shape_screens": 0,
+        "feasible_shapes": 0,
+        "size_candidates": 0,
+        "full_screens": 0,
+        "closest": {},
+    }
+    rhos = tuple(float(v) for v in np.geomspace(0.04, 0.5, 24))
+    found = _search(duty, st, st.betas, st.s_values, rhos, st.radii, st.c_large, k_min, stats)
+    if found and st.refine:
+        sp, r, sh, sc, c = found
+        better = _search(
+            duty, st, _refined(st.betas, sh.beta), _refined(st.s_values, sh.s),
+            tuple(float(v) for v in np.linspace(sh.rho * 0.9, sh.rho * 1.3, 9)),
+            _refined(st.radii, r), _refined(st.c_large, c), k_min, stats,
+        )
+        if better and better[0].mass < sp.mass:
+            found = better
+    if not found:
+        c = stats["closest"]
+        if not stats["feasible_shapes"]:
+            why = "travel: no (beta, s, rho) keeps the springs in range with F >= 0 and the fit"
+        elif not c:
+            why = "geometry: no candidate meets the coil-count, index, nesting, buckling rules"
+        else:
+            why = (
+                f"stress: the least-stressed candidate that meets every other condition reaches "
+                f"{c['stress_ratio']:.3g} times the allowable"
+            )
+        return DesignSizing(design, False, None, None, None, {}, {}, {"closest": c}, why), stats
+    sp, r, sh, sc, _ = found
+    # verification: the full closed-form evaluation on a finer grid, the searched law held
+    model = dataclasses.replace(
+        base.spec.model, actuator=ActuatorParams(r), law=sc.fit.law
+    )
+    fine = evaluate(design, base.trajectory, base.profile, model, n=st.verify_grid_points)
+    rz = realizability(fine, sp, law=sc.fit.law, pulley_radius=r)
+    rep = rz.to_dict()
+    margins = {
+        "lower (x >= 0)": rep["min_lower_margin_mm"] / (sp.max_compression * 1e3),
+        "upper (x <= x_max)": rep["min_upper_margin_mm"] / (sp.max_compression * 1e3),
+        "stress": rep["min_stress_margin_MPa"] / rep["allowable_shear_stress_MPa"],
+    }
+    binding = min(margins, key=margins.get)
+    energies = {
+        f"{k}": float(v)
+        for k, v in fine.totals.items()
+        if k in ("energy_net_J", "energy_positive_J", "energy_absolute_J", "link_work_J")
+    }
+    shape = dataclasses.asdict(sh) | {"relative_margins": margins}
+    return DesignSizing(design, True, sp, r, sc.fit, rep, energies, shape, binding), stats
+
+
+def size_springs(settings: SizingSettings | None = None) -> SizingResult:
+    """Size both designs along the paper baseline's throw (vsaopt.baseline defaults)."""
+    st = settings or SizingSettings()
+    t0 = time.perf_counter()
+    base = run_baseline(BaselineSpec())
+    out, search = {}, {}
+    for design in DESIGNS:
+        t1 = time.perf_counter()
+        res, stats = size_design(design, st, base)
+        out[design] = res
+        search[design] = stats | {"wall_time_s": time.perf_counter() - t1}
+    search["total_wall_time_s"] = time.perf_counter() - t0
+    settings_doc = {
+        k: (v.to_dict() if hasattr(v, "to_dict") else v)
+        for k, v in dataclasses.asdict(st).items()
+    }
+    settings_doc["material"] = st.material.to_dict()
+    return SizingResult(out, settings_doc, search)
