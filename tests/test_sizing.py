@@ -1,0 +1,62 @@
+"""Spring sizing (vsaopt.sizing): the duty, a relaxed search that succeeds, the real one."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from vsaopt.baseline import BaselineSpec, run_baseline
+from vsaopt.evaluate import evaluate
+from vsaopt.params import ActuatorParams
+from vsaopt.sizing import SizingSettings, duty_from, size_design
+from vsaopt.spring import consistent_law
+from vsaopt.spring_design import CHROME_SILICON
+
+
+@pytest.fixture(scope="module")
+def base():
+    return run_baseline(BaselineSpec(grid_points=2001))
+
+
+def test_both_designs_load_their_springs_alike(base):
+    """With a consistent (quadratic) law the antagonistic x1,2 = S/2 -/+ r T / k_tors
+    exactly, the serial springs x -/+ r T / k_tors: the duty used by the search."""
+    law = consistent_law(anchor_compression=20e-3, anchor_force=800.0)
+    model = dataclasses.replace(base.spec.model, law=law, actuator=ActuatorParams(0.07))
+    ev = evaluate("antagonistic", base.trajectory, base.profile, model, n=1001)
+    xs = duty_from(ev).compressions(law, 0.07)
+    # round-off of eqs. (8)-(9) on O(0.1 m) drive positions: 1e-12 m
+    np.testing.assert_allclose(xs[1], ev.history["x1"], atol=1e-12)
+    np.testing.assert_allclose(xs[0], ev.history["x2"], atol=1e-12)
+    ser = evaluate("serial", base.trajectory, base.profile, model, n=1001)
+    np.testing.assert_allclose(0.5 * (xs[0] + xs[1]), ser.history["x_tune"], atol=1e-12)
+
+
+def test_relaxed_search_finds_a_design_realizable_on_a_finer_grid(base):
+    """A fictitious wire five times as strong as chrome-silicon (stress no longer binds):
+    the search (801 nodes) must return a spring that the full evaluation on 16001 nodes
+    finds realizable: in range, F >= 0, stress allowed."""
+    strong = dataclasses.replace(CHROME_SILICON, name="test: 5x A401", strength_A_MPa=5 * 1974.0)
+    st = SizingSettings(material=strong, refine=False)
+    res, stats = size_design("serial", st, base)
+    assert res.found, res.binding
+    assert st.verify_grid_points > st.search_grid_points
+    rz = res.realizability
+    assert rz["realizable"]
+    assert rz["nodes"] > 4 * st.search_grid_points
+    assert rz["min_spring_force_N"] >= 0
+    assert rz["max_compression_mm"] <= rz["max_compression_allowed_mm"]
+    assert res.fit.max_force_error_rel <= st.max_fit_error
+    d = res.to_dict()
+    assert d["spring_mass_kg"] == pytest.approx(2 * res.spring.mass)
+    assert d["spring"]["coils_nest"]
+    assert stats["full_screens"] >= 1
+
+
+def test_the_paper_profile_is_not_realizable_with_sensible_springs(base):
+    """The reported finding: with chrome-silicon (d <= 9.5 mm) no conical spring of the
+    grid carries the Table I throw; stress binds, by a factor well above 1."""
+    res, _ = size_design("antagonistic", SizingSettings(refine=False), base)
+    assert not res.found
+    assert res.binding.startswith("stress")
+    assert res.shape["closest"]["stress_ratio"] > 2.0
