@@ -95,6 +95,7 @@ def _readings_block(results: Path) -> str:
         "final torque [Nm]": "final_torque_Nm",
         "stored difference at end [J]": "stored_difference_end_J",
         "reproduces": "reproduces_table_iii",
+        "statements met": "statements_met",
     }
     rows = _csv_table(path, cols)
     one = [r for r in rows if r["fitted"] == "release_speed"]
@@ -105,10 +106,14 @@ def _readings_block(results: Path) -> str:
         for r in one
         if (r["antagonistic step"], r["serial step"], r["window end"]) == ("exact", "exact", "rest")
     ]
+    from vsaopt.readings import STATEMENTS
+
+    every = [r for r in rows if len(str(r["statements met"]).split(";")) == len(STATEMENTS)]
     return "\n".join(
         [
             "",
             f"Reading map (`results/paper-baseline/readings.md`): {len(rows)} readings, "
+            f"{len(every)} meeting all {len(STATEMENTS)} statements of Section VII checked; "
             f"{len(rep1)} of the {len(one)} with one fitted scalar and "
             f"{len(rep) - len(rep1)} of the {len(rows) - len(one)} with two reproduce both "
             "Table III numbers within 5 %. The one-scalar ones, and exact step work on the "
