@@ -66,7 +66,7 @@ def test_csv_path_is_relative_to_the_problem_file(tmp_path):
     [
         ("[throw]\nrelease_sped = 3.0\n", "did you mean 'release_speed'"),
         ("[thorw]\nrelease_speed = 3.0\n", "did you mean 'throw'"),
-        ('[body]\nm_hand = "heavy"\n', "body.m_hand must be a number > 0 [kg]"),
+        ('[body]\nm_hand = "heavy"\n', "body.m_hand must be a number > 0 and <= 100 [kg]"),
         ("[body]\nm_forearm = 0.0\n", "body.m_forearm must be a number > 0"),
         ("[body]\nm_ball = -0.1\n", "body.m_ball must be a number >= 0"),
         ("[throw]\nt_peak = 0.1\n", "throw times must satisfy"),
@@ -83,7 +83,7 @@ def test_csv_path_is_relative_to_the_problem_file(tmp_path):
         ('extends = "nope"\n', "not a known problem"),
         ("this is = not toml = \n", "not valid TOML"),
         ('[calibration]\ndesign = "none"\n', 'release_speed is "calibrate"'),
-        ('[trajectory]\ncsv = "a\\u0000b"\n', "trajectory.csv must be a path"),
+        ('[trajectory]\ncsv = "a\\u0000b"\n', "trajectory.csv must be a non-empty path"),
         ('[trajectory]\ncsv = "missing.csv"\n', "trajectory file not found"),
         ('[trajectory]\ncsv = "missing.csv"\n', ".toml: trajectory.csv: "),
         ("[losses]\ninertia_linear = 1.0\n", "needs stiffness.ramp_time > 0"),

@@ -12,6 +12,7 @@ import difflib
 import itertools
 import math
 import os
+import re
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -19,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from vsaopt.energy import OBJECTIVES_ALL, STEP_CONVENTIONS
-from vsaopt.errors import InputError
+from vsaopt.errors import InputError, excerpt
 
 _REPO_PROBLEMS = Path(__file__).resolve().parents[2] / "problems"
 
@@ -60,20 +61,43 @@ def _one_of(*names: str):
     return lambda v: isinstance(v, str) and v in names
 
 
-def _int(lo: int):
-    return lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= lo
+def _int(lo: int, hi: int):
+    return lambda v: isinstance(v, int) and not isinstance(v, bool) and lo <= v <= hi
 
 
-def _str(v: Any) -> bool:
-    return isinstance(v, str) and "\x00" not in v
+#: A problem name: a plain slug (it names the results directory).
+SLUG = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]{0,63}")
+SLUG_FORM = "a plain name (letters, digits, - and _, at most 64 characters)"
+#: The longest path (trajectory.csv) a problem file may give [characters].
+PATH_MAX = 1024
+
+
+def is_slug(v: Any) -> bool:
+    """True for a plain name: letters, digits, '-' and '_', 1..64 characters."""
+    return isinstance(v, str) and SLUG.fullmatch(v) is not None
+
+
+def _text(v: Any) -> bool:
+    """A one-line printable text of at most 200 characters."""
+    return isinstance(v, str) and len(v) <= 200 and v.isprintable()
+
+
+def _path(v: Any) -> bool:
+    return isinstance(v, str) and len(v.strip()) > 0 and len(v) <= PATH_MAX and v.isprintable()
+
+
+#: Physical bounds of the throw (checked at load time).
+SPEED_MAX = 500.0  # rad/s: far above any human elbow (~50 rad/s)
+ANGLE_MAX = 2 * math.pi  # rad: one turn either way
+TIME_MAX = 10.0  # s
 
 
 def _stiffness3(v: Any) -> bool:
-    return isinstance(v, list) and len(v) == 3 and all(_num(0.0)(x) for x in v)
+    return isinstance(v, list) and len(v) == 3 and all(_num(0.0, 1e5)(x) for x in v)
 
 
 def _speed(v: Any) -> bool:
-    return v == "calibrate" or _num(0.0)(v)
+    return v == "calibrate" or _num(0.0, SPEED_MAX)(v)
 
 
 def _list_of(names: tuple[str, ...]):
@@ -88,24 +112,44 @@ def _list_of(names: tuple[str, ...]):
 
 POS = "a number > 0"
 NONNEG = "a number >= 0"
+LOSS_MAX = 1e9
 
 
-def _zero_default(unit: str, meaning: str) -> Field:
+def _pos(hi: float, unit: str, default: Any, doc: str) -> Field:
+    """A number in (0, hi] [unit]."""
+    return Field(f"{POS} and <= {hi:g} [{unit}]", _num(0.0, hi), default, doc)
+
+
+def _zero_default(unit: str, meaning: str, hi: float = LOSS_MAX) -> Field:
     """A non-negative setting [unit] that is off (0) by default (losses, ramps)."""
-    return Field(f"{NONNEG} [{unit}]", _num(0.0, strict=False), 0.0, meaning)
+    return Field(f"{NONNEG} and <= {hi:g} [{unit}]", _num(0.0, hi, strict=False), 0.0, meaning)
 
 
 DESIGN_NAMES = ("antagonistic", "serial")
+GRID_MAX = 200001  # closed-form grid points: ~0.1 s per evaluation, a few MB
+INTERVALS_MAX = 10000  # OCP mesh intervals: minutes of Ipopt, a few hundred MB
 SCHEMA: dict[str, dict[str, Field] | Field] = {
-    "name": Field("a string", _str, "", "problem name (defaults to the file name)"),
-    "description": Field("a string", _str, "", "one-line description shown by `vsaopt list`"),
+    "name": Field(
+        SLUG_FORM, is_slug, "", "problem name, names results/NAME (defaults to the file name)"
+    ),
+    "description": Field(
+        "a one-line text of at most 200 characters",
+        _text,
+        "",
+        "one-line description shown by `vsaopt list`",
+    ),
     "kind": Field(
         "one of baseline, optimal-stiffness, free-throw, sweep",
         _one_of("baseline", "optimal-stiffness", "free-throw", "sweep"),
         "baseline",
         "what to solve (sweep files: see vsaopt.sweeps)",
     ),
-    "extends": Field("a problem name", _str, None, "problem whose settings this one extends"),
+    "extends": Field(
+        f"a problem name: {SLUG_FORM}",
+        is_slug,
+        None,
+        "problem whose settings this one extends (a file beside this one, or a named problem)",
+    ),
     "model": {
         "law": Field(
             "one of paper, consistent",
@@ -127,54 +171,68 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
         ),
     },
     "spring": {
-        "k_rate": Field(f"{POS} [N/m^2]", _num(0.0), 2.4e7, "eq. (17) slope"),
-        "k_offset": Field("a number [N/m]", _num(), -4.3e5, "eq. (17) offset"),
-        "max_compression": Field(f"{POS} [m]", _num(0.0), 22.5e-3, "Table II"),
+        "k_rate": _pos(1e10, "N/m^2", 2.4e7, "eq. (17) slope"),
+        "k_offset": Field(
+            "a number in [-1e+09, 1e+09] [N/m]",
+            _num(-1e9, 1e9, strict=False),
+            -4.3e5,
+            "eq. (17) offset",
+        ),
+        "max_compression": _pos(1.0, "m", 22.5e-3, "Table II"),
     },
     "body": {
-        "m_forearm": Field(f"{POS} [kg]", _num(0.0), 1.254, "Section IV"),
-        "l_cog_forearm": Field(f"{POS} [m]", _num(0.0), 0.11, "Section IV"),
-        "m_hand": Field(f"{POS} [kg]", _num(0.0), 0.47, "Section IV"),
-        "l_forearm": Field(f"{POS} [m]", _num(0.0), 0.257, "Section IV"),
-        "l_cog_hand": Field(f"{POS} [m]", _num(0.0), 0.095, "Section IV"),
-        "m_ball": Field("a number >= 0 [kg]", _num(0.0, strict=False), 0.15, "Section IV"),
+        "m_forearm": _pos(100.0, "kg", 1.254, "Section IV"),
+        "l_cog_forearm": _pos(10.0, "m", 0.11, "Section IV"),
+        "m_hand": _pos(100.0, "kg", 0.47, "Section IV"),
+        "l_forearm": _pos(10.0, "m", 0.257, "Section IV"),
+        "l_cog_hand": _pos(10.0, "m", 0.095, "Section IV"),
+        "m_ball": Field(
+            "a number >= 0 and <= 100 [kg]", _num(0.0, 100.0, strict=False), 0.15, "Section IV"
+        ),
     },
     "actuator": {
-        "pulley_radius": Field(f"{POS} [m]", _num(0.0), 0.05, "Section VI, r"),
+        "pulley_radius": _pos(1.0, "m", 0.05, "Section VI, r"),
     },
     "throw": {
-        "t_push": Field(f"{POS} [s]", _num(0.0), 0.16, "end of the loading motion"),
-        "t_peak": Field(f"{POS} [s]", _num(0.0), 0.203, "torque peak (stored energy peak)"),
-        "t_release": Field(f"{POS} [s]", _num(0.0), 0.225, "ball release"),
-        "t_torque_min": Field(f"{POS} [s]", _num(0.0), 0.230, "braking torque peak (assumed)"),
+        "t_push": _pos(TIME_MAX, "s", 0.16, "end of the loading motion"),
+        "t_peak": _pos(TIME_MAX, "s", 0.203, "torque peak (stored energy peak)"),
+        "t_release": _pos(TIME_MAX, "s", 0.225, "ball release"),
+        "t_torque_min": _pos(TIME_MAX, "s", 0.230, "braking torque peak (assumed)"),
         "stiffness": Field(
-            "a list of three numbers > 0 [Nm/rad]",
+            "a list of three numbers > 0 and <= 1e+05 [Nm/rad]",
             _stiffness3,
             [124.0, 252.0, 549.0],
             "Table I torque-angle slopes",
         ),
         "release_speed": Field(
-            'a number > 0 [rad/s] or "calibrate"',
+            f'a number > 0 and <= {SPEED_MAX:g} [rad/s] or "calibrate"',
             _speed,
             "calibrate",
             "elbow speed at release: the amplitude anchor",
         ),
         "reference_ball_mass": Field(
-            'a number >= 0 [kg] or "body"',
-            lambda v: v == "body" or _num(0.0, strict=False)(v),
+            'a number >= 0 and <= 100 [kg] or "body"',
+            lambda v: v == "body" or _num(0.0, 100.0, strict=False)(v),
             "body",
             "ball mass the motion is reconstructed with (then held); body: body.m_ball",
         ),
-        "theta_push": Field("a number [rad]", _num(), 0.0, "angle at the push start"),
+        "theta_push": Field(
+            "a number in [-2pi, 2pi] [rad]",
+            _num(-ANGLE_MAX, ANGLE_MAX, strict=False),
+            0.0,
+            "angle at the push start",
+        ),
     },
     "trajectory": {
         "csv": Field(
-            "a path to a CSV file",
-            _str,
+            f"a non-empty path to a CSV file (at most {PATH_MAX} characters)",
+            _path,
             None,
             "user trajectory replacing the throw (relative to the problem file)",
         ),
-        "half_window": Field("an integer >= 1", _int(1), 3, "derivative fit half-width [samples]"),
+        "half_window": Field(
+            "an integer >= 1 and <= 100", _int(1, 100), 3, "derivative fit half-width [samples]"
+        ),
     },
     "calibration": {
         "design": Field(
@@ -190,16 +248,24 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
             "what is matched: the input work, or the link work (W_out, Section VII)",
         ),
         "target_energy_J": Field(
-            f"{POS} [J]", _num(0.0), None, "energy matched (default: the design's Table III value)"
+            f"{POS} and <= 1e+06 [J]",
+            _num(0.0, 1e6),
+            None,
+            "energy matched (default: the design's Table III value)",
         ),
     },
     "evaluation": {
-        "grid_points": Field("an integer >= 101", _int(101), 4001, "closed-form grid size"),
+        "grid_points": Field(
+            f"an integer >= 101 and <= {GRID_MAX}",
+            _int(101, GRID_MAX),
+            4001,
+            "closed-form grid size",
+        ),
     },
     "stiffness": {
-        "k_min": Field(f"{POS} [Nm/rad]", _num(0.0), 124.0, "lower bound of the free stiffness"),
-        "k_max": Field(f"{POS} [Nm/rad]", _num(0.0), 549.0, "upper bound of the free stiffness"),
-        "rate_max": Field(f"{POS} [Nm/rad/s]", _num(0.0), 5e4, "bound on |dk/dt|"),
+        "k_min": _pos(1e5, "Nm/rad", 124.0, "lower bound of the free stiffness"),
+        "k_max": _pos(1e5, "Nm/rad", 549.0, "upper bound of the free stiffness"),
+        "rate_max": _pos(1e8, "Nm/rad/s", 5e4, "bound on |dk/dt|"),
         "start": Field(
             "one of baseline, free",
             lambda v: v in ("baseline", "free"),
@@ -211,6 +277,7 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
             "s",
             "OCP problems: replace each Table I step by a linear ramp this long (needed "
             "with motor inertia)",
+            hi=1.0,
         ),
     },
     "losses": {
@@ -222,8 +289,8 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
         "coulomb_rotary": _zero_default(
             "Nm", "Coulomb friction of the serial output drive (smoothed)"
         ),
-        "coulomb_eps_linear": Field(f"{POS} [m/s]", _num(0.0), 1e-3, "friction smoothing"),
-        "coulomb_eps_rotary": Field(f"{POS} [rad/s]", _num(0.0), 1e-2, "friction smoothing"),
+        "coulomb_eps_linear": _pos(1e3, "m/s", 1e-3, "friction smoothing"),
+        "coulomb_eps_rotary": _pos(1e3, "rad/s", 1e-2, "friction smoothing"),
         "copper_linear": _zero_default(
             "W/N^2", "copper loss coefficient R/(k_t G)^2 of linear drives"
         ),
@@ -250,7 +317,12 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
             "hermite-simpson",
             "collocation scheme",
         ),
-        "intervals": Field("an integer >= 10", _int(10), 400, "mesh intervals"),
+        "intervals": Field(
+            f"an integer >= 10 and <= {INTERVALS_MAX}",
+            _int(10, INTERVALS_MAX),
+            400,
+            "mesh intervals",
+        ),
         "designs": Field(
             "a list of distinct antagonistic, serial",
             _list_of(DESIGN_NAMES),
@@ -276,8 +348,10 @@ SCHEMA: dict[str, dict[str, Field] | Field] = {
             "also publish the baseline-OCP agreement and mesh-convergence tables (free "
             "throw: its optimum on half and twice the mesh)",
         ),
-        "ipopt_max_iter": Field("an integer >= 0", _int(0), 3000, "Ipopt max_iter"),
-        "ipopt_tol": Field("a number > 0", _num(0.0), 1e-8, "Ipopt tol"),
+        "ipopt_max_iter": Field(
+            "an integer >= 0 and <= 100000", _int(0, 100000), 3000, "Ipopt max_iter"
+        ),
+        "ipopt_tol": Field("a number > 0 and <= 1", _num(0.0, 1.0), 1e-8, "Ipopt tol"),
         "confirm_baseline": Field(
             "true or false",
             lambda v: isinstance(v, bool),
@@ -306,6 +380,8 @@ class Problem:
 
 
 def _suggest(key: str, valid: list[str]) -> str:
+    if not isinstance(key, str) or len(key) > 100:
+        return ""
     close = difflib.get_close_matches(key, valid, n=1)
     return f" (did you mean {close[0]!r}?)" if close else ""
 
@@ -320,12 +396,18 @@ def _elsewhere(key: str, section: str) -> str:
     return f" ({key} belongs in [{homes[0]}])" if homes else ""
 
 
+def key_text(key: str) -> str:
+    """A key as quoted in a message: itself when plain and short, else a sanitised excerpt."""
+    if isinstance(key, str) and re.fullmatch(r"[A-Za-z0-9_.\-]{1,40}", key):
+        return key
+    return excerpt(key)
+
+
 def _validate(raw: dict, where: str) -> None:
     for key, value in raw.items():
         if key not in SCHEMA:
-            raise InputError(
-                f"{where}: unknown key {key}{_elsewhere(key, '') or _suggest(key, list(SCHEMA))}"
-            )
+            hint = _elsewhere(key, "") or _suggest(key, list(SCHEMA))
+            raise InputError(f"{where}: unknown key {key_text(key)}{hint}")
         entry = SCHEMA[key]
         if isinstance(entry, dict):
             if not isinstance(value, dict):
@@ -333,11 +415,13 @@ def _validate(raw: dict, where: str) -> None:
             for sub, v in value.items():
                 if sub not in entry:
                     hint = _elsewhere(sub, key) or _suggest(sub, list(entry))
-                    raise InputError(f"{where}: unknown key {key}.{sub}{hint}")
+                    raise InputError(f"{where}: unknown key {key}.{key_text(sub)}{hint}")
                 if not entry[sub].check(v):
-                    raise InputError(f"{where}: {key}.{sub} must be {entry[sub].form}, got {v!r}")
+                    raise InputError(
+                        f"{where}: {key}.{sub} must be {entry[sub].form}, got {excerpt(v)}"
+                    )
         elif not entry.check(value):
-            raise InputError(f"{where}: {key} must be {entry.form}, got {value!r}")
+            raise InputError(f"{where}: {key} must be {entry.form}, got {excerpt(value)}")
 
 
 def _merge(base: dict, top: dict) -> dict:
@@ -375,6 +459,11 @@ def _read(path: Path) -> dict:
 
 def resolve_path(name_or_path: str) -> Path:
     """A problem name in problems/ or a path to a TOML file."""
+    if not name_or_path.strip() or len(name_or_path) > PATH_MAX or "\x00" in name_or_path:
+        raise InputError(
+            f"problem {excerpt(name_or_path)}: expected a problem name or a path to a .toml "
+            f"file (at most {PATH_MAX} characters)"
+        )
     p = Path(name_or_path)
     if p.suffix == ".toml" or p.exists():
         if not p.is_file():
@@ -384,7 +473,7 @@ def resolve_path(name_or_path: str) -> Path:
     if not cand.is_file():
         names = list_problems()
         raise InputError(
-            f"unknown problem {name_or_path!r}{_suggest(name_or_path, names)}; "
+            f"unknown problem {excerpt(name_or_path)}{_suggest(name_or_path, names)}; "
             "`vsaopt list` shows the named problems"
         )
     return cand
@@ -399,15 +488,32 @@ def _load_raw(path: Path, seen: tuple[Path, ...]) -> dict:
     parent = raw.pop("extends", None)
     if parent is None:
         return _merge(defaults(), raw)
-    base_path = problems_dir() / f"{parent}.toml"
-    sibling = path.parent / f"{parent}.toml"
-    if sibling.is_file():
-        base_path = sibling
-    if not base_path.is_file():
+    base_path = named_or_sibling(parent, path)
+    if base_path is None:
         raise InputError(f"{path}: extends {parent!r}, which is not a known problem")
     base = _load_raw(base_path, (*seen, path.resolve()))
     base.pop("name", None)
     return _merge(base, raw)
+
+
+def named_or_sibling(name: str, beside: Path) -> Path | None:
+    """The file of problem ``name`` (a slug): beside ``beside``, else a named problem."""
+    if not is_slug(name):
+        return None
+    for cand in (beside.parent / f"{name}.toml", problems_dir() / f"{name}.toml"):
+        if cand.is_file():
+            return cand
+    return None
+
+
+def default_name(path: Path) -> str:
+    """A problem's name when its file gives none: the file name, if it is a plain slug."""
+    if not is_slug(path.stem):
+        raise InputError(
+            f"{path}: the file name {excerpt(path.stem)} is not a valid problem name; give "
+            f"name = {SLUG_FORM}"
+        )
+    return path.stem
 
 
 def load_problem(
@@ -428,7 +534,7 @@ def load_problem(
         _validate(overrides, source)
         settings = _merge(settings, overrides)
         where = f"{path} with {source} {', '.join(_flat_keys(overrides))}"
-    settings["name"] = settings.get("name") or path.stem
+    settings["name"] = settings.get("name") or default_name(path)
     _check_consistency(settings, where)
     return Problem(settings["name"], path, settings)
 
@@ -508,9 +614,14 @@ def _check_consistency(s: dict, where: str) -> None:
 def parse_override(text: str) -> dict:
     """--set section.key=value (value in TOML syntax; bare words are taken as strings)."""
     if "=" not in text:
-        raise InputError(f"--set {text!r}: expected section.key=value")
+        raise InputError(f"--set {excerpt(text)}: expected section.key=value")
     key, value = text.split("=", 1)
     parts = key.strip().split(".")
+    if len(text) > PATH_MAX + 100 or not all(parts):
+        raise InputError(
+            f"--set {key_text(key.strip())}: expected section.key=value (at most "
+            f"{PATH_MAX + 100} characters)"
+        )
     try:
         v = tomllib.loads(f"v = {value.strip()}")["v"]
     except tomllib.TOMLDecodeError:

@@ -8,6 +8,12 @@ CSV format (documented in README): a header row, then two numeric columns, time 
 angle. The header names the units: time in ``s`` or ``ms``, angle in ``rad`` or ``deg``,
 written as ``t_s,theta_deg``, ``time [ms],angle [rad]`` or alike. Further columns are
 ignored. Time must increase strictly.
+
+Limits (checked before any work, each failure one InputError line): at most
+``CSV_MAX_BYTES`` bytes and ``CSV_MAX_ROWS`` data rows; every cell of the two columns a plain
+decimal number (``1.5``, ``-2e-3``; not ``1_0``, ``0x1``, ``inf``) of at most ``CELL_MAX``
+characters; each header names exactly one unit; |angle| <= 2 pi rad, |time| <= ``T_MAX`` s,
+time steps >= ``DT_MIN`` s.
 """
 
 from __future__ import annotations
@@ -21,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vsaopt.errors import InputError
+from vsaopt.errors import InputError, excerpt
 
 Sampler = Callable[[np.ndarray, str], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
@@ -122,28 +128,76 @@ _TIME_UNITS = {"s": 1.0, "ms": 1e-3}
 _ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
 
 
+CSV_MAX_BYTES = 16 * 1024 * 1024
+CSV_MAX_ROWS = 200_000
+CELL_MAX = 64
+T_MAX = 100.0  # s
+DT_MIN = 1e-6  # s
+ANGLE_MAX = 2 * math.pi  # rad
+_PLAIN_NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
+
+
 def _unit(header: str, units: dict, what: str, path: Path) -> float:
     tokens = [tok for tok in re.split(r"[^A-Za-z]+", header.lower()) if tok]
-    found = [tok for tok in tokens if tok in units]
-    if not found:
-        names = "|".join(units)
+    found = sorted({tok for tok in tokens if tok in units})
+    names = "|".join(units)
+    if len(header) > CELL_MAX:
         raise InputError(
-            f"{path}: {what} column header {header!r} must state its unit ({names}), "
+            f"{path}: {what} column header is {len(header)} characters long; expected a short "
+            f"name with its unit ({names}), e.g. 't_s,theta_deg'"
+        )
+    if not found:
+        raise InputError(
+            f"{path}: {what} column header {excerpt(header)} must state its unit ({names}), "
             f"e.g. 't_s,theta_deg'"
         )
-    return units[found[-1]]
+    if len(found) > 1:
+        raise InputError(
+            f"{path}: {what} column header {excerpt(header)} names {len(found)} units "
+            f"({', '.join(found)}); it must name exactly one ({names}), e.g. 't_s,theta_deg'"
+        )
+    return units[found[0]]
+
+
+def _cell(p: Path, text: str, row: int, col: int) -> float:
+    """A plain decimal number, else InputError naming the file, row and column."""
+    cell = text.strip()
+    where = f"{p}: row {row}, column {col}"
+    if len(cell) > CELL_MAX:
+        raise InputError(f"{where}: a cell of {len(cell)} characters is not a plain number")
+    if _PLAIN_NUMBER.fullmatch(cell) is None:
+        if cell.lower().lstrip("+-") in ("nan", "inf", "infinity"):
+            raise InputError(f"{where}: value is not finite")
+        raise InputError(f"{where}: {excerpt(cell)} is not a number (expected e.g. 1.5 or -2e-3)")
+    v = float(cell)
+    if not math.isfinite(v):
+        raise InputError(f"{where}: value is not finite")
+    return v
 
 
 def read_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Read (t [s], theta [rad]) from a CSV file; InputError naming the file and fault."""
+    if not str(path).strip():
+        raise InputError("trajectory: expected a path to a CSV file, got an empty string")
     p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{p}: trajectory file not found")
     try:
-        with p.open(newline="") as fh:
-            rows = [row for row in csv.reader(fh) if any(cell.strip() for cell in row)]
-    except (OSError, UnicodeDecodeError) as exc:
+        if not p.is_file():
+            raise InputError(f"{p}: trajectory file not found")
+        size = p.stat().st_size
+    except OSError as exc:
         raise InputError(f"{p}: cannot read trajectory file ({exc.__class__.__name__})") from None
+    if size > CSV_MAX_BYTES:
+        raise InputError(
+            f"{p}: trajectory file is {size} bytes, more than the limit of {CSV_MAX_BYTES}"
+        )
+    try:
+        with p.open(newline="", encoding="utf-8") as fh:
+            rows = [row for row in csv.reader(fh) if any(cell.strip() for cell in row)]
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise InputError(
+            f"{p}: cannot read trajectory file ({exc.__class__.__name__}; expected a plain "
+            f"CSV of numbers, cells of at most {CELL_MAX} characters)"
+        ) from None
     if not rows:
         raise InputError(f"{p}: trajectory file is empty")
     header, body = rows[0], rows[1:]
@@ -153,24 +207,30 @@ def read_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     a_scale = _unit(header[1], _ANGLE_UNITS, "angle", p)
     if len(body) < 2:
         raise InputError(f"{p}: need at least 2 data rows, found {len(body)}")
+    if len(body) > CSV_MAX_ROWS:
+        raise InputError(f"{p}: {len(body)} data rows, more than the limit of {CSV_MAX_ROWS}")
     data = np.empty((len(body), 2))
     for i, row in enumerate(body):
         if len(row) < 2:
             raise InputError(f"{p}: row {i + 2} has {len(row)} column(s), expected 2")
         for j in range(2):
-            try:
-                v = float(row[j])
-            except ValueError:
-                raise InputError(
-                    f"{p}: row {i + 2}, column {j + 1}: {row[j]!r} is not a number"
-                ) from None
-            if not math.isfinite(v):
-                raise InputError(f"{p}: row {i + 2}, column {j + 1}: value is not finite")
-            data[i, j] = v
+            data[i, j] = _cell(p, row[j], i + 2, j + 1)
     t, theta = data[:, 0] * t_scale, data[:, 1] * a_scale
+    for k in range(len(body)):
+        if abs(t[k]) > T_MAX:
+            raise InputError(
+                f"{p}: row {k + 2}: time {t[k]:.6g} s is outside [-{T_MAX:g}, {T_MAX:g}] s"
+            )
+        if abs(theta[k]) > ANGLE_MAX:
+            raise InputError(
+                f"{p}: row {k + 2}: angle {theta[k]:.6g} rad is outside [-2pi, 2pi] rad"
+            )
     bad = np.nonzero(np.diff(t) <= 0)[0]
     if bad.size:
         raise InputError(f"{p}: time must increase strictly (row {bad[0] + 3})")
+    small = np.nonzero(np.diff(t) < DT_MIN)[0]
+    if small.size:
+        raise InputError(f"{p}: time steps must be >= {DT_MIN:g} s (row {small[0] + 3})")
     return t, theta
 
 
