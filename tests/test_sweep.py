@@ -74,7 +74,7 @@ problem = "paper-baseline"
         ),
         (  # the error names the sweep's point, not a command-line --set
             '[sweep]\nproblem = "paper-baseline"\n[sweep.grid]\n"body.m_bal" = [0.1]\n',
-            r"point \{'body.m_bal': 0.1\}: sweep point: unknown key body.m_bal",
+            r"point 0 \(body.m_bal = 0.1\): sweep point: unknown key body.m_bal",
         ),
         (
             '[sweep]\nproblem = "paper-baseline"\n[sweep.set]\n"throw.t_peak" = 0.3\n'

@@ -14,6 +14,29 @@ from pathlib import Path
 
 from vsaopt.errors import InputError, SolverFailed, SweepInterrupted
 
+WORKERS_MAX = 256
+#: Longest accepted path argument [bytes] and path component [bytes] (POSIX NAME_MAX).
+PATH_ARG_MAX, NAME_MAX = 1024, 255
+
+
+def check_path_arg(option: str, value: str | None) -> None:
+    """Refuse an empty, over-long or NUL-containing path option before any work."""
+    if value is None:
+        return
+    if not value.strip():
+        raise InputError(f"{option}: expected a path, got an empty string")
+    raw = os.fsencode(value)
+    if b"\x00" in raw or len(raw) > PATH_ARG_MAX:
+        raise InputError(
+            f"{option}: expected a path of at most {PATH_ARG_MAX} bytes without NUL, got "
+            f"{len(raw)} bytes"
+        )
+    longest = max(len(c) for c in raw.split(b"/"))
+    if longest > NAME_MAX:
+        raise InputError(
+            f"{option}: a path component of {longest} bytes; at most {NAME_MAX} allowed"
+        )
+
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one line, exit code 2
@@ -56,7 +79,14 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--no-figures", action="store_true", help="skip the PNG/PDF figures")
     s = sub.add_parser("sweep", help="run a parameter sweep (a problem file of kind sweep)")
     s.add_argument("problem", help="sweep name (see `vsaopt list`) or path to a .toml file")
-    s.add_argument("--workers", type=int, default=1, metavar="N", help="local processes")
+    s.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help=f"local processes, 1..{WORKERS_MAX} (default 1; with --scheduler the cluster's "
+        "workers are used)",
+    )
     s.add_argument(
         "--scheduler",
         metavar="ADDRESS",
@@ -147,8 +177,10 @@ def _cmd_solve(args) -> int:
     from vsaopt.report import check_out_dir
     from vsaopt.runner import solve_problem
 
+    check_path_arg("--out", args.out)
+    check_path_arg("--trajectory", args.trajectory)
     ov = _overrides(args.set)
-    if args.trajectory:
+    if args.trajectory is not None:
         from vsaopt.trajectory import read_csv
 
         p = Path(args.trajectory).resolve()
@@ -172,8 +204,18 @@ def _cmd_solve(args) -> int:
 def _cmd_sweep(args) -> int:
     from vsaopt.sweeps import load_sweep, run_sweep, write_sweep_tables
 
-    if args.workers < 1:
-        raise InputError("--workers must be an integer >= 1")
+    if args.workers is not None and not 1 <= args.workers <= WORKERS_MAX:
+        raise InputError(f"--workers must be an integer in 1..{WORKERS_MAX}")
+    if args.scheduler is not None:
+        from vsaopt.sweeps import check_scheduler_address
+
+        check_scheduler_address(args.scheduler)
+        if args.workers is not None:
+            raise InputError(
+                "--workers: local processes do not apply with --scheduler (the cluster's "
+                "workers run the sweep); give one of them"
+            )
+    check_path_arg("--out", args.out)
     from vsaopt.report import check_out_dir
 
     sw = load_sweep(args.problem)
@@ -182,7 +224,7 @@ def _cmd_sweep(args) -> int:
     rows = run_sweep(
         sw,
         out,
-        workers=args.workers,
+        workers=args.workers or 1,
         scheduler=args.scheduler,
         resume=args.resume,
         warm_start=False if args.no_warm_start else None,
@@ -212,13 +254,49 @@ def _cmd_sweep(args) -> int:
 def _cmd_table(args) -> int:
     from vsaopt.tables import read_result_table, render
 
+    check_path_arg("dir", args.dir)
     print(render(read_result_table(Path(args.dir)), args.format), end="")
+    return 0
+
+
+def _quiet_numerics() -> None:
+    """Numerical warnings (numpy, casadi, Python) never reach the user as noise: inputs are
+    range-checked at load time and results are checked, so a warning adds nothing."""
+    import warnings
+
+    warnings.simplefilter("ignore")
+    os.environ.setdefault("PYTHONWARNINGS", "ignore")  # spawned worker processes too
+    try:
+        import numpy as np
+
+        np.seterr(all="ignore")
+    except ImportError:  # pragma: no cover
+        pass
+
+
+def _stdout_gone() -> int:
+    """stdout closed by the reader (``vsaopt list | head -1``): stop quietly, like a Unix tool."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
     return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; returns the exit code."""
     args = _parser().parse_args(argv)
+    _quiet_numerics()
+    try:
+        code = _main(args)
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        return _stdout_gone()
+
+
+def _main(args) -> int:
     try:
         if args.command == "list":
             return _cmd_list()
@@ -234,6 +312,7 @@ def main(argv: list[str] | None = None) -> int:
             from vsaopt.publish import publish
             from vsaopt.report import check_out_dir
 
+            check_path_arg("--root", args.root)
             root = Path(args.root)
             if not (root / "problems").is_dir():
                 raise InputError(
@@ -252,6 +331,8 @@ def main(argv: list[str] | None = None) -> int:
     except SweepInterrupted as exc:
         print(f"vsaopt: sweep interrupted: {exc}", file=sys.stderr)
         return 1
+    except BrokenPipeError:
+        raise
     except OSError as exc:  # a write that failed after the checks (disk full, permissions)
         where = f" {exc.filename}" if exc.filename else ""
         print(f"vsaopt: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
