@@ -159,9 +159,16 @@ def test_writer(results, tmp_path, optimal_result_keys):
     write_optimal_stiffness(results, tmp_path)
     doc = json.loads((tmp_path / "results.json").read_text())
     assert len(doc["results"]) == 6
-    keys = optimal_result_keys
+    # wall-clock timings are not in the committed results.json (they differ run to run):
+    # they are in timings.json, git-ignored
+    keys = optimal_result_keys - {"solve_time_s"}
     for row in doc["results"]:
         assert keys <= set(row)
+        assert "solve_time_s" not in row and "build_time_s" not in row
+    for name in ("results.json", "table.md", "table.csv", "README.md"):
+        assert "solve_time_s" not in (tmp_path / name).read_text(), name
+    timings = json.loads((tmp_path / "timings.json").read_text())["results"]
+    assert len(timings) == 6 and all("solve_time_s" in t for t in timings)
     assert (tmp_path / "table.md").exists()
     assert (tmp_path / "table.csv").exists()
     assert (tmp_path / "optimal_stiffness_antagonistic.png").stat().st_size > 0

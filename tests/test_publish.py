@@ -1,68 +1,53 @@
-"""`vsaopt publish` is deterministic: the same inputs give identical tables.
+"""`vsaopt publish` is deterministic: run twice, it writes byte-identical files.
 
-The OCP problems and sweeps (heavy=False skips them, to keep the suite fast) are covered by
-their own tests; this one checks the closed-form products, the spring report and the baseline
-sweeps, and the README block. Wall-clock measurements (columns and keys ending in
-``time_s`` or named ``seconds``) are the only entries allowed to differ between runs; they
-are dropped before comparing.
+The OCP problems and the OCP sweeps (heavy=False skips them, to keep the suite fast) are
+covered by their own tests (test_ocp_optimal: results written twice are identical); this one
+checks the closed-form products, the spring report, the baseline sweeps (run with two
+workers: their points.jsonl must not depend on which point finished first) and the README
+block. Wall-clock timings are never in committed files: they go to ``timings.json`` /
+``timings.jsonl`` (git-ignored), the only files allowed to differ.
 """
 
-import csv
-import io
-import json
 import shutil
 from pathlib import Path
 
 from vsaopt.publish import publish
 
 ROOT = Path(__file__).resolve().parents[1]
+TIMINGS = ("timings.json", "timings.jsonl")
 
 
-def _timing(key: str) -> bool:
-    return key.endswith("time_s") or key == "seconds"
-
-
-def _strip(v):
-    if isinstance(v, dict):
-        return {k: _strip(x) for k, x in v.items() if not _timing(k)}
-    if isinstance(v, list):
-        return [_strip(x) for x in v]
-    return v
-
-
-def _content(p: Path):
-    text = p.read_text()
-    if p.suffix == ".json":
-        return _strip(json.loads(text))
-    if p.suffix == ".jsonl":
-        return sorted(json.dumps(_strip(json.loads(x)), sort_keys=True) for x in text.splitlines())
-    if p.suffix == ".csv":
-        rows = list(csv.DictReader(io.StringIO(text)))
-        return [_strip(r) for r in rows]
-    if "time_s" in text or "time\\_s" in text:  # timing column: compared via the CSV twin
-        return None
-    return text
-
-
-def _tables(root: Path) -> dict:
+def _files(root: Path) -> dict:
     return {
-        p.relative_to(root): _content(p)
+        p.relative_to(root): p.read_bytes()
         for p in sorted((root / "results").rglob("*"))
-        if p.suffix in (".md", ".csv", ".tex", ".json", ".jsonl")
+        if p.is_file() and p.name not in TIMINGS
     }
 
 
-def test_publish_twice_gives_identical_tables(tmp_path):
+def test_publish_twice_gives_byte_identical_files(tmp_path):
     shutil.copytree(ROOT / "problems", tmp_path / "problems")
     shutil.copy(ROOT / "README.md", tmp_path / "README.md")
     publish(tmp_path, figures=False, heavy=False)
-    first = _tables(tmp_path)
+    first = _files(tmp_path)
     readme = (tmp_path / "README.md").read_text()
     publish(tmp_path, figures=False, heavy=False)
-    second = _tables(tmp_path)
+    second = _files(tmp_path)
     assert first.keys() == second.keys()
     assert len(first) > 10
     for k in first:
         assert first[k] == second[k], k
     assert (tmp_path / "README.md").read_text() == readme
     assert "(run `vsaopt publish`)" not in readme
+    # no timing column or key in any published table
+    for k, data in first.items():
+        if k.suffix in (".md", ".csv", ".tex", ".json", ".jsonl"):
+            text = data.decode()
+            assert "solve_time_s" not in text and '"seconds"' not in text, k
+    # points.jsonl is in point order
+    import json
+
+    pts = tmp_path / "results" / "sweeps" / "sweep-ball-mass" / "points.jsonl"
+    idx = [json.loads(x)["index"] for x in pts.read_text().splitlines()]
+    assert idx == sorted(idx) == list(range(len(idx)))
+

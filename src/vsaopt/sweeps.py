@@ -65,6 +65,7 @@ from vsaopt.problem import (
     named_or_sibling,
     resolve_path,
 )
+from vsaopt.tables import is_timing
 
 SWEEP_KEYS = ("problem", "fix_calibration", "warm_start", "grid", "zip", "set", "lanes", "report")
 #: Most points a sweep may have (grid x zip), and the default warm-start chain length.
@@ -72,13 +73,6 @@ POINTS_MAX = 10000
 CHAIN = 8
 #: Seconds without any Dask worker (or without the scheduler) before a sweep stops.
 DASK_LOST_TIMEOUT_S = 60.0
-#: Keys of wall-clock measurements: kept out of points.jsonl (they go to timings.jsonl).
-TIMING_KEYS = ("seconds", "solve_time_s", "build_time_s", "wall_time_s")
-
-
-def is_timing(key: str) -> bool:
-    """True for a wall-clock measurement column (``seconds``, ``*.solve_time_s``, ...)."""
-    return key.rsplit(".", 1)[-1] in TIMING_KEYS
 
 
 @dataclass(frozen=True)

@@ -79,7 +79,6 @@ def render(rows: list[dict], fmt: str) -> str:
 
 def read_result_table(directory) -> list[dict]:
     """The main table of a result directory: a sweep's points or a solve's energy table."""
-    import json
     from pathlib import Path
 
     from vsaopt.errors import InputError
@@ -87,18 +86,62 @@ def read_result_table(directory) -> list[dict]:
     d = Path(directory)
     if not d.is_dir():
         raise InputError(f"{d}: not a result directory")
-    if (d / "points.jsonl").is_file() and not (d / "table.csv").is_file():
-        rows = []
-        for line in (d / "points.jsonl").read_text().splitlines():
-            try:
-                rec = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            rec.pop("overrides", None)
-            rows.append(rec)
-        return sorted(rows, key=lambda r: r.get("index", 0))
+    if (d / "points.jsonl").is_file():
+        from vsaopt.sweeps import read_points  # validates every line (file:line on error)
+
+        points = read_points(d)
+        if not (d / "table.csv").is_file():
+            rows = []
+            for rec in points:
+                rec.pop("overrides", None)
+                rows.append(rec)
+            return sorted(rows, key=lambda r: r["index"])
     for name in ("energy.csv", "optimal_stiffness.csv", "table.csv"):
         if (d / name).is_file():
-            with (d / name).open(newline="") as fh:
-                return [dict(r) for r in csv.DictReader(fh)]
+            try:
+                with (d / name).open(newline="", encoding="utf-8") as fh:
+                    return [dict(r) for r in csv.DictReader(fh)]
+            except (OSError, UnicodeDecodeError, csv.Error) as exc:
+                raise InputError(
+                    f"{d / name}: cannot read the table ({exc.__class__.__name__}); expected "
+                    "a CSV file written by vsaopt"
+                ) from None
     raise InputError(f"{d}: no points.jsonl or result table found")
+
+
+#: Wall-clock measurements: never in committed tables (they differ run to run); writers put
+#: them in an uncommitted ``timings.json`` (git-ignored) instead.
+TIMING_KEYS = ("seconds", "solve_time_s", "build_time_s", "wall_time_s")
+_ID_KEYS = ("design", "serial_drive", "objective", "transcription", "n_intervals", "point_id")
+
+
+def is_timing(key: str) -> bool:
+    """True for a wall-clock measurement key (``seconds``, ``*.solve_time_s``, ...)."""
+    return isinstance(key, str) and key.rsplit(".", 1)[-1] in TIMING_KEYS
+
+
+def strip_timings(obj):
+    """obj without timing keys, recursively (dicts and lists)."""
+    if isinstance(obj, dict):
+        return {k: strip_timings(v) for k, v in obj.items() if not is_timing(k)}
+    if isinstance(obj, list):
+        return [strip_timings(v) for v in obj]
+    return obj
+
+
+def write_timings(out_dir, name: str, rows: list[dict]) -> None:
+    """Add the timings of ``rows`` (with their identifying keys) to out_dir/timings.json."""
+    import json
+    from pathlib import Path
+
+    path = Path(out_dir) / "timings.json"
+    kept = [
+        {k: v for k, v in r.items() if k in _ID_KEYS or is_timing(k)}
+        for r in rows
+        if any(is_timing(k) for k in r)
+    ]
+    if not kept:
+        return
+    doc = json.loads(path.read_text()) if path.is_file() else {}
+    doc[name] = kept
+    path.write_text(json.dumps(doc, indent=2, sort_keys=True, default=float) + "\n")

@@ -46,6 +46,7 @@ from vsaopt.ocp.optimal import (
 )
 from vsaopt.ocp.solve import OcpResult, solve
 from vsaopt.stiffness import StiffnessProfile
+from vsaopt.tables import strip_timings, write_timings
 from vsaopt.trajectory import Trajectory
 
 
@@ -409,7 +410,6 @@ FREE_COLUMNS = [
     "status",
     "iterations",
     "n_intervals",
-    "solve_time_s",
 ]
 MESH_COLUMNS = [
     "design",
@@ -538,6 +538,9 @@ def write_free_throw(
     figs = _plot(results, out) if results else []
     notes = _free_notes(results, mesh)
     doc = {"results": rows, "mesh": mesh or [], "figures": figs, "meta": meta or {}, "notes": notes}
+    doc = strip_timings(doc)  # timings differ run to run: timings.json (not committed)
+    write_timings(out, "results", rows)
+    write_timings(out, "mesh", mesh or [])
     (out / "results.json").write_text(json.dumps(doc, indent=2, default=_json_default) + "\n")
     body = [
         "# Free throw: motion and stiffness optimised together",

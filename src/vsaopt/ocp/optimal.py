@@ -36,6 +36,7 @@ from vsaopt.ocp.builders import OcpSpec, StiffnessSpec, build_problem
 from vsaopt.ocp.losses import ActuatorLosses
 from vsaopt.ocp.solve import OcpResult, solve
 from vsaopt.stiffness import StiffnessProfile
+from vsaopt.tables import is_timing, strip_timings, write_timings
 from vsaopt.trajectory import Trajectory
 
 
@@ -303,7 +304,6 @@ def write_table(rows: list[dict], out_dir: Path, name: str = "table") -> None:
         "reevaluation_rel_diff",
         "status",
         "iterations",
-        "solve_time_s",
         "k_start_Nm_per_rad",
         "k_end_Nm_per_rad",
     ]
@@ -426,6 +426,8 @@ def write_optimal_stiffness(
         figs = _plot(results, prof, out, max_compression)
     notes = _notes(results, (meta or {}).get("stiffness_start_Nm_per_rad"))
     doc = {"results": rows, "figures": figs, "meta": meta or {}, "notes": notes}
+    doc = strip_timings(doc)  # timings differ run to run: timings.json (not committed)
+    write_timings(out, "results", rows)
     (out / "results.json").write_text(json.dumps(doc, indent=2, default=_json_default) + "\n")
     body = [
         "# Optimal stiffness (trajectory imposed)",
@@ -644,9 +646,10 @@ def _rows_md(rows: list[dict], cols: list[str]) -> str:
 
 
 def write_rows(rows: list[dict], out: Path, name: str, title: str, notes: str = "") -> None:
-    cols = list(rows[0])
+    cols = [c for c in rows[0] if not is_timing(c)]  # timings: timings.json, not committed
+    write_timings(out, name, rows)
     with (out / f"{name}.csv").open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=cols)
+        w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)
     (out / f"{name}.md").write_text(f"# {title}\n\n{notes}\n\n" + _rows_md(rows, cols))
