@@ -164,11 +164,13 @@ def test_writer(results, tmp_path, optimal_result_keys):
     keys = optimal_result_keys - {"solve_time_s"}
     for row in doc["results"]:
         assert keys <= set(row)
-        assert "solve_time_s" not in row and "build_time_s" not in row
+        assert "solve_time_s" not in row
+        assert "build_time_s" not in row
     for name in ("results.json", "table.md", "table.csv", "README.md"):
         assert "solve_time_s" not in (tmp_path / name).read_text(), name
     timings = json.loads((tmp_path / "timings.json").read_text())["results"]
-    assert len(timings) == 6 and all("solve_time_s" in t for t in timings)
+    assert len(timings) == 6
+    assert all("solve_time_s" in t for t in timings)
     assert (tmp_path / "table.md").exists()
     assert (tmp_path / "table.csv").exists()
     assert (tmp_path / "optimal_stiffness_antagonistic.png").stat().st_size > 0

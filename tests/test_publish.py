@@ -8,6 +8,7 @@ block. Wall-clock timings are never in committed files: they go to ``timings.jso
 ``timings.jsonl`` (git-ignored), the only files allowed to differ.
 """
 
+import json
 import shutil
 from pathlib import Path
 
@@ -43,10 +44,9 @@ def test_publish_twice_gives_byte_identical_files(tmp_path):
     for k, data in first.items():
         if k.suffix in (".md", ".csv", ".tex", ".json", ".jsonl"):
             text = data.decode()
-            assert "solve_time_s" not in text and '"seconds"' not in text, k
+            assert "solve_time_s" not in text, k
+            assert '"seconds"' not in text, k
     # points.jsonl is in point order
-    import json
-
     pts = tmp_path / "results" / "sweeps" / "sweep-ball-mass" / "points.jsonl"
     idx = [json.loads(x)["index"] for x in pts.read_text().splitlines()]
     assert idx == sorted(idx) == list(range(len(idx)))
