@@ -568,8 +568,9 @@ def _quiet_dask() -> None:
     terminal: vsaopt reports what happened in one line."""
     import logging
 
-    for name in ("distributed", "tornado", "asyncio", "bokeh"):
-        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+    import distributed  # noqa: F401 - its logging configuration first, then switched off
+
+    logging.disable(logging.CRITICAL)  # vsaopt itself does not log
 
 
 def _connect(address: str):
