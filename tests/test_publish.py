@@ -50,4 +50,3 @@ def test_publish_twice_gives_byte_identical_files(tmp_path):
     pts = tmp_path / "results" / "sweeps" / "sweep-ball-mass" / "points.jsonl"
     idx = [json.loads(x)["index"] for x in pts.read_text().splitlines()]
     assert idx == sorted(idx) == list(range(len(idx)))
-

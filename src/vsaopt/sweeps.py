@@ -415,6 +415,16 @@ def read_points(out_dir: Path) -> list[dict]:
     return out
 
 
+def _drop_torn_tail(store: Path) -> None:
+    """Cut a torn last line (a kill during its write) so that new records start on a line."""
+    if not store.is_file():
+        return
+    data = store.read_bytes()
+    if data and not data.endswith(b"\n"):
+        with store.open("r+b") as fh:
+            fh.truncate(data.rfind(b"\n") + 1)
+
+
 def _chains(sweep: Sweep, warm: bool) -> list[list[SweepPoint]]:
     """The warm-start chains of a sweep: a property of its definition only."""
     pts = list(sweep.points)
@@ -469,7 +479,9 @@ def run_sweep(
     done = {r["point_id"] for r in read_points(out_dir)} if resume else set()
     client = _connect(scheduler) if scheduler else None  # before anything is written
     out_dir.mkdir(parents=True, exist_ok=True)
-    if not resume:
+    if resume:
+        _drop_torn_tail(store)
+    else:
         for old in (store, out_dir / "timings.jsonl"):
             if old.exists():
                 old.unlink()
