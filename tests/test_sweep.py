@@ -237,3 +237,205 @@ def test_killed_worker_then_resume(tmp_path):
     ids = [r["point_id"] for r in read_points(out)]
     assert sorted(ids) == sorted({p.point_id for p in load_sweep(str(f)).points})
     assert len(ids) == len(set(ids)) == 16
+
+
+# --- the numbers of a warm-started sweep do not depend on how it is run ------------------
+
+DET = """
+[sweep]
+problem = "optimal-stiffness"
+warm_start = true
+lanes = 2
+[sweep.zip]
+"throw.release_speed" = {start = 28.0, stop = 32.0, num = 8}
+[sweep.set]
+"ocp.objectives" = ["positive"]
+"ocp.intervals" = 30
+"ocp.serial_drives" = ["output"]
+"ocp.studies" = false
+"ocp.confirm_baseline" = false
+"""
+
+
+def _assert_same_points(a: Path, b: Path) -> None:
+    """Same points, same numbers to 1e-9 relative, iteration counts and statuses equal."""
+    pa = {r["point_id"]: r for r in read_points(a)}
+    pb = {r["point_id"]: r for r in read_points(b)}
+    assert pa.keys() == pb.keys()
+    for pid, ra in pa.items():
+        rb = pb[pid]
+        assert ra.keys() == rb.keys(), pid
+        for k, v in ra.items():
+            if isinstance(v, float):
+                assert v == pytest.approx(rb[k], rel=1e-9, abs=1e-12), (pid, k)
+            else:
+                assert v == rb[k], (pid, k)
+
+
+def test_chains_are_fixed_by_the_definition():
+    from vsaopt.sweeps import CHAIN, _chains, _jobs
+
+    sw = load_sweep(str(Path(__file__).resolve().parents[1] / "problems" / "sweep-throughput.toml"))
+    chains = _chains(sw, True)
+    assert [p for c in chains for p in c] == list(sw.points)
+    assert len(chains) == -(-len(sw.points) // CHAIN)
+    # resume: a chain with a missing point is solved from its start, the finished points
+    # before it are not recorded again; complete chains are not solved at all
+    first = chains[0]
+    done = {p.point_id for c in chains for p in c} - {first[3].point_id}
+    jobs = _jobs(chains, done)
+    assert len(jobs) == 1
+    assert [p.index for p, _ in jobs[0]] == [p.index for p in first[:4]]
+    assert [rec for _, rec in jobs[0]] == [False, False, False, True]
+    assert _jobs(chains, {p.point_id for p in sw.points}) == []  # finished: nothing to do
+    assert all(len(c) == 1 for c in _chains(sw, False))
+
+
+def test_warm_sweep_same_numbers_for_workers_kills_and_resumes(tmp_path):
+    f = _sweep_file(tmp_path, DET)
+    sw = load_sweep(str(f))
+    one, two = tmp_path / "one", tmp_path / "two"
+    run_sweep(sw, one, workers=1, progress=False)
+    run_sweep(sw, two, workers=2, progress=False)
+    _assert_same_points(one, two)
+    assert (one / "points.jsonl").read_bytes() == (two / "points.jsonl").read_bytes()
+    # warm start is in use (else this test would mean nothing): a cold run iterates otherwise
+    cold = tmp_path / "cold"
+    run_sweep(sw, cold, warm_start=False, progress=False)
+    it = "serial.positive.iterations"
+    assert [r[it] for r in read_points(cold)] != [r[it] for r in read_points(one)]
+    # killed twice, resumed each time (once with two workers): the same numbers
+    out = tmp_path / "killed"
+    for extra in ((), ("--workers", "2")):
+        proc = _start(f, out, *extra, "--resume")
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    partial = len(read_points(out))
+    assert 2 <= partial < 8, "the kills must land mid-sweep for this test to mean anything"
+    res = _resume(f, out)
+    assert res.returncode == 0, res.stderr
+    _assert_same_points(one, out)
+    assert (one / "points.jsonl").read_bytes() == (out / "points.jsonl").read_bytes()
+
+
+# --- Dask: a lost scheduler or lost workers stop the sweep in one line ------------------
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _dask(*args):
+    dask = shutil.which("dask", path=str(Path(sys.executable).parent))
+    return subprocess.Popen(
+        [dask, *args, "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
+
+
+def _cluster():
+    """A scheduler and one worker (no nanny) as separate processes; returns (addr, sched,
+    worker) once the worker is registered."""
+    distributed = pytest.importorskip("distributed")
+    addr = f"tcp://127.0.0.1:{_free_port()}"
+    sched = _dask("scheduler", "--host", "127.0.0.1", "--port", addr.rsplit(":", 1)[1])
+    worker = _worker(addr)
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        try:
+            with distributed.Client(addr, timeout="2s") as c:
+                if c.scheduler_info()["workers"]:
+                    return addr, sched, worker
+        except OSError:
+            pass
+        time.sleep(0.5)
+    _stop(sched, worker)
+    pytest.fail("the Dask cluster did not start")
+
+
+def _stop(*procs):
+    for p in procs:
+        if p.poll() is None:
+            p.kill()
+        p.wait(timeout=30)
+
+
+def _worker(addr):
+    return _dask("worker", addr, "--no-nanny", "--nthreads", "1")
+
+
+def _interrupted(proc, t_kill, what):
+    _, err = proc.communicate(timeout=120)
+    lines = [x for x in err.splitlines() if not x.startswith("[")]  # progress lines aside
+    assert proc.returncode == 1, err
+    assert len(lines) == 1, err
+    assert what in lines[0]
+    assert "finished points are kept, resume with --resume" in lines[0]
+    assert "Traceback" not in err
+    return time.time() - t_kill
+
+
+def test_dask_lost_workers_stop_within_the_timeout_then_resume(tmp_path):
+    addr, sched, worker = _cluster()
+    env = os.environ | {"VSAOPT_DASK_TIMEOUT": "5"}
+    try:
+        f = _sweep_file(tmp_path, DET)
+        out = tmp_path / "od"
+        proc = subprocess.Popen(
+            [EXE, "sweep", str(f), "--out", str(out), "--scheduler", addr],
+            cwd=tmp_path,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=env,
+        )
+        deadline = time.time() + 120
+        while time.time() < deadline and len(read_points(out)) < 2:
+            time.sleep(0.05)
+        _stop(worker)
+        took = _interrupted(proc, time.time(), "no Dask worker left (for 5 s)")
+        assert took < 5 + 30
+        kept = len(read_points(out))
+        assert 2 <= kept < 8, "the kill must land mid-sweep for this test to mean anything"
+        worker = _worker(addr)
+        res = subprocess.run(
+            [EXE, "sweep", str(f), "--out", str(out), "--scheduler", addr, "--resume"],
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=300,
+            env=env,
+        )
+        assert res.returncode == 0, res.stderr
+        local = tmp_path / "local"
+        run_sweep(load_sweep(str(f)), local, progress=False)
+        _assert_same_points(local, out)
+    finally:
+        _stop(worker, sched)
+
+
+def test_dask_lost_scheduler_is_one_line_and_keeps_points(tmp_path):
+    addr, sched, worker = _cluster()
+    try:
+        f = _sweep_file(tmp_path, DET)
+        out = tmp_path / "od"
+        proc = subprocess.Popen(
+            [EXE, "sweep", str(f), "--out", str(out), "--scheduler", addr],
+            cwd=tmp_path,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=os.environ | {"VSAOPT_DASK_TIMEOUT": "5"},
+        )
+        deadline = time.time() + 120
+        while time.time() < deadline and len(read_points(out)) < 2:
+            time.sleep(0.05)
+        _stop(sched)
+        took = _interrupted(proc, time.time(), "lost the Dask scheduler")
+        assert took < 5 + 30
+        assert len(read_points(out)) >= 2
+    finally:
+        _stop(worker, sched)
