@@ -267,6 +267,27 @@ CASES = {
     ),
     "set-no-key": ({}, ["solve", "paper-baseline", "--set", ".=3"], "expected section.key=value"),
     "set-huge": ({}, ["solve", "paper-baseline", "--set", "body.m_ball=" + "1" * 5000], "--set"),
+    "toml-deep": (
+        {"p.toml": "a = " + "[" * 100000 + "\n"},
+        ["solve", "p.toml"],
+        "nested too deeply",
+    ),
+    "toml-deep-table": (
+        {"p.toml": "x = " + "{a = " * 5000 + "\n"},
+        ["show", "p.toml"],
+        "nested too deeply",
+    ),
+    "sweep-deep": (
+        {"s.toml": 'kind = "sweep"\na = ' + "[" * 100000 + "\n"},
+        ["sweep", "s.toml"],
+        "nested too deeply",
+    ),
+    "toml-huge": (
+        {"p.toml": "# " + "x" * 2_000_000 + "\n"},
+        ["solve", "p.toml"],
+        "more than 1000000",
+    ),
+    "set-deep": ({}, ["solve", "paper-baseline", "--set", "body.m_ball=" + "[" * 1000], "m_ball"),
     "unknown-long-key": (
         {"p.toml": f'"{"k" * 500}" = 1\n'},
         ["solve", "p.toml"],

@@ -118,34 +118,27 @@ def _overrides(items: list[str]) -> dict:
 
 
 def _cmd_list() -> int:
-    import tomllib
-
-    from vsaopt.problem import list_problems, load_problem, problems_dir
+    from vsaopt.problem import list_problems, load_problem, problems_dir, read_toml
 
     for name in list_problems():
         try:
-            raw = tomllib.loads((problems_dir() / f"{name}.toml").read_text(encoding="utf-8"))
+            raw = read_toml(problems_dir() / f"{name}.toml")
             if raw.get("kind") == "sweep":
                 kind, desc = "sweep", raw.get("description", "")
             else:  # a problem's kind may come from the problem it extends: resolve it
                 prob = load_problem(name)
                 kind, desc = prob.kind, prob.description
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, InputError):
+        except InputError:
             kind, desc = "invalid", "(`vsaopt show` tells why)"
         print(f"{name:28s} {kind:18s} {desc}")
     return 0
 
 
 def _cmd_show(args) -> int:
-    import tomllib
-
-    from vsaopt.problem import load_problem, resolve_path
+    from vsaopt.problem import load_problem, read_toml, resolve_path
 
     path = resolve_path(args.problem)
-    try:
-        kind = tomllib.loads(path.read_text(encoding="utf-8")).get("kind")
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
-        kind = None
+    kind = read_toml(path).get("kind")
     if kind == "sweep":
         from vsaopt.sweeps import load_sweep
 

@@ -442,15 +442,29 @@ def defaults() -> dict:
     return out
 
 
-def _read(path: Path) -> dict:
+#: The largest problem or sweep file read [bytes].
+TOML_MAX_BYTES = 1_000_000
+
+
+def read_toml(path: Path, what: str = "problem file") -> dict:
+    """A TOML file's table; InputError (one line) if it is too large, unreadable or invalid."""
     try:
+        size = path.stat().st_size
+        if size > TOML_MAX_BYTES:
+            raise InputError(f"{path}: {what} of {size} bytes, more than {TOML_MAX_BYTES}")
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: cannot read problem file ({exc.__class__.__name__})") from None
+        raise InputError(f"{path}: cannot read {what} ({exc.__class__.__name__})") from None
     try:
-        raw = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{path}: not valid TOML ({exc})") from None
+        raise InputError(f"{path}: not valid TOML ({' '.join(str(exc).split())[:100]})") from None
+    except (RecursionError, MemoryError):
+        raise InputError(f"{path}: not valid TOML (nested too deeply)") from None
+
+
+def _read(path: Path) -> dict:
+    raw = read_toml(path)
     if raw.get("kind") == "sweep":
         raise InputError(f"{path}: a sweep file; run it with `vsaopt sweep {path.stem}`")
     _validate(raw, str(path))
@@ -624,7 +638,7 @@ def parse_override(text: str) -> dict:
         )
     try:
         v = tomllib.loads(f"v = {value.strip()}")["v"]
-    except tomllib.TOMLDecodeError:
+    except (tomllib.TOMLDecodeError, RecursionError):
         v = value.strip()
     out: dict = {}
     node = out

@@ -63,6 +63,7 @@ from vsaopt.problem import (
     key_text,
     load_problem,
     named_or_sibling,
+    read_toml,
     resolve_path,
 )
 from vsaopt.tables import is_timing
@@ -165,13 +166,8 @@ def point_id(overrides: dict) -> str:
 
 def load_sweep(name_or_path: str) -> Sweep:
     """Read and validate a sweep file; every point is validated before any work."""
-    import tomllib
-
     path = resolve_path(name_or_path)
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise InputError(f"{path}: cannot read sweep file ({exc.__class__.__name__})") from None
+    raw = read_toml(path, "sweep file")
     where = str(path)
     if raw.get("kind") != "sweep":
         raise InputError(f'{where}: kind must be "sweep" for `vsaopt sweep`')
