@@ -90,7 +90,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--scheduler",
         metavar="ADDRESS",
-        help="run on a Dask distributed cluster, e.g. tcp://HOST:8786",
+        help="run on a Dask distributed cluster, e.g. tcp://HOST:8786, on all its workers; "
+        "a lost scheduler, or no worker for 60 s ($VSAOPT_DASK_TIMEOUT), stops the sweep "
+        "(exit 1, finished points kept: resume with --resume)",
     )
     s.add_argument("--resume", action="store_true", help="compute only the missing points")
     s.add_argument("--no-warm-start", action="store_true", help="solve every point cold")

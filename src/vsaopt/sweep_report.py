@@ -30,7 +30,9 @@ def check_report(spec: dict, where: str) -> dict:
     """Validate a [sweep.report] table."""
     for k in spec:
         if k not in REPORT_KEYS:
-            raise InputError(f"{where}: unknown key sweep.report.{k!r}")
+            from vsaopt.problem import key_text
+
+            raise InputError(f"{where}: unknown key sweep.report.{key_text(k)}")
     if not isinstance(spec.get("x"), str):
         raise InputError(f"{where}: sweep.report.x must name a swept key")
     y = spec.get("y")
