@@ -288,6 +288,21 @@ CASES = {
         "more than 1000000",
     ),
     "set-deep": ({}, ["solve", "paper-baseline", "--set", "body.m_ball=" + "[" * 1000], "m_ball"),
+    "toml-int-5000-digits": (
+        {"p.toml": "[body]\nm_ball = 1" + "0" * 5000 + "\n"},
+        ["solve", "p.toml"],
+        "a number too long",
+    ),
+    "set-int-400-digits": (
+        {},
+        ["solve", "paper-baseline", "--set", "body.m_ball=1" + "0" * 400],
+        "got a number of 401 digits",
+    ),
+    "sweep-int-400-digits": (
+        {"s.toml": _sweep('[sweep.grid]\n"body.m_ball" = [1' + "0" * 400 + "]\n")},
+        ["sweep", "s.toml"],
+        "body.m_ball must be a number",
+    ),
     "unknown-long-key": (
         {"p.toml": f'"{"k" * 500}" = 1\n'},
         ["solve", "p.toml"],

@@ -48,7 +48,11 @@ class Field:
 
 def _num(lo: float | None = None, hi: float | None = None, *, strict: bool = True):
     def check(v: Any) -> bool:
-        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            return False
+        if isinstance(v, int) and abs(v) > 2**53:  # beyond exact floats: no setting is this large
+            return False
+        if not math.isfinite(v):
             return False
         if lo is not None and (v <= lo if strict else v < lo):
             return False
@@ -461,6 +465,8 @@ def read_toml(path: Path, what: str = "problem file") -> dict:
         raise InputError(f"{path}: not valid TOML ({' '.join(str(exc).split())[:100]})") from None
     except (RecursionError, MemoryError):
         raise InputError(f"{path}: not valid TOML (nested too deeply)") from None
+    except ValueError:  # an integer of thousands of digits
+        raise InputError(f"{path}: not valid TOML (a number too long)") from None
 
 
 def _read(path: Path) -> dict:
@@ -638,7 +644,7 @@ def parse_override(text: str) -> dict:
         )
     try:
         v = tomllib.loads(f"v = {value.strip()}")["v"]
-    except (tomllib.TOMLDecodeError, RecursionError):
+    except (tomllib.TOMLDecodeError, RecursionError, ValueError):
         v = value.strip()
     out: dict = {}
     node = out

@@ -99,7 +99,9 @@ class Sweep:
 
 
 def _finite(v) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        return False
+    return abs(v) <= 2**53 if isinstance(v, int) else math.isfinite(v)
 
 
 def _values(where: str, key: str, v) -> list:
