@@ -306,10 +306,15 @@ def test_warm_sweep_same_numbers_for_workers_kills_and_resumes(tmp_path):
     assert [r[it] for r in read_points(cold)] != [r[it] for r in read_points(one)]
     # killed twice, resumed each time (once with two workers): the same numbers
     out = tmp_path / "killed"
+    psutil = pytest.importorskip("psutil")
     for extra in ((), ("--workers", "2")):
         proc = _start(f, out, *extra, "--resume")
+        kids = psutil.Process(proc.pid).children(recursive=True)
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait()
+        # no orphan worker keeps solving once the sweep's process is gone
+        _, alive = psutil.wait_procs(kids, timeout=15)
+        assert not alive
     partial = len(read_points(out))
     assert 2 <= partial < 8, "the kills must land mid-sweep for this test to mean anything"
     res = _resume(f, out)

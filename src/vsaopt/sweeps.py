@@ -520,6 +520,18 @@ def run_sweep(
     return tidy_table(sweep, out_dir)
 
 
+def _orphan_guard(parent: int) -> None:
+    """In a worker process: exit once the sweep's process is gone (killed with SIGKILL, the
+    pool cannot tell its workers), so that no orphan keeps solving."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 def _run_local(workers, name, jobs, warm, record) -> None:
     """Chains on local worker processes; Ctrl-C or a dead worker stops after finished points."""
     import multiprocessing as mp
@@ -527,7 +539,9 @@ def _run_local(workers, name, jobs, warm, record) -> None:
 
     ctx = mp.get_context("spawn")
     stop = threading.Event()
-    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+    with cf.ProcessPoolExecutor(
+        max_workers=workers, mp_context=ctx, initializer=_orphan_guard, initargs=(os.getpid(),)
+    ) as pool:
 
         def lane_runner(job):
             prev = None
