@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from vsaopt import conical_spring as cs
+from vsaopt.designs import DESIGN_NAMES
 from vsaopt.evaluate import Model, evaluate
 from vsaopt.params import SpringParams
 from vsaopt.spring import paper_law
@@ -139,15 +140,9 @@ def test_consistent_law_gives_both_designs_the_same_net_energy(throw, profile):
     """At rest with zero torque at both ends the antagonistic springs sit at the serial
     preload when dF/dx = k(x): same spring-energy change, same link work."""
     law = cs.consistent_law_from_model()
-    e = {
-        d: evaluate(d, throw, profile, Model(law=law)).totals["energy_J"]
-        for d in ("antagonistic", "serial")
-    }
+    e = {d: evaluate(d, throw, profile, Model(law=law)).totals["energy_J"] for d in DESIGN_NAMES}
     assert e["antagonistic"] == pytest.approx(e["serial"], rel=1e-9)
-    p = {
-        d: evaluate(d, throw, profile, Model()).totals["energy_J"]
-        for d in ("antagonistic", "serial")
-    }
+    p = {d: evaluate(d, throw, profile, Model()).totals["energy_J"] for d in DESIGN_NAMES}
     assert abs(p["antagonistic"] - p["serial"]) > 1.0
 
 

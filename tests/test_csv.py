@@ -64,3 +64,22 @@ def test_release_outside_the_trajectory(tmp_path):
     np.savetxt(p, np.column_stack([t, t]), delimiter=",", header="t_s,theta_rad", comments="")
     with pytest.raises(InputError, match="release time"):
         load_csv(p, release_time=0.225)
+
+
+@pytest.mark.parametrize("half_window", [2, 3, 5])
+def test_local_fit_is_savitzky_golay_on_uniform_samples(half_window):
+    """On uniform time the non-uniform fit is scipy's Savitzky-Golay filter (mode 'interp':
+    the end windows are fitted, not padded), value and both derivatives. Tolerance 1e-9 of
+    each quantity's scale: two least-squares solutions of the same small system."""
+    from scipy.signal import savgol_filter
+
+    from vsaopt.trajectory import local_polynomial_derivatives
+
+    dt = 1e-3
+    t = np.arange(200) * dt
+    y = np.sin(40 * t) + 0.01 * np.cos(900 * t)  # smooth, with a ripple to filter
+    mine = local_polynomial_derivatives(t, y, half_window=half_window, degree=3)
+    w = 2 * half_window + 1
+    for deriv, got in enumerate(mine):
+        ref = savgol_filter(y, w, 3, deriv=deriv, delta=dt, mode="interp")
+        assert np.max(np.abs(got - ref)) <= 1e-9 * np.max(np.abs(ref))

@@ -5,6 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from vsaopt.designs import DESIGN_NAMES
 from vsaopt.energy import STEP_CONVENTIONS
 from vsaopt.evaluate import Model, evaluate
 from vsaopt.params import TABLE_I_STIFFNESS
@@ -109,7 +110,7 @@ def test_serial_input_drive_conserves_energy_across_jumps(throw, profile):
 
 
 def test_positive_and_absolute_bound_net(throw, profile):
-    for d in ("antagonistic", "serial"):
+    for d in DESIGN_NAMES:
         t = evaluate(d, throw, profile, Model(law=paper_law()), n=2001).totals
         assert t["energy_net_J"] <= t["energy_positive_J"] + 1e-12
         assert t["energy_positive_J"] <= t["energy_absolute_J"] + 1e-12

@@ -5,6 +5,7 @@ the optimum's re-evaluation, and the refusals (stiffness steps, trapezoidal)."""
 import numpy as np
 import pytest
 
+from vsaopt.designs import DESIGN_NAMES
 from vsaopt.errors import InputError
 from vsaopt.evaluate import Model
 from vsaopt.motor_work import drive_increments
@@ -55,7 +56,7 @@ def test_viscous_drive_at_constant_speed_by_hand():
     assert np.sum(pe) - np.sum(pm) == pytest.approx(c * (b * vv) ** 2 * tt, rel=1e-12)
 
 
-@pytest.mark.parametrize("design", ["antagonistic", "serial"])
+@pytest.mark.parametrize("design", DESIGN_NAMES)
 def test_ocp_baseline_with_inertia_matches_the_finite_difference_model(design, throw, smooth):
     # two independent computations of the ramped Table I baseline with 10 kg drives: the
     # OCP's interpolant accelerations and node impulses at 200 intervals, and
@@ -171,7 +172,7 @@ def test_antagonistic_optimum_with_inertia_is_reevaluated_within_one_percent(thr
     assert abs(res.balance["residual_J"]) < 1e-3 * res.optimal_energy_J
 
 
-@pytest.mark.parametrize("design", ["antagonistic", "serial"])
+@pytest.mark.parametrize("design", DESIGN_NAMES)
 def test_electrical_balance_with_regeneration_and_per_drive_efficiency(design, throw, profile):
     # Table I steps, copper loss, 50 % regeneration (90 % on q2 for the antagonistic
     # design): the objective, energy_electrical_J and the balance agree to the solver

@@ -3,13 +3,14 @@
 import numpy as np
 import pytest
 
+from vsaopt.designs import DESIGN_NAMES
 from vsaopt.evaluate import Model, evaluate
 from vsaopt.ocp import solve_baseline_ocp
 from vsaopt.ocp.builders import OcpSpec, build_problem
 from vsaopt.ocp.solve import solve
 from vsaopt.stiffness import StiffnessProfile
 
-DESIGNS = ("antagonistic", "serial")
+DESIGNS = DESIGN_NAMES
 OBJECTIVES = ("net", "positive", "absolute")
 
 

@@ -4,7 +4,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from vsaopt.ocp.collocation import Transcription, column
+from vsaopt.ocp.collocation import TRANSCRIPTIONS, Transcription, column
 from vsaopt.ocp.mesh import build_mesh
 
 
@@ -22,7 +22,7 @@ def test_mesh_refine_halves_every_interval():
     assert b.n_intervals == 2 * a.n_intervals
 
 
-@pytest.mark.parametrize("name", ["trapezoidal", "hermite-simpson"])
+@pytest.mark.parametrize("name", TRANSCRIPTIONS)
 def test_quadrature_and_rates_exactness(name):
     tr = Transcription(name)
     nodes = np.linspace(0.0, 1.0, 6)
@@ -38,7 +38,7 @@ def test_quadrature_and_rates_exactness(name):
         assert np.allclose(np.asarray(rate).ravel(), want, rtol=1e-12)
 
 
-@pytest.mark.parametrize("name", ["trapezoidal", "hermite-simpson"])
+@pytest.mark.parametrize("name", TRANSCRIPTIONS)
 def test_control_defects_vanish_on_exact_solution(name):
     tr = Transcription(name)
     nodes = np.linspace(0.0, 2.0, 5)

@@ -13,9 +13,11 @@ from pathlib import Path
 
 from scipy.optimize import brentq
 
+from vsaopt.designs import DESIGN_NAMES as DESIGNS
 from vsaopt.energy import STEP_CONVENTIONS
 from vsaopt.errors import InputError
-from vsaopt.evaluate import DESIGNS, Evaluation, Model, evaluate
+from vsaopt.evaluate import Evaluation, evaluate
+from vsaopt.model import Model
 from vsaopt.params import TABLE_III_ENERGY
 from vsaopt.stiffness import Identification, StiffnessProfile, identify_stiffness
 from vsaopt.throw import ThrowParams, reconstruct_throw

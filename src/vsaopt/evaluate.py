@@ -11,37 +11,21 @@ so the energy identities test the integration.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from vsaopt.actuators import antagonistic as ant
-from vsaopt.actuators import serial as ser
-from vsaopt.energy import POWER_CONVENTIONS, check_step_convention, jump_work, stieltjes_increments
+from vsaopt.designs import DESIGN_NAMES, Design, get_design
+from vsaopt.designs.base import Drive
+from vsaopt.energy import POWER_CONVENTIONS, jump_work, stieltjes_increments
 from vsaopt.energy import total as total_work
-from vsaopt.params import ActuatorParams, BodyParams
-from vsaopt.spring import SpringLaw, paper_law
+from vsaopt.model import SERIAL_DRIVES, Model
+from vsaopt.spring import SpringLaw
 from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory
 
-DESIGNS = ("antagonistic", "serial")
-SERIAL_DRIVES = ("output", "input")
-
-
-@dataclass(frozen=True)
-class Model:
-    """Everything the evaluation needs besides the motion and the stiffness."""
-
-    body: BodyParams = field(default_factory=BodyParams)
-    actuator: ActuatorParams = field(default_factory=ActuatorParams)
-    law: SpringLaw = field(default_factory=paper_law)
-    tuning_work_convention: str = "exact"
-    serial_drive: str = "output"
-
-    def __post_init__(self) -> None:
-        check_step_convention(self.tuning_work_convention)
-        if self.serial_drive not in SERIAL_DRIVES:
-            raise ValueError(f"serial_drive must be one of {', '.join(SERIAL_DRIVES)}")
+DESIGNS = DESIGN_NAMES
+__all__ = ["DESIGNS", "SERIAL_DRIVES", "Evaluation", "Model", "evaluate", "range_report"]
 
 
 @dataclass(frozen=True)
@@ -56,6 +40,34 @@ class Evaluation:
     increments: dict
     totals: dict
     spring_range: dict
+
+    def table(self, model: Model) -> dict[str, np.ndarray]:
+        """The histories as a tidy table, column -> array over time (shape (n,) each).
+
+        Columns: t [s], theta [rad], theta_d [rad/s], theta_dd [rad/s^2], torque_Nm
+        (J theta_dd, eq. (12)), k_tors [Nm/rad], the design's drive positions, the input
+        power and each drive's power [W] (interval work / dt, at the interval's start node),
+        work_in / work_out / stored [J], and each spring's compression [m] and force [N].
+        """
+        h = self.history
+        d = get_design(self.design)
+        cols = {k: h[k] for k in ("t", "theta", "theta_d", "theta_dd")}
+        cols["torque_Nm"] = h["inertia"] * h["theta_dd"]
+        cols["k_tors"] = h["k_tors"]
+        for name in d.drive_names:
+            cols[f"position_{name}"] = h[d.position_keys[name]]
+        cols["power_W"] = h["power"]
+        dt = np.diff(h["t"])
+        for name, inc in self.increments.items():
+            p = np.where(dt > 0, inc / np.where(dt > 0, dt, 1.0), 0.0)
+            cols[f"power_{name}_W"] = np.concatenate([p, [p[-1]]])
+        for k in ("work_in", "work_out", "stored"):
+            cols[f"{k}_J"] = h[k]
+        tracks = d.spring_tracks(h, model.law, model.actuator.pulley_radius)
+        for name, (x, f) in tracks.items():
+            cols[f"{name}_compression_m"] = np.asarray(x)
+            cols[f"{name}_force_N"] = np.asarray(f)
+        return cols
 
 
 def _segments(traj: Trajectory, profile: StiffnessProfile, n: int):
@@ -143,105 +155,56 @@ def _totals(increments: dict, link_inc: np.ndarray, ball_j: float, om_r: float) 
     return out
 
 
-def evaluate_antagonistic(
-    traj: Trajectory, profile: StiffnessProfile, model: Model, *, n: int = 4001
-) -> Evaluation:
-    """Antagonistic design: drives from eqs. (8)-(9), works (20)-(22)."""
-    (t, th, om, al, j, k), jumps = _assemble(traj, profile, model, n)
-    law, r = model.law, model.actuator.pulley_radius
-    q1, q2 = ant.drive_positions(th, al, k, j, law, r)
-    x1, x2 = ant.compressions(th, q1, q2, r)
-    f1, f2 = law.force(x1), law.force(x2)
-    torque = ant.joint_torque(th, q1, q2, law, r)
-    e_spring = ant.spring_energy(th, q1, q2, law, r)
-    inc = {"q1": stieltjes_increments(f1, q1), "q2": stieltjes_increments(f2, q2)}
-    conv = model.tuning_work_convention
-    for name, f, q, x in (("q1", f1, q1, x1), ("q2", f2, q2, x2)):
-        lo, hi = jumps, jumps + 1
-        exact = law.energy(x[hi]) - law.energy(x[lo])
-        inc[name][jumps] = jump_work(conv, f[lo], f[hi], q[hi] - q[lo], exact)
-    link = _link_work_increments(om, j, jumps)
-    totals = _totals(inc, link, model.body.j_ball, _release_speed(t, om, traj.release_time))
-    totals["step_work_J"] = float(sum(np.sum(v[jumps]) for v in inc.values()))
-    totals["spring_energy_change_J"] = float(e_spring[-1] - e_spring[0])
-    totals["stored_energy_end_J"] = totals["energy_J"] - totals["link_work_J"]
-    totals["energy_identity_residual_J"] = totals["energy_J"] - (
-        totals["spring_energy_change_J"] + totals["link_work_J"]
-    )
-    hist = _history(t, th, om, al, j, k, inc, link, jumps)
-    hist |= {
-        "q1": q1,
-        "q2": q2,
-        "x1": x1,
-        "x2": x2,
-        "F1": f1,
-        "F2": f2,
-        "torque": torque,
-        "spring_energy": e_spring,
-    }
-    totals |= _peaks(hist)
-    rng = range_report("spring1", x1, f1, law) | range_report("spring2", x2, f2, law)
-    return Evaluation("antagonistic", hist, inc, totals, rng)
-
-
-def evaluate_serial(
-    traj: Trajectory, profile: StiffnessProfile, model: Model, *, n: int = 4001
-) -> Evaluation:
-    """Serial design: preload from eq. (19), force (13), works (23)-(25)."""
-    (t, th, om, al, j, k), jumps = _assemble(traj, profile, model, n)
-    law, r = model.law, model.actuator.pulley_radius
-    x = ser.preload(k, law, r)
-    f_tune = ser.tuning_force(x, law)
-    torque = ser.drive_torque(al, j)
-    conv = model.tuning_work_convention
-    lo, hi = jumps, jumps + 1
-    tune = stieltjes_increments(f_tune, x)
-    exact = ser.tuning_energy(x[hi], law) - ser.tuning_energy(x[lo], law)
-    tune[jumps] = jump_work(conv, f_tune[lo], f_tune[hi], x[hi] - x[lo], exact)
-    if model.serial_drive == "output":
-        drive = stieltjes_increments(torque, th)
-        drive[jumps] = 0.0
-        th_drive = th
+def _increments(dr: Drive, conv: str, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """A drive's work per interval, shape (n-1,): Stieltjes sums of F dq, each jump's
+    work under the step-work convention ``conv`` (vsaopt.energy)."""
+    inc = stieltjes_increments(dr.force, dr.position)
+    if dr.exact_jump is None:
+        inc[lo] = 0.0  # the position cannot jump: no work under any convention
     else:
-        th_drive = ser.input_angle(th, torque, k)
-        drive = stieltjes_increments(torque, th_drive)
-        c = 1.0 / k
-        c_lo, c_hi = c[lo], c[hi]
-        t_lo, t_hi = torque[lo], torque[hi]
-        exact = ser.input_drive_jump_work(t_lo, t_hi, k[lo], k[hi])
-        drive[jumps] = jump_work(conv, t_lo, t_hi, th_drive[hi] - th_drive[lo], exact)
-        # changing the stiffness of deflected springs works against them too (see
-        # ser.compliance_reaction); without it a step at fixed T would hand the drive twice
-        # the deflection energy it releases
-        g = ser.compliance_reaction(torque)
-        reaction = stieltjes_increments(g, c)
-        reaction[jumps] = jump_work(conv, g[lo], g[hi], c_hi - c_lo, g[lo] * (c_hi - c_lo))
-        tune = tune + reaction
-    inc = {"tune": tune, "drive": drive}
+        f, q = dr.force, dr.position
+        inc[lo] = jump_work(conv, f[lo], f[hi], q[hi] - q[lo], dr.exact_jump(lo, hi))
+    return inc
+
+
+def evaluate(
+    design: str | Design,
+    traj: Trajectory,
+    profile: StiffnessProfile,
+    model: Model,
+    *,
+    n: int = 4001,
+) -> Evaluation:
+    """One design along a motion with a stiffness profile (vsaopt.designs: its closed form,
+    eqs. (8)-(9), (20)-(22) or (13), (19), (23)-(25)); works, totals and histories."""
+    d = get_design(design)
+    (t, th, om, al, j, k), jumps = _assemble(traj, profile, model, n)
+    cf = d.closed_form(th, al, k, j, model)
+    conv, lo, hi = model.tuning_work_convention, jumps, jumps + 1
+    inc = {name: _increments(dr, conv, lo, hi) for name, dr in cf.drives.items()}
+    for name, dr in cf.extras.items():
+        inc[name] = inc[name] + _increments(dr, conv, lo, hi)
     link = _link_work_increments(om, j, jumps)
     totals = _totals(inc, link, model.body.j_ball, _release_speed(t, om, traj.release_time))
-    totals["tuning_work_J"] = float(np.sum(tune))
-    totals["step_work_J"] = float(np.sum(tune[jumps]) + np.sum(drive[jumps]))
-    totals["stored_energy_end_J"] = totals["energy_J"] - totals["link_work_J"]
+    e = cf.spring_energy
+    derived = {
+        "tuning_work_J": float(np.sum(inc["tune"])) if "tune" in inc else None,
+        "step_work_J": float(sum(np.sum(v[jumps]) for v in inc.values())),
+        "stored_energy_end_J": totals["energy_J"] - totals["link_work_J"],
+        "spring_energy_change_J": float(e[-1] - e[0]),
+    }
     # identity over the whole motion, jumps included: input work = change of the springs'
-    # energy (preload 2U(x), plus the deflection T^2/(2k) in the input form) + link work.
-    # Under a non-exact step convention the residual is that convention's excess.
-    e_springs = ser.tuning_energy(x, law)
-    if model.serial_drive == "input":
-        e_springs = e_springs + ser.deflection_energy(torque, k)
-    totals["spring_energy_change_J"] = float(e_springs[-1] - e_springs[0])
-    totals["energy_identity_residual_J"] = totals["energy_J"] - (
-        totals["spring_energy_change_J"] + totals["link_work_J"]
+    # energy + link work; under a non-exact step convention the residual is its excess
+    derived["energy_identity_residual_J"] = totals["energy_J"] - (
+        derived["spring_energy_change_J"] + totals["link_work_J"]
     )
-    hist = _history(t, th, om, al, j, k, inc, link, jumps)
-    hist |= {"x_tune": x, "F_tune": f_tune, "torque": torque, "theta_drive": th_drive}
+    totals |= {key: derived[key] for key in d.total_keys}
+    hist = _history(t, th, om, al, j, k, inc, link, jumps) | cf.histories
     totals |= _peaks(hist)
-    # each spring's compression is the preload plus/minus the deflection r*T/k_tors (Fig. 4)
-    defl = r * torque / k
-    rng = range_report("springs", x, 0.5 * f_tune, law)
-    xd = np.concatenate([x + defl, x - defl])
-    rng |= range_report("springs_deflected", xd, law.force(xd), law)
-    return Evaluation("serial", hist, inc, totals, rng)
+    rng = {}
+    for name, (x, f) in cf.springs.items():
+        rng |= range_report(name, x, f, model.law)
+    return Evaluation(d.name, hist, inc, totals, rng)
 
 
 def _history(t, th, om, al, j, k, inc, link, jumps) -> dict:
@@ -285,14 +248,3 @@ def _peaks(hist: dict) -> dict:
         "final_torque_Nm": float(torque[-1]),
         "initial_torque_Nm": float(torque[0]),
     }
-
-
-def evaluate(
-    design: str, traj: Trajectory, profile: StiffnessProfile, model: Model, *, n: int = 4001
-):
-    """Dispatch on the design name ('antagonistic' | 'serial')."""
-    if design == "antagonistic":
-        return evaluate_antagonistic(traj, profile, model, n=n)
-    if design == "serial":
-        return evaluate_serial(traj, profile, model, n=n)
-    raise ValueError(f"design must be one of {', '.join(DESIGNS)}")

@@ -7,11 +7,11 @@ form (eqs. (8)-(9), (19)) on its fine grid are differentiated by finite differen
     dW_m = dW_spring + 1/2 m (v1^2 - v0^2) + P_loss(v_mid) dt,
 
 dW_spring being the closed form's own increment (eqs. (20)-(25), jumps by its step-work
-convention), m the reflected inertia, P_loss = b v^2 + smoothed Coulomb (vsaopt.ocp.losses);
+convention), m the reflected inertia, P_loss = b v^2 + smoothed Coulomb (vsaopt.losses);
 the electrical work adds the copper loss c f_m^2 dt with the interval's motor force
 f_m = F + m a + friction. Where two segments meet (duplicated nodes) the velocity may jump:
 its impulse 1/2 m (v+^2 - v-^2) is counted there, as are the start from rest and the
-stop at rest (the OCP's convention, vsaopt.ocp.losses). A drive *position* jump with
+stop at rest (the OCP's convention, vsaopt.losses). A drive *position* jump with
 inertia would need infinite energy and is refused.
 """
 
@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from vsaopt.evaluate import Evaluation
-from vsaopt.ocp.losses import ActuatorLosses, MotorLosses, impulse_works, loss_power, motor_force
+from vsaopt.losses import ActuatorLosses, MotorLosses, impulse_works, loss_power, motor_force
 
 #: Per design: (drive name, position history, force history) in an Evaluation.
 DRIVE_HISTORIES = {

@@ -330,7 +330,7 @@ def _sweeps(root: Path, *, heavy: bool = True) -> list[tuple[str, str]]:
         if raw.get("kind") != "sweep":
             continue
         base = raw.get("sweep", {}).get("problem", "")
-        if not heavy and base != "paper-baseline":
+        if not heavy and base not in ("paper-baseline", "paper-baseline-exact"):
             continue
         sw = load_sweep(name)
         out = root / "results" / "sweeps" / sw.name

@@ -41,9 +41,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from vsaopt.designs import DESIGN_NAMES, get_design
 from vsaopt.energy import STEP_CONVENTIONS
 from vsaopt.errors import InputError
-from vsaopt.evaluate import SERIAL_DRIVES, Evaluation, Model, evaluate
+from vsaopt.evaluate import Evaluation, evaluate
+from vsaopt.model import SERIAL_DRIVES, Model
 from vsaopt.params import TABLE_III_ENERGY, BodyParams
 from vsaopt.spring import SpringLaw
 from vsaopt.stiffness import identify_stiffness
@@ -88,7 +90,9 @@ class Reading:
 
     def model(self, design: str, base: Model) -> Model:
         """The Model that evaluates ``design`` under this reading."""
-        conv = self.antagonistic_convention if design == "antagonistic" else self.serial_convention
+        conv = {"antagonistic": self.antagonistic_convention, "serial": self.serial_convention}[
+            get_design(design).name
+        ]
         return dataclasses.replace(
             base, tuning_work_convention=conv, serial_drive=self.serial_drive
         )
@@ -149,9 +153,7 @@ def evaluate_reading(
     prof = identify_stiffness(traj, _identification_body(thr, model)).profile(
         traj.t_start, traj.t_end
     )
-    evals = {
-        d: evaluate(d, traj, prof, reading.model(d, model), n=n) for d in ("antagonistic", "serial")
-    }
+    evals = {d: evaluate(d, traj, prof, reading.model(d, model), n=n) for d in DESIGN_NAMES}
     return evals, traj
 
 
@@ -415,7 +417,7 @@ def reproduces(row: dict, targets: dict[str, float] = TABLE_III_ENERGY) -> bool:
     """True if a row is within AGREEMENT of both Table III energies."""
     return all(
         np.isfinite(row[f"{d}_J"]) and abs(row[f"{d}_J"] / targets[d] - 1.0) <= AGREEMENT
-        for d in ("antagonistic", "serial")
+        for d in DESIGN_NAMES
     )
 
 

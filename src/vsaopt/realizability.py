@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vsaopt.designs import get_design
 from vsaopt.evaluate import Evaluation
 from vsaopt.spring import SpringLaw
 from vsaopt.spring_design import HelicalSpring
@@ -48,21 +49,12 @@ def spring_tracks(
     evaluation: Evaluation, law: SpringLaw | None = None, pulley_radius: float | None = None
 ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """{spring name: (compression [m], force [N])} over the evaluation's nodes."""
-    h = evaluation.history
-    if evaluation.design == "antagonistic":
-        return {"spring1": (h["x1"], h["F1"]), "spring2": (h["x2"], h["F2"])}
-    if evaluation.design == "serial":
-        if law is None or pulley_radius is None:
-            raise ValueError("realizability of a serial evaluation needs its law and pulley radius")
-        defl = pulley_radius * h["torque"] / h["k_tors"]
-        xa, xb = h["x_tune"] + defl, h["x_tune"] - defl
-        return {"spring1": (xa, law.force(xa)), "spring2": (xb, law.force(xb))}
-    raise ValueError(f"unknown design {evaluation.design!r}")
+    return get_design(evaluation.design).spring_tracks(evaluation.history, law, pulley_radius)
 
 
-def drive_exchange(increments: dict) -> float:
+def drive_exchange(increments: dict, drives: tuple[str, str] = ("q1", "q2")) -> float:
     """Energy one antagonistic drive does while the other absorbs it [J] (module doc)."""
-    w1, w2 = np.asarray(increments["q1"]), np.asarray(increments["q2"])
+    w1, w2 = np.asarray(increments[drives[0]]), np.asarray(increments[drives[1]])
     e = np.minimum(np.maximum(w1, 0), np.maximum(-w2, 0))
     e += np.minimum(np.maximum(w2, 0), np.maximum(-w1, 0))
     return float(np.sum(e))
@@ -188,8 +180,9 @@ def realizability(
     force = {k: np.asarray(v[1], dtype=float) for k, v in tracks.items()}
     stress = {k: np.asarray(spring.shear_stress(v), dtype=float) for k, v in force.items()}
     exch = pos = None
-    if evaluation.design == "antagonistic":
-        exch = drive_exchange(evaluation.increments)
+    opposed = get_design(evaluation.design).opposed_drives
+    if opposed is not None:
+        exch = drive_exchange(evaluation.increments, opposed)
         pos = float(sum(np.sum(np.maximum(v, 0.0)) for v in evaluation.increments.values()))
     return Realizability(
         evaluation.design,

@@ -39,9 +39,9 @@ code 1 (or pass raise_on_failure=True to get vsaopt.errors.SolverFailed).
 
 from __future__ import annotations
 
-from vsaopt.evaluate import Model
+from vsaopt.losses import ActuatorLosses, MotorLosses
+from vsaopt.model import Model
 from vsaopt.ocp.builders import FreeMotionSpec, OcpSpec, StiffnessSpec, build_problem
-from vsaopt.ocp.losses import ActuatorLosses, MotorLosses
 from vsaopt.ocp.solve import OcpResult, solve
 from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory

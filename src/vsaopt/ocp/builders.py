@@ -48,7 +48,7 @@ vsaopt.evaluate.
 Objectives (vsaopt.energy names): ``net`` = sum of the works; ``positive`` = quadrature
 of slacks s >= P, s >= 0 per drive and quadrature point; ``absolute`` = quadrature of
 s+ + s- with P = s+ - s-, s+-, >= 0; ``electrical`` = quadrature of (1 - eta) s + eta P_e
-with s >= P_e, s >= 0 (vsaopt.ocp.losses). Jump works get the same treatment with one
+with s >= P_e, s >= 0 (vsaopt.losses). Jump works get the same treatment with one
 slack (two for absolute) per drive and jump.
 
 Decision vector (scaled to order one; physical = scale * NLP variable), in this order,
@@ -69,11 +69,12 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from vsaopt.designs import DESIGN_NAMES, get_design
 from vsaopt.errors import InputError
-from vsaopt.evaluate import Model
+from vsaopt.losses import ActuatorLosses
+from vsaopt.model import Model
 from vsaopt.ocp.collocation import Transcription, column
-from vsaopt.ocp.drives import DESIGN_DRIVES, spring_energy, torque_jump
-from vsaopt.ocp.losses import ActuatorLosses
+from vsaopt.ocp.drives import torque_jump
 from vsaopt.ocp.mesh import Mesh, build_mesh
 from vsaopt.ocp.nlp import Nlp, rate_integral
 from vsaopt.ocp.works import impulse_terms, jump_terms, segment_terms
@@ -81,7 +82,7 @@ from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory
 
 OBJECTIVES = ("net", "positive", "absolute", "electrical")
-DESIGNS = ("antagonistic", "serial")
+DESIGNS = DESIGN_NAMES
 
 
 @dataclass(frozen=True)
@@ -159,8 +160,7 @@ class OcpSpec:
             raise ValueError("drives must be 'constraints' or 'eliminated'")
         if self.net_form not in ("quadrature", "end-state"):
             raise ValueError("net_form must be 'quadrature' or 'end-state'")
-        if self.design not in DESIGNS:
-            raise ValueError(f"design must be one of {', '.join(DESIGNS)}")
+        get_design(self.design)
         if self.objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}")
         Transcription(self.transcription)
@@ -228,16 +228,15 @@ def _seg_data(traj, mesh, tr: Transcription, model: Model, profile):
 
 
 def _power_scale(design: str) -> tuple[float, float]:
-    """(power [W], energy [J]) scales of the slacks; the antagonistic powers are ~1e4 W."""
-    return (1e4, 1e2) if design == "antagonistic" else (1e3, 1e1)
+    """(power [W], energy [J]) scales of the slacks (the design's; antagonistic ~1e4 W)."""
+    return get_design(design).ocp_scales
 
 
 def _check_inertia(losses: ActuatorLosses, tr: Transcription, profile, fixed: bool) -> None:
     """Motor inertia needs an acceleration inside intervals and no stiffness step."""
     if not losses.has_inertia:
         return
-    if not tr.hs:  # the trapezoidal interpolant has no acceleration inside intervals
-        raise ValueError("motor inertia needs the hermite-simpson transcription")
+    tr.require_acceleration()
     if fixed and profile.steps:
         raise ValueError(
             "motor inertia needs a continuous stiffness: a step moves the drives "
@@ -343,8 +342,8 @@ def _energies(spec: OcpSpec, segs, model: Model, traj) -> dict:
     return {
         "E_link_ke_change": d_ke,
         "E_ball": 0.5 * model.body.j_ball * om_r**2,
-        "E_spring_change": spring_energy(spec.design, last, -1, model)
-        - spring_energy(spec.design, first, 0, model),
+        "E_spring_change": get_design(spec.design).ocp_spring_energy(last, -1, model)
+        - get_design(spec.design).ocp_spring_energy(first, 0, model),
     }
 
 
@@ -394,7 +393,7 @@ def build_problem(
         k, pen = _stiffness(nlp, tr, sd, si, st, prev, out)
         penalty = penalty + pen
         kg = sd["k"] if fixed else np.clip(sd["k"], st.k_min, st.k_max)
-        sdr = DESIGN_DRIVES[spec.design](nlp, sd, si, th, al, k, kg, spec, model, out)
+        sdr = get_design(spec.design).ocp_drives(nlp, sd, si, th, al, k, kg, spec, model, out)
         h = column(sd["h"])
         terms, v_ends = segment_terms(nlp, tr, sdr, h, si, spec.objective, losses, p_scale, out)
         obj = obj + terms
@@ -409,7 +408,7 @@ def build_problem(
             "extras": sdr.extras,
             "v_ends": v_ends,
         }
-    torque_moves_drives = spec.design == "antagonistic" or model.serial_drive == "input"
+    torque_moves_drives = get_design(spec.design).torque_moves_drives(model)
     for b in range(len(segs) - 1):
         if losses.has_inertia and torque_moves_drives:
             _torque_continuity(nlp, segs[b], segs[b + 1], spec)

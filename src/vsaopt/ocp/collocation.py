@@ -29,27 +29,44 @@ of a quadratic force and the linear rate of a quadratic position exactly).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
-TRANSCRIPTIONS = ("trapezoidal", "hermite-simpson")
+#: The registry: each scheme by name, and whether it collocates at interval midpoints.
+_MIDPOINTS = {"trapezoidal": False, "hermite-simpson": True}
+TRANSCRIPTIONS = tuple(_MIDPOINTS)
 
 
 @dataclass(frozen=True)
 class Transcription:
-    """A direct-collocation scheme; ``name`` is 'trapezoidal' or 'hermite-simpson'."""
+    """A direct-collocation scheme registered by ``name`` (TRANSCRIPTIONS)."""
 
     name: str
+    midpoints: bool = field(init=False)
 
     def __post_init__(self) -> None:
-        if self.name not in TRANSCRIPTIONS:
+        if self.name not in _MIDPOINTS:
             raise ValueError(f"transcription must be one of {', '.join(TRANSCRIPTIONS)}")
+        object.__setattr__(self, "midpoints", _MIDPOINTS[self.name])
 
     @property
     def hs(self) -> bool:
-        return self.name == "hermite-simpson"
+        """True for the Hermite-Simpson scheme (nodes and midpoints)."""
+        return self.midpoints
+
+    @property
+    def has_interior_acceleration(self) -> bool:
+        """Whether a drive's acceleration exists inside an interval (motor inertia needs
+        it): the quadratic node-mid-node interpolant has one, the linear one has not."""
+        return self.midpoints
+
+    def require_acceleration(self, what: str = "motor inertia") -> None:
+        """Refuse a scheme without interior acceleration for ``what`` (ValueError)."""
+        if not self.has_interior_acceleration:
+            names = [n for n, m in _MIDPOINTS.items() if m]
+            raise ValueError(f"{what} needs the {' or '.join(names)} transcription")
 
     @property
     def order(self) -> int:
@@ -111,8 +128,7 @@ class Transcription:
         interval of the Hermite-Simpson quadratic, 4 (p0 - 2 p_m + p1) / h^2. The
         trapezoidal interpolant is linear (its acceleration is all at the nodes), so it
         has none to offer: ValueError."""
-        if not self.hs:
-            raise ValueError("motor inertia needs the hermite-simpson transcription")
+        self.require_acceleration()
         p0, pm, p1 = self.interval_values(p)
         return 4 * (p0 - 2 * pm + p1) / (h * h)
 

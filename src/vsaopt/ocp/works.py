@@ -3,7 +3,7 @@
 Per drive and segment (``segment_terms``): the power P = F q' at the transcription's
 quadrature points, q' being the rate of q's interpolant (eqs. (20)-(21), (23)-(24)); the
 motor's force adds its inertia m a (a: the interpolant's second derivative) and its
-power the mechanical losses (vsaopt.ocp.losses); the objective's quadrature with its
+power the mechanical losses (vsaopt.losses); the objective's quadrature with its
 slacks (vsaopt.ocp.nlp.objective_terms). Across a duplicated node (``jump_terms``) a
 drive position may jump: its work follows Model.tuning_work_convention
 (vsaopt.energy.jump_work). With motor inertia the interpolant's velocity jumps at nodes
@@ -17,11 +17,11 @@ from collections.abc import Callable
 
 import casadi as ca
 
+from vsaopt.designs import SegmentDrives, get_design
 from vsaopt.energy import jump_work
-from vsaopt.evaluate import Model
+from vsaopt.losses import ActuatorLosses, electrical_power, impulse_works, loss_power
+from vsaopt.model import Model
 from vsaopt.ocp.collocation import Transcription
-from vsaopt.ocp.drives import SegmentDrives, exact_jump
-from vsaopt.ocp.losses import ActuatorLosses, electrical_power, impulse_works, loss_power
 from vsaopt.ocp.nlp import Nlp, jump_objective, objective_terms
 
 
@@ -57,7 +57,7 @@ def segment_terms(
         out(f"work_{name}", tr.weighted(p_mech, h))
         for j, p in enumerate(p_mech):
             out(f"P_{name}_{j}", p)
-        # the motor force: the spring's plus its inertia m a (vsaopt.ocp.losses); the
+        # the motor force: the spring's plus its inertia m a (vsaopt.losses); the
         # interpolant's velocity jumps at nodes are impulses (impulse_terms)
         f_motor, p_inertia = forces, [0, 0, 0][: len(p_mech)]
         if ml.inertia:
@@ -107,9 +107,8 @@ def jump_terms(
     for name in left["drives"]:
         pos_l, f_l = (ca.vec(v)[-1] for v in left["drives"][name])
         pos_r, f_r = (ca.vec(v)[0] for v in right["drives"][name])
-        w = jump_work(
-            conv, f_l, f_r, pos_r - pos_l, exact_jump(spec.design, name, left, right, model)
-        )
+        exact = get_design(spec.design).ocp_exact_jump(name, left, right, model)
+        w = jump_work(conv, f_l, f_r, pos_r - pos_l, exact)
         if name in left["extras"]:
             c_l, g_l = (ca.vec(v)[-1] for v in left["extras"][name])
             c_r, g_r = (ca.vec(v)[0] for v in right["extras"][name])
