@@ -16,8 +16,8 @@ from vsaopt.ocp import (
     build_problem,
     run_optimal_stiffness,
     solve,
-    write_optimal_stiffness,
 )
+from vsaopt.reports.optimal import write_optimal_stiffness
 
 N = 80  # small mesh: the suite stays fast; larger meshes live in tests/benchmarks
 

@@ -1,6 +1,6 @@
-"""A sweep's written finding, from hand-made rows (vsaopt.sweep_report)."""
+"""A sweep's written finding, from hand-made rows (vsaopt.reports.sweep)."""
 
-from vsaopt.sweep_report import finding
+from vsaopt.reports.sweep import finding
 
 SPEC = {
     "x": "losses.inertia_linear",

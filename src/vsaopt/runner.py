@@ -1,4 +1,5 @@
-"""Solve a loaded problem: dispatch on its kind, write its results, return its document."""
+"""Solve a loaded problem: dispatch on its kind into a result object (vsaopt.results);
+vsaopt.reports writes it."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import numpy as np
 
 from vsaopt.errors import InputError, SolverFailed
 from vsaopt.problem import Problem, to_baseline_spec
+from vsaopt.results import BaselineRun, FreeThrowRun, OptimalRun, Run
 from vsaopt.stiffness import ramped
 
 
@@ -55,19 +57,23 @@ def confirm_by_ocp(result, settings: dict) -> dict:
     return out
 
 
-def solve_baseline(problem: Problem, out: Path | None, *, figures: bool = True):
-    """Closed-form baseline (Table III) for both designs, confirmed by the OCP."""
-    from vsaopt.baseline import run_baseline
-    from vsaopt.report import baseline_document, summary_text, write_baseline
+def solve_baseline(problem: Problem) -> BaselineRun:
+    """Closed-form baseline (Table III) for both designs, its convention and sensitivity
+    rows, confirmed by the OCP."""
+    from vsaopt.baseline import convention_table, run_baseline, sensitivity_table
+    from vsaopt.reports.baseline import baseline_document
 
     result = run_baseline(to_baseline_spec(problem))
-    doc = baseline_document(result, problem.name)
+    doc = baseline_document(
+        result,
+        problem.name,
+        conventions=convention_table(result),
+        sensitivity=sensitivity_table(result),
+    )
     if problem.settings["ocp"].get("confirm_baseline", True):
         for design, extra in confirm_by_ocp(result, problem.settings).items():
             doc["designs"][design] |= extra
-    if out is not None:
-        write_baseline(result, out, doc, figures=figures)
-    return doc, summary_text(result, doc)
+    return BaselineRun(problem.name, result, doc)
 
 
 @dataclass(frozen=True)
@@ -139,16 +145,14 @@ def _models(base_model, design: str, settings: dict):
     ]
 
 
-def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_start):
-    """Optimal stiffness per design x objective (trajectory imposed), vs the Table I baseline.
-
-    Returns (document, text, warm) with warm = {"design/drive/objective": WarmVector}.
+def solve_optimal(problem: Problem, *, studies: bool, warm_start) -> OptimalRun:
+    """Optimal stiffness per design x objective (trajectory imposed), vs the Table I baseline;
+    with ``studies`` (and the problem's ``ocp.studies``) the baseline-OCP agreement and mesh
+    convergence too. ``warm`` of the run: {"design/drive/objective": WarmVector}.
     """
     from vsaopt.baseline import run_baseline
-    from vsaopt.ocp import write_optimal_stiffness
-    from vsaopt.ocp.optimal import baseline_agreement, convergence_study, run_one, write_rows
-    from vsaopt.report import write_atomically
-    from vsaopt.tables import to_markdown
+    from vsaopt.ocp.optimal import run_one
+    from vsaopt.ocp.studies import baseline_agreement, convergence_study
 
     s = problem.settings
     ocp = s["ocp"]
@@ -197,68 +201,32 @@ def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_sta
         "ipopt": ipopt_options(s),
     }
     doc = meta | {"results": rows}
-    studies = []
-    if ocp["studies"] and out is not None:
+    agree = conv = None
+    if ocp["studies"] and studies:
         agree = []
         for design in ocp["designs"]:
             for model in _models(base.spec.model, design, s):
                 agree += baseline_agreement(base.trajectory, base.profile, model, designs=(design,))
         conv = convergence_study(base.trajectory, base.profile, base.spec.model)
-        studies = [
-            (
-                agree,
-                "baseline_ocp",
-                "Baseline as an OCP: Ipopt vs the closed form",
-                "Stiffness fixed to Table I, trajectory imposed; closed form at 64001 "
-                "nodes. The issue's acceptance: |rel_diff| <= 1e-3.",
-            ),
-            (
-                conv,
-                "convergence",
-                "Mesh convergence of the baseline OCP",
-                "Every interval halved per level; observed orders computed from the "
-                "energies (self-convergence and against the closed form).",
-            ),
-        ]
         doc["baseline_ocp"] = agree
         doc["convergence"] = conv
-    if out is not None:
-
-        def writer(tmp: Path) -> None:
-            write_optimal_stiffness(
-                results,
-                tmp,
-                profile=profile,
-                meta=meta,
-                command=f"vsaopt solve {problem.name}",
-                max_compression=base.spec.model.law.max_compression,
-            )
-            for rows_, name, title, notes in studies:
-                write_rows(rows_, tmp, name, title, notes)
-
-        write_atomically(out, writer)
-    cols = [
-        "design",
-        "serial_drive",
-        "objective",
-        "baseline_energy_J",
-        "optimal_energy_J",
-        "saving_pct",
-        "reevaluated_energy_J",
-        "status",
-        "iterations",
-        "solve_time_s",
-    ]
-    text = f"problem: {problem.name}\n\n" + to_markdown(rows, cols)
-    return doc, text, warm_out
+    return OptimalRun(
+        problem.name,
+        tuple(results),
+        profile,
+        meta,
+        base.spec.model.law.max_compression,
+        doc,
+        tuple(agree) if agree is not None else None,
+        tuple(conv) if conv is not None else None,
+        warm_out,
+    )
 
 
-def solve_free(problem: Problem, out: Path | None, *, figures: bool):
+def solve_free(problem: Problem) -> FreeThrowRun:
     """Motion and stiffness optimised together (the free throw), against the tracked optimum."""
     from vsaopt.baseline import run_baseline
-    from vsaopt.ocp.free_throw import motion_spec, run_free_throw, write_free_throw
-    from vsaopt.report import write_atomically
-    from vsaopt.tables import to_markdown
+    from vsaopt.ocp.free_throw import motion_spec, run_free_throw
 
     s = problem.settings
     ocp = s["ocp"]
@@ -312,26 +280,42 @@ def solve_free(problem: Problem, out: Path | None, *, figures: bool):
                 ipopt_options=ipopt_options(s),
                 known=known,
             )
-    if out is not None:
-        write_atomically(out, lambda tmp: write_free_throw(results, tmp, meta=meta, mesh=mesh))
     doc = meta | {"results": doc_rows} | ({"mesh": mesh} if mesh else {})
-    return doc, f"problem: {problem.name}\n\n" + to_markdown(doc_rows), None
+    return FreeThrowRun(problem.name, tuple(results), meta, doc, tuple(mesh) if mesh else None)
+
+
+def run_problem(problem: Problem, *, studies: bool = True, warm_start: dict | None = None) -> Run:
+    """Solve any problem kind into its result object (vsaopt.results); nothing written.
+    ``studies``: also the optimal stiffness's baseline-OCP and convergence studies."""
+    if problem.kind == "sweep":
+        raise InputError(f"{problem.name} is a sweep: run it with `vsaopt sweep`")
+    if problem.kind == "baseline":
+        return solve_baseline(problem)
+    if problem.kind == "optimal-stiffness":
+        return solve_optimal(problem, studies=studies, warm_start=warm_start)
+    if problem.kind == "free-throw":
+        return solve_free(problem)
+    raise InputError(f"problem kind {problem.kind!r} is not available yet")
+
+
+def write_run(run: Run, out: Path, *, figures: bool = True) -> None:
+    """Write a solved problem's files into out (vsaopt.reports)."""
+    from vsaopt.reports import write
+
+    write(run, out, figures=figures)
 
 
 def solve_problem_full(
     problem: Problem, out: Path | None, *, figures: bool = True, warm_start: dict | None = None
 ):
-    """Solve any problem kind; returns (document, printable summary, warm-start data)."""
-    if problem.kind == "sweep":
-        raise InputError(f"{problem.name} is a sweep: run it with `vsaopt sweep`")
-    if problem.kind == "baseline":
-        doc, text = solve_baseline(problem, out, figures=figures)
-        return doc, text, None
-    if problem.kind == "optimal-stiffness":
-        return solve_optimal(problem, out, figures=figures, warm_start=warm_start)
-    if problem.kind == "free-throw":
-        return solve_free(problem, out, figures=figures)
-    raise InputError(f"problem kind {problem.kind!r} is not available yet")
+    """Solve any problem kind, write it to out if given; returns (document, printable
+    summary, warm-start data or None). The studies run only when writing."""
+    from vsaopt.reports import summary
+
+    run = run_problem(problem, studies=out is not None, warm_start=warm_start)
+    if out is not None:
+        write_run(run, out, figures=figures)
+    return run.document, summary(run), getattr(run, "warm", None)
 
 
 def solve_problem(

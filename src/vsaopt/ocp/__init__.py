@@ -6,8 +6,9 @@ vsaopt.actuators placed on the mesh: variables, constraints, objectives; NLP lay
 its docstring) with ``drives`` (each design's drive positions and forces on a segment)
 and ``works`` (powers, works, jumps, impulses and their objective terms), ``nlp`` (the
 variable/constraint collector and the slack formulations), ``solve`` (Ipopt, status,
-warm start, JIT), ``losses`` (motor losses, default zero), ``optimal`` (optimal
-stiffness runner and writer), ``free_throw``.
+warm start, JIT), ``losses`` (motor losses, default zero), ``optimal`` (the optimal
+stiffness), ``free_throw`` (motion and stiffness together) and ``studies`` (baseline-OCP
+agreement, mesh convergence). Nothing here writes a file: vsaopt.reports does.
 
 API for the CLI
 ---------------
@@ -21,14 +22,13 @@ transcription='hermite-simpson', n=200, ipopt_options=None, raise_on_failure=Fal
 ``run_optimal_stiffness(traj, profile, model, *, designs, objectives, n, losses=None,
 transcription='hermite-simpson', stiffness=None, ipopt_options=None, jit=False)``
     -> list[OptimalResult] (baseline_energy_J, optimal_energy_J, saving_pct, status,
-    iterations, solve_time_s, reevaluated_energy_J, balance, baseline/optimal OcpResult).
-``write_optimal_stiffness(results, out_dir, *, profile=None, meta=None)``
-    writes table.md, table.csv, results.json and PNGs under out_dir.
+    iterations, solve_time_s, reevaluated_energy_J, balance, baseline/optimal OcpResult);
+    vsaopt.reports.optimal.write_optimal_stiffness(results, out_dir) writes them.
 
 ``run_free_throw(traj, profile, model, *, designs, objective='positive', n=200, ...)``
     -> list[FreeThrowResult] (tracked_energy_J, free_energy_J, saving_vs_tracked_pct,
-    status, iterations, free/tracked results) and ``write_free_throw(results, out_dir)``:
-    motion and stiffness optimised together (vsaopt.ocp.free_throw).
+    status, iterations, free/tracked results): motion and stiffness optimised together
+    (vsaopt.ocp.free_throw); vsaopt.reports.free_throw.write_free_throw writes them.
 
 Publishing: ``vsaopt solve optimal-stiffness``, ``vsaopt solve free-throw`` (or
 ``vsaopt publish``) and ``python tests/benchmarks/bench_ocp.py --out results/benchmarks``.
@@ -60,8 +60,6 @@ __all__ = [
     "run_optimal_stiffness",
     "solve",
     "solve_baseline_ocp",
-    "write_free_throw",
-    "write_optimal_stiffness",
 ]
 
 # optimal and free_throw are imported on first use, so that ``python -m
@@ -69,10 +67,8 @@ __all__ = [
 _LAZY = {
     "OptimalResult": "optimal",
     "run_optimal_stiffness": "optimal",
-    "write_optimal_stiffness": "optimal",
     "FreeThrowResult": "free_throw",
     "run_free_throw": "free_throw",
-    "write_free_throw": "free_throw",
 }
 
 

@@ -18,14 +18,13 @@ free) under the same objective. Each free optimum is re-evaluated independently:
 motion becomes a Trajectory through the collocation's own interpolants
 (``collocated_motion``) and its k(t) the cubic Hermite profile of vsaopt.ocp.optimal, and
 the closed form (vsaopt.evaluate) computes the energy on a grid 64x finer than the mesh.
+
+Results are returned, not written: vsaopt.reports.free_throw writes results/free-throw.
 """
 
 from __future__ import annotations
 
-import csv
-import json
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -39,14 +38,12 @@ from vsaopt.ocp.builders import (
 )
 from vsaopt.ocp.optimal import (
     OptimalResult,
-    _json_default,
     closed_form_energy,
     hermite_profile,
     run_one,
 )
 from vsaopt.ocp.solve import OcpResult, solve
 from vsaopt.stiffness import StiffnessProfile
-from vsaopt.tables import strip_timings, write_timings
 from vsaopt.trajectory import Trajectory
 
 
@@ -406,207 +403,3 @@ def run_free_throw(
             )
         )
     return out
-
-
-FREE_COLUMNS = [
-    "design",
-    "objective",
-    "baseline_energy_J",
-    "tracked_energy_J",
-    "free_energy_J",
-    "saving_vs_tracked_pct",
-    "saving_reevaluated_pct",
-    "reevaluated_energy_J",
-    "reevaluation_rel_diff",
-    "direct_J",
-    "continuation_J",
-    "accel_bound_fraction",
-    "status",
-    "iterations",
-    "n_intervals",
-]
-MESH_COLUMNS = [
-    "design",
-    "objective",
-    "n_intervals",
-    "free_energy_J",
-    "reevaluated_energy_J",
-    "reevaluation_rel_diff",
-    "direct_J",
-    "continuation_J",
-    "status",
-    "iterations",
-]
-
-
-def _cell(col: str, v) -> str:
-    if isinstance(v, float):
-        return f"{v:.4g}" if ("rel_diff" in col or "fraction" in col) else f"{v:.3f}"
-    return str(v)
-
-
-def _write_rows(rows: list[dict], cols: list[str], out: Path, stem: str) -> None:
-    with (out / f"{stem}.csv").open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(cols)
-        for r in rows:
-            w.writerow([r[c] for c in cols])
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for r in rows:
-        cells = [_cell(c, r[c]) for c in cols]
-        lines.append("| " + " | ".join(cells) + " |")
-    (out / f"{stem}.md").write_text("\n".join(lines) + "\n")
-
-
-def _free_notes(results: list[FreeThrowResult], mesh: list[dict] | None) -> list[str]:
-    """Findings written from the numbers."""
-    notes = []
-    for r in results:
-        rel = r.reevaluation_rel_diff
-        check = (
-            f"re-evaluated {r.reevaluated_energy_J:.2f} J ({100 * rel:+.2f} %)"
-            if rel is not None
-            else "not re-evaluated"
-        )
-        notes.append(
-            f"{r.design} / {r.objective}: tracked optimum {r.tracked_energy_J:.2f} J -> free "
-            f"throw {r.free_energy_J:.2f} J ({r.saving_vs_tracked_pct:.1f} % less by the OCP's "
-            "energies"
-            + (
-                f", {r.saving_reevaluated_pct:.1f} % less by both re-evaluated"
-                if r.saving_reevaluated_pct is not None
-                else ""
-            )
-            + f"); {check}; "
-            f"|theta_dd| at its bound (2x the human peak) at {100 * r.accel_bound_fraction:.1f} "
-            "% of the points."
-        )
-        if r.kinetic_bound_J is not None and r.objective == "positive":
-            notes.append(
-                f"serial: every throw from rest must give the link its kinetic energy at "
-                f"release, 1/2 J_before w_r^2 = {r.kinetic_bound_J:.4f} J, which positive work "
-                f"cannot recover; the free throw's OCP energy is "
-                f"{r.free_energy_J - r.kinetic_bound_J:+.2e} J from that bound."
-            )
-    notes.append(
-        "Two starts per solve, the lower optimum kept (both in direct_J / continuation_J): "
-        "directly from the human motion and Table I, and by mesh continuation (n/4 and n/2 "
-        "intervals first, each from the coarser optimum's motion and k(t)). The problem is "
-        "nonconvex; where the two differ, each is a local optimum."
-    )
-    rels = [r.reevaluation_rel_diff for r in results if r.reevaluation_rel_diff is not None]
-    rels += [
-        m["reevaluation_rel_diff"] for m in mesh or [] if m["reevaluation_rel_diff"] is not None
-    ]
-    if rels:
-        worst = max(rels, key=abs)
-        notes.append(
-            f"The independent re-evaluation (closed form on the collocated motion, "
-            f"{REEVALUATION_FACTOR}x finer) "
-            f"differs by up to {100 * worst:+.2f} % "
-            f"({'within' if abs(worst) <= 0.01 else 'NOT within'} the 1 % that every "
-            "tracked optimum meets). The objective counts max(P, 0) at node, midpoint and "
-            "node of each interval; where a drive's power changes sign inside an interval "
-            "this undercounts, and with the motion free too the optimiser can arrange such "
-            "sign changes where they pay: a drive may stand still at the three points while "
-            "its closed-form position, a nonlinear function of theta, theta_dd and k, moves "
-            "between them, or the link may turn with a bang-bang acceleration inside an "
-            "interval. The free-throw energies are therefore the discrete problem's, "
-            "optimistic by about that gap; the re-evaluated ones are the physical estimate."
-        )
-    for d in sorted({m["design"] for m in mesh or []}):
-        rows = [m for m in mesh if m["design"] == d]
-        parts = ", ".join(
-            f"n = {m['n_intervals']}: {m['free_energy_J']:.2f} J"
-            + (
-                f" (re-evaluated {100 * m['reevaluation_rel_diff']:+.2f} %)"
-                if m["reevaluation_rel_diff"] is not None
-                else ""
-            )
-            for m in rows
-        )
-        e = [m["free_energy_J"] for m in rows]
-        spread = (max(e) - min(e)) / min(e)
-        gaps = [abs(m["reevaluation_rel_diff"] or 0.0) for m in rows]
-        kind = (
-            " - more than the re-evaluation gaps: part of it is the meshes reaching "
-            "different local optima of this nonconvex problem"
-            if spread > max(gaps)
-            else ", within the re-evaluation gaps"
-        )
-        notes.append(
-            f"{d}, mesh study (mesh.md): {parts}; the energies spread by "
-            f"{100 * spread:.1f} %{kind}."
-        )
-    return notes
-
-
-def write_free_throw(
-    results: list[FreeThrowResult],
-    out_dir: str | Path,
-    *,
-    meta: dict | None = None,
-    mesh: list[dict] | None = None,
-) -> None:
-    """table.md/.csv, mesh.md/.csv (with a mesh study), results.json, README.md (findings)
-    and free_throw.png under out_dir."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    rows = [r.row() for r in results]
-    _write_rows(rows, FREE_COLUMNS, out, "table")
-    if mesh:
-        _write_rows(mesh, MESH_COLUMNS, out, "mesh")
-    figs = _plot(results, out) if results else []
-    notes = _free_notes(results, mesh)
-    doc = {"results": rows, "mesh": mesh or [], "figures": figs, "meta": meta or {}, "notes": notes}
-    doc = strip_timings(doc)  # timings differ run to run: timings.json (not committed)
-    write_timings(out, "results", rows)
-    write_timings(out, "mesh", mesh or [])
-    (out / "results.json").write_text(json.dumps(doc, indent=2, default=_json_default) + "\n")
-    body = [
-        "# Free throw: motion and stiffness optimised together",
-        "",
-        "Generated by `vsaopt solve free-throw`; numbers in table.md / table.csv / "
-        "results.json"
-        + (", the mesh study in mesh.md / mesh.csv" if mesh else "")
-        + ", figure free_throw.png (motion against the human one, stiffness).",
-        "",
-        "## Table",
-        "",
-        (out / "table.md").read_text(),
-    ]
-    if mesh:
-        body += ["## Mesh study", "", (out / "mesh.md").read_text()]
-    body += ["## Findings", ""] + [f"- {n}" for n in notes]
-    (out / "README.md").write_text("\n".join(body) + "\n")
-
-
-def _plot(results: list[FreeThrowResult], out: Path) -> list[str]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
-    hu = results[0].human
-    axes[0].plot(hu["t"], hu["theta"], "k--", label="human (reconstructed)")
-    axes[1].plot(hu["t"], hu["theta_d"], "k--", label="human (reconstructed)")
-    for r in results:
-        h = r.free.histories
-        axes[0].plot(h["t"], h["theta"], label=f"free throw, {r.design}")
-        axes[1].plot(h["t"], h["theta_d"], label=f"free throw, {r.design}")
-        axes[2].plot(h["t"], h["k"], label=f"free throw, {r.design}")
-        ht = r.tracked.optimal.histories
-        axes[2].plot(ht["t"], ht["k"], ":", label=f"tracked optimum, {r.design}")
-    for ax in axes:
-        ax.axvline(hu["release_time"], color="0.7", lw=0.8)
-        ax.legend(fontsize=8)
-    axes[0].set_ylabel("theta [rad]")
-    axes[1].set_ylabel("theta_d [rad/s]")
-    axes[2].set_ylabel("k_tors [Nm/rad]")
-    axes[2].set_xlabel("t [s]")
-    axes[0].set_title(f"free throw vs human motion ({results[0].objective})")
-    from vsaopt.figures import save
-
-    save(fig, out, "free_throw")  # PNG and PDF, deterministic metadata
-    return ["free_throw.png"]

@@ -12,7 +12,7 @@ from vsaopt.readings import (
     select_reading,
     stiffening_difference,
 )
-from vsaopt.tables import to_markdown
+from vsaopt.reports.tables import to_markdown
 
 _KEYS = ("antagonistic_convention", "serial_convention", "serial_drive", "window_end")
 _SHORT = [

@@ -1,29 +1,21 @@
-"""Figures analogous to the paper's Figs. 7, 8, 11, 12 and 13 (PNG and PDF)."""
+"""Figures of a baseline run, analogous to the paper's Figs. 7, 8, 11, 12 and 13.
+
+Each plot function draws into a given ``ax`` (or ``fig`` for several panels), or a new
+figure, and returns the figure; ``write_baseline_figures`` saves them all (PNG and PDF).
+matplotlib is imported only when a figure is drawn, and pyplot never.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from vsaopt.baseline import BaselineResult  # noqa: E402
-from vsaopt.trajectory import inertia_at  # noqa: E402
+from vsaopt.baseline import BaselineResult
+from vsaopt.reports.common import new_figure, save_figure
+from vsaopt.trajectory import inertia_at
 
 COLORS = {"antagonistic": "tab:red", "serial": "tab:blue"}
-
-
-def save(fig, out: Path, stem: str) -> None:
-    """Save a figure as PNG and PDF with fixed metadata (deterministic files)."""
-    fig.tight_layout()
-    fig.savefig(out / f"{stem}.png", dpi=120, metadata={"Software": None})
-    fig.savefig(
-        out / f"{stem}.pdf", metadata={"Creator": None, "Producer": None, "CreationDate": None}
-    )
-    plt.close(fig)
 
 
 def _events(ax, result: BaselineResult) -> None:
@@ -42,11 +34,22 @@ def _events(ax, result: BaselineResult) -> None:
         )
 
 
-def fig7_trajectory(result: BaselineResult, out: Path) -> None:
+def _ax(ax, figsize=(6, 4)):
+    if ax is None:
+        fig, ax = new_figure(figsize=figsize)
+        return fig, ax
+    return ax.figure, ax
+
+
+def fig7_trajectory(result: BaselineResult, *, fig=None):
+    """Elbow angle, velocity and acceleration over the throw (Fig. 7), three panels."""
     traj = result.trajectory
     t = traj.grid(2001)
     th, om, al = traj.sample(t)
-    fig, axes = plt.subplots(3, 1, figsize=(6, 6), sharex=True)
+    if fig is None:
+        fig, axes = new_figure(3, 1, figsize=(6, 6), sharex=True)
+    else:
+        axes = fig.subplots(3, 1, sharex=True)
     for ax, y, lab in zip(
         axes,
         (np.degrees(th), om, al),
@@ -58,15 +61,16 @@ def fig7_trajectory(result: BaselineResult, out: Path) -> None:
         _events(ax, result)
     axes[-1].set_xlabel("time [s]")
     axes[0].set_title(f"Fig. 7 analogue: elbow motion ({traj.source})")
-    save(fig, out, "fig7_trajectory")
+    return fig
 
 
-def fig8_torque_angle(result: BaselineResult, out: Path) -> None:
+def fig8_torque_angle(result: BaselineResult, *, ax=None):
+    """Torque J theta_dd (eq. 12) against the angle, with the identified phases (Fig. 8)."""
+    fig, ax = _ax(ax, (6, 4.5))
     traj, body = result.trajectory, result.spec.model.body
     t = traj.grid(4001)
     th, _, al = traj.sample(t)
     torque = inertia_at(t, "left", traj.release_time, body.j_before, body.j_after) * al
-    fig, ax = plt.subplots(figsize=(6, 4.5))
     ax.plot(th, torque, color="0.75", lw=1, label="whole throw")
     for ph, c in zip(
         result.identification.phases, ("tab:green", "tab:orange", "tab:purple"), strict=True
@@ -85,13 +89,12 @@ def fig8_torque_angle(result: BaselineResult, out: Path) -> None:
     ax.set_ylabel("torque J·θ̈ [Nm] (eq. 12)")
     ax.set_title("Fig. 8 analogue: torque vs angle")
     ax.legend(fontsize=8)
-    save(fig, out, "fig8_torque_angle")
+    return fig
 
 
-def _design_plot(
-    result: BaselineResult, out: Path, key: str, ylabel: str, title: str, stem: str
-) -> None:
-    fig, ax = plt.subplots(figsize=(6, 4))
+def design_plot(result: BaselineResult, key: str, ylabel: str, title: str, *, ax=None):
+    """One history column of both designs over time (Figs. 11-13: work_in, power, stored)."""
+    fig, ax = _ax(ax)
     for design, ev in result.evaluations.items():
         h = ev.history
         ax.plot(h["t"], h[key], color=COLORS[design], label=design)
@@ -101,13 +104,14 @@ def _design_plot(
     ax.set_title(title)
     ax.axhline(0, color="k", lw=0.5)
     ax.legend()
-    save(fig, out, stem)
+    return fig
 
 
-def fig_spring_range(result: BaselineResult, out: Path) -> None:
+def spring_range(result: BaselineResult, *, ax=None):
+    """Both designs' spring compressions against the valid range 0 .. max_compression."""
+    fig, ax = _ax(ax)
     ev_a, ev_s = result.evaluations["antagonistic"], result.evaluations["serial"]
     law = result.spec.model.law
-    fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(ev_a.history["t"], ev_a.history["x1"] * 1e3, color="tab:red", label="antag. spring 1")
     ax.plot(
         ev_a.history["t"], ev_a.history["x2"] * 1e3, color="tab:orange", label="antag. spring 2"
@@ -125,25 +129,22 @@ def fig_spring_range(result: BaselineResult, out: Path) -> None:
     ax.set_ylabel("compression [mm]")
     ax.set_title("Spring compressions over the throw")
     ax.legend(fontsize=7)
-    save(fig, out, "spring_compressions")
+    return fig
 
 
-def baseline_figures(result: BaselineResult, out: Path) -> None:
-    """All baseline figures into the directory out."""
-    fig7_trajectory(result, out)
-    fig8_torque_angle(result, out)
-    _design_plot(
-        result, out, "work_in", "input work [J]", "Fig. 11 analogue: input work", "fig11_work"
-    )
-    _design_plot(
-        result,
-        out,
-        "power",
-        "input power [W] (jumps not shown)",
-        "Fig. 12 analogue: power",
-        "fig12_power",
-    )
-    _design_plot(
-        result, out, "stored", "W_in - W_out [J]", "Fig. 13 analogue: stored energy", "fig13_stored"
-    )
-    fig_spring_range(result, out)
+#: Figs. 11-13: (stem, history key, y label, title).
+DESIGN_PLOTS = (
+    ("fig11_work", "work_in", "input work [J]", "Fig. 11 analogue: input work"),
+    ("fig12_power", "power", "input power [W] (jumps not shown)", "Fig. 12 analogue: power"),
+    ("fig13_stored", "stored", "W_in - W_out [J]", "Fig. 13 analogue: stored energy"),
+)
+
+
+def write_baseline_figures(result: BaselineResult, out: Path) -> list[str]:
+    """All baseline figures into the directory out (PNG and PDF); returns the file names."""
+    files = save_figure(fig7_trajectory(result), out, "fig7_trajectory")
+    files += save_figure(fig8_torque_angle(result), out, "fig8_torque_angle")
+    for stem, key, ylabel, title in DESIGN_PLOTS:
+        files += save_figure(design_plot(result, key, ylabel, title), out, stem)
+    files += save_figure(spring_range(result), out, "spring_compressions")
+    return files

@@ -1,0 +1,49 @@
+"""The reports layer: the only place that writes files and prose.
+
+Solvers (vsaopt.runner, vsaopt.ocp, vsaopt.baseline) return result objects
+(vsaopt.results); these modules turn them into results/NAME/:
+
+``common``     the JSON encoder, the figure saver, atomic directories, timings
+``tables``     the one table renderer (Markdown, CSV, LaTeX)
+``baseline``   the baseline's JSON document, tables and summary; ``figures`` its figures
+``readings``   readings.md (the reading map)
+``optimal``    results/optimal-stiffness; ``free_throw`` results/free-throw
+``findings``   the findings of both, written from their numbers
+``spring``     results/spring (the conical spring, vsaopt.spring_report computes it)
+``sweep``      a sweep's finding and figure; ``readme`` the generated README blocks
+
+Nothing here imports matplotlib until a figure is drawn, and pyplot never.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from vsaopt.results import BaselineRun, FreeThrowRun, OptimalRun, Run
+
+
+def _kind(run: Run):
+    """The report module of a result object."""
+    if isinstance(run, BaselineRun):
+        from vsaopt.reports import baseline
+
+        return baseline.write_baseline, baseline.summary_text
+    if isinstance(run, OptimalRun):
+        from vsaopt.reports import optimal
+
+        return optimal.write_optimal, optimal.summary_text
+    if isinstance(run, FreeThrowRun):
+        from vsaopt.reports import free_throw
+
+        return free_throw.write_free, free_throw.summary_text
+    raise TypeError(f"no report for {type(run).__name__}")
+
+
+def write(run: Run, out: Path, *, figures: bool = True) -> None:
+    """Write a solved problem's files (tables, JSON, README, figures) into out."""
+    _kind(run)[0](run, Path(out), figures=figures)
+
+
+def summary(run: Run) -> str:
+    """The printable summary of a solved problem (what `vsaopt solve` prints)."""
+    return _kind(run)[1](run)

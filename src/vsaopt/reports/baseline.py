@@ -1,0 +1,233 @@
+"""The baseline's machine-readable document, its tables, files and printed summary.
+
+The JSON keys are a contract read by other tools: ``problem``, ``tuning_work_convention``,
+``stiffness_phases`` (phase, t_start_s, t_end_s, stiffness_Nm_per_rad) and ``designs``
+(antagonistic/serial with energy_J, link_work_J, tuning_work_J, ...). Keep them stable.
+Nothing here evaluates the physics: the convention and sensitivity rows come in computed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import platform
+from pathlib import Path
+
+import numpy as np
+
+from vsaopt import __version__
+from vsaopt.baseline import BaselineResult
+from vsaopt.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY
+from vsaopt.reports.common import clean, to_json, write_atomically
+from vsaopt.reports.tables import to_csv, to_markdown, write_tables
+from vsaopt.results import BaselineRun
+
+
+def stiffness_phases(result: BaselineResult) -> list[dict]:
+    """One row per identified phase, with the fitted window and Table I for comparison."""
+    prof = result.profile
+    rows = []
+    for i, ph in enumerate(result.identification.phases):
+        rows.append(
+            {
+                "phase": ph.phase,
+                "t_start_s": prof.times[i],
+                "t_end_s": prof.times[i + 1],
+                "stiffness_Nm_per_rad": ph.stiffness,
+                "paper_Nm_per_rad": TABLE_I_STIFFNESS[i],
+                "fit_t_start_s": ph.t_start,
+                "fit_t_end_s": ph.t_end,
+                "signed_slope_Nm_per_rad": ph.signed_slope,
+                "fit_r_squared": ph.r_squared,
+            }
+        )
+    return rows
+
+
+def energy_rows(result: BaselineResult, doc: dict | None = None) -> list[dict]:
+    """Table III reproduced: energy per design next to the paper's value (and the OCP's)."""
+    rows = []
+    for design, ev in result.evaluations.items():
+        e = ev.totals["energy_J"]
+        paper = TABLE_III_ENERGY[design]
+        calibrated = result.calibrated and result.spec.calibrate == design
+        row = {
+            "design": design,
+            "energy_J": e,
+            "paper_J": paper,
+            "relative_difference": (e - paper) / paper,
+            "role": (
+                "prediction"
+                if not calibrated
+                else "calibrated"
+                if result.spec.calibration_quantity == "energy_J"
+                else f"prediction ({result.spec.calibration_quantity} calibrated)"
+            ),
+            "link_work_J": ev.totals["link_work_J"],
+            "step_work_J": ev.totals["step_work_J"],
+            "stored_energy_end_J": ev.totals["stored_energy_end_J"],
+        }
+        des = (doc or {}).get("designs", {}).get(design, {})
+        for k in ("ocp_energy_J", "ocp_status", "ocp_iterations"):
+            if k in des:
+                row[k] = des[k]
+        rows.append(row)
+    return rows
+
+
+def design_document(result: BaselineResult) -> dict:
+    """Per-design figures for the JSON's ``designs`` entry."""
+    out = {}
+    for design, ev in result.evaluations.items():
+        t = dict(ev.totals)
+        d = {
+            "energy_J": t.pop("energy_J"),
+            "link_work_J": t.pop("link_work_J"),
+            "paper_energy_J": TABLE_III_ENERGY[design],
+        }
+        if design == "serial":
+            d["tuning_work_J"] = t.pop("tuning_work_J")
+        d |= t
+        d["stored_end_J"] = ev.totals["stored_energy_end_J"]
+        d["spring_range"] = ev.spring_range
+        d["spring_range_violated"] = any(
+            v > 0
+            for k, v in ev.spring_range.items()
+            if k.endswith("fraction_negative_force")
+            or k.endswith("fraction_outside_compression_range")
+        )
+        out[design] = d
+    return out
+
+
+def settings_document(result: BaselineResult) -> dict:
+    """The model, body, actuator, grid, trajectory and calibration of a run, and versions."""
+    spec = result.spec
+    m = spec.model
+    return {
+        "law": dataclasses.asdict(m.law),
+        "body": dataclasses.asdict(m.body)
+        | {
+            "j_forearm": m.body.j_forearm,
+            "j_hand": m.body.j_hand,
+            "j_ball": m.body.j_ball,
+            "j_before": m.body.j_before,
+            "j_after": m.body.j_after,
+        },
+        "actuator": dataclasses.asdict(m.actuator),
+        "serial_drive": m.serial_drive,
+        "grid_points": spec.grid_points,
+        "trajectory_source": result.trajectory.source,
+        "trajectory_parameters": result.trajectory.parameters,
+        "calibration": {
+            "calibrated_scalar": "throw.release_speed" if result.calibrated else None,
+            "design": spec.calibrate if result.calibrated else None,
+            "target_energy_J": spec.calibration_target_J if result.calibrated else None,
+            "quantity": spec.calibration_quantity if result.calibrated else None,
+            "release_speed_rad_per_s": result.release_speed,
+        },
+        "versions": {
+            "vsaopt": __version__,
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+        },
+    }
+
+
+def baseline_document(
+    result: BaselineResult,
+    problem: str,
+    *,
+    conventions: list[dict],
+    sensitivity: list[dict],
+    extra: dict | None = None,
+) -> dict:
+    """The whole JSON document of a baseline run; ``conventions`` and ``sensitivity`` are
+    the rows of vsaopt.baseline.convention_table / sensitivity_table (computed by the
+    solve step)."""
+    from vsaopt.readings import reading_of
+
+    spec = result.spec
+    doc = {
+        "problem": problem,
+        "tuning_work_convention": spec.model.tuning_work_convention,
+        "reading": reading_of(spec.model, spec.throw).as_dict(),
+        "calibrated": (
+            {"release_speed_rad_per_s": result.release_speed} if result.calibrated else {}
+        ),
+        "stiffness_phases": [
+            {k: r[k] for k in ("phase", "t_start_s", "t_end_s", "stiffness_Nm_per_rad")}
+            | {"paper_Nm_per_rad": r["paper_Nm_per_rad"]}
+            for r in stiffness_phases(result)
+        ],
+        "designs": design_document(result),
+        "events_s": result.identification.events,
+        "trajectory_events_s": result.trajectory.events,
+        "release_speed_rad_per_s": result.release_speed,
+        "settings": settings_document(result),
+    }
+    doc["conventions"] = list(conventions)
+    doc["sensitivity"] = list(sensitivity)
+    return clean(doc | (extra or {}))
+
+
+def write_baseline(run: BaselineRun, out_dir: Path, *, figures: bool = True) -> None:
+    """Write tables (md/csv/tex), the JSON and the figures of a baseline run."""
+    from vsaopt.trajectory import write_csv
+
+    result, doc = run.result, run.document
+    conv_rows, sens_rows = doc.get("conventions", []), doc.get("sensitivity", [])
+
+    def writer(tmp: Path) -> None:
+        write_tables(tmp, "energy", energy_rows(result, doc))
+        write_tables(tmp, "stiffness", stiffness_phases(result))
+        write_tables(tmp, "conventions", conv_rows)
+        if result.readings:
+            from vsaopt.reports.readings import readings_markdown
+
+            (tmp / "readings.csv").write_text(to_csv(list(result.readings)))
+            (tmp / "readings.md").write_text(readings_markdown(result, doc))
+        if sens_rows:
+            write_tables(tmp, "sensitivity", sens_rows)
+        (tmp / "baseline.json").write_text(to_json(doc))
+        write_csv(result.trajectory, tmp / "trajectory.csv")
+        if figures:
+            from vsaopt.reports.figures import write_baseline_figures
+
+            write_baseline_figures(result, tmp)
+
+    write_atomically(out_dir, writer)
+
+
+def summary_text(run: BaselineRun) -> str:
+    """The printed table of a baseline run."""
+    result, doc = run.result, run.document
+    lines = [
+        f"problem: {doc['problem']}   step-work convention: "
+        f"{doc['tuning_work_convention']}   serial drive: {result.spec.model.serial_drive}"
+    ]
+    r = doc["reading"]
+    lines.append(
+        f"reading: antagonistic {r['antagonistic_convention']}, serial {r['serial_convention']}"
+        f" step work, serial drive {r['serial_drive']}, window ends at {r['window_end']}"
+    )
+    if result.calibrated:
+        lines.append(
+            f"calibrated: release speed {result.release_speed:.6g} rad/s so that "
+            f"{result.spec.calibrate} {result.spec.calibration_quantity} = "
+            f"{result.spec.calibration_target_J:g} J, under these settings (they change it: "
+            f"hold it with --set throw.release_speed={result.release_speed:.10g})"
+        )
+    lines.append("")
+    lines.append(
+        to_markdown(
+            stiffness_phases(result),
+            ["phase", "t_start_s", "t_end_s", "stiffness_Nm_per_rad", "paper_Nm_per_rad"],
+        )
+    )
+    lines.append(to_markdown(energy_rows(result, doc)))
+    for design, d in doc["designs"].items():
+        if d["spring_range_violated"]:
+            rng = d["spring_range"]
+            parts = [f"{k}={v:.3g}" for k, v in rng.items() if "fraction" in k or "_min_" in k]
+            lines.append(f"WARNING {design}: spring outside its valid range: " + ", ".join(parts))
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,260 @@
+"""results/optimal-stiffness: the tables, figures, JSON and README of the optimal stiffness
+(vsaopt.ocp.optimal) and of its studies (vsaopt.ocp.studies)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from vsaopt.ocp.optimal import OptimalResult, linear_profile
+from vsaopt.reports.common import (
+    is_timing,
+    new_figure,
+    save_figure,
+    strip_timings,
+    to_json,
+    write_atomically,
+    write_timings,
+)
+from vsaopt.reports.findings import optimal_notes
+from vsaopt.reports.tables import fixed, to_csv, to_markdown
+from vsaopt.results import OptimalRun
+from vsaopt.stiffness import StiffnessProfile
+
+TABLE_COLUMNS = [
+    "design",
+    "serial_drive",
+    "objective",
+    "baseline_closed_form_J",
+    "baseline_energy_J",
+    "optimal_energy_J",
+    "saving_pct",
+    "reevaluated_energy_J",
+    "reevaluation_rel_diff",
+    "status",
+    "iterations",
+    "k_start_Nm_per_rad",
+    "k_end_Nm_per_rad",
+]
+#: The printed summary of `vsaopt solve` (timings shown there, never written).
+SUMMARY_COLUMNS = [
+    "design",
+    "serial_drive",
+    "objective",
+    "baseline_energy_J",
+    "optimal_energy_J",
+    "saving_pct",
+    "reevaluated_energy_J",
+    "status",
+    "iterations",
+    "solve_time_s",
+]
+
+
+def _table_cell(col: str, v) -> str:
+    if col == "reevaluation_rel_diff":
+        return "-" if v is None else f"{v:.2e}"
+    return fixed(2 if col.endswith("_pct") else 3)(v)
+
+
+def _study_cell(col: str, v) -> str:
+    if isinstance(v, float):
+        if col.startswith(("rel", "error", "balance")):
+            return f"{v:.3e}"
+        return f"{v:.2f}" if "order" in col else f"{v:.6g}"
+    return "-" if v is None else str(v)
+
+
+def table_markdown(rows: list[dict]) -> str:
+    """table.md: the scalar columns of the optima."""
+    return to_markdown(rows, TABLE_COLUMNS, cell=_table_cell, empty=None)
+
+
+def summary_text(run: OptimalRun) -> str:
+    """The printed table of `vsaopt solve` on an optimal-stiffness problem."""
+    return f"problem: {run.problem}\n\n" + to_markdown(run.document["results"], SUMMARY_COLUMNS)
+
+
+def _group(r: OptimalResult) -> tuple[str, str]:
+    return r.design, r.serial_drive if r.design == "serial" else ""
+
+
+def _plot_preloads(ax, design: str, rs: list, x_max: float | None) -> None:
+    """Spring compressions [mm] of the Table I baseline and of each optimum: x1, x2 of the
+    antagonistic pair (their sum sets the co-contraction, eq. (8)) or the serial preload x
+    (eq. (19)), against the spring's valid range 0 .. max_compression (Table II)."""
+    keys = ("x1", "x2") if design == "antagonistic" else ("x_tune",)
+    hb = rs[0].baseline.histories
+    for j, key in enumerate(keys):
+        style = ("k--", "k:")[j]
+        ax.plot(hb["t"], 1e3 * hb[key], style, lw=1.0, label=f"Table I, {key}")
+    for i, r in enumerate(rs):
+        h = r.optimal.histories
+        for j, key in enumerate(keys):
+            ax.plot(
+                h["t"],
+                1e3 * h[key],
+                ("-", "--")[j],
+                color=f"C{i}",
+                lw=1.0,
+                label=f"optimal, {r.objective}, {key}",
+            )
+    if x_max:
+        ax.axhspan(0.0, 1e3 * x_max, color="tab:green", alpha=0.08, lw=0)
+    if design == "serial":  # the preload stays near the top of the range: zoom on it
+        lo = min(float(np.min(r.optimal.histories["x_tune"])) for r in rs)
+        lo = min(lo, float(np.min(hb["x_tune"])))
+        ax.set_ylim(bottom=1e3 * lo - 1.0)
+    ax.set_ylabel("spring compression [mm]")
+
+
+def optimal_figure(
+    rs: list[OptimalResult],
+    profile: StiffnessProfile,
+    max_compression: float | None = None,
+    *,
+    fig=None,
+):
+    """Stiffness, spring compressions and total drive power of the optima of one design
+    and drive form (``rs``), Table I dashed; three panels, into ``fig`` or a new figure."""
+    kw = {"sharex": True, "gridspec_kw": {"height_ratios": [3, 2.4, 3]}}
+    if fig is None:
+        fig, (ax1, axp, ax2) = new_figure(3, 1, figsize=(8, 9.5), **kw)
+    else:
+        ax1, axp, ax2 = fig.subplots(3, 1, **kw)
+    design, drive = _group(rs[0])
+    tt = np.linspace(profile.times[0], profile.times[-1], 2001)
+    ax1.plot(tt, profile.value(tt), "k--", lw=1.5, label="Table I (3 phases)")
+    for s in profile.steps:
+        for ax in (ax1, axp, ax2):
+            ax.axvline(s, color="0.8", lw=0.8)
+    for r in rs:
+        h = r.optimal.histories
+        ax1.plot(h["t"], h["k"], lw=1.2, label=f"optimal, {r.objective}")
+        ax2.plot(h["power_t"], h["power_total"] / 1e3, lw=1.0, label=f"optimal, {r.objective}")
+    _plot_preloads(axp, design, rs, max_compression)
+    hb = rs[0].baseline.histories
+    ax2.plot(hb["power_t"], hb["power_total"] / 1e3, "k--", lw=1.0, label="Table I")
+    ax1.set_ylabel("k_tors [Nm/rad]")
+    ax2.set_ylabel("total drive power [kW]")
+    ax2.set_xlabel("t [s]")
+    label = f"{design}, {drive} drive power" if drive else design
+    ax1.set_title(f"{label}: optimal stiffness (trajectory imposed)")
+    ax1.legend(fontsize=8)
+    axp.legend(fontsize=7, ncol=2)
+    ax2.legend(fontsize=8)
+    return fig
+
+
+def write_figures(
+    results: list[OptimalResult],
+    profile: StiffnessProfile,
+    out_dir: Path,
+    max_compression: float | None = None,
+) -> list[str]:
+    """One figure per design and drive form (PNG and PDF); returns the PNG names."""
+    files = []
+    for design, drive in sorted({_group(r) for r in results}):
+        rs = [r for r in results if _group(r) == (design, drive)]
+        stem = f"optimal_stiffness_{design}{'_input' if drive == 'input' else ''}"
+        save_figure(optimal_figure(rs, profile, max_compression), out_dir, stem)
+        files.append(f"{stem}.png")
+    return files
+
+
+def write_optimal_stiffness(
+    results: list[OptimalResult],
+    out_dir: str | Path,
+    *,
+    profile: StiffnessProfile | None = None,
+    meta: dict | None = None,
+    command: str = "vsaopt solve optimal-stiffness",
+    max_compression: float | None = None,
+    figures: bool = True,
+) -> None:
+    """table.md, table.csv, results.json, README.md and (with ``figures``) the figures
+    under out_dir; ``command`` is named as the generator, ``max_compression`` [m] is the
+    spring's valid range drawn in the compression panel."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = [r.row() for r in results]
+    table = table_markdown(rows)
+    (out / "table.csv").write_text(to_csv(rows, TABLE_COLUMNS, lineterminator="\r\n"))
+    (out / "table.md").write_text(table)
+    figs = []
+    if results and figures:
+        prof = profile or linear_profile(results[0].baseline)
+        figs = write_figures(results, prof, out, max_compression)
+    notes = optimal_notes(results, (meta or {}).get("stiffness_start_Nm_per_rad"))
+    doc = {"results": rows, "figures": figs, "meta": meta or {}, "notes": notes}
+    write_timings(out, "results", rows)  # timings differ run to run: not committed
+    (out / "results.json").write_text(to_json(strip_timings(doc)))
+    shown = (
+        ", figures optimal_stiffness_*.png (stiffness, spring compressions against the valid "
+        "range 0 .. max_compression, total drive power; Table I dashed)"
+        if figs
+        else ""
+    )
+    body = [
+        "# Optimal stiffness (trajectory imposed)",
+        "",
+        f"Generated by `{command}`; numbers in table.md / table.csv / results.json{shown}.",
+        "",
+        "## Table",
+        "",
+        table,
+        "## Findings",
+        "",
+    ]
+    body += [f"- {n}" for n in notes]
+    (out / "README.md").write_text("\n".join(body) + "\n")
+
+
+def write_rows(rows: list[dict], out: Path, name: str, title: str, notes: str = "") -> None:
+    """A study's rows as name.csv and name.md (title and notes above the table)."""
+    cols = [c for c in rows[0] if not is_timing(c)]  # timings: timings.json, not committed
+    write_timings(out, name, rows)
+    (out / f"{name}.csv").write_text(to_csv(rows, cols, lineterminator="\r\n"))
+    table = to_markdown(rows, cols, cell=_study_cell)
+    (out / f"{name}.md").write_text(f"# {title}\n\n{notes}\n\n" + table)
+
+
+#: The studies of an optimal-stiffness run: (attribute, file stem, title, notes).
+STUDIES = (
+    (
+        "baseline_ocp",
+        "baseline_ocp",
+        "Baseline as an OCP: Ipopt vs the closed form",
+        "Stiffness fixed to Table I, trajectory imposed; closed form at 64001 "
+        "nodes. The issue's acceptance: |rel_diff| <= 1e-3.",
+    ),
+    (
+        "convergence",
+        "convergence",
+        "Mesh convergence of the baseline OCP",
+        "Every interval halved per level; observed orders computed from the "
+        "energies (self-convergence and against the closed form).",
+    ),
+)
+
+
+def write_optimal(run: OptimalRun, out: Path, *, figures: bool = True) -> None:
+    """Everything of an optimal-stiffness run into out (atomically)."""
+
+    def writer(tmp: Path) -> None:
+        write_optimal_stiffness(
+            list(run.results),
+            tmp,
+            profile=run.profile,
+            meta=run.meta,
+            command=f"vsaopt solve {run.problem}",
+            max_compression=run.max_compression,
+            figures=figures,
+        )
+        for attr, name, title, notes in STUDIES:
+            rows = getattr(run, attr)
+            if rows is not None:
+                write_rows(list(rows), tmp, name, title, notes)
+
+    write_atomically(out, writer)

@@ -1,0 +1,221 @@
+"""Plots and written findings of a finished sweep, from its tidy table.
+
+A sweep file's ``[sweep.report]`` table names the abscissa ``x`` (a swept key), the curves
+``y`` (result columns) and optionally ``ratio = [num, den]`` for the relative excess
+num/den - 1 (the paper's "40 % more" conclusion). The finding is composed from the numbers
+only: ranges, linear slopes, whether the difference of the first two curves is constant,
+how far each curve is from its independent evaluation, and the settings held fixed.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from vsaopt.errors import InputError
+from vsaopt.params import TABLE_III_ENERGY
+from vsaopt.reports.common import new_figure, save_figure
+from vsaopt.reports.tables import to_csv, to_markdown
+
+PAPER_EXCESS_PCT = 100.0 * (TABLE_III_ENERGY["antagonistic"] / TABLE_III_ENERGY["serial"] - 1.0)
+
+REPORT_KEYS = ("x", "y", "ratio", "title", "group", "yscale")
+
+
+def check_report(spec: dict, where: str) -> dict:
+    """Validate a [sweep.report] table."""
+    for k in spec:
+        if k not in REPORT_KEYS:
+            from vsaopt.problem import key_text
+
+            raise InputError(f"{where}: unknown key sweep.report.{key_text(k)}")
+    if not isinstance(spec.get("x"), str):
+        raise InputError(f"{where}: sweep.report.x must name a swept key")
+    y = spec.get("y")
+    if not (isinstance(y, list) and y and all(isinstance(v, str) for v in y)):
+        raise InputError(f"{where}: sweep.report.y must be a list of result columns")
+    if spec.get("yscale", "linear") not in ("linear", "log"):
+        raise InputError(f'{where}: sweep.report.yscale must be "linear" or "log"')
+    r = spec.get("ratio")
+    if r is not None and not (isinstance(r, list) and len(r) == 2):
+        raise InputError(f"{where}: sweep.report.ratio must be [numerator, denominator]")
+    return spec
+
+
+def _column(rows: list[dict], key: str) -> np.ndarray:
+    vals = [r.get(key) for r in rows]
+    return np.array([np.nan if v is None or isinstance(v, str) else float(v) for v in vals])
+
+
+_CHECKS = {  # a result column -> its independent evaluation in the same row
+    "baseline_energy_J": "baseline_closed_form_J",
+    "optimal_energy_J": "reevaluated_energy_J",
+}
+
+
+def _agreement(ok: list[dict], spec: dict, x: np.ndarray) -> list[str]:
+    """For each curve with an independent evaluation beside it (the closed form of the
+    baseline, the re-evaluation of an optimum), the largest relative difference."""
+    out = []
+    for key in spec["y"]:
+        stem, _, leaf = key.rpartition(".")
+        ref = f"{stem}.{_CHECKS[leaf]}" if leaf in _CHECKS else None
+        if ref is None or ref not in ok[0]:
+            continue
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = _column(ok, key) / _column(ok, ref) - 1.0
+        if not np.isfinite(rel).any():
+            continue
+        i = int(np.nanargmax(np.abs(rel)))
+        out.append(
+            f"- {key} against the independent {_CHECKS[leaf]}: within "
+            f"{100 * abs(rel[i]):.2g} % (largest at {spec['x']} = {x[i]:.4g})."
+        )
+    return out
+
+
+def _held_fixed(ok: list[dict], x_key: str) -> str:
+    """The settings columns (section.key) that are the same at every point."""
+    from vsaopt.problem import SCHEMA
+
+    def fmt(v):
+        return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+    keys = [k for k in ok[0] if k.split(".")[0] in SCHEMA and "." in k and k != x_key]
+    fixed = [k for k in keys if all(r.get(k) == ok[0][k] for r in ok)]
+    return ", ".join(f"{k} = {fmt(ok[0][k])}" for k in fixed)
+
+
+def finding(rows: list[dict], spec: dict) -> str:
+    """A few sentences describing the curves, written from the numbers."""
+    ok = [r for r in rows if r.get("status") == "ok"]
+    if len(ok) < 2:
+        return "Fewer than two successful points: no finding.\n"
+    x = _column(ok, spec["x"])
+    lines = [
+        f"Over {spec['x']} = {np.nanmin(x):.4g} .. {np.nanmax(x):.4g} "
+        f"({len(ok)} of {len(rows)} points solved):"
+    ]
+    curves = {}
+    for key in spec["y"]:
+        y = _column(ok, key)
+        curves[key] = y
+        good = np.isfinite(y)
+        if good.sum() < 2:
+            lines.append(f"- {key}: no finite values.")
+            continue
+        slope = np.polyfit(x[good], y[good], 1)[0]
+        first, last = y[good][0], y[good][-1]
+        factor = f", x{last / first:.3g}" if first != 0 and np.sign(first) == np.sign(last) else ""
+        lines.append(
+            f"- {key} goes from {first:.4g} to {last:.4g}{factor} "
+            f"(range {np.nanmin(y):.4g} .. {np.nanmax(y):.4g}; least-squares slope "
+            f"{slope:.4g} per unit of {spec['x']})."
+        )
+    keys = list(curves)
+    if len(keys) >= 2:
+        d = curves[keys[0]] - curves[keys[1]]
+        spread = float(np.nanmax(d) - np.nanmin(d))
+        scale = float(np.nanmax(np.abs(np.concatenate([curves[keys[0]], curves[keys[1]]]))))
+        const = spread <= 1e-3 * max(scale, 1e-12)
+        lines.append(
+            f"- {keys[0]} - {keys[1]} is {np.nanmin(d):.4g} .. {np.nanmax(d):.4g}"
+            + (
+                " : constant to 0.1 % of the energies, independent of the swept parameter."
+                if const
+                else "."
+            )
+        )
+    lines += _agreement(ok, spec, x)
+    held = _held_fixed(ok, spec["x"])
+    if held:
+        lines.append(f"- Held fixed: {held}.")
+    if float(ok[0].get("stiffness.ramp_time") or 0.0) > 0:
+        lines.append(
+            f"- Table I's steps are {1e3 * float(ok[0]['stiffness.ramp_time']):.4g} ms linear "
+            "ramps here (stiffness.ramp_time), so its baseline is not the stepped Table I of "
+            "the other studies."
+        )
+    if spec.get("ratio"):
+        num, den = (_column(ok, k) for k in spec["ratio"])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = 100.0 * (num / den - 1.0)
+        finite = rel[np.isfinite(rel)]
+        if finite.size:
+            lines.append(
+                f"- {spec['ratio'][0]} exceeds {spec['ratio'][1]} by "
+                f"{finite.min():.3g} % .. {finite.max():.3g} % (the paper, Table III: "
+                f"{PAPER_EXCESS_PCT:+.1f} %)."
+            )
+    return "\n".join(lines) + "\n"
+
+
+def check_abscissa(rows: list[dict], spec: dict) -> None:
+    """Refuse an abscissa column with non-numeric values (nothing to plot or fit against)."""
+    x = _column([r for r in rows if r.get("status") == "ok"], spec["x"])
+    if not all(math.isfinite(v) for v in x):
+        raise InputError(f"sweep report: column {spec['x']} has non-numeric values")
+
+
+def plot(rows: list[dict], spec: dict, *, fig=None):
+    """Curves y(x) (and the relative excess when a ratio is asked) into ``fig`` or a new
+    figure; returns the figure."""
+    ok = [r for r in rows if r.get("status") == "ok"]
+    x = _column(ok, spec["x"])
+    n = 2 if spec.get("ratio") else 1
+    if fig is None:
+        fig, axes = new_figure(n, 1, figsize=(6, 3.2 * n), sharex=True, squeeze=False)
+    else:
+        axes = fig.subplots(n, 1, sharex=True, squeeze=False)
+    ax = axes[0, 0]
+    for key in spec["y"]:
+        ax.plot(x, _column(ok, key), "o-", ms=3, label=key)
+    ax.set_ylabel("energy [J]")
+    ax.legend(fontsize=7)
+    ax.set_title(spec.get("title", "sweep"))
+    if spec.get("yscale", "linear") == "log":
+        ax.set_yscale("log")
+    else:
+        ax.axhline(0, color="k", lw=0.5)
+    if spec.get("ratio"):
+        num, den = (_column(ok, k) for k in spec["ratio"])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = 100.0 * (num / den - 1.0)
+        axes[1, 0].plot(x, rel, "o-", ms=3, color="k")
+        axes[1, 0].axhline(
+            PAPER_EXCESS_PCT,
+            color="tab:red",
+            ls="--",
+            lw=0.8,
+            label=f"paper (Table III): {PAPER_EXCESS_PCT:+.1f} %",
+        )
+        axes[1, 0].set_ylabel(f"{spec['ratio'][0].split('.')[0]} excess [%]")
+        axes[1, 0].legend(fontsize=7)
+    axes[-1, 0].set_xlabel(spec["x"])
+    return fig
+
+
+def write_report(rows: list[dict], spec: dict, out: Path, *, figures: bool = True) -> str:
+    """finding.md and (with ``figures``) sweep.png/.pdf into out; returns the finding text."""
+    text = finding(rows, spec)
+    check_abscissa(rows, spec)
+    if figures:
+        save_figure(plot(rows, spec), out, "sweep")
+    (Path(out) / "finding.md").write_text(f"# {spec.get('title', 'Sweep')}\n\n{text}")
+    return text
+
+
+def write_throughput(rows: list[dict], sweep: str, points: int, out: Path) -> str:
+    """throughput.md and throughput.csv of `vsaopt sweep NAME --measure-throughput`;
+    returns the Markdown table."""
+    table = to_markdown(rows)
+    (Path(out) / "throughput.md").write_text(
+        f"# Throughput of `vsaopt sweep {sweep}`\n\n"
+        f"{points} points; measured on {os.cpu_count()} cores by "
+        f"`vsaopt sweep {sweep} --measure-throughput`.\n\n" + table
+    )
+    (Path(out) / "throughput.csv").write_text(to_csv(rows))
+    return table

@@ -1,0 +1,63 @@
+"""What a solved problem hands to vsaopt.reports: result objects, no file and no prose.
+
+``vsaopt.runner`` builds them (the solve step), ``vsaopt.reports`` writes them. Each holds
+``document``, the JSON document of ``vsaopt solve --json`` (today's keys, timings
+included; the written files leave the timings out).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from vsaopt.baseline import BaselineResult
+    from vsaopt.ocp.free_throw import FreeThrowResult
+    from vsaopt.ocp.optimal import OptimalResult
+    from vsaopt.stiffness import StiffnessProfile
+
+
+@dataclass(frozen=True)
+class BaselineRun:
+    """A solved baseline problem: the closed form of both designs (Table III) and its JSON
+    document (conventions, sensitivity and the OCP confirmation already in it)."""
+
+    problem: str
+    result: BaselineResult
+    document: dict
+
+
+@dataclass(frozen=True)
+class OptimalRun:
+    """Optimal stiffness per design x drive form x objective, trajectory imposed.
+
+    ``profile``: the (ramped) Table I profile the optima start from; ``max_compression``
+    [m]: the spring's valid range; ``baseline_ocp`` / ``convergence``: the study rows
+    (None when the studies were not run); ``warm``: "design/drive/objective" ->
+    runner.WarmVector of each optimum.
+    """
+
+    problem: str
+    results: tuple[OptimalResult, ...]
+    profile: StiffnessProfile
+    meta: dict
+    max_compression: float
+    document: dict
+    baseline_ocp: tuple[dict, ...] | None = None
+    convergence: tuple[dict, ...] | None = None
+    warm: dict = field(default_factory=dict, repr=False)
+
+
+@dataclass(frozen=True)
+class FreeThrowRun:
+    """Motion and stiffness optimised together, one result per design x objective, and the
+    mesh study's rows (None when not run)."""
+
+    problem: str
+    results: tuple[FreeThrowResult, ...]
+    meta: dict
+    document: dict
+    mesh: tuple[dict, ...] | None = None
+
+
+Run = BaselineRun | OptimalRun | FreeThrowRun
