@@ -48,6 +48,9 @@ def test_write_free_throw(free, tmp_path):
     write_free_throw(free, tmp_path)
     assert (tmp_path / "free_throw.png").stat().st_size > 0
     assert (tmp_path / "results.json").exists()
+    write_free_throw(free, tmp_path / "bare", figures=False)  # --no-figures
+    assert not list((tmp_path / "bare").glob("*.p[dn][gf]"))
+    assert (tmp_path / "bare" / "table.md").read_text() == (tmp_path / "table.md").read_text()
 
 
 def test_collocated_motion_interpolates_the_collocation(free, throw):

@@ -174,6 +174,17 @@ def test_writer(results, tmp_path, optimal_result_keys):
     assert (tmp_path / "table.md").exists()
     assert (tmp_path / "table.csv").exists()
     assert (tmp_path / "optimal_stiffness_antagonistic.png").stat().st_size > 0
+    assert doc["figures"] == ["optimal_stiffness_antagonistic.png", "optimal_stiffness_serial.png"]
+
+
+def test_writer_without_figures(results, tmp_path):
+    """--no-figures: the same tables and findings, no figure drawn or listed."""
+    write_optimal_stiffness(results, tmp_path / "a")
+    write_optimal_stiffness(results, tmp_path / "b", figures=False)
+    assert not list((tmp_path / "b").glob("*.p[dn][gf]"))
+    assert json.loads((tmp_path / "b" / "results.json").read_text())["figures"] == []
+    for name in ("table.md", "table.csv"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
 
 
 def test_start_from_the_baseline_stiffness(throw, profile):

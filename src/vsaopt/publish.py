@@ -71,10 +71,9 @@ def _sweeps(root: Path, problems: Path, *, figures: bool, heavy: bool) -> list[t
         raw = tomllib.loads(path.read_text())
         if raw.get("kind") != "sweep":
             continue
-        base = raw.get("sweep", {}).get("problem", "")
-        if not heavy and base != "paper-baseline":
-            continue
         sw = load_sweep(str(path))
+        if not heavy and sw.points[0].settings["kind"] != "baseline":
+            continue  # an OCP sweep (heavy); closed-form sweeps always run
         out = root / "results" / "sweeps" / sw.name
         rows = run_sweep(sw, out, workers=2, progress=False)
         write_sweep_tables(rows, out)
