@@ -67,8 +67,26 @@ from vsaopt.spring_design import (
 
 #: Preferred wire diameters [mm] (ISO/SMI preferred series, as tabulated in spring texts).
 PREFERRED_WIRE_MM = (
-    1.6, 1.8, 2.0, 2.2, 2.5, 2.8, 3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0, 6.5, 7.0, 8.0, 9.0,
-    10.0, 11.0, 12.0,
+    1.6,
+    1.8,
+    2.0,
+    2.2,
+    2.5,
+    2.8,
+    3.0,
+    3.5,
+    4.0,
+    4.5,
+    5.0,
+    5.5,
+    6.0,
+    6.5,
+    7.0,
+    8.0,
+    9.0,
+    10.0,
+    11.0,
+    12.0,
 )
 
 
@@ -144,9 +162,7 @@ def screen(
     )
     tau = float(np.max(spring.shear_stress(f))) if check_stress else np.nan
     ok_all = bool(ok and (not check_stress or tau <= spring.allowable_shear_stress))
-    return Screen(
-        bool(ok), ok_all, fit, float(xs.min()), float(xs.max()), float(f.min()), tau
-    )
+    return Screen(bool(ok), ok_all, fit, float(xs.min()), float(xs.max()), float(f.min()), tau)
 
 
 def conical_spring_for(
@@ -234,7 +250,11 @@ def feasible_shapes(
                 ratio = float(sp.active_radius(f_max)) / (0.5 * sp.mean_diameter_large)
                 out.append(
                     Shape(
-                        beta, s, rho, f_max / (sp.initial_rate * sp.travel_to_solid), ratio,
+                        beta,
+                        s,
+                        rho,
+                        f_max / (sp.initial_rate * sp.travel_to_solid),
+                        ratio,
                         sc.fit.max_force_error_rel,
                     )
                 )
@@ -396,9 +416,15 @@ def size_design(design: str, settings: SizingSettings | None = None, baseline=No
     if found and st.refine:
         sp, r, sh, sc, c = found
         better = _search(
-            duty, st, _refined(st.betas, sh.beta), _refined(st.s_values, sh.s),
+            duty,
+            st,
+            _refined(st.betas, sh.beta),
+            _refined(st.s_values, sh.s),
             tuple(float(v) for v in np.linspace(sh.rho * 0.9, sh.rho * 1.3, 9)),
-            _refined(st.radii, r), _refined(st.c_large, c), k_min, stats,
+            _refined(st.radii, r),
+            _refined(st.c_large, c),
+            k_min,
+            stats,
         )
         if better and better[0].mass < sp.mass:
             found = better
@@ -416,9 +442,7 @@ def size_design(design: str, settings: SizingSettings | None = None, baseline=No
         return DesignSizing(design, False, None, None, None, {}, {}, {"closest": c}, why), stats
     sp, r, sh, sc, _ = found
     # verification: the full closed-form evaluation on a finer grid, the searched law held
-    model = dataclasses.replace(
-        base.spec.model, actuator=ActuatorParams(r), law=sc.fit.law
-    )
+    model = dataclasses.replace(base.spec.model, actuator=ActuatorParams(r), law=sc.fit.law)
     fine = evaluate(design, base.trajectory, base.profile, model, n=st.verify_grid_points)
     rz = realizability(fine, sp, law=sc.fit.law, pulley_radius=r)
     rep = rz.to_dict()
@@ -450,8 +474,7 @@ def size_springs(settings: SizingSettings | None = None) -> SizingResult:
         search[design] = stats | {"wall_time_s": time.perf_counter() - t1}
     search["total_wall_time_s"] = time.perf_counter() - t0
     settings_doc = {
-        k: (v.to_dict() if hasattr(v, "to_dict") else v)
-        for k, v in dataclasses.asdict(st).items()
+        k: (v.to_dict() if hasattr(v, "to_dict") else v) for k, v in dataclasses.asdict(st).items()
     }
     settings_doc["material"] = st.material.to_dict()
     return SizingResult(out, settings_doc, search)

@@ -111,20 +111,44 @@ class Material:
 #: ASTM A228 music wire, d 0.10-6.5 mm: Shigley Tables 10-4 (A = 2211 MPa mm^m, m = 0.145),
 #: 10-5 (G = 81.0 GPa, E = 196.5 GPa for 1.6-3.2 mm), 10-6 (45 %).
 MUSIC_WIRE = Material(
-    "music wire ASTM A228", 81.0e9, 196.5e9, 7850.0, 2211.0, 0.145, 0.45, 0.10e-3, 6.5e-3,
+    "music wire ASTM A228",
+    81.0e9,
+    196.5e9,
+    7850.0,
+    2211.0,
+    0.145,
+    0.45,
+    0.10e-3,
+    6.5e-3,
     "Shigley 9th ed. Tables 10-4, 10-5, 10-6",
 )
 #: ASTM A401 chrome-silicon, d 1.6-9.5 mm: Shigley Tables 10-4 (A = 1974 MPa mm^m,
 #: m = 0.108), 10-5 (G = 77.2 GPa, E = 203.4 GPa), 10-6 (hardened and tempered, 50 %).
 CHROME_SILICON = Material(
-    "chrome-silicon ASTM A401", 77.2e9, 203.4e9, 7850.0, 1974.0, 0.108, 0.50, 1.6e-3, 9.5e-3,
+    "chrome-silicon ASTM A401",
+    77.2e9,
+    203.4e9,
+    7850.0,
+    1974.0,
+    0.108,
+    0.50,
+    1.6e-3,
+    9.5e-3,
     "Shigley 9th ed. Tables 10-4, 10-5, 10-6",
 )
 #: Table II of the paper: E = 206 GPa, nu = 0.33 (so G = 77.4 GPa). The paper gives no
 #: strength; music wire's (A228) is assumed for it.
 TABLE_II_MATERIAL = Material(
-    "Table II steel (strength of ASTM A228 assumed)", 206e9 / (2 * 1.33), 206e9, 7850.0,
-    2211.0, 0.145, 0.45, 0.10e-3, 6.5e-3, "paper Table II; strength: Shigley Table 10-4",
+    "Table II steel (strength of ASTM A228 assumed)",
+    206e9 / (2 * 1.33),
+    206e9,
+    7850.0,
+    2211.0,
+    0.145,
+    0.45,
+    0.10e-3,
+    6.5e-3,
+    "paper Table II; strength: Shigley Table 10-4",
 )
 MATERIALS = {"music-wire": MUSIC_WIRE, "chrome-silicon": CHROME_SILICON}
 

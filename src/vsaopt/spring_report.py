@@ -18,6 +18,7 @@ import numpy as np
 
 from vsaopt import conical_spring as cs
 from vsaopt.baseline import calibrate_release_speed
+from vsaopt.designs import get_design
 from vsaopt.evaluate import DESIGNS, Model, evaluate, range_report
 from vsaopt.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY, ActuatorParams, SpringParams
 from vsaopt.spring import consistent_law, paper_law
@@ -135,10 +136,11 @@ def _energy_rows(w: float, laws: dict) -> list[dict]:
             row |= {k: v for k, v in ev.totals.items() if k.startswith("work_")}
             row |= ev.spring_range
             h = ev.history
-            if design == "serial":
+            pk = get_design(design).preload_key
+            if pk is not None:
                 r = ActuatorParams().pulley_radius
                 dx = r * h["torque"] / h["k_tors"]
-                x = np.concatenate([h["x_tune"] + dx, h["x_tune"] - dx])
+                x = np.concatenate([h[pk] + dx, h[pk] - dx])
                 row |= _range("springs_deflected", x, law)
                 row |= _range("springs", h["x_tune"], law, stiffness_only=True)
             else:

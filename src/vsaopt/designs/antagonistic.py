@@ -23,6 +23,8 @@ class Antagonistic:
     )
     #: history key of each drive's position
     position_keys = {"q1": "q1", "q2": "q2"}
+    #: history key of the preload when the design has one (the serial x)
+    preload_key = None
     compression_keys = ("x1", "x2")
     has_drive_forms = False
     ocp_scales = (1e4, 1e2)

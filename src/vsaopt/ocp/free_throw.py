@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vsaopt.designs import get_design
 from vsaopt.evaluate import Model
 from vsaopt.ocp.builders import (
     FreeMotionSpec,
@@ -36,6 +37,7 @@ from vsaopt.ocp.builders import (
     build_problem,
     default_mesh,
 )
+from vsaopt.ocp.collocation import Transcription
 from vsaopt.ocp.optimal import (
     OptimalResult,
     closed_form_energy,
@@ -178,7 +180,7 @@ def collocated_motion(res: OcpResult, release_time: float) -> Trajectory:
     of theta_d (a quartic through the theta nodes, by the defect of theta), so that the
     three are one consistent motion. Segments meet at duplicated nodes (the release):
     ``side`` picks the left or right one there."""
-    if res.transcription != "hermite-simpson":
+    if not Transcription(res.transcription).hs:
         raise ValueError("collocated_motion needs a hermite-simpson result")
     h = res.histories
     t = h["t"]
@@ -231,7 +233,7 @@ def _solve_chain(design, objective, traj, profile, model, n, transcription, st, 
     """Solve on each mesh size of ``levels`` then on n, each from the previous optimum's
     motion and k(t) (the human motion and Table I seed the first); returns the last
     result and its collocated motion (None for trapezoidal or on failure)."""
-    hs = transcription == "hermite-simpson"
+    hs = Transcription(transcription).hs
     guess_traj, guess_profile, motion = traj, profile, None
     for m in [*levels, n]:
         spec = OcpSpec(
@@ -275,7 +277,7 @@ def solve_free(
     st = stiffness or StiffnessSpec(mode="free")
     mo = motion_spec(traj)
     opts = {"max_iter": 3000} | dict(ipopt_options or {})
-    hs = transcription == "hermite-simpson"
+    hs = Transcription(transcription).hs
     chains = {"direct": []}
     if continuation and hs:
         levels = [m for m in (n // 4, n // 2) if m >= CONTINUATION_MIN_N]
@@ -397,7 +399,7 @@ def run_free_throw(
                 reeval,
                 mo.accel_max,
                 0.5 * model.body.j_before * mo.release_speed**2
-                if d == "serial" and model.serial_drive == "output"
+                if get_design(d).has_drive_forms and model.serial_drive == "output"
                 else None,
                 fs.starts_J,
             )

@@ -30,9 +30,11 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from vsaopt.designs import get_design
 from vsaopt.evaluate import Model, evaluate
 from vsaopt.motor_work import motor_totals
 from vsaopt.ocp.builders import OcpSpec, StiffnessSpec, build_problem
+from vsaopt.ocp.collocation import Transcription
 from vsaopt.ocp.losses import ActuatorLosses
 from vsaopt.ocp.solve import OcpResult, solve
 from vsaopt.stiffness import StiffnessProfile
@@ -68,7 +70,7 @@ class OptimalResult:
         return {
             "design": self.design,
             "objective": self.objective,
-            "serial_drive": self.serial_drive if self.design == "serial" else None,
+            "serial_drive": self.serial_drive if get_design(self.design).has_drive_forms else None,
             "transcription": self.transcription,
             "n_intervals": self.n,
             "net_form": self.optimal.meta.get("net_form") if self.objective == "net" else None,
@@ -122,7 +124,7 @@ def hermite_profile(res: OcpResult) -> StiffnessProfile:
 def reevaluation_profile(res: OcpResult) -> StiffnessProfile:
     """The profile an optimum is re-evaluated with: the collocation's own interpolant
     (cubic Hermite for Hermite-Simpson, linear for trapezoidal)."""
-    return hermite_profile(res) if res.transcription == "hermite-simpson" else linear_profile(res)
+    return hermite_profile(res) if Transcription(res.transcription).hs else linear_profile(res)
 
 
 def closed_form_energy(

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vsaopt.designs import get_design
 from vsaopt.evaluate import Model, evaluate
 from vsaopt.ocp.builders import OcpSpec, build_problem
 from vsaopt.ocp.solve import solve
@@ -34,7 +35,9 @@ def baseline_agreement(
                 rows.append(
                     {
                         "design": d,
-                        "serial_drive": model.serial_drive if d == "serial" else None,
+                        "serial_drive": model.serial_drive
+                        if get_design(d).has_drive_forms
+                        else None,
                         "objective": o,
                         "transcription": tr,
                         "n_intervals": r.n,

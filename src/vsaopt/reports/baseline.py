@@ -84,7 +84,7 @@ def design_document(result: BaselineResult) -> dict:
             "link_work_J": t.pop("link_work_J"),
             "paper_energy_J": TABLE_III_ENERGY[design],
         }
-        if design == "serial":
+        if "tuning_work_J" in t:
             d["tuning_work_J"] = t.pop("tuning_work_J")
         d |= t
         d["stored_end_J"] = ev.totals["stored_energy_end_J"]

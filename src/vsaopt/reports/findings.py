@@ -3,6 +3,7 @@ result objects' numbers (vsaopt.ocp.optimal, vsaopt.ocp.free_throw), none typed.
 
 from __future__ import annotations
 
+from vsaopt.designs import get_design
 from vsaopt.ocp.free_throw import REEVALUATION_FACTOR, FreeThrowResult
 from vsaopt.ocp.optimal import OptimalResult
 
@@ -21,7 +22,7 @@ def optimal_notes(results: list[OptimalResult], k_start: float | None = None) ->
             "picks the straight ramp. With the net power as a quadrature instead, the NLP "
             "exploits discretisation error (tests show the path independence of the baseline)."
         )
-    if any(r.design == "serial" for r in results):
+    if any(get_design(r.design).has_drive_forms for r in results):
         notes.append(
             "`serial_drive='output'` (T * theta_out', eq. 24 with eq. 12) is the paper's form "
             "and the default; 'input' (T * theta_in', theta_in = theta_out + T/k) adds the "
@@ -49,46 +50,11 @@ def optimal_notes(results: list[OptimalResult], k_start: float | None = None) ->
         "reevaluated_energy_J.",
     ]
     for r in results:
-        if r.objective == "net" and r.design == "antagonistic":
-            k_opt, k_base = r.optimal.histories["k"], r.baseline.histories["k"]
-            same_ends = (
-                abs(k_opt[0] - k_base[0]) <= 1e-3 * k_base[0]
-                and abs(k_opt[-1] - k_base[-1]) <= 1e-3 * k_base[-1]
-            )
-            gap = r.optimal_energy_J - r.baseline_energy_J
-            notes.append(
-                f"antagonistic / net: optimum {r.optimal_energy_J:.3f} J vs baseline "
-                f"{r.baseline_energy_J:.3f} J ({gap:+.3g} J), k from {k_opt[0]:.0f} to "
-                f"{k_opt[-1]:.0f} Nm/rad against Table I's {k_base[0]:.0f} to "
-                f"{k_base[-1]:.0f}: "
-                + (
-                    "the optimum ends at Table I's end values, so the end-state net work "
-                    "cannot differ."
-                    if same_ends
-                    else "the optimum ends at other stiffnesses than Table I, and the net "
-                    "work follows the springs' end-state energy."
-                )
-            )
-        if r.objective == "net" and r.design == "serial" and r.serial_drive == "output":
-            k_opt, k_base = r.optimal.histories["k"], r.baseline.histories["k"]
-            notes.append(
-                f"serial / net: {r.optimal_energy_J:.3f} J vs {r.baseline_energy_J:.3f} J, k "
-                f"from {k_opt[0]:.0f} to {k_opt[-1]:.0f} Nm/rad against Table I's "
-                f"{k_base[0]:.0f} to {k_base[-1]:.0f}: the net work is the ball's and link's "
-                "energy plus the change of the tuning springs' energy, so the optimum ends "
-                "where they hold the least (a 'saving' that is only an end-state choice)."
-            )
-        if r.objective == "net" and r.design == "serial" and r.serial_drive == "input":
-            notes.append(
-                f"serial (input drive) / net: {r.optimal_energy_J:.3f} J vs "
-                f"{r.baseline_energy_J:.3f} J, the same end-state optimum as the output form: "
-                "conservative because the tuning drive carries the reaction -T^2/2 d(1/k) of "
-                "the deflected springs (eq. (13) alone omits it; without it the form creates "
-                "energy)."
-            )
+        if r.objective == "net":
+            notes += _NET_NOTES[get_design(r.design).name](r)
         if r.objective != "net":
             notes.append(
-                f"{r.design}{' (' + r.serial_drive + ' drive)' if r.design == 'serial' else ''}"
+                f"{r.design}{' (' + r.serial_drive + ' drive)' if _forms(r) else ''}"
                 f" / {r.objective}: {r.baseline_energy_J:.2f} J -> {r.optimal_energy_J:.2f} J "
                 f"({r.saving_pct:.1f} % saving); "
                 + f"re-evaluated in closed form {r.reevaluated_energy_J:.2f} J "
@@ -181,3 +147,56 @@ def free_throw_notes(results: list[FreeThrowResult], mesh: list[dict] | None) ->
             f"{100 * spread:.1f} %{kind}."
         )
     return notes
+
+
+def _forms(r) -> bool:
+    return get_design(r.design).has_drive_forms
+
+
+def _net_antagonistic(r) -> list[str]:
+    out: list[str] = []
+    k_opt, k_base = r.optimal.histories["k"], r.baseline.histories["k"]
+    same_ends = (
+        abs(k_opt[0] - k_base[0]) <= 1e-3 * k_base[0]
+        and abs(k_opt[-1] - k_base[-1]) <= 1e-3 * k_base[-1]
+    )
+    gap = r.optimal_energy_J - r.baseline_energy_J
+    out.append(
+        f"antagonistic / net: optimum {r.optimal_energy_J:.3f} J vs baseline "
+        f"{r.baseline_energy_J:.3f} J ({gap:+.3g} J), k from {k_opt[0]:.0f} to "
+        f"{k_opt[-1]:.0f} Nm/rad against Table I's {k_base[0]:.0f} to "
+        f"{k_base[-1]:.0f}: "
+        + (
+            "the optimum ends at Table I's end values, so the end-state net work cannot differ."
+            if same_ends
+            else "the optimum ends at other stiffnesses than Table I, and the net "
+            "work follows the springs' end-state energy."
+        )
+    )
+    return out
+
+
+def _net_serial(r) -> list[str]:
+    out: list[str] = []
+    if r.serial_drive == "output":
+        k_opt, k_base = r.optimal.histories["k"], r.baseline.histories["k"]
+        out.append(
+            f"serial / net: {r.optimal_energy_J:.3f} J vs {r.baseline_energy_J:.3f} J, k "
+            f"from {k_opt[0]:.0f} to {k_opt[-1]:.0f} Nm/rad against Table I's "
+            f"{k_base[0]:.0f} to {k_base[-1]:.0f}: the net work is the ball's and link's "
+            "energy plus the change of the tuning springs' energy, so the optimum ends "
+            "where they hold the least (a 'saving' that is only an end-state choice)."
+        )
+    if r.serial_drive == "input":
+        out.append(
+            f"serial (input drive) / net: {r.optimal_energy_J:.3f} J vs "
+            f"{r.baseline_energy_J:.3f} J, the same end-state optimum as the output form: "
+            "conservative because the tuning drive carries the reaction -T^2/2 d(1/k) of "
+            "the deflected springs (eq. (13) alone omits it; without it the form creates "
+            "energy)."
+        )
+    return out
+
+
+#: The net objective's finding per design (the physics of its end-state optimum).
+_NET_NOTES = {"antagonistic": _net_antagonistic, "serial": _net_serial}

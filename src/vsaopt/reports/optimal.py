@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vsaopt.designs import get_design
 from vsaopt.ocp.optimal import OptimalResult, linear_profile
 from vsaopt.reports.common import (
     is_timing,
@@ -77,14 +78,14 @@ def summary_text(run: OptimalRun) -> str:
 
 
 def _group(r: OptimalResult) -> tuple[str, str]:
-    return r.design, r.serial_drive if r.design == "serial" else ""
+    return r.design, r.serial_drive if get_design(r.design).has_drive_forms else ""
 
 
 def _plot_preloads(ax, design: str, rs: list, x_max: float | None) -> None:
     """Spring compressions [mm] of the Table I baseline and of each optimum: x1, x2 of the
     antagonistic pair (their sum sets the co-contraction, eq. (8)) or the serial preload x
     (eq. (19)), against the spring's valid range 0 .. max_compression (Table II)."""
-    keys = ("x1", "x2") if design == "antagonistic" else ("x_tune",)
+    keys = get_design(design).compression_keys
     hb = rs[0].baseline.histories
     for j, key in enumerate(keys):
         style = ("k--", "k:")[j]
@@ -102,9 +103,10 @@ def _plot_preloads(ax, design: str, rs: list, x_max: float | None) -> None:
             )
     if x_max:
         ax.axhspan(0.0, 1e3 * x_max, color="tab:green", alpha=0.08, lw=0)
-    if design == "serial":  # the preload stays near the top of the range: zoom on it
-        lo = min(float(np.min(r.optimal.histories["x_tune"])) for r in rs)
-        lo = min(lo, float(np.min(hb["x_tune"])))
+    pk = get_design(design).preload_key
+    if pk is not None:  # the preload stays near the top of the range: zoom on it
+        lo = min(float(np.min(r.optimal.histories[pk])) for r in rs)
+        lo = min(lo, float(np.min(hb[pk])))
         ax.set_ylim(bottom=1e3 * lo - 1.0)
     ax.set_ylabel("spring compression [mm]")
 
