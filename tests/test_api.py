@@ -7,8 +7,27 @@ import vsaopt
 
 def test_api_solve_matches_calibration():
     prob = vsaopt.load_problem("paper-baseline", {"evaluation": {"grid_points": 1001}})
-    doc = vsaopt.solve(prob)
+    run = vsaopt.solve(prob)
+    doc = run.to_dict()
     assert doc["designs"]["serial"]["energy_J"] == pytest.approx(19.0, rel=1e-6)
+    # the histories: design -> column -> array, the link work from them by hand
+    h = run.histories["serial"]
+    assert {"t", "theta", "theta_d", "theta_dd", "torque_Nm", "k_tors"} <= set(h)
+    assert {"position_tune", "power_tune_W", "spring1_compression_m", "spring1_force_N"} <= set(h)
+    n = h["t"].size
+    assert all(v.shape == (n,) for v in h.values())
+    w = h["work_out_J"][-1]
+    assert w == pytest.approx(doc["designs"]["serial"]["link_work_J"], rel=1e-12)
+
+
+def test_import_leaves_matplotlib_and_version():
+    import importlib.metadata
+    import subprocess
+    import sys
+
+    code = "import sys, vsaopt; assert 'matplotlib' not in sys.modules; print(vsaopt.__version__)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == importlib.metadata.version("vsaopt")
 
 
 def test_api_sweep_returns_tidy_rows():

@@ -7,15 +7,24 @@ Python API (same shape as the CLI):
 
     import vsaopt
     prob = vsaopt.load_problem("paper-baseline", {"throw": {"release_speed": 30.0}})
-    doc = vsaopt.solve(prob)                    # the JSON document of `vsaopt solve --json`
+    run = vsaopt.solve(prob)                    # a result object (vsaopt.results)
+    doc = run.to_dict()                         # the JSON document of `vsaopt solve --json`
+    t = run.histories["serial"]["t"]            # design -> column -> array over time
     rows = vsaopt.sweep("sweep-ball-mass")      # tidy table: one dict per point
+
+Importing vsaopt imports neither matplotlib nor CasADi; figures are drawn on their own
+Figure objects, so the user's matplotlib backend is left alone.
 """
 
 from __future__ import annotations
 
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-__version__ = "0.1.0"
+try:
+    __version__ = version("vsaopt")
+except PackageNotFoundError:  # run from a source tree that was never installed
+    __version__ = "0+unknown"
 
 
 def load_problem(name_or_path: str, overrides: dict | None = None):
@@ -25,14 +34,18 @@ def load_problem(name_or_path: str, overrides: dict | None = None):
     return _load(name_or_path, overrides)
 
 
-def solve(problem, out: str | Path | None = None, *, figures: bool = False) -> dict:
-    """Solve a Problem (or a name/path); returns its JSON document; writes to out if given."""
-    from vsaopt.runner import solve_problem
+def solve(problem, out: str | Path | None = None, *, figures: bool = False):
+    """Solve a Problem (or a name/path) into its result object (vsaopt.results:
+    ``.to_dict()`` is the JSON document, ``.histories`` the time histories); writes its
+    files to ``out`` if given."""
+    from vsaopt.runner import run_problem, write_run
 
     if isinstance(problem, str):
         problem = load_problem(problem)
-    doc, _ = solve_problem(problem, Path(out) if out else None, figures=figures)
-    return doc
+    run = run_problem(problem, studies=out is not None)
+    if out is not None:
+        write_run(run, Path(out), figures=figures)
+    return run
 
 
 def sweep(

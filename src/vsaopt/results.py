@@ -26,6 +26,16 @@ class BaselineRun:
     result: BaselineResult
     document: dict
 
+    def to_dict(self) -> dict:
+        """The JSON document of ``vsaopt solve --json``."""
+        return self.document
+
+    @property
+    def histories(self) -> dict[str, dict]:
+        """design -> column -> array over time (vsaopt.evaluate.Evaluation.table)."""
+        model = self.result.spec.model
+        return {d: ev.table(model) for d, ev in self.result.evaluations.items()}
+
 
 @dataclass(frozen=True)
 class OptimalRun:
@@ -47,6 +57,18 @@ class OptimalRun:
     convergence: tuple[dict, ...] | None = None
     warm: dict = field(default_factory=dict, repr=False)
 
+    def to_dict(self) -> dict:
+        """The JSON document of ``vsaopt solve --json``."""
+        return self.document
+
+    @property
+    def histories(self) -> dict[str, dict]:
+        """ "design/drive/objective" (drive "-" where the design has no drive forms) ->
+        column -> array over the optimum's collocation points (OcpResult.histories)."""
+        return {
+            _key(r.design, r.serial_drive, r.objective): r.optimal.histories for r in self.results
+        }
+
 
 @dataclass(frozen=True)
 class FreeThrowRun:
@@ -58,6 +80,22 @@ class FreeThrowRun:
     meta: dict
     document: dict
     mesh: tuple[dict, ...] | None = None
+
+    def to_dict(self) -> dict:
+        """The JSON document of ``vsaopt solve --json``."""
+        return self.document
+
+    @property
+    def histories(self) -> dict[str, dict]:
+        """ "design/objective" -> column -> array over the free throw's collocation points."""
+        return {f"{r.design}/{r.objective}": r.free.histories for r in self.results}
+
+
+def _key(design: str, drive: str | None, objective: str) -> str:
+    from vsaopt.designs import get_design
+
+    form = drive if get_design(design).has_drive_forms else "-"
+    return f"{design}/{form}/{objective}"
 
 
 Run = BaselineRun | OptimalRun | FreeThrowRun
