@@ -71,7 +71,7 @@ def test_breakdown_adds_up(report):
     # benchmarked with the problem file's Ipopt settings, as `vsaopt solve` runs it
     assert (
         data["meta"]["ipopt"]["tol"]
-        == load_problem("optimal-stiffness").settings["ocp"]["ipopt_tol"]
+        == load_problem("optimal-stiffness").settings.ocp.ipopt_tol
     )
     for section in ("## Targets", "## Warm start", "## Where the time goes", "## Ipopt tolerance"):
         assert section in md

@@ -18,6 +18,7 @@ from vsaopt.problem import (
     parse_override,
     schema_markdown,
 )
+from vsaopt.throw import CALIBRATE
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -38,17 +39,18 @@ def test_every_shipped_problem_loads():
     for n in names:
         raw = tomllib.loads((ROOT / "problems" / f"{n}.toml").read_text())
         if raw.get("kind") != "sweep":
-            kind = load_problem(n).settings["kind"]
+            kind = load_problem(n).settings.kind
             assert kind == raw.get("kind", kind)  # inherited through extends when absent
 
 
 def test_extends_merges_key_by_key(tmp_path):
     p = _write(tmp_path, 'extends = "paper-baseline"\n[model]\ntuning_work_convention = "ignore"\n')
     s = load_problem(str(p)).settings
-    assert s["model"]["tuning_work_convention"] == "ignore"
-    assert s["model"]["law"] == "paper"
-    assert s["throw"]["release_speed"] == "calibrate"
-    assert s["name"] == "p"
+    assert s.model.tuning_work_convention == "ignore"
+    assert s.model.law == "paper"
+    assert s.throw.release_speed is CALIBRATE
+    assert s.to_dict()["throw"]["release_speed"] == "calibrate"
+    assert s.name == "p"
 
 
 def test_csv_path_is_relative_to_the_problem_file(tmp_path):
@@ -58,7 +60,7 @@ def test_csv_path_is_relative_to_the_problem_file(tmp_path):
         "t_s,theta_rad\n" + "".join(f"{x},{x * x}\n" for x in t)
     )
     p = _write(tmp_path / "sub", '[trajectory]\ncsv = "throw.csv"\n')
-    assert load_problem(str(p)).settings["trajectory"]["csv"] == str(tmp_path / "sub" / "throw.csv")
+    assert load_problem(str(p)).settings.trajectory.csv == str(tmp_path / "sub" / "throw.csv")
 
 
 @pytest.mark.parametrize(
@@ -199,3 +201,108 @@ def test_fuzz_raw_text(tmp_path, text):
     p.write_text(text, encoding="utf-8", errors="surrogatepass")
     with contextlib.suppress(InputError):
         load_problem(str(p))
+
+
+# --- the typed settings model: one source of defaults, checks and physics objects -------
+
+
+def test_defaults_are_the_settings_model():
+    from vsaopt.params import ActuatorParams, BodyParams, SpringParams
+    from vsaopt.settings import Settings
+    from vsaopt.throw import ThrowParams
+
+    s = Settings()
+    assert s.to_dict() == defaults()
+    # the physics parameter classes are the sections: one default each
+    assert (s.body, s.spring, s.actuator, s.throw) == (
+        BodyParams(),
+        SpringParams(),
+        ActuatorParams(),
+        ThrowParams(),
+    )
+    for key, entry in SCHEMA.items():
+        if isinstance(entry, dict):
+            for sub, f in entry.items():
+                assert f.check(f.default) or f.default is None, f"{key}.{sub}"
+
+
+def test_every_shipped_problem_round_trips_through_plain_data():
+    from vsaopt.settings import Settings
+
+    for n in list_problems():
+        raw = tomllib.loads((ROOT / "problems" / f"{n}.toml").read_text())
+        if raw.get("kind") == "sweep":
+            continue
+        s = load_problem(n).settings
+        assert Settings.from_dict(s.to_dict()) == s
+
+
+def test_calibrate_is_a_state_until_the_calibration():
+    from vsaopt.baseline import run_baseline
+    from vsaopt.build import baseline_spec, calibrated
+    from vsaopt.throw import reconstruct_throw
+
+    s = load_problem("paper-baseline", {"evaluation": {"grid_points": 1001}}).settings
+    spec = baseline_spec(s)
+    assert spec.throw.release_speed is CALIBRATE  # no placeholder number
+    assert spec.calibrate == "serial"
+    with pytest.raises(InputError, match='release_speed is "calibrate"'):
+        reconstruct_throw(spec.throw)
+    held = calibrated(s)
+    w = held.throw.release_speed
+    assert isinstance(w, float)
+    assert w == run_baseline(spec).release_speed  # the same calibration, bit for bit
+    assert baseline_spec(held).calibrate is None  # a held speed is not calibrated again
+    assert calibrated(held) is held
+
+
+def test_builders_take_the_settings_values():
+    from vsaopt.build import actuator_losses, model, stiffness_spec
+
+    s = load_problem("optimal-stiffness-losses").settings
+    m = model(s)
+    assert m.body is s.body
+    assert m.actuator is s.actuator
+    assert m.law.max_compression == s.spring.max_compression
+    losses = actuator_losses(s)
+    assert losses.default.viscous == s.losses.viscous_linear
+    assert losses.for_drive("drive").viscous == s.losses.viscous_rotary
+    st = stiffness_spec(s)
+    assert (st.k_min, st.k_max, st.rate_max) == (124.0, 549.0, 5e4)
+    assert s.ocp.ipopt_options() == {"max_iter": 3000, "tol": 1e-8}
+    assert actuator_losses(load_problem("paper-baseline").settings) is None
+
+
+@pytest.mark.parametrize(
+    ("make", "needle"),
+    [
+        (lambda: __import__("vsaopt.params").params.BodyParams(m_forearm=0.0), "body.m_forearm"),
+        (lambda: __import__("vsaopt.throw").throw.ThrowParams(t_peak=0.1), "throw times"),
+        (lambda: __import__("vsaopt.settings").settings.StiffnessSettings(k_min=600.0), "k_min"),
+        (lambda: __import__("vsaopt.settings").settings.OcpSettings(designs=("x",)), "ocp.designs"),
+    ],
+)
+def test_sections_check_themselves(make, needle):
+    """Built in Python, a section runs the same checks as a problem file."""
+    with pytest.raises(InputError, match=needle):
+        make()
+
+
+#: Private imports still to go: the JSON sanitiser shared by the OCP writers (issue 12's
+#: one JSON encoder removes it).
+_PRIVATE_IMPORTS_LEFT = {("free_throw.py", "_json_default")}
+
+
+def test_no_private_import_across_modules():
+    import ast
+
+    found = set()
+    for path in (ROOT / "src" / "vsaopt").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("vsaopt"):
+                found |= {
+                    (path.name, a.name)
+                    for a in node.names
+                    if a.name.startswith("_") and not a.name.startswith("__")
+                }
+    assert found <= _PRIVATE_IMPORTS_LEFT

@@ -111,37 +111,27 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _overrides(items: list[str]) -> dict:
-    from vsaopt.problem import _merge, parse_override
+    from vsaopt.problem import merge, parse_override
 
     out: dict = {}
     for item in items:
-        out = _merge(out, parse_override(item))
+        out = merge(out, parse_override(item))
     return out
 
 
 def _cmd_list() -> int:
-    from vsaopt.problem import list_problems, load_problem, problems_dir, read_toml
+    from vsaopt.problem import catalogue
 
-    for name in list_problems():
-        try:
-            raw = read_toml(problems_dir() / f"{name}.toml")
-            if raw.get("kind") == "sweep":
-                kind, desc = "sweep", raw.get("description", "")
-            else:  # a problem's kind may come from the problem it extends: resolve it
-                prob = load_problem(name)
-                kind, desc = prob.kind, prob.description
-        except InputError:
-            kind, desc = "invalid", "(`vsaopt show` tells why)"
+    for name, kind, desc in catalogue():
         print(f"{name:28s} {kind:18s} {desc}")
     return 0
 
 
 def _cmd_show(args) -> int:
-    from vsaopt.problem import load_problem, read_toml, resolve_path
+    from vsaopt.problem import file_kind, load, resolve_path
 
     path = resolve_path(args.problem)
-    kind = read_toml(path).get("kind")
-    if kind == "sweep":
+    if file_kind(path) == "sweep":
         from vsaopt.sweeps import load_sweep
 
         if args.set:
@@ -162,13 +152,13 @@ def _cmd_show(args) -> int:
         }
         print(json.dumps(doc, indent=2))
         return 0
-    prob = load_problem(args.problem, _overrides(args.set))
-    print(json.dumps(prob.settings, indent=2))
+    prob = load(args.problem, _overrides(args.set))
+    print(json.dumps(prob.settings.to_dict(), indent=2))
     return 0
 
 
 def _cmd_solve(args) -> int:
-    from vsaopt.problem import load_problem
+    from vsaopt.problem import load
     from vsaopt.report import check_out_dir
     from vsaopt.runner import solve_problem
 
@@ -184,7 +174,7 @@ def _cmd_solve(args) -> int:
         except InputError as exc:
             raise InputError(f"--trajectory: {exc}") from None
         ov = ov | {"trajectory": ov.get("trajectory", {}) | {"csv": str(p)}}
-    prob = load_problem(args.problem, ov)
+    prob = load(args.problem, ov)
     out = Path(args.out) if args.out else Path("results") / prob.name
     check_out_dir(out)
     doc, text = solve_problem(prob, out, figures=not args.no_figures)
@@ -230,17 +220,9 @@ def _cmd_sweep(args) -> int:
 
         print(write_report(rows, sw.report, out), end="")
     if args.measure_throughput:
-        from vsaopt.sweeps import measure_throughput
-        from vsaopt.tables import to_csv, to_markdown
+        from vsaopt.sweeps import measure_throughput, write_throughput
 
-        tp = measure_throughput(sw, out)
-        (out / "throughput.md").write_text(
-            f"# Throughput of `vsaopt sweep {sw.name}`\n\n"
-            f"{len(sw.points)} points; measured on {os.cpu_count()} cores by "
-            f"`vsaopt sweep {sw.name} --measure-throughput`.\n\n" + to_markdown(tp)
-        )
-        (out / "throughput.csv").write_text(to_csv(tp))
-        print(to_markdown(tp), end="")
+        print(write_throughput(sw, measure_throughput(sw, out), out), end="")
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{len(rows)} points in {out}/ ({len(failed)} failed)")
     return 1 if failed else 0

@@ -1,12 +1,16 @@
 """Physical parameters of the paper, with units and sources.
 
 All values are SI. Section IV gives the inertias, Section VI and Table II the spring and
-the pulley radius.
+the pulley radius. These dataclasses are also the [spring], [body] and [actuator] sections
+of a problem's settings (vsaopt.settings): each field carries its form, range, unit and doc
+(vsaopt.fields), and its default is the only one.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from vsaopt.fields import check_section, number
 
 
 @dataclass(frozen=True)
@@ -17,34 +21,29 @@ class SpringParams:
     compression [m] is Table II.
     """
 
-    k_rate: float = 2.4e7
-    k_offset: float = -4.3e5
-    max_compression: float = 22.5e-3
+    k_rate: float = number(2.4e7, "eq. (17) slope", hi=1e10, unit="N/m^2")
+    k_offset: float = number(
+        -4.3e5, "eq. (17) offset", lo=-1e9, hi=1e9, unit="N/m", strict=False, interval=True
+    )
+    max_compression: float = number(22.5e-3, "Table II", hi=1.0, unit="m")
 
     def __post_init__(self) -> None:
-        if not self.k_rate > 0:
-            raise ValueError("spring.k_rate must be > 0 [N/m^2]")
-        if not self.max_compression > 0:
-            raise ValueError("spring.max_compression must be > 0 [m]")
+        check_section(self, "spring")
 
 
 @dataclass(frozen=True)
 class BodyParams:
     """Point-mass segments of Section IV: masses [kg] and lengths [m] (refs. [11], [12])."""
 
-    m_forearm: float = 1.254
-    l_cog_forearm: float = 0.11
-    m_hand: float = 0.47
-    l_forearm: float = 0.257
-    l_cog_hand: float = 0.095
-    m_ball: float = 0.15
+    m_forearm: float = number(1.254, "Section IV", hi=100.0, unit="kg")
+    l_cog_forearm: float = number(0.11, "Section IV", hi=10.0, unit="m")
+    m_hand: float = number(0.47, "Section IV", hi=100.0, unit="kg")
+    l_forearm: float = number(0.257, "Section IV", hi=10.0, unit="m")
+    l_cog_hand: float = number(0.095, "Section IV", hi=10.0, unit="m")
+    m_ball: float = number(0.15, "Section IV", hi=100.0, unit="kg", strict=False)
 
     def __post_init__(self) -> None:
-        for name in ("m_forearm", "l_cog_forearm", "m_hand", "l_forearm", "l_cog_hand"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"body.{name} must be > 0")
-        if not self.m_ball >= 0:
-            raise ValueError("body.m_ball must be >= 0 [kg]")
+        check_section(self, "body")
 
     @property
     def j_forearm(self) -> float:
@@ -76,11 +75,10 @@ class BodyParams:
 class ActuatorParams:
     """Geometry shared by both designs: the driven pulley radius r [m] (Section VI)."""
 
-    pulley_radius: float = 0.05
+    pulley_radius: float = number(0.05, "Section VI, r", hi=1.0, unit="m")
 
     def __post_init__(self) -> None:
-        if not self.pulley_radius > 0:
-            raise ValueError("actuator.pulley_radius must be > 0 [m]")
+        check_section(self, "actuator")
 
 
 #: Table I of the paper, fast throw [Nm/rad], phases 1..3.

@@ -47,7 +47,7 @@ from vsaopt.evaluate import SERIAL_DRIVES, Evaluation, Model, evaluate
 from vsaopt.params import TABLE_III_ENERGY, BodyParams
 from vsaopt.spring import SpringLaw
 from vsaopt.stiffness import identify_stiffness
-from vsaopt.throw import WINDOW_ENDS, ThrowParams, _unit_throw, reconstruct_throw
+from vsaopt.throw import WINDOW_ENDS, ThrowParams, reconstruct_throw, unit_throw
 
 #: Relative agreement with both Table III numbers that marks a reading as reproducing it.
 AGREEMENT = 0.05
@@ -297,7 +297,7 @@ def braking_window(throw: ThrowParams, body: BodyParams) -> tuple[float, float]:
     b = body
     if throw.reference_ball_mass is not None:
         b = dataclasses.replace(body, m_ball=throw.reference_ball_mass)
-    u = _unit_throw(windowed(throw, "rest"), b.j_before, b.j_after)
+    u = unit_throw(windowed(throw, "rest"), b.j_before, b.j_after)
     return u["t_zero"], u["t_rest"]
 
 

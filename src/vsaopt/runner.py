@@ -8,18 +8,15 @@ from pathlib import Path
 
 import numpy as np
 
+from vsaopt.build import actuator_losses, baseline_spec, model_variants, stiffness_spec
 from vsaopt.errors import InputError, SolverFailed
-from vsaopt.problem import Problem, to_baseline_spec
+from vsaopt.fields import to_toml
+from vsaopt.problem import Problem
+from vsaopt.settings import Settings
 from vsaopt.stiffness import ramped
 
 
-def ipopt_options(settings: dict) -> dict:
-    """Ipopt options from a problem's [ocp] settings."""
-    ocp = settings["ocp"]
-    return {"max_iter": ocp["ipopt_max_iter"], "tol": ocp["ipopt_tol"]}
-
-
-def confirm_by_ocp(result, settings: dict) -> dict:
+def confirm_by_ocp(result, settings: Settings) -> dict:
     """Each design's baseline solved as an OCP (stiffness fixed, motion imposed) by Ipopt.
 
     Returns per design ocp_energy_J, ocp_status, ocp_iterations and the relative
@@ -27,16 +24,18 @@ def confirm_by_ocp(result, settings: dict) -> dict:
     """
     from vsaopt.ocp import solve_baseline_ocp
 
-    ocp = settings["ocp"]
+    ocp = settings.ocp
     out = {}
     for design, ev in result.evaluations.items():
+        # a check of the closed form: Ipopt at its check tolerance (vsaopt.ocp.solve
+        # CHECK_TOL), not the problem's ocp.ipopt_tol of the optimisation solves
         res = solve_baseline_ocp(
             design,
             result.trajectory,
             result.profile,
             result.spec.model,
-            transcription=ocp["transcription"],
-            n=ocp["intervals"],
+            transcription=ocp.transcription,
+            n=ocp.intervals,
         )
         if not res.success:
             raise SolverFailed(
@@ -48,8 +47,8 @@ def confirm_by_ocp(result, settings: dict) -> dict:
             "ocp_energy_J": res.energy_J,
             "ocp_status": res.status,
             "ocp_iterations": res.iterations,
-            "ocp_transcription": ocp["transcription"],
-            "ocp_intervals": ocp["intervals"],
+            "ocp_transcription": ocp.transcription,
+            "ocp_intervals": ocp.intervals,
             "ocp_rel_diff_to_closed_form": (res.energy_J - closed) / max(abs(closed), 1e-12),
         }
     return out
@@ -60,9 +59,9 @@ def solve_baseline(problem: Problem, out: Path | None, *, figures: bool = True):
     from vsaopt.baseline import run_baseline
     from vsaopt.report import baseline_document, summary_text, write_baseline
 
-    result = run_baseline(to_baseline_spec(problem))
+    result = run_baseline(baseline_spec(problem.settings))
     doc = baseline_document(result, problem.name)
-    if problem.settings["ocp"].get("confirm_baseline", True):
+    if problem.settings.ocp.confirm_baseline:
         for design, extra in confirm_by_ocp(result, problem.settings).items():
             doc["designs"][design] |= extra
     if out is not None:
@@ -79,66 +78,6 @@ class WarmVector:
     lam_g: np.ndarray
 
 
-def losses_from_settings(settings: dict):
-    """ActuatorLosses of a problem's [losses] table, or None when every loss is zero.
-
-    Linear drives (antagonistic q1, q2; serial preload ``tune``) take the ``*_linear``
-    values, the serial output drive ``drive`` the ``*_rotary`` ones.
-    """
-    from vsaopt.ocp import ActuatorLosses, MotorLosses
-
-    ls = settings["losses"]
-    eta = ls["regen_efficiency"]
-
-    def motor(kind: str) -> MotorLosses:
-        return MotorLosses(
-            viscous=ls[f"viscous_{kind}"],
-            coulomb=ls[f"coulomb_{kind}"],
-            coulomb_eps=ls[f"coulomb_eps_{kind}"],
-            copper=ls[f"copper_{kind}"],
-            regen_efficiency=eta,
-            inertia=ls[f"inertia_{kind}"],
-        )
-
-    losses = ActuatorLosses(default=motor("linear"), per_drive=(("drive", motor("rotary")),))
-    return None if losses.is_zero else losses
-
-
-def _stiffness_spec(settings: dict, profile=None):
-    """The free stiffness of an OCP problem; with ``stiffness.start = "baseline"`` its
-    k(t_start) is the baseline profile's first value (``profile``, Table I)."""
-    from vsaopt.ocp import StiffnessSpec
-
-    st = settings["stiffness"]
-    k_start = None
-    if st["start"] == "baseline" and profile is not None:
-        k0 = float(profile.value(np.array([profile.times[0]]), "right")[0])
-        tol = 1e-9 * st["k_max"]
-        if not st["k_min"] - tol <= k0 <= st["k_max"] + tol:
-            raise InputError(
-                f'stiffness.start = "baseline": the baseline starts at {k0:g} Nm/rad, outside '
-                f"stiffness.k_min .. k_max = {st['k_min']:g} .. {st['k_max']:g}; widen the "
-                'bounds or set stiffness.start = "free"'
-            )
-        k_start = min(max(k0, st["k_min"]), st["k_max"])  # rounding only
-    return StiffnessSpec(
-        mode="free",
-        k_min=st["k_min"],
-        k_max=st["k_max"],
-        rate_max=st["rate_max"],
-        k_start=k_start,
-    )
-
-
-def _models(base_model, design: str, settings: dict):
-    """The design's model variants: one per serial drive form asked for (serial only)."""
-    if design != "serial":
-        return [base_model]
-    return [
-        dataclasses.replace(base_model, serial_drive=f) for f in settings["ocp"]["serial_drives"]
-    ]
-
-
 def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_start):
     """Optimal stiffness per design x objective (trajectory imposed), vs the Table I baseline.
 
@@ -151,15 +90,15 @@ def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_sta
     from vsaopt.tables import to_markdown
 
     s = problem.settings
-    ocp = s["ocp"]
-    base = run_baseline(to_baseline_spec(problem))
-    losses = losses_from_settings(s)
-    profile = ramped(base.profile, s["stiffness"]["ramp_time"])
-    stiff = _stiffness_spec(s, profile)
+    ocp = s.ocp
+    base = run_baseline(baseline_spec(s))
+    losses = actuator_losses(s)
+    profile = ramped(base.profile, s.stiffness.ramp_time)
+    stiff = stiffness_spec(s, profile)
     results, warm_out = [], {}
-    for design in ocp["designs"]:
-        for model in _models(base.spec.model, design, s):
-            for objective in ocp["objectives"]:
+    for design in ocp.designs:
+        for model in model_variants(base.spec.model, design, s):
+            for objective in ocp.objectives:
                 key = f"{design}/{model.serial_drive}/{objective}"
                 res = run_one(
                     design,
@@ -167,11 +106,11 @@ def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_sta
                     base.trajectory,
                     profile,
                     model,
-                    n=ocp["intervals"],
-                    transcription=ocp["transcription"],
+                    n=ocp.intervals,
+                    transcription=ocp.transcription,
                     stiffness=stiff,
                     losses=losses,
-                    ipopt_options=ipopt_options(s),
+                    ipopt_options=ocp.ipopt_options(),
                     warm_start=(warm_start or {}).get(key),
                 )
                 if not res.success:
@@ -187,21 +126,21 @@ def solve_optimal(problem: Problem, out: Path | None, *, figures: bool, warm_sta
         "tuning_work_convention": base.spec.model.tuning_work_convention,
         "release_speed_rad_per_s": base.release_speed,
         "calibrated": base.calibrated,
-        "transcription": ocp["transcription"],
-        "intervals": ocp["intervals"],
+        "transcription": ocp.transcription,
+        "intervals": ocp.intervals,
         "stiffness_bounds_Nm_per_rad": [stiff.k_min, stiff.k_max],
         "stiffness_rate_max_Nm_per_rad_s": stiff.rate_max,
         "stiffness_start_Nm_per_rad": stiff.k_start,
-        "stiffness_ramp_time_s": s["stiffness"]["ramp_time"],
-        "losses": s["losses"],
-        "ipopt": ipopt_options(s),
+        "stiffness_ramp_time_s": s.stiffness.ramp_time,
+        "losses": to_toml(s.losses),
+        "ipopt": ocp.ipopt_options(),
     }
     doc = meta | {"results": rows}
     studies = []
-    if ocp["studies"] and out is not None:
+    if ocp.studies and out is not None:
         agree = []
-        for design in ocp["designs"]:
-            for model in _models(base.spec.model, design, s):
+        for design in ocp.designs:
+            for model in model_variants(base.spec.model, design, s):
                 agree += baseline_agreement(base.trajectory, base.profile, model, designs=(design,))
         conv = convergence_study(base.trajectory, base.profile, base.spec.model)
         studies = [
@@ -261,20 +200,20 @@ def solve_free(problem: Problem, out: Path | None, *, figures: bool):
     from vsaopt.tables import to_markdown
 
     s = problem.settings
-    ocp = s["ocp"]
-    base = run_baseline(to_baseline_spec(problem))
+    ocp = s.ocp
+    base = run_baseline(baseline_spec(s))
     doc_rows, results = [], []
-    for objective in ocp["objectives"]:
+    for objective in ocp.objectives:
         res = run_free_throw(
             base.trajectory,
             base.profile,
             base.spec.model,
-            designs=tuple(ocp["designs"]),
+            designs=ocp.designs,
             objective=objective,
-            n=ocp["intervals"],
-            transcription=ocp["transcription"],
-            stiffness=_stiffness_spec(s, base.profile),
-            ipopt_options=ipopt_options(s),
+            n=ocp.intervals,
+            transcription=ocp.transcription,
+            stiffness=stiffness_spec(s, base.profile),
+            ipopt_options=ocp.ipopt_options(),
         )
         for r in res:
             if not r.success:
@@ -288,28 +227,28 @@ def solve_free(problem: Problem, out: Path | None, *, figures: bool):
     meta = {
         "problem": problem.name,
         "release_speed_rad_per_s": base.release_speed,
-        "intervals": ocp["intervals"],
-        "transcription": ocp["transcription"],
+        "intervals": ocp.intervals,
+        "transcription": ocp.transcription,
         "motion_bounds": dataclasses.asdict(mo),
     }
     mesh = None
-    if ocp["studies"]:  # the free throw on half and twice the mesh too
+    if ocp.studies:  # the free throw on half and twice the mesh too
         from vsaopt.ocp.free_throw import mesh_study
 
-        n = ocp["intervals"]
+        n = ocp.intervals
         mesh = []
-        for objective in ocp["objectives"]:
+        for objective in ocp.objectives:
             known = {(r.design, n): r.solved for r in results if r.objective == objective}
             mesh += mesh_study(
                 base.trajectory,
                 base.profile,
                 base.spec.model,
-                designs=tuple(ocp["designs"]),
+                designs=ocp.designs,
                 objective=objective,
                 ns=(n // 2, n, 2 * n),
-                transcription=ocp["transcription"],
-                stiffness=_stiffness_spec(s, base.profile),
-                ipopt_options=ipopt_options(s),
+                transcription=ocp.transcription,
+                stiffness=stiffness_spec(s, base.profile),
+                ipopt_options=ocp.ipopt_options(),
                 known=known,
             )
     if out is not None:

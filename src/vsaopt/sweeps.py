@@ -51,21 +51,23 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from vsaopt.build import calibrated
 from vsaopt.errors import InputError, SolverFailed, SweepInterrupted, VsaoptError, excerpt
 from vsaopt.problem import (
     SLUG_FORM,
-    Problem,
-    _merge,
-    _text,
-    _validate,
     default_name,
     is_slug,
+    is_text,
     key_text,
-    load_problem,
+    load,
+    merge,
     named_or_sibling,
+    problem_of,
     read_toml,
     resolve_path,
+    validate,
 )
+from vsaopt.settings import Settings
 from vsaopt.tables import is_timing
 
 SWEEP_KEYS = ("problem", "fix_calibration", "warm_start", "grid", "zip", "set", "lanes", "report")
@@ -83,7 +85,7 @@ class SweepPoint:
     index: int
     point_id: str
     overrides: dict
-    settings: dict
+    settings: Settings
 
 
 @dataclass(frozen=True)
@@ -189,7 +191,7 @@ def load_sweep(name_or_path: str) -> Sweep:
     name = raw.get("name") or default_name(path)
     if not is_slug(name):
         raise InputError(f"{where}: name must be {SLUG_FORM}, got {excerpt(name)}")
-    if not _text(raw.get("description", "")):
+    if not is_text(raw.get("description", "")):
         raise InputError(f"{where}: description must be a one-line text of at most 200 characters")
     base = sw.get("problem")
     base_path = named_or_sibling(base, path) if is_slug(base) else None
@@ -219,7 +221,7 @@ def load_sweep(name_or_path: str) -> Sweep:
     if n_points > POINTS_MAX:
         raise InputError(f"{where}: the sweep has {n_points} points, more than {POINTS_MAX}")
     fixed = _nested(dotted_set)
-    _validate(fixed, f"{where}: sweep.set")
+    validate(fixed, f"{where}: sweep.set")
     warm = sw.get("warm_start", True)
     lanes = sw.get("lanes")
     fix_cal = sw.get("fix_calibration", False)
@@ -233,17 +235,20 @@ def load_sweep(name_or_path: str) -> Sweep:
             f"{where}: sweep.lanes must be an integer in 1..{n_points} (the number of points), "
             f"got {excerpt(lanes)}"
         )
-    base_problem = load_problem(base_ref, fixed, source="sweep.set")
+    base_problem = load(base_ref, fixed, source="sweep.set")
     if fix_cal:
-        fixed = _merge(fixed, _calibrated_speed(base_problem))
+        # the base problem's calibrated speed, held for every point (and named by them)
+        speed = calibrated(base_problem.settings).throw.release_speed
+        if speed is not base_problem.settings.throw.release_speed:
+            fixed = merge(fixed, {"throw": {"release_speed": speed}})
     combos = [dict(zip(grid, c, strict=True)) for c in itertools.product(*grid.values())]
     zrows = [dict(zip(zipped, c, strict=True)) for c in zip(*zipped.values(), strict=True)]
     points = []
     for i, (g, z) in enumerate(itertools.product(combos or [{}], zrows or [{}])):
         dotted = g | z
-        ov = _merge(fixed, _nested(dotted))
+        ov = merge(fixed, _nested(dotted))
         try:
-            prob = load_problem(base_ref, ov, source="sweep point")
+            prob = load(base_ref, ov, source="sweep point")
         except InputError as exc:
             shown = ", ".join(f"{key_text(k)} = {excerpt(v)}" for k, v in dotted.items())
             raise InputError(f"{where}: point {i} ({shown}): {exc}") from None
@@ -256,25 +261,6 @@ def load_sweep(name_or_path: str) -> Sweep:
             raise InputError(f"{where}: sweep.report must be a table")
         check_report(report, where)
     return Sweep(name, base, tuple(points), warm, lanes, report)
-
-
-def _calibrated_speed(problem: Problem) -> dict:
-    """Overrides fixing the base problem's calibrated release speed for every point."""
-    from vsaopt.baseline import calibrate_release_speed
-    from vsaopt.problem import to_baseline_spec
-
-    spec = to_baseline_spec(problem)
-    if spec.calibrate is None:
-        return {}
-    w = calibrate_release_speed(
-        spec.calibrate,
-        spec.calibration_target_J,
-        throw=spec.throw,
-        model=spec.model,
-        n=spec.grid_points,
-        quantity=spec.calibration_quantity,
-    )
-    return {"throw": {"release_speed": w}}
 
 
 def _flatten(doc: dict) -> dict:
@@ -299,21 +285,20 @@ def _flatten(doc: dict) -> dict:
     return row
 
 
-def solve_point(name: str, settings: dict, warm: dict | None = None) -> dict:
+def solve_point(name: str, settings: Settings, warm: dict | None = None) -> dict:
     """Solve one point from plain data; returns {'row', 'status', 'warm', 'seconds'}.
 
-    Runs in a worker process: rebuilds the problem from its resolved settings.
+    Runs in a worker process: the point's settings were validated when the sweep loaded
+    (a frozen Settings carries valid values only).
     """
     import warnings
 
-    from vsaopt.problem import _check_consistency
     from vsaopt.runner import solve_problem_full
 
     warnings.simplefilter("ignore")  # numerical warnings never reach the user as noise
     t0 = time.perf_counter()
     try:
-        _check_consistency(settings, name)
-        prob = Problem(name, None, settings)
+        prob = problem_of(settings, name)
         doc, _, warm_out = solve_problem_full(prob, None, figures=False, warm_start=warm)
         status, row = "ok", _flatten(doc)
     except SolverFailed as exc:
@@ -740,6 +725,20 @@ def write_sweep_tables(rows: list[dict], out_dir: Path) -> None:
     (out_dir / "table.csv").write_text(to_csv(rows, cols))
     (out_dir / "table.md").write_text(to_markdown(rows, cols))
     (out_dir / "table.tex").write_text(to_latex(rows, cols))
+
+
+def write_throughput(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
+    """throughput.md / throughput.csv of measure_throughput's rows; returns the table."""
+    from vsaopt.tables import to_csv, to_markdown
+
+    out_dir = Path(out_dir)
+    (out_dir / "throughput.md").write_text(
+        f"# Throughput of `vsaopt sweep {sweep.name}`\n\n"
+        f"{len(sweep.points)} points; measured on {os.cpu_count()} cores by "
+        f"`vsaopt sweep {sweep.name} --measure-throughput`.\n\n" + to_markdown(rows)
+    )
+    (out_dir / "throughput.csv").write_text(to_csv(rows))
+    return to_markdown(rows)
 
 
 def measure_throughput(

@@ -42,52 +42,144 @@ The phase laws involve the inertia, so the motion depends on the ball held;
 from __future__ import annotations
 
 import dataclasses
+import enum
+import itertools
 import math
 from dataclasses import asdict, dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
 from vsaopt.errors import InputError
+from vsaopt.fields import check_section, choice, custom, is_number, number
 from vsaopt.params import RELEASE_TIME, TABLE_I_STIFFNESS, BodyParams
 from vsaopt.trajectory import Trajectory
 
 #: Named endings of the reconstructed window (module docstring).
 WINDOW_ENDS = ("rest", "stop", "cut")
+#: Physical bounds of the throw (checked at load time).
+SPEED_MAX = 500.0  # rad/s: far above any human elbow (~50 rad/s)
+ANGLE_MAX = 2 * math.pi  # rad: one turn either way
+TIME_MAX = 10.0  # s
+
+
+class Calibrate(enum.Enum):
+    """``throw.release_speed = "calibrate"``: the speed is the result of the baseline's
+    calibration (vsaopt.baseline.calibrate_release_speed), not known before it."""
+
+    CALIBRATE = "calibrate"
+
+    def __repr__(self) -> str:
+        return repr(self.value)
+
+
+CALIBRATE = Calibrate.CALIBRATE
+
+
+def _speed_check(v: Any) -> bool:
+    return v == "calibrate" or is_number(v, 0.0, SPEED_MAX)
+
+
+def _stiffness_check(v: Any) -> bool:
+    return isinstance(v, list | tuple) and len(v) == 3 and all(is_number(x, 0.0, 1e5) for x in v)
+
+
+def _time(default: float, doc: str) -> Any:
+    return number(default, doc, hi=TIME_MAX, unit="s")
 
 
 @dataclass(frozen=True)
 class ThrowParams:
-    """Settings of the reconstructed throw; times [s], stiffness [Nm/rad], speed [rad/s]."""
+    """Settings of the reconstructed throw; times [s], stiffness [Nm/rad], speed [rad/s].
 
-    t_push: float = 0.16
-    t_peak: float = 0.203
-    t_release: float = RELEASE_TIME
-    t_torque_min: float = 0.230
-    stiffness: tuple[float, float, float] = TABLE_I_STIFFNESS
-    release_speed: float = 40.0
-    theta_push: float = 0.0
-    window_end: str = "rest"
-    t_window_end: float | None = None
-    reference_ball_mass: float | None = None
+    The [throw] section of a problem's settings (vsaopt.settings). ``release_speed`` is
+    CALIBRATE until the baseline's calibration gives it; ``reference_ball_mass`` None is
+    the body's ball (``"body"`` in a problem file).
+    """
+
+    #: The schema's key order (problems/README.md); the fields' order is the documents'.
+    SCHEMA_ORDER: ClassVar[tuple[str, ...]] = (
+        "t_push",
+        "t_peak",
+        "t_release",
+        "t_torque_min",
+        "stiffness",
+        "release_speed",
+        "reference_ball_mass",
+        "theta_push",
+        "window_end",
+        "t_window_end",
+    )
+
+    t_push: float = _time(0.16, "end of the loading motion")
+    t_peak: float = _time(0.203, "torque peak (stored energy peak)")
+    t_release: float = _time(RELEASE_TIME, "ball release")
+    t_torque_min: float = _time(0.230, "braking torque peak (assumed)")
+    stiffness: tuple[float, float, float] = custom(
+        TABLE_I_STIFFNESS,
+        "a list of three numbers > 0 and <= 1e+05 [Nm/rad]",
+        _stiffness_check,
+        "Table I torque-angle slopes",
+        to_toml=list,
+        from_toml=lambda v: tuple(float(x) for x in v),
+    )
+    release_speed: float | Calibrate = custom(
+        CALIBRATE,
+        f'a number > 0 and <= {SPEED_MAX:g} [rad/s] or "calibrate"',
+        _speed_check,
+        "elbow speed at release: the amplitude anchor",
+        to_toml=lambda v: v.value if isinstance(v, Calibrate) else v,
+        from_toml=lambda v: CALIBRATE if v == "calibrate" else float(v),
+    )
+    theta_push: float = number(
+        0.0,
+        "angle at the push start",
+        lo=-ANGLE_MAX,
+        hi=ANGLE_MAX,
+        strict=False,
+        form="a number in [-2pi, 2pi] [rad]",
+    )
+    window_end: str = choice(
+        "rest",
+        WINDOW_ENDS,
+        "where the window ends: forearm at rest with the torque relaxed to zero; at the "
+        "forearm's stop with the phase-3 law acting; or cut at t_window_end (vsaopt.throw)",
+    )
+    t_window_end: float | None = number(
+        None, 'end of the window with window_end = "cut" (in the braking phase)', hi=10.0, unit="s"
+    )
+    reference_ball_mass: float | None = custom(
+        None,
+        'a number >= 0 and <= 100 [kg] or "body"',
+        lambda v: v == "body" or is_number(v, 0.0, 100.0, strict=False),
+        "ball mass the motion is reconstructed with (then held); body: body.m_ball",
+        to_toml=lambda v: "body" if v is None else v,
+        from_toml=lambda v: None if v == "body" else float(v),
+    )
 
     def __post_init__(self) -> None:
-        if not 0 < self.t_push < self.t_peak < self.t_release < self.t_torque_min:
+        check_section(self, "throw")
+        times = ("t_push", "t_peak", "t_release", "t_torque_min")
+        if not all(getattr(self, a) < getattr(self, b) for a, b in itertools.pairwise(times)):
+            got = ", ".join(f"throw.{t} = {getattr(self, t):g}" for t in times)
             raise InputError(
-                "throw: times must satisfy 0 < t_push < t_peak < t_release < t_torque_min [s]"
+                "throw times must satisfy t_push < t_peak < t_release < t_torque_min "
+                f"[s], got {got}"
             )
-        if len(self.stiffness) != 3 or min(self.stiffness) <= 0:
-            raise InputError("throw.stiffness must be three positive values [Nm/rad]")
-        if not self.release_speed > 0:
-            raise InputError("throw.release_speed must be > 0 [rad/s]")
-        if self.window_end not in WINDOW_ENDS:
-            raise InputError(f"throw.window_end must be one of {', '.join(WINDOW_ENDS)}")
         if (self.window_end == "cut") != (self.t_window_end is not None):
             raise InputError(
-                'throw.t_window_end [s] is required with window_end = "cut" and only then'
+                'throw.t_window_end [s] is required with throw.window_end = "cut" and only '
+                f"then; got window_end = {self.window_end!r}, t_window_end = "
+                f"{self.t_window_end!r}"
             )
 
+    @property
+    def calibrated(self) -> bool:
+        """True once the release speed is a number."""
+        return not isinstance(self.release_speed, Calibrate)
 
-def _unit_throw(p: ThrowParams, jb: float, ja: float) -> dict:
+
+def unit_throw(p: ThrowParams, jb: float, ja: float) -> dict:
     """Phase end states of the throw for T0 = 1 Nm (everything is linear in T0)."""
     k1, k2, k3 = p.stiffness
     w1 = math.sqrt(k1 / jb)
@@ -150,8 +242,7 @@ def reconstruct_throw(
         # ball the actuators later throw with it
         b = dataclasses.replace(b, m_ball=p.reference_ball_mass)
     jb, ja = b.j_before, b.j_after
-    u = _unit_throw(p, jb, ja)
-    t0 = p.release_speed / u["om_r"]  # the torque at push start [Nm] that gives release_speed
+    u = unit_throw(p, jb, ja)
     k1, k2, k3 = p.stiffness
     w1, w2, w3b, w3a = u["w"]
     tp, tk, tz, tr, tm, te = (
@@ -173,6 +264,9 @@ def reconstruct_throw(
                 f"(after the torque zero, at most the rest); got {p.t_window_end:.6g}"
             )
         t_end = p.t_window_end
+    if not p.calibrated:
+        raise InputError('throw.release_speed is "calibrate": calibrate it first (vsaopt.baseline)')
+    t0 = p.release_speed / u["om_r"]  # the torque at push start [Nm] that gives release_speed
     a0 = t0 / jb
     th_start = p.theta_push + a0 * tp**2 / 20.0
     settle = te - tm

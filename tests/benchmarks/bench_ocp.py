@@ -32,11 +32,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from handwritten_ocp import build_and_solve  # noqa: E402
 
 from vsaopt.baseline import run_baseline  # noqa: E402
+from vsaopt.build import stiffness_spec  # noqa: E402
 from vsaopt.evaluate import Model  # noqa: E402
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve  # noqa: E402
 from vsaopt.ocp.solve import DEFAULT_IPOPT, make_solver  # noqa: E402
 from vsaopt.problem import load_problem, to_baseline_spec  # noqa: E402
-from vsaopt.runner import _stiffness_spec, ipopt_options  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -59,8 +59,8 @@ def _setup(problem: str = "optimal-stiffness") -> Setup:
         base.trajectory,
         base.profile,
         base.spec.model,
-        _stiffness_spec(prob.settings, base.profile),
-        ipopt_options(prob.settings),
+        stiffness_spec(prob.settings, base.profile),
+        prob.settings.ocp.ipopt_options(),
         base.release_speed,
     )
 

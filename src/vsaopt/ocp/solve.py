@@ -23,7 +23,12 @@ from vsaopt.errors import SolverFailed
 from vsaopt.ocp.builders import BuiltProblem
 from vsaopt.ocp.collocation import Transcription
 
-DEFAULT_IPOPT = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 1e-6}
+#: Ipopt's tolerance for solves given no options of a problem: the checks of the closed
+#: form (the baseline confirmed as an OCP, the agreement and mesh-convergence studies),
+#: whose published agreements are measured at it. A problem's optimisation solves pass
+#: their own, ``ocp.ipopt_tol`` (vsaopt.settings.OcpSettings), over these defaults.
+CHECK_TOL = 1e-9
+DEFAULT_IPOPT = {"print_level": 0, "sb": "yes", "tol": CHECK_TOL, "acceptable_tol": 1e-6}
 SUCCESS = ("Solve_Succeeded",)
 
 
