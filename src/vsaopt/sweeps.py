@@ -31,28 +31,26 @@ rewritten in point order, so that a finished sweep's files do not depend on how 
 wall-clock timings go to ``timings.jsonl`` beside it (not committed). A failing point is
 recorded with its status and does not stop the sweep.
 
+Storage: vsaopt.sweep_store; solving the points, locally or on Dask: vsaopt.sweep_workers.
+
 Limits (checked at load time): at most ``POINTS_MAX`` points; grid and zip lists without
 duplicate values; a key in at most one of [sweep.grid], [sweep.zip] and [sweep.set].
 """
 
 from __future__ import annotations
 
-import concurrent.futures as cf
-import contextlib
 import hashlib
 import itertools
 import json
 import math
 import os
-import re
-import sys
 import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from vsaopt.build import calibrated
-from vsaopt.errors import InputError, SolverFailed, SweepInterrupted, VsaoptError, excerpt
+from vsaopt.errors import InputError, excerpt
 from vsaopt.problem import (
     SLUG_FORM,
     default_name,
@@ -62,20 +60,34 @@ from vsaopt.problem import (
     load,
     merge,
     named_or_sibling,
-    problem_of,
     read_toml,
     resolve_path,
     validate,
 )
 from vsaopt.settings import Settings
+from vsaopt.sweep_store import (
+    append_record,
+    canonical_store,
+    drop_torn_tail,
+    read_points,
+    tidy_table,
+    write_sweep_tables,
+)
+from vsaopt.sweep_workers import (
+    DASK_LOST_TIMEOUT_S,
+    Progress,
+    check_scheduler_address,
+    connect,
+    run_dask,
+    run_local,
+    solve_point,
+)
 from vsaopt.tables import is_timing
 
 SWEEP_KEYS = ("problem", "fix_calibration", "warm_start", "grid", "zip", "set", "lanes", "report")
 #: Most points a sweep may have (grid x zip), and the default warm-start chain length.
 POINTS_MAX = 10000
 CHAIN = 8
-#: Seconds without any Dask worker (or without the scheduler) before a sweep stops.
-DASK_LOST_TIMEOUT_S = 60.0
 
 
 @dataclass(frozen=True)
@@ -263,151 +275,6 @@ def load_sweep(name_or_path: str) -> Sweep:
     return Sweep(name, base, tuple(points), warm, lanes, report)
 
 
-def _flatten(doc: dict) -> dict:
-    """The scalar figures of a solve document, keyed design.key / design.objective.key."""
-    row = {}
-    for design, d in doc.get("designs", {}).items():
-        for k, v in d.items():
-            if isinstance(v, int | float | str | bool) or v is None:
-                row[f"{design}.{k}"] = v
-    for r in doc.get("results", []):
-        design = r.get("design")
-        if design == "serial" and r.get("serial_drive") == "input":
-            design = "serial_input"  # the deflection form, apart from the paper's form
-        prefix = f"{design}.{r.get('objective')}"
-        for k, v in r.items():
-            if k not in ("design", "objective", "serial_drive") and (
-                isinstance(v, int | float | str | bool) or v is None
-            ):
-                row[f"{prefix}.{k}"] = v
-    if "release_speed_rad_per_s" in doc:
-        row["release_speed_rad_per_s"] = doc["release_speed_rad_per_s"]
-    return row
-
-
-def solve_point(name: str, settings: Settings, warm: dict | None = None) -> dict:
-    """Solve one point from plain data; returns {'row', 'status', 'warm', 'seconds'}.
-
-    Runs in a worker process: the point's settings were validated when the sweep loaded
-    (a frozen Settings carries valid values only).
-    """
-    import warnings
-
-    from vsaopt.runner import solve_problem_full
-
-    warnings.simplefilter("ignore")  # numerical warnings never reach the user as noise
-    t0 = time.perf_counter()
-    try:
-        prob = problem_of(settings, name)
-        doc, _, warm_out = solve_problem_full(prob, None, figures=False, warm_start=warm)
-        status, row = "ok", _flatten(doc)
-    except SolverFailed as exc:
-        status, warm_out, row = f"solver-failed: {exc}", None, {}
-    except VsaoptError as exc:
-        status, warm_out, row = f"error: {exc}", None, {}
-    return {"row": row, "status": status, "warm": warm_out, "seconds": time.perf_counter() - t0}
-
-
-class Progress:
-    """A progress bar with ETA on a terminal, one plain line per point otherwise."""
-
-    def __init__(self, total: int, *, stream=None) -> None:
-        self.total, self.done, self.t0 = total, 0, time.perf_counter()
-        self.stream = stream or sys.stderr
-        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.lock = threading.Lock()
-
-    def step(self, pid: str, status: str) -> None:
-        with self.lock:
-            self.done += 1
-            el = time.perf_counter() - self.t0
-            eta = el / self.done * (self.total - self.done)
-            if self.tty:
-                n = int(30 * self.done / max(self.total, 1))
-                bar = "#" * n + "-" * (30 - n)
-                self.stream.write(f"\r[{bar}] {self.done}/{self.total} ETA {eta:5.0f} s")
-                if self.done == self.total:
-                    self.stream.write("\n")
-            else:
-                self.stream.write(
-                    f"[{self.done}/{self.total}] point {pid} {status} "
-                    f"(elapsed {el:.1f} s, ETA {eta:.0f} s)\n"
-                )
-            self.stream.flush()
-
-
-def _append(path: Path, record: dict, *, sync: bool = True) -> None:
-    """Append one JSON line in a single write (atomic for O_APPEND), then fsync."""
-    line = (json.dumps(record, sort_keys=True) + "\n").encode()
-    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
-    try:
-        os.write(fd, line)
-        if sync:
-            os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def _bad_record(rec) -> str | None:
-    """Why a points.jsonl record is not a point record, or None."""
-    if not isinstance(rec, dict):
-        return f"a JSON {type(rec).__name__ if rec is not None else 'null'}, not an object"
-    if not (isinstance(rec.get("index"), int) and not isinstance(rec.get("index"), bool)):
-        return "its index is not an integer"
-    if not isinstance(rec.get("point_id"), str):
-        return "its point_id is not a string"
-    if not isinstance(rec.get("status"), str):
-        return "its status is not a string"
-    return None
-
-
-def read_points(out_dir: Path) -> list[dict]:
-    """Finished points of a sweep directory, in file order.
-
-    A torn last line (a kill during its write: no final newline) is ignored; any other line
-    that is not a point record is an InputError naming the file and the line.
-    """
-    p = Path(out_dir) / "points.jsonl"
-    if not p.is_file():
-        return []
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{p}: cannot read ({exc.__class__.__name__})") from None
-    lines = text.split("\n")
-    out = []
-    for n, line in enumerate(lines, 1):
-        if not line.strip():
-            continue
-        torn = n == len(lines)  # the last piece, without a newline after it
-        try:
-            rec = json.loads(line)
-        except (json.JSONDecodeError, RecursionError):
-            if torn:
-                continue
-            why = "not valid JSON"
-        else:
-            why = _bad_record(rec)
-        if why is not None:
-            raise InputError(
-                f"{p}:{n}: not a point record ({why}); expected one JSON object per line with "
-                "an integer index, a point_id and a status; delete the line to recompute "
-                "that point"
-            )
-        out.append(rec)
-    return out
-
-
-def _drop_torn_tail(store: Path) -> None:
-    """Cut a torn last line (a kill during its write) so that new records start on a line."""
-    if not store.is_file():
-        return
-    data = store.read_bytes()
-    if data and not data.endswith(b"\n"):
-        with store.open("r+b") as fh:
-            fh.truncate(data.rfind(b"\n") + 1)
-
-
 def _chains(sweep: Sweep, warm: bool) -> list[list[SweepPoint]]:
     """The warm-start chains of a sweep: a property of its definition only."""
     pts = list(sweep.points)
@@ -430,22 +297,6 @@ def _jobs(chains: list[list[SweepPoint]], done: set[str]) -> list[list[tuple[Swe
     return jobs
 
 
-def _canonical_store(sweep: Sweep, out_dir: Path) -> None:
-    """Rewrite points.jsonl in point order, one record per point of the sweep (atomic)."""
-    store = Path(out_dir) / "points.jsonl"
-    if not store.exists():
-        return
-    order = {p.point_id: p.index for p in sweep.points}
-    by_id: dict[str, dict] = {}
-    for r in read_points(out_dir):
-        if r["point_id"] in order:
-            by_id.setdefault(r["point_id"], r)
-    recs = sorted(by_id.values(), key=lambda r: order[r["point_id"]])
-    tmp = store.with_name(".points.jsonl.tmp")
-    tmp.write_text("".join(json.dumps(r, sort_keys=True) + "\n" for r in recs))
-    os.replace(tmp, store)
-
-
 def run_sweep(
     sweep: Sweep,
     out_dir: Path,
@@ -460,10 +311,10 @@ def run_sweep(
     out_dir = Path(out_dir)
     store = out_dir / "points.jsonl"
     done = {r["point_id"] for r in read_points(out_dir)} if resume else set()
-    client = _connect(scheduler) if scheduler else None  # before anything is written
+    client = connect(scheduler) if scheduler else None  # before anything is written
     out_dir.mkdir(parents=True, exist_ok=True)
     if resume:
-        _drop_torn_tail(store)
+        drop_torn_tail(store)
     else:
         for old in (store, out_dir / "timings.jsonl"):
             if old.exists():
@@ -484,13 +335,13 @@ def run_sweep(
             k: v for k, v in res["row"].items() if is_timing(k)
         }
         with lock:
-            _append(store, rec)
-            _append(out_dir / "timings.jsonl", times, sync=False)
+            append_record(store, rec)
+            append_record(out_dir / "timings.jsonl", times, sync=False)
         if prog:
             prog.step(pt.point_id, res["status"])
 
     if client is not None:
-        _run_dask(client, sweep.name, jobs, warm, record)
+        run_dask(client, sweep.name, jobs, warm, record)
     elif workers <= 1:
         for job in jobs:
             prev = None
@@ -500,231 +351,9 @@ def run_sweep(
                     record(pt, res)
                 prev = res["warm"]
     else:
-        _run_local(workers, sweep.name, jobs, warm, record)
-    _canonical_store(sweep, out_dir)
+        run_local(workers, sweep.name, jobs, warm, record)
+    canonical_store(sweep, out_dir)
     return tidy_table(sweep, out_dir)
-
-
-def _orphan_guard(parent: int) -> None:
-    """In a worker process: exit once the sweep's process is gone (killed with SIGKILL, the
-    pool cannot tell its workers), so that no orphan keeps solving."""
-
-    def watch() -> None:
-        while os.getppid() == parent:
-            time.sleep(1.0)
-        os._exit(1)
-
-    threading.Thread(target=watch, daemon=True).start()
-
-
-def _run_local(workers, name, jobs, warm, record) -> None:
-    """Chains on local worker processes; Ctrl-C or a dead worker stops after finished points."""
-    import multiprocessing as mp
-    from concurrent.futures.process import BrokenProcessPool
-
-    ctx = mp.get_context("spawn")
-    stop = threading.Event()
-    with cf.ProcessPoolExecutor(
-        max_workers=workers, mp_context=ctx, initializer=_orphan_guard, initargs=(os.getpid(),)
-    ) as pool:
-
-        def lane_runner(job):
-            prev = None
-            for pt, rec in job:
-                if stop.is_set():
-                    return
-                res = pool.submit(solve_point, name, pt.settings, prev if warm else None).result()
-                if rec:
-                    record(pt, res)
-                prev = res["warm"]
-
-        with cf.ThreadPoolExecutor(max_workers=max(1, min(workers, len(jobs)))) as threads:
-            futures = [threads.submit(lane_runner, job) for job in jobs]
-            try:
-                for f in futures:
-                    f.result()
-            except BrokenProcessPool:
-                stop.set()
-                raise SweepInterrupted(
-                    "a worker process died; finished points are kept, rerun with --resume"
-                ) from None
-            except KeyboardInterrupt:
-                stop.set()
-                pool.shutdown(wait=False, cancel_futures=True)
-                raise
-
-
-_ADDRESS = re.compile(
-    r"(?:(?:tcp|tls|ucx|ws|wss)://)?(?:[A-Za-z0-9](?:[A-Za-z0-9._-]{0,252})|\[[0-9A-Fa-f:.]+\])"
-    r"(?::[0-9]{1,5})?"
-)
-
-
-def check_scheduler_address(address: str) -> None:
-    """Refuse, before any work, a --scheduler value that is not a Dask address."""
-    if len(address) > 300 or _ADDRESS.fullmatch(address) is None:
-        raise InputError(
-            f"--scheduler {excerpt(address)}: expected a Dask scheduler address such as "
-            "tcp://HOST:8786 (protocol tcp, tls, ucx, ws or wss; host; optional port)"
-        )
-    port = re.search(r":([0-9]+)$", address)
-    if port and not 0 < int(port.group(1)) < 65536:
-        raise InputError(f"--scheduler {excerpt(address)}: port must be in 1..65535")
-
-
-def _quiet_dask() -> None:
-    """Dask's own logging (reconnect attempts, tracebacks of lost connections) stays off the
-    terminal: vsaopt reports what happened in one line."""
-    import logging
-
-    import distributed  # noqa: F401 - its logging configuration first, then switched off
-
-    logging.disable(logging.CRITICAL)  # vsaopt itself does not log
-
-
-def _connect(address: str):
-    """A Dask distributed Client for the scheduler at ``address``."""
-    check_scheduler_address(address)
-    try:
-        from distributed import Client
-    except ImportError:
-        raise InputError("--scheduler needs dask distributed: pip install 'vsaopt[dask]'") from None
-    _quiet_dask()
-    try:
-        return Client(address, timeout="10s")
-    except Exception as exc:  # noqa: BLE001 - any failure to connect is one line
-        reason = " ".join(str(exc).split())[:120] or exc.__class__.__name__
-        raise InputError(f"--scheduler {address}: cannot connect ({reason})") from None
-
-
-def _lost(what: str) -> SweepInterrupted:
-    return SweepInterrupted(f"{what}; finished points are kept, resume with --resume")
-
-
-def _workers_alive(client) -> int | None:
-    """The number of workers the scheduler knows, or None if the scheduler cannot be asked."""
-    try:
-        return len(client.scheduler_info(n_workers=-1).get("workers", {}))
-    except Exception:  # noqa: BLE001 - a lost scheduler shows as any of many errors
-        return None
-
-
-def _run_dask(client, name, jobs, warm, record, *, lost_after: float | None = None) -> None:
-    """Chains on a Dask cluster (each point depends on its chain's previous one); closes the
-    client. A lost scheduler, or no worker for ``lost_after`` seconds (default
-    DASK_LOST_TIMEOUT_S, or $VSAOPT_DASK_TIMEOUT), stops the sweep: SweepInterrupted."""
-    import uuid
-
-    from distributed import wait
-
-    limit = lost_after
-    if limit is None:
-        try:
-            limit = float(os.environ.get("VSAOPT_DASK_TIMEOUT", DASK_LOST_TIMEOUT_S))
-        except ValueError:
-            limit = DASK_LOST_TIMEOUT_S
-    tag = uuid.uuid4().hex[:8]
-    try:
-        keep, futures = [], {}
-        for job in jobs:
-            prev = None
-            for pt, rec in job:
-                fut = client.submit(
-                    _dask_point,
-                    name,
-                    pt.settings,
-                    prev if warm else None,
-                    pure=False,
-                    key=f"vsaopt-{pt.point_id}-{tag}-{len(keep)}",
-                )
-                keep.append(fut)
-                if rec:
-                    futures[fut] = pt
-                prev = fut
-        pending = set(futures)
-        bad_since = None
-        while pending:
-            try:
-                done, pending = wait(list(pending), timeout=1.0, return_when="FIRST_COMPLETED")
-                pending = set(pending)
-            except TimeoutError:
-                done = set()
-            except Exception:  # noqa: BLE001
-                raise _lost("lost the Dask scheduler") from None
-            for fut in done:
-                if fut.status == "finished":
-                    try:
-                        res = fut.result(timeout=30)
-                    except Exception:  # noqa: BLE001
-                        raise _lost("lost the Dask scheduler") from None
-                    record(futures[fut], res)
-                elif fut.status == "error":  # the task raised outside solve_point's catch
-                    exc = fut.exception()
-                    reason = " ".join(str(exc).split())[:120] or type(exc).__name__
-                    record(
-                        futures[fut],
-                        {"row": {}, "status": f"error: {reason}", "warm": None, "seconds": 0.0},
-                    )
-                else:  # cancelled or lost: the scheduler is gone
-                    raise _lost("lost the Dask scheduler")
-            n = _workers_alive(client) if pending else 1
-            if n:
-                bad_since = None
-                continue
-            bad_since = bad_since or time.monotonic()
-            if time.monotonic() - bad_since > limit:
-                what = "lost the Dask scheduler" if n is None else "no Dask worker left"
-                raise _lost(f"{what} (for {limit:g} s)")
-    finally:
-        with contextlib.suppress(Exception):  # closing a lost connection
-            client.close(timeout=5)
-
-
-def _dask_point(name: str, settings: dict, prev: dict | None) -> dict:
-    """Dask task: the previous point's result (a finished future's value) gives the warm start."""
-    return solve_point(name, settings, prev["warm"] if prev else None)
-
-
-def tidy_table(sweep: Sweep, out_dir: Path) -> list[dict]:
-    """One row per finished point, in sweep order: index, id, parameters, status, results."""
-    by_id = {r["point_id"]: r for r in read_points(out_dir)}
-    rows = []
-    for pt in sweep.points:
-        r = by_id.get(pt.point_id)
-        if r is None:
-            continue
-        head = {"index": pt.index, "point_id": pt.point_id} | _dotted(pt.overrides)
-        head["status"] = r["status"]
-        skip = {"index", "point_id", "overrides", "status"}
-        rows.append(head | {k: r[k] for k in sorted(r) if k not in skip})
-    return rows
-
-
-def _dotted(d: dict, prefix: str = "") -> dict:
-    out = {}
-    for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out |= _dotted(v, key + ".")
-        else:
-            out[key] = v
-    return out
-
-
-def write_sweep_tables(rows: list[dict], out_dir: Path) -> None:
-    """The tidy table as table.md / table.csv / table.tex (deterministic column order)."""
-    from vsaopt.tables import to_csv, to_latex, to_markdown
-
-    if not rows:
-        return
-    cols: list[str] = []
-    for r in rows:
-        # timings stay in points.jsonl; the tables hold only reproducible figures
-        cols += [k for k in r if k not in cols and k != "seconds" and not k.endswith("time_s")]
-    out_dir = Path(out_dir)
-    (out_dir / "table.csv").write_text(to_csv(rows, cols))
-    (out_dir / "table.md").write_text(to_markdown(rows, cols))
-    (out_dir / "table.tex").write_text(to_latex(rows, cols))
 
 
 def write_throughput(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
@@ -783,3 +412,22 @@ def measure_throughput(
         r["speedup_vs_1_worker_cold"] = r["points_per_s"] / base["points_per_s"]
         r["iterations_vs_cold"] = r["ipopt_iterations"] / max(base["ipopt_iterations"], 1)
     return rows
+
+
+__all__ = [
+    "CHAIN",
+    "DASK_LOST_TIMEOUT_S",
+    "POINTS_MAX",
+    "Sweep",
+    "SweepPoint",
+    "check_scheduler_address",
+    "load_sweep",
+    "measure_throughput",
+    "point_id",
+    "read_points",
+    "run_sweep",
+    "solve_point",
+    "tidy_table",
+    "write_sweep_tables",
+    "write_throughput",
+]
