@@ -146,7 +146,10 @@ class ThrowParams:
         "forearm's stop with the phase-3 law acting; or cut at t_window_end (vsaopt.throw)",
     )
     t_window_end: float | None = number(
-        None, 'end of the window with window_end = "cut" (in the braking phase)', hi=10.0, unit="s"
+        None,
+        'end of the window with window_end = "cut" (in the braking phase)',
+        hi=TIME_MAX,
+        unit="s",
     )
     reference_ball_mass: float | None = custom(
         None,
