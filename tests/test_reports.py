@@ -116,8 +116,10 @@ def test_figure_saver_is_deterministic(tmp_path):
 @pytest.fixture(scope="module")
 def baseline():
     from vsaopt.baseline import BaselineSpec, run_baseline
+    from vsaopt.throw import ThrowParams
 
-    return run_baseline(BaselineSpec(calibrate=None, grid_points=1001))
+    thr = ThrowParams(release_speed=31.0)
+    return run_baseline(BaselineSpec(throw=thr, calibrate=None, grid_points=1001))
 
 
 def test_plot_functions_draw_into_a_given_ax(baseline):
