@@ -1,24 +1,34 @@
-"""Benchmark of the optimal-stiffness OCP (issue 3, item 6); not a test.
+"""Benchmark of the optimal-stiffness OCP (issues 3 and 14); not a test.
 
-Run:  /tmp/venv/bin/python tests/benchmarks/bench_ocp.py [--out results/benchmarks]
-      [--ns 200 400 800 1600] [--jit-n 40] [--no-jit] [--detail-n 400]
+Run:  .venv/bin/python tests/benchmarks/bench_ocp.py [--out results/benchmarks]
+      [--ns 200 400 800 1600] [--designs antagonistic serial]
+      [--transcriptions hermite-simpson trapezoidal] [--repeat 3] [--jit-n 40] [--no-jit]
+      [--detail-n 400] [--multistart-n 200] [--starts 10] [--cases-only]
 
-For both designs, the ``positive`` optimal-stiffness OCP (stiffness free, trajectory
-imposed, Hermite-Simpson and trapezoidal, drives eliminated) is built and solved at each
-N; the hand-written CasADi script (handwritten_ocp.py) solves the same discrete problem
-in the same run. Also measured: JIT (compile + solve vs plain) at a small N, warm
-start (a sweep step: ball mass, rate bound or k_max changed, re-solved cold and warm),
-where the time of one N = 400 solve goes (build, nlpsol setup, function evaluations,
-Ipopt's own work) and how the iterations depend on Ipopt's tol. Prints the table and
-writes
-results/benchmarks/bench_ocp.md and .json. Timings are wall-clock on this machine, each
-the best of ``--repeat`` runs.
+For each design and transcription, the ``positive`` optimal-stiffness OCP (stiffness
+free, trajectory imposed, drives eliminated) is built and solved at each N, timed apart
+(build = the symbolic NLP, setup = nlpsol's derivative generation, solve = Ipopt); the
+hand-written CasADi script (handwritten_ocp.py) solves the same discrete problem in the
+same run with the same Ipopt options and nlpsol's no_nlp_grad, as the library. Each case
+is also solved with Ipopt's defaults of mumps_permuting_scaling, mumps_scaling and
+fast_step_computation and with the candidate "safe" values (SAFE_STEP). One JSON line is
+printed per case (``kind`` "case": design, transcription, N, build_s, setup_s, solve_s,
+iterations, objective_J, ...), and one per row of the other sections. Also measured:
+JIT (compile + solve vs plain) at a small N, warm start (a sweep step: ball mass, rate
+bound or k_max changed, re-solved cold and warm), where the time of one N = 400 solve goes
+(build, nlpsol setup, function evaluations, Ipopt's own work), how the iterations depend
+on Ipopt's tol, and a multi-start check (the antagonistic optimum from deterministic
+perturbed starts: the spread of the local optima). Writes results/benchmarks/bench_ocp.md
+(generated; the issue's targets marked met / NOT met from the measurements) and .json.
+Timings are wall-clock on this (shared, noisy) machine, each the minimum of ``--repeat``
+runs for N <= 400.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import sys
 import time
@@ -70,33 +80,63 @@ def _spec(design: str, n: int, su: Setup, tr: str = "hermite-simpson") -> OcpSpe
     return OcpSpec(design, "positive", tr, n, stiffness=su.stiffness, drives="eliminated")
 
 
-def _ours(design, su, n, tr, repeat):
-    best = None
+IPOPT_DEFAULT_STEP = {
+    "mumps_permuting_scaling": 7,
+    "mumps_scaling": 77,
+    "fast_step_computation": "no",
+}
+"""Ipopt's own defaults of the three options measured against SAFE_STEP."""
+SAFE_STEP = {"mumps_permuting_scaling": 0, "mumps_scaling": 0, "fast_step_computation": "yes"}
+"""The candidate options (issue 14): MUMPS without its permuting and scaling, Ipopt's
+fast step computation (no residual check of the linear solves)."""
+SAFE_OBJECTIVE_TOL_J = 1e-5
+TIMED = ("build_s", "setup_s", "solve_s", "total_s")
+
+
+def _best(runs: list[dict]) -> dict:
+    """The min over repeats of every timing (the machine is shared: the minimum is the
+    least disturbed run); iterations and objective from the first run (deterministic)."""
+    row = dict(runs[0])
+    for k in TIMED:
+        row[k] = min(r[k] for r in runs)
+    row["repeats"] = len(runs)
+    row["deterministic"] = all(
+        r["iterations"] == runs[0]["iterations"] and r["objective_J"] == runs[0]["objective_J"]
+        for r in runs
+    )
+    return row
+
+
+def _ours(design, su, n, tr, repeat, ipopt=None):
+    """The library: build_problem, nlpsol setup (make_solver) and Ipopt, timed apart."""
+    runs = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
         spec = _spec(design, n, su, tr)
         built = build_problem(spec, su.traj, su.model, profile=su.prof)
-        res = solve(built, ipopt_options=su.ipopt)
-        total = time.perf_counter() - t0
-        row = {
-            "build_s": res.build_time_s,
-            "solve_s": res.solve_time_s,
-            "total_s": total,
-            "iterations": res.iterations,
-            "objective_J": res.energy_J,
-            "status": res.status,
-            "n_intervals": res.n,
-            "nx": int(built.x0.size),
-        }
-        if best is None or row["total_s"] < best["total_s"]:
-            best = row
-    return best
+        res = solve(built, ipopt_options=su.ipopt if ipopt is None else ipopt)
+        build = built.build_time_s
+        setup = res.build_time_s - build  # solve() adds its nlpsol setup to build_time_s
+        runs.append(
+            {
+                "build_s": build,
+                "setup_s": setup,
+                "solve_s": res.solve_time_s,
+                "total_s": build + setup + res.solve_time_s,
+                "iterations": res.iterations,
+                "objective_J": res.energy_J,
+                "status": res.status,
+                "n_intervals": res.n,
+                "nx": int(built.x0.size),
+            }
+        )
+    return _best(runs)
 
 
 def _hand(design, su, n, tr, repeat):
-    best = None
+    """The hand-written script with the library's effective Ipopt options."""
+    runs = []
     for _ in range(repeat):
-        f, b, s, it, st = build_and_solve(
+        r = build_and_solve(
             design,
             su.traj,
             su.prof,
@@ -108,19 +148,85 @@ def _hand(design, su, n, tr, repeat):
             rate_max=su.stiffness.rate_max,
             rate_penalty=su.stiffness.rate_penalty,
             k_start=su.stiffness.k_start,
-            tol=su.ipopt["tol"],
+            ipopt=library_ipopt(su),
         )
-        row = {
-            "build_s": b,
-            "solve_s": s,
-            "total_s": b + s,
-            "iterations": it,
-            "objective_J": f,
-            "status": st,
-        }
-        if best is None or row["total_s"] < best["total_s"]:
-            best = row
-    return best
+        runs.append(r | {"total_s": r["build_s"] + r["setup_s"] + r["solve_s"]})
+    return _best(runs)
+
+
+def library_ipopt(su: Setup, extra: dict | None = None) -> dict:
+    """The Ipopt options a library solve runs with: DEFAULT_IPOPT, the problem file's."""
+    return DEFAULT_IPOPT | su.ipopt | dict(extra or {})
+
+
+def _options(design, su, n, tr, repeat, ours):
+    """The library solve with Ipopt's defaults of the three step options and with
+    SAFE_STEP; a variant the library already runs with reuses ``ours``."""
+    out = {}
+    for name, extra in (("ipopt_default", IPOPT_DEFAULT_STEP), ("safe", SAFE_STEP)):
+        if library_ipopt(su, extra) == library_ipopt(su):
+            out[name] = ours
+        else:
+            out[name] = _ours(design, su, n, tr, repeat, su.ipopt | extra)
+    d, s = out["ipopt_default"], out["safe"]
+    out["objective_diff_J"] = s["objective_J"] - d["objective_J"]
+    out["same_iterations"] = s["iterations"] == d["iterations"]
+    out["confirmed"] = bool(
+        out["same_iterations"]
+        and abs(out["objective_diff_J"]) < SAFE_OBJECTIVE_TOL_J
+        and d["status"] == s["status"] == "Solve_Succeeded"
+    )
+    return out
+
+
+def _multistart(su, n, starts, amps=(0.1, 0.3, 1.0)):
+    """The antagonistic ``positive`` optimum (Hermite-Simpson) from the builder's guess
+    and from ``starts - 1`` deterministic perturbations of it: x0 + amp * N(0, 1) in the
+    NLP's scaled variables (order one), seeds 1, 2, ..., amp cycling through ``amps``,
+    clipped to the bounds."""
+    built = build_problem(_spec("antagonistic", n, su), su.traj, su.model, profile=su.prof)
+    rows = []
+    for seed in range(starts):
+        amp = 0.0 if seed == 0 else amps[(seed - 1) % len(amps)]
+        rng = np.random.default_rng(seed)
+        x0 = np.clip(built.x0 + amp * rng.standard_normal(built.x0.size), built.lbx, built.ubx)
+        res = solve(replace(built, x0=x0, _outputs=None), ipopt_options=su.ipopt)
+        rows.append(
+            {
+                "kind": "multistart",
+                "design": "antagonistic",
+                "transcription": "hermite-simpson",
+                "N": n,
+                "seed": seed,
+                "amplitude": amp,
+                "iterations": res.iterations,
+                "objective_J": res.energy_J,
+                "status": res.status,
+                "solve_s": res.solve_time_s,
+            }
+        )
+    return rows
+
+
+MULTISTART_CLUSTER_J = 1e-4
+"""Two local optima closer than this [J] count as the same."""
+
+
+def _clusters(rows: list[dict]) -> list[dict]:
+    """Distinct optima among the successful starts: (objective, count, seeds)."""
+    ok = sorted(
+        (r for r in rows if r["status"] == "Solve_Succeeded"), key=lambda r: r["objective_J"]
+    )
+    out: list[dict] = []
+    for r in ok:
+        if out and r["objective_J"] - out[-1]["objective_J"] < MULTISTART_CLUSTER_J:
+            out[-1]["count"] += 1
+            out[-1]["seeds"].append(r["seed"])
+        else:
+            out.append({"objective_J": r["objective_J"], "count": 1, "seeds": [r["seed"]]})
+    for c in out:
+        c["seeds"].sort()
+    return out
 
 
 def _jit(design, su, n):
@@ -214,68 +320,104 @@ def _warm(design, su, n, change):
     }
 
 
+def _case_line(tr, design, n, ours, hand, opts) -> dict:
+    """The machine-readable line of one case (printed as JSON)."""
+    keys = ("build_s", "setup_s", "solve_s", "total_s", "iterations", "objective_J", "status")
+    return {
+        "kind": "case",
+        "design": design,
+        "transcription": tr,
+        "N": n,
+        "n_intervals": ours["n_intervals"],
+        **{k: ours[k] for k in keys},
+        "hand": {k: hand[k] for k in keys},
+        "ipopt_default": {k: opts["ipopt_default"][k] for k in keys},
+        "safe": {k: opts["safe"][k] for k in keys},
+        "safe_confirmed": opts["confirmed"],
+    }
+
+
+def _emit(kind: str, row: dict) -> None:
+    print(json.dumps({"kind": kind, **row}), flush=True)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="results/benchmarks")
     ap.add_argument("--ns", type=int, nargs="+", default=[200, 400, 800, 1600])
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--designs", nargs="+", default=["antagonistic", "serial"])
+    ap.add_argument("--transcriptions", nargs="+", default=["hermite-simpson", "trapezoidal"])
+    ap.add_argument("--repeat", type=int, default=3, help="timings: min of this many runs")
     ap.add_argument("--jit-n", type=int, default=40)
     ap.add_argument("--no-jit", action="store_true")
     ap.add_argument("--detail-n", type=int, default=400, help="N of the time breakdown")
+    ap.add_argument("--multistart-n", type=int, default=200)
+    ap.add_argument("--starts", type=int, default=10, help="multi-start: starts (0: none)")
+    ap.add_argument(
+        "--cases-only", action="store_true", help="only the cases (no warm/JIT/... sections)"
+    )
     args = ap.parse_args(argv)
     su = _setup()
     rows = []
-    for tr in ("hermite-simpson", "trapezoidal"):
-        for design in ("antagonistic", "serial"):
+    for tr in args.transcriptions:
+        for design in args.designs:
             for n in args.ns:
                 rep = args.repeat if n <= 400 else 1
-                ours, hand = (
-                    _ours(design, su, n, tr, rep),
-                    _hand(design, su, n, tr, rep),
-                )
+                ours = _ours(design, su, n, tr, rep)
+                hand = _hand(design, su, n, tr, rep)
+                opts = _options(design, su, n, tr, rep, ours)
                 rows.append(
-                    {"transcription": tr, "design": design, "n": n, "ours": ours, "hand": hand}
+                    {
+                        "transcription": tr,
+                        "design": design,
+                        "n": n,
+                        "ours": ours,
+                        "hand": hand,
+                        "options": opts,
+                    }
                 )
-                print(
-                    f"{tr:16s} {design:12s} N={n:5d} build {ours['build_s']:.3f} s solve "
-                    f"{ours['solve_s']:.3f} s iters {ours['iterations']:4d} obj "
-                    f"{ours['objective_J']:.4f} | hand build {hand['build_s']:.3f} solve "
-                    f"{hand['solve_s']:.3f} iters {hand['iterations']} obj "
-                    f"{hand['objective_J']:.4f}",
-                    flush=True,
-                )
-    changes = (
-        "m_ball 0.15 -> 0.16 kg",
-        "rate_max 5e4 -> 4.5e4 Nm/rad/s",
-        "k_max 549 -> 540 Nm/rad",
-    )
-    warm = [_warm(d, su, 200, c) for d in ("antagonistic", "serial") for c in changes]
-    for w in warm:
-        print("warm start", w, flush=True)
-    jit = [] if args.no_jit else [_jit(d, su, args.jit_n) for d in ("serial", "antagonistic")]
-    for j in jit:
-        print("jit", j, flush=True)
-    breakdown = [
-        _breakdown(d, su, args.detail_n, tr)
-        for tr in ("hermite-simpson", "trapezoidal")
-        for d in ("antagonistic", "serial")
-    ]
-    for b in breakdown:
-        print("breakdown", b, flush=True)
-    tols = [r for d in ("antagonistic", "serial") for r in _tolerance(d, su, args.detail_n, TOLS)]
-    for r in tols:
-        print("tolerance", r, flush=True)
+                print(json.dumps(_case_line(tr, design, n, ours, hand, opts)), flush=True)
+    warm, jit, breakdown, tols, multi = [], [], [], [], []
+    if not args.cases_only:
+        changes = (
+            "m_ball 0.15 -> 0.16 kg",
+            "rate_max 5e4 -> 4.5e4 Nm/rad/s",
+            "k_max 549 -> 540 Nm/rad",
+        )
+        warm = [_warm(d, su, 200, c) for d in args.designs for c in changes]
+        for w in warm:
+            _emit("warm_start", w)
+        if not args.no_jit:
+            jit = [_jit(d, su, args.jit_n) for d in args.designs]
+        for j in jit:
+            _emit("jit", j)
+        breakdown = [
+            _breakdown(d, su, args.detail_n, tr) for tr in args.transcriptions for d in args.designs
+        ]
+        for b in breakdown:
+            _emit("breakdown", b)
+        tols = [r for d in args.designs for r in _tolerance(d, su, args.detail_n, TOLS)]
+        for r in tols:
+            _emit("tolerance", r)
+        if args.starts > 0 and "antagonistic" in args.designs:
+            multi = _multistart(su, args.multistart_n, args.starts)
+        for m in multi:
+            print(json.dumps(m), flush=True)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     meta = {
         "machine": platform.platform(),
         "python": platform.python_version(),
         "processor": platform.processor(),
+        "cpus": os.cpu_count(),
+        "load_average": os.getloadavg(),
         "release_speed_rad_s": su.release_speed,
         "problem": "optimal-stiffness",
         "ipopt": su.ipopt,
+        "library_ipopt": library_ipopt(su),
         "repeat": args.repeat,
     }
+    multistart = {"rows": multi, "optima": _clusters(multi)} if multi else {}
     (out / "bench_ocp.json").write_text(
         json.dumps(
             {
@@ -284,13 +426,14 @@ def main(argv=None) -> int:
                 "jit": jit,
                 "breakdown": breakdown,
                 "tolerance": tols,
+                "multistart": multistart,
                 "meta": meta,
             },
             indent=2,
         )
         + "\n"
     )
-    (out / "bench_ocp.md").write_text(_markdown(rows, warm, jit, breakdown, tols, meta))
+    (out / "bench_ocp.md").write_text(_markdown(rows, warm, jit, breakdown, tols, multistart, meta))
     return 0
 
 
@@ -298,50 +441,67 @@ TOLS = (1e-9, 1e-8, 1e-7, 1e-6)
 LINEAR_EXPONENT = 1.2
 
 
+TARGET_ANTAGONISTIC_S = 0.35
+"""Issue 14, item 6: antagonistic Hermite-Simpson N = 400, build + setup + solve [s]."""
+HAND_NOISE = 1.05
+"""'no slower than hand-written' allows 5 % of timing noise."""
+
+
 def _time_exponent(sel: dict) -> float:
-    """Least-squares slope of log(build + solve time) against log(N)."""
+    """Least-squares slope of log(build + setup + solve time) against log(N)."""
     ns = sorted(sel)
     x = np.log(np.array(ns, float))
-    y = np.log([sel[n]["ours"]["build_s"] + sel[n]["ours"]["solve_s"] for n in ns])
+    y = np.log([sel[n]["ours"]["total_s"] for n in ns])
     return float(np.polyfit(x, y, 1)[0])
 
 
-def _markdown(rows, warm, jit, breakdown, tols, meta) -> str:
+def _markdown(rows, warm, jit, breakdown, tols, multistart, meta) -> str:
     lines = [
         "# Optimal-stiffness OCP benchmark (`positive`, stiffness free, throw imposed)",
         "",
-        f"Machine: {meta['machine']}, Python {meta['python']}; best of {meta['repeat']} "
-        "runs for N <= 400, one run above. Generated by tests/benchmarks/bench_ocp.py with the "
-        f"settings of problems/{meta['problem']}.toml (its throw, release speed "
+        f"Machine: {meta['machine']}, {meta['cpus']} CPUs (shared; load average "
+        f"{meta['load_average'][0]:.2f} at the end), Python {meta['python']}. Every timing "
+        f"is the minimum of {meta['repeat']} runs for N <= 400, one run above; timings on a "
+        "shared machine are noisy (a few tens of %). Generated by tests/benchmarks/bench_ocp.py "
+        f"with the settings of problems/{meta['problem']}.toml (its throw, release speed "
         f"{meta['release_speed_rad_s']:.6g} rad/s, stiffness bounds, Ipopt tol "
-        f"{meta['ipopt']['tol']:g}).",
+        f"{meta['ipopt']['tol']:g}). Library and hand-written script run with the same Ipopt "
+        f"options ({_fmt_opts(meta['library_ipopt'])}) and nlpsol's no_nlp_grad. build = the "
+        "symbolic NLP, setup = nlpsol (derivative generation), solve = Ipopt.",
         "",
-        "| transcription | design | N | build [s] | solve [s] | build+solve [s] | "
-        "iterations | objective [J] | hand build [s] | hand solve [s] | hand total [s] | "
-        "hand iterations | hand objective [J] |",
-        "|" + "---|" * 13,
+        "| transcription | design | N | build [s] | setup [s] | solve [s] | total [s] | "
+        "iterations | objective [J] | hand build [s] | hand setup [s] | hand solve [s] | "
+        "hand total [s] | hand iterations | hand objective [J] |",
+        "|" + "---|" * 15,
     ]
     for r in rows:
         o, h = r["ours"], r["hand"]
         lines.append(
             f"| {r['transcription']} | {r['design']} | {o['n_intervals']} | {o['build_s']:.3f} "
-            f"| {o['solve_s']:.3f} | {o['build_s'] + o['solve_s']:.3f} | {o['iterations']} | "
-            f"{o['objective_J']:.4f} | {h['build_s']:.3f} | {h['solve_s']:.3f} | "
-            f"{h['total_s']:.3f} | {h['iterations']} | {h['objective_J']:.4f} |"
+            f"| {o['setup_s']:.3f} | {o['solve_s']:.3f} | {o['total_s']:.3f} | "
+            f"{o['iterations']} | {o['objective_J']:.4f} | {h['build_s']:.3f} | "
+            f"{h['setup_s']:.3f} | {h['solve_s']:.3f} | {h['total_s']:.3f} | "
+            f"{h['iterations']} | {h['objective_J']:.4f} |"
         )
-    lines += ["", "## Targets", ""]
-    for tr in ("hermite-simpson", "trapezoidal"):
-        for design in ("antagonistic", "serial"):
+    lines += ["", "## Targets (issue 14, item 6; measured above)", ""]
+    for tr in dict.fromkeys(r["transcription"] for r in rows):
+        for design in dict.fromkeys(r["design"] for r in rows):
             sel = {r["n"]: r for r in rows if r["transcription"] == tr and r["design"] == design}
-            if 400 in sel:
-                o, h = sel[400]["ours"], sel[400]["hand"]
-                tot = o["build_s"] + o["solve_s"]
+            if 400 in sel and tr == "hermite-simpson" and design == "antagonistic":
+                tot = sel[400]["ours"]["total_s"]
+                ok = "met" if tot <= TARGET_ANTAGONISTIC_S else "NOT met"
                 lines.append(
-                    f"- {tr}, {design}, N = 400: build+solve {tot:.3f} s "
-                    f"(target < 0.3 s: {'met' if tot < 0.3 else 'NOT met'}); "
-                    f"hand-written {h['total_s']:.3f} s "
-                    f"({'no slower' if tot <= 1.05 * h['total_s'] else 'slower'} "
-                    "within 5 % timing noise)."
+                    f"- {tr}, {design}, N = 400: build + setup + solve {tot:.3f} s "
+                    f"(target <= {TARGET_ANTAGONISTIC_S} s: {ok})."
+                )
+            for n, r in sorted(sel.items()):
+                o, h = r["ours"], r["hand"]
+                ok = "met" if o["total_s"] <= HAND_NOISE * h["total_s"] else "NOT met"
+                ratio = o["total_s"] / h["total_s"]
+                lines.append(
+                    f"- {tr}, {design}, N = {n}: {o['total_s']:.3f} s against the fair "
+                    f"hand-written script's {h['total_s']:.3f} s (x{ratio:.2f}; "
+                    f"target no slower, 5 % noise allowed: {ok})."
                 )
             if 200 in sel and 1600 in sel:
                 i0, i1 = sel[200]["ours"]["iterations"], sel[1600]["ours"]["iterations"]
@@ -354,10 +514,17 @@ def _markdown(rows, warm, jit, breakdown, tols, meta) -> str:
                 p = _time_exponent(sel)
                 lines.append(
                     f"- {tr}, {design}: build+solve time ~ N^{p:.2f} over N = "
-                    f"{min(sel)} .. {max(sel)} (least squares in log-log; 'close to "
-                    f"linear' taken as an exponent <= {LINEAR_EXPONENT}: "
+                    f"{min(sel)} .. {max(sel)} (build + setup + solve, least squares in "
+                    f"log-log; 'close to linear' taken as an exponent <= {LINEAR_EXPONENT}: "
                     f"{'met' if p <= LINEAR_EXPONENT else 'NOT met'})."
                 )
+    lines += [
+        "- Not measured by this benchmark: `vsaopt solve optimal-stiffness` (full) <= 8 s, "
+        "`sweep-throughput` >= 3x points/s on 2 workers, `vsaopt solve paper-baseline "
+        "--no-figures` <= 0.7 s.",
+    ]
+    lines += _options_section(rows, meta)
+    lines += _multistart_section(multistart)
     lines += [
         "",
         "## Warm start (a sweep step: one setting changed, re-solved cold and warm "
@@ -432,6 +599,84 @@ def _markdown(rows, warm, jit, breakdown, tols, meta) -> str:
             f"{r['objective_J']:.6f} | {r['objective_J'] - ref['objective_J']:.2e} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def _fmt_opts(ip: dict) -> str:
+    return ", ".join(f"{k} = {v}" for k, v in ip.items() if k not in ("print_level", "sb"))
+
+
+def _options_section(rows, meta) -> list[str]:
+    """Ipopt's defaults of the step options against SAFE_STEP, per case."""
+    if not rows:
+        return []
+    lines = [
+        "",
+        "## Safe Ipopt options",
+        "",
+        f"Ipopt's defaults ({_fmt_opts(IPOPT_DEFAULT_STEP)}) against the candidates "
+        f"({_fmt_opts(SAFE_STEP)}), everything else as above. Confirmed on a case: same "
+        f"iterations, both Solve_Succeeded, |objective difference| < {SAFE_OBJECTIVE_TOL_J:g} J. "
+        f"The library runs with: {_fmt_opts(meta['library_ipopt'])}.",
+        "",
+        "| transcription | design | N | iterations default / safe | objective default [J] | "
+        "difference [J] | solve default [s] | solve safe [s] | solve ratio | confirmed |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        o = r["options"]
+        d, s = o["ipopt_default"], o["safe"]
+        lines.append(
+            f"| {r['transcription']} | {r['design']} | {d['n_intervals']} | {d['iterations']} / "
+            f"{s['iterations']} | {d['objective_J']:.6f} | {o['objective_diff_J']:.1e} | "
+            f"{d['solve_s']:.3f} | {s['solve_s']:.3f} | {s['solve_s'] / d['solve_s']:.2f} | "
+            f"{'yes' if o['confirmed'] else 'NO'} |"
+        )
+    n_ok = sum(r["options"]["confirmed"] for r in rows)
+    lines += [
+        "",
+        f"Confirmed on {n_ok} of {len(rows)} cases"
+        + (": the options are safe on every case benchmarked." if n_ok == len(rows) else "."),
+    ]
+    return lines
+
+
+def _multistart_section(ms: dict) -> list[str]:
+    """The spread of the local optima reached from perturbed starts."""
+    if not ms:
+        return []
+    rows, optima = ms["rows"], ms["optima"]
+    r0 = rows[0]
+    lines = [
+        "",
+        f"## Multi-start (antagonistic, positive, {r0['transcription']}, N = {r0['N']})",
+        "",
+        f"{len(rows)} starts: the builder's guess (seed 0) and x0 + amplitude * N(0, 1) in "
+        "the scaled NLP variables (numpy default_rng(seed), clipped to the bounds). Optima "
+        f"closer than {MULTISTART_CLUSTER_J:g} J are counted as one.",
+        "",
+        "| seed | amplitude | status | iterations | objective [J] |",
+        "|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['seed']} | {r['amplitude']:g} | {r['status']} | {r['iterations']} | "
+            f"{r['objective_J']:.6f} |"
+        )
+    lines += ["", "| local optimum [J] | starts | seeds |", "|---|---|---|"]
+    for c in optima:
+        lines.append(
+            f"| {c['objective_J']:.6f} | {c['count']} | {', '.join(map(str, c['seeds']))} |"
+        )
+    ok = [r["objective_J"] for r in rows if r["status"] == "Solve_Succeeded"]
+    if ok:
+        lo, hi = min(ok), max(ok)
+        lines += [
+            "",
+            f"Spread: min {lo:.6f} J, max {hi:.6f} J ({hi - lo:.4f} J, "
+            f"{100 * (hi - lo) / lo:.4f} %), {len(optima)} distinct optima from {len(ok)} "
+            f"converged starts of {len(rows)}; the guess reaches {r0['objective_J']:.6f} J.",
+        ]
+    return lines
 
 
 if __name__ == "__main__":

@@ -29,10 +29,15 @@ def build_and_solve(
     k_max=549.0,
     rate_max=5e4,
     rate_penalty=1.0,
-    tol=1e-9,
+    ipopt=None,
     k_start=None,
 ):
-    """Build and solve; returns (objective J, build s, solve s, iterations, status)."""
+    """Build and solve with the Ipopt options ``ipopt`` (the library's, for a fair
+    comparison) and nlpsol's ``no_nlp_grad`` as the library sets it.
+
+    Returns a dict: objective_J, build_s (the symbolic NLP), setup_s (nlpsol: derivative
+    generation), solve_s, iterations, status.
+    """
     t0 = time.perf_counter()
     hs = transcription == "hermite-simpson"
     a, b = model.law.a, model.law.b
@@ -155,14 +160,14 @@ def build_and_solve(
     xv = ca.vertcat(*xs)
     x0v = np.concatenate(x0)
     scale = max(1.0, abs(float(ca.Function("f", [xv], [obj])(x0v))))
+    ip = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 1e-6} | dict(ipopt or {})
+    t_built = time.perf_counter()
     solver = ca.nlpsol(
         "hand",
         "ipopt",
         {"x": xv, "f": obj / scale, "g": ca.vertcat(*g)},
-        {
-            "ipopt": {"print_level": 0, "sb": "yes", "tol": tol, "acceptable_tol": 1e-6},
-            "print_time": False,
-        },
+        # no_nlp_grad as in vsaopt.ocp.solve.make_solver: no Lagrangian gradient function
+        {"ipopt": ip, "print_time": False, "no_nlp_grad": True},
     )
     t1 = time.perf_counter()
     sol = solver(
@@ -175,4 +180,11 @@ def build_and_solve(
     t2 = time.perf_counter()
     st = solver.stats()
     f = float(sol["f"]) * scale - float(ca.Function("p", [xv], [pen])(sol["x"]))
-    return f, t1 - t0, t2 - t1, int(st["iter_count"]), str(st["return_status"])
+    return {
+        "objective_J": f,
+        "build_s": t_built - t0,
+        "setup_s": t1 - t_built,
+        "solve_s": t2 - t1,
+        "iterations": int(st["iter_count"]),
+        "status": str(st["return_status"]),
+    }
