@@ -183,16 +183,19 @@ class BuiltProblem:
     objective_scale: float
     build_time_s: float = 0.0
     _outputs: ca.Function | None = None
+    p: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def outputs(self) -> ca.Function:
         """Function x -> named outputs (histories, works, energies); built on first use,
-        after the solve, so that it does not count as build time."""
+        after the solve, so that it does not count as build time. A parametric NLP's
+        parameters are replaced by their values."""
         if self._outputs is None:
             names = sorted(self.output_exprs)
-            self._outputs = ca.Function(
-                "outputs", [self.nlp["x"]], [self.output_exprs[k] for k in names], ["x"], names
-            )
+            exprs = [self.output_exprs[k] for k in names]
+            if "p" in self.nlp:
+                exprs = ca.substitute(exprs, [self.nlp["p"]], [ca.DM(self.p)])
+            self._outputs = ca.Function("outputs", [self.nlp["x"]], exprs, ["x"], names)
         return self._outputs
 
 
@@ -247,6 +250,8 @@ def _check_inertia(losses: ActuatorLosses, tr: Transcription, profile, fixed: bo
 def _link(nlp: Nlp, tr: Transcription, sd: dict, si: int, motion, prev) -> tuple:
     """theta, theta_d, theta_dd at the points: data, or free-throw states and control."""
     if motion is None:
+        if nlp.parametric:  # the trajectory's samples as parameters
+            return tuple(nlp.par(f"{k}{si}", sd[k]) for k in ("theta", "theta_d", "theta_dd"))
         return tuple(column(sd[k]) for k in ("theta", "theta_d", "theta_dd"))
     npt, h = sd["pts"].size, column(sd["h"])
     th = nlp.var(
@@ -284,11 +289,19 @@ def _stiffness(nlp: Nlp, tr: Transcription, sd: dict, si: int, st: StiffnessSpec
     )
     for d in tr.control_defects(k, u, h):
         nlp.con(d, scale=1.0)
-    penalty = st.rate_penalty * rate_integral(tr, u / st.rate_max, h) if st.rate_penalty else 0
+    if nlp.parametric:  # the same operations on parameters (vsaopt.ocp.cache)
+        weight, rate_max = (
+            nlp.par(f"rate_penalty{si}", st.rate_penalty),
+            nlp.par(f"rate_max{si}", st.rate_max),
+        )
+    else:
+        weight, rate_max = st.rate_penalty, st.rate_max
+    penalty = weight * rate_integral(tr, u / rate_max, h) if st.rate_penalty else 0
     if prev is not None:
         nlp.con(k[0] - prev["k"], scale=1.0)
     elif st.k_start is not None:
-        nlp.con(k[0] - st.k_start, scale=100.0)
+        k_start = nlp.par("k_start", st.k_start) if nlp.parametric else st.k_start
+        nlp.con(k[0] - k_start, scale=100.0)
     out("u", u)
     return k, penalty
 
@@ -297,11 +310,13 @@ def _torque_continuity(nlp: Nlp, left: dict, right: dict, spec: OcpSpec) -> None
     """With motor inertia the drives cannot jump, so neither can the torque they hold
     (antagonistic; serial 'input' form) at a duplicated node such as the release: data
     that jump are refused, a free motion gets J- a- = J+ a+ as a constraint."""
-    t_l, t_r = torque_jump(left, right)
     if spec.motion is not None:
+        t_l, t_r = torque_jump(left, right)
         nlp.con(t_r - t_l, scale=100.0)
         return
-    jump = float(t_r - t_l)
+    # the motion is data (numbers, also when the NLP holds it as parameters)
+    t_l = left["J"] * float(left["theta_dd"][-1])
+    jump = float(right["J"] * float(right["theta_dd"][0]) - t_l)
     if abs(jump) > 1e-6 * max(1.0, abs(float(t_l))):
         raise InputError(
             f"the joint torque J*theta_dd jumps by {jump:.4g} Nm at t = "
@@ -363,11 +378,18 @@ def build_problem(
     *,
     profile: StiffnessProfile | None = None,
     mesh: Mesh | None = None,
+    parametric: bool = False,
 ) -> BuiltProblem:
     """Build the NLP of ``spec`` (see module docstring for the layout).
 
     ``profile`` is the fixed stiffness (mode 'fixed') or the initial guess (mode 'free');
-    its steps become hard mesh breakpoints when fixed.
+    its steps become hard mesh breakpoints when fixed. ``parametric``: the data that do
+    not change the NLP's structure enter f and g as NLP parameters (``nlp['p']``, values
+    ``BuiltProblem.p``): an imposed motion's samples, the segments' inertias (drives
+    eliminated), the rate penalty's weight and rate bound, k_start and the objective's
+    scale. Problems differing only in them then share one solver (vsaopt.ocp.cache);
+    everything else (mesh, model constants, losses, spec) stays a constant of the
+    expressions, so a change of it is a different structure.
     """
     t0 = time.perf_counter()
     tr = Transcription(spec.transcription)
@@ -380,7 +402,7 @@ def build_problem(
     p_scale, e_scale = _power_scale(spec.design)
     losses = spec.losses or ActuatorLosses()
     _check_inertia(losses, tr, profile, fixed)
-    nlp = Nlp()
+    nlp = Nlp(parametric)
     obj, penalty = 0, 0
     outs: dict[str, list] = {}
 
@@ -393,7 +415,11 @@ def build_problem(
         k, pen = _stiffness(nlp, tr, sd, si, st, prev, out)
         penalty = penalty + pen
         kg = sd["k"] if fixed else np.clip(sd["k"], st.k_min, st.k_max)
-        sdr = get_design(spec.design).ocp_drives(nlp, sd, si, th, al, k, kg, spec, model, out)
+        sdp = sd
+        if parametric and spec.motion is None and spec.drives == "eliminated":
+            # the inertia only enters expressions (not the guess) with eliminated drives
+            sdp = {**sd, "J": nlp.par(f"J{si}", sd["J"])}
+        sdr = get_design(spec.design).ocp_drives(nlp, sdp, si, th, al, k, kg, spec, model, out)
         h = column(sd["h"])
         terms, v_ends = segment_terms(nlp, tr, sdr, h, si, spec.objective, losses, p_scale, out)
         obj = obj + terms
@@ -454,7 +480,11 @@ def _assemble(spec: OcpSpec, nlp: Nlp, obj, outs: dict, segs: list, mesh: Mesh) 
     names = sorted(outs)
     outputs = {nm: ca.SX(ca.vertcat(*outs[nm])) for nm in names}
     x0 = np.concatenate(nlp.x0)
-    f0 = float(ca.Function("f0", [x], [obj])(x0))
+    if nlp.parametric:
+        p_sym, p0 = ca.vertcat(*nlp.p), np.concatenate(nlp.p0) if nlp.p else np.zeros(0)
+        f0 = float(ca.Function("f0", [x, p_sym], [obj])(x0, p0))
+    else:
+        f0 = float(ca.Function("f0", [x], [obj])(x0))
     scale = max(1.0, abs(f0))
     static = {
         "points": [s["pts"] for s in segs],
@@ -464,9 +494,13 @@ def _assemble(spec: OcpSpec, nlp: Nlp, obj, outs: dict, segs: list, mesh: Mesh) 
         "f_guess": f0,
         "objective_offset": 0.0,
     }
-    return BuiltProblem(
+    nlp_dict = {"x": x, "f": obj / scale, "g": g}
+    if nlp.parametric:  # the objective's scale as a parameter, the same division
+        s_sym = ca.SX.sym("objective_scale")
+        nlp_dict = {"x": x, "p": ca.vertcat(p_sym, s_sym), "f": obj / s_sym, "g": g}
+    built = BuiltProblem(
         spec,
-        {"x": x, "f": obj / scale, "g": g},
+        nlp_dict,
         np.concatenate(nlp.lbx),
         np.concatenate(nlp.ubx),
         np.concatenate(nlp.lbg) if nlp.lbg else np.zeros(0),
@@ -477,3 +511,6 @@ def _assemble(spec: OcpSpec, nlp: Nlp, obj, outs: dict, segs: list, mesh: Mesh) 
         nlp.layout,
         scale,
     )
+    if nlp.parametric:
+        built.p = np.concatenate([p0, [scale]])
+    return built

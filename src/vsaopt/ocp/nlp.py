@@ -19,12 +19,37 @@ INF = float("inf")
 
 
 class Nlp:
-    """Collects scaled variables and constraints."""
+    """Collects scaled variables and constraints, and (``parametric``) the NLP's
+    parameters: data that enter f and g as symbols with values, so that problems that
+    differ only in them share one structure (vsaopt.ocp.cache)."""
 
-    def __init__(self) -> None:
+    def __init__(self, parametric: bool = False) -> None:
         self.x, self.lbx, self.ubx, self.x0, self.layout = [], [], [], [], []
         self.g, self.lbg, self.ubg = [], [], []
+        self.p, self.p0 = [], []
         self.size = 0
+        self.parametric = parametric
+
+    def par(self, name, value):
+        """A parameter column with the given value (or the value itself, as a DM column,
+        when the NLP is not parametric)."""
+        v = np.asarray(value, dtype=float).reshape(-1)
+        if not self.parametric:
+            return ca.DM(v.reshape(-1, 1))
+        s = ca.SX.sym(name, v.size)
+        self.p.append(s)
+        self.p0.append(v)
+        return s
+
+    def is_data(self, expr) -> bool:
+        """True when expr depends on no decision variable (numbers, DM, parameters)."""
+        if not isinstance(expr, ca.SX):
+            return True
+        if expr.is_constant():
+            return True
+        if not self.p or not self.x:
+            return False
+        return not ca.depends_on(expr, ca.vertcat(*self.x))
 
     def var(self, name, n, *, scale=1.0, lb=-INF, ub=INF, x0=0.0):
         s = ca.SX.sym(name, n)
@@ -77,7 +102,9 @@ def objective_terms(nlp: Nlp, objective, p_mech, pe, ml, h, tr, p_scale, tag):
     """
     if objective == "net":
         return ca.sum1(tr.weighted(p_mech, h))
-    if all(isinstance(p, ca.DM) for p in [*p_mech, *pe]):
+    if all(isinstance(p, ca.DM) for p in [*p_mech, *pe]) or (
+        nlp.p and all(nlp.is_data(p) for p in [*p_mech, *pe])
+    ):
         eta = ml.regen_efficiency
         pos = {
             "positive": [ca.fmax(p, 0) for p in p_mech],
@@ -103,6 +130,14 @@ def jump_objective(nlp: Nlp, objective, w, ml, e_scale, tag):
         return ca.sum1(ca.vec(w)) if isinstance(w, (ca.SX, ca.DM)) else w
     if isinstance(w, ca.SX) and w.is_constant():
         w = ca.DM(w)
+    if isinstance(w, ca.SX) and nlp.p and nlp.is_data(w):  # parameters only: no slack
+        eta = ml.regen_efficiency
+        pos, neg = ca.sum1(ca.fmax(ca.vec(w), 0.0)), ca.sum1(ca.fmax(-ca.vec(w), 0.0))
+        return {
+            "positive": pos,
+            "absolute": pos + neg,
+            "electrical": pos - eta * neg,
+        }[objective]
     if isinstance(w, (ca.DM, float, int)):
         w = np.asarray(ca.DM(w)).ravel()
         eta = ml.regen_efficiency

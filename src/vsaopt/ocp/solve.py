@@ -21,6 +21,7 @@ import numpy as np
 
 from vsaopt.errors import SolverFailed
 from vsaopt.ocp.builders import BuiltProblem
+from vsaopt.ocp.cache import SolverCache
 from vsaopt.ocp.collocation import Transcription
 
 DEFAULT_IPOPT = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 1e-6}
@@ -52,15 +53,14 @@ class OcpResult:
 JIT_FLAGS = ("-O1",)
 
 
-def make_solver(
-    built: BuiltProblem,
+def solver_options(
     *,
     ipopt_options: dict | None = None,
     jit: bool = False,
     warm: bool = False,
     jit_flags: tuple[str, ...] = JIT_FLAGS,
-):
-    """An nlpsol('ipopt') for the built NLP; printing off unless ipopt_options say so."""
+) -> dict:
+    """nlpsol's options: DEFAULT_IPOPT, the warm-start settings, ``ipopt_options``."""
     ip = dict(DEFAULT_IPOPT)
     if warm:
         ip |= {
@@ -72,16 +72,33 @@ def make_solver(
         }
     ip |= dict(ipopt_options or {})
     # no_nlp_grad: CasADi would otherwise build the Lagrangian's gradient function (for
-    # lam_p; these NLPs have no parameters), about 0.1 s of the setup at n = 400; Ipopt
-    # returns lam_x and lam_g itself
-    opts = {"ipopt": ip, "print_time": False, "no_nlp_grad": True}
+    # lam_p, not needed), about 0.1 s of the setup at n = 400; Ipopt
+    # returns lam_x and lam_g itself; calc_lam_p off with it (parametric NLPs)
+    opts = {"ipopt": ip, "print_time": False, "no_nlp_grad": True, "calc_lam_p": False}
     if jit:
         opts |= {
             "jit": True,
             "compiler": "shell",
             "jit_options": {"flags": list(jit_flags), "verbose": False},
         }
-    return ca.nlpsol("ocp", "ipopt", built.nlp, opts)
+    return opts
+
+
+def make_solver(
+    built: BuiltProblem,
+    *,
+    ipopt_options: dict | None = None,
+    jit: bool = False,
+    warm: bool = False,
+    jit_flags: tuple[str, ...] = JIT_FLAGS,
+    cache: SolverCache | None = None,
+):
+    """An nlpsol('ipopt') for the built NLP; printing off unless ipopt_options say so.
+    With ``cache``, the solver of the same structure and options when there is one."""
+    opts = solver_options(ipopt_options=ipopt_options, jit=jit, warm=warm, jit_flags=jit_flags)
+    if cache is None:
+        return ca.nlpsol("ocp", "ipopt", built.nlp, opts)
+    return cache.get(built.nlp, opts, lambda: ca.nlpsol("ocp", "ipopt", built.nlp, opts))
 
 
 def solve(
@@ -93,15 +110,20 @@ def solve(
     raise_on_failure: bool = False,
     accept_acceptable: bool = False,
     jit_flags: tuple[str, ...] = JIT_FLAGS,
+    cache: SolverCache | None = None,
 ) -> OcpResult:
-    """Solve with Ipopt; see the module docstring for failure and warm-start semantics."""
+    """Solve with Ipopt; see the module docstring for failure and warm-start semantics.
+    ``cache`` (vsaopt.ocp.cache.SolverCache): reuse the solver of a problem of the same
+    structure (build it with ``parametric=True`` so that data are parameters)."""
     t0 = time.perf_counter()
     warm = warm_start is not None and warm_start.x.size == built.x0.size
     solver = make_solver(
-        built, ipopt_options=ipopt_options, jit=jit, warm=warm, jit_flags=jit_flags
+        built, ipopt_options=ipopt_options, jit=jit, warm=warm, jit_flags=jit_flags, cache=cache
     )
     t_setup = time.perf_counter() - t0
     args = {"x0": built.x0, "lbx": built.lbx, "ubx": built.ubx, "lbg": built.lbg, "ubg": built.ubg}
+    if "p" in built.nlp:
+        args["p"] = built.p
     if warm:
         args |= {"x0": warm_start.x, "lam_x0": warm_start.lam_x, "lam_g0": warm_start.lam_g}
     t1 = time.perf_counter()

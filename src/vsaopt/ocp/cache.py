@@ -1,0 +1,64 @@
+"""Built and set-up solvers reused across problems of one structure (issue 14, item 2).
+
+nlpsol's setup (CasADi generating the NLP's derivative functions) is a large share of a
+solve (results/benchmarks/bench_ocp.md). Problems that differ only in data which are NLP
+parameters (``build_problem(..., parametric=True)``: an imposed motion's samples, the
+segments' inertias, the rate penalty, k_start, the objective's scale) or in bounds and
+initial guesses (which nlpsol takes at each call) have the same f and g as functions of
+(x, p), so one nlpsol serves them all.
+
+The key is the structure itself: a SHA-256 of the serialized CasADi function (x, p) ->
+(f, g), with the solver options. Everything the expressions hold as constants (mesh,
+model constants, losses, design, objective, transcription, drive form, ...) is in it, so
+two problems share a solver only when nlpsol would see the same NLP: reuse gives the
+same iterates as a fresh build by construction (tests/test_ocp_cache.py checks it).
+Hashing costs a fraction of the setup it saves (about 0.06 s against 0.26 s at N = 400).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections import OrderedDict
+from collections.abc import Callable
+
+import casadi as ca
+
+
+def structure_key(nlp: dict, options: dict) -> str:
+    """SHA-256 of the NLP's functions (x, p) -> (f, g) and of the solver options."""
+    ins = [nlp["x"]] + ([nlp["p"]] if "p" in nlp else [])
+    fun = ca.Function("nlp", ins, [nlp["f"], nlp["g"]])
+    h = hashlib.sha256(fun.serialize().encode())
+    h.update(json.dumps(options, sort_keys=True, default=str).encode())
+    return h.hexdigest()
+
+
+class SolverCache:
+    """nlpsol instances by structure_key, least recently used dropped past ``maxsize``."""
+
+    def __init__(self, maxsize: int = 16) -> None:
+        self.maxsize = maxsize
+        self._solvers: OrderedDict[str, ca.Function] = OrderedDict()
+        self.hits = 0
+        self.misses = 0
+
+    def __len__(self) -> int:
+        return len(self._solvers)
+
+    def get(self, nlp: dict, options: dict, make: Callable[[], ca.Function]) -> ca.Function:
+        """The solver of this structure; ``make()`` builds it on a miss."""
+        key = structure_key(nlp, options)
+        if key in self._solvers:
+            self.hits += 1
+            self._solvers.move_to_end(key)
+            return self._solvers[key]
+        self.misses += 1
+        solver = make()
+        self._solvers[key] = solver
+        if len(self._solvers) > self.maxsize:
+            self._solvers.popitem(last=False)
+        return solver
+
+    def clear(self) -> None:
+        self._solvers.clear()

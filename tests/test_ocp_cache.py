@@ -1,0 +1,93 @@
+"""Solver reuse (vsaopt.ocp.cache, issue 14 item 2): a parametric build solved with a
+cached solver gives the same iterations and objective as a fresh build."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from vsaopt.baseline import run_baseline
+from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve
+from vsaopt.ocp.cache import SolverCache, structure_key
+from vsaopt.ocp.collocation import TRANSCRIPTIONS
+from vsaopt.ocp.solve import solver_options
+from vsaopt.problem import load_problem, to_baseline_spec
+
+N = 30
+
+
+@pytest.fixture(scope="module")
+def base():
+    return run_baseline(to_baseline_spec(load_problem("optimal-stiffness")))
+
+
+def _spec(design, tr, objective="positive", **kw):
+    st = StiffnessSpec(mode="free", k_start=None, **kw)
+    return OcpSpec(design, objective, tr, N, stiffness=st, drives="eliminated")
+
+
+def _heavier(model, m_ball=0.16):
+    return replace(model, body=replace(model.body, m_ball=m_ball))
+
+
+@pytest.mark.parametrize("tr", TRANSCRIPTIONS)
+@pytest.mark.parametrize("design", ["antagonistic", "serial"])
+def test_reused_solver_equals_fresh_build(base, design, tr):
+    spec, traj, prof, model = _spec(design, tr), base.trajectory, base.profile, base.spec.model
+    cache = SolverCache()
+    first = solve(build_problem(spec, traj, model, profile=prof, parametric=True), cache=cache)
+    heavy = _heavier(model)
+    built = build_problem(spec, traj, heavy, profile=prof, parametric=True)
+    reused = solve(built, cache=cache)
+    assert (cache.hits, cache.misses, len(cache)) == (1, 1, 1)
+    fresh = solve(build_problem(spec, traj, heavy, profile=prof))  # not parametric
+    assert all(r.success for r in (first, reused, fresh))
+    assert reused.iterations == fresh.iterations
+    assert reused.energy_J == pytest.approx(fresh.energy_J, rel=1e-12, abs=1e-9)
+    assert reused.totals["energy_positive_J"] == pytest.approx(
+        fresh.totals["energy_positive_J"], rel=1e-12, abs=1e-9
+    )
+    assert reused.energy_J != pytest.approx(first.energy_J, rel=1e-6)  # the data did change
+
+
+def test_parametric_build_keeps_the_problem(base):
+    """Parametric or not, the same NLP values at the guess and the same bounds."""
+    spec, traj, prof, model = (
+        _spec("antagonistic", "hermite-simpson"),
+        *(
+            base.trajectory,
+            base.profile,
+            base.spec.model,
+        ),
+    )
+    plain = build_problem(spec, traj, model, profile=prof)
+    par = build_problem(spec, traj, model, profile=prof, parametric=True)
+    assert par.p.size > 0
+    for k in ("x0", "lbx", "ubx", "lbg", "ubg"):
+        assert np.array_equal(getattr(par, k), getattr(plain, k)), k
+    assert par.objective_scale == plain.objective_scale
+
+
+def test_structure_changes_are_not_shared(base):
+    """A different objective, rate-penalty on/off or mesh is a different key; rate bound
+    and k_start (parameters) are not."""
+    traj, prof, model = base.trajectory, base.profile, base.spec.model
+    opts = solver_options()
+
+    def key(spec):
+        return structure_key(
+            build_problem(spec, traj, model, profile=prof, parametric=True).nlp, opts
+        )
+
+    ref = key(_spec("antagonistic", "trapezoidal"))
+    assert key(_spec("antagonistic", "trapezoidal", rate_max=4e4)) == ref
+    assert key(_spec("antagonistic", "trapezoidal", k_max=540.0)) == ref
+    assert key(_spec("antagonistic", "trapezoidal", objective="absolute")) != ref
+    assert key(_spec("antagonistic", "trapezoidal", rate_penalty=0.0)) != ref
+    assert key(replace(_spec("antagonistic", "trapezoidal"), n=N + 4)) != ref
+    assert (
+        structure_key(
+            build_problem(_spec("antagonistic", "trapezoidal"), traj, model, profile=prof).nlp, opts
+        )
+        != ref
+    )  # a non-parametric build holds the data as constants
