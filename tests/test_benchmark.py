@@ -36,6 +36,15 @@ def report(tmp_path_factory):
             "--no-jit",
             "--detail-n",
             "20",
+            "--multistart-n",
+            "20",
+            "--starts",
+            "3",
+            "--sweep-n",
+            "20",
+            "--sweep-masses",
+            "0.14",
+            "0.16",
         ]
     )
     assert rc == 0
@@ -73,5 +82,66 @@ def test_breakdown_adds_up(report):
         data["meta"]["ipopt"]["tol"]
         == load_problem("optimal-stiffness").settings["ocp"]["ipopt_tol"]
     )
-    for section in ("## Targets", "## Warm start", "## Where the time goes", "## Ipopt tolerance"):
+    for section in (
+        "## Targets",
+        "## Warm start",
+        "## Where the time goes",
+        "## Ipopt tolerance",
+        "## Safe Ipopt options",
+        "## Multi-start",
+        "## Sweep throughput",
+    ):
         assert section in md
+
+
+def test_cases_and_new_sections(report, capsys):
+    """Every case times build, setup and solve and carries both option sets; the
+    multi-start and sweep sections are complete; a reused solver's sweep has one miss."""
+    data, _md = report
+    for row in data["rows"]:
+        for part in (row["ours"], row["hand"]):
+            assert min(part["build_s"], part["setup_s"], part["solve_s"]) > 0
+        assert set(row["options"]) >= {"ipopt_default", "safe", "confirmed"}
+    ms = data["multistart"]
+    assert len(ms["rows"]) == 3
+    assert sum(c["count"] for c in ms["optima"]) == sum(
+        r["status"] == "Solve_Succeeded" for r in ms["rows"]
+    )
+    modes = {(r["design"], r["mode"]): r for r in data["sweep"]}
+    assert len(modes) == 2 * len(bench_ocp.SWEEP_MODES)
+    for (_d, mode), r in modes.items():
+        assert r["all_succeeded"]
+        if mode == "reused":  # the same NLP up to rounding (warm starts may find another
+            # local optimum: 0.075 J away at N = 20)
+            assert r["max_objective_diff_J"] < 1e-6
+            assert (r["cache_misses"], r["cache_hits"]) == (1, 1)
+
+
+def test_json_lines(tmp_path, capsys):
+    """One JSON line per case with the issue's keys (--ns/--designs/--transcriptions)."""
+    rc = bench_ocp.main(
+        [
+            "--out",
+            str(tmp_path),
+            "--ns",
+            "20",
+            "--designs",
+            "serial",
+            "--transcriptions",
+            "trapezoidal",
+            "--repeat",
+            "1",
+            "--cases-only",
+        ]
+    )
+    assert rc == 0
+    lines = [json.loads(x) for x in capsys.readouterr().out.splitlines() if x.startswith("{")]
+    cases = [x for x in lines if x["kind"] == "case"]
+    assert len(cases) == 1
+    keys = ("design", "transcription", "N", "build_s", "setup_s", "solve_s", "iterations")
+    assert set(keys) | {"objective_J"} <= set(cases[0])
+    assert (cases[0]["design"], cases[0]["transcription"], cases[0]["N"]) == (
+        "serial",
+        "trapezoidal",
+        20,
+    )

@@ -33,19 +33,26 @@ def _heavier(model, m_ball=0.16):
 @pytest.mark.parametrize("tr", TRANSCRIPTIONS)
 @pytest.mark.parametrize("design", ["antagonistic", "serial"])
 def test_reused_solver_equals_fresh_build(base, design, tr):
+    """The solver of the first point, reused for a second point (another ball mass),
+    gives exactly what a fresh parametric build and nlpsol give; and the optimum of the
+    non-parametric build (the data as constants: the same NLP up to rounding, which may
+    move Ipopt's path by a few iterations on the antagonistic problem)."""
     spec, traj, prof, model = _spec(design, tr), base.trajectory, base.profile, base.spec.model
     cache = SolverCache()
     first = solve(build_problem(spec, traj, model, profile=prof, parametric=True), cache=cache)
     heavy = _heavier(model)
-    built = build_problem(spec, traj, heavy, profile=prof, parametric=True)
-    reused = solve(built, cache=cache)
+    reused = solve(build_problem(spec, traj, heavy, profile=prof, parametric=True), cache=cache)
     assert (cache.hits, cache.misses, len(cache)) == (1, 1, 1)
-    fresh = solve(build_problem(spec, traj, heavy, profile=prof))  # not parametric
-    assert all(r.success for r in (first, reused, fresh))
+    fresh = solve(build_problem(spec, traj, heavy, profile=prof, parametric=True))
+    plain = solve(build_problem(spec, traj, heavy, profile=prof))
+    assert all(r.success for r in (first, reused, fresh, plain))
     assert reused.iterations == fresh.iterations
-    assert reused.energy_J == pytest.approx(fresh.energy_J, rel=1e-12, abs=1e-9)
+    assert reused.energy_J == fresh.energy_J
+    assert np.array_equal(reused.x, fresh.x)
+    assert reused.totals["energy_positive_J"] == fresh.totals["energy_positive_J"]
+    assert reused.energy_J == pytest.approx(plain.energy_J, rel=1e-9)
     assert reused.totals["energy_positive_J"] == pytest.approx(
-        fresh.totals["energy_positive_J"], rel=1e-12, abs=1e-9
+        plain.totals["energy_positive_J"], rel=1e-9
     )
     assert reused.energy_J != pytest.approx(first.energy_J, rel=1e-6)  # the data did change
 

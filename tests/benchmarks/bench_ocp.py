@@ -44,6 +44,7 @@ from handwritten_ocp import build_and_solve  # noqa: E402
 from vsaopt.baseline import run_baseline  # noqa: E402
 from vsaopt.evaluate import Model  # noqa: E402
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve  # noqa: E402
+from vsaopt.ocp.cache import SolverCache  # noqa: E402
 from vsaopt.ocp.solve import DEFAULT_IPOPT, make_solver  # noqa: E402
 from vsaopt.problem import load_problem, to_baseline_spec  # noqa: E402
 from vsaopt.runner import _stiffness_spec, ipopt_options  # noqa: E402
@@ -208,6 +209,61 @@ def _multistart(su, n, starts, amps=(0.1, 0.3, 1.0)):
     return rows
 
 
+SWEEP_MODES = ("cold", "warm", "reused", "reused+warm")
+
+
+def _sweep(design, su, n, values, repeat):
+    """A sweep over the ball mass (Hermite-Simpson): each point built and solved from the
+    builder's guess (cold), warm-started from the previous point (warm), built with its
+    data as parameters and solved by the solver of the first point (reused: one nlpsol
+    setup per structure, vsaopt.ocp.cache), or both. Each mode's wall time is the min of
+    ``repeat`` sweeps, each from an empty cache; objectives are compared with cold's."""
+    spec = _spec(design, n, su)
+    models = [replace(su.model, body=replace(su.model.body, m_ball=m)) for m in values]
+    rows, cold = [], None
+    for mode in SWEEP_MODES:
+        best = None
+        for _ in range(repeat):
+            cache = SolverCache() if mode.startswith("reused") else None
+            prev, res = None, []
+            t0 = time.perf_counter()
+            for model in models:
+                built = build_problem(
+                    spec, su.traj, model, profile=su.prof, parametric=cache is not None
+                )
+                warm = prev if mode.endswith("warm") else None
+                prev = solve(built, ipopt_options=su.ipopt, cache=cache, warm_start=warm)
+                res.append(prev)
+            wall = time.perf_counter() - t0
+            if best is None or wall < best[0]:
+                best = (wall, res, cache)
+        wall, res, cache = best
+        if mode == "cold":
+            cold = res
+        rows.append(
+            {
+                "design": design,
+                "transcription": spec.transcription,
+                "N": n,
+                "mode": mode,
+                "points": len(res),
+                "wall_s": wall,
+                "points_per_s": len(res) / wall,
+                "iterations": [r.iterations for r in res],
+                "all_succeeded": all(r.success for r in res),
+                "max_objective_diff_J": max(
+                    abs(r.energy_J - c.energy_J) for r, c in zip(res, cold, strict=True)
+                ),
+                "same_iterations_as_cold": [r.iterations for r in res]
+                == [c.iterations for c in cold],
+                "cache_hits": cache.hits if cache else 0,
+                "cache_misses": cache.misses if cache else 0,
+                "repeats": repeat,
+            }
+        )
+    return rows
+
+
 MULTISTART_CLUSTER_J = 1e-4
 """Two local optima closer than this [J] count as the same."""
 
@@ -352,6 +408,14 @@ def main(argv=None) -> int:
     ap.add_argument("--no-jit", action="store_true")
     ap.add_argument("--detail-n", type=int, default=400, help="N of the time breakdown")
     ap.add_argument("--multistart-n", type=int, default=200)
+    ap.add_argument("--sweep-n", type=int, default=400, help="N of the sweep throughput")
+    ap.add_argument(
+        "--sweep-masses",
+        type=float,
+        nargs="+",
+        default=[0.10, 0.12, 0.14, 0.16, 0.18, 0.20],
+        help="ball masses [kg] of the sweep (0: no sweep)",
+    )
     ap.add_argument("--starts", type=int, default=10, help="multi-start: starts (0: none)")
     ap.add_argument(
         "--cases-only", action="store_true", help="only the cases (no warm/JIT/... sections)"
@@ -377,7 +441,7 @@ def main(argv=None) -> int:
                     }
                 )
                 print(json.dumps(_case_line(tr, design, n, ours, hand, opts)), flush=True)
-    warm, jit, breakdown, tols, multi = [], [], [], [], []
+    warm, jit, breakdown, tols, multi, sweep = [], [], [], [], [], []
     if not args.cases_only:
         changes = (
             "m_ball 0.15 -> 0.16 kg",
@@ -403,6 +467,14 @@ def main(argv=None) -> int:
             multi = _multistart(su, args.multistart_n, args.starts)
         for m in multi:
             print(json.dumps(m), flush=True)
+        if any(args.sweep_masses):
+            sweep = [
+                r
+                for d in args.designs
+                for r in _sweep(d, su, args.sweep_n, args.sweep_masses, args.repeat)
+            ]
+        for r in sweep:
+            _emit("sweep", r)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     meta = {
@@ -427,13 +499,16 @@ def main(argv=None) -> int:
                 "breakdown": breakdown,
                 "tolerance": tols,
                 "multistart": multistart,
+                "sweep": sweep,
                 "meta": meta,
             },
             indent=2,
         )
         + "\n"
     )
-    (out / "bench_ocp.md").write_text(_markdown(rows, warm, jit, breakdown, tols, multistart, meta))
+    (out / "bench_ocp.md").write_text(
+        _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta)
+    )
     return 0
 
 
@@ -455,7 +530,7 @@ def _time_exponent(sel: dict) -> float:
     return float(np.polyfit(x, y, 1)[0])
 
 
-def _markdown(rows, warm, jit, breakdown, tols, multistart, meta) -> str:
+def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta) -> str:
     lines = [
         "# Optimal-stiffness OCP benchmark (`positive`, stiffness free, throw imposed)",
         "",
@@ -525,6 +600,7 @@ def _markdown(rows, warm, jit, breakdown, tols, multistart, meta) -> str:
     ]
     lines += _options_section(rows, meta)
     lines += _multistart_section(multistart)
+    lines += _sweep_section(sweep)
     lines += [
         "",
         "## Warm start (a sweep step: one setting changed, re-solved cold and warm "
@@ -637,6 +713,37 @@ def _options_section(rows, meta) -> list[str]:
         f"Confirmed on {n_ok} of {len(rows)} cases"
         + (": the options are safe on every case benchmarked." if n_ok == len(rows) else "."),
     ]
+    return lines
+
+
+def _sweep_section(sweep: list[dict]) -> list[str]:
+    """Sweep points/s cold, warm and with a reused solver."""
+    if not sweep:
+        return []
+    r0 = sweep[0]
+    lines = [
+        "",
+        f"## Sweep throughput (ball mass, {r0['points']} points, {r0['transcription']}, "
+        f"N = {r0['N']}, one process)",
+        "",
+        "cold: every point built and solved from the builder's guess; warm: warm-started "
+        "from the previous point; reused: built with its data as NLP parameters "
+        "(`build_problem(parametric=True)`) and solved by the cached solver of its structure "
+        "(`solve(cache=SolverCache())`, one nlpsol setup per structure and option set, the "
+        f"cache empty at the start of each sweep). Wall time: min of {r0['repeats']} sweeps.",
+        "",
+        "| design | mode | wall [s] | points/s | x cold | iterations | same iterations as "
+        "cold | max objective difference to cold [J] | cache hits / misses |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in sweep:
+        c = next(q for q in sweep if q["design"] == r["design"] and q["mode"] == "cold")
+        lines.append(
+            f"| {r['design']} | {r['mode']} | {r['wall_s']:.3f} | {r['points_per_s']:.2f} | "
+            f"{r['points_per_s'] / c['points_per_s']:.2f} | "
+            f"{' '.join(map(str, r['iterations']))} | {r['same_iterations_as_cold']} | "
+            f"{r['max_objective_diff_J']:.1e} | {r['cache_hits']} / {r['cache_misses']} |"
+        )
     return lines
 
 

@@ -11,8 +11,13 @@ The key is the structure itself: a SHA-256 of the serialized CasADi function (x,
 (f, g), with the solver options. Everything the expressions hold as constants (mesh,
 model constants, losses, design, objective, transcription, drive form, ...) is in it, so
 two problems share a solver only when nlpsol would see the same NLP: reuse gives the
-same iterates as a fresh build by construction (tests/test_ocp_cache.py checks it).
-Hashing costs a fraction of the setup it saves (about 0.06 s against 0.26 s at N = 400).
+same iterates as a fresh parametric build by construction (tests/test_ocp_cache.py
+checks it). A parametric NLP equals the non-parametric one up to rounding (its data are
+evaluated at run time instead of folded into constants): the same optima, but Ipopt's
+path may differ by some iterations on the antagonistic problem. Hashing costs part of
+the setup it saves (about 0.03 s of 0.13 s at N = 200, 0.06 s of 0.26 s at N = 400,
+antagonistic Hermite-Simpson), and a parametric build is slower than a plain one (its
+data terms are expressions): see the benchmark's sweep table for the net effect.
 """
 
 from __future__ import annotations

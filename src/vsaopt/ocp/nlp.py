@@ -27,6 +27,7 @@ class Nlp:
         self.x, self.lbx, self.ubx, self.x0, self.layout = [], [], [], [], []
         self.g, self.lbg, self.ubg = [], [], []
         self.p, self.p0 = [], []
+        self._p_nodes: set[int] = set()  # the parameters' symbols (is_data)
         self.size = 0
         self.parametric = parametric
 
@@ -36,9 +37,10 @@ class Nlp:
         v = np.asarray(value, dtype=float).reshape(-1)
         if not self.parametric:
             return ca.DM(v.reshape(-1, 1))
-        s = ca.SX.sym(name, v.size)
+        s = ca.SX.sym(f"p_{name}", v.size)
         self.p.append(s)
         self.p0.append(v)
+        self._p_nodes.update(s[i].element_hash() for i in range(v.size))
         return s
 
     def is_data(self, expr) -> bool:
@@ -47,9 +49,9 @@ class Nlp:
             return True
         if expr.is_constant():
             return True
-        if not self.p or not self.x:
+        if not self.p:
             return False
-        return not ca.depends_on(expr, ca.vertcat(*self.x))
+        return all(v.element_hash() in self._p_nodes for v in ca.symvar(expr))
 
     def var(self, name, n, *, scale=1.0, lb=-INF, ub=INF, x0=0.0):
         s = ca.SX.sym(name, n)
