@@ -34,3 +34,26 @@ def test_api_sweep_returns_tidy_rows():
     rows = vsaopt.sweep("sweep-ball-mass")
     assert [r["index"] for r in rows] == list(range(11))
     assert {"body.m_ball", "status", "serial.energy_J"} <= set(rows[0])
+
+
+def test_cli_histories_csv(tmp_path):
+    """`vsaopt solve ... --histories` writes one tidy CSV per design whose last work_out_J
+    is the document's link work (rel 1e-12: the same numbers, printed by repr)."""
+    import csv
+    import json
+    import os
+    import shutil
+    import subprocess
+
+    exe = shutil.which("vsaopt")
+    cmd = [exe, "solve", "paper-baseline-exact", "--out", "out", "--no-figures", "--histories"]
+    cmd += ["--set", "evaluation.grid_points=501", "--set", "ocp.confirm_baseline=false"]
+    env = os.environ | {"MPLBACKEND": "Agg"}
+    subprocess.run(cmd, cwd=tmp_path, check=True, capture_output=True, env=env)
+    doc = json.loads((tmp_path / "out" / "baseline.json").read_text())
+    for design in ("antagonistic", "serial"):
+        with (tmp_path / "out" / f"histories_{design}.csv").open() as fh:
+            rows = list(csv.DictReader(fh))
+        assert {"t", "theta", "torque_Nm", "k_tors", "power_W"} <= set(rows[0])
+        link = doc["designs"][design]["link_work_J"]
+        assert float(rows[-1]["work_out_J"]) == pytest.approx(link, rel=1e-12)

@@ -7,7 +7,8 @@ import pytest
 
 from vsaopt import conical_spring as cs
 from vsaopt.designs import DESIGN_NAMES
-from vsaopt.evaluate import Model, evaluate
+from vsaopt.evaluate import evaluate
+from vsaopt.model import Model
 from vsaopt.params import SpringParams
 from vsaopt.spring import paper_law
 

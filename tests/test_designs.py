@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from vsaopt.designs import DESIGN_NAMES, DESIGNS, get_design
-from vsaopt.evaluate import Model, evaluate
+from vsaopt.evaluate import evaluate
+from vsaopt.model import Model
 from vsaopt.stiffness import identify_stiffness
 from vsaopt.throw import ThrowParams, reconstruct_throw
 
@@ -63,3 +64,21 @@ def test_exact_steps_conserve_energy(design, throw):
     ]
     assert abs(r[0]) < 1e-2
     assert 3.5 < r[0] / r[1] < 4.5
+
+
+def test_no_name_switch_outside_the_registries():
+    """Designs and transcriptions are objects: no `== "serial"`-style comparison of their
+    names anywhere in src/ (the registries look names up instead)."""
+    import re
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parents[1] / "src" / "vsaopt"
+    names = "antagonistic|serial|trapezoidal|hermite-simpson"
+    pat = re.compile(rf"""[!=]=\s*["']({names})["']|["']({names})["']\s*[!=]=""")
+    hits = [
+        f"{p.relative_to(src)}:{i}"
+        for p in src.rglob("*.py")
+        for i, line in enumerate(p.read_text().splitlines(), 1)
+        if pat.search(line)
+    ]
+    assert hits == []

@@ -7,7 +7,8 @@ import pytest
 
 from vsaopt.designs import DESIGN_NAMES
 from vsaopt.energy import STEP_CONVENTIONS
-from vsaopt.evaluate import Model, evaluate
+from vsaopt.evaluate import evaluate
+from vsaopt.model import Model
 from vsaopt.params import TABLE_I_STIFFNESS
 from vsaopt.spring import paper_law
 

@@ -7,10 +7,10 @@ import pytest
 
 from vsaopt.designs import DESIGN_NAMES
 from vsaopt.errors import InputError
-from vsaopt.evaluate import Model
+from vsaopt.losses import impulse_works
+from vsaopt.model import Model
 from vsaopt.motor_work import drive_increments
 from vsaopt.ocp import ActuatorLosses, MotorLosses, OcpSpec, StiffnessSpec, build_problem, solve
-from vsaopt.ocp.losses import impulse_works
 from vsaopt.ocp.optimal import closed_form_energy, hermite_profile, run_one
 from vsaopt.stiffness import StiffnessProfile, ramped
 from vsaopt.trajectory import from_samples

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from vsaopt.designs import DESIGN_NAMES
-from vsaopt.evaluate import Model, evaluate
+from vsaopt.evaluate import evaluate
+from vsaopt.model import Model
 from vsaopt.ocp import solve_baseline_ocp
 from vsaopt.ocp.builders import OcpSpec, build_problem
 from vsaopt.ocp.solve import solve

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from vsaopt.evaluate import Model
+from vsaopt.model import Model
 from vsaopt.ocp import StiffnessSpec, run_free_throw
 from vsaopt.reports.free_throw import write_free_throw
 

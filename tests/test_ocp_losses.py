@@ -4,7 +4,7 @@ energy balance with losses."""
 import numpy as np
 import pytest
 
-from vsaopt.evaluate import Model
+from vsaopt.model import Model
 from vsaopt.ocp import ActuatorLosses, MotorLosses, solve_baseline_ocp
 
 B_ROT = 2.0  # Nm s/rad on the serial output drive; no loss on the preload drive

@@ -7,7 +7,7 @@ from dataclasses import replace
 import pytest
 
 from vsaopt.errors import SolverFailed
-from vsaopt.evaluate import Model
+from vsaopt.model import Model
 from vsaopt.ocp import (
     ActuatorLosses,
     MotorLosses,

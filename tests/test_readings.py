@@ -7,7 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from vsaopt.evaluate import Model, evaluate
+from vsaopt.evaluate import evaluate
+from vsaopt.model import Model
 from vsaopt.params import BodyParams
 from vsaopt.problem import load_problem, to_baseline_spec
 from vsaopt.readings import (

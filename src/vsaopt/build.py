@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vsaopt.designs import get_design
 from vsaopt.errors import InputError
 from vsaopt.settings import Settings
 from vsaopt.throw import CALIBRATE
@@ -21,7 +22,7 @@ from vsaopt.throw import CALIBRATE
 
 def model(settings: Settings):
     """The evaluation Model: body, actuator, spring law (eq. 17 or the consistent law)."""
-    from vsaopt.evaluate import Model
+    from vsaopt.model import Model
     from vsaopt.spring import paper_law
 
     if settings.model.law == "paper":
@@ -132,6 +133,6 @@ def stiffness_spec(settings: Settings, profile=None):
 
 def model_variants(base_model, design: str, settings: Settings) -> list:
     """The design's model variants: one per serial drive form asked for (serial only)."""
-    if design != "serial":
+    if not get_design(design).has_drive_forms:
         return [base_model]
     return [dataclasses.replace(base_model, serial_drive=f) for f in settings.ocp.serial_drives]

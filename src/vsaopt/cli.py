@@ -77,6 +77,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     s.add_argument("--json", action="store_true", help="print one JSON document to stdout")
     s.add_argument("--no-figures", action="store_true", help="skip the PNG/PDF figures")
+    s.add_argument(
+        "--histories",
+        action="store_true",
+        help="also write the time histories, histories_<design>.csv (one row per time)",
+    )
     s = sub.add_parser("sweep", help="run a parameter sweep (a problem file of kind sweep)")
     s.add_argument("problem", help="sweep name (see `vsaopt list`) or path to a .toml file")
     s.add_argument(
@@ -159,7 +164,7 @@ def _cmd_show(args) -> int:
 
 def _cmd_solve(args) -> int:
     from vsaopt.problem import load
-    from vsaopt.report import check_out_dir
+    from vsaopt.reports.common import check_out_dir
     from vsaopt.runner import solve_problem
 
     check_path_arg("--out", args.out)
@@ -177,7 +182,7 @@ def _cmd_solve(args) -> int:
     prob = load(args.problem, ov)
     out = Path(args.out) if args.out else Path("results") / prob.name
     check_out_dir(out)
-    doc, text = solve_problem(prob, out, figures=not args.no_figures)
+    doc, text = solve_problem(prob, out, figures=not args.no_figures, histories=args.histories)
     if args.json:
         print(json.dumps(doc, indent=2))
     else:
@@ -201,7 +206,7 @@ def _cmd_sweep(args) -> int:
                 "workers run the sweep); give one of them"
             )
     check_path_arg("--out", args.out)
-    from vsaopt.report import check_out_dir
+    from vsaopt.reports.common import check_out_dir
 
     sw = load_sweep(args.problem)
     out = Path(args.out) if args.out else Path("results") / "sweeps" / sw.name
@@ -216,7 +221,7 @@ def _cmd_sweep(args) -> int:
     )
     write_sweep_tables(rows, out)
     if sw.report and rows:
-        from vsaopt.sweep_report import write_report
+        from vsaopt.reports.sweep import write_report
 
         print(write_report(rows, sw.report, out), end="")
     if args.measure_throughput:
@@ -229,7 +234,7 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_table(args) -> int:
-    from vsaopt.tables import read_result_table, render
+    from vsaopt.reports.tables import read_result_table, render
 
     check_path_arg("dir", args.dir)
     print(render(read_result_table(Path(args.dir)), args.format), end="")
@@ -287,7 +292,7 @@ def _main(args) -> int:
             return _cmd_table(args)
         if args.command == "publish":
             from vsaopt.publish import publish
-            from vsaopt.report import check_out_dir
+            from vsaopt.reports.common import check_out_dir
 
             check_path_arg("--root", args.root)
             root = Path(args.root)

@@ -51,18 +51,23 @@ __all__ = [
     "validate",
 ]
 
-_REPO_PROBLEMS = Path(__file__).resolve().parents[2] / "problems"
+def shipped_problems() -> Path:
+    """The named problems installed with the package (package data vsaopt.problems)."""
+    import importlib.resources
+
+    return Path(str(importlib.resources.files("vsaopt.problems")))
+
 
 
 def problems_dir() -> Path:
-    """Where named problems live: $VSAOPT_PROBLEMS, else ./problems, else the repository's."""
+    """Where named problems live: $VSAOPT_PROBLEMS, else ./problems, else the shipped ones."""
     env = os.environ.get("VSAOPT_PROBLEMS")
     if env:
         return Path(env)
     local = Path.cwd() / "problems"
     if local.is_dir() and any(local.glob("*.toml")):
         return local
-    return _REPO_PROBLEMS
+    return shipped_problems()
 
 
 @dataclass(frozen=True)

@@ -237,15 +237,20 @@ def run_problem(problem: Problem, *, studies: bool = True, warm_start: dict | No
     raise InputError(f"problem kind {problem.kind!r} is not available yet")
 
 
-def write_run(run: Run, out: Path, *, figures: bool = True) -> None:
+def write_run(run: Run, out: Path, *, figures: bool = True, histories: bool = False) -> None:
     """Write a solved problem's files into out (vsaopt.reports)."""
     from vsaopt.reports import write
 
-    write(run, out, figures=figures)
+    write(run, out, figures=figures, histories=histories)
 
 
 def solve_problem_full(
-    problem: Problem, out: Path | None, *, figures: bool = True, warm_start: dict | None = None
+    problem: Problem,
+    out: Path | None,
+    *,
+    figures: bool = True,
+    warm_start: dict | None = None,
+    histories: bool = False,
 ):
     """Solve any problem kind, write it to out if given; returns (document, printable
     summary, warm-start data or None). The studies run only when writing."""
@@ -253,13 +258,20 @@ def solve_problem_full(
 
     run = run_problem(problem, studies=out is not None, warm_start=warm_start)
     if out is not None:
-        write_run(run, out, figures=figures)
+        write_run(run, out, figures=figures, histories=histories)
     return run.document, summary(run), getattr(run, "warm", None)
 
 
 def solve_problem(
-    problem: Problem, out: Path | None, *, figures: bool = True, warm_start: dict | None = None
+    problem: Problem,
+    out: Path | None,
+    *,
+    figures: bool = True,
+    warm_start: dict | None = None,
+    histories: bool = False,
 ):
     """Solve any problem kind; returns (JSON document, printable summary)."""
-    doc, text, _ = solve_problem_full(problem, out, figures=figures, warm_start=warm_start)
+    doc, text, _ = solve_problem_full(
+        problem, out, figures=figures, warm_start=warm_start, histories=histories
+    )
     return doc, text

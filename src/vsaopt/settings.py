@@ -31,6 +31,7 @@ from vsaopt.fields import (
     off_by_default,
     to_toml,
 )
+from vsaopt.ocp.collocation import Transcription
 from vsaopt.params import TABLE_I_STIFFNESS, ActuatorParams, BodyParams, SpringParams
 from vsaopt.throw import CALIBRATE, ThrowParams
 
@@ -162,7 +163,7 @@ class StiffnessSettings:
 
 @dataclass(frozen=True)
 class LossesSettings:
-    """[losses]: motor losses of the OCP (vsaopt.ocp.losses), all off by default."""
+    """[losses]: motor losses of the OCP (vsaopt.losses), all off by default."""
 
     viscous_linear: float = off_by_default(
         "N s/m", "viscous damping of linear drives (q1, q2, serial preload)"
@@ -306,7 +307,7 @@ class Settings:
                     "losses.inertia_* > 0 needs stiffness.ramp_time > 0 [s]: a stiffness step "
                     "would need an infinite motor force"
                 )
-            if self.ocp.transcription != "hermite-simpson":
+            if not Transcription(self.ocp.transcription).has_interior_acceleration:
                 raise InputError('losses.inertia_* > 0 needs ocp.transcription = "hermite-simpson"')
         if self.throw.release_speed is CALIBRATE and self.calibration.design == "none":
             raise InputError(

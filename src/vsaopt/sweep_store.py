@@ -136,7 +136,7 @@ def _dotted(d: dict, prefix: str = "") -> dict:
 
 def write_sweep_tables(rows: list[dict], out_dir: Path) -> None:
     """The tidy table as table.md / table.csv / table.tex (deterministic column order)."""
-    from vsaopt.tables import to_csv, to_latex, to_markdown
+    from vsaopt.reports.tables import to_csv, to_latex, to_markdown
 
     if not rows:
         return

@@ -17,6 +17,7 @@ import sys
 import threading
 import time
 
+from vsaopt.designs import get_design
 from vsaopt.errors import InputError, SolverFailed, SweepInterrupted, VsaoptError, excerpt
 from vsaopt.problem import problem_of
 from vsaopt.settings import Settings
@@ -62,8 +63,8 @@ def flatten(doc: dict) -> dict:
                 row[f"{design}.{k}"] = v
     for r in doc.get("results", []):
         design = r.get("design")
-        if design == "serial" and r.get("serial_drive") == "input":
-            design = "serial_input"  # the deflection form, apart from the paper's form
+        if get_design(design).has_drive_forms and r.get("serial_drive") == "input":
+            design = f"{design}_input"  # the deflection form, apart from the paper's form
         prefix = f"{design}.{r.get('objective')}"
         for k, v in r.items():
             if k not in ("design", "objective", "serial_drive") and (

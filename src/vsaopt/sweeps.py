@@ -64,6 +64,7 @@ from vsaopt.problem import (
     resolve_path,
     validate,
 )
+from vsaopt.reports.common import is_timing
 from vsaopt.settings import Settings
 from vsaopt.sweep_store import (
     append_record,
@@ -82,7 +83,6 @@ from vsaopt.sweep_workers import (
     run_local,
     solve_point,
 )
-from vsaopt.tables import is_timing
 
 SWEEP_KEYS = ("problem", "fix_calibration", "warm_start", "grid", "zip", "set", "lanes", "report")
 #: Most points a sweep may have (grid x zip), and the default warm-start chain length.
@@ -267,7 +267,7 @@ def load_sweep(name_or_path: str) -> Sweep:
         points.append(SweepPoint(i, point_id(ov), ov, prob.settings))
     report = sw.get("report")
     if report is not None:
-        from vsaopt.sweep_report import check_report
+        from vsaopt.reports.sweep import check_report
 
         if not isinstance(report, dict):
             raise InputError(f"{where}: sweep.report must be a table")
@@ -358,7 +358,7 @@ def run_sweep(
 
 def write_throughput(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
     """throughput.md / throughput.csv of measure_throughput's rows; returns the table."""
-    from vsaopt.tables import to_csv, to_markdown
+    from vsaopt.reports.tables import to_csv, to_markdown
 
     out_dir = Path(out_dir)
     (out_dir / "throughput.md").write_text(

@@ -43,7 +43,7 @@ from handwritten_ocp import build_and_solve  # noqa: E402
 
 from vsaopt.baseline import run_baseline  # noqa: E402
 from vsaopt.build import stiffness_spec  # noqa: E402
-from vsaopt.evaluate import Model  # noqa: E402
+from vsaopt.model import Model  # noqa: E402
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve  # noqa: E402
 from vsaopt.ocp.cache import SolverCache  # noqa: E402
 from vsaopt.ocp.solve import DEFAULT_IPOPT, make_solver  # noqa: E402

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vsaopt.designs import get_design
-from vsaopt.evaluate import Model
+from vsaopt.model import Model
 from vsaopt.ocp.builders import (
     FreeMotionSpec,
     OcpSpec,

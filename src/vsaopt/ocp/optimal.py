@@ -31,11 +31,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from vsaopt.designs import get_design
-from vsaopt.evaluate import Model, evaluate
+from vsaopt.evaluate import evaluate
+from vsaopt.losses import ActuatorLosses
+from vsaopt.model import Model
 from vsaopt.motor_work import motor_totals
 from vsaopt.ocp.builders import OcpSpec, StiffnessSpec, build_problem
 from vsaopt.ocp.collocation import Transcription
-from vsaopt.ocp.losses import ActuatorLosses
 from vsaopt.ocp.solve import OcpResult, solve
 from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory

@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from vsaopt.designs import get_design
-from vsaopt.evaluate import Model, evaluate
+from vsaopt.evaluate import evaluate
+from vsaopt.model import Model
 from vsaopt.ocp.builders import OcpSpec, build_problem
 from vsaopt.ocp.solve import solve
 

@@ -39,9 +39,15 @@ def _kind(run: Run):
     raise TypeError(f"no report for {type(run).__name__}")
 
 
-def write(run: Run, out: Path, *, figures: bool = True) -> None:
-    """Write a solved problem's files (tables, JSON, README, figures) into out."""
+def write(run: Run, out: Path, *, figures: bool = True, histories: bool = False) -> None:
+    """Write a solved problem's files (tables, JSON, README, figures) into out; with
+    ``histories`` also its time histories, histories_*.csv (vsaopt.reports.histories)."""
     _kind(run)[0](run, Path(out), figures=figures)
+    if histories:
+        from vsaopt.reports.common import write_atomically
+        from vsaopt.reports.histories import write_histories
+
+        write_atomically(Path(out), lambda tmp: write_histories(run, tmp))
 
 
 def summary(run: Run) -> str:
