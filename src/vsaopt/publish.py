@@ -72,7 +72,7 @@ def _sweeps(root: Path, problems: Path, *, figures: bool, heavy: bool) -> list[t
         if raw.get("kind") != "sweep":
             continue
         sw = load_sweep(str(path))
-        if not heavy and sw.points[0].settings["kind"] != "baseline":
+        if not heavy and sw.points[0].settings.kind != "baseline":
             continue  # an OCP sweep (heavy); closed-form sweeps always run
         out = root / "results" / "sweeps" / sw.name
         rows = run_sweep(sw, out, workers=2, progress=False)

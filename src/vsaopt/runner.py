@@ -56,13 +56,18 @@ def confirm_by_ocp(result, settings: Settings) -> dict:
     return out
 
 
-def solve_baseline(problem: Problem) -> BaselineRun:
+def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
     """Closed-form baseline (Table III) for both designs, its convention and sensitivity
-    rows, confirmed by the OCP."""
+    rows, confirmed by the OCP; the reading map (``evaluation.readings``) only with
+    ``studies`` (when the run is written: a sweep point or an API call without an output
+    directory does not carry it)."""
     from vsaopt.baseline import convention_table, run_baseline, sensitivity_table
     from vsaopt.reports.baseline import baseline_document
 
-    result = run_baseline(baseline_spec(problem.settings))
+    spec = baseline_spec(problem.settings)
+    if not studies:
+        spec = dataclasses.replace(spec, readings=False)
+    result = run_baseline(spec)
     doc = baseline_document(
         result,
         problem.name,
@@ -225,11 +230,12 @@ def solve_free(problem: Problem) -> FreeThrowRun:
 
 def run_problem(problem: Problem, *, studies: bool = True, warm_start: dict | None = None) -> Run:
     """Solve any problem kind into its result object (vsaopt.results); nothing written.
-    ``studies``: also the optimal stiffness's baseline-OCP and convergence studies."""
+    ``studies``: also the optimal stiffness's baseline-OCP and convergence studies and the
+    baseline's reading map."""
     if problem.kind == "sweep":
         raise InputError(f"{problem.name} is a sweep: run it with `vsaopt sweep`")
     if problem.kind == "baseline":
-        return solve_baseline(problem)
+        return solve_baseline(problem, studies=studies)
     if problem.kind == "optimal-stiffness":
         return solve_optimal(problem, studies=studies, warm_start=warm_start)
     if problem.kind == "free-throw":
