@@ -49,6 +49,10 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+#: Default Coulomb smoothing speeds: linear drives [m/s], the serial output drive [rad/s].
+COULOMB_EPS_LINEAR = 1e-3
+COULOMB_EPS_ROTARY = 1e-2
+
 
 @dataclass(frozen=True)
 class MotorLosses:
@@ -56,7 +60,7 @@ class MotorLosses:
 
     viscous: float = 0.0
     coulomb: float = 0.0
-    coulomb_eps: float = 1e-3
+    coulomb_eps: float = COULOMB_EPS_LINEAR
     copper: float = 0.0
     regen_efficiency: float = 0.0
     inertia: float = 0.0

@@ -85,5 +85,8 @@ class ActuatorParams:
 TABLE_I_STIFFNESS = (124.0, 252.0, 549.0)
 #: Table III of the paper [J].
 TABLE_III_ENERGY = {"antagonistic": 26.5, "serial": 19.0}
+#: Default bound on the free stiffness's rate |dk/dt| [Nm/rad/s]: the whole Table I range
+#: in 8.5 ms, shorter than any Table I phase (vsaopt.ocp.builders.StiffnessSpec).
+STIFFNESS_RATE_MAX = 5e4
 #: Section V: the ball leaves the hand at 0.225 s.
 RELEASE_TIME = 0.225

@@ -17,6 +17,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
+from vsaopt.baseline import BaselineSpec
 from vsaopt.energy import OBJECTIVES_ALL, STEP_CONVENTIONS
 from vsaopt.errors import InputError
 from vsaopt.fields import (
@@ -31,8 +32,17 @@ from vsaopt.fields import (
     off_by_default,
     to_toml,
 )
+from vsaopt.losses import COULOMB_EPS_LINEAR, COULOMB_EPS_ROTARY
+from vsaopt.model import SERIAL_DRIVES, Model
 from vsaopt.ocp.collocation import Transcription
-from vsaopt.params import TABLE_I_STIFFNESS, ActuatorParams, BodyParams, SpringParams
+from vsaopt.ocp.solve import IPOPT_MAX_ITER
+from vsaopt.params import (
+    STIFFNESS_RATE_MAX,
+    TABLE_I_STIFFNESS,
+    ActuatorParams,
+    BodyParams,
+    SpringParams,
+)
 from vsaopt.throw import CALIBRATE, ThrowParams
 
 #: A problem name: a plain slug (it names the results directory).
@@ -60,16 +70,28 @@ def _is_path(v: Any) -> bool:
     return isinstance(v, str) and len(v.strip()) > 0 and len(v) <= PATH_MAX and v.isprintable()
 
 
+def _defaults_of(cls) -> dict:
+    """A dataclass's own field defaults: the model-layer objects hold them, the settings
+    sections take them from there (no default written twice)."""
+    return {f.name: f.default for f in dataclasses.fields(cls)}
+
+
+_MODEL = _defaults_of(Model)
+_BASELINE = _defaults_of(BaselineSpec)
+
+
 @dataclass(frozen=True)
 class ModelSettings:
     """[model]: the spring law and the energy conventions of the closed form."""
 
     law: str = choice("paper", ("paper", "consistent"), "spring force law (vsaopt.spring)")
     tuning_work_convention: str = choice(
-        "exact", STEP_CONVENTIONS, "work of a preload jump (vsaopt.energy)"
+        _MODEL["tuning_work_convention"], STEP_CONVENTIONS, "work of a preload jump (vsaopt.energy)"
     )
     serial_drive: str = choice(
-        "output", ("output", "input"), "serial drive power T*theta_out_d (paper) or T*theta_in_d"
+        _MODEL["serial_drive"],
+        SERIAL_DRIVES,
+        "serial drive power T*theta_out_d (paper) or T*theta_in_d",
     )
 
     def __post_init__(self) -> None:
@@ -86,7 +108,9 @@ class TrajectorySettings:
         _is_path,
         "user trajectory replacing the throw (relative to the problem file)",
     )
-    half_window: int = integer(3, 1, 100, "derivative fit half-width [samples]")
+    half_window: int = integer(
+        _BASELINE["csv_half_window"], 1, 100, "derivative fit half-width [samples]"
+    )
 
     def __post_init__(self) -> None:
         check_section(self, "trajectory")
@@ -97,7 +121,7 @@ class CalibrationSettings:
     """[calibration]: which Table III energy fixes the release speed."""
 
     design: str = choice(
-        "serial",
+        _BASELINE["calibrate"],
         ("serial", "antagonistic", "none"),
         "design whose Table III energy fixes the release speed",
     )
@@ -118,7 +142,7 @@ class CalibrationSettings:
 class EvaluationSettings:
     """[evaluation]: the closed form's grid and extra tables."""
 
-    grid_points: int = integer(4001, 101, GRID_MAX, "closed-form grid size")
+    grid_points: int = integer(_BASELINE["grid_points"], 101, GRID_MAX, "closed-form grid size")
     readings: bool = flag(
         False, "baseline: also write the reading map (readings.csv/md, vsaopt.readings)"
     )
@@ -138,7 +162,7 @@ class StiffnessSettings:
     k_max: float = number(
         TABLE_I_STIFFNESS[-1], "upper bound of the free stiffness", hi=1e5, unit="Nm/rad"
     )
-    rate_max: float = number(5e4, "bound on |dk/dt|", hi=1e8, unit="Nm/rad/s")
+    rate_max: float = number(STIFFNESS_RATE_MAX, "bound on |dk/dt|", hi=1e8, unit="Nm/rad/s")
     start: str = choice(
         "baseline",
         ("baseline", "free"),
@@ -173,8 +197,10 @@ class LossesSettings:
     coulomb_rotary: float = off_by_default(
         "Nm", "Coulomb friction of the serial output drive (smoothed)"
     )
-    coulomb_eps_linear: float = number(1e-3, "friction smoothing", hi=1e3, unit="m/s")
-    coulomb_eps_rotary: float = number(1e-2, "friction smoothing", hi=1e3, unit="rad/s")
+    coulomb_eps_linear: float = number(COULOMB_EPS_LINEAR, "friction smoothing", hi=1e3, unit="m/s")
+    coulomb_eps_rotary: float = number(
+        COULOMB_EPS_ROTARY, "friction smoothing", hi=1e3, unit="rad/s"
+    )
     copper_linear: float = off_by_default(
         "W/N^2", "copper loss coefficient R/(k_t G)^2 of linear drives"
     )
@@ -221,7 +247,7 @@ class OcpSettings:
         "also publish the baseline-OCP agreement and mesh-convergence tables (free "
         "throw: its optimum on half and twice the mesh)",
     )
-    ipopt_max_iter: int = integer(3000, 0, 100000, "Ipopt max_iter")
+    ipopt_max_iter: int = integer(IPOPT_MAX_ITER, 0, 100000, "Ipopt max_iter")
     ipopt_tol: float = number(1e-8, "Ipopt tol", hi=1.0)
     confirm_baseline: bool = flag(
         True, "also solve the baseline as an OCP (ocp_energy_J, ocp_status, ocp_iterations)"

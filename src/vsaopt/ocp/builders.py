@@ -78,6 +78,7 @@ from vsaopt.ocp.drives import torque_jump
 from vsaopt.ocp.mesh import Mesh, build_mesh
 from vsaopt.ocp.nlp import Nlp, rate_integral
 from vsaopt.ocp.works import impulse_terms, jump_terms, segment_terms
+from vsaopt.params import STIFFNESS_RATE_MAX, TABLE_I_STIFFNESS
 from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory
 
@@ -101,9 +102,9 @@ class StiffnessSpec:
     """
 
     mode: str = "fixed"
-    k_min: float = 124.0
-    k_max: float = 549.0
-    rate_max: float = 5e4
+    k_min: float = TABLE_I_STIFFNESS[0]
+    k_max: float = TABLE_I_STIFFNESS[-1]
+    rate_max: float = STIFFNESS_RATE_MAX
     rate_penalty: float = 1.0
     k_start: float | None = None
 

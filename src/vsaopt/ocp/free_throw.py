@@ -44,7 +44,7 @@ from vsaopt.ocp.optimal import (
     hermite_profile,
     run_one,
 )
-from vsaopt.ocp.solve import OcpResult, solve
+from vsaopt.ocp.solve import IPOPT_MAX_ITER, OcpResult, solve
 from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory
 
@@ -276,7 +276,7 @@ def solve_free(
     time are those of its last solve."""
     st = stiffness or StiffnessSpec(mode="free")
     mo = motion_spec(traj)
-    opts = {"max_iter": 3000} | dict(ipopt_options or {})
+    opts = {"max_iter": IPOPT_MAX_ITER} | dict(ipopt_options or {})
     hs = Transcription(transcription).hs
     chains = {"direct": []}
     if continuation and hs:

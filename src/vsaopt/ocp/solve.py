@@ -28,6 +28,8 @@ from vsaopt.ocp.collocation import Transcription
 #: form (the baseline confirmed as an OCP, the agreement and mesh-convergence studies),
 #: whose published agreements are measured at it. A problem's optimisation solves pass
 #: their own, ``ocp.ipopt_tol`` (vsaopt.settings.OcpSettings), over these defaults.
+#: Ipopt max_iter of the optimisation solves (ocp.ipopt_max_iter; the free throw also).
+IPOPT_MAX_ITER = 3000
 CHECK_TOL = 1e-9
 DEFAULT_IPOPT = {"print_level": 0, "sb": "yes", "tol": CHECK_TOL, "acceptable_tol": 1e-6}
 SUCCESS = ("Solve_Succeeded",)
