@@ -234,7 +234,8 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_table(args) -> int:
-    from vsaopt.reports.tables import read_result_table, render
+    from vsaopt.reports.tables import render
+    from vsaopt.sweep_store import read_result_table
 
     check_path_arg("dir", args.dir)
     print(render(read_result_table(Path(args.dir)), args.format), end="")

@@ -9,6 +9,7 @@ written as table.md / table.csv / table.tex.
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 from pathlib import Path
@@ -148,3 +149,29 @@ def write_sweep_tables(rows: list[dict], out_dir: Path) -> None:
     (out_dir / "table.csv").write_text(to_csv(rows, cols))
     (out_dir / "table.md").write_text(to_markdown(rows, cols))
     (out_dir / "table.tex").write_text(to_latex(rows, cols))
+
+
+def read_result_table(directory) -> list[dict]:
+    """The main table of a result directory: a sweep's points or a solve's energy table."""
+    d = Path(directory)
+    if not d.is_dir():
+        raise InputError(f"{d}: not a result directory")
+    if (d / "points.jsonl").is_file():
+        points = read_points(d)
+        if not (d / "table.csv").is_file():
+            rows = []
+            for rec in points:
+                rec.pop("overrides", None)
+                rows.append(rec)
+            return sorted(rows, key=lambda r: r["index"])
+    for name in ("energy.csv", "optimal_stiffness.csv", "table.csv"):
+        if (d / name).is_file():
+            try:
+                with (d / name).open(newline="", encoding="utf-8") as fh:
+                    return [dict(r) for r in csv.DictReader(fh)]
+            except (OSError, UnicodeDecodeError, csv.Error) as exc:
+                raise InputError(
+                    f"{d / name}: cannot read the table ({exc.__class__.__name__}); expected "
+                    "a CSV file written by vsaopt"
+                ) from None
+    raise InputError(f"{d}: no points.jsonl or result table found")

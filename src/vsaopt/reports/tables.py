@@ -16,8 +16,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from vsaopt.errors import InputError
-
 Cell = Callable[[str, Any], str]
 
 
@@ -154,31 +152,3 @@ def write_tables(out: Path, stem: str, rows: list[dict], digits: int = 5) -> Non
     (out / f"{stem}.md").write_text(to_markdown(rows, digits=digits))
     (out / f"{stem}.csv").write_text(to_csv(rows))
     (out / f"{stem}.tex").write_text(to_latex(rows, digits=digits))
-
-
-def read_result_table(directory) -> list[dict]:
-    """The main table of a result directory: a sweep's points or a solve's energy table."""
-    d = Path(directory)
-    if not d.is_dir():
-        raise InputError(f"{d}: not a result directory")
-    if (d / "points.jsonl").is_file():
-        from vsaopt.sweeps import read_points  # validates every line (file:line on error)
-
-        points = read_points(d)
-        if not (d / "table.csv").is_file():
-            rows = []
-            for rec in points:
-                rec.pop("overrides", None)
-                rows.append(rec)
-            return sorted(rows, key=lambda r: r["index"])
-    for name in ("energy.csv", "optimal_stiffness.csv", "table.csv"):
-        if (d / name).is_file():
-            try:
-                with (d / name).open(newline="", encoding="utf-8") as fh:
-                    return [dict(r) for r in csv.DictReader(fh)]
-            except (OSError, UnicodeDecodeError, csv.Error) as exc:
-                raise InputError(
-                    f"{d / name}: cannot read the table ({exc.__class__.__name__}); expected "
-                    "a CSV file written by vsaopt"
-                ) from None
-    raise InputError(f"{d}: no points.jsonl or result table found")
