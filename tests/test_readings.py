@@ -11,14 +11,12 @@ from vsaopt.evaluate import evaluate
 from vsaopt.model import Model
 from vsaopt.params import BodyParams
 from vsaopt.problem import load_problem, to_baseline_spec
+from vsaopt.reading_fits import energy_curves, fit_cut, fit_release_speed
+from vsaopt.reading_map import reading_map
 from vsaopt.readings import (
     Reading,
-    energy_curves,
     energy_difference,
     evaluate_reading,
-    fit_cut,
-    fit_release_speed,
-    reading_map,
     reading_of,
     select_reading,
     stiffening_difference,

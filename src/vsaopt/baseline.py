@@ -138,7 +138,7 @@ def run_baseline(spec: BaselineSpec) -> BaselineResult:
         speed = float(om[0])
     rows: tuple[dict, ...] = ()
     if spec.readings and spec.trajectory_csv is None:
-        from vsaopt.readings import reading_map
+        from vsaopt.reading_map import reading_map
 
         rows = tuple(reading_map(spec.throw, model, n=spec.grid_points))
     return BaselineResult(spec, traj, ident, prof, evals, speed, calibrated, rows)

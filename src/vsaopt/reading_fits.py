@@ -1,0 +1,231 @@
+"""Fits of the reading map (vsaopt.readings): the release speed (one scalar) that gives
+the serial design its Table III energy, and the cut time of the window (a second scalar).
+
+The net energies of a window are exact cubics of the release speed (EnergyCurves), so four
+probes give every convention's curve and each fitted speed is checked by a direct
+evaluation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from vsaopt.energy import STEP_CONVENTIONS
+from vsaopt.evaluate import evaluate
+from vsaopt.model import SERIAL_DRIVES, Model
+from vsaopt.params import TABLE_III_ENERGY, BodyParams
+from vsaopt.readings import SPEED_BRACKET, Reading, identification_body, windowed
+from vsaopt.stiffness import identify_stiffness
+from vsaopt.throw import ThrowParams, reconstruct_throw, unit_throw
+
+#: Every (step convention, serial drive) pair of the serial design.
+SERIAL_KEYS = tuple(itertools.product(STEP_CONVENTIONS, SERIAL_DRIVES))
+#: Release speeds [rad/s] at which the energies are probed to build their cubic curves.
+PROBE_SPEEDS = (10.0, 25.0, 50.0, 100.0)
+
+
+@dataclass(frozen=True)
+class EnergyCurves:
+    """Net input energies [J] on one window as cubic polynomials of the release speed.
+
+    On a fixed window every history of the reconstruction is affine in its amplitude (the
+    phase laws are linear; the event times, hence the grid and the identified profile, do
+    not move), the spring forces are quadratic in it and the work increments F*dq cubic:
+    so the discrete net energy is exactly a cubic of the release speed, and four probes
+    determine it. ``antagonistic`` maps a step convention, ``serial`` a (convention,
+    drive) pair to numpy.polynomial coefficients (lowest degree first). Every fitted speed
+    is then checked by a direct evaluation (fit_release_speed).
+    """
+
+    antagonistic: dict
+    serial: dict
+
+
+def _memoised(traj):
+    """The same trajectory, its samples computed once per (times, side): the evaluations of
+    one window under several conventions sample it on the same grid."""
+    cache: dict = {}
+    sampler = traj.sampler
+
+    def sample(t: np.ndarray, side: str):
+        key = (t.tobytes(), side)
+        if key not in cache:
+            cache[key] = sampler(t, side)
+        return tuple(a.copy() for a in cache[key])
+
+    return dataclasses.replace(traj, sampler=sample)
+
+
+def energy_curves(
+    throw: ThrowParams,
+    model: Model,
+    *,
+    n: int,
+    ant_conventions=STEP_CONVENTIONS,
+    serial_keys=SERIAL_KEYS,
+) -> EnergyCurves:
+    """The cubic energy curves of ``throw``'s window (its release speed is ignored)."""
+    prof = None
+    ant = {c: [] for c in ant_conventions}
+    ser = {k: [] for k in serial_keys}
+    for w in PROBE_SPEEDS:
+        traj = _memoised(reconstruct_throw(dataclasses.replace(throw, release_speed=w), model.body))
+        if prof is None:  # amplitude-invariant (class docstring); identified once per window
+            prof = identify_stiffness(traj, identification_body(throw, model)).profile(
+                traj.t_start, traj.t_end
+            )
+        for c in ant_conventions:
+            m = dataclasses.replace(model, tuning_work_convention=c)
+            ant[c].append(evaluate("antagonistic", traj, prof, m, n=n).totals["energy_J"])
+        for c, drive in serial_keys:
+            m = dataclasses.replace(model, tuning_work_convention=c, serial_drive=drive)
+            ser[(c, drive)].append(evaluate("serial", traj, prof, m, n=n).totals["energy_J"])
+
+    def fit(v):
+        return np.polynomial.polynomial.polyfit(PROBE_SPEEDS, v, 3)
+
+    return EnergyCurves({c: fit(v) for c, v in ant.items()}, {k: fit(v) for k, v in ser.items()})
+
+
+def lowest_root(coef: np.ndarray, target: float) -> float | None:
+    """Smallest speed in SPEED_BRACKET where the cubic ``coef`` equals ``target``; None if none.
+
+    The lowest is kept where several speeds give the target (the gentlest throw).
+    """
+    c = np.array(coef, dtype=float)
+    c[0] -= target
+    roots = np.polynomial.polynomial.polyroots(c)
+    lo, hi = SPEED_BRACKET
+    real = sorted(
+        float(r.real)
+        for r in roots
+        if abs(r.imag) <= 1e-9 * max(1.0, abs(r.real)) and lo <= r.real <= hi
+    )
+    return real[0] if real else None
+
+
+def _energy(design, reading, throw, model, n) -> float:
+    thr = windowed(throw, reading.window_end)
+    traj = reconstruct_throw(thr, model.body)
+    prof = identify_stiffness(traj, identification_body(thr, model)).profile(
+        traj.t_start, traj.t_end
+    )
+    return evaluate(design, traj, prof, reading.model(design, model), n=n).totals["energy_J"]
+
+
+def fit_release_speed(
+    reading: Reading,
+    throw: ThrowParams,
+    model: Model,
+    *,
+    target_J: float = TABLE_III_ENERGY["serial"],
+    n: int = 4001,
+    curves: EnergyCurves | None = None,
+) -> float | None:
+    """Release speed [rad/s] at which the serial design spends ``target_J``; None if none.
+
+    The lowest root of the serial energy's cubic curve (EnergyCurves), checked by a direct
+    evaluation and, if that misses the target by more than 1e-9 J, polished by Brent's
+    method (scipy.optimize.brentq) on the surrounding 10 % of speed.
+    """
+    thr = windowed(throw, reading.window_end)
+    key = (reading.serial_convention, reading.serial_drive)
+    if curves is None:
+        curves = energy_curves(thr, model, n=n, ant_conventions=(), serial_keys=(key,))
+    w = lowest_root(curves.serial[key], target_J)
+    if w is None:
+        return None
+
+    def gap(v: float) -> float:
+        return _energy("serial", reading, dataclasses.replace(thr, release_speed=v), model, n) - (
+            target_J
+        )
+
+    if abs(gap(w)) <= 1e-9:
+        return w
+    a, b = 0.95 * w, 1.05 * w
+    if gap(a) * gap(b) > 0:
+        return None
+    return float(brentq(gap, a, b, xtol=1e-12, rtol=1e-14))
+
+
+def braking_window(throw: ThrowParams, body: BodyParams) -> tuple[float, float]:
+    """(torque zero, rest) [s] of the rest reconstruction: where a cut may end the window."""
+    b = body
+    if throw.reference_ball_mass is not None:
+        b = dataclasses.replace(body, m_ball=throw.reference_ball_mass)
+    u = unit_throw(windowed(throw, "rest"), b.j_before, b.j_after)
+    return u["t_zero"], u["t_rest"]
+
+
+def _cut_gap(curves: EnergyCurves, ac: str, key: tuple, targets: dict) -> float:
+    """Antagonistic energy minus its target once the serial energy is fitted (cubic curves)."""
+    w = lowest_root(curves.serial[key], targets["serial"])
+    if w is None:
+        return math.nan
+    return (
+        float(np.polynomial.polynomial.polyval(w, curves.antagonistic[ac]))
+        - (targets["antagonistic"])
+    )
+
+
+def cut_scan(throw: ThrowParams, model: Model, *, n: int, scan: int = 13):
+    """Cut times [s] over the braking phase and the energy curves of each window."""
+    t_zero, t_rest = braking_window(throw, model.body)
+    # the window must hold the phase-3 fit: start a little after the torque zero
+    ts = np.linspace(t_zero + 0.05 * (t_rest - t_zero), t_rest, scan)
+    return ts, [
+        energy_curves(
+            dataclasses.replace(throw, window_end="cut", t_window_end=float(tc)), model, n=n
+        )
+        for tc in ts
+    ]
+
+
+def fit_cut(
+    reading: Reading,
+    throw: ThrowParams,
+    model: Model,
+    *,
+    targets: dict[str, float] = TABLE_III_ENERGY,
+    n: int = 4001,
+    scan=None,
+) -> tuple[float, float] | None:
+    """Two scalars: (release speed [rad/s], cut time [s]) giving both Table III energies.
+
+    The window is the rest reconstruction cut inside its braking phase (``window_end =
+    "cut"``); for each cut time the release speed is fitted to the serial energy, and the cut
+    time is solved for the antagonistic one. A scan of cut times (cut_scan, shared by all
+    readings) brackets the roots; the latest root is kept (the window ending closest to the
+    forearm's rest), refined by Brent's method to 1e-9 s. None if there is no root.
+    """
+    reading = dataclasses.replace(reading, window_end="cut")
+    ac, key = reading.antagonistic_convention, (reading.serial_convention, reading.serial_drive)
+    ts, curves = scan if scan is not None else cut_scan(throw, model, n=n)
+    gs = np.array([_cut_gap(c, ac, key, targets) for c in curves])
+    brackets = [
+        i
+        for i in range(len(ts) - 1)
+        if np.isfinite(gs[i]) and np.isfinite(gs[i + 1]) and gs[i] * gs[i + 1] <= 0
+    ]
+
+    def gap(tc: float) -> float:
+        thr = dataclasses.replace(throw, window_end="cut", t_window_end=tc)
+        c = energy_curves(thr, model, n=n, ant_conventions=(ac,), serial_keys=(key,))
+        return _cut_gap(c, ac, key, targets)
+
+    for i in reversed(brackets):
+        a, b = float(ts[i]), float(ts[i + 1])
+        ga, gb = gs[i], gs[i + 1]
+        tc = (a if ga == 0 else b) if ga * gb == 0 else float(brentq(gap, a, b, xtol=1e-9))
+        thr = dataclasses.replace(throw, window_end="cut", t_window_end=tc)
+        w = fit_release_speed(reading, thr, model, target_J=targets["serial"], n=n)
+        if w is not None:
+            return w, tc
+    return None
