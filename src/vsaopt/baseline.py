@@ -11,8 +11,6 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from scipy.optimize import brentq
-
 from vsaopt.designs import DESIGN_NAMES as DESIGNS
 from vsaopt.energy import STEP_CONVENTIONS
 from vsaopt.errors import InputError
@@ -90,6 +88,8 @@ def calibrate_release_speed(
     (the reading of Section VII where the serial input work is spent entirely on the
     link's motion, W_out = 19 J). Bisection to 1e-9 relative.
     """
+    from scipy.optimize import brentq  # imported here: scipy.optimize costs ~0.6 s
+
     p, m = throw or ThrowParams(), model or Model()
 
     def gap(w: float) -> float:

@@ -59,7 +59,7 @@ class Evaluation:
         cols["power_W"] = h["power"]
         dt = np.diff(h["t"])
         for name, inc in self.increments.items():
-            p = np.where(dt > 0, inc / np.where(dt > 0, dt, 1.0), 0.0)
+            p = _interval_power(inc, dt)
             cols[f"power_{name}_W"] = np.concatenate([p, [p[-1]]])
         for k in ("work_in", "work_out", "stored"):
             cols[f"{k}_J"] = h[k]
@@ -207,12 +207,17 @@ def evaluate(
     return Evaluation(d.name, hist, inc, totals, rng)
 
 
+def _interval_power(work: np.ndarray, dt: np.ndarray) -> np.ndarray:
+    """Work per interval over its length [W]; zero on a jump's zero-length interval."""
+    return np.where(dt > 0, work / np.where(dt > 0, dt, 1.0), 0.0)
+
+
 def _history(t, th, om, al, j, k, inc, link, jumps) -> dict:
     """Time histories shared by both designs: work in/out, stored energy, smooth power."""
     w_in = np.concatenate([[0.0], np.cumsum(sum(inc.values()))])
     w_out = np.concatenate([[0.0], np.cumsum(link)])
     dt = np.diff(t)
-    smooth = np.where(dt > 0, sum(inc.values()) / np.where(dt > 0, dt, 1.0), 0.0)
+    smooth = _interval_power(sum(inc.values()), dt)
     power = np.concatenate([smooth, [smooth[-1]]])
     # node j ends a segment (interval j is the jump): it keeps the left interval's power
     power[jumps] = smooth[np.maximum(jumps - 1, 0)]

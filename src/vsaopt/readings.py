@@ -39,12 +39,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vsaopt.baseline import identification_body
 from vsaopt.designs import DESIGN_NAMES, get_design
 from vsaopt.energy import STEP_CONVENTIONS
 from vsaopt.errors import InputError
 from vsaopt.evaluate import Evaluation, evaluate
 from vsaopt.model import SERIAL_DRIVES, Model
-from vsaopt.params import TABLE_III_ENERGY, BodyParams
+from vsaopt.params import TABLE_III_ENERGY
 from vsaopt.spring import SpringLaw
 from vsaopt.stiffness import identify_stiffness
 from vsaopt.throw import WINDOW_ENDS, ThrowParams, reconstruct_throw
@@ -153,12 +154,6 @@ def evaluate_reading(
     )
     evals = {d: evaluate(d, traj, prof, reading.model(d, model), n=n) for d in DESIGN_NAMES}
     return evals, traj
-
-
-def identification_body(throw: ThrowParams, model: Model) -> BodyParams:
-    if throw.reference_ball_mass is None:
-        return model.body
-    return dataclasses.replace(model.body, m_ball=throw.reference_ball_mass)
 
 
 def _first_negative_after(t: np.ndarray, p: np.ndarray, t_from: float) -> float:

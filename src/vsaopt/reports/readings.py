@@ -59,6 +59,29 @@ def _statement_lines(row: dict) -> list[str]:
     return out
 
 
+def _validity_lines(result) -> list[str]:
+    """Where this run's springs leave their valid range (0 .. max compression, pushing):
+    every energy above is the paper's model, not an achievable device, when they do."""
+    out = []
+    for design, ev in result.evaluations.items():
+        rng = ev.spring_range
+        springs = [
+            k.removesuffix("_fraction_negative_force")
+            for k in rng
+            if k.endswith("_fraction_negative_force")
+        ]
+        parts = [
+            f"{sp}: pulling {100 * rng[sp + '_fraction_negative_force']:.0f} %, outside "
+            f"0..max {100 * rng[sp + '_fraction_outside_compression_range']:.0f} %"
+            for sp in springs
+        ]
+        out.append(
+            f"- Validity of this run's {design} springs (share of the time; `spring_range` in "
+            "baseline.json): " + "; ".join(parts) + "."
+        )
+    return out
+
+
 def readings_markdown(result, doc: dict) -> str:
     """The reading map's summary and tables (the rows are result.readings)."""
     rows = list(result.readings)
@@ -152,6 +175,7 @@ def readings_markdown(result, doc: dict) -> str:
             f"{energy_difference(k0, kf, 0.0, x['final_torque_Nm'], law, r, 'output'):.4f} J "
             f"against the rows' {x['antagonistic_J'] - x['serial_J']:.4f} J (two scalars)."
         )
+    lines += _validity_lines(result)
     lines += [
         "",
         "## Reproducing rows",

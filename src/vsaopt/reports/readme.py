@@ -115,20 +115,25 @@ def readings_block(rows: list[dict]) -> str:
     )
 
 
+def _design_rows(doc: dict, extra: dict[str, str] | None = None) -> list[dict]:
+    """One row per design of a baseline document: energy, paper, link work, stored at the
+    end, and ``extra`` (shown name -> document key)."""
+    cols = {
+        "energy [J]": "energy_J",
+        "paper [J]": "paper_energy_J",
+        "link work [J]": "link_work_J",
+        "stored at end [J]": "stored_energy_end_J",
+    } | (extra or {})
+    return [
+        {"design": d} | {name: v[key] for name, key in cols.items()}
+        for d, v in doc["designs"].items()
+    ]
+
+
 def exact_block(doc: dict) -> str:
     """Both designs under exact step work on the rest-to-rest window (paper-baseline-exact)."""
     cal = doc["settings"]["calibration"]
-    rows = [
-        {
-            "design": d,
-            "energy [J]": v["energy_J"],
-            "paper [J]": v["paper_energy_J"],
-            "link work [J]": v["link_work_J"],
-            "stored at end [J]": v["stored_energy_end_J"],
-            "final torque [Nm]": v["final_torque_Nm"],
-        }
-        for d, v in doc["designs"].items()
-    ]
+    rows = _design_rows(doc, {"final torque [Nm]": "final_torque_Nm"})
     diff = doc["designs"]["antagonistic"]["energy_J"] - doc["designs"]["serial"]["energy_J"]
     return "\n".join(
         [
@@ -146,16 +151,7 @@ def exact_block(doc: dict) -> str:
 def alt_block(doc: dict) -> str:
     """Both designs under the alternative calibration (serial link work = 19 J)."""
     cal = doc["settings"]["calibration"]
-    rows = [
-        {
-            "design": d,
-            "energy [J]": v["energy_J"],
-            "paper [J]": v["paper_energy_J"],
-            "link work [J]": v["link_work_J"],
-            "stored at end [J]": v["stored_energy_end_J"],
-        }
-        for d, v in doc["designs"].items()
-    ]
+    rows = _design_rows(doc)
     return "\n".join(
         [
             "",
