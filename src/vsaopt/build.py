@@ -136,3 +136,18 @@ def model_variants(base_model, design: str, settings: Settings) -> list:
     if not get_design(design).has_drive_forms:
         return [base_model]
     return [dataclasses.replace(base_model, serial_drive=f) for f in settings.ocp.serial_drives]
+
+
+def sizing_settings(settings: Settings):
+    """The spring search's SizingSettings of a problem's [sizing] (vsaopt.sizing)."""
+    from vsaopt.sizing import SizingSettings
+    from vsaopt.spring_design import MATERIALS
+
+    sz = settings.sizing
+    counts = SizingSettings().parallel_counts
+    return SizingSettings(
+        material=MATERIALS[sz.material],
+        buckling=sz.buckling,
+        max_fit_error=sz.max_fit_error,
+        parallel_counts=tuple(c for c in counts if c <= sz.max_springs_in_parallel),
+    )

@@ -51,6 +51,13 @@ PUBLISHED = (
         "independently, on three meshes",
         True,
     ),
+    (
+        "realizable-designs",
+        "both designs on sized spring banks that carry the throw: springs, Table I baseline "
+        "and optimum per objective with the springs' limits as constraints, realizability, "
+        "the comparison re-judged, figures",
+        True,
+    ),
 )
 
 
@@ -83,6 +90,16 @@ def _sweeps(root: Path, problems: Path, *, figures: bool, heavy: bool) -> list[t
         title = sw.report.get("title", "Sweep") if sw.report else ""
         done.append((sw.name, raw.get("description", ""), title, text))
     return done
+
+
+def _realizable_block(runs: dict) -> str:
+    if "realizable-designs" not in runs:
+        return ""
+    from vsaopt.reports.realizable import findings as realizable_findings
+
+    doc = runs["realizable-designs"].document
+    verdicts = [f for f in realizable_findings(doc) if f.startswith("On springs")]
+    return "\n" + readme.realizable_block(doc, verdicts)
 
 
 def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str]:
@@ -147,6 +164,7 @@ def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str
             + readme.readings_block(list(runs["paper-baseline"].result.readings))
             + readme.exact_block(runs["paper-baseline-exact"].document)
             + readme.alt_block(runs["paper-baseline-link-work"].document)
-            + readme.extra_blocks(sources, findings),
+            + readme.extra_blocks(sources, findings)
+            + _realizable_block(runs),
         )
     return written

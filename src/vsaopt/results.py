@@ -14,6 +14,7 @@ if TYPE_CHECKING:
     from vsaopt.baseline import BaselineResult
     from vsaopt.ocp.free_throw import FreeThrowResult
     from vsaopt.ocp.optimal import OptimalResult
+    from vsaopt.realizable import RealizableResult
     from vsaopt.stiffness import StiffnessProfile
 
 
@@ -91,6 +92,29 @@ class FreeThrowRun:
         return {f"{r.design}/{r.objective}": r.free.histories for r in self.results}
 
 
+@dataclass(frozen=True)
+class RealizableRun:
+    """Both designs on springs that can carry the throw (vsaopt.realizable): per design
+    its SizedDesign (or its DesignSizing when the search found none), per design x
+    objective a RealizableResult, the stiffness profile, and the JSON document."""
+
+    problem: str
+    sized: dict
+    results: tuple[RealizableResult, ...]
+    profile: StiffnessProfile
+    trajectory: object
+    document: dict
+
+    def to_dict(self) -> dict:
+        """The JSON document of ``vsaopt solve --json``."""
+        return self.document
+
+    @property
+    def histories(self) -> dict[str, dict]:
+        """ "design/objective" -> column -> array over the optimum's collocation points."""
+        return {f"{r.design}/{r.objective}": r.optimal.histories for r in self.results}
+
+
 def _key(design: str, drive: str | None, objective: str) -> str:
     from vsaopt.designs import get_design
 
@@ -98,4 +122,4 @@ def _key(design: str, drive: str | None, objective: str) -> str:
     return f"{design}/{form}/{objective}"
 
 
-Run = BaselineRun | OptimalRun | FreeThrowRun
+Run = BaselineRun | OptimalRun | FreeThrowRun | RealizableRun

@@ -13,7 +13,7 @@ from vsaopt.build import actuator_losses, baseline_spec, model_variants, stiffne
 from vsaopt.errors import InputError, SolverFailed
 from vsaopt.fields import to_toml
 from vsaopt.problem import Problem
-from vsaopt.results import BaselineRun, FreeThrowRun, OptimalRun, Run
+from vsaopt.results import BaselineRun, FreeThrowRun, OptimalRun, RealizableRun, Run
 from vsaopt.settings import Settings
 from vsaopt.stiffness import ramped
 
@@ -228,6 +228,78 @@ def solve_free(problem: Problem) -> FreeThrowRun:
     return FreeThrowRun(problem.name, tuple(results), meta, doc, tuple(mesh) if mesh else None)
 
 
+def solve_realizable(problem: Problem) -> RealizableRun:
+    """Both designs on sized springs (vsaopt.realizable): the lightest realizable spring
+    bank and pulley per design for the Table I throw, then per objective the baseline and
+    the optimal stiffness with the springs' limits as path constraints, re-evaluated."""
+    from vsaopt.baseline import run_baseline
+    from vsaopt.build import sizing_settings
+    from vsaopt.realizable import (
+        REEVALUATION_TOL,
+        SizedDesign,
+        comparison,
+        result_row,
+        sized_design,
+        solve_sized,
+    )
+
+    s = problem.settings
+    ocp = s.ocp
+    base = run_baseline(baseline_spec(s))
+    profile = base.profile
+    stiff = stiffness_spec(s, profile)
+    search = sizing_settings(s)
+    sized, results, rows, unsized = {}, [], [], []
+    for design in ocp.designs:
+        sd = sized_design(design, base, search, margin=s.sizing.limit_margin)
+        sized[design] = sd
+        if not isinstance(sd, SizedDesign):
+            unsized.append({"design": design} | sd.to_dict())
+            continue
+        for objective in ocp.objectives:
+            res = solve_sized(
+                sd,
+                objective,
+                base.trajectory,
+                profile,
+                stiff,
+                n=ocp.intervals,
+                transcription=ocp.transcription,
+                ipopt_options=ocp.ipopt_options(),
+                grid_points=s.evaluation.grid_points,
+            )
+            if not res.success:
+                raise SolverFailed(
+                    f"{design}/{objective} on sized springs: Ipopt returned {res.status} "
+                    f"after {res.iterations} iterations"
+                )
+            results.append(res)
+            rows.append(result_row(sd, res))
+    doc = {
+        "problem": problem.name,
+        "release_speed_rad_per_s": base.release_speed,
+        "calibrated": base.calibrated,
+        "tuning_work_convention": base.spec.model.tuning_work_convention,
+        "window_end": base.spec.throw.window_end,
+        "transcription": ocp.transcription,
+        "intervals": ocp.intervals,
+        "stiffness_bounds_Nm_per_rad": [stiff.k_min, stiff.k_max],
+        "stiffness_start_Nm_per_rad": stiff.k_start,
+        "reevaluation_tolerance_rel": REEVALUATION_TOL,
+        "sizing": {
+            "settings": to_toml(s.sizing),
+            "designs": {
+                d: (v.sizing if isinstance(v, SizedDesign) else v).to_dict()
+                for d, v in sized.items()
+            },
+        },
+        "results": rows,
+        "unsized": unsized,
+        "comparison": comparison(results, ocp.objectives),
+    }
+    return RealizableRun(problem.name, sized, tuple(results), profile, base.trajectory, doc)
+
+
 def run_problem(problem: Problem, *, studies: bool = True, warm_start: dict | None = None) -> Run:
     """Solve any problem kind into its result object (vsaopt.results); nothing written.
     ``studies``: also the optimal stiffness's baseline-OCP and convergence studies and the
@@ -240,6 +312,8 @@ def run_problem(problem: Problem, *, studies: bool = True, warm_start: dict | No
         return solve_optimal(problem, studies=studies, warm_start=warm_start)
     if problem.kind == "free-throw":
         return solve_free(problem)
+    if problem.kind == "realizable-designs":
+        return solve_realizable(problem)
     raise InputError(f"problem kind {problem.kind!r} is not available yet")
 
 

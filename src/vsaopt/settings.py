@@ -43,6 +43,9 @@ from vsaopt.params import (
     BodyParams,
     SpringParams,
 )
+from vsaopt.realizable import LIMIT_MARGIN
+from vsaopt.sizing import BUCKLING_RULES, SizingSettings
+from vsaopt.spring_design import MATERIALS
 from vsaopt.throw import CALIBRATE, ThrowParams
 
 #: A problem name: a plain slug (it names the results directory).
@@ -51,7 +54,7 @@ SLUG_FORM = "a plain name (letters, digits, - and _, at most 64 characters)"
 #: The longest path (trajectory.csv) a problem file may give [characters].
 PATH_MAX = 1024
 DESIGN_NAMES = ("antagonistic", "serial")
-KINDS = ("baseline", "optimal-stiffness", "free-throw", "sweep")
+KINDS = ("baseline", "optimal-stiffness", "free-throw", "realizable-designs", "sweep")
 GRID_MAX = 200001  # closed-form grid points: ~0.1 s per evaluation, a few MB
 INTERVALS_MAX = 10000  # OCP mesh intervals: minutes of Ipopt, a few hundred MB
 
@@ -78,6 +81,7 @@ def _defaults_of(cls) -> dict:
 
 _MODEL = _defaults_of(Model)
 _BASELINE = _defaults_of(BaselineSpec)
+_SIZING = _defaults_of(SizingSettings)
 
 
 @dataclass(frozen=True)
@@ -261,6 +265,43 @@ class OcpSettings:
         return {"max_iter": self.ipopt_max_iter, "tol": self.ipopt_tol}
 
 
+@dataclass(frozen=True)
+class SizingSection:
+    """[sizing]: the spring search of the realizable-designs problem (vsaopt.sizing)."""
+
+    material: str = choice(
+        next(k for k, m in MATERIALS.items() if m == _SIZING["material"]),
+        tuple(MATERIALS),
+        "spring wire (Shigley Tables 10-4 to 10-6)",
+    )
+    max_springs_in_parallel: int = integer(
+        max(_SIZING["parallel_counts"]),
+        1,
+        max(_SIZING["parallel_counts"]),
+        "largest bank of identical springs per side searched (counts "
+        + ", ".join(str(c) for c in _SIZING["parallel_counts"])
+        + " up to it)",
+    )
+    buckling: str = choice(
+        _SIZING["buckling"], BUCKLING_RULES, "buckling rule of the search (vsaopt.sizing)"
+    )
+    max_fit_error: float = number(
+        _SIZING["max_fit_error"],
+        "largest relative force error of the spring's fitted quadratic law",
+        hi=1.0,
+    )
+    limit_margin: float = number(
+        LIMIT_MARGIN,
+        "share of the compression window kept free at each end by the OCP's path constraints",
+        hi=0.4,
+        strict=False,
+        interval=True,
+    )
+
+    def __post_init__(self) -> None:
+        check_section(self, "sizing")
+
+
 def _section(cls: type) -> Any:
     return field(default_factory=cls, metadata={"section": cls})
 
@@ -306,6 +347,7 @@ class Settings:
     stiffness: StiffnessSettings = _section(StiffnessSettings)
     losses: LossesSettings = _section(LossesSettings)
     ocp: OcpSettings = _section(OcpSettings)
+    sizing: SizingSection = _section(SizingSection)
 
     def __post_init__(self) -> None:
         check_section(self, "")
@@ -370,6 +412,7 @@ __all__ = [
     "ModelSettings",
     "OcpSettings",
     "Settings",
+    "SizingSection",
     "StiffnessSettings",
     "TrajectorySettings",
 ]

@@ -62,6 +62,7 @@ from vsaopt.spring_design import (
     END_TYPES,
     HelicalSpring,
     Material,
+    SpringBank,
     fit_quadratic_law,
 )
 
@@ -158,6 +159,7 @@ def screen(
         xs.min() >= 0.0
         and xs.max() <= spring.max_compression
         and f.min() >= 0.0
+        and fit.law.tangent_stiffness(xs.min()) > 0.0  # a spring's rate is positive
         and fit.max_force_error_rel <= max_fit_error
     )
     tau = float(np.max(spring.shear_stress(f))) if check_stress else np.nan
@@ -176,17 +178,22 @@ def conical_spring_for(
     material: Material,
     end_type: str,
     clash_allowance: float,
+    count: int = 1,
 ) -> tuple[float, float, float]:
-    """(active coils n, travel to solid [m], free length [m]) of the conical spring with
-    initial rate k0 = s k_min_tors / (2 r^2), D_large = c_large d, D_small = beta D_large,
-    travel r / rho."""
-    k0 = s * k_min_tors / (2.0 * r * r)
+    """(active coils n, travel to solid [m], free length [m]) of each conical spring of a
+    bank of ``count`` with initial rate k0 = s k_min_tors / (2 r^2 count), D_large = c_large
+    d, D_small = beta D_large, travel r / rho."""
+    k0 = s * k_min_tors / (2.0 * r * r * count)
     r2 = 0.5 * c_large * d
     r1 = beta * r2
     n = material.shear_modulus * d**4 / (16.0 * k0 * (r1 + r2) * (r1 * r1 + r2 * r2))
     travel = r / rho
     free = (n + END_TYPES[end_type]) * d + travel
     return n, travel, free
+
+
+#: Buckling rules of the search (SizingSettings.buckling).
+BUCKLING_RULES = ("mean", "small", "guided")
 
 
 @dataclass(frozen=True)
@@ -205,9 +212,21 @@ class SizingSettings:
     n_min: float = 3.0
     n_max: float = 30.0
     c_small_min: float = 4.0
+    #: buckling rule (Shigley eq. 10-13, ends squared and ground): "mean" applies it with
+    #: the cone's mean diameter (an estimate: a cone is stiffer against buckling than a
+    #: cylinder of its small diameter, less than one of its large), "small" with the small
+    #: diameter (conservative, HelicalSpring.buckling_safe, always reported), "guided" not
+    #: at all (springs on a rod or in a sleeve)
+    buckling: str = "mean"
+    #: springs side by side per side of the design (a SpringBank; 1 = a single spring)
+    parallel_counts: tuple[int, ...] = (1, 2, 3, 4, 6, 8, 12, 16)
     search_grid_points: int = 801
     verify_grid_points: int = 16001
     refine: bool = True
+
+    def __post_init__(self) -> None:
+        if self.buckling not in BUCKLING_RULES:
+            raise ValueError(f"buckling must be one of {', '.join(BUCKLING_RULES)}")
 
 
 @dataclass(frozen=True)
@@ -262,53 +281,65 @@ def feasible_shapes(
 
 
 def _candidates(shapes, st: SizingSettings, radii, wires, c_grid, k_min: float):
-    """Vectorised geometric filter, mass and stress estimate of every sized candidate."""
+    """Vectorised geometric filter, mass and stress estimate of every sized candidate
+    (each spring of a bank of ``count`` carries 1/count of the rate and the force)."""
     rows = []
     closest = {"stress_ratio": np.inf}
-    m = st.material
     for sh in shapes:
-        r, d, c = np.meshgrid(np.asarray(radii), np.asarray(wires), np.asarray(c_grid))
-        r, d, c = r.ravel(), d.ravel(), c.ravel()
-        k0 = sh.s * k_min / (2.0 * r * r)
-        r2 = 0.5 * c * d
-        r1 = sh.beta * r2
-        n = m.shear_modulus * d**4 / (16.0 * k0 * (r1 + r2) * (r1 * r1 + r2 * r2))
-        travel = r / sh.rho
-        free = (n + END_TYPES[st.end_type]) * d + travel
-        nest = 0.5 * (r2 - r1) * 2.0 / n < d
-        d_avg = r1 + r2
-        ok = (n >= st.n_min) & (n <= st.n_max) & (sh.beta * c >= st.c_small_min) & nest
-        ok &= free < 2.63 * d_avg / 0.5
-        f_max = sh.phi_max * k0 * travel
-        d_star = 2.0 * r2 * sh.rstar_ratio
-        cs = d_star / d
-        tau = ((4 * cs - 1) / (4 * cs - 4) + 0.615 / cs) * 8 * f_max * d_star / (np.pi * d**3)
-        ratio = tau / m.allowable_shear_stress(d)
-        if ok.any():
-            j = int(np.argmin(np.where(ok, ratio, np.inf)))
-            if ratio[j] < closest["stress_ratio"]:
-                closest = {
-                    "stress_ratio": float(ratio[j]),
-                    "beta": sh.beta,
-                    "s": sh.s,
-                    "rho": sh.rho,
-                    "pulley_radius_m": float(r[j]),
-                    "wire_diameter_mm": float(d[j] * 1e3),
-                    "mean_diameter_large_mm": float(2e3 * r2[j]),
-                    "active_coils": float(n[j]),
-                    "free_length_mm": float(free[j] * 1e3),
-                    "max_force_N": float(f_max[j]),
-                    "max_shear_stress_MPa": float(tau[j] * 1e-6),
-                    "allowable_shear_stress_MPa": float(m.allowable_shear_stress(d[j]) * 1e-6),
-                    "law_fit_error_rel": sh.fit_error,
-                }
-        ok &= ratio <= 1.0
-        n_t = n + (2.0 if st.end_type.startswith("squared") else 0.0)
-        mass = m.density * 0.25 * np.pi * d**2 * np.pi * d_avg * n_t
-        for i in np.nonzero(ok)[0]:
-            rows.append((float(mass[i]), sh, float(r[i]), float(d[i]), float(c[i]), float(n[i])))
+        for count in st.parallel_counts:
+            rows += _shape_candidates(sh, count, st, radii, wires, c_grid, k_min, closest)
     rows.sort(key=lambda row: row[0])
     return rows, closest
+
+
+def _shape_candidates(sh, count, st, radii, wires, c_grid, k_min, closest) -> list:
+    m = st.material
+    r, d, c = np.meshgrid(np.asarray(radii), np.asarray(wires), np.asarray(c_grid))
+    r, d, c = r.ravel(), d.ravel(), c.ravel()
+    k0 = sh.s * k_min / (2.0 * r * r * count)
+    r2 = 0.5 * c * d
+    r1 = sh.beta * r2
+    n = m.shear_modulus * d**4 / (16.0 * k0 * (r1 + r2) * (r1 * r1 + r2 * r2))
+    travel = r / sh.rho
+    free = (n + END_TYPES[st.end_type]) * d + travel
+    nest = 0.5 * (r2 - r1) * 2.0 / n < d
+    d_avg = r1 + r2
+    ok = (n >= st.n_min) & (n <= st.n_max) & (sh.beta * c >= st.c_small_min) & nest
+    if st.buckling != "guided":  # Shigley eq. 10-13, alpha = 0.5 (squared-ground ends)
+        d_buckle = 2.0 * r1 if st.buckling == "small" else d_avg
+        ok &= free < 2.63 * d_buckle / 0.5
+    f_max = sh.phi_max * k0 * travel
+    d_star = 2.0 * r2 * sh.rstar_ratio
+    cs = d_star / d
+    tau = ((4 * cs - 1) / (4 * cs - 4) + 0.615 / cs) * 8 * f_max * d_star / (np.pi * d**3)
+    ratio = tau / m.allowable_shear_stress(d)
+    if ok.any():
+        j = int(np.argmin(np.where(ok, ratio, np.inf)))
+        if ratio[j] < closest["stress_ratio"]:
+            closest.clear()
+            closest |= {
+                "stress_ratio": float(ratio[j]),
+                "beta": sh.beta,
+                "s": sh.s,
+                "rho": sh.rho,
+                "springs_in_parallel": count,
+                "pulley_radius_m": float(r[j]),
+                "wire_diameter_mm": float(d[j] * 1e3),
+                "mean_diameter_large_mm": float(2e3 * r2[j]),
+                "active_coils": float(n[j]),
+                "free_length_mm": float(free[j] * 1e3),
+                "max_force_per_spring_N": float(f_max[j]),
+                "max_shear_stress_MPa": float(tau[j] * 1e-6),
+                "allowable_shear_stress_MPa": float(m.allowable_shear_stress(d[j]) * 1e-6),
+                "law_fit_error_rel": sh.fit_error,
+            }
+    ok &= ratio <= 1.0
+    n_t = n + (2.0 if st.end_type.startswith("squared") else 0.0)
+    mass = count * m.density * 0.25 * np.pi * d**2 * np.pi * d_avg * n_t
+    return [
+        (float(mass[i]), sh, float(r[i]), float(d[i]), float(c[i]), float(n[i]), count)
+        for i in np.nonzero(ok)[0]
+    ]
 
 
 @dataclass(frozen=True)
@@ -380,14 +411,27 @@ def _search(duty, st, betas, s_values, rhos, radii, c_grid, k_min, stats):
     rows, closest = _candidates(shapes, st, radii, wires, c_grid, k_min)
     if closest["stress_ratio"] < stats["closest"].get("stress_ratio", np.inf):
         stats["closest"] = closest
-    stats["size_candidates"] += len(shapes) * len(radii) * len(wires) * len(c_grid)
-    for _mass, sh, r, d, c, n in rows:
+    stats["size_candidates"] += (
+        len(shapes) * len(radii) * len(wires) * len(c_grid) * len(st.parallel_counts)
+    )
+    for _mass, sh, r, d, c, n, count in rows:
         _, _, free = conical_spring_for(
-            r, sh.beta, sh.s, sh.rho, d, c, k_min, st.material, st.end_type, st.clash_allowance
+            r,
+            sh.beta,
+            sh.s,
+            sh.rho,
+            d,
+            c,
+            k_min,
+            st.material,
+            st.end_type,
+            st.clash_allowance,
+            count,
         )
-        sp = HelicalSpring(
+        one = HelicalSpring(
             d, sh.beta * c * d, c * d, n, free, st.end_type, st.material, st.clash_allowance
         )
+        sp = SpringBank(one, count)
         sc = screen(sp, r, duty, max_fit_error=st.max_fit_error)
         stats["full_screens"] += 1
         if sc.feasible:
@@ -417,7 +461,7 @@ def size_design(design: str, settings: SizingSettings | None = None, baseline=No
         sp, r, sh, sc, c = found
         better = _search(
             duty,
-            st,
+            dataclasses.replace(st, parallel_counts=(sp.count,)),
             _refined(st.betas, sh.beta),
             _refined(st.s_values, sh.s),
             tuple(float(v) for v in np.linspace(sh.rho * 0.9, sh.rho * 1.3, 9)),

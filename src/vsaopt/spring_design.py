@@ -436,3 +436,67 @@ def fit_quadratic_law(
         float(f_err.max()),
         float(f_err.max() / max(np.max(np.abs(f)), 1e-300)),
     )
+
+
+@dataclass(frozen=True)
+class SpringBank:
+    """``count`` identical springs side by side, sharing one compression (parallel springs,
+    Shigley Sec. 10-4: rates add): force and rate are ``count`` times the spring's, each
+    wire carries F / count. The interface of HelicalSpring that the law fit, the
+    realizability check and the sizing use; ``count = 1`` is the spring itself."""
+
+    spring: HelicalSpring
+    count: int = 1
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.count, int) and self.count >= 1):
+            raise ValueError("spring bank: count must be an integer >= 1")
+
+    @property
+    def max_compression(self) -> float:
+        return self.spring.max_compression
+
+    @property
+    def travel_to_solid(self) -> float:
+        return self.spring.travel_to_solid
+
+    @property
+    def allowable_shear_stress(self) -> float:
+        return self.spring.allowable_shear_stress
+
+    @property
+    def initial_rate(self) -> float:
+        return self.count * self.spring.initial_rate
+
+    @property
+    def mass(self) -> float:
+        return self.count * self.spring.mass
+
+    def state(self, x) -> tuple[np.ndarray, np.ndarray]:
+        f, k = self.spring.state(x)
+        return self.count * f, self.count * k
+
+    def force(self, x) -> np.ndarray:
+        return self.state(x)[0]
+
+    def stiffness(self, x) -> np.ndarray:
+        return self.state(x)[1]
+
+    def active_radius(self, force):
+        return self.spring.active_radius(np.asarray(force, dtype=float) / self.count)
+
+    def shear_stress(self, force):
+        """Each wire's stress at the bank's force F [Pa]."""
+        return self.spring.shear_stress(np.asarray(force, dtype=float) / self.count)
+
+    def shear_stress_bound(self, force):
+        """Linear upper bound of shear_stress (plain arithmetic, CasADi SX too)."""
+        return self.spring.shear_stress_bound(force / self.count)
+
+    def to_dict(self) -> dict:
+        """The single spring's geometry plus the count and the bank's totals."""
+        return self.spring.to_dict() | {
+            "springs_in_parallel": self.count,
+            "bank_initial_rate_N_per_mm": self.initial_rate * 1e-3,
+            "bank_mass_kg": float(self.mass),
+        }

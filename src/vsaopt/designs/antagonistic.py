@@ -73,7 +73,8 @@ class Antagonistic:
         self, nlp: Any, sd: dict, si: int, th, al, k, kg, spec: Any, model: Model, out: Callable
     ) -> SegmentDrives:
         """Drives q1, q2 with forces F1, F2 (eqs. (6)-(9), (20), (21)) on one segment;
-        compressions bounded by ``spec.compression_bounds`` when given."""
+        compressions bounded by ``spec.compression_bounds`` and ``spec.spring_limits``
+        when given."""
         law, r, jj = model.law, model.actuator.pulley_radius, sd["J"]
         npt = sd["pts"].size
         if spec.drives == "eliminated":
@@ -88,6 +89,10 @@ class Antagonistic:
         x1, x2 = ant.compressions(th, q1, q2, r)
         if spec.compression_bounds is not None:
             lo, hi = spec.compression_bounds
+            nlp.con(x1, scale=1e-3, lb=lo, ub=hi)
+            nlp.con(x2, scale=1e-3, lb=lo, ub=hi)
+        if spec.spring_limits is not None:  # realizability (vsaopt.realizable)
+            lo, hi = spec.spring_limits
             nlp.con(x1, scale=1e-3, lb=lo, ub=hi)
             nlp.con(x2, scale=1e-3, lb=lo, ub=hi)
         out("x1", x1)

@@ -125,6 +125,11 @@ class Serial:
             # drive's share -T^2/2 d(1/k), which eq. (13) omits (as in closed_form):
             # without it the input form is not conservative
             extras["tune"] = (1.0 / k, ser.compliance_reaction(torque))
+        if spec.spring_limits is not None:  # realizability: both springs deflected (Fig. 4)
+            lo_s, hi_s = spec.spring_limits
+            defl = r * torque / k
+            nlp.con(x + defl, scale=1e-3, lb=lo_s, ub=hi_s)
+            nlp.con(x - defl, scale=1e-3, lb=lo_s, ub=hi_s)
         out("x_tune", x)
         out("torque", torque)
         return SegmentDrives(drives, extras)

@@ -73,6 +73,11 @@ class OcpSpec:
     for a conservative model, the change of link kinetic energy + ball + spring energy
     (valid for the antagonistic design and the serial 'output' form; the serial 'input'
     form is not conservative when k varies, see vsaopt.ocp.optimal).
+
+    ``spring_limits`` (lo, hi) [m]: the realizability path constraints (vsaopt.realizable):
+    every spring's compression within [lo, hi] at every collocation point, the serial
+    springs deflected by -/+ r T / k_tors included (the limits carry force >= 0 and stress
+    <= allowable as compressions, for a law increasing over them).
     """
 
     design: str
@@ -82,6 +87,7 @@ class OcpSpec:
     stiffness: StiffnessSpec = field(default_factory=StiffnessSpec)
     losses: ActuatorLosses | None = None
     compression_bounds: tuple[float, float] | None = None
+    spring_limits: tuple[float, float] | None = None
     motion: FreeMotionSpec | None = None
     net_form: str = "quadrature"
     refine: int = 1
@@ -96,6 +102,8 @@ class OcpSpec:
         if self.objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}")
         Transcription(self.transcription)
+        if self.spring_limits is not None and not self.spring_limits[0] < self.spring_limits[1]:
+            raise ValueError("spring_limits must be (lo, hi) with lo < hi [m]")
 
 
 @dataclass

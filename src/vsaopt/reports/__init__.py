@@ -9,6 +9,7 @@ Solvers (vsaopt.runner, vsaopt.ocp, vsaopt.baseline) return result objects
 ``readings``   readings.md (the reading map)
 ``optimal``    results/optimal-stiffness; ``free_throw`` results/free-throw
 ``findings``   the findings of both, written from their numbers
+``realizable`` results/realizable-designs (sized springs)
 ``spring``     results/spring (the conical spring, vsaopt.spring_report computes it)
 ``sweep``      a sweep's finding and figure; ``readme`` the generated README blocks
 
@@ -19,7 +20,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from vsaopt.results import BaselineRun, FreeThrowRun, OptimalRun, Run
+from vsaopt.results import BaselineRun, FreeThrowRun, OptimalRun, RealizableRun, Run
 
 
 def _kind(run: Run):
@@ -36,6 +37,10 @@ def _kind(run: Run):
         from vsaopt.reports import free_throw
 
         return free_throw.write_free, free_throw.summary_text
+    if isinstance(run, RealizableRun):
+        from vsaopt.reports import realizable
+
+        return realizable.write_realizable, realizable.summary_text
     raise TypeError(f"no report for {type(run).__name__}")
 
 

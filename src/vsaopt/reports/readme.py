@@ -276,6 +276,36 @@ def extra_blocks(sources: dict[str, list[dict]], findings: list[tuple[str, str, 
     return "\n".join(parts)
 
 
+def realizable_block(doc: dict, findings: list[str]) -> str:
+    """The realizable-designs table (both designs on sized springs) and its findings."""
+    columns = {
+        "design": "design",
+        "objective": "objective",
+        "Table I [J]": "baseline_energy_J",
+        "Table I realizable": "baseline_realizable",
+        "optimal, re-evaluated [J]": "reevaluated_energy_J",
+        "optimum realizable": "realizable",
+        "springs per side": "springs_per_side",
+        "spring mass [kg]": "spring_mass_kg",
+        "pulley [mm]": "pulley_radius_mm",
+    }
+    rows = [
+        r
+        | {
+            "springs_per_side": r["spring"]["springs_in_parallel"],
+            "pulley_radius_mm": 1e3 * r["pulley_radius_m"],
+        }
+        for r in doc["results"]
+    ]
+    caption = (
+        "Both designs on springs that carry the throw (sized conical chrome-silicon spring "
+        "banks; optimum with the springs' limits as path constraints; "
+        "[results/realizable-designs/](results/realizable-designs/README.md)):"
+    )
+    parts = _block(caption, renamed(rows, columns, "-")) if rows else []
+    return "\n".join(parts + [""] + [f"- {f}" for f in findings])
+
+
 def replace_block(readme: Path, block: str) -> None:
     """Rewrite the generated block of readme (nothing without both markers)."""
     text = readme.read_text()

@@ -1,0 +1,276 @@
+"""Designs that can carry the throw: sized springs, realizability in the OCP (issue 13, item 4).
+
+For each design:
+
+1. **Sizing** (vsaopt.sizing): the lightest bank of identical conical chrome-silicon
+   springs per side and the pulley radius that make the Table I profile realizable along
+   the reconstructed throw (calibrated on the paper's springs, so the motion is the one
+   of the paper's baseline). The design's model takes the bank's fitted consistent law
+   (dF/dx = k_rate x + k_offset) and the sized pulley radius.
+2. **Limits as compressions** (``compression_window``): with a force law increasing over
+   the window, "compression in [0, x_max], force >= 0, Wahl stress <= allowable" is one
+   interval of compression [lo, hi]: lo the larger of 0 and the law's zero-force
+   compression, hi the smaller of x_max and the compression at the force whose stress is
+   the allowable (the stress rises with the force: before bottoming linearly, after it as
+   K_W(C*) F D*(F) with D* ~ F^(-1/3)). A relative margin is kept inside it, so that the
+   collocation's nodes bound the motion between them too (checked on a finer grid).
+3. **The comparison**: per objective (``net``, ``positive``, ``absolute``) the Table I
+   baseline (closed form, confirmed by its OCP) and the optimal stiffness with the limits
+   as path constraints (vsaopt.ocp.specs.OcpSpec.spring_limits: x1, x2 for the
+   antagonistic design, x -/+ r T / k_tors for the serial one), each optimum re-evaluated
+   by the closed form on a finer grid, and the realizability of both (vsaopt.
+   realizability) on that grid, with the energy the antagonistic drives exchange.
+
+Returned as RealizableRun; vsaopt.reports.realizable writes it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vsaopt.errors import SolverFailed
+from vsaopt.evaluate import evaluate
+from vsaopt.model import Model
+from vsaopt.params import ActuatorParams
+from vsaopt.realizability import Realizability, realizability
+from vsaopt.sizing import DesignSizing, SizingSettings, size_design
+from vsaopt.spring import SpringLaw
+
+#: Default share of the compression window kept free at each end in the OCP (the nodes
+#: bound the motion between them too; [sizing] limit_margin).
+LIMIT_MARGIN = 0.01
+#: A re-evaluated optimum must agree with the OCP within this (relative) to count (issue 13).
+REEVALUATION_TOL = 0.01
+
+
+def force_allowed(spring, *, rel_tol: float = 1e-12) -> float:
+    """The force [N] at which the spring's (or bank's) Wahl stress reaches the allowable:
+    the stress is increasing in the force (module doc), so bisection on [0, F_hi]."""
+    allow = spring.allowable_shear_stress
+    lo, hi = 0.0, 1.0
+    while float(np.max(spring.shear_stress(hi))) < allow:
+        hi *= 2.0
+    while hi - lo > rel_tol * hi:
+        mid = 0.5 * (lo + hi)
+        if float(np.max(spring.shear_stress(mid))) < allow:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+def compression_window(spring, law: SpringLaw, *, margin: float = 0.0) -> tuple[float, float]:
+    """[lo, hi] [m] of compressions with x in [0, x_max], F(x) >= 0 and stress <= allowable
+    under ``law``, shrunk by ``margin`` of its width at both ends (module doc)."""
+    vertex = -law.b / (2.0 * law.a) if law.a > 0 else -np.inf  # dF/dx = 0 there
+    lo = max(0.0, law.zero_force_compression, vertex)
+    f_allow = force_allowed(spring)
+    a, b, c = law.a, law.b, law.c - f_allow
+    x_f = (-b + (b * b - 4.0 * a * c) ** 0.5) / (2.0 * a) if a else -c / b
+    hi = min(spring.max_compression, x_f)
+    if not (hi > lo and law.tangent_stiffness(hi) > 0):  # increasing on [vertex, inf)
+        raise ValueError("compression window: the law is not increasing over a non-empty window")
+    w = hi - lo
+    return lo + margin * w, hi - margin * w
+
+
+@dataclass(frozen=True)
+class SizedDesign:
+    """One design with its sized springs: the model, the compression window [m]."""
+
+    design: str
+    sizing: DesignSizing
+    model: Model
+    limits: tuple[float, float]
+    force_allowed_N: float
+
+    @property
+    def spring(self):
+        return self.sizing.spring
+
+    def check(self, ev) -> Realizability:
+        """Realizability of a closed-form evaluation of this design on its sized springs."""
+        return realizability(
+            ev, self.spring, law=self.model.law, pulley_radius=self.model.actuator.pulley_radius
+        )
+
+
+def sized_design(
+    design: str, base, settings: SizingSettings, *, margin: float
+) -> SizedDesign | DesignSizing:
+    """The SizedDesign of ``design`` on the baseline ``base``, or its DesignSizing when no
+    spring of the search is realizable (a finding, not an error)."""
+    sizing, _ = size_design(design, settings, base)
+    if not sizing.found:
+        return sizing
+    law = sizing.fit.law
+    model = dataclasses.replace(
+        base.spec.model, actuator=ActuatorParams(sizing.pulley_radius), law=law
+    )
+    window = compression_window(sizing.spring, law, margin=margin)
+    return SizedDesign(design, sizing, model, window, force_allowed(sizing.spring))
+
+
+@dataclass(frozen=True)
+class RealizableResult:
+    """Baseline and optimum of one sized design x objective, both checked."""
+
+    design: str
+    objective: str
+    baseline_energy_J: float
+    baseline_ocp_energy_J: float
+    optimal_energy_J: float
+    reevaluated_energy_J: float
+    reevaluation_rel_diff: float
+    success: bool
+    status: str
+    iterations: int
+    baseline_check: Realizability = field(repr=False)
+    optimal_check: Realizability = field(repr=False)
+    baseline_eval: object = field(repr=False)
+    optimal_eval: object = field(repr=False)
+    optimal: object = field(repr=False)
+
+    @property
+    def saving_pct(self) -> float:
+        b = self.baseline_energy_J
+        return 100.0 * (b - self.reevaluated_energy_J) / abs(b) if b else float("nan")
+
+
+def _spring_keys(sd: SizedDesign) -> dict:
+    return {
+        "spring": sd.spring.to_dict(),
+        "spring_mass_kg": 2.0 * float(sd.spring.mass),
+        "pulley_radius_m": sd.model.actuator.pulley_radius,
+    }
+
+
+def _check_keys(rz: Realizability, prefix: str = "") -> dict:
+    d = rz.to_dict()
+    keys = (
+        "spring_range_violated",
+        "realizable",
+        "fraction_of_time_violated",
+        "min_spring_force_N",
+        "max_compression_mm",
+        "min_compression_mm",
+        "max_compression_allowed_mm",
+        "max_shear_stress_MPa",
+        "allowable_shear_stress_MPa",
+        "drive_exchange_J",
+        "drive_exchange_fraction_of_positive_work",
+        "nodes",
+    )
+    return {f"{prefix}{k}": d[k] for k in keys if k in d}
+
+
+def result_row(sd: SizedDesign, res: RealizableResult) -> dict:
+    """The issue's record of one design x objective (units in the key names)."""
+    row = {
+        "design": res.design,
+        "objective": res.objective,
+        "baseline_energy_J": res.baseline_energy_J,
+        "baseline_ocp_energy_J": res.baseline_ocp_energy_J,
+        "optimal_energy_J": res.optimal_energy_J,
+        "reevaluated_energy_J": res.reevaluated_energy_J,
+        "reevaluation_rel_diff": res.reevaluation_rel_diff,
+        "reevaluation_within_tol": abs(res.reevaluation_rel_diff) <= REEVALUATION_TOL,
+        "saving_pct": res.saving_pct,
+        "status": res.status,
+        "success": res.success,
+        "iterations": res.iterations,
+    } | _spring_keys(sd)
+    row |= _check_keys(res.optimal_check)
+    row |= _check_keys(res.baseline_check, "baseline_")
+    k = res.optimal.histories["k"]
+    row |= {
+        "k_start_Nm_per_rad": float(k[0]),
+        "k_end_Nm_per_rad": float(k[-1]),
+        "k_min_used_Nm_per_rad": float(np.min(k)),
+        "k_max_used_Nm_per_rad": float(np.max(k)),
+        "compression_window_mm": [1e3 * sd.limits[0], 1e3 * sd.limits[1]],
+        "force_allowed_N": sd.force_allowed_N,
+    }
+    return row
+
+
+def solve_sized(
+    sd: SizedDesign,
+    objective: str,
+    traj,
+    profile,
+    stiffness,
+    *,
+    n: int,
+    transcription: str,
+    ipopt_options: dict | None,
+    reevaluate_factor: int = 8,
+    grid_points: int = 16001,
+) -> RealizableResult:
+    """Baseline (closed form and OCP) and the limit-constrained optimum of one objective."""
+    from vsaopt.motor_work import motor_totals
+    from vsaopt.ocp.builders import OcpSpec, build_problem
+    from vsaopt.ocp.optimal import reevaluation_profile
+    from vsaopt.ocp.solve import solve
+
+    design, model = sd.design, sd.model
+    base_ev = evaluate(design, traj, profile, model, n=grid_points)
+    base_j = float(motor_totals(base_ev, None)[f"energy_{objective}_J"])
+    base_spec = OcpSpec(design, objective, transcription, n, drives="constraints")
+    base = solve(build_problem(base_spec, traj, model, profile=profile))
+    if not base.success:
+        raise SolverFailed(f"{design}/{objective} sized baseline OCP: Ipopt returned {base.status}")
+    spec = dataclasses.replace(
+        base_spec,
+        stiffness=dataclasses.replace(stiffness, mode="free"),
+        net_form="end-state" if objective == "net" else "quadrature",
+        drives="eliminated",
+        spring_limits=sd.limits,
+    )
+    opt = solve(build_problem(spec, traj, model, profile=profile), ipopt_options=ipopt_options)
+    opt_ev = evaluate(
+        design, traj, reevaluation_profile(opt), model, n=reevaluate_factor * opt.n + 1
+    )
+    re_j = float(motor_totals(opt_ev, None)[f"energy_{objective}_J"])
+    return RealizableResult(
+        design,
+        objective,
+        base_j,
+        base.energy_J,
+        opt.energy_J,
+        re_j,
+        (re_j - opt.energy_J) / max(abs(re_j), 1e-12),
+        opt.success,
+        opt.status,
+        opt.iterations,
+        sd.check(base_ev),
+        sd.check(opt_ev),
+        base_ev,
+        opt_ev,
+        opt,
+    )
+
+
+def comparison(results: list[RealizableResult], objectives) -> list[dict]:
+    """Per objective, antagonistic vs serial energy (baseline and re-evaluated optimum):
+    the ratio the paper's 26.5 / 19 J is compared with."""
+    by = {(r.design, r.objective): r for r in results}
+    out = []
+    for o in objectives:
+        a, s = by.get(("antagonistic", o)), by.get(("serial", o))
+        if a is None or s is None:
+            continue
+        row = {"objective": o}
+        for stage, attr in (("baseline", "baseline_energy_J"), ("optimal", "reevaluated_energy_J")):
+            ea, es = getattr(a, attr), getattr(s, attr)
+            row[f"{stage}_antagonistic_J"] = ea
+            row[f"{stage}_serial_J"] = es
+            row[f"{stage}_ratio"] = ea / es if es else float("nan")
+        for stage in ("baseline", "optimal"):
+            ca_, cs_ = getattr(a, f"{stage}_check"), getattr(s, f"{stage}_check")
+            row[f"{stage}_both_realizable"] = ca_.realizable and cs_.realizable
+        out.append(row)
+    return out

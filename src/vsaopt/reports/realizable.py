@@ -1,0 +1,293 @@
+"""results/realizable-designs: the sized springs, the baseline and the optimum of each design
+on them, their realizability, the comparison re-judged, figures and findings
+(vsaopt.realizable)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from vsaopt.params import TABLE_III_ENERGY
+from vsaopt.reports.common import (
+    new_figure,
+    save_figure,
+    strip_timings,
+    to_json,
+    write_atomically,
+    write_timings,
+)
+from vsaopt.reports.tables import to_csv, to_markdown
+from vsaopt.results import RealizableRun
+from vsaopt.spring_design import table_ii_design
+
+COLUMNS = [
+    "design",
+    "objective",
+    "baseline_energy_J",
+    "optimal_energy_J",
+    "reevaluated_energy_J",
+    "reevaluation_rel_diff",
+    "saving_pct",
+    "status",
+    "iterations",
+    "baseline_realizable",
+    "realizable",
+    "min_compression_mm",
+    "max_compression_mm",
+    "max_compression_allowed_mm",
+    "min_spring_force_N",
+    "max_shear_stress_MPa",
+    "allowable_shear_stress_MPa",
+    "baseline_drive_exchange_J",
+    "drive_exchange_J",
+    "k_end_Nm_per_rad",
+]
+SPRING_KEYS = [
+    ("springs_in_parallel", "springs per side"),
+    ("wire_diameter_mm", "wire diameter [mm]"),
+    ("mean_diameter_small_mm", "mean diameter, small end [mm]"),
+    ("mean_diameter_large_mm", "mean diameter, large end [mm]"),
+    ("active_coils", "active coils"),
+    ("free_length_mm", "free length [mm]"),
+    ("solid_length_mm", "solid length [mm]"),
+    ("max_compression_mm", "usable compression [mm]"),
+    ("bank_initial_rate_N_per_mm", "initial rate of the bank [N/mm]"),
+    ("mass_kg", "mass of one spring [kg]"),
+    ("bank_mass_kg", "mass of one side's bank [kg]"),
+    ("buckling_safe", "buckling-safe by the small-diameter rule"),
+    ("material", "material"),
+    ("allowable_shear_stress_MPa", "allowable shear stress [MPa]"),
+]
+PAPER_RATIO = TABLE_III_ENERGY["antagonistic"] / TABLE_III_ENERGY["serial"]
+
+
+def _cell(col: str, v) -> str:
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.3g}" if ("rel_diff" in col or "fraction" in col) else f"{v:.4g}"
+    return "" if v is None else str(v)
+
+
+def springs_table(doc: dict) -> str:
+    """One column per sized design: geometry, mass, law fit, pulley, margins."""
+    designs = {d: v for d, v in doc["sizing"]["designs"].items() if v.get("found")}
+    if not designs:
+        return "No design has a realizable spring in the search.\n"
+    rows = []
+    for key, label in SPRING_KEYS:
+        rows.append({"quantity": label} | {d: v["spring"].get(key) for d, v in designs.items()})
+    extra = [
+        ("pulley radius [mm]", lambda v: 1e3 * v["pulley_radius_m"]),
+        ("spring mass, both sides [kg]", lambda v: v["spring_mass_kg"]),
+        ("law: k_rate [N/m^2]", lambda v: v["law"]["k_rate_N_per_m2"]),
+        ("law: k_offset [N/m]", lambda v: v["law"]["k_offset_N_per_m"]),
+        ("law: force offset [N]", lambda v: v["law"]["force_offset_N"]),
+        ("law fit: max force error (rel.)", lambda v: v["law"]["max_force_fit_error_rel"]),
+        ("law fit: max rate error (rel.)", lambda v: v["law"]["max_stiffness_fit_error_rel"]),
+        ("binding condition of the sizing", lambda v: v["binding"]),
+    ]
+    for label, get in extra:
+        rows.append({"quantity": label} | {d: get(v) for d, v in designs.items()})
+    return to_markdown(rows, ["quantity", *designs], cell=_cell, empty=None)
+
+
+def comparison_table(doc: dict) -> str:
+    cols = [
+        "objective",
+        "baseline_antagonistic_J",
+        "baseline_serial_J",
+        "baseline_ratio",
+        "baseline_both_realizable",
+        "optimal_antagonistic_J",
+        "optimal_serial_J",
+        "optimal_ratio",
+        "optimal_both_realizable",
+    ]
+    return to_markdown(doc["comparison"], cols, cell=_cell, empty=None)
+
+
+def findings(doc: dict) -> list[str]:
+    """Sentences computed from the document's numbers; two energies within the
+    re-evaluation tolerance count as equal."""
+    tol = doc["reevaluation_tolerance_rel"]
+    out = []
+    paper_kg = 2.0 * float(table_ii_design().mass)
+    for d, v in doc["sizing"]["designs"].items():
+        if not v.get("found"):
+            out.append(f"{d}: no spring of the search carries the throw ({v['binding']}).")
+            continue
+        sp = v["spring"]
+        out.append(
+            f"{d}: the lightest realizable design of the search is {sp['springs_in_parallel']} "
+            f"conical springs per side ({sp['wire_diameter_mm']:.3g} mm wire, "
+            f"{sp['mean_diameter_small_mm']:.3g}-{sp['mean_diameter_large_mm']:.3g} mm mean "
+            f"diameters, {sp['free_length_mm']:.3g} mm free length) on a "
+            f"{1e3 * v['pulley_radius_m']:.3g} mm pulley: {v['spring_mass_kg']:.3g} kg of "
+            f"spring for both sides (the paper's Table II pair: {paper_kg:.2g} kg); binding: "
+            f"{v['binding']}."
+        )
+    rows = {(r["design"], r["objective"]): r for r in doc["results"]}
+    for r in doc["results"]:
+        if r["realizable"] and r["reevaluation_within_tol"]:
+            state = "realizable on the re-evaluation grid"
+        elif not r["realizable"]:
+            share = 100 * r["fraction_of_time_violated"]
+            state = (
+                f"NOT realizable on the re-evaluation grid ({share:.2g} % of the nodes out of "
+                "the limits): no achievable saving"
+            )
+        else:
+            state = f"re-evaluation off by {100 * r['reevaluation_rel_diff']:.2g} %"
+        out.append(
+            f"{r['design']} / {r['objective']}: Table I {r['baseline_energy_J']:.4g} J "
+            f"({'realizable' if r['baseline_realizable'] else 'NOT realizable'}), optimum "
+            f"{r['reevaluated_energy_J']:.4g} J re-evaluated ({r['saving_pct']:.3g} % less), "
+            f"{state}."
+        )
+    for c in doc["comparison"]:
+        o = c["objective"]
+        parts = []
+        for stage in ("baseline", "optimal"):
+            ratio = c[f"{stage}_ratio"]
+            more = 100.0 * (ratio - 1.0)
+            word = "more" if more > 100 * tol else ("less" if more < -100 * tol else "(equal)")
+            parts.append(
+                f"{'Table I' if stage == 'baseline' else 'optimal stiffness'}: antagonistic "
+                f"{c[f'{stage}_antagonistic_J']:.4g} J vs serial {c[f'{stage}_serial_J']:.4g} J, "
+                f"{abs(more):.3g} % {word}"
+            )
+        out.append(f"{o}: " + "; ".join(parts) + f" (paper: {100 * (PAPER_RATIO - 1):.3g} % more).")
+    verdicts: dict[str, list[str]] = {"holds": [], "equal": [], "reversed": []}
+    for c in doc["comparison"]:
+        if not (c["optimal_both_realizable"] and c["baseline_both_realizable"]):
+            continue
+        ratios = (c["baseline_ratio"], c["optimal_ratio"])
+        if all(r > 1.0 + tol for r in ratios):
+            verdicts["holds"].append(c["objective"])
+        elif all(abs(r - 1.0) <= tol for r in ratios):
+            verdicts["equal"].append(c["objective"])
+        else:
+            verdicts["reversed"].append(c["objective"])
+    words = {
+        "holds": "holds under",
+        "equal": "is neither confirmed nor reversed (equal energies within "
+        f"{100 * tol:.2g} %) under",
+        "reversed": "does not hold (less, or mixed between baseline and optimum) under",
+    }
+    parts = [f"{words[k]} {', '.join(v)}" for k, v in verdicts.items() if v]
+    if parts:
+        out.append(
+            "On springs that carry the throw (baseline and optimum both realizable), the "
+            "paper's conclusion that the antagonistic design spends more " + "; ".join(parts) + "."
+        )
+    ant = [r for r in doc["results"] if "drive_exchange_J" in r]
+    for r in ant:
+        out.append(
+            f"antagonistic / {r['objective']}: the drives exchange "
+            f"{r['baseline_drive_exchange_J']:.4g} J on the Table I baseline, "
+            f"{r['drive_exchange_J']:.4g} J at the optimum (work one drive does while the other "
+            "absorbs it)."
+        )
+    if rows and not doc["results"]:
+        out.append("No design could be solved.")
+    return out
+
+
+def realizable_figure(run: RealizableRun, design: str, *, fig=None):
+    """Stiffness, compressions and forces over time against their limits, baseline and each
+    optimum of one design (three panels; spring 1 solid, spring 2 dashed)."""
+    if fig is None:
+        fig, axes = new_figure(3, 1, figsize=(8, 9), sharex=True)
+    else:
+        axes = fig.subplots(3, 1, sharex=True)
+    sd = run.sized[design]
+    lo, hi = sd.limits
+    res = [r for r in run.results if r.design == design]
+    curves = [("Table I", res[0].baseline_eval, res[0].baseline_check, "k")] if res else []
+    curves += [
+        (f"optimum ({r.objective})", r.optimal_eval, r.optimal_check, f"C{i}")
+        for i, r in enumerate(res)
+    ]
+    for label, ev, chk, color in curves:
+        t = np.asarray(ev.history["t"])
+        axes[0].plot(t, ev.history["k_tors"], color=color, lw=1, label=label)
+        for i, (name, x) in enumerate(chk.compression.items()):
+            ls = ("-", "--")[i % 2]
+            lab = label if i == 0 else None
+            axes[1].plot(t, 1e3 * x, color=color, ls=ls, lw=1, label=lab)
+            axes[2].plot(t, 1e-3 * chk.force[name], color=color, ls=ls, lw=1, label=lab)
+    axes[1].axhline(1e3 * sd.spring.max_compression, color="r", lw=0.8, ls="--", label="x_max")
+    axes[1].axhspan(1e3 * lo, 1e3 * hi, color="0.9", zorder=0, label="OCP window")
+    axes[2].axhline(1e-3 * sd.force_allowed_N, color="r", lw=0.8, ls="--", label="stress limit")
+    axes[2].axhline(0.0, color="r", lw=0.8, ls=":")
+    axes[0].set_ylabel("k_tors [Nm/rad]")
+    axes[1].set_ylabel("spring compression [mm]")
+    axes[2].set_ylabel("spring force [kN]")
+    axes[2].set_xlabel("t [s]")
+    for ax in axes:
+        ax.legend(fontsize=7)
+    axes[0].set_title(f"{design} on its sized springs")
+    return fig
+
+
+def summary_text(run: RealizableRun) -> str:
+    """The printed summary of `vsaopt solve realizable-designs`."""
+    doc = run.document
+    text = f"problem: {run.problem}\n\n" + to_markdown(
+        doc["results"], COLUMNS[:10], cell=_cell, empty=None
+    )
+    return text + "\n" + "\n".join(f"- {f}" for f in findings(doc)) + "\n"
+
+
+def _write(run: RealizableRun, out: Path, *, figures: bool) -> None:
+    doc = run.document
+    rows = doc["results"]
+    (out / "table.csv").write_text(to_csv(rows, COLUMNS, lineterminator="\r\n"))
+    table = to_markdown(rows, COLUMNS, cell=_cell, empty=None) if rows else "(no rows)\n"
+    (out / "table.md").write_text(table)
+    springs = springs_table(doc)
+    (out / "springs.md").write_text(springs)
+    comp = comparison_table(doc) if doc["comparison"] else "(no comparison)\n"
+    figs = []
+    if figures:
+        for design in {r.design for r in run.results}:
+            figs += save_figure(realizable_figure(run, design), out, f"realizable_{design}")
+    notes = findings(doc)
+    write_timings(out, "results", rows)
+    (out / "results.json").write_text(
+        to_json(strip_timings(doc | {"findings": notes, "figures": sorted(figs)}))
+    )
+    body = [
+        "# Designs that can carry the throw (issue 13)",
+        "",
+        "Generated by `vsaopt solve realizable-designs`; numbers in table.md / table.csv / "
+        "springs.md / results.json"
+        + (
+            ", figures realizable_<design>.png (stiffness, compressions and forces against "
+            "their limits)"
+            if figs
+            else ""
+        )
+        + ". Spring sizing by vsaopt.sizing (Shigley's formulas, chrome-silicon wire), "
+        "realizability by vsaopt.realizability on the re-evaluation grid.",
+        "",
+        "## Sized springs",
+        "",
+        springs,
+        "## Baseline and optimum per design and objective",
+        "",
+        table,
+        "## The comparison re-judged",
+        "",
+        comp,
+        "## Findings",
+        "",
+    ] + [f"- {n}" for n in notes]
+    (out / "README.md").write_text("\n".join(body) + "\n")
+
+
+def write_realizable(run: RealizableRun, out: Path, *, figures: bool = True) -> None:
+    """Everything of a realizable-designs run into out (atomically)."""
+    write_atomically(Path(out), lambda tmp: _write(run, tmp, figures=figures))
