@@ -53,10 +53,30 @@ def test_relaxed_search_finds_a_design_realizable_on_a_finer_grid(base):
     assert stats["full_screens"] >= 1
 
 
-def test_the_paper_profile_is_not_realizable_with_sensible_springs(base):
-    """The reported finding: with chrome-silicon (d <= 9.5 mm) no conical spring of the
-    grid carries the Table I throw; stress binds, by a factor well above 1."""
-    res, _ = size_design("antagonistic", SizingSettings(refine=False), base)
+def test_no_single_spring_carries_the_paper_profile(base):
+    """The finding on single springs: with chrome-silicon (d <= 9.5 mm) no one conical
+    spring per side of the grid carries the Table I throw; stress binds, by a factor well
+    above 1."""
+    st = SizingSettings(refine=False, parallel_counts=(1,))
+    res, _ = size_design("antagonistic", st, base)
     assert not res.found
     assert res.binding.startswith("stress")
     assert res.shape["closest"]["stress_ratio"] > 2.0
+
+
+def test_a_bank_of_springs_carries_it_and_is_realizable_on_a_finer_grid(base):
+    """With banks of identical springs side by side, the search finds one (more than one
+    spring per side), realizable on the 16001-node verification: in range, pushing, stress
+    allowed; the fitted law increasing over the compressions used."""
+    st = SizingSettings(refine=False)
+    res, _ = size_design("serial", st, base)
+    assert res.found, res.binding
+    assert res.spring.count > 1
+    assert res.spring.count in st.parallel_counts
+    rz = res.realizability
+    assert rz["realizable"]
+    assert rz["nodes"] > 4 * st.search_grid_points
+    law = res.fit.law
+    assert law.tangent_stiffness(rz["min_compression_mm"] * 1e-3) > 0
+    single = res.spring.spring
+    assert res.spring.mass == pytest.approx(res.spring.count * single.mass, rel=1e-12)

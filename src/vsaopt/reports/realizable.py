@@ -126,7 +126,13 @@ def findings(doc: dict) -> list[str]:
             f"diameters, {sp['free_length_mm']:.3g} mm free length) on a "
             f"{1e3 * v['pulley_radius_m']:.3g} mm pulley: {v['spring_mass_kg']:.3g} kg of "
             f"spring for both sides (the paper's Table II pair: {paper_kg:.2g} kg); binding: "
-            f"{v['binding']}."
+            f"{v['binding']}"
+            + (
+                "; buckling-safe by the conservative small-diameter rule."
+                if sp["buckling_safe"]
+                else "; NOT buckling-safe by the conservative small-diameter rule (only by the "
+                "search's mean-diameter estimate): the springs need a guide (rod or sleeve)."
+            )
         )
     rows = {(r["design"], r["objective"]): r for r in doc["results"]}
     for r in doc["results"]:
