@@ -152,7 +152,7 @@ def test_realizable_designs_json_has_the_issue_keys(run):
         "max_shear_stress_MPa",
         "allowable_shear_stress_MPa",
     }
-    assert len(doc["results"]) == 4
+    assert len(doc["results"]) == 6  # antagonistic, serial output and input forms x 2
     for row in doc["results"]:
         assert keys <= set(row), keys - set(row)
         assert ("drive_exchange_J" in row) == (row["design"] == "antagonistic")
@@ -190,15 +190,21 @@ def test_sized_optima_are_realizable_reevaluated_and_no_worse(run):
 def test_findings_follow_the_numbers(run):
     """Flip the comparison's ratios: the verdict sentence flips with them."""
     doc = run.to_dict()
-    verdict = [f for f in findings(doc) if f.startswith("On springs")]
-    assert verdict
+
+    def verdict(d):
+        found = [f for f in findings(d) if f.startswith("On springs")]
+        return found[0] if found else None
+
+    assert verdict(doc)
+    cases = [f"{c['objective']} ({c['serial_drive']} form)" for c in doc["comparison"]]
     flipped = copy.deepcopy(doc)
     for c in flipped["comparison"]:
         c["baseline_ratio"] = c["optimal_ratio"] = 2.0
-    assert "holds under net, positive" in [f for f in findings(flipped) if f.startswith("On")][0]
+    assert "holds under " + ", ".join(cases) in verdict(flipped)
     for c in flipped["comparison"]:
         c["baseline_ratio"] = c["optimal_ratio"] = 0.5
-    assert "does not hold" in [f for f in findings(flipped) if f.startswith("On")][0]
+    assert "does not hold" in verdict(flipped)
+    assert "holds under" not in verdict(flipped).replace("does not hold", "")
     for c in flipped["comparison"]:
         c["optimal_both_realizable"] = False
-    assert not [f for f in findings(flipped) if f.startswith("On springs")]
+    assert verdict(flipped) is None

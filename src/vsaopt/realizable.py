@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vsaopt.designs import get_design
 from vsaopt.errors import SolverFailed
 from vsaopt.evaluate import evaluate
 from vsaopt.model import Model
@@ -120,6 +121,7 @@ class RealizableResult:
 
     design: str
     objective: str
+    serial_drive: str | None
     baseline_energy_J: float
     baseline_ocp_energy_J: float
     optimal_energy_J: float
@@ -171,6 +173,7 @@ def result_row(sd: SizedDesign, res: RealizableResult) -> dict:
     """The issue's record of one design x objective (units in the key names)."""
     row = {
         "design": res.design,
+        "serial_drive": res.serial_drive,
         "objective": res.objective,
         "baseline_energy_J": res.baseline_energy_J,
         "baseline_ocp_energy_J": res.baseline_ocp_energy_J,
@@ -186,6 +189,12 @@ def result_row(sd: SizedDesign, res: RealizableResult) -> dict:
     row |= _check_keys(res.optimal_check)
     row |= _check_keys(res.baseline_check, "baseline_")
     k = res.optimal.histories["k"]
+    row |= {
+        "baseline_spring_energy_change_J": float(
+            res.baseline_eval.totals["spring_energy_change_J"]
+        ),
+        "optimal_spring_energy_change_J": float(res.optimal_eval.totals["spring_energy_change_J"]),
+    }
     row |= {
         "k_start_Nm_per_rad": float(k[0]),
         "k_end_Nm_per_rad": float(k[-1]),
@@ -238,6 +247,7 @@ def solve_sized(
     return RealizableResult(
         design,
         objective,
+        model.serial_drive if get_design(design).has_drive_forms else None,
         base_j,
         base.energy_J,
         opt.energy_J,
@@ -255,22 +265,26 @@ def solve_sized(
 
 
 def comparison(results: list[RealizableResult], objectives) -> list[dict]:
-    """Per objective, antagonistic vs serial energy (baseline and re-evaluated optimum):
-    the ratio the paper's 26.5 / 19 J is compared with."""
-    by = {(r.design, r.objective): r for r in results}
+    """Per objective and serial drive form, antagonistic vs serial energy (baseline and
+    re-evaluated optimum): the ratio the paper's 26.5 / 19 J is compared with."""
+    ant = {r.objective: r for r in results if r.serial_drive is None}
     out = []
     for o in objectives:
-        a, s = by.get(("antagonistic", o)), by.get(("serial", o))
-        if a is None or s is None:
-            continue
-        row = {"objective": o}
-        for stage, attr in (("baseline", "baseline_energy_J"), ("optimal", "reevaluated_energy_J")):
-            ea, es = getattr(a, attr), getattr(s, attr)
-            row[f"{stage}_antagonistic_J"] = ea
-            row[f"{stage}_serial_J"] = es
-            row[f"{stage}_ratio"] = ea / es if es else float("nan")
-        for stage in ("baseline", "optimal"):
-            ca_, cs_ = getattr(a, f"{stage}_check"), getattr(s, f"{stage}_check")
-            row[f"{stage}_both_realizable"] = ca_.realizable and cs_.realizable
-        out.append(row)
+        for s in (r for r in results if r.serial_drive is not None and r.objective == o):
+            a = ant.get(o)
+            if a is None:
+                continue
+            row = {"objective": o, "serial_drive": s.serial_drive}
+            for stage, attr in (
+                ("baseline", "baseline_energy_J"),
+                ("optimal", "reevaluated_energy_J"),
+            ):
+                ea, es = getattr(a, attr), getattr(s, attr)
+                row[f"{stage}_antagonistic_J"] = ea
+                row[f"{stage}_serial_J"] = es
+                row[f"{stage}_ratio"] = ea / es if es else float("nan")
+            for stage in ("baseline", "optimal"):
+                ca_, cs_ = getattr(a, f"{stage}_check"), getattr(s, f"{stage}_check")
+                row[f"{stage}_both_realizable"] = ca_.realizable and cs_.realizable
+            out.append(row)
     return out

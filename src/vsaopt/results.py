@@ -111,8 +111,11 @@ class RealizableRun:
 
     @property
     def histories(self) -> dict[str, dict]:
-        """ "design/objective" -> column -> array over the optimum's collocation points."""
-        return {f"{r.design}/{r.objective}": r.optimal.histories for r in self.results}
+        """ "design/drive/objective" -> column -> array over the optimum's collocation
+        points."""
+        return {
+            _key(r.design, r.serial_drive, r.objective): r.optimal.histories for r in self.results
+        }
 
 
 def _key(design: str, drive: str | None, objective: str) -> str:

@@ -256,25 +256,26 @@ def solve_realizable(problem: Problem) -> RealizableRun:
         if not isinstance(sd, SizedDesign):
             unsized.append({"design": design} | sd.to_dict())
             continue
-        for objective in ocp.objectives:
-            res = solve_sized(
-                sd,
-                objective,
-                base.trajectory,
-                profile,
-                stiff,
-                n=ocp.intervals,
-                transcription=ocp.transcription,
-                ipopt_options=ocp.ipopt_options(),
-                grid_points=s.evaluation.grid_points,
-            )
-            if not res.success:
-                raise SolverFailed(
-                    f"{design}/{objective} on sized springs: Ipopt returned {res.status} "
-                    f"after {res.iterations} iterations"
+        for model in model_variants(sd.model, design, s):
+            for objective in ocp.objectives:
+                res = solve_sized(
+                    dataclasses.replace(sd, model=model),
+                    objective,
+                    base.trajectory,
+                    profile,
+                    stiff,
+                    n=ocp.intervals,
+                    transcription=ocp.transcription,
+                    ipopt_options=ocp.ipopt_options(),
+                    grid_points=s.evaluation.grid_points,
                 )
-            results.append(res)
-            rows.append(result_row(sd, res))
+                if not res.success:
+                    raise SolverFailed(
+                        f"{design}/{model.serial_drive}/{objective} on sized springs: Ipopt "
+                        f"returned {res.status} after {res.iterations} iterations"
+                    )
+                results.append(res)
+                rows.append(result_row(sd, res))
     doc = {
         "problem": problem.name,
         "release_speed_rad_per_s": base.release_speed,

@@ -23,6 +23,7 @@ from vsaopt.spring_design import table_ii_design
 
 COLUMNS = [
     "design",
+    "serial_drive",
     "objective",
     "baseline_energy_J",
     "optimal_energy_J",
@@ -96,6 +97,7 @@ def springs_table(doc: dict) -> str:
 def comparison_table(doc: dict) -> str:
     cols = [
         "objective",
+        "serial_drive",
         "baseline_antagonistic_J",
         "baseline_serial_J",
         "baseline_ratio",
@@ -146,23 +148,33 @@ def findings(doc: dict) -> list[str]:
             )
         else:
             state = f"re-evaluation off by {100 * r['reevaluation_rel_diff']:.2g} %"
+        who = r["design"] + (f" ({r['serial_drive']} form)" if r.get("serial_drive") else "")
         out.append(
-            f"{r['design']} / {r['objective']}: Table I {r['baseline_energy_J']:.4g} J "
+            f"{who} / {r['objective']}: Table I {r['baseline_energy_J']:.4g} J "
             f"({'realizable' if r['baseline_realizable'] else 'NOT realizable'}), optimum "
             f"{r['reevaluated_energy_J']:.4g} J re-evaluated ({r['saving_pct']:.3g} % less), "
             f"{state}."
         )
+    for r in doc["results"]:
+        if r["objective"] == "net" and r.get("serial_drive") != "input":
+            out.append(
+                f"{r['design']} / net: of the Table I {r['baseline_energy_J']:.4g} J, "
+                f"{r['baseline_spring_energy_change_J']:.4g} J is the springs' energy gained "
+                "between start and window end (preload for the final stiffness, kept at rest), "
+                f"against {r['optimal_spring_energy_change_J']:.3g} J at the optimum."
+            )
     for c in doc["comparison"]:
-        o = c["objective"]
+        o = f"{c['objective']}, serial {c['serial_drive']} form"
         parts = []
         for stage in ("baseline", "optimal"):
             ratio = c[f"{stage}_ratio"]
             more = 100.0 * (ratio - 1.0)
             word = "more" if more > 100 * tol else ("less" if more < -100 * tol else "(equal)")
+            size = f"{abs(more):.3g}" if abs(more) >= 0.01 else "< 0.01"
             parts.append(
                 f"{'Table I' if stage == 'baseline' else 'optimal stiffness'}: antagonistic "
                 f"{c[f'{stage}_antagonistic_J']:.4g} J vs serial {c[f'{stage}_serial_J']:.4g} J, "
-                f"{abs(more):.3g} % {word}"
+                f"{size} % {word}"
             )
         out.append(f"{o}: " + "; ".join(parts) + f" (paper: {100 * (PAPER_RATIO - 1):.3g} % more).")
     verdicts: dict[str, list[str]] = {"holds": [], "equal": [], "reversed": []}
@@ -170,12 +182,13 @@ def findings(doc: dict) -> list[str]:
         if not (c["optimal_both_realizable"] and c["baseline_both_realizable"]):
             continue
         ratios = (c["baseline_ratio"], c["optimal_ratio"])
+        case = f"{c['objective']} ({c['serial_drive']} form)"
         if all(r > 1.0 + tol for r in ratios):
-            verdicts["holds"].append(c["objective"])
+            verdicts["holds"].append(case)
         elif all(abs(r - 1.0) <= tol for r in ratios):
-            verdicts["equal"].append(c["objective"])
+            verdicts["equal"].append(case)
         else:
-            verdicts["reversed"].append(c["objective"])
+            verdicts["reversed"].append(case)
     words = {
         "holds": "holds under",
         "equal": "is neither confirmed nor reversed (equal energies within "
