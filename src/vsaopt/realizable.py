@@ -169,6 +169,17 @@ def _check_keys(rz: Realizability, prefix: str = "") -> dict:
     return {f"{prefix}{k}": d[k] for k in keys if k in d}
 
 
+def peak_drive_power(ev, model: Model) -> dict:
+    """Largest |power| [W] of each drive along an evaluation (what its motor must deliver
+    or absorb; a stiffness step of Table I is instantaneous, its impulse is not a power)."""
+    table = ev.table(model)
+    return {
+        k[len("power_") : -len("_W")]: float(np.max(np.abs(v)))
+        for k, v in table.items()
+        if k.startswith("power_") and k != "power_W"
+    }
+
+
 def result_row(sd: SizedDesign, res: RealizableResult) -> dict:
     """The issue's record of one design x objective (units in the key names)."""
     row = {
@@ -194,6 +205,8 @@ def result_row(sd: SizedDesign, res: RealizableResult) -> dict:
             res.baseline_eval.totals["spring_energy_change_J"]
         ),
         "optimal_spring_energy_change_J": float(res.optimal_eval.totals["spring_energy_change_J"]),
+        "peak_drive_power_W": peak_drive_power(res.optimal_eval, sd.model),
+        "baseline_peak_drive_power_W": peak_drive_power(res.baseline_eval, sd.model),
     }
     row |= {
         "k_start_Nm_per_rad": float(k[0]),

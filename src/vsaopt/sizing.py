@@ -1,14 +1,16 @@
 """Sizing springs and pulley radius so that the Table I profile is realizable (issue 13, item 3).
 
-What is sized: for each design, a conical helical compression spring (both springs of a
-design are equal) and the pulley radius r, minimising the mass of the two springs, such
+What is sized: for each design, a bank of ``count`` identical conical helical compression
+springs side by side per side of the design (vsaopt.spring_design.SpringBank; both sides
+equal) and the pulley radius r, minimising the mass of the springs, such
 that along the reconstructed throw with the Table I stiffness (vsaopt.baseline, calibrated
 as the paper baseline) every spring stays within [0, max compression], its force >= 0 and
 its Wahl-corrected stress <= the static allowable (vsaopt.realizability). The model is the
 paper's, with the spring's *consistent* quadratic law (dF/dx = k_rate x + k_offset fitted
 to the spring's rate over the compressions actually used, as the paper fits Fig. 10,
 vsaopt.spring_design.fit_quadratic_law); the fit's force error is a constraint too
-(``max_fit_error``), so that the quadratic law the models use stays a fair image of the
+(``max_fit_error``), and the law must be increasing over the compressions used (a spring's
+rate is positive), so that the quadratic law the models use stays a fair image of the
 spring. A cylindrical spring has a constant rate and cannot tune the stiffness at all (the
 preload would not change k_tors), so only conical springs are searched.
 
@@ -27,16 +29,16 @@ The search (deterministic; its counts and time are in the result):
 1. Shape: the compression conditions depend on the spring only through its rate curve
    normalised by its travel, i.e. on beta = D_small / D_large, s = k0 / k_min (k0 the
    initial rate, k_min = min k_tors / (2 r^2)) and rho = r / travel. For each (beta, s) of
-   a grid the largest rho that keeps every spring in range with F >= 0 (and the fit within
-   ``max_fit_error``) is found by a descending scan, then refined by bisection; a relative
-   margin ``rho_margin`` is kept below it.
-2. Size: for every (beta, s) that has a feasible rho, every pulley radius r, wire diameter
-   d (preferred sizes within the material's range) and index C = D_large / d of a grid, the
-   active coils follow from k0 (conical rate formula) and the travel from rho; candidates
-   that break the geometric rules (3 <= n <= 30, C_small >= 4, C_large <= 14, nesting
-   coils, buckling) are dropped, the rest sorted by mass and checked for stress in that
-   order: the first that passes is the lightest of the grid.
-3. Refinement: a finer grid around the best (beta, s, r, C), same procedure.
+   a grid, every rho of a geometric grid (0.04 .. 0.5, 24 values) that keeps every spring in
+   range with F >= 0, the law increasing and the fit within ``max_fit_error`` is kept.
+2. Size: for every feasible (beta, s, rho), every pulley radius r, wire diameter d
+   (preferred sizes within the material's range), index C = D_large / d and springs per
+   side of the grids (each spring of a bank carries 1/count of the rate and the force),
+   the active coils follow from k0 (conical rate formula) and the travel from rho;
+   candidates that break the geometric rules (n_min <= n <= n_max, C_small >= c_small_min,
+   nesting coils, buckling by the rule ``buckling``) are dropped, the rest sorted by mass
+   and checked for stress in that order: the first that passes is the lightest of the grid.
+3. Refinement: a finer grid around the best (beta, s, rho, r, C), its count held.
 4. Verification: the sized spring in the full closed-form evaluation on a finer time grid
    than the search's, with vsaopt.realizability.
 
@@ -57,140 +59,31 @@ from vsaopt.baseline import BaselineSpec, run_baseline
 from vsaopt.evaluate import DESIGNS, evaluate
 from vsaopt.params import ActuatorParams
 from vsaopt.realizability import realizability
+from vsaopt.sizing_screen import (
+    PREFERRED_WIRE_MM,
+    Duty,
+    candidates,
+    conical_spring_for,
+    duty_from,
+    feasible_shapes,
+    screen,
+)
 from vsaopt.spring_design import (
     CHROME_SILICON,
-    END_TYPES,
     HelicalSpring,
     Material,
     SpringBank,
-    fit_quadratic_law,
 )
 
-#: Preferred wire diameters [mm] (ISO/SMI preferred series, as tabulated in spring texts).
-PREFERRED_WIRE_MM = (
-    1.6,
-    1.8,
-    2.0,
-    2.2,
-    2.5,
-    2.8,
-    3.0,
-    3.5,
-    4.0,
-    4.5,
-    5.0,
-    5.5,
-    6.0,
-    6.5,
-    7.0,
-    8.0,
-    9.0,
-    10.0,
-    11.0,
-    12.0,
-)
-
-
-@dataclass(frozen=True)
-class Duty:
-    """What the throw asks of the springs, independent of the spring law: times [s],
-    joint stiffness k_tors [Nm/rad] and torque |T| = |J theta_dd| [Nm] at the nodes."""
-
-    t: np.ndarray
-    k_tors: np.ndarray
-    torque: np.ndarray
-
-    def compressions(self, law, r: float) -> np.ndarray:
-        """Both springs' compressions x0 +/- r T / k_tors [m], x0 where law's rate is
-        k_tors / (2 r^2), shape (2, n)."""
-        x0 = law.compression_for_stiffness(self.k_tors / (2.0 * r * r))
-        d = r * self.torque / self.k_tors
-        return np.stack([x0 + d, x0 - d])
-
-
-def duty_from(evaluation) -> Duty:
-    """The duty of an Evaluation (either design): t, k_tors and T = J theta_dd."""
-    h = evaluation.history
-    torque = h["inertia"] * h["theta_dd"]
-    return Duty(np.asarray(h["t"]), np.asarray(h["k_tors"]), np.asarray(torque))
-
-
-@dataclass(frozen=True)
-class Screen:
-    """Outcome of checking one (spring, r) on a duty with the law-fit iteration."""
-
-    feasible_range: bool
-    feasible: bool
-    fit: object
-    x_min: float
-    x_max: float
-    f_min: float
-    tau_max: float
-
-
-def screen(
-    spring: HelicalSpring,
-    r: float,
-    duty: Duty,
-    *,
-    max_fit_error: float,
-    check_stress: bool = True,
-    iterations: int = 4,
-) -> Screen:
-    """Fit the consistent law on the compressions used (fixed-point iteration from the
-    whole usable range), then check range, force, fit error and (optionally) stress."""
-    lo, hi = 0.0, spring.max_compression
-    fit = None
-    for _ in range(iterations):
-        fit = fit_quadratic_law(spring, lo, hi, n=201)
-        if not fit.law.k_rate > 0:
-            return Screen(False, False, fit, np.nan, np.nan, np.nan, np.nan)
-        xs = duty.compressions(fit.law, r)
-        lo_new = max(0.0, float(xs.min()))
-        hi_new = min(spring.max_compression, float(xs.max()))
-        if not hi_new > lo_new:
-            break
-        if abs(lo_new - lo) + abs(hi_new - hi) < 1e-6 * spring.max_compression:
-            break
-        lo, hi = lo_new, hi_new
-    xs = duty.compressions(fit.law, r)
-    f = fit.law.force(xs)
-    ok = (
-        xs.min() >= 0.0
-        and xs.max() <= spring.max_compression
-        and f.min() >= 0.0
-        and fit.law.tangent_stiffness(xs.min()) > 0.0  # a spring's rate is positive
-        and fit.max_force_error_rel <= max_fit_error
-    )
-    tau = float(np.max(spring.shear_stress(f))) if check_stress else np.nan
-    ok_all = bool(ok and (not check_stress or tau <= spring.allowable_shear_stress))
-    return Screen(bool(ok), ok_all, fit, float(xs.min()), float(xs.max()), float(f.min()), tau)
-
-
-def conical_spring_for(
-    r: float,
-    beta: float,
-    s: float,
-    rho: float,
-    d: float,
-    c_large: float,
-    k_min_tors: float,
-    material: Material,
-    end_type: str,
-    clash_allowance: float,
-    count: int = 1,
-) -> tuple[float, float, float]:
-    """(active coils n, travel to solid [m], free length [m]) of each conical spring of a
-    bank of ``count`` with initial rate k0 = s k_min_tors / (2 r^2 count), D_large = c_large
-    d, D_small = beta D_large, travel r / rho."""
-    k0 = s * k_min_tors / (2.0 * r * r * count)
-    r2 = 0.5 * c_large * d
-    r1 = beta * r2
-    n = material.shear_modulus * d**4 / (16.0 * k0 * (r1 + r2) * (r1 * r1 + r2 * r2))
-    travel = r / rho
-    free = (n + END_TYPES[end_type]) * d + travel
-    return n, travel, free
-
+__all__ = [
+    "Duty",
+    "DesignSizing",
+    "SizingResult",
+    "SizingSettings",
+    "duty_from",
+    "size_design",
+    "size_springs",
+]
 
 #: Buckling rules of the search (SizingSettings.buckling).
 BUCKLING_RULES = ("mean", "small", "guided")
@@ -227,119 +120,6 @@ class SizingSettings:
     def __post_init__(self) -> None:
         if self.buckling not in BUCKLING_RULES:
             raise ValueError(f"buckling must be one of {', '.join(BUCKLING_RULES)}")
-
-
-@dataclass(frozen=True)
-class Shape:
-    """A feasible normalised shape: (beta, s, rho) with its normalised load extremes."""
-
-    beta: float
-    s: float
-    rho: float
-    phi_max: float  # largest law force / (k0 * travel)
-    rstar_ratio: float  # largest active coil radius / R_large at that force
-    fit_error: float
-
-
-def _reference_spring(beta, s, rho, st: SizingSettings, k_min: float, r=0.05, d=4e-3, c=10.0):
-    n, _, free = conical_spring_for(
-        r, beta, s, rho, d, c, k_min, st.material, st.end_type, st.clash_allowance
-    )
-    return HelicalSpring(
-        d, beta * c * d, c * d, n, free, st.end_type, st.material, st.clash_allowance
-    ), r
-
-
-def feasible_shapes(
-    duty: Duty, st: SizingSettings, betas, s_values, rhos, k_min: float
-) -> tuple[list[Shape], int]:
-    """Every (beta, s, rho) of the grid whose compressions stay in range with F >= 0 and
-    whose law fit is within st.max_fit_error (independent of the spring's size)."""
-    out, count = [], 0
-    for beta in betas:
-        for s in s_values:
-            for rho in rhos:
-                sp, r = _reference_spring(beta, s, rho, st, k_min)
-                sc = screen(sp, r, duty, max_fit_error=st.max_fit_error, check_stress=False)
-                count += 1
-                if not sc.feasible_range:
-                    continue
-                f = sc.fit.law.force(duty.compressions(sc.fit.law, r))
-                f_max = float(f.max())
-                ratio = float(sp.active_radius(f_max)) / (0.5 * sp.mean_diameter_large)
-                out.append(
-                    Shape(
-                        beta,
-                        s,
-                        rho,
-                        f_max / (sp.initial_rate * sp.travel_to_solid),
-                        ratio,
-                        sc.fit.max_force_error_rel,
-                    )
-                )
-    return out, count
-
-
-def _candidates(shapes, st: SizingSettings, radii, wires, c_grid, k_min: float):
-    """Vectorised geometric filter, mass and stress estimate of every sized candidate
-    (each spring of a bank of ``count`` carries 1/count of the rate and the force)."""
-    rows = []
-    closest = {"stress_ratio": np.inf}
-    for sh in shapes:
-        for count in st.parallel_counts:
-            rows += _shape_candidates(sh, count, st, radii, wires, c_grid, k_min, closest)
-    rows.sort(key=lambda row: row[0])
-    return rows, closest
-
-
-def _shape_candidates(sh, count, st, radii, wires, c_grid, k_min, closest) -> list:
-    m = st.material
-    r, d, c = np.meshgrid(np.asarray(radii), np.asarray(wires), np.asarray(c_grid))
-    r, d, c = r.ravel(), d.ravel(), c.ravel()
-    k0 = sh.s * k_min / (2.0 * r * r * count)
-    r2 = 0.5 * c * d
-    r1 = sh.beta * r2
-    n = m.shear_modulus * d**4 / (16.0 * k0 * (r1 + r2) * (r1 * r1 + r2 * r2))
-    travel = r / sh.rho
-    free = (n + END_TYPES[st.end_type]) * d + travel
-    nest = 0.5 * (r2 - r1) * 2.0 / n < d
-    d_avg = r1 + r2
-    ok = (n >= st.n_min) & (n <= st.n_max) & (sh.beta * c >= st.c_small_min) & nest
-    if st.buckling != "guided":  # Shigley eq. 10-13, alpha = 0.5 (squared-ground ends)
-        d_buckle = 2.0 * r1 if st.buckling == "small" else d_avg
-        ok &= free < 2.63 * d_buckle / 0.5
-    f_max = sh.phi_max * k0 * travel
-    d_star = 2.0 * r2 * sh.rstar_ratio
-    cs = d_star / d
-    tau = ((4 * cs - 1) / (4 * cs - 4) + 0.615 / cs) * 8 * f_max * d_star / (np.pi * d**3)
-    ratio = tau / m.allowable_shear_stress(d)
-    if ok.any():
-        j = int(np.argmin(np.where(ok, ratio, np.inf)))
-        if ratio[j] < closest["stress_ratio"]:
-            closest.clear()
-            closest |= {
-                "stress_ratio": float(ratio[j]),
-                "beta": sh.beta,
-                "s": sh.s,
-                "rho": sh.rho,
-                "springs_in_parallel": count,
-                "pulley_radius_m": float(r[j]),
-                "wire_diameter_mm": float(d[j] * 1e3),
-                "mean_diameter_large_mm": float(2e3 * r2[j]),
-                "active_coils": float(n[j]),
-                "free_length_mm": float(free[j] * 1e3),
-                "max_force_per_spring_N": float(f_max[j]),
-                "max_shear_stress_MPa": float(tau[j] * 1e-6),
-                "allowable_shear_stress_MPa": float(m.allowable_shear_stress(d[j]) * 1e-6),
-                "law_fit_error_rel": sh.fit_error,
-            }
-    ok &= ratio <= 1.0
-    n_t = n + (2.0 if st.end_type.startswith("squared") else 0.0)
-    mass = count * m.density * 0.25 * np.pi * d**2 * np.pi * d_avg * n_t
-    return [
-        (float(mass[i]), sh, float(r[i]), float(d[i]), float(c[i]), float(n[i]), count)
-        for i in np.nonzero(ok)[0]
-    ]
 
 
 @dataclass(frozen=True)
@@ -408,7 +188,7 @@ def _search(duty, st, betas, s_values, rhos, radii, c_grid, k_min, stats):
     stats["feasible_shapes"] += len(shapes)
     mat = st.material
     wires = [w * 1e-3 for w in PREFERRED_WIRE_MM if mat.d_min <= w * 1e-3 <= mat.d_max]
-    rows, closest = _candidates(shapes, st, radii, wires, c_grid, k_min)
+    rows, closest = candidates(shapes, st, radii, wires, c_grid, k_min)
     if closest["stress_ratio"] < stats["closest"].get("stress_ratio", np.inf):
         stats["closest"] = closest
     stats["size_candidates"] += (
