@@ -62,6 +62,10 @@ STATEMENTS = (
     ("stored_peak_serial_s", 0.203, 2e-3),
     ("power_positive_until_s", 0.215, 2e-3),
 )
+#: Relative size of the power's round-off (vsaopt.readings._first_negative_after): well
+#: above double precision's 1e-16 times the O(1e2) terms that cancel, well below any power
+#: that does work over the grid's intervals.
+POWER_ROUNDOFF = 1e-9
 #: Conventions a sampled simulator produces: a preload step differentiated numerically and
 #: multiplied by the force of one sample (zoh-*) or by the mean of two (trapezoid).
 SAMPLED_CONVENTIONS = ("zoh-before", "zoh-after", "trapezoid")
@@ -157,8 +161,14 @@ def evaluate_reading(
 
 
 def _first_negative_after(t: np.ndarray, p: np.ndarray, t_from: float) -> float:
-    """First time after t_from at which the power p turns negative [s] (nan if never)."""
-    idx = np.nonzero((t > t_from) & (p < 0))[0]
+    """First time after t_from at which the power p turns negative [s] (nan if never).
+
+    Negative means below -POWER_ROUNDOFF * max |p|: where the power is zero in exact
+    arithmetic (the drives standing still after the torque peak), its computed value is
+    round-off of either sign, and its first "negative" sample would depend on the
+    machine's last digits."""
+    tol = POWER_ROUNDOFF * float(np.max(np.abs(p))) if p.size else 0.0
+    idx = np.nonzero((t > t_from) & (p < -tol))[0]
     if not idx.size:
         return math.nan
     i = int(idx[0])
