@@ -18,6 +18,9 @@ free) under the same objective. Each free optimum is re-evaluated independently:
 motion becomes a Trajectory through the collocation's own interpolants
 (``collocated_motion``) and its k(t) the cubic Hermite profile of vsaopt.ocp.optimal, and
 the closed form (vsaopt.evaluate) computes the energy on a grid 64x finer than the mesh.
+That re-evaluation, the tracked optimum's and the Table I baseline's closed forms are
+checked on the paper's springs (vsaopt.validity, issue 13 item 7): realizability beside
+every energy of a row.
 
 Results are returned, not written: vsaopt.reports.free_throw writes results/free-throw.
 """
@@ -40,13 +43,21 @@ from vsaopt.ocp.builders import (
 from vsaopt.ocp.collocation import Transcription
 from vsaopt.ocp.optimal import (
     OptimalResult,
-    closed_form_energy,
+    closed_form,
     hermite_profile,
     run_one,
 )
 from vsaopt.ocp.solve import IPOPT_MAX_ITER, OcpResult, solve
+from vsaopt.realizability import Realizability
 from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory
+from vsaopt.validity import (
+    PAPER_SPRINGS,
+    on_paper_springs,
+    published_fields,
+    realizability_detail,
+    saving_verdict,
+)
 
 
 @dataclass(frozen=True)
@@ -72,6 +83,8 @@ class FreeThrowResult:
     # bound of positive work from rest (None for the other designs and forms)
     kinetic_bound_J: float | None = None
     starts_J: dict = field(default_factory=dict)  # energy per start, and the one kept
+    #: the re-evaluated free optimum on the paper's springs (None: not re-evaluated)
+    realizability: Realizability | None = field(default=None, repr=False)
 
     @property
     def reevaluation_rel_diff(self) -> float | None:
@@ -92,7 +105,7 @@ class FreeThrowResult:
     @property
     def solved(self) -> FreeSolve:
         """The free solve behind this result (reusable by mesh_study)."""
-        return FreeSolve(self.free, self.reevaluated_energy_J, self.starts_J)
+        return FreeSolve(self.free, self.reevaluated_energy_J, self.starts_J, self.realizability)
 
     @property
     def accel_bound_fraction(self) -> float:
@@ -100,7 +113,35 @@ class FreeThrowResult:
         a = np.abs(self.free.histories["theta_dd"])
         return float(np.mean(a >= 0.99 * self.accel_max))
 
+    @property
+    def saving_on_paper_springs(self) -> str:
+        """vsaopt.validity.saving_verdict of the free throw against the tracked optimum."""
+        return saving_verdict(_ok(self.realizability), _ok(self.tracked.realizability))
+
+    def validity_fields(self) -> dict:
+        """Realizability on the paper's springs beside each energy: the re-evaluated free
+        throw's fields unprefixed, the tracked optimum's with ``tracked_`` and the Table I
+        baseline's with ``baseline_``."""
+        tr = self.tracked
+        return (
+            {"springs": PAPER_SPRINGS, "saving_on_paper_springs": self.saving_on_paper_springs}
+            | published_fields(self.realizability)
+            | published_fields(tr.realizability, "tracked_")
+            | published_fields(tr.baseline_realizability, "baseline_")
+            | {
+                "realizability": realizability_detail(
+                    free=self.realizability,
+                    tracked=tr.realizability,
+                    baseline=tr.baseline_realizability,
+                )
+            }
+        )
+
     def row(self) -> dict:
+        """The JSON/CSV record (scalars, the energy balance, the realizability)."""
+        return self._energy_row() | self.validity_fields()
+
+    def _energy_row(self) -> dict:
         h = self.free.histories
         return {
             "design": self.design,
@@ -139,6 +180,10 @@ def motion_spec(traj: Trajectory, *, accel_factor: float = 2.0) -> FreeMotionSpe
 
 
 CONTINUATION_MIN_N = 20
+
+
+def _ok(rz: Realizability | None) -> bool | None:
+    return None if rz is None else rz.realizable
 
 
 def _rel_diff(reevaluated: float | None, energy: float) -> float | None:
@@ -227,6 +272,7 @@ class FreeSolve:
     result: OcpResult
     reevaluated_energy_J: float | None
     starts_J: dict
+    realizability: Realizability | None = None
 
 
 def _solve_chain(design, objective, traj, profile, model, n, transcription, st, mo, opts, levels):
@@ -293,9 +339,9 @@ def solve_free(
     ok = [k for k, (r, _m) in runs.items() if r.success]
     best = min(ok, key=lambda k: runs[k][0].energy_J) if ok else "direct"
     free, motion = runs[best]
-    reeval = None
+    reeval = rz = None
     if free.success and motion is not None:
-        reeval = closed_form_energy(
+        reeval, ev = closed_form(
             design,
             motion,
             hermite_profile(free),
@@ -304,7 +350,8 @@ def solve_free(
             None,
             n=REEVALUATION_FACTOR * free.n + 1,
         )
-    return FreeSolve(free, reeval, starts | {"kept": best})
+        rz = on_paper_springs(ev, model)
+    return FreeSolve(free, reeval, starts | {"kept": best}, rz)
 
 
 def _mesh_row(design: str, objective: str, fs: FreeSolve) -> dict:
@@ -320,6 +367,11 @@ def _mesh_row(design: str, objective: str, fs: FreeSolve) -> dict:
         "reevaluation_rel_diff": _rel_diff(reeval, free.energy_J),
         "direct_J": fs.starts_J.get("direct"),
         "continuation_J": fs.starts_J.get("continuation"),
+        "springs": PAPER_SPRINGS,
+        "realizable": _ok(fs.realizability),
+        "fraction_of_time_violated": (
+            None if fs.realizability is None else fs.realizability.fraction_violated()
+        ),
     }
 
 
@@ -402,6 +454,7 @@ def run_free_throw(
                 if get_design(d).has_drive_forms and model.serial_drive == "output"
                 else None,
                 fs.starts_J,
+                fs.realizability,
             )
         )
     return out

@@ -11,7 +11,9 @@ For each design x objective, with the elbow trajectory imposed:
 3. the independent re-evaluation of the optimum: vsaopt.evaluate on a grid
    ``reevaluate_factor`` times finer, with the collocation's own k(t) (cubic Hermite
    through the nodes with the rate control as slopes; piecewise linear for trapezoidal),
-   and the motor losses and inertia by finite differences (vsaopt.motor_work).
+   and the motor losses and inertia by finite differences (vsaopt.motor_work);
+4. the realizability of the re-evaluated optimum and of the baseline's closed form on the
+   paper's springs (vsaopt.validity, issue 13 item 7), published beside the energies.
 
 Under ``net`` the energy of these lossless models depends only on the end states (the
 springs' energy at t_start and t_end, the link's kinetic energy and the ball's): the
@@ -31,15 +33,23 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from vsaopt.designs import get_design
-from vsaopt.evaluate import evaluate
+from vsaopt.evaluate import Evaluation, evaluate
 from vsaopt.losses import ActuatorLosses
 from vsaopt.model import Model
 from vsaopt.motor_work import motor_totals
 from vsaopt.ocp.builders import OcpSpec, StiffnessSpec, build_problem
 from vsaopt.ocp.collocation import Transcription
 from vsaopt.ocp.solve import OcpResult, solve
+from vsaopt.realizability import Realizability
 from vsaopt.stiffness import StiffnessProfile
 from vsaopt.trajectory import Trajectory
+from vsaopt.validity import (
+    PAPER_SPRINGS,
+    on_paper_springs,
+    published_fields,
+    realizability_detail,
+    saving_verdict,
+)
 
 
 @dataclass(frozen=True)
@@ -65,9 +75,34 @@ class OptimalResult:
     balance: dict
     baseline: OcpResult = field(repr=False)
     optimal: OcpResult = field(repr=False)
+    #: on the paper's springs: the re-evaluated optimum's and the baseline closed form's
+    realizability: Realizability | None = field(default=None, repr=False)
+    baseline_realizability: Realizability | None = field(default=None, repr=False)
+
+    @property
+    def saving_on_paper_springs(self) -> str:
+        """vsaopt.validity.saving_verdict of the optimum against the baseline."""
+        return saving_verdict(_ok(self.realizability), _ok(self.baseline_realizability))
+
+    def validity_fields(self) -> dict:
+        """Realizability on the paper's springs beside the energies: the re-evaluated
+        optimum's fields unprefixed, the baseline's with ``baseline_``."""
+        return (
+            {"springs": PAPER_SPRINGS, "saving_on_paper_springs": self.saving_on_paper_springs}
+            | published_fields(self.realizability)
+            | published_fields(self.baseline_realizability, "baseline_")
+            | {
+                "realizability": realizability_detail(
+                    optimal=self.realizability, baseline=self.baseline_realizability
+                )
+            }
+        )
 
     def row(self) -> dict:
-        """The JSON/CSV record (scalars and the energy balance)."""
+        """The JSON/CSV record (scalars, the energy balance, the realizability)."""
+        return self._energy_row() | self.validity_fields()
+
+    def _energy_row(self) -> dict:
         return {
             "design": self.design,
             "objective": self.objective,
@@ -94,6 +129,10 @@ class OptimalResult:
             "k_max_used_Nm_per_rad": float(np.max(self.optimal.histories["k"])),
             "energy_balance": self.balance,
         }
+
+
+def _ok(rz: Realizability | None) -> bool | None:
+    return None if rz is None else rz.realizable
 
 
 def linear_profile(res: OcpResult) -> StiffnessProfile:
@@ -140,8 +179,22 @@ def closed_form_energy(
 ) -> float:
     """Energy [J] of a stiffness profile under an objective by the closed form (vsaopt.
     evaluate), motor losses and inertia by finite differences (vsaopt.motor_work)."""
+    return closed_form(design, traj, profile, model, objective, losses, n=n)[0]
+
+
+def closed_form(
+    design: str,
+    traj: Trajectory,
+    profile: StiffnessProfile,
+    model: Model,
+    objective: str,
+    losses: ActuatorLosses | None,
+    *,
+    n: int,
+) -> tuple[float, Evaluation]:
+    """closed_form_energy and the Evaluation it was computed from."""
     ev = evaluate(design, traj, profile, model, n=n)
-    return float(motor_totals(ev, losses)[f"energy_{objective}_J"])
+    return float(motor_totals(ev, losses)[f"energy_{objective}_J"]), ev
 
 
 def reevaluate(
@@ -155,7 +208,20 @@ def reevaluate(
 ) -> float:
     """Closed-form energy of the OCP's stiffness, under its objective, on a grid
     ``factor`` times finer than the mesh (not the collocation equations)."""
-    return closed_form_energy(
+    return reevaluation(design, traj, res, model, factor=factor, losses=losses)[0]
+
+
+def reevaluation(
+    design: str,
+    traj: Trajectory,
+    res: OcpResult,
+    model: Model,
+    *,
+    factor: int = 8,
+    losses: ActuatorLosses | None = None,
+) -> tuple[float, Evaluation]:
+    """reevaluate and the Evaluation it was computed from."""
+    return closed_form(
         design,
         traj,
         reevaluation_profile(res),
@@ -209,7 +275,7 @@ def run_one(
         jit=jit,
         warm_start=warm_start,
     )
-    closed_j = closed_form_energy(
+    closed_j, base_ev = closed_form(
         design,
         traj,
         profile,
@@ -222,7 +288,7 @@ def run_one(
     # 241.1, 241.2 J at 1601 ... 64001 points, antagonistic with 10 kg drives): with inertia
     # the re-evaluation grid has at least 16001 points
     factor = max(reevaluate_factor, -(-16000 // opt.n)) if inertia else reevaluate_factor
-    re_j = reevaluate(design, traj, opt, model, factor=factor, losses=losses)
+    re_j, re_ev = reevaluation(design, traj, opt, model, factor=factor, losses=losses)
     rel = (re_j - opt.energy_J) / max(abs(re_j), 1e-12)
     saving = 100.0 * (base.energy_J - opt.energy_J) / abs(base.energy_J)
     return OptimalResult(
@@ -245,6 +311,8 @@ def run_one(
         opt.totals["balance"],
         base,
         opt,
+        on_paper_springs(re_ev, model),
+        on_paper_springs(base_ev, model),
     )
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from vsaopt.ocp.free_throw import FreeThrowResult
+from vsaopt.reports import validity
 from vsaopt.reports.common import (
     new_figure,
     save_figure,
@@ -17,6 +18,7 @@ from vsaopt.reports.common import (
 from vsaopt.reports.findings import free_throw_notes
 from vsaopt.reports.tables import to_csv, to_markdown
 from vsaopt.results import FreeThrowRun
+from vsaopt.validity import paper_spring
 
 FREE_COLUMNS = [
     "design",
@@ -34,6 +36,7 @@ FREE_COLUMNS = [
     "status",
     "iterations",
     "n_intervals",
+    *validity.FREE_COLUMNS,  # realizability on the paper's springs, beside the energies
 ]
 MESH_COLUMNS = [
     "design",
@@ -46,10 +49,15 @@ MESH_COLUMNS = [
     "continuation_J",
     "status",
     "iterations",
+    "realizable",
+    "fraction_of_time_violated",
 ]
 
 
 def _cell(col: str, v) -> str:
+    text = validity.cell(col, v)
+    if text is not None:
+        return text
     if isinstance(v, float):
         return f"{v:.4g}" if ("rel_diff" in col or "fraction" in col) else f"{v:.3f}"
     return str(v)
@@ -96,6 +104,28 @@ def free_throw_figure(results: list[FreeThrowResult], *, fig=None):
     return fig
 
 
+def validity_notes(results: list[FreeThrowResult], rows: list[dict]) -> list[str]:
+    """The table's label and one sentence per free throw on the paper's springs, written
+    from the rows' realizability fields (the saving is the re-evaluated one, vs tracked)."""
+    notes = [validity.summary_sentence(rows, paper_spring(), "free throws")]
+    for r, row in zip(results, rows, strict=True):
+        label = f"{r.design} / {r.objective} free throw"
+        notes.append(validity.row_sentence(row, label, r.saving_reevaluated_pct, "tracked"))
+    return notes
+
+
+def margins_panels(results: list[FreeThrowResult]) -> list[list[tuple]]:
+    """Per design: the Table I baseline's margins, the tracked optimum's, the free throw's."""
+    return [
+        [
+            (f"{r.design}: Table I", r.tracked.baseline_realizability),
+            (f"{r.design}: tracked optimum, {r.objective}", r.tracked.realizability),
+            (f"{r.design}: free throw, {r.objective}", r.realizability),
+        ]
+        for r in results
+    ]
+
+
 def write_free_throw(
     results: list[FreeThrowResult],
     out_dir: str | Path,
@@ -115,8 +145,12 @@ def write_free_throw(
     if results and figures:
         save_figure(free_throw_figure(results), out, "free_throw")
         figs = ["free_throw.png"]
+        if any(r.realizability is not None for r in results):
+            figs.append(validity.write_margins_figure(margins_panels(results), out))
     notes = free_throw_notes(results, mesh)
+    vnotes = validity_notes(results, rows) if rows else []
     doc = {"results": rows, "mesh": mesh or [], "figures": figs, "meta": meta or {}, "notes": notes}
+    doc |= {"paper_spring": paper_spring().to_dict(), "validity_notes": vnotes}
     write_timings(out, "results", rows)  # timings differ run to run: not committed
     write_timings(out, "mesh", mesh or [])
     (out / "results.json").write_text(to_json(strip_timings(doc)))
@@ -127,15 +161,24 @@ def write_free_throw(
         "results.json"
         + (", the mesh study in mesh.md / mesh.csv" if mesh else "")
         + (", figure free_throw.png (motion against the human one, stiffness)" if figs else "")
+        + (
+            ", realizability_margins.png (each spring's margins over time on the paper's "
+            "springs, >= 0 realizable)"
+            if "realizability_margins.png" in figs
+            else ""
+        )
         + ".",
         "",
-        "## Table",
+        f"## Table: energies on {validity.PAPER_SPRINGS}, realizability beside them",
+        "",
+        *vnotes[:1],
         "",
         table,
     ]
     if mesh:
         body += ["## Mesh study", "", mesh_table]
     body += ["## Findings", ""] + [f"- {n}" for n in notes]
+    body += ["", f"## On {validity.PAPER_SPRINGS}", ""] + [f"- {n}" for n in vnotes[1:]]
     (out / "README.md").write_text("\n".join(body) + "\n")
 
 
