@@ -1,5 +1,7 @@
 """The free throw: motion and stiffness optimised together (issue 3, item 5)."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -48,6 +50,20 @@ def test_write_free_throw(free, tmp_path):
     write_free_throw(free, tmp_path)
     assert (tmp_path / "free_throw.png").stat().st_size > 0
     assert (tmp_path / "results.json").exists()
+    assert (tmp_path / "realizability_margins.png").stat().st_size > 0
+    doc = json.loads((tmp_path / "results.json").read_text())
+    assert "realizability_margins.png" in doc["figures"]
+    for row, r in zip(doc["results"], free, strict=True):
+        # the free throw's, the tracked optimum's and the baseline's, beside each energy
+        assert row["realizable"] is r.realizability.realizable
+        assert row["tracked_realizable"] is r.tracked.realizability.realizable
+        assert row["baseline_realizable"] is r.tracked.baseline_realizability.realizable
+        assert row["max_compression_mm"] == pytest.approx(
+            1e3 * max(float(np.max(x)) for x in r.realizability.compression.values()), rel=1e-12
+        )
+    header = (tmp_path / "table.csv").read_text().splitlines()[0].split(",")
+    assert {"realizable", "tracked_realizable", "baseline_realizable"} <= set(header)
+    assert "the paper's springs (Table II)" in (tmp_path / "README.md").read_text()
     write_free_throw(free, tmp_path / "bare", figures=False)  # --no-figures
     assert not list((tmp_path / "bare").glob("*.p[dn][gf]"))
     assert (tmp_path / "bare" / "table.md").read_text() == (tmp_path / "table.md").read_text()

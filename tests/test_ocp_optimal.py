@@ -174,7 +174,22 @@ def test_writer(results, tmp_path, optimal_result_keys):
     assert (tmp_path / "table.md").exists()
     assert (tmp_path / "table.csv").exists()
     assert (tmp_path / "optimal_stiffness_antagonistic.png").stat().st_size > 0
-    assert doc["figures"] == ["optimal_stiffness_antagonistic.png", "optimal_stiffness_serial.png"]
+    assert doc["figures"] == [
+        "optimal_stiffness_antagonistic.png",
+        "optimal_stiffness_serial.png",
+        "realizability_margins.png",  # the margins on the paper's springs (issue 13 item 7)
+    ]
+    assert (tmp_path / "realizability_margins.png").stat().st_size > 0
+    # every row carries its realizability on the paper's springs, in the JSON and the tables
+    header = (tmp_path / "table.csv").read_text().splitlines()[0].split(",")
+    for key in ("realizable", "baseline_realizable", "saving_on_paper_springs"):
+        assert key in header
+        assert all(key in row for row in doc["results"])
+    readme = (tmp_path / "README.md").read_text()
+    assert "the paper's springs (Table II)" in readme
+    for row in doc["results"]:  # the README says, per row, what the flags say
+        verdict = "NOT realizable" if not row["realizable"] else "is realizable"
+        assert verdict in readme
 
 
 def test_writer_without_figures(results, tmp_path):

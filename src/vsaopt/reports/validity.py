@@ -119,7 +119,10 @@ def summary_sentence(rows: list[dict], spring: HelicalSpring, kind: str) -> str:
     )
     return (
         f"Every energy here is computed on {PAPER_SPRINGS} ({geo}), with the paper's force "
-        f"law. Realizable on them: {ok} of {checked} {kind} checked; "
+        "law; the compressions and forces checked are those the motion needs under that law, "
+        "the stress is the Wahl-corrected stress at those forces, and the allowable rests on "
+        "an assumed wire strength (the paper gives none). "
+        f"Realizable on them: {ok} of {checked} {kind} checked; "
         + (
             f"{bad} of the savings need an impossible device (`saving_on_paper_springs`), "
             "so they are not achievable savings."
@@ -157,6 +160,7 @@ def margins_figure(panels: list[list[tuple[str, Realizability | None]]], *, fig=
             if not first and ax.get_legend() is not None:
                 ax.get_legend().remove()
             first = False
+    fig.suptitle(f"Spring margins on {PAPER_SPRINGS}: >= 0 is realizable (clipped to -3 .. 1.5)")
     return fig
 
 
