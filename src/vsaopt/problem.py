@@ -51,12 +51,12 @@ __all__ = [
     "validate",
 ]
 
+
 def shipped_problems() -> Path:
     """The named problems installed with the package (package data vsaopt.problems)."""
     import importlib.resources
 
     return Path(str(importlib.resources.files("vsaopt.problems")))
-
 
 
 def problems_dir() -> Path:

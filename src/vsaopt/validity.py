@@ -77,6 +77,11 @@ def published_fields(rz: Realizability | None, prefix: str = "") -> dict:
     return {f"{prefix}{k}": d.get(k) for k in PUBLISHED_KEYS}
 
 
+def realizable_or_none(rz: Realizability | None) -> bool | None:
+    """rz.realizable, None where not computed."""
+    return None if rz is None else rz.realizable
+
+
 def saving_verdict(optimum_realizable: bool | None, reference_realizable: bool | None) -> str:
     """What a saving (reference -> optimum) means on the paper's springs, from the two
     flags: 'achievable', 'needs an impossible device' (the optimum cannot be carried),

@@ -56,6 +56,7 @@ from vsaopt.validity import (
     on_paper_springs,
     published_fields,
     realizability_detail,
+    realizable_or_none,
     saving_verdict,
 )
 
@@ -116,7 +117,9 @@ class FreeThrowResult:
     @property
     def saving_on_paper_springs(self) -> str:
         """vsaopt.validity.saving_verdict of the free throw against the tracked optimum."""
-        return saving_verdict(_ok(self.realizability), _ok(self.tracked.realizability))
+        return saving_verdict(
+            realizable_or_none(self.realizability), realizable_or_none(self.tracked.realizability)
+        )
 
     def validity_fields(self) -> dict:
         """Realizability on the paper's springs beside each energy: the re-evaluated free
@@ -180,10 +183,6 @@ def motion_spec(traj: Trajectory, *, accel_factor: float = 2.0) -> FreeMotionSpe
 
 
 CONTINUATION_MIN_N = 20
-
-
-def _ok(rz: Realizability | None) -> bool | None:
-    return None if rz is None else rz.realizable
 
 
 def _rel_diff(reevaluated: float | None, energy: float) -> float | None:
@@ -368,7 +367,7 @@ def _mesh_row(design: str, objective: str, fs: FreeSolve) -> dict:
         "direct_J": fs.starts_J.get("direct"),
         "continuation_J": fs.starts_J.get("continuation"),
         "springs": PAPER_SPRINGS,
-        "realizable": _ok(fs.realizability),
+        "realizable": realizable_or_none(fs.realizability),
         "fraction_of_time_violated": (
             None if fs.realizability is None else fs.realizability.fraction_violated()
         ),

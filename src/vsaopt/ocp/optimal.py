@@ -48,6 +48,7 @@ from vsaopt.validity import (
     on_paper_springs,
     published_fields,
     realizability_detail,
+    realizable_or_none,
     saving_verdict,
 )
 
@@ -82,7 +83,9 @@ class OptimalResult:
     @property
     def saving_on_paper_springs(self) -> str:
         """vsaopt.validity.saving_verdict of the optimum against the baseline."""
-        return saving_verdict(_ok(self.realizability), _ok(self.baseline_realizability))
+        return saving_verdict(
+            realizable_or_none(self.realizability), realizable_or_none(self.baseline_realizability)
+        )
 
     def validity_fields(self) -> dict:
         """Realizability on the paper's springs beside the energies: the re-evaluated
@@ -129,10 +132,6 @@ class OptimalResult:
             "k_max_used_Nm_per_rad": float(np.max(self.optimal.histories["k"])),
             "energy_balance": self.balance,
         }
-
-
-def _ok(rz: Realizability | None) -> bool | None:
-    return None if rz is None else rz.realizable
 
 
 def linear_profile(res: OcpResult) -> StiffnessProfile:
