@@ -73,7 +73,10 @@ def _write_rows(rows: list[dict], cols: list[str], out: Path, stem: str) -> str:
 
 def summary_text(run: FreeThrowRun) -> str:
     """The printed table of `vsaopt solve` on a free-throw problem."""
-    return f"problem: {run.problem}\n\n" + to_markdown(run.document["results"])
+    rows = run.document["results"]
+    # every scalar column; the nested realizability detail stays in the JSON
+    cols = [k for k in rows[0] if k != "realizability"] if rows else None
+    return f"problem: {run.problem}\n\n" + to_markdown(rows, cols)
 
 
 def free_throw_figure(results: list[FreeThrowResult], *, fig=None):

@@ -53,6 +53,8 @@ SUMMARY_COLUMNS = [
     "status",
     "iterations",
     "solve_time_s",
+    "realizable",  # on the paper's springs (vsaopt.validity)
+    "saving_on_paper_springs",
 ]
 
 
