@@ -195,3 +195,38 @@ def test_no_pyplot_without_figures(tmp_path):
     subprocess.run([sys.executable, "-c", code], check=True)
     assert (tmp_path / "table.md").is_file()
     assert not list(tmp_path.glob("*.png"))
+
+
+@pytest.mark.parametrize("name", ["optimal-stiffness", "optimal-stiffness-losses", "free-throw"])
+def test_published_results_state_their_realizability_consistently(name):
+    """The committed results (results/NAME): every row's flags agree with its own extremes
+    and detail, the verdict with the flags, and the README's sentences with the verdicts."""
+    import json
+    from pathlib import Path
+
+    out = Path(__file__).resolve().parents[1] / "results" / name
+    doc = json.loads((out / "results.json").read_text())
+    readme = (out / "README.md").read_text()
+    ref = "tracked" if name == "free-throw" else "baseline"
+    for row in doc["results"]:
+        for prefix, key in (("", "free" if name == "free-throw" else "optimal"), (ref, ref)):
+            p = f"{prefix}_" if prefix else ""
+            d = row["realizability"][key]
+            assert row[f"{p}realizable"] is d["realizable"]
+            flags = d["compression_violated"], d["force_violated"], d["stress_violated"]
+            assert d["realizable"] is not any(flags)
+            assert d["compression_violated"] is (
+                d["max_compression_mm"] > d["max_compression_allowed_mm"]
+                or d["min_compression_mm"] < 0
+            )
+            assert d["force_violated"] is (d["min_spring_force_N"] < 0)
+            assert d["stress_violated"] is (
+                d["max_shear_stress_MPa"] > d["allowable_shear_stress_MPa"]
+            )
+            assert row[f"{p}spring_range_violated"] is (flags[0] or flags[1])
+            assert row[f"{p}max_compression_mm"] == d["max_compression_mm"]
+        verdict = saving_verdict(row["realizable"], row[f"{ref}_realizable"])
+        assert row["saving_on_paper_springs"] == verdict
+        assert rv._VERDICT_TEXT[verdict] in readme
+    assert "the paper's springs (Table II)" in readme
+    assert doc["paper_spring"]["max_compression_mm"] == pytest.approx(22.5)
