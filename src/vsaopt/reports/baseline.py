@@ -20,6 +20,7 @@ from vsaopt.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY
 from vsaopt.reports.common import clean, to_json, write_atomically
 from vsaopt.reports.tables import to_csv, to_markdown, write_tables
 from vsaopt.results import BaselineRun
+from vsaopt.validity import full_fields, on_paper_springs
 
 
 def stiffness_phases(result: BaselineResult) -> list[dict]:
@@ -89,6 +90,8 @@ def design_document(result: BaselineResult) -> dict:
         d |= t
         d["stored_end_J"] = ev.totals["stored_energy_end_J"]
         d["spring_range"] = ev.spring_range
+        # issue 13: the whole realizability on the paper's springs (range, force, stress)
+        d["realizability_paper_springs"] = full_fields(on_paper_springs(ev, result.spec.model))
         d["spring_range_violated"] = any(
             v > 0
             for k, v in ev.spring_range.items()

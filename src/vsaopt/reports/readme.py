@@ -206,7 +206,8 @@ TABLES = (
     ),
     (
         "optimal-stiffness",
-        "Optimal stiffness, throw imposed "
+        "Optimal stiffness, throw imposed, on the paper's springs (Table II): `realizable` "
+        "says whether the optimum's springs stay in range, pushing and within their stress "
         "([results/optimal-stiffness/](results/optimal-stiffness/README.md)):",
         {
             "design": "design",
@@ -216,6 +217,7 @@ TABLES = (
             "optimal [J]": "optimal_energy_J",
             "saving [%]": "saving_pct",
             "re-evaluated [J]": "reevaluated_energy_J",
+            "realizable": "realizable",
             "status": "status",
             "iterations": "iterations",
             "intervals": "n_intervals",
@@ -223,7 +225,8 @@ TABLES = (
     ),
     (
         "free-throw",
-        "Free throw, motion and stiffness optimised together "
+        "Free throw, motion and stiffness optimised together, on the paper's springs "
+        "(Table II; `realizable` as above) "
         "([results/free-throw/](results/free-throw/README.md)):",
         {
             "design": "design",
@@ -233,6 +236,7 @@ TABLES = (
             "saving, OCP energies [%]": "saving_vs_tracked_pct",
             "re-evaluated [J]": "reevaluated_energy_J",
             "saving, re-evaluated [%]": "saving_reevaluated_pct",
+            "realizable": "realizable",
             "status": "status",
             "intervals": "n_intervals",
         },
