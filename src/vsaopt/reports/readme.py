@@ -284,6 +284,7 @@ def realizable_block(doc: dict, findings: list[str]) -> str:
     """The realizable-designs table (both designs on sized springs) and its findings."""
     columns = {
         "design": "design",
+        "serial drive": "serial_drive",
         "objective": "objective",
         "Table I [J]": "baseline_energy_J",
         "Table I realizable": "baseline_realizable",
@@ -302,8 +303,9 @@ def realizable_block(doc: dict, findings: list[str]) -> str:
         for r in doc["results"]
     ]
     caption = (
-        "Both designs on springs that carry the throw (sized conical chrome-silicon spring "
-        "banks; optimum with the springs' limits as path constraints; "
+        "Both designs on springs that carry the throw (sized banks of conical "
+        f"{doc['sizing']['settings']['material']} springs; optimum with the springs' limits "
+        "as path constraints; "
         "[results/realizable-designs/](results/realizable-designs/README.md)):"
     )
     parts = _block(caption, renamed(rows, columns, "-")) if rows else []

@@ -289,8 +289,9 @@ def _write(run: RealizableRun, out: Path, *, figures: bool) -> None:
             if figs
             else ""
         )
-        + ". Spring sizing by vsaopt.sizing (Shigley's formulas, chrome-silicon wire), "
-        "realizability by vsaopt.realizability on the re-evaluation grid.",
+        + f". Spring sizing by vsaopt.sizing (Shigley's formulas, "
+        f"{doc['sizing']['settings']['material']} wire), realizability by "
+        "vsaopt.realizability on the re-evaluation grid.",
         "",
         "## Sized springs",
         "",
