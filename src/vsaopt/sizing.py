@@ -142,16 +142,21 @@ class DesignSizing:
             out["closest_candidate"] = self.shape.get("closest", {})
         if self.found:
             law = self.fit.law
+            rz = self.realizability
+            used = (1e-3 * rz["min_compression_mm"], 1e-3 * rz["max_compression_mm"])
             out |= {
                 "spring": self.spring.to_dict(),
                 "spring_mass_kg": 2.0 * float(self.spring.mass),
                 "pulley_radius_m": self.pulley_radius,
                 "law": self.fit.to_dict(),
+                # the bank's rate and the joint stiffness k_tors = 2 r^2 dF/dx (eqs. 6, 15)
+                # over the compressions the verified motion uses
                 "spring_rate_range_N_per_mm": [
-                    float(law.stiffness(self.fit.x_lo)) * 1e-3,
-                    float(law.stiffness(self.fit.x_hi)) * 1e-3,
+                    float(law.tangent_stiffness(x)) * 1e-3 for x in used
                 ],
-                "joint_stiffness_range_Nm_per_rad": [124.0, 549.0],
+                "joint_stiffness_range_Nm_per_rad": [
+                    2.0 * self.pulley_radius**2 * float(law.tangent_stiffness(x)) for x in used
+                ],
                 "shape": self.shape,
             }
         return out | self.realizability | self.energies
@@ -281,7 +286,10 @@ def size_design(design: str, settings: SizingSettings | None = None, baseline=No
         for k, v in fine.totals.items()
         if k in ("energy_net_J", "energy_positive_J", "energy_absolute_J", "link_work_J")
     }
-    shape = dataclasses.asdict(sh) | {"relative_margins": margins}
+    shape = dataclasses.asdict(sh) | {
+        "relative_margins": margins,
+        "profile_stiffness_range_Nm_per_rad": [k_min, float(max(base.profile.values))],
+    }
     return DesignSizing(design, True, sp, r, sc.fit, rep, energies, shape, binding), stats
 
 

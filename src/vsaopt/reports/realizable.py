@@ -71,6 +71,10 @@ def _cell(col: str, v) -> str:
     return "" if v is None else str(v)
 
 
+def _pair(v) -> str:
+    return f"{v[0]:.4g} .. {v[1]:.4g}"
+
+
 def springs_table(doc: dict) -> str:
     """One column per sized design: geometry, mass, law fit, pulley, margins."""
     designs = {d: v for d, v in doc["sizing"]["designs"].items() if v.get("found")}
@@ -87,6 +91,21 @@ def springs_table(doc: dict) -> str:
         ("law: force offset [N]", lambda v: v["law"]["force_offset_N"]),
         ("law fit: max force error (rel.)", lambda v: v["law"]["max_force_fit_error_rel"]),
         ("law fit: max rate error (rel.)", lambda v: v["law"]["max_stiffness_fit_error_rel"]),
+        (
+            "bank rate dF/dx over the compressions used [N/mm]",
+            lambda v: _pair(v["spring_rate_range_N_per_mm"]),
+        ),
+        (
+            "joint stiffness 2 r^2 dF/dx over them [Nm/rad]",
+            lambda v: _pair(v["joint_stiffness_range_Nm_per_rad"]),
+        ),
+        (
+            "profile's stiffness range [Nm/rad]",
+            lambda v: _pair(v["shape"]["profile_stiffness_range_Nm_per_rad"]),
+        ),
+        ("least margin to x >= 0 [mm]", lambda v: v["min_lower_margin_mm"]),
+        ("least margin to x_max [mm]", lambda v: v["min_upper_margin_mm"]),
+        ("least stress margin [MPa]", lambda v: v["min_stress_margin_MPa"]),
         ("binding condition of the sizing", lambda v: v["binding"]),
     ]
     for label, get in extra:
@@ -128,7 +147,10 @@ def findings(doc: dict) -> list[str]:
             f"diameters, {sp['free_length_mm']:.3g} mm free length) on a "
             f"{1e3 * v['pulley_radius_m']:.3g} mm pulley: {v['spring_mass_kg']:.3g} kg of "
             f"spring for both sides (the paper's Table II pair: {paper_kg:.2g} kg); binding: "
-            f"{v['binding']}"
+            f"{v['binding']}; the models' quadratic law matches the bank's force within "
+            f"{100 * v['law']['max_force_fit_error_rel']:.2g} % and its rate within "
+            f"{100 * v['law']['max_stiffness_fit_error_rel']:.2g} % of their largest values "
+            "over the fit range"
             + (
                 "; buckling-safe by the conservative small-diameter rule."
                 if sp["buckling_safe"]
