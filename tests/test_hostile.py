@@ -81,6 +81,21 @@ CASES = {
         ["solve", "optimal-stiffness", "--set", "ocp.intervals=100000000"],
         "ocp.intervals must be an integer >= 10 and <= 10000",
     ),
+    "sizing-material": (
+        {},
+        ["solve", "realizable-designs", "--set", "sizing.material=unobtainium"],
+        "sizing.material must be one of music-wire, chrome-silicon",
+    ),
+    "sizing-count": (
+        {},
+        ["solve", "realizable-designs", "--set", "sizing.max_springs_in_parallel=0"],
+        "sizing.max_springs_in_parallel must be an integer >= 1 and <= 16",
+    ),
+    "sizing-margin": (
+        {},
+        ["solve", "realizable-designs", "--set", "sizing.limit_margin=0.9"],
+        "sizing.limit_margin must be a number in [0, 0.4]",
+    ),
     "sweep-num": (
         {
             "s.toml": _sweep(
