@@ -1,10 +1,12 @@
 """Independent review of the realizable-designs spring bank (issue 13): the published sized
 spring recomputed by hand from Shigley's formulas, the compression window against a brute
 force scan, the serial deflection r T / k_tors exact for a quadratic law, and one
-expected failure: the window is judged on the fitted law's force, and the sized bank's own
-force at the window's top overstresses the wire.
+former failure: the window was judged on the fitted law's force, and the sized bank's own
+force at the window's top overstressed the wire (fixed: the window and the realizability
+check now take the larger of the two forces).
 
-The geometry and law are those of results/realizable-designs/results.json (HEAD e3068c1).
+The geometry and law are a bank the search once published (HEAD e3068c1), kept as a fixed
+test case.
 """
 
 import numpy as np
@@ -96,11 +98,12 @@ def test_window_is_the_brute_force_feasible_interval(bank, law):
     f = law.force(x)
     ok = (f >= 0) & (law.tangent_stiffness(x) >= 0)
     ok &= bank.shear_stress(np.maximum(f, 0.0)) <= bank.allowable_shear_stress
+    ok &= bank.shear_stress(bank.force(x)) <= bank.allowable_shear_stress  # the bank's own
     idx = np.flatnonzero(ok)
     assert np.all(np.diff(idx) == 1)  # one interval
     step = x[1] - x[0]
     assert x[idx[0]] == pytest.approx(lo, abs=step)  # 128.9 mm: the law's vertex, dF/dx = 0
-    assert x[idx[-1]] == pytest.approx(hi, abs=step)  # 425.0 mm: the stress limit
+    assert x[idx[-1]] == pytest.approx(hi, abs=step)  # the stress limit (own force binds)
     # without "law increasing" the lower end is 0: x >= 0 and F >= 0 never bind here
     ok_all = (f >= 0) & (bank.shear_stress(np.maximum(f, 0.0)) <= bank.allowable_shear_stress)
     assert x[np.flatnonzero(ok_all)[0]] == 0.0
@@ -115,14 +118,9 @@ def test_serial_deflection_is_exact_for_a_quadratic_law(law):
     assert np.allclose(r * (law.force(x + d) - law.force(x - d)), torque, rtol=0, atol=1e-9)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="review: the window and the realizability check take the stress at the fitted "
-    "law's force; the bank's own force at the window's top (424.96 mm) is 14.86 kN, not "
-    "14.55 kN, and its stress 800 MPa > 788.5 MPa allowable (the Table I baseline reaches "
-    "423.7 mm: 793 MPa by the bank's own force, published 784.5 MPa)",
-)
 def test_window_top_is_stress_safe_under_the_banks_own_force(bank, law):
+    """The window's top is safe under the bank's own force too (the review found it was
+    judged on the fitted law's force alone: 800 MPa > 788.5 MPa at its top)."""
     _, hi = compression_window(bank, law)
     own = bank.force(hi)
     assert float(np.max(bank.shear_stress(own))) <= bank.allowable_shear_stress

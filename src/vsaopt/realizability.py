@@ -7,8 +7,10 @@ duplicated at jumps, so both sides of each jump are checked):
   maximum, its travel to solid less the clash allowance);
 * force >= 0 (compression springs cannot pull); the force is the model's, i.e. the force
   law the evaluation used, since that is the force the motion needs;
-* the Wahl-corrected wire shear stress at that force <= the material's static allowable
-  (vsaopt.spring_design.HelicalSpring.shear_stress).
+* the Wahl-corrected wire shear stress <= the material's static allowable (vsaopt.
+  spring_design.HelicalSpring.shear_stress), at the larger of two forces: the model's and
+  the spring's own force at that compression (where the spring's geometry defines it, in
+  [0, travel to solid)). A fitted law is only an image of the spring: both must be safe.
 
 The springs' compressions: antagonistic, x1 = theta r + q1 and x2 = q2 - theta r, eqs. (2),
 (3), with the model's forces F1, F2 (both in ``Evaluation.history``). Serial (Fig. 4): both
@@ -164,6 +166,16 @@ class Realizability:
         return out
 
 
+def own_force_stress(spring, x, force) -> np.ndarray:
+    """Wire stress [Pa] at the larger of the model's force and the spring's own force at
+    compression x (the latter where defined: outside [0, travel) the spring gives NaN and
+    only the model's force counts)."""
+    model = np.asarray(spring.shear_stress(force), dtype=float)
+    with np.errstate(invalid="ignore"):
+        own = np.asarray(spring.shear_stress(spring.force(np.asarray(x, dtype=float))), dtype=float)
+    return np.fmax(model, own)
+
+
 def realizability(
     evaluation: Evaluation,
     spring: HelicalSpring,
@@ -178,7 +190,7 @@ def realizability(
     tracks = spring_tracks(evaluation, law, pulley_radius)
     comp = {k: np.asarray(v[0], dtype=float) for k, v in tracks.items()}
     force = {k: np.asarray(v[1], dtype=float) for k, v in tracks.items()}
-    stress = {k: np.asarray(spring.shear_stress(v), dtype=float) for k, v in force.items()}
+    stress = {k: own_force_stress(spring, comp[k], v) for k, v in force.items()}
     exch = pos = None
     opposed = get_design(evaluation.design).opposed_drives
     if opposed is not None:

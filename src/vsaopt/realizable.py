@@ -9,11 +9,14 @@ For each design:
    (dF/dx = k_rate x + k_offset) and the sized pulley radius.
 2. **Limits as compressions** (``compression_window``): with a force law increasing over
    the window, "compression in [0, x_max], force >= 0, Wahl stress <= allowable" is one
-   interval of compression [lo, hi]: lo the larger of 0 and the law's zero-force
-   compression, hi the smaller of x_max and the compression at the force whose stress is
-   the allowable (the stress rises with the force: before bottoming linearly, after it as
-   K_W(C*) F D*(F) with D* ~ F^(-1/3)). A relative margin is kept inside it, so that the
-   collocation's nodes bound the motion between them too (checked on a finer grid).
+   interval of compression [lo, hi]: lo the largest of 0, the law's zero-force compression
+   and the law's vertex (below it the fitted law's rate is negative, no image of a spring,
+   whose rate is at least its initial rate: an artefact of the fit), hi the smallest of
+   x_max and the compressions at which the law's force and the spring's own force reach
+   the force whose stress is the allowable (the stress rises with the force: before
+   bottoming linearly, after it as K_W(C*) F D*(F) with D* ~ F^(-1/3)). A relative margin
+   is kept inside it, so that the collocation's nodes bound the motion between them too
+   (checked on a finer grid).
 3. **The comparison**: per objective (``net``, ``positive``, ``absolute``) the Table I
    baseline (closed form, confirmed by its OCP) and the optimal stiffness with the limits
    as path constraints (vsaopt.ocp.specs.OcpSpec.spring_limits: x1, x2 for the
@@ -63,15 +66,31 @@ def force_allowed(spring, *, rel_tol: float = 1e-12) -> float:
     return lo
 
 
+def own_force_compression(spring, force: float, *, rel_tol: float = 1e-12) -> float:
+    """The compression [m] at which the spring's own force reaches ``force`` (its force is
+    increasing in the compression; the travel to solid if it never does)."""
+    lo, hi = 0.0, spring.travel_to_solid * (1.0 - 1e-9)
+    if float(spring.force(hi)[0]) <= force:
+        return hi
+    while hi - lo > rel_tol * hi:
+        mid = 0.5 * (lo + hi)
+        if float(spring.force(mid)[0]) < force:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
 def compression_window(spring, law: SpringLaw, *, margin: float = 0.0) -> tuple[float, float]:
     """[lo, hi] [m] of compressions with x in [0, x_max], F(x) >= 0 and stress <= allowable
-    under ``law``, shrunk by ``margin`` of its width at both ends (module doc)."""
+    under ``law`` and under the spring's own force, shrunk by ``margin`` of its width at
+    both ends (module doc)."""
     vertex = -law.b / (2.0 * law.a) if law.a > 0 else -np.inf  # dF/dx = 0 there
     lo = max(0.0, law.zero_force_compression, vertex)
     f_allow = force_allowed(spring)
     a, b, c = law.a, law.b, law.c - f_allow
     x_f = (-b + (b * b - 4.0 * a * c) ** 0.5) / (2.0 * a) if a else -c / b
-    hi = min(spring.max_compression, x_f)
+    hi = min(spring.max_compression, x_f, own_force_compression(spring, f_allow))
     if not (hi > lo and law.tangent_stiffness(hi) > 0):  # increasing on [vertex, inf)
         raise ValueError("compression window: the law is not increasing over a non-empty window")
     w = hi - lo
@@ -87,6 +106,7 @@ class SizedDesign:
     model: Model
     limits: tuple[float, float]
     force_allowed_N: float
+    window_lower: str = "x = 0"
 
     @property
     def spring(self):
@@ -112,7 +132,45 @@ def sized_design(
         base.spec.model, actuator=ActuatorParams(sizing.pulley_radius), law=law
     )
     window = compression_window(sizing.spring, law, margin=margin)
-    return SizedDesign(design, sizing, model, window, force_allowed(sizing.spring))
+    return SizedDesign(
+        design, sizing, model, window, force_allowed(sizing.spring), window_lower_bound(law)
+    )
+
+
+def window_lower_bound(law: SpringLaw) -> str:
+    """What sets the compression window's lower end: "x = 0", "zero force" or "law vertex"."""
+    vertex = -law.b / (2.0 * law.a) if law.a > 0 else -np.inf
+    ends = {"x = 0": 0.0, "zero force": law.zero_force_compression, "law vertex": vertex}
+    return max(ends, key=ends.get)
+
+
+def step_share(ev) -> float:
+    """Share of an evaluation's positive drive work done at its stiffness steps (zero-
+    length intervals: a Table I step is instantaneous, its work is an impulse)."""
+    jump = np.diff(np.asarray(ev.history["t"])) == 0
+    pos = [np.maximum(np.asarray(v), 0.0) for v in ev.increments.values()]
+    total = float(sum(np.sum(p) for p in pos))
+    return float(sum(np.sum(p[jump]) for p in pos)) / total if total else 0.0
+
+
+def limitations(sd: SizedDesign, ev) -> dict:
+    """What the quasi-static, massless spring model leaves out, computed for a sized
+    design on an evaluation ``ev`` of its throw: the springs' translating mass as joint
+    inertia (a third of each bank's mass at the pulley radius, both sides; Rayleigh's
+    estimate) against the link's, and one spring's first surge frequency
+    f = 1/2 sqrt(k / m) (Shigley eq. 10-25, both ends against flat plates; k its initial
+    rate, m its mass) against the throw's duration."""
+    bank, r = sd.spring, sd.model.actuator.pulley_radius
+    one = bank.spring
+    t = np.asarray(ev.history["t"])
+    surge = 0.5 * float(np.sqrt(one.initial_rate / one.mass))
+    return {
+        "spring_inertia_kg_m2": 2.0 * bank.mass / 3.0 * r * r,
+        "link_inertia_max_kg_m2": float(np.max(ev.history["inertia"])),
+        "surge_frequency_Hz": surge,
+        "throw_duration_s": float(t[-1] - t[0]),
+        "surge_periods_per_throw": surge * float(t[-1] - t[0]),
+    }
 
 
 @dataclass(frozen=True)
@@ -214,6 +272,8 @@ def result_row(sd: SizedDesign, res: RealizableResult) -> dict:
         "k_min_used_Nm_per_rad": float(np.min(k)),
         "k_max_used_Nm_per_rad": float(np.max(k)),
         "compression_window_mm": [1e3 * sd.limits[0], 1e3 * sd.limits[1]],
+        "compression_window_lower_bound": sd.window_lower,
+        "baseline_step_share_of_positive_work": step_share(res.baseline_eval),
         "force_allowed_N": sd.force_allowed_N,
     }
     return row

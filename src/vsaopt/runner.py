@@ -238,6 +238,7 @@ def solve_realizable(problem: Problem) -> RealizableRun:
         REEVALUATION_TOL,
         SizedDesign,
         comparison,
+        limitations,
         result_row,
         sized_design,
         solve_sized,
@@ -276,6 +277,9 @@ def solve_realizable(problem: Problem) -> RealizableRun:
                     )
                 results.append(res)
                 rows.append(result_row(sd, res))
+    first = {}
+    for r in results:
+        first.setdefault(r.design, r)
     doc = {
         "problem": problem.name,
         "release_speed_rad_per_s": base.release_speed,
@@ -297,6 +301,7 @@ def solve_realizable(problem: Problem) -> RealizableRun:
         "results": rows,
         "unsized": unsized,
         "comparison": comparison(results, ocp.objectives),
+        "limitations": {d: limitations(sized[d], r.baseline_eval) for d, r in first.items()},
     }
     return RealizableRun(problem.name, sized, tuple(results), profile, base.trajectory, doc)
 

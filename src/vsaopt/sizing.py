@@ -149,13 +149,9 @@ class DesignSizing:
                 "spring_mass_kg": 2.0 * float(self.spring.mass),
                 "pulley_radius_m": self.pulley_radius,
                 "law": self.fit.to_dict(),
-                # the bank's rate and the joint stiffness k_tors = 2 r^2 dF/dx (eqs. 6, 15)
-                # over the compressions the verified motion uses
+                # the bank's rate dF/dx over the compressions the verified motion uses
                 "spring_rate_range_N_per_mm": [
                     float(law.tangent_stiffness(x)) * 1e-3 for x in used
-                ],
-                "joint_stiffness_range_Nm_per_rad": [
-                    2.0 * self.pulley_radius**2 * float(law.tangent_stiffness(x)) for x in used
                 ],
                 "shape": self.shape,
             }
@@ -280,7 +276,9 @@ def size_design(design: str, settings: SizingSettings | None = None, baseline=No
         "upper (x <= x_max)": rep["min_upper_margin_mm"] / (sp.max_compression * 1e3),
         "stress": rep["min_stress_margin_MPa"] / rep["allowable_shear_stress_MPa"],
     }
-    binding = min(margins, key=margins.get)
+    # every condition whose margin is within one percentage point of the least one binds
+    least = min(margins.values())
+    binding = " and ".join(k for k, v in margins.items() if v <= least + 0.01)
     energies = {
         f"{k}": float(v)
         for k, v in fine.totals.items()

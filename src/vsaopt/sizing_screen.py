@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vsaopt.realizability import own_force_stress
 from vsaopt.spring_design import END_TYPES, HelicalSpring, Material, fit_quadratic_law
 
 #: Preferred wire diameters [mm] (ISO/SMI preferred series, as tabulated in spring texts).
@@ -80,10 +81,13 @@ def screen(
     *,
     max_fit_error: float,
     check_stress: bool = True,
-    iterations: int = 4,
+    iterations: int = 8,
 ) -> Screen:
     """Fit the consistent law on the compressions used (fixed-point iteration from the
-    whole usable range), then check range, force, fit error and (optionally) stress."""
+    whole usable range, then once more over the union of the fit range and the
+    compressions the last law gives, so that the fit covers the motion), then check range,
+    force, fit error and (optionally) stress, at the law's force and at the spring's own
+    force (vsaopt.realizability.own_force_stress)."""
     lo, hi = 0.0, spring.max_compression
     fit = None
     for _ in range(iterations):
@@ -99,6 +103,13 @@ def screen(
             break
         lo, hi = lo_new, hi_new
     xs = duty.compressions(fit.law, r)
+    lo_u = max(0.0, min(fit.x_lo, float(xs.min())))
+    hi_u = min(spring.max_compression, max(fit.x_hi, float(xs.max())))
+    if hi_u > lo_u and (lo_u < fit.x_lo or hi_u > fit.x_hi):
+        fit = fit_quadratic_law(spring, lo_u, hi_u, n=201)
+        if not fit.law.k_rate > 0:
+            return Screen(False, False, fit, np.nan, np.nan, np.nan, np.nan)
+        xs = duty.compressions(fit.law, r)
     f = fit.law.force(xs)
     ok = (
         xs.min() >= 0.0
@@ -107,7 +118,7 @@ def screen(
         and fit.law.tangent_stiffness(xs.min()) > 0.0  # a spring's rate is positive
         and fit.max_force_error_rel <= max_fit_error
     )
-    tau = float(np.max(spring.shear_stress(f))) if check_stress else np.nan
+    tau = float(np.max(own_force_stress(spring, xs, f))) if check_stress else np.nan
     ok_all = bool(ok and (not check_stress or tau <= spring.allowable_shear_stress))
     return Screen(bool(ok), ok_all, fit, float(xs.min()), float(xs.max()), float(f.min()), tau)
 

@@ -96,10 +96,6 @@ def springs_table(doc: dict) -> str:
             lambda v: _pair(v["spring_rate_range_N_per_mm"]),
         ),
         (
-            "joint stiffness 2 r^2 dF/dx over them [Nm/rad]",
-            lambda v: _pair(v["joint_stiffness_range_Nm_per_rad"]),
-        ),
-        (
             "profile's stiffness range [Nm/rad]",
             lambda v: _pair(v["shape"]["profile_stiffness_range_Nm_per_rad"]),
         ),
@@ -152,11 +148,23 @@ def findings(doc: dict) -> list[str]:
             f"{100 * v['law']['max_stiffness_fit_error_rel']:.2g} % of their largest values "
             "over the fit range"
             + (
-                "; buckling-safe by the conservative small-diameter rule."
+                "; buckling-safe by the conservative small-diameter rule"
                 if sp["buckling_safe"]
                 else "; NOT buckling-safe by the conservative small-diameter rule (only by the "
-                "search's mean-diameter estimate): the springs need a guide (rod or sleeve)."
+                "search's mean-diameter estimate): the springs need a guide (rod or sleeve)"
             )
+            + (
+                f"; the large-end spring index {sp['spring_index_large']:.3g} is beyond the "
+                "4-12 Shigley recommends (harder to coil, wider tolerances)"
+                if sp["spring_index_large"] > 12
+                else ""
+            )
+            + (
+                "; the count is the largest the search allows (sizing.max_springs_in_parallel)"
+                if sp["springs_in_parallel"] == doc["sizing"]["settings"]["max_springs_in_parallel"]
+                else ""
+            )
+            + "."
         )
     rows = {(r["design"], r["objective"]): r for r in doc["results"]}
     for r in doc["results"]:
@@ -176,6 +184,41 @@ def findings(doc: dict) -> list[str]:
             f"({'realizable' if r['baseline_realizable'] else 'NOT realizable'}), optimum "
             f"{r['reevaluated_energy_J']:.4g} J re-evaluated ({r['saving_pct']:.3g} % less), "
             f"{state}."
+        )
+    for d, lim in doc.get("limitations", {}).items():
+        out.append(
+            f"{d}: not in the model: the springs' translating mass adds about "
+            f"{lim['spring_inertia_kg_m2']:.2g} kg m^2 of joint inertia (a third of the banks' "
+            f"mass at the pulley) against the link's {lim['link_inertia_max_kg_m2']:.2g}; one "
+            f"spring's first surge frequency is {lim['surge_frequency_Hz']:.3g} Hz, "
+            f"{lim['surge_periods_per_throw']:.2g} periods over the {lim['throw_duration_s']:.3g}"
+            " s throw, so the quasi-static spring model is an approximation."
+        )
+    touching = [
+        f"{r['design']}"
+        + (f" ({r['serial_drive']} form)" if r.get("serial_drive") else "")
+        + f" / {r['objective']}"
+        for r in doc["results"]
+        if r["compression_window_lower_bound"] == "law vertex"
+        and r["min_compression_mm"]
+        <= r["compression_window_mm"][0]
+        + 1e-3 * (r["compression_window_mm"][1] - r["compression_window_mm"][0])
+    ]
+    if touching:
+        out.append(
+            "The compression window's lower end is the fitted law's vertex (dF/dx = 0), an "
+            "artefact of the quadratic fit (the bank's own rate there is its initial rate); "
+            "the optima that sit on it: " + ", ".join(touching) + "."
+        )
+    for r in doc["results"]:
+        if r["objective"] != doc["results"][0]["objective"]:
+            continue
+        out.append(
+            f"{r['design']}"
+            + (f" ({r['serial_drive']} form)" if r.get("serial_drive") else "")
+            + f": {100 * r['baseline_step_share_of_positive_work']:.3g} % of the Table I "
+            "baseline's positive drive work is done at its instantaneous stiffness steps "
+            "(impulses: no motor delivers them as modelled)."
         )
     for r in doc["results"]:
         if r["objective"] == "net" and r.get("serial_drive") != "input":
