@@ -98,3 +98,32 @@ def test_structure_changes_are_not_shared(base):
         )
         != ref
     )  # a non-parametric build holds the data as constants
+
+
+def test_reusing_scope_makes_builds_parametric_and_solves_reuse(base):
+    """Inside ``reusing``, a caller that passes neither ``parametric`` nor ``cache`` (as
+    vsaopt.ocp.optimal does) gets a parametric build and the scope's solver: the same
+    iterates as an explicit parametric build with a fresh solver; outside, neither. (The
+    segments' inertias become parameters only with ``build_problem(parametric=True)``:
+    builders decides that on its argument, not on the Nlp's.)"""
+    from vsaopt.ocp.cache import active_cache, reusing
+
+    spec, traj, prof, model = (
+        _spec("serial", "trapezoidal"),
+        base.trajectory,
+        base.profile,
+        base.spec.model,
+    )
+    other = _spec("serial", "trapezoidal", rate_max=4e4)  # a parameter (not J: see below)
+    with reusing() as cache:
+        assert active_cache() is cache
+        solve(build_problem(spec, traj, model, profile=prof))
+        built = build_problem(other, traj, model, profile=prof)
+        reused = solve(built)
+    assert active_cache() is None
+    assert built.p.size > 0
+    assert (cache.hits, cache.misses) == (1, 1)
+    fresh = solve(build_problem(other, traj, model, profile=prof, parametric=True))
+    assert np.array_equal(reused.x, fresh.x)
+    assert reused.iterations == fresh.iterations
+    assert build_problem(other, traj, model, profile=prof).p.size == 0

@@ -444,3 +444,46 @@ def test_dask_lost_scheduler_is_one_line_and_keeps_points(tmp_path):
         assert len(read_points(out)) >= 2
     finally:
         _stop(worker, sched)
+
+
+# --- solvers reused across points (ocp.reuse_solvers, vsaopt.ocp.cache) ------------------
+
+#: Reuse builds the NLP with its data as parameters: the same discrete problem as the
+#: plain build up to rounding, which moves Ipopt's path (iterations) but not the optimum
+#: beyond Ipopt's tolerance (tol 1e-8 on the scaled problem). The optimal energies are
+#: compared to 1e-7 relative (as tests/test_benchmark.py compares two builds of one
+#: problem), quantities of the optimal stiffness profile itself (its re-evaluation on a
+#: finer grid, its end value) to 1e-6: a flat objective fixes the profile less tightly
+#: than its value (measured on sweep-throughput, N = 60: 7e-9 and 7e-8 relative).
+REUSE_ENERGY_REL = 1e-7
+REUSE_PROFILE_REL = 1e-6
+
+
+def test_reused_solvers_same_numbers_for_workers_and_close_to_plain(tmp_path):
+    from vsaopt.ocp.cache import process_cache
+
+    body = DET.replace("warm_start = true", "warm_start = false") + ('"ocp.reuse_solvers" = true\n')
+    sw = load_sweep(str(_sweep_file(tmp_path, body)))
+    assert all(p.settings.ocp.reuse_solvers for p in sw.points)
+    hits = process_cache().hits
+    one, two = tmp_path / "one", tmp_path / "two"
+    run_sweep(sw, one, workers=1, progress=False)
+    assert process_cache().hits - hits >= 2 * (len(sw.points) - 1)  # an optimum per design
+    run_sweep(sw, two, workers=2, progress=False)
+    assert (one / "points.jsonl").read_bytes() == (two / "points.jsonl").read_bytes()
+    plain_body = body.replace('"ocp.reuse_solvers" = true', '"ocp.reuse_solvers" = false')
+    plain_sw = load_sweep(str(_sweep_file(tmp_path, plain_body, "plain.toml")))
+    plain = tmp_path / "plain"
+    run_sweep(plain_sw, plain, workers=1, progress=False)
+    compared = 0
+    for ra, rb in zip(read_points(one), read_points(plain), strict=True):
+        assert ra["status"] == rb["status"] == "ok"
+        for k, v in ra.items():
+            if k.endswith("reevaluated_energy_J") or k.endswith("k_end_Nm_per_rad"):
+                assert v == pytest.approx(rb[k], rel=REUSE_PROFILE_REL), k
+            elif k.endswith("energy_J"):
+                assert v == pytest.approx(rb[k], rel=REUSE_ENERGY_REL), k
+            else:
+                continue
+            compared += 1
+    assert compared >= 6 * len(sw.points)  # baseline, optimum, re-evaluation per design

@@ -252,6 +252,12 @@ class OcpSettings:
     confirm_baseline: bool = flag(
         True, "also solve the baseline as an OCP (ocp_energy_J, ocp_status, ocp_iterations)"
     )
+    reuse_solvers: bool = flag(
+        False,
+        "sweeps: build each OCP with its data as NLP parameters and reuse the solver of "
+        "its structure across the points a worker solves (vsaopt.ocp.cache; the same "
+        "optima up to rounding)",
+    )
 
     def __post_init__(self) -> None:
         check_section(self, "ocp")

@@ -80,17 +80,22 @@ def solve_point(name: str, settings: Settings, warm: dict | None = None) -> dict
     """Solve one point from plain data; returns {'row', 'status', 'warm', 'seconds'}.
 
     Runs in a worker process: the point's settings were validated when the sweep loaded
-    (a frozen Settings carries valid values only).
+    (a frozen Settings carries valid values only). With ``ocp.reuse_solvers`` its OCPs are
+    built parametric and solved by the solvers of this process's cache
+    (vsaopt.ocp.cache.process_cache): the same numbers whatever the process solved before.
     """
     import warnings
 
+    from vsaopt.ocp.cache import process_cache, reusing
     from vsaopt.runner import solve_problem_full
 
     warnings.simplefilter("ignore")  # numerical warnings never reach the user as noise
     t0 = time.perf_counter()
+    scope = reusing(process_cache()) if settings.ocp.reuse_solvers else contextlib.nullcontext()
     try:
         prob = problem_of(settings, name)
-        doc, _, warm_out = solve_problem_full(prob, None, figures=False, warm_start=warm)
+        with scope:
+            doc, _, warm_out = solve_problem_full(prob, None, figures=False, warm_start=warm)
         status, row = "ok", flatten(doc)
     except SolverFailed as exc:
         status, warm_out, row = f"solver-failed: {exc}", None, {}

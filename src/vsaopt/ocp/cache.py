@@ -18,6 +18,15 @@ path may differ by some iterations on the antagonistic problem. Hashing costs pa
 the setup it saves (about 0.03 s of 0.13 s at N = 200, 0.06 s of 0.26 s at N = 400,
 antagonistic Hermite-Simpson), and a parametric build is slower than a plain one (its
 data terms are expressions): see the benchmark's sweep table for the net effect.
+
+Scope: ``reusing(cache)`` makes every build inside it parametric (vsaopt.ocp.nlp.Nlp) and
+every solve use ``cache`` (vsaopt.ocp.solve.solve), so that callers which know nothing of
+the cache (vsaopt.runner, vsaopt.ocp.optimal) reuse solvers; a sweep point runs in it when
+its ``ocp.reuse_solvers`` is set (vsaopt.sweep_workers), with the cache of its process
+(``process_cache``), kept from one point to the next. Reuse gives the same iterates as a
+fresh parametric build, so a point's numbers do not depend on which points its process
+solved before (workers, kills and resumes included); they differ from a non-parametric
+build by rounding only (tests/test_ocp_cache.py states and checks the tolerance).
 """
 
 from __future__ import annotations
@@ -25,7 +34,9 @@ from __future__ import annotations
 import hashlib
 import json
 from collections import OrderedDict
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 
 import casadi as ca
 
@@ -67,3 +78,31 @@ class SolverCache:
 
     def clear(self) -> None:
         self._solvers.clear()
+
+
+_ACTIVE: ContextVar[SolverCache | None] = ContextVar("vsaopt_solver_cache", default=None)
+_PROCESS: list[SolverCache] = []
+
+
+def active_cache() -> SolverCache | None:
+    """The cache of the innermost ``reusing`` scope, or None outside any."""
+    return _ACTIVE.get()
+
+
+@contextmanager
+def reusing(cache: SolverCache | None = None) -> Iterator[SolverCache]:
+    """A scope in which builds are parametric and solves reuse ``cache``'s solvers (a new
+    cache when None); yields the cache."""
+    cache = SolverCache() if cache is None else cache
+    token = _ACTIVE.set(cache)
+    try:
+        yield cache
+    finally:
+        _ACTIVE.reset(token)
+
+
+def process_cache() -> SolverCache:
+    """This process's cache (one per sweep worker process, kept across its points)."""
+    if not _PROCESS:
+        _PROCESS.append(SolverCache())
+    return _PROCESS[0]

@@ -13,6 +13,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from vsaopt.ocp.cache import active_cache
 from vsaopt.ocp.collocation import Transcription
 
 INF = float("inf")
@@ -21,9 +22,11 @@ INF = float("inf")
 class Nlp:
     """Collects scaled variables and constraints, and (``parametric``) the NLP's
     parameters: data that enter f and g as symbols with values, so that problems that
-    differ only in them share one structure (vsaopt.ocp.cache)."""
+    differ only in them share one structure (vsaopt.ocp.cache). Inside a
+    ``vsaopt.ocp.cache.reusing`` scope every Nlp is parametric."""
 
     def __init__(self, parametric: bool = False) -> None:
+        parametric = parametric or active_cache() is not None
         self.x, self.lbx, self.ubx, self.x0, self.layout = [], [], [], [], []
         self.g, self.lbg, self.ubg = [], [], []
         self.p, self.p0 = [], []

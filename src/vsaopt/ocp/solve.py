@@ -21,7 +21,7 @@ import numpy as np
 
 from vsaopt.errors import SolverFailed
 from vsaopt.ocp.builders import BuiltProblem
-from vsaopt.ocp.cache import SolverCache
+from vsaopt.ocp.cache import SolverCache, active_cache
 from vsaopt.ocp.collocation import Transcription
 
 #: Ipopt's tolerance for solves given no options of a problem: the checks of the closed
@@ -121,7 +121,9 @@ def solve(
 ) -> OcpResult:
     """Solve with Ipopt; see the module docstring for failure and warm-start semantics.
     ``cache`` (vsaopt.ocp.cache.SolverCache): reuse the solver of a problem of the same
-    structure (build it with ``parametric=True`` so that data are parameters)."""
+    structure (build it with ``parametric=True`` so that data are parameters); None: the
+    cache of the enclosing vsaopt.ocp.cache.reusing scope, if any."""
+    cache = cache if cache is not None else active_cache()
     t0 = time.perf_counter()
     warm = warm_start is not None and warm_start.x.size == built.x0.size
     solver = make_solver(
