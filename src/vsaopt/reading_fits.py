@@ -16,8 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from vsaopt.designs import DESIGN_NAMES
 from vsaopt.energy import STEP_CONVENTIONS
-from vsaopt.evaluate import evaluate
+from vsaopt.evaluate import Evaluation, evaluate
 from vsaopt.model import SERIAL_DRIVES, Model
 from vsaopt.params import TABLE_III_ENERGY, BodyParams
 from vsaopt.readings import SPEED_BRACKET, Reading, identification_body, windowed
@@ -60,6 +61,60 @@ def _memoised(traj):
         return tuple(a.copy() for a in cache[key])
 
     return dataclasses.replace(traj, sampler=sample)
+
+
+class RunMemo:
+    """One reading map's windows and evaluations, each computed once.
+
+    A window (the reconstruction of a throw and the stiffness identified on it) is a
+    deterministic function of (throw, body), an evaluation of (window, design, model, n):
+    a memoised value is the value computed again, so the map's numbers do not move
+    (tests/test_reading_fits.py checks it against vsaopt.readings.evaluate_reading). The
+    readings of one serial fit share its window and serial evaluation (five antagonistic
+    conventions), and the fit's own check evaluates that same window.
+    """
+
+    def __init__(self) -> None:
+        self._windows: dict = {}
+        self._evals: dict = {}
+
+    def window(self, thr: ThrowParams, model: Model):
+        """(trajectory, identified profile) of ``thr`` (its window) with ``model``'s body."""
+        key = (thr, model.body)
+        if key not in self._windows:
+            traj = _memoised(reconstruct_throw(thr, model.body))
+            prof = identify_stiffness(traj, identification_body(thr, model)).profile(
+                traj.t_start, traj.t_end
+            )
+            self._windows[key] = (traj, prof)
+        return self._windows[key]
+
+    def evaluate(
+        self, design: str, thr: ThrowParams, model: Model, n: int, *, keep: bool = True
+    ) -> Evaluation:
+        """vsaopt.evaluate.evaluate of ``design`` along ``thr``'s window (kept for the next
+        call only with ``keep``: an Evaluation holds its histories, ~0.5 MB at n = 4001)."""
+        key = (design, thr, model, n)
+        if key in self._evals:
+            return self._evals[key]
+        traj, prof = self.window(thr, model)
+        ev = evaluate(design, traj, prof, model, n=n)
+        if keep:
+            self._evals[key] = ev
+        return ev
+
+    def evaluate_reading(
+        self, reading: Reading, throw: ThrowParams, model: Model, *, n: int = 4001
+    ) -> tuple[dict[str, Evaluation], object]:
+        """vsaopt.readings.evaluate_reading, memoised: ({design: Evaluation}, trajectory).
+        Only the serial evaluation is kept: the map's rows share it five by five (one per
+        antagonistic convention), never an antagonistic one (each row has its own)."""
+        thr = windowed(throw, reading.window_end)
+        evals = {
+            d: self.evaluate(d, thr, reading.model(d, model), n, keep=d == "serial")
+            for d in DESIGN_NAMES
+        }
+        return evals, self.window(thr, model)[0]
 
 
 def energy_curves(
@@ -110,13 +165,10 @@ def lowest_root(coef: np.ndarray, target: float) -> float | None:
     return real[0] if real else None
 
 
-def _energy(design, reading, throw, model, n) -> float:
+def _energy(design, reading, throw, model, n, memo: RunMemo | None = None) -> float:
     thr = windowed(throw, reading.window_end)
-    traj = reconstruct_throw(thr, model.body)
-    prof = identify_stiffness(traj, identification_body(thr, model)).profile(
-        traj.t_start, traj.t_end
-    )
-    return evaluate(design, traj, prof, reading.model(design, model), n=n).totals["energy_J"]
+    memo = memo or RunMemo()
+    return memo.evaluate(design, thr, reading.model(design, model), n).totals["energy_J"]
 
 
 def fit_release_speed(
@@ -127,12 +179,15 @@ def fit_release_speed(
     target_J: float = TABLE_III_ENERGY["serial"],
     n: int = 4001,
     curves: EnergyCurves | None = None,
+    memo: RunMemo | None = None,
 ) -> float | None:
     """Release speed [rad/s] at which the serial design spends ``target_J``; None if none.
 
     The lowest root of the serial energy's cubic curve (EnergyCurves), checked by a direct
     evaluation and, if that misses the target by more than 1e-9 J, polished by Brent's
-    method (scipy.optimize.brentq) on the surrounding 10 % of speed.
+    method (scipy.optimize.brentq) on the surrounding 10 % of speed. ``memo``: the
+    reading map's (RunMemo), which then holds the checked window and evaluation (not
+    Brent's iterates: they are not evaluated again).
     """
     thr = windowed(throw, reading.window_end)
     key = (reading.serial_convention, reading.serial_drive)
@@ -142,12 +197,11 @@ def fit_release_speed(
     if w is None:
         return None
 
-    def gap(v: float) -> float:
-        return _energy("serial", reading, dataclasses.replace(thr, release_speed=v), model, n) - (
-            target_J
-        )
+    def gap(v: float, keep: RunMemo | None = None) -> float:
+        thr_v = dataclasses.replace(thr, release_speed=v)
+        return _energy("serial", reading, thr_v, model, n, keep) - target_J
 
-    if abs(gap(w)) <= 1e-9:
+    if abs(gap(w, memo)) <= 1e-9:  # the speed the map then evaluates: kept in its memo
         return w
     a, b = 0.95 * w, 1.05 * w
     if gap(a) * gap(b) > 0:
@@ -196,6 +250,7 @@ def fit_cut(
     targets: dict[str, float] = TABLE_III_ENERGY,
     n: int = 4001,
     scan=None,
+    memo: RunMemo | None = None,
 ) -> tuple[float, float] | None:
     """Two scalars: (release speed [rad/s], cut time [s]) giving both Table III energies.
 
@@ -204,6 +259,8 @@ def fit_cut(
     time is solved for the antagonistic one. A scan of cut times (cut_scan, shared by all
     readings) brackets the roots; the latest root is kept (the window ending closest to the
     forearm's rest), refined by Brent's method to 1e-9 s. None if there is no root.
+    Brent's method starts by evaluating the bracket's ends, scan times whose gaps are in
+    hand (the same numbers: one convention's curve does not depend on the others').
     """
     reading = dataclasses.replace(reading, window_end="cut")
     ac, key = reading.antagonistic_convention, (reading.serial_convention, reading.serial_drive)
@@ -215,7 +272,11 @@ def fit_cut(
         if np.isfinite(gs[i]) and np.isfinite(gs[i + 1]) and gs[i] * gs[i + 1] <= 0
     ]
 
+    known = {float(t): float(g) for t, g in zip(ts, gs, strict=True)}
+
     def gap(tc: float) -> float:
+        if tc in known:
+            return known[tc]
         thr = dataclasses.replace(throw, window_end="cut", t_window_end=tc)
         c = energy_curves(thr, model, n=n, ant_conventions=(ac,), serial_keys=(key,))
         return _cut_gap(c, ac, key, targets)
@@ -225,7 +286,7 @@ def fit_cut(
         ga, gb = gs[i], gs[i + 1]
         tc = (a if ga == 0 else b) if ga * gb == 0 else float(brentq(gap, a, b, xtol=1e-9))
         thr = dataclasses.replace(throw, window_end="cut", t_window_end=tc)
-        w = fit_release_speed(reading, thr, model, target_J=targets["serial"], n=n)
+        w = fit_release_speed(reading, thr, model, target_J=targets["serial"], n=n, memo=memo)
         if w is not None:
             return w, tc
     return None

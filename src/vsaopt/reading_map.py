@@ -10,10 +10,9 @@ import math
 from vsaopt.energy import STEP_CONVENTIONS
 from vsaopt.model import SERIAL_DRIVES, Model
 from vsaopt.params import TABLE_III_ENERGY
-from vsaopt.reading_fits import cut_scan, energy_curves, fit_cut, fit_release_speed
+from vsaopt.reading_fits import RunMemo, cut_scan, energy_curves, fit_cut, fit_release_speed
 from vsaopt.readings import (
     Reading,
-    evaluate_reading,
     reading_metrics,
     reproduces,
     statements_met,
@@ -64,6 +63,7 @@ def reading_map(
     cut time (two scalars). A fit that does not exist leaves the row's numbers NaN.
     """
     rows = []
+    memo = RunMemo()  # windows and evaluations shared by the rows (the same numbers)
     fits: dict[tuple, float | None] = {}
     curves = {w: energy_curves(windowed(throw, w), model, n=n) for w in ("rest", "stop")}
     scan = None
@@ -74,13 +74,19 @@ def reading_map(
             key = (sc, drive, window)  # the serial fit does not depend on the antagonistic choice
             if key not in fits:
                 fits[key] = fit_release_speed(
-                    r, throw, model, target_J=targets["serial"], n=n, curves=curves[window]
+                    r,
+                    throw,
+                    model,
+                    target_J=targets["serial"],
+                    n=n,
+                    curves=curves[window],
+                    memo=memo,
                 )
             w = fits[key]
             if w is None:
                 metrics = dict.fromkeys(_EMPTY, math.nan)
             else:
-                ev, traj = evaluate_reading(
+                ev, traj = memo.evaluate_reading(
                     r, dataclasses.replace(throw, release_speed=w), model, n=n
                 )
                 metrics = reading_metrics(ev, traj)
@@ -89,13 +95,13 @@ def reading_map(
         if not any(row["reproduces_table_iii"] for row in one):
             r = Reading(ac, sc, drive, "cut")
             scan = scan or cut_scan(throw, model, n=n)
-            fit = fit_cut(r, throw, model, targets=targets, n=n, scan=scan)
+            fit = fit_cut(r, throw, model, targets=targets, n=n, scan=scan, memo=memo)
             if fit is None:
                 metrics, w, tc = dict.fromkeys(_EMPTY, math.nan), None, None
             else:
                 w, tc = fit
                 thr = dataclasses.replace(throw, release_speed=w, window_end="cut", t_window_end=tc)
-                ev, traj = evaluate_reading(r, thr, model, n=n)
+                ev, traj = memo.evaluate_reading(r, thr, model, n=n)
                 metrics = reading_metrics(ev, traj)
             rows.append(_row(r, ("release_speed", "t_window_end"), w, tc, metrics, targets))
     return rows

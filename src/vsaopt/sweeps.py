@@ -370,25 +370,53 @@ def write_throughput(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
     return to_markdown(rows)
 
 
+def with_reuse(sweep: Sweep, reuse: bool) -> Sweep:
+    """The sweep with every point's ``ocp.reuse_solvers`` set to ``reuse`` (point ids kept:
+    for measurements in scratch directories)."""
+    from dataclasses import replace
+
+    pts = tuple(
+        replace(p, settings=replace(p.settings, ocp=replace(p.settings.ocp, reuse_solvers=reuse)))
+        for p in sweep.points
+    )
+    return replace(sweep, points=pts)
+
+
+#: (workers, warm start, reused solvers) of ``measure_throughput``.
+THROUGHPUT_CONFIGS = (
+    (1, False, False),
+    (1, True, False),
+    (2, False, False),
+    (2, True, False),
+    (2, False, True),
+    (2, True, True),
+)
+
+
 def measure_throughput(
     sweep: Sweep,
     out_dir: Path,
     *,
-    configs: tuple[tuple[int, bool], ...] = ((1, False), (1, True), (2, False), (2, True)),
+    configs: tuple[tuple[int, bool, bool], ...] = THROUGHPUT_CONFIGS,
 ) -> list[dict]:
-    """Points per second and Ipopt iterations for (workers, warm start) configurations.
+    """Points per second and Ipopt iterations for (workers, warm start, reused solvers)
+    configurations.
 
-    Each configuration solves the whole sweep afresh in a scratch directory under out_dir;
-    iterations are summed over every ``*.iterations`` column of the points.
+    Each configuration solves the whole sweep afresh in a scratch directory under out_dir
+    (reused solvers: every point's ``ocp.reuse_solvers`` set, a fresh process cache per
+    worker; in this process, the cache it holds); iterations are summed over every
+    ``*.iterations`` column of the points.
     """
     import shutil
 
     rows = []
-    for workers, warm in configs:
-        scratch = Path(out_dir) / f".throughput-{workers}-{int(warm)}"
+    for workers, warm, reuse in configs:
+        scratch = Path(out_dir) / f".throughput-{workers}-{int(warm)}-{int(reuse)}"
         shutil.rmtree(scratch, ignore_errors=True)
         t0 = time.perf_counter()
-        table = run_sweep(sweep, scratch, workers=workers, warm_start=warm, progress=False)
+        table = run_sweep(
+            with_reuse(sweep, reuse), scratch, workers=workers, warm_start=warm, progress=False
+        )
         wall = time.perf_counter() - t0
         ok = [r for r in table if r["status"] == "ok"]
         iters = sum(
@@ -398,6 +426,7 @@ def measure_throughput(
             {
                 "workers": workers,
                 "warm_start": warm,
+                "reuse_solvers": reuse,
                 "points": len(table),
                 "solved": len(ok),
                 "wall_time_s": wall,
@@ -418,6 +447,7 @@ __all__ = [
     "CHAIN",
     "DASK_LOST_TIMEOUT_S",
     "POINTS_MAX",
+    "THROUGHPUT_CONFIGS",
     "Sweep",
     "SweepPoint",
     "check_scheduler_address",
@@ -428,6 +458,7 @@ __all__ = [
     "run_sweep",
     "solve_point",
     "tidy_table",
+    "with_reuse",
     "write_sweep_tables",
     "write_throughput",
 ]
