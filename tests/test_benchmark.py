@@ -45,6 +45,7 @@ def report(tmp_path_factory):
             "--sweep-masses",
             "0.14",
             "0.16",
+            "--no-commands",
         ]
     )
     assert rc == 0
@@ -78,10 +79,7 @@ def test_breakdown_adds_up(report):
         assert r["objective_J"] == pytest.approx(ref["objective_J"], rel=1e-3)
     assert md.count("build+solve time ~ N^") == 4  # per transcription x design
     # benchmarked with the problem file's Ipopt settings, as `vsaopt solve` runs it
-    assert (
-        data["meta"]["ipopt"]["tol"]
-        == load_problem("optimal-stiffness").settings.ocp.ipopt_tol
-    )
+    assert data["meta"]["ipopt"]["tol"] == load_problem("optimal-stiffness").settings.ocp.ipopt_tol
     for section in (
         "## Targets",
         "## Warm start",
@@ -145,3 +143,33 @@ def test_json_lines(tmp_path, capsys):
         "trapezoidal",
         20,
     )
+
+
+def test_command_targets_render_what_limits_them(tmp_path):
+    """The command targets' lines from measured timings: each says met or NOT met and
+    the share of the parts switched off (a real `vsaopt list` timing, and the other
+    commands' rows built from it so that the test stays fast)."""
+    wall = bench_ocp.time_command(["list"], 1, tmp_path)
+    assert wall > 0
+    runs = [
+        {"name": name, "wall_s": wall * (i + 1)}
+        for i, (name, _, _) in enumerate(bench_ocp.COMMANDS)
+    ]
+    tp = [
+        {
+            "workers": 2,
+            "warm_start": w,
+            "reuse_solvers": r,
+            "points_per_s": 4.0,
+            "iterations_per_point": 44.0,
+        }
+        for w, r in ((False, False), (True, True))
+    ]
+    lines = bench_ocp._command_targets({"runs": runs, "throughput": tp})
+    assert len(lines) == 2 + len(tp)
+    assert all(("met" in x) for x in lines)
+    assert "reading map" in lines[0]
+    assert "studies cost" in lines[1]
+    assert bench_ocp._command_targets({}) == [
+        "- Command targets not measured in this run (--no-commands)."
+    ]

@@ -46,7 +46,7 @@ from vsaopt.build import stiffness_spec  # noqa: E402
 from vsaopt.model import Model  # noqa: E402
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve  # noqa: E402
 from vsaopt.ocp.cache import SolverCache  # noqa: E402
-from vsaopt.ocp.solve import DEFAULT_IPOPT, make_solver  # noqa: E402
+from vsaopt.ocp.solve import DEFAULT_IPOPT, design_ipopt, make_solver  # noqa: E402
 from vsaopt.problem import load_problem, to_baseline_spec  # noqa: E402
 
 
@@ -149,15 +149,16 @@ def _hand(design, su, n, tr, repeat):
             rate_max=su.stiffness.rate_max,
             rate_penalty=su.stiffness.rate_penalty,
             k_start=su.stiffness.k_start,
-            ipopt=library_ipopt(su),
+            ipopt=library_ipopt(su, design=design),
         )
         runs.append(r | {"total_s": r["build_s"] + r["setup_s"] + r["solve_s"]})
     return _best(runs)
 
 
-def library_ipopt(su: Setup, extra: dict | None = None) -> dict:
-    """The Ipopt options a library solve runs with: DEFAULT_IPOPT, the problem file's."""
-    return DEFAULT_IPOPT | su.ipopt | dict(extra or {})
+def library_ipopt(su: Setup, extra: dict | None = None, design: str | None = None) -> dict:
+    """The Ipopt options a library solve of ``design`` runs with: DEFAULT_IPOPT, the
+    design's (vsaopt.ocp.solve.design_ipopt), the problem file's."""
+    return DEFAULT_IPOPT | design_ipopt(design) | su.ipopt | dict(extra or {})
 
 
 def _options(design, su, n, tr, repeat, ours):
@@ -165,7 +166,7 @@ def _options(design, su, n, tr, repeat, ours):
     SAFE_STEP; a variant the library already runs with reuses ``ours``."""
     out = {}
     for name, extra in (("ipopt_default", IPOPT_DEFAULT_STEP), ("safe", SAFE_STEP)):
-        if library_ipopt(su, extra) == library_ipopt(su):
+        if library_ipopt(su, extra, design) == library_ipopt(su, design=design):
             out[name] = ours
         else:
             out[name] = _ours(design, su, n, tr, repeat, su.ipopt | extra)
@@ -262,6 +263,122 @@ def _sweep(design, su, n, values, repeat):
             }
         )
     return rows
+
+
+#: Issue 14, item 6: wall-time targets of whole commands [s].
+TARGET_PAPER_BASELINE_S = 0.7
+TARGET_OPTIMAL_STIFFNESS_S = 8.0
+#: ... and sweep-throughput's points/s on 2 workers against "today's": 3.777 (cold) and
+#: 5.023 (warm start), results/sweeps/sweep-throughput/throughput.md at commit 4a9a33b,
+#: when the issue was taken up (the reference of the target, not an expected output).
+TODAY_POINTS_PER_S = {"cold": 3.777, "warm": 5.023}
+TARGET_THROUGHPUT_FACTOR = 3.0
+#: (name, vsaopt arguments, runs): the commands timed; the variants switch parts off to
+#: show what each costs.
+COMMANDS = (
+    ("startup", ["list"], 3),
+    ("paper-baseline", ["solve", "paper-baseline", "--no-figures"], 3),
+    (
+        "paper-baseline, no reading map",
+        ["solve", "paper-baseline", "--no-figures", "--set", "evaluation.readings=false"],
+        3,
+    ),
+    (
+        "paper-baseline, no reading map, no OCP confirmation",
+        [
+            "solve",
+            "paper-baseline",
+            "--no-figures",
+            "--set",
+            "evaluation.readings=false",
+            "--set",
+            "ocp.confirm_baseline=false",
+        ],
+        3,
+    ),
+    ("optimal-stiffness", ["solve", "optimal-stiffness"], 1),
+    (
+        "optimal-stiffness, no studies",
+        ["solve", "optimal-stiffness", "--set", "ocp.studies=false"],
+        1,
+    ),
+)
+#: (workers, warm start, reused solvers) of the sweep-throughput measurement.
+THROUGHPUT_CONFIGS = ((2, False, False), (2, True, False), (2, False, True), (2, True, True))
+
+
+def time_command(args: list[str], runs: int, out: Path) -> float:
+    """Min wall time [s] of ``vsaopt ARGS --out OUT`` (solve) or ``vsaopt ARGS`` over runs."""
+    import shutil
+    import subprocess
+
+    exe = shutil.which("vsaopt", path=str(Path(sys.executable).parent)) or "vsaopt"
+    argv = [exe, *args] + (["--out", str(out)] if args[0] == "solve" else [])
+    best = float("inf")
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        subprocess.run(argv, check=True, capture_output=True)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _commands() -> dict:
+    """Wall times of COMMANDS and sweep-throughput's points/s (THROUGHPUT_CONFIGS)."""
+    import tempfile
+
+    from vsaopt.sweeps import load_sweep, measure_throughput
+
+    runs = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, args, n in COMMANDS:
+            wall = time_command(args, n, Path(tmp) / "out")
+            runs.append(
+                {"name": name, "command": "vsaopt " + " ".join(args), "runs": n, "wall_s": wall}
+            )
+        sw = load_sweep("sweep-throughput")
+        tp = measure_throughput(sw, Path(tmp), configs=THROUGHPUT_CONFIGS)
+    return {"runs": runs, "throughput": tp}
+
+
+def _mode(r: dict) -> str:
+    return "warm" if r["warm_start"] else "cold"
+
+
+def _command_targets(commands: dict) -> list[str]:
+    """The command targets of item 6, met or not, and what limits each (measured)."""
+    if not commands:
+        return ["- Command targets not measured in this run (--no-commands)."]
+    t = {r["name"]: r["wall_s"] for r in commands["runs"]}
+    pb, full = t["paper-baseline"], t["optimal-stiffness"]
+    no_map = t["paper-baseline, no reading map"]
+    bare = t["paper-baseline, no reading map, no OCP confirmation"]
+    no_studies = t["optimal-stiffness, no studies"]
+    pb_ok = "met" if pb <= TARGET_PAPER_BASELINE_S else "NOT met"
+    os_ok = "met" if full <= TARGET_OPTIMAL_STIFFNESS_S else "NOT met"
+    lines = [
+        f"- `vsaopt solve paper-baseline --no-figures`: {pb:.2f} s (min of 3; target <= "
+        f"{TARGET_PAPER_BASELINE_S} s: {pb_ok}). What it is made of: the reading map "
+        f"{pb - no_map:.2f} s (the run without it, `--set evaluation.readings=false`, "
+        f"{no_map:.2f} s), the two baseline OCPs {no_map - bare:.2f} s (without them too, "
+        f"`ocp.confirm_baseline=false`, {bare:.2f} s), of which starting Python and "
+        f"importing vsaopt (`vsaopt list`) {t['startup']:.2f} s.",
+        f"- `vsaopt solve optimal-stiffness` (full): {full:.1f} s (one run; target <= "
+        f"{TARGET_OPTIMAL_STIFFNESS_S:g} s: {os_ok}); without the studies "
+        f"(`ocp.studies=false`) {no_studies:.1f} s: the baseline-agreement and convergence "
+        f"studies cost {full - no_studies:.1f} s.",
+    ]
+    for r in commands["throughput"]:
+        ref = TODAY_POINTS_PER_S[_mode(r)]
+        ratio = r["points_per_s"] / ref
+        ok = "met" if ratio >= TARGET_THROUGHPUT_FACTOR else "NOT met"
+        reuse = ", reused solvers" if r["reuse_solvers"] else ""
+        lines.append(
+            f"- `sweep-throughput`, {r['workers']} workers, {_mode(r)}{reuse}: "
+            f"{r['points_per_s']:.2f} points/s, x{ratio:.2f} today's {ref} {_mode(r)} "
+            f"(target >= {TARGET_THROUGHPUT_FACTOR:g}x: {ok}; "
+            f"{r['iterations_per_point']:.0f} Ipopt iterations per point)."
+        )
+    return lines
 
 
 MULTISTART_CLUSTER_J = 1e-4
@@ -420,6 +537,12 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--cases-only", action="store_true", help="only the cases (no warm/JIT/... sections)"
     )
+    ap.add_argument(
+        "--no-commands",
+        action="store_true",
+        help="skip the command targets (vsaopt solve paper-baseline / optimal-stiffness, the "
+        "sweep-throughput sweep on 2 workers; about 3 min)",
+    )
     args = ap.parse_args(argv)
     su = _setup()
     rows = []
@@ -475,6 +598,13 @@ def main(argv=None) -> int:
             ]
         for r in sweep:
             _emit("sweep", r)
+    commands: dict = {}
+    if not args.cases_only and not args.no_commands:
+        commands = _commands()
+        for r in commands["runs"]:
+            _emit("command", r)
+        for r in commands["throughput"]:
+            _emit("sweep_throughput", r)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     meta = {
@@ -487,6 +617,7 @@ def main(argv=None) -> int:
         "problem": "optimal-stiffness",
         "ipopt": su.ipopt,
         "library_ipopt": library_ipopt(su),
+        "design_ipopt": {d: design_ipopt(d) for d in args.designs},
         "repeat": args.repeat,
     }
     multistart = {"rows": multi, "optima": _clusters(multi)} if multi else {}
@@ -500,6 +631,7 @@ def main(argv=None) -> int:
                 "tolerance": tols,
                 "multistart": multistart,
                 "sweep": sweep,
+                "commands": commands,
                 "meta": meta,
             },
             indent=2,
@@ -507,7 +639,7 @@ def main(argv=None) -> int:
         + "\n"
     )
     (out / "bench_ocp.md").write_text(
-        _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta)
+        _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta, commands)
     )
     return 0
 
@@ -530,7 +662,7 @@ def _time_exponent(sel: dict) -> float:
     return float(np.polyfit(x, y, 1)[0])
 
 
-def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta) -> str:
+def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta, commands=None) -> str:
     lines = [
         "# Optimal-stiffness OCP benchmark (`positive`, stiffness free, throw imposed)",
         "",
@@ -541,8 +673,9 @@ def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta) -> str:
         f"with the settings of problems/{meta['problem']}.toml (its throw, release speed "
         f"{meta['release_speed_rad_s']:.6g} rad/s, stiffness bounds, Ipopt tol "
         f"{meta['ipopt']['tol']:g}). Library and hand-written script run with the same Ipopt "
-        f"options ({_fmt_opts(meta['library_ipopt'])}) and nlpsol's no_nlp_grad. build = the "
-        "symbolic NLP, setup = nlpsol (derivative generation), solve = Ipopt.",
+        f"options ({_fmt_opts(meta['library_ipopt'])}{_design_opts(meta)}) and nlpsol's "
+        "no_nlp_grad. build = the symbolic NLP, setup = nlpsol (derivative generation), "
+        "solve = Ipopt.",
         "",
         "| transcription | design | N | build [s] | setup [s] | solve [s] | total [s] | "
         "iterations | objective [J] | hand build [s] | hand setup [s] | hand solve [s] | "
@@ -563,11 +696,17 @@ def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta) -> str:
         for design in dict.fromkeys(r["design"] for r in rows):
             sel = {r["n"]: r for r in rows if r["transcription"] == tr and r["design"] == design}
             if 400 in sel and tr == "hermite-simpson" and design == "antagonistic":
-                tot = sel[400]["ours"]["total_s"]
+                o = sel[400]["ours"]
+                tot = o["total_s"]
                 ok = "met" if tot <= TARGET_ANTAGONISTIC_S else "NOT met"
                 lines.append(
                     f"- {tr}, {design}, N = 400: build + setup + solve {tot:.3f} s "
-                    f"(target <= {TARGET_ANTAGONISTIC_S} s: {ok})."
+                    f"(target <= {TARGET_ANTAGONISTIC_S} s: {ok}): build {o['build_s']:.3f}, "
+                    f"setup {o['setup_s']:.3f}, solve {o['solve_s']:.3f} s for "
+                    f"{o['iterations']} iterations ({1e3 * o['solve_s'] / o['iterations']:.1f} "
+                    "ms each); the solve alone is "
+                    f"{'within' if o['solve_s'] <= TARGET_ANTAGONISTIC_S else 'beyond'} the "
+                    "target (Ipopt's own share: 'Where the time goes')."
                 )
             for n, r in sorted(sel.items()):
                 o, h = r["ours"], r["hand"]
@@ -593,11 +732,7 @@ def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta) -> str:
                     f"log-log; 'close to linear' taken as an exponent <= {LINEAR_EXPONENT}: "
                     f"{'met' if p <= LINEAR_EXPONENT else 'NOT met'})."
                 )
-    lines += [
-        "- Not measured by this benchmark: `vsaopt solve optimal-stiffness` (full) <= 8 s, "
-        "`sweep-throughput` >= 3x points/s on 2 workers, `vsaopt solve paper-baseline "
-        "--no-figures` <= 0.7 s.",
-    ]
+    lines += _command_targets(commands or {})
     lines += _options_section(rows, meta)
     lines += _multistart_section(multistart)
     lines += _sweep_section(sweep)
@@ -677,6 +812,12 @@ def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _design_opts(meta: dict) -> str:
+    """'; serial also ...' for the designs whose solves add options of their own."""
+    extra = [f"; {d} also {_fmt_opts(o)}" for d, o in meta.get("design_ipopt", {}).items() if o]
+    return "".join(extra)
+
+
 def _fmt_opts(ip: dict) -> str:
     return ", ".join(f"{k} = {v}" for k, v in ip.items() if k not in ("print_level", "sb"))
 
@@ -692,7 +833,9 @@ def _options_section(rows, meta) -> list[str]:
         f"Ipopt's defaults ({_fmt_opts(IPOPT_DEFAULT_STEP)}) against the candidates "
         f"({_fmt_opts(SAFE_STEP)}), everything else as above. Confirmed on a case: same "
         f"iterations, both Solve_Succeeded, |objective difference| < {SAFE_OBJECTIVE_TOL_J:g} J. "
-        f"The library runs with: {_fmt_opts(meta['library_ipopt'])}.",
+        f"The library runs with: {_fmt_opts(meta['library_ipopt'])}{_design_opts(meta)} "
+        "(vsaopt.ocp.solve.SAFE_STEP_DESIGNS: the designs confirmed on every case of two "
+        "runs); the safe column of a design that already runs with them is its library row.",
         "",
         "| transcription | design | N | iterations default / safe | objective default [J] | "
         "difference [J] | solve default [s] | solve safe [s] | solve ratio | confirmed |",
