@@ -46,7 +46,7 @@ from vsaopt.build import stiffness_spec  # noqa: E402
 from vsaopt.model import Model  # noqa: E402
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve  # noqa: E402
 from vsaopt.ocp.cache import SolverCache  # noqa: E402
-from vsaopt.ocp.solve import DEFAULT_IPOPT, design_ipopt, make_solver  # noqa: E402
+from vsaopt.ocp.solve import DEFAULT_IPOPT, make_solver  # noqa: E402
 from vsaopt.problem import load_problem, to_baseline_spec  # noqa: E402
 
 
@@ -90,6 +90,15 @@ IPOPT_DEFAULT_STEP = {
 SAFE_STEP = {"mumps_permuting_scaling": 0, "mumps_scaling": 0, "fast_step_computation": "yes"}
 """The candidate options (issue 14): MUMPS without its permuting and scaling, Ipopt's
 fast step computation (no residual check of the linear solves)."""
+SAFE_STEP_VERDICT = (
+    "Not adopted by the library (issue 14, item 3, measured on branch issue-14b): on this "
+    "OCP the serial design confirmed them in 8 of 8 cases of two runs, the antagonistic one "
+    "not at N >= 800 (Hermite-Simpson) nor, in one run of two, at N = 1600 (trapezoidal); "
+    "adopted for the serial design, `vsaopt publish` moved the serial electrical optimum "
+    "with losses (optimal-stiffness-losses) by 9e-5 J (1.8e-6 relative, 109 -> 108 "
+    "iterations) and the iterations of two serial baseline OCPs (31 -> 32, 30 -> 31), for "
+    "0.8-1.0x the time of solves of 0.02-0.5 s."
+)
 SAFE_OBJECTIVE_TOL_J = 1e-5
 TIMED = ("build_s", "setup_s", "solve_s", "total_s")
 
@@ -149,16 +158,15 @@ def _hand(design, su, n, tr, repeat):
             rate_max=su.stiffness.rate_max,
             rate_penalty=su.stiffness.rate_penalty,
             k_start=su.stiffness.k_start,
-            ipopt=library_ipopt(su, design=design),
+            ipopt=library_ipopt(su),
         )
         runs.append(r | {"total_s": r["build_s"] + r["setup_s"] + r["solve_s"]})
     return _best(runs)
 
 
-def library_ipopt(su: Setup, extra: dict | None = None, design: str | None = None) -> dict:
-    """The Ipopt options a library solve of ``design`` runs with: DEFAULT_IPOPT, the
-    design's (vsaopt.ocp.solve.design_ipopt), the problem file's."""
-    return DEFAULT_IPOPT | design_ipopt(design) | su.ipopt | dict(extra or {})
+def library_ipopt(su: Setup, extra: dict | None = None) -> dict:
+    """The Ipopt options a library solve runs with: DEFAULT_IPOPT, the problem file's."""
+    return DEFAULT_IPOPT | su.ipopt | dict(extra or {})
 
 
 def _options(design, su, n, tr, repeat, ours):
@@ -166,7 +174,7 @@ def _options(design, su, n, tr, repeat, ours):
     SAFE_STEP; a variant the library already runs with reuses ``ours``."""
     out = {}
     for name, extra in (("ipopt_default", IPOPT_DEFAULT_STEP), ("safe", SAFE_STEP)):
-        if library_ipopt(su, extra, design) == library_ipopt(su, design=design):
+        if library_ipopt(su, extra) == library_ipopt(su):
             out[name] = ours
         else:
             out[name] = _ours(design, su, n, tr, repeat, su.ipopt | extra)
@@ -617,7 +625,6 @@ def main(argv=None) -> int:
         "problem": "optimal-stiffness",
         "ipopt": su.ipopt,
         "library_ipopt": library_ipopt(su),
-        "design_ipopt": {d: design_ipopt(d) for d in args.designs},
         "repeat": args.repeat,
     }
     multistart = {"rows": multi, "optima": _clusters(multi)} if multi else {}
@@ -673,9 +680,8 @@ def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta, command
         f"with the settings of problems/{meta['problem']}.toml (its throw, release speed "
         f"{meta['release_speed_rad_s']:.6g} rad/s, stiffness bounds, Ipopt tol "
         f"{meta['ipopt']['tol']:g}). Library and hand-written script run with the same Ipopt "
-        f"options ({_fmt_opts(meta['library_ipopt'])}{_design_opts(meta)}) and nlpsol's "
-        "no_nlp_grad. build = the symbolic NLP, setup = nlpsol (derivative generation), "
-        "solve = Ipopt.",
+        f"options ({_fmt_opts(meta['library_ipopt'])}) and nlpsol's no_nlp_grad. build = the "
+        "symbolic NLP, setup = nlpsol (derivative generation), solve = Ipopt.",
         "",
         "| transcription | design | N | build [s] | setup [s] | solve [s] | total [s] | "
         "iterations | objective [J] | hand build [s] | hand setup [s] | hand solve [s] | "
@@ -812,12 +818,6 @@ def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta, command
     return "\n".join(lines) + "\n"
 
 
-def _design_opts(meta: dict) -> str:
-    """'; serial also ...' for the designs whose solves add options of their own."""
-    extra = [f"; {d} also {_fmt_opts(o)}" for d, o in meta.get("design_ipopt", {}).items() if o]
-    return "".join(extra)
-
-
 def _fmt_opts(ip: dict) -> str:
     return ", ".join(f"{k} = {v}" for k, v in ip.items() if k not in ("print_level", "sb"))
 
@@ -833,9 +833,8 @@ def _options_section(rows, meta) -> list[str]:
         f"Ipopt's defaults ({_fmt_opts(IPOPT_DEFAULT_STEP)}) against the candidates "
         f"({_fmt_opts(SAFE_STEP)}), everything else as above. Confirmed on a case: same "
         f"iterations, both Solve_Succeeded, |objective difference| < {SAFE_OBJECTIVE_TOL_J:g} J. "
-        f"The library runs with: {_fmt_opts(meta['library_ipopt'])}{_design_opts(meta)} "
-        "(vsaopt.ocp.solve.SAFE_STEP_DESIGNS: the designs confirmed on every case of two "
-        "runs); the safe column of a design that already runs with them is its library row.",
+        f"The library runs with: {_fmt_opts(meta['library_ipopt'])} (Ipopt's defaults of the "
+        f"three). {SAFE_STEP_VERDICT}",
         "",
         "| transcription | design | N | iterations default / safe | objective default [J] | "
         "difference [J] | solve default [s] | solve safe [s] | solve ratio | confirmed |",

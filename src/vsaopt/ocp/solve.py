@@ -33,22 +33,6 @@ IPOPT_MAX_ITER = 3000
 CHECK_TOL = 1e-9
 DEFAULT_IPOPT = {"print_level": 0, "sb": "yes", "tol": CHECK_TOL, "acceptable_tol": 1e-6}
 SUCCESS = ("Solve_Succeeded",)
-#: Ipopt's linear-algebra options measured safe (issue 14, item 3): MUMPS without its
-#: permuting scaling and scaling, and Ipopt's fast step computation (no residual check of
-#: the linear solves). tests/benchmarks/bench_ocp.py ("Safe Ipopt options") solves the
-#: optimal-stiffness OCP with them and with Ipopt's defaults at N = 200 ... 1600, both
-#: transcriptions: the serial NLP gave the same iterations and objectives (|dE| <= 4e-14 J)
-#: in every case of two runs (8 of 8 each), 0.8-1.0x the solve time. They are adopted for
-#: that design only: the antagonistic NLP's path changed at N >= 800 (Hermite-Simpson,
-#: both runs) and at N = 1600 (trapezoidal, one run of two), to the same optimum but with
-#: other iteration counts, so it keeps Ipopt's defaults.
-SAFE_STEP = {"mumps_permuting_scaling": 0, "mumps_scaling": 0, "fast_step_computation": "yes"}
-SAFE_STEP_DESIGNS = ("serial",)
-
-
-def design_ipopt(design: str | None) -> dict:
-    """The Ipopt options of one design's solves over DEFAULT_IPOPT (SAFE_STEP or none)."""
-    return dict(SAFE_STEP) if design in SAFE_STEP_DESIGNS else {}
 
 
 @dataclass(frozen=True)
@@ -82,11 +66,9 @@ def solver_options(
     jit: bool = False,
     warm: bool = False,
     jit_flags: tuple[str, ...] = JIT_FLAGS,
-    design: str | None = None,
 ) -> dict:
-    """nlpsol's options: DEFAULT_IPOPT, the design's (design_ipopt), the warm-start
-    settings, ``ipopt_options``."""
-    ip = dict(DEFAULT_IPOPT) | design_ipopt(design)
+    """nlpsol's options: DEFAULT_IPOPT, the warm-start settings, ``ipopt_options``."""
+    ip = dict(DEFAULT_IPOPT)
     if warm:
         ip |= {
             "warm_start_init_point": "yes",
@@ -120,13 +102,7 @@ def make_solver(
 ):
     """An nlpsol('ipopt') for the built NLP; printing off unless ipopt_options say so.
     With ``cache``, the solver of the same structure and options when there is one."""
-    opts = solver_options(
-        ipopt_options=ipopt_options,
-        jit=jit,
-        warm=warm,
-        jit_flags=jit_flags,
-        design=built.spec.design,
-    )
+    opts = solver_options(ipopt_options=ipopt_options, jit=jit, warm=warm, jit_flags=jit_flags)
     if cache is None:
         return ca.nlpsol("ocp", "ipopt", built.nlp, opts)
     return cache.get(built.nlp, opts, lambda: ca.nlpsol("ocp", "ipopt", built.nlp, opts))
