@@ -256,7 +256,7 @@ class OcpSettings:
         False,
         "sweeps: build each OCP with its data as NLP parameters and reuse the solver of "
         "its structure across the points a worker solves (vsaopt.ocp.cache; the same "
-        "optima up to rounding)",
+        "optima up to rounding; pays at large N only)",
     )
 
     def __post_init__(self) -> None:

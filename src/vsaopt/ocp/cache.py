@@ -26,7 +26,16 @@ its ``ocp.reuse_solvers`` is set (vsaopt.sweep_workers), with the cache of its p
 (``process_cache``), kept from one point to the next. Reuse gives the same iterates as a
 fresh parametric build, so a point's numbers do not depend on which points its process
 solved before (workers, kills and resumes included); they differ from a non-parametric
-build by rounding only (tests/test_ocp_cache.py states and checks the tolerance).
+build by rounding only (tests/test_sweep.py states and checks the tolerance).
+
+What it pays (issue 14, item 2): a hit saves nlpsol's setup, every solve in the scope pays
+the parametric build's extra operations and the key. At small N they cancel: CPU time per
+point of sweep-throughput (N = 60, 10 points in one process) 0.768 s plain, 0.748 s
+reused; of sweep-optimal-ball-mass (N = 100) 0.92 s plain, 1.16 s reused, with no hit at
+all, as build_problem makes the segments' inertias parameters only when called with
+``parametric=True`` (an Nlp made parametric by the scope does not change that decision),
+so another ball mass is another structure. At N = 400 the setup outweighs them: the
+benchmark's sweep table (results/benchmarks/bench_ocp.md).
 """
 
 from __future__ import annotations
@@ -101,8 +110,13 @@ def reusing(cache: SolverCache | None = None) -> Iterator[SolverCache]:
         _ACTIVE.reset(token)
 
 
+#: Solvers a process keeps: a sweep point's structures (a baseline and an optimum per
+#: design, the optimum cold and warm-started) fit, and an N = 400 solver is tens of MB.
+PROCESS_CACHE_SIZE = 8
+
+
 def process_cache() -> SolverCache:
     """This process's cache (one per sweep worker process, kept across its points)."""
     if not _PROCESS:
-        _PROCESS.append(SolverCache())
+        _PROCESS.append(SolverCache(maxsize=PROCESS_CACHE_SIZE))
     return _PROCESS[0]

@@ -30,7 +30,7 @@ class Nlp:
         self.x, self.lbx, self.ubx, self.x0, self.layout = [], [], [], [], []
         self.g, self.lbg, self.ubg = [], [], []
         self.p, self.p0 = [], []
-        self._p_nodes: set[int] = set()  # the parameters' symbols (is_data)
+        self._p_cat: tuple[int, ca.SX] = (0, ca.SX(0, 1))  # (len(p), vertcat(*p)) for is_data
         self.size = 0
         self.parametric = parametric
 
@@ -43,18 +43,22 @@ class Nlp:
         s = ca.SX.sym(f"p_{name}", v.size)
         self.p.append(s)
         self.p0.append(v)
-        self._p_nodes.update(s[i].element_hash() for i in range(v.size))
         return s
 
     def is_data(self, expr) -> bool:
-        """True when expr depends on no decision variable (numbers, DM, parameters)."""
+        """True when expr depends on no decision variable (numbers, DM, parameters): with
+        the parameters set to zero it folds to a constant (CasADi folds every operation on
+        constants), which spares a Python loop over its symbols."""
         if not isinstance(expr, ca.SX):
             return True
         if expr.is_constant():
             return True
         if not self.p:
             return False
-        return all(v.element_hash() in self._p_nodes for v in ca.symvar(expr))
+        if self._p_cat[0] != len(self.p):
+            self._p_cat = (len(self.p), ca.vertcat(*self.p))
+        pcat = self._p_cat[1]
+        return bool(ca.substitute(expr, pcat, ca.SX.zeros(pcat.shape)).is_constant())
 
     def var(self, name, n, *, scale=1.0, lb=-INF, ub=INF, x0=0.0):
         s = ca.SX.sym(name, n)
