@@ -160,16 +160,20 @@ def test_command_targets_render_what_limits_them(tmp_path):
             "workers": 2,
             "warm_start": w,
             "reuse_solvers": r,
-            "points_per_s": 4.0,
-            "iterations_per_point": 44.0,
+            "points_per_s": 3.0 + w + 0.5 * r,
+            "ipopt_iterations": 1000 * (3 - 2 * w),
+            "iterations_per_point": 20.0 * (3 - 2 * w),
         }
-        for w, r in ((False, False), (True, True))
+        for w, r in ((False, False), (True, False), (False, True), (True, True))
     ]
     lines = bench_ocp._command_targets({"runs": runs, "throughput": tp})
-    assert len(lines) == 2 + len(tp)
-    assert all(("met" in x) for x in lines)
+    assert len(lines) == 2 + len(tp) + 1
+    assert all(("met" in x) for x in lines[:-1])
     assert "reading map" in lines[0]
     assert "studies cost" in lines[1]
+    # the limits line from the rows: iterations x1/3 with warm start, points/s x4/3
+    assert "iterations x0.33" in lines[-1]
+    assert "points/s only x1.33" in lines[-1]
     assert bench_ocp._command_targets({}) == [
         "- Command targets not measured in this run (--no-commands)."
     ]

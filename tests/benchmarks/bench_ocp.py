@@ -386,6 +386,24 @@ def _command_targets(commands: dict) -> list[str]:
             f"(target >= {TARGET_THROUGHPUT_FACTOR:g}x: {ok}; "
             f"{r['iterations_per_point']:.0f} Ipopt iterations per point)."
         )
+    by = {(_mode(r), r["reuse_solvers"]): r for r in commands["throughput"]}
+    if {("cold", False), ("warm", False)} <= by.keys():
+        c, w = by[("cold", False)], by[("warm", False)]
+        lines.append(
+            f"- What limits the sweep: warm start cuts Ipopt's iterations "
+            f"x{w['ipopt_iterations'] / c['ipopt_iterations']:.2f} but raises points/s only "
+            f"x{w['points_per_s'] / c['points_per_s']:.2f}, so most of a point is not Ipopt's "
+            "iterations (per point: four OCP builds and nlpsol setups, the closed-form "
+            "baseline and re-evaluations)."
+            + (
+                f" Reused solvers save the setups of the two optima per point but the "
+                f"parametric builds and structure keys cost more at this N: "
+                f"x{by[('cold', True)]['points_per_s'] / c['points_per_s']:.2f} cold, "
+                f"x{by[('warm', True)]['points_per_s'] / w['points_per_s']:.2f} warm."
+                if {("cold", True), ("warm", True)} <= by.keys()
+                else ""
+            )
+        )
     return lines
 
 

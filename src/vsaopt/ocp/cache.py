@@ -28,14 +28,16 @@ fresh parametric build, so a point's numbers do not depend on which points its p
 solved before (workers, kills and resumes included); they differ from a non-parametric
 build by rounding only (tests/test_sweep.py states and checks the tolerance).
 
-What it pays (issue 14, item 2): a hit saves nlpsol's setup, every solve in the scope pays
-the parametric build's extra operations and the key. At small N they cancel: CPU time per
-point of sweep-throughput (N = 60, 10 points in one process) 0.768 s plain, 0.748 s
-reused; of sweep-optimal-ball-mass (N = 100) 0.92 s plain, 1.16 s reused, with no hit at
-all, as build_problem makes the segments' inertias parameters only when called with
-``parametric=True`` (an Nlp made parametric by the scope does not change that decision),
-so another ball mass is another structure. At N = 400 the setup outweighs them: the
-benchmark's sweep table (results/benchmarks/bench_ocp.md).
+What it pays (issue 14, item 2): a hit saves nlpsol's setup; every solve in the scope
+pays the parametric build's extra operations (data no longer folded into constants, also
+in each function evaluation) and the key. Measured in CPU time on the optimal-stiffness
+OCPs: at N = 400 a hit's build, key and solve take 15-20 % less than a plain build,
+setup and solve (antagonistic 1.35 -> 1.15 s, serial 0.37 -> 0.29 s), a miss about 0.1 s
+more; at N = 60-100 the two
+cancel or reuse loses. build_problem makes the segments' inertias parameters only when
+called with ``parametric=True`` (an Nlp made parametric by the scope does not change
+that decision), so in the scope another ball mass is another structure. Whole sweeps:
+the benchmark (results/benchmarks/bench_ocp.md).
 """
 
 from __future__ import annotations
