@@ -44,14 +44,16 @@ def test_memoised_reading_equals_evaluate_reading(spec, reading):
         _same_evaluation(e, ref[d])
     assert traj.t_end == ref_traj.t_end
     assert traj.events == ref_traj.events
-    # a second reading of the same window and serial model: its serial evaluation is
-    # shared, not recomputed
+    # other readings of the same window and serial model: the serial evaluation is kept
+    # from its second request on, and the same numbers
     other = dataclasses.replace(reading, antagonistic_convention="ignore")
     ev2, _ = memo.evaluate_reading(other, thr, spec.model, n=N)
-    assert ev2["serial"] is ev["serial"]
-    _same_evaluation(
-        ev2["antagonistic"], evaluate_reading(other, thr, spec.model, n=N)[0]["antagonistic"]
-    )
+    third = dataclasses.replace(reading, antagonistic_convention="trapezoid")
+    ev3, _ = memo.evaluate_reading(third, thr, spec.model, n=N)
+    assert ev3["serial"] is ev2["serial"]
+    _same_evaluation(ev2["serial"], ev["serial"])
+    ref2 = evaluate_reading(other, thr, spec.model, n=N)[0]["antagonistic"]
+    _same_evaluation(ev2["antagonistic"], ref2)
 
 
 def test_memoised_fit_equals_plain_fit(spec):

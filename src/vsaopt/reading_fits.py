@@ -77,6 +77,7 @@ class RunMemo:
     def __init__(self) -> None:
         self._windows: dict = {}
         self._evals: dict = {}
+        self._asked: set = set()
 
     def window(self, thr: ThrowParams, model: Model):
         """(trajectory, identified profile) of ``thr`` (its window) with ``model``'s body."""
@@ -89,31 +90,28 @@ class RunMemo:
             self._windows[key] = (traj, prof)
         return self._windows[key]
 
-    def evaluate(
-        self, design: str, thr: ThrowParams, model: Model, n: int, *, keep: bool = True
-    ) -> Evaluation:
-        """vsaopt.evaluate.evaluate of ``design`` along ``thr``'s window (kept for the next
-        call only with ``keep``: an Evaluation holds its histories, ~0.5 MB at n = 4001)."""
+    def evaluate(self, design: str, thr: ThrowParams, model: Model, n: int) -> Evaluation:
+        """vsaopt.evaluate.evaluate of ``design`` along ``thr``'s window. An evaluation is
+        kept from its second request on (it holds its histories, ~0.5 MB at n = 4001, and
+        most are asked for once): a shared one is computed twice, a single one never kept."""
         key = (design, thr, model, n)
         if key in self._evals:
             return self._evals[key]
         traj, prof = self.window(thr, model)
         ev = evaluate(design, traj, prof, model, n=n)
-        if keep:
+        if key in self._asked:
             self._evals[key] = ev
+        self._asked.add(key)
         return ev
 
     def evaluate_reading(
         self, reading: Reading, throw: ThrowParams, model: Model, *, n: int = 4001
     ) -> tuple[dict[str, Evaluation], object]:
         """vsaopt.readings.evaluate_reading, memoised: ({design: Evaluation}, trajectory).
-        Only the serial evaluation is kept: the map's rows share it five by five (one per
-        antagonistic convention), never an antagonistic one (each row has its own)."""
+        The map's rows share a window's evaluation where their reading gives a design the
+        same model (the serial one, five rows to a fit: one per antagonistic convention)."""
         thr = windowed(throw, reading.window_end)
-        evals = {
-            d: self.evaluate(d, thr, reading.model(d, model), n, keep=d == "serial")
-            for d in DESIGN_NAMES
-        }
+        evals = {d: self.evaluate(d, thr, reading.model(d, model), n) for d in DESIGN_NAMES}
         return evals, self.window(thr, model)[0]
 
 
