@@ -90,6 +90,15 @@ IPOPT_DEFAULT_STEP = {
 SAFE_STEP = {"mumps_permuting_scaling": 0, "mumps_scaling": 0, "fast_step_computation": "yes"}
 """The candidate options (issue 14): MUMPS without its permuting and scaling, Ipopt's
 fast step computation (no residual check of the linear solves)."""
+SAFE_STEP_VERDICT = (
+    "Not adopted by the library (issue 14, item 3, measured on branch issue-14b): on this "
+    "OCP the serial design confirmed them in 8 of 8 cases of two runs, the antagonistic one "
+    "not at N >= 800 (Hermite-Simpson) nor, in one run of two, at N = 1600 (trapezoidal); "
+    "adopted for the serial design, `vsaopt publish` moved the serial electrical optimum "
+    "with losses (optimal-stiffness-losses) by 9e-5 J (1.8e-6 relative, 109 -> 108 "
+    "iterations) and the iterations of two serial baseline OCPs (31 -> 32, 30 -> 31), for "
+    "0.8-1.0x the time of solves of 0.02-0.5 s."
+)
 SAFE_OBJECTIVE_TOL_J = 1e-5
 TIMED = ("build_s", "setup_s", "solve_s", "total_s")
 
@@ -264,6 +273,140 @@ def _sweep(design, su, n, values, repeat):
     return rows
 
 
+#: Issue 14, item 6: wall-time targets of whole commands [s].
+TARGET_PAPER_BASELINE_S = 0.7
+TARGET_OPTIMAL_STIFFNESS_S = 8.0
+#: ... and sweep-throughput's points/s on 2 workers against "today's": 3.777 (cold) and
+#: 5.023 (warm start), results/sweeps/sweep-throughput/throughput.md at commit 4a9a33b,
+#: when the issue was taken up (the reference of the target, not an expected output).
+TODAY_POINTS_PER_S = {"cold": 3.777, "warm": 5.023}
+TARGET_THROUGHPUT_FACTOR = 3.0
+#: (name, vsaopt arguments, runs): the commands timed; the variants switch parts off to
+#: show what each costs.
+COMMANDS = (
+    ("startup", ["list"], 3),
+    ("paper-baseline", ["solve", "paper-baseline", "--no-figures"], 3),
+    (
+        "paper-baseline, no reading map",
+        ["solve", "paper-baseline", "--no-figures", "--set", "evaluation.readings=false"],
+        3,
+    ),
+    (
+        "paper-baseline, no reading map, no OCP confirmation",
+        [
+            "solve",
+            "paper-baseline",
+            "--no-figures",
+            "--set",
+            "evaluation.readings=false",
+            "--set",
+            "ocp.confirm_baseline=false",
+        ],
+        3,
+    ),
+    ("optimal-stiffness", ["solve", "optimal-stiffness"], 1),
+    (
+        "optimal-stiffness, no studies",
+        ["solve", "optimal-stiffness", "--set", "ocp.studies=false"],
+        1,
+    ),
+)
+#: (workers, warm start, reused solvers) of the sweep-throughput measurement.
+THROUGHPUT_CONFIGS = ((2, False, False), (2, True, False), (2, False, True), (2, True, True))
+
+
+def time_command(args: list[str], runs: int, out: Path) -> float:
+    """Min wall time [s] of ``vsaopt ARGS --out OUT`` (solve) or ``vsaopt ARGS`` over runs."""
+    import shutil
+    import subprocess
+
+    exe = shutil.which("vsaopt", path=str(Path(sys.executable).parent)) or "vsaopt"
+    argv = [exe, *args] + (["--out", str(out)] if args[0] == "solve" else [])
+    best = float("inf")
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        subprocess.run(argv, check=True, capture_output=True)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _commands() -> dict:
+    """Wall times of COMMANDS and sweep-throughput's points/s (THROUGHPUT_CONFIGS)."""
+    import tempfile
+
+    from vsaopt.sweeps import load_sweep, measure_throughput
+
+    runs = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, args, n in COMMANDS:
+            wall = time_command(args, n, Path(tmp) / "out")
+            runs.append(
+                {"name": name, "command": "vsaopt " + " ".join(args), "runs": n, "wall_s": wall}
+            )
+        sw = load_sweep("sweep-throughput")
+        tp = measure_throughput(sw, Path(tmp), configs=THROUGHPUT_CONFIGS)
+    return {"runs": runs, "throughput": tp}
+
+
+def _mode(r: dict) -> str:
+    return "warm" if r["warm_start"] else "cold"
+
+
+def _command_targets(commands: dict) -> list[str]:
+    """The command targets of item 6, met or not, and what limits each (measured)."""
+    if not commands:
+        return ["- Command targets not measured in this run (--no-commands)."]
+    t = {r["name"]: r["wall_s"] for r in commands["runs"]}
+    pb, full = t["paper-baseline"], t["optimal-stiffness"]
+    no_map = t["paper-baseline, no reading map"]
+    bare = t["paper-baseline, no reading map, no OCP confirmation"]
+    no_studies = t["optimal-stiffness, no studies"]
+    pb_ok = "met" if pb <= TARGET_PAPER_BASELINE_S else "NOT met"
+    os_ok = "met" if full <= TARGET_OPTIMAL_STIFFNESS_S else "NOT met"
+    lines = [
+        f"- `vsaopt solve paper-baseline --no-figures`: {pb:.2f} s (min of 3; target <= "
+        f"{TARGET_PAPER_BASELINE_S} s: {pb_ok}). What it is made of: the reading map "
+        f"{pb - no_map:.2f} s (the run without it, `--set evaluation.readings=false`, "
+        f"{no_map:.2f} s), the two baseline OCPs {no_map - bare:.2f} s (without them too, "
+        f"`ocp.confirm_baseline=false`, {bare:.2f} s), of which starting Python and "
+        f"importing vsaopt (`vsaopt list`) {t['startup']:.2f} s.",
+        f"- `vsaopt solve optimal-stiffness` (full): {full:.1f} s (one run; target <= "
+        f"{TARGET_OPTIMAL_STIFFNESS_S:g} s: {os_ok}); without the studies "
+        f"(`ocp.studies=false`) {no_studies:.1f} s: the baseline-agreement and convergence "
+        f"studies cost {full - no_studies:.1f} s.",
+    ]
+    for r in commands["throughput"]:
+        ref = TODAY_POINTS_PER_S[_mode(r)]
+        ratio = r["points_per_s"] / ref
+        ok = "met" if ratio >= TARGET_THROUGHPUT_FACTOR else "NOT met"
+        reuse = ", reused solvers" if r["reuse_solvers"] else ""
+        lines.append(
+            f"- `sweep-throughput`, {r['workers']} workers, {_mode(r)}{reuse}: "
+            f"{r['points_per_s']:.2f} points/s, x{ratio:.2f} today's {ref} {_mode(r)} "
+            f"(target >= {TARGET_THROUGHPUT_FACTOR:g}x: {ok}; "
+            f"{r['iterations_per_point']:.0f} Ipopt iterations per point)."
+        )
+    by = {(_mode(r), r["reuse_solvers"]): r for r in commands["throughput"]}
+    if {("cold", False), ("warm", False)} <= by.keys():
+        c, w = by[("cold", False)], by[("warm", False)]
+        lines.append(
+            f"- What limits the sweep: warm start cuts Ipopt's iterations "
+            f"x{w['ipopt_iterations'] / c['ipopt_iterations']:.2f} but raises points/s only "
+            f"x{w['points_per_s'] / c['points_per_s']:.2f}, so most of a point is not Ipopt's "
+            "iterations (per point: four OCP builds and nlpsol setups, the closed-form "
+            "baseline and re-evaluations)."
+            + (
+                f" Reused solvers save the setups of the two optima per point but the "
+                f"parametric builds and structure keys cost more at this N: "
+                f"x{by[('cold', True)]['points_per_s'] / c['points_per_s']:.2f} cold, "
+                f"x{by[('warm', True)]['points_per_s'] / w['points_per_s']:.2f} warm."
+                if {("cold", True), ("warm", True)} <= by.keys()
+                else ""
+            )
+        )
+    return lines
+
+
 MULTISTART_CLUSTER_J = 1e-4
 """Two local optima closer than this [J] count as the same."""
 
@@ -420,6 +563,12 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--cases-only", action="store_true", help="only the cases (no warm/JIT/... sections)"
     )
+    ap.add_argument(
+        "--no-commands",
+        action="store_true",
+        help="skip the command targets (vsaopt solve paper-baseline / optimal-stiffness, the "
+        "sweep-throughput sweep on 2 workers; about 3 min)",
+    )
     args = ap.parse_args(argv)
     su = _setup()
     rows = []
@@ -475,6 +624,13 @@ def main(argv=None) -> int:
             ]
         for r in sweep:
             _emit("sweep", r)
+    commands: dict = {}
+    if not args.cases_only and not args.no_commands:
+        commands = _commands()
+        for r in commands["runs"]:
+            _emit("command", r)
+        for r in commands["throughput"]:
+            _emit("sweep_throughput", r)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     meta = {
@@ -500,6 +656,7 @@ def main(argv=None) -> int:
                 "tolerance": tols,
                 "multistart": multistart,
                 "sweep": sweep,
+                "commands": commands,
                 "meta": meta,
             },
             indent=2,
@@ -507,7 +664,7 @@ def main(argv=None) -> int:
         + "\n"
     )
     (out / "bench_ocp.md").write_text(
-        _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta)
+        _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta, commands)
     )
     return 0
 
@@ -530,7 +687,7 @@ def _time_exponent(sel: dict) -> float:
     return float(np.polyfit(x, y, 1)[0])
 
 
-def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta) -> str:
+def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta, commands=None) -> str:
     lines = [
         "# Optimal-stiffness OCP benchmark (`positive`, stiffness free, throw imposed)",
         "",
@@ -563,11 +720,17 @@ def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta) -> str:
         for design in dict.fromkeys(r["design"] for r in rows):
             sel = {r["n"]: r for r in rows if r["transcription"] == tr and r["design"] == design}
             if 400 in sel and tr == "hermite-simpson" and design == "antagonistic":
-                tot = sel[400]["ours"]["total_s"]
+                o = sel[400]["ours"]
+                tot = o["total_s"]
                 ok = "met" if tot <= TARGET_ANTAGONISTIC_S else "NOT met"
                 lines.append(
                     f"- {tr}, {design}, N = 400: build + setup + solve {tot:.3f} s "
-                    f"(target <= {TARGET_ANTAGONISTIC_S} s: {ok})."
+                    f"(target <= {TARGET_ANTAGONISTIC_S} s: {ok}): build {o['build_s']:.3f}, "
+                    f"setup {o['setup_s']:.3f}, solve {o['solve_s']:.3f} s for "
+                    f"{o['iterations']} iterations ({1e3 * o['solve_s'] / o['iterations']:.1f} "
+                    "ms each); the solve alone is "
+                    f"{'within' if o['solve_s'] <= TARGET_ANTAGONISTIC_S else 'beyond'} the "
+                    "target (Ipopt's own share: 'Where the time goes')."
                 )
             for n, r in sorted(sel.items()):
                 o, h = r["ours"], r["hand"]
@@ -593,11 +756,7 @@ def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta) -> str:
                     f"log-log; 'close to linear' taken as an exponent <= {LINEAR_EXPONENT}: "
                     f"{'met' if p <= LINEAR_EXPONENT else 'NOT met'})."
                 )
-    lines += [
-        "- Not measured by this benchmark: `vsaopt solve optimal-stiffness` (full) <= 8 s, "
-        "`sweep-throughput` >= 3x points/s on 2 workers, `vsaopt solve paper-baseline "
-        "--no-figures` <= 0.7 s.",
-    ]
+    lines += _command_targets(commands or {})
     lines += _options_section(rows, meta)
     lines += _multistart_section(multistart)
     lines += _sweep_section(sweep)
@@ -692,7 +851,8 @@ def _options_section(rows, meta) -> list[str]:
         f"Ipopt's defaults ({_fmt_opts(IPOPT_DEFAULT_STEP)}) against the candidates "
         f"({_fmt_opts(SAFE_STEP)}), everything else as above. Confirmed on a case: same "
         f"iterations, both Solve_Succeeded, |objective difference| < {SAFE_OBJECTIVE_TOL_J:g} J. "
-        f"The library runs with: {_fmt_opts(meta['library_ipopt'])}.",
+        f"The library runs with: {_fmt_opts(meta['library_ipopt'])} (Ipopt's defaults of the "
+        f"three). {SAFE_STEP_VERDICT}",
         "",
         "| transcription | design | N | iterations default / safe | objective default [J] | "
         "difference [J] | solve default [s] | solve safe [s] | solve ratio | confirmed |",

@@ -18,6 +18,26 @@ path may differ by some iterations on the antagonistic problem. Hashing costs pa
 the setup it saves (about 0.03 s of 0.13 s at N = 200, 0.06 s of 0.26 s at N = 400,
 antagonistic Hermite-Simpson), and a parametric build is slower than a plain one (its
 data terms are expressions): see the benchmark's sweep table for the net effect.
+
+Scope: ``reusing(cache)`` makes every build inside it parametric (vsaopt.ocp.nlp.Nlp) and
+every solve use ``cache`` (vsaopt.ocp.solve.solve), so that callers which know nothing of
+the cache (vsaopt.runner, vsaopt.ocp.optimal) reuse solvers; a sweep point runs in it when
+its ``ocp.reuse_solvers`` is set (vsaopt.sweep_workers), with the cache of its process
+(``process_cache``), kept from one point to the next. Reuse gives the same iterates as a
+fresh parametric build, so a point's numbers do not depend on which points its process
+solved before (workers, kills and resumes included); they differ from a non-parametric
+build by rounding only (tests/test_sweep.py states and checks the tolerance).
+
+What it pays (issue 14, item 2): a hit saves nlpsol's setup; every solve in the scope
+pays the parametric build's extra operations (data no longer folded into constants, also
+in each function evaluation) and the key. Measured in CPU time on the optimal-stiffness
+OCPs: at N = 400 a hit's build, key and solve take 15-20 % less than a plain build,
+setup and solve (antagonistic 1.35 -> 1.15 s, serial 0.37 -> 0.29 s), a miss about 0.1 s
+more; at N = 60-100 the two
+cancel or reuse loses. build_problem makes the segments' inertias parameters only when
+called with ``parametric=True`` (an Nlp made parametric by the scope does not change
+that decision), so in the scope another ball mass is another structure. Whole sweeps:
+the benchmark (results/benchmarks/bench_ocp.md).
 """
 
 from __future__ import annotations
@@ -25,7 +45,9 @@ from __future__ import annotations
 import hashlib
 import json
 from collections import OrderedDict
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 
 import casadi as ca
 
@@ -67,3 +89,36 @@ class SolverCache:
 
     def clear(self) -> None:
         self._solvers.clear()
+
+
+_ACTIVE: ContextVar[SolverCache | None] = ContextVar("vsaopt_solver_cache", default=None)
+_PROCESS: list[SolverCache] = []
+
+
+def active_cache() -> SolverCache | None:
+    """The cache of the innermost ``reusing`` scope, or None outside any."""
+    return _ACTIVE.get()
+
+
+@contextmanager
+def reusing(cache: SolverCache | None = None) -> Iterator[SolverCache]:
+    """A scope in which builds are parametric and solves reuse ``cache``'s solvers (a new
+    cache when None); yields the cache."""
+    cache = SolverCache() if cache is None else cache
+    token = _ACTIVE.set(cache)
+    try:
+        yield cache
+    finally:
+        _ACTIVE.reset(token)
+
+
+#: Solvers a process keeps: a sweep point's structures (a baseline and an optimum per
+#: design, the optimum cold and warm-started) fit, and an N = 400 solver is tens of MB.
+PROCESS_CACHE_SIZE = 8
+
+
+def process_cache() -> SolverCache:
+    """This process's cache (one per sweep worker process, kept across its points)."""
+    if not _PROCESS:
+        _PROCESS.append(SolverCache(maxsize=PROCESS_CACHE_SIZE))
+    return _PROCESS[0]

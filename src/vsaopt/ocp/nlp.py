@@ -13,6 +13,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from vsaopt.ocp.cache import active_cache
 from vsaopt.ocp.collocation import Transcription
 
 INF = float("inf")
@@ -21,13 +22,15 @@ INF = float("inf")
 class Nlp:
     """Collects scaled variables and constraints, and (``parametric``) the NLP's
     parameters: data that enter f and g as symbols with values, so that problems that
-    differ only in them share one structure (vsaopt.ocp.cache)."""
+    differ only in them share one structure (vsaopt.ocp.cache). Inside a
+    ``vsaopt.ocp.cache.reusing`` scope every Nlp is parametric."""
 
     def __init__(self, parametric: bool = False) -> None:
+        parametric = parametric or active_cache() is not None
         self.x, self.lbx, self.ubx, self.x0, self.layout = [], [], [], [], []
         self.g, self.lbg, self.ubg = [], [], []
         self.p, self.p0 = [], []
-        self._p_nodes: set[int] = set()  # the parameters' symbols (is_data)
+        self._p_cat: tuple[int, ca.SX] = (0, ca.SX(0, 1))  # (len(p), vertcat(*p)) for is_data
         self.size = 0
         self.parametric = parametric
 
@@ -40,18 +43,22 @@ class Nlp:
         s = ca.SX.sym(f"p_{name}", v.size)
         self.p.append(s)
         self.p0.append(v)
-        self._p_nodes.update(s[i].element_hash() for i in range(v.size))
         return s
 
     def is_data(self, expr) -> bool:
-        """True when expr depends on no decision variable (numbers, DM, parameters)."""
+        """True when expr depends on no decision variable (numbers, DM, parameters): with
+        the parameters set to zero it folds to a constant (CasADi folds every operation on
+        constants), which spares a Python loop over its symbols."""
         if not isinstance(expr, ca.SX):
             return True
         if expr.is_constant():
             return True
         if not self.p:
             return False
-        return all(v.element_hash() in self._p_nodes for v in ca.symvar(expr))
+        if self._p_cat[0] != len(self.p):
+            self._p_cat = (len(self.p), ca.vertcat(*self.p))
+        pcat = self._p_cat[1]
+        return bool(ca.substitute(expr, pcat, ca.SX.zeros(pcat.shape)).is_constant())
 
     def var(self, name, n, *, scale=1.0, lb=-INF, ub=INF, x0=0.0):
         s = ca.SX.sym(name, n)
