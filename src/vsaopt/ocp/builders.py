@@ -317,7 +317,7 @@ def build_problem(
         penalty = penalty + pen
         kg = sd["k"] if fixed else np.clip(sd["k"], st.k_min, st.k_max)
         sdp = sd
-        if parametric and spec.motion is None and spec.drives == "eliminated":
+        if nlp.parametric and spec.motion is None and spec.drives == "eliminated":
             # the inertia only enters expressions (not the guess) with eliminated drives
             sdp = {**sd, "J": nlp.par(f"J{si}", sd["J"])}
         sdr = get_design(spec.design).ocp_drives(nlp, sdp, si, th, al, k, kg, spec, model, out)

@@ -248,6 +248,7 @@ TABLES = (
         {
             "workers": "workers",
             "warm start": "warm_start",
+            "reused solvers": "reuse_solvers",
             "points/s": "points_per_s",
             "speed-up": "speedup_vs_1_worker_cold",
             "Ipopt iterations / point": "iterations_per_point",
