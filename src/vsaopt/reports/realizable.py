@@ -220,6 +220,21 @@ def findings(doc: dict) -> list[str]:
             "baseline's positive drive work is done at its instantaneous stiffness steps "
             "(impulses: no motor delivers them as modelled)."
         )
+    peaks = [
+        (r, max(r["peak_drive_power_W"].values()), max(r["baseline_peak_drive_power_W"].values()))
+        for r in doc["results"]
+        if r.get("peak_drive_power_W")
+    ]
+    if peaks:
+        lo = min(p[1] for p in peaks)
+        hi = max(p[1] for p in peaks)
+        out.append(
+            f"Motors are not modelled: the optima need each a drive "
+            f"delivering or absorbing {1e-3 * lo:.3g} to {1e-3 * hi:.3g} kW at its peak (the "
+            "stiffness changes at up to the rate bound against kN spring forces; "
+            "peak_drive_power_W per drive in results.json); a motor's torque and speed limits "
+            "would reshape these optima."
+        )
     for r in doc["results"]:
         if r["objective"] == "net" and r.get("serial_drive") != "input":
             out.append(
