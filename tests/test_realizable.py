@@ -172,6 +172,18 @@ def test_realizable_designs_json_has_the_issue_keys(run):
         )
 
 
+def test_single_spring_search_is_reported(run):
+    """The bank's count is justified: the same search with one spring per side is run and
+    reported (found or not, and why), for every design sized with more than one."""
+    doc = run.to_dict()
+    for d, v in doc["sizing"]["designs"].items():
+        if v["found"] and v["spring"]["springs_in_parallel"] > 1:
+            one = doc["sizing"]["single_spring"][d]
+            assert isinstance(one["found"], bool)
+            assert one["binding"]
+            assert any(f.startswith(f"{d}: with one spring per side") for f in findings(doc))
+
+
 def test_sized_optima_are_realizable_reevaluated_and_no_worse(run):
     """Each optimum: Ipopt succeeded, the closed form on an 8x finer grid agrees within 1 %,
     the springs stay realizable on that grid (margin kept inside the window), and the

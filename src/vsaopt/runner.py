@@ -243,6 +243,7 @@ def solve_realizable(problem: Problem) -> RealizableRun:
         sized_design,
         solve_sized,
     )
+    from vsaopt.sizing import size_design
 
     s = problem.settings
     ocp = s.ocp
@@ -250,10 +251,14 @@ def solve_realizable(problem: Problem) -> RealizableRun:
     profile = base.profile
     stiff = stiffness_spec(s, profile)
     search = sizing_settings(s)
-    sized, results, rows, unsized = {}, [], [], []
+    sized, results, rows, unsized, single = {}, [], [], [], {}
     for design in ocp.designs:
         sd = sized_design(design, base, search, margin=s.sizing.limit_margin)
         sized[design] = sd
+        if isinstance(sd, SizedDesign) and sd.spring.count > 1:
+            # the same search with one spring per side: does a bank need to be a bank?
+            one = size_design(design, dataclasses.replace(search, parallel_counts=(1,)), base)
+            single[design] = {"found": one[0].found, "binding": one[0].binding}
         if not isinstance(sd, SizedDesign):
             unsized.append({"design": design} | sd.to_dict())
             continue
@@ -297,6 +302,7 @@ def solve_realizable(problem: Problem) -> RealizableRun:
                 d: (v.sizing if isinstance(v, SizedDesign) else v).to_dict()
                 for d, v in sized.items()
             },
+            "single_spring": single,
         },
         "results": rows,
         "unsized": unsized,

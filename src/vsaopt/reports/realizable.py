@@ -166,6 +166,11 @@ def findings(doc: dict) -> list[str]:
             )
             + "."
         )
+    for d, one in doc["sizing"].get("single_spring", {}).items():
+        out.append(
+            f"{d}: with one spring per side the same search finds "
+            + ("a realizable spring." if one["found"] else f"none ({one['binding']}).")
+        )
     rows = {(r["design"], r["objective"]): r for r in doc["results"]}
     for r in doc["results"]:
         if r["realizable"] and r["reevaluation_within_tol"]:
