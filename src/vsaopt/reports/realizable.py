@@ -311,7 +311,12 @@ def realizable_figure(run: RealizableRun, design: str, *, fig=None):
     res = [r for r in run.results if r.design == design]
     curves = [("Table I", res[0].baseline_eval, res[0].baseline_check, "k")] if res else []
     curves += [
-        (f"optimum ({r.objective})", r.optimal_eval, r.optimal_check, f"C{i}")
+        (
+            f"optimum ({r.objective}" + (f", {r.serial_drive} form)" if r.serial_drive else ")"),
+            r.optimal_eval,
+            r.optimal_check,
+            f"C{i}",
+        )
         for i, r in enumerate(res)
     ]
     for label, ev, chk, color in curves:
