@@ -278,50 +278,55 @@ def reconstruct_throw(
         th = np.zeros_like(t)
         om = np.zeros_like(t)
         al = np.zeros_like(t)
+        # each piece only where it has samples (the same arithmetic on the same elements)
         # loading: theta_dd = a0 (4 s^3 - 3 s^2), s = t / t_push
         m = t < tp
-        s = t[m] / tp
-        al[m] = a0 * (4 * s**3 - 3 * s**2)
-        om[m] = a0 * tp * (s**4 - s**3)
-        th[m] = th_start + a0 * tp**2 * (s**5 / 5 - s**4 / 4)
+        if m.any():
+            s = t[m] / tp
+            al[m] = a0 * (4 * s**3 - 3 * s**2)
+            om[m] = a0 * tp * (s**4 - s**3)
+            th[m] = th_start + a0 * tp**2 * (s**5 / 5 - s**4 / 4)
         m = (t >= tp) & (t < tk)
-        tau = t[m] - tp
-        th[m] = p.theta_push + t0 / k1 * (np.cosh(w1 * tau) - 1.0)
-        om[m] = t0 / k1 * w1 * np.sinh(w1 * tau)
-        al[m] = t0 / jb * np.cosh(w1 * tau)
+        if m.any():
+            tau = t[m] - tp
+            th[m] = p.theta_push + t0 / k1 * (np.cosh(w1 * tau) - 1.0)
+            om[m] = t0 / k1 * w1 * np.sinh(w1 * tau)
+            al[m] = t0 / jb * np.cosh(w1 * tau)
         m = (t >= tk) & (t < tz)
-        tau = t[m] - tk
-        torque = t0 * (u["t_k"] * np.cos(w2 * tau) - k2 * u["om_k"] / w2 * np.sin(w2 * tau))
-        th[m] = p.theta_push + t0 * u["th_k"] + (t0 * u["t_k"] - torque) / k2
-        om[m] = t0 * (u["t_k"] * w2 * np.sin(w2 * tau) + k2 * u["om_k"] * np.cos(w2 * tau)) / k2
-        al[m] = torque / jb
+        if m.any():
+            tau = t[m] - tk
+            torque = t0 * (u["t_k"] * np.cos(w2 * tau) - k2 * u["om_k"] / w2 * np.sin(w2 * tau))
+            th[m] = p.theta_push + t0 * u["th_k"] + (t0 * u["t_k"] - torque) / k2
+            om[m] = t0 * (u["t_k"] * w2 * np.sin(w2 * tau) + k2 * u["om_k"] * np.cos(w2 * tau)) / k2
+            al[m] = torque / jb
         before = (t < tr) | ((t == tr) & (side == "left"))
         m = (t >= tz) & before
-        tau = t[m] - tz
-        d = t0 * u["om_z"] / w3b * np.sin(w3b * tau)
-        th[m] = p.theta_push + t0 * u["th_z"] + d
-        om[m] = t0 * u["om_z"] * np.cos(w3b * tau)
-        al[m] = -k3 * d / jb
+        if m.any():
+            tau = t[m] - tz
+            d = t0 * u["om_z"] / w3b * np.sin(w3b * tau)
+            th[m] = p.theta_push + t0 * u["th_z"] + d
+            om[m] = t0 * u["om_z"] * np.cos(w3b * tau)
+            al[m] = -k3 * d / jb
         m = ~before & ((t < tm) | (p.window_end == "stop"))
-        tau = t[m] - tr
-        d = t0 * (u["d_r"] * np.cos(w3a * tau) + u["om_r"] / w3a * np.sin(w3a * tau))
-        th[m] = p.theta_push + t0 * u["th_z"] + d
-        om[m] = t0 * (-u["d_r"] * w3a * np.sin(w3a * tau) + u["om_r"] * np.cos(w3a * tau))
-        al[m] = -k3 * d / ja
+        if m.any():
+            tau = t[m] - tr
+            d = t0 * (u["d_r"] * np.cos(w3a * tau) + u["om_r"] / w3a * np.sin(w3a * tau))
+            th[m] = p.theta_push + t0 * u["th_z"] + d
+            om[m] = t0 * (-u["d_r"] * w3a * np.sin(w3a * tau) + u["om_r"] * np.cos(w3a * tau))
+            al[m] = -k3 * d / ja
         m = t >= tm
-        if p.window_end == "stop":
-            m = np.zeros_like(m)
-        tau = np.minimum(t[m] - tm, settle)
-        a_m = t0 * u["t_min"] / ja
-        om_m = t0 * u["om_m"]
-        th[m] = (
-            p.theta_push
-            + t0 * (u["th_z"] + u["d_m"])
-            + om_m * tau
-            + a_m * (tau**2 / 2 - tau**3 / (6 * settle))
-        )
-        om[m] = om_m + a_m * (tau - tau**2 / (2 * settle))
-        al[m] = a_m * (1.0 - tau / settle)
+        if p.window_end != "stop" and m.any():
+            tau = np.minimum(t[m] - tm, settle)
+            a_m = t0 * u["t_min"] / ja
+            om_m = t0 * u["om_m"]
+            th[m] = (
+                p.theta_push
+                + t0 * (u["th_z"] + u["d_m"])
+                + om_m * tau
+                + a_m * (tau**2 / 2 - tau**3 / (6 * settle))
+            )
+            om[m] = om_m + a_m * (tau - tau**2 / (2 * settle))
+            al[m] = a_m * (1.0 - tau / settle)
         return th, om, al
 
     events = {
