@@ -223,3 +223,15 @@ def test_map_rows_are_complete(main_problem_map):
                 and x["serial_drive"] == r["serial_drive"]
             ]
             assert not any(x["reproduces_table_iii"] for x in trip)
+
+
+def test_power_sign_ignores_round_off():
+    """A power zero in exact arithmetic (here +/- 1e-12 of its peak after t = 1) does not
+    turn negative by round-off; a real sign change is found by linear interpolation."""
+    from vsaopt.readings import _first_negative_after
+
+    t = np.linspace(0.0, 2.0, 2001)
+    p = np.where(t < 1.0, 100.0 * np.sin(np.pi * t), 1e-10 * np.cos(500 * t))
+    assert np.isnan(_first_negative_after(t, p, 0.1))
+    q = 100.0 * np.cos(np.pi * t)  # negative from t = 0.5
+    assert _first_negative_after(t, q, 0.1) == pytest.approx(0.5, abs=1e-6)

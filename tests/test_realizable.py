@@ -121,7 +121,9 @@ def test_path_constraints_bind_every_spring(base, sized, design):
     # Ipopt meets the constraints (scaled to mm) to its tolerance: 1 um is far below it
     assert x.min() >= window[0] - 1e-6
     assert x.max() <= window[1] + 1e-6
-    assert limited.energy_J >= free.energy_J - 1e-6  # a constraint cannot lower the optimum
+    # a constraint cannot lower the optimum; 1e-6 J: far above Ipopt's tol 1e-9 (check
+    # solves) times these O(1e2) J objectives, far below any saving a window could buy
+    assert limited.energy_J >= free.energy_J - 1e-6
 
 
 @pytest.fixture(scope="module")
@@ -195,7 +197,9 @@ def test_sized_optima_are_realizable_reevaluated_and_no_worse(run):
         assert r.optimal_check.t.size > 8 * 2 * N
         assert r.reevaluated_energy_J <= r.baseline_energy_J * (1 + REEVALUATION_TOL)
         assert r.baseline_check.realizable  # the sizing made Table I realizable
-        # the OCP's baseline agrees with the closed form (same profile, fixed)
+        # the OCP's baseline agrees with the closed form (same profile, fixed): two
+        # discretisations of one smooth motion, 120 intervals against 16001 nodes (3e-9
+        # measured at 400 intervals); 1e-4 bounds the coarse mesh's error with margin
         assert r.baseline_ocp_energy_J == pytest.approx(r.baseline_energy_J, rel=1e-4)
 
 
@@ -220,3 +224,19 @@ def test_findings_follow_the_numbers(run):
     for c in flipped["comparison"]:
         c["optimal_both_realizable"] = False
     assert verdict(flipped) is None
+
+
+def test_stress_is_judged_at_the_larger_of_the_two_forces(sized):
+    """realizability's stress is the larger of the stress at the model's force and at the
+    spring's own force at that compression (recomputed here from the two forces)."""
+    from vsaopt.evaluate import evaluate
+
+    base = run_baseline(BaselineSpec(grid_points=801))
+    ev = evaluate("serial", base.trajectory, base.profile, sized.model, n=801)
+    rz = sized.check(ev)
+    bank = sized.spring
+    for name, x in rz.compression.items():
+        model = bank.shear_stress(rz.force[name])
+        own = bank.shear_stress(bank.force(x))
+        np.testing.assert_allclose(rz.stress[name], np.fmax(model, own), rtol=1e-14)
+        assert np.any(own > model)  # the fitted law and the spring differ: both count

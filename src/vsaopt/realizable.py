@@ -42,6 +42,7 @@ from vsaopt.params import ActuatorParams
 from vsaopt.realizability import Realizability, realizability
 from vsaopt.sizing import DesignSizing, SizingSettings, size_design
 from vsaopt.spring import SpringLaw
+from vsaopt.validity import published_fields
 
 #: Default share of the compression window kept free at each end in the OCP (the nodes
 #: bound the motion between them too; [sizing] limit_margin).
@@ -50,35 +51,43 @@ LIMIT_MARGIN = 0.01
 REEVALUATION_TOL = 0.01
 
 
-def force_allowed(spring, *, rel_tol: float = 1e-12) -> float:
-    """The force [N] at which the spring's (or bank's) Wahl stress reaches the allowable:
-    the stress is increasing in the force (module doc), so bisection on [0, F_hi]."""
-    allow = spring.allowable_shear_stress
-    lo, hi = 0.0, 1.0
-    while float(np.max(spring.shear_stress(hi))) < allow:
-        hi *= 2.0
+def _bisect(below, lo: float, hi: float, rel_tol: float) -> float:
+    """The largest x in [lo, hi] (to ``rel_tol`` of hi) with ``below(x)`` true, for a
+    predicate true below a threshold and false above it."""
     while hi - lo > rel_tol * hi:
         mid = 0.5 * (lo + hi)
-        if float(np.max(spring.shear_stress(mid))) < allow:
+        if below(mid):
             lo = mid
         else:
             hi = mid
     return lo
+
+
+def force_allowed(spring, *, rel_tol: float = 1e-12) -> float:
+    """The force [N] at which the spring's (or bank's) Wahl stress reaches the allowable:
+    the stress is increasing in the force (module doc), so bisection on [0, F_hi]."""
+    allow = spring.allowable_shear_stress
+
+    def below(f: float) -> bool:
+        return float(np.max(spring.shear_stress(f))) < allow
+
+    hi = 1.0
+    while below(hi):
+        hi *= 2.0
+    return _bisect(below, 0.0, hi, rel_tol)
 
 
 def own_force_compression(spring, force: float, *, rel_tol: float = 1e-12) -> float:
     """The compression [m] at which the spring's own force reaches ``force`` (its force is
     increasing in the compression; the travel to solid if it never does)."""
-    lo, hi = 0.0, spring.travel_to_solid * (1.0 - 1e-9)
+    hi = spring.travel_to_solid * (1.0 - 1e-9)
+
+    def below(x: float) -> bool:
+        return float(spring.force(x)[0]) < force
+
     if float(spring.force(hi)[0]) <= force:
         return hi
-    while hi - lo > rel_tol * hi:
-        mid = 0.5 * (lo + hi)
-        if float(spring.force(mid)[0]) < force:
-            lo = mid
-        else:
-            hi = mid
-    return lo
+    return _bisect(below, 0.0, hi, rel_tol)
 
 
 def compression_window(spring, law: SpringLaw, *, margin: float = 0.0) -> tuple[float, float]:
@@ -209,22 +218,11 @@ def _spring_keys(sd: SizedDesign) -> dict:
 
 
 def _check_keys(rz: Realizability, prefix: str = "") -> dict:
+    """vsaopt.validity's published realizability fields (those the design has: no drive
+    exchange for the serial one), the least compression and the node count."""
     d = rz.to_dict()
-    keys = (
-        "spring_range_violated",
-        "realizable",
-        "fraction_of_time_violated",
-        "min_spring_force_N",
-        "max_compression_mm",
-        "min_compression_mm",
-        "max_compression_allowed_mm",
-        "max_shear_stress_MPa",
-        "allowable_shear_stress_MPa",
-        "drive_exchange_J",
-        "drive_exchange_fraction_of_positive_work",
-        "nodes",
-    )
-    return {f"{prefix}{k}": d[k] for k in keys if k in d}
+    fields = {k: v for k, v in published_fields(rz, prefix).items() if v is not None}
+    return fields | {f"{prefix}{k}": d[k] for k in ("min_compression_mm", "nodes")}
 
 
 def peak_drive_power(ev, model: Model) -> dict:
@@ -279,44 +277,75 @@ def result_row(sd: SizedDesign, res: RealizableResult) -> dict:
     return row
 
 
+@dataclass(frozen=True)
+class SizedBaseline:
+    """The Table I closed form of a sized design (every objective's energy is read from it)
+    and its realizability: computed once per design and model, shared by the objectives."""
+
+    evaluation: object
+    check: Realizability
+
+
+def sized_baseline(sd: SizedDesign, traj, profile, *, grid_points: int = 16001) -> SizedBaseline:
+    """The Table I closed form of ``sd`` on ``grid_points`` nodes, and its check."""
+    ev = evaluate(sd.design, traj, profile, sd.model, n=grid_points)
+    return SizedBaseline(ev, sd.check(ev))
+
+
+def optimum_spec(sd: SizedDesign, objective: str, transcription: str, n: int, stiffness):
+    """The OCP of a sized design's optimum: stiffness free, drives eliminated, the net
+    objective in its end-state form, the springs' compression window as path constraints."""
+    from vsaopt.ocp.specs import OcpSpec
+
+    return OcpSpec(
+        sd.design,
+        objective,
+        transcription,
+        n,
+        stiffness=dataclasses.replace(stiffness, mode="free"),
+        net_form="end-state" if objective == "net" else "quadrature",
+        drives="eliminated",
+        spring_limits=sd.limits,
+    )
+
+
 def solve_sized(
     sd: SizedDesign,
     objective: str,
     traj,
     profile,
     stiffness,
+    baseline: SizedBaseline,
     *,
     n: int,
     transcription: str,
     ipopt_options: dict | None,
     reevaluate_factor: int = 8,
-    grid_points: int = 16001,
 ) -> RealizableResult:
-    """Baseline (closed form and OCP) and the limit-constrained optimum of one objective."""
+    """Baseline OCP and the limit-constrained optimum of one objective, the optimum
+    re-evaluated by the closed form (vsaopt.ocp.optimal.closed_form)."""
     from vsaopt.motor_work import motor_totals
     from vsaopt.ocp.builders import OcpSpec, build_problem
-    from vsaopt.ocp.optimal import reevaluation_profile
+    from vsaopt.ocp.optimal import closed_form, reevaluation_profile
     from vsaopt.ocp.solve import solve
 
     design, model = sd.design, sd.model
-    base_ev = evaluate(design, traj, profile, model, n=grid_points)
-    base_j = float(motor_totals(base_ev, None)[f"energy_{objective}_J"])
+    base_j = float(motor_totals(baseline.evaluation, None)[f"energy_{objective}_J"])
     base_spec = OcpSpec(design, objective, transcription, n, drives="constraints")
     base = solve(build_problem(base_spec, traj, model, profile=profile))
     if not base.success:
         raise SolverFailed(f"{design}/{objective} sized baseline OCP: Ipopt returned {base.status}")
-    spec = dataclasses.replace(
-        base_spec,
-        stiffness=dataclasses.replace(stiffness, mode="free"),
-        net_form="end-state" if objective == "net" else "quadrature",
-        drives="eliminated",
-        spring_limits=sd.limits,
-    )
+    spec = optimum_spec(sd, objective, transcription, n, stiffness)
     opt = solve(build_problem(spec, traj, model, profile=profile), ipopt_options=ipopt_options)
-    opt_ev = evaluate(
-        design, traj, reevaluation_profile(opt), model, n=reevaluate_factor * opt.n + 1
+    re_j, opt_ev = closed_form(
+        design,
+        traj,
+        reevaluation_profile(opt),
+        model,
+        objective,
+        None,
+        n=reevaluate_factor * opt.n + 1,
     )
-    re_j = float(motor_totals(opt_ev, None)[f"energy_{objective}_J"])
     return RealizableResult(
         design,
         objective,
@@ -329,9 +358,9 @@ def solve_sized(
         opt.success,
         opt.status,
         opt.iterations,
-        sd.check(base_ev),
+        baseline.check,
         sd.check(opt_ev),
-        base_ev,
+        baseline.evaluation,
         opt_ev,
         opt,
     )

@@ -240,6 +240,7 @@ def solve_realizable(problem: Problem) -> RealizableRun:
         comparison,
         limitations,
         result_row,
+        sized_baseline,
         sized_design,
         solve_sized,
     )
@@ -263,17 +264,21 @@ def solve_realizable(problem: Problem) -> RealizableRun:
             unsized.append({"design": design} | sd.to_dict())
             continue
         for model in model_variants(sd.model, design, s):
+            sdv = dataclasses.replace(sd, model=model)
+            table_i = sized_baseline(
+                sdv, base.trajectory, profile, grid_points=s.evaluation.grid_points
+            )
             for objective in ocp.objectives:
                 res = solve_sized(
-                    dataclasses.replace(sd, model=model),
+                    sdv,
                     objective,
                     base.trajectory,
                     profile,
                     stiff,
+                    table_i,
                     n=ocp.intervals,
                     transcription=ocp.transcription,
                     ipopt_options=ocp.ipopt_options(),
-                    grid_points=s.evaluation.grid_points,
                 )
                 if not res.success:
                     raise SolverFailed(

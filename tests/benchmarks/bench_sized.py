@@ -16,7 +16,6 @@ transcription, N, build_s, setup_s, solve_s, iterations, objective_J, status); w
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import sys
 import time
@@ -24,9 +23,9 @@ from pathlib import Path
 
 from vsaopt.baseline import run_baseline
 from vsaopt.build import baseline_spec, sizing_settings, stiffness_spec
-from vsaopt.ocp import OcpSpec, build_problem, solve
+from vsaopt.ocp import build_problem, solve
 from vsaopt.problem import load_problem
-from vsaopt.realizable import sized_design
+from vsaopt.realizable import optimum_spec, sized_design
 from vsaopt.reports.tables import to_markdown
 
 
@@ -43,16 +42,7 @@ def cases(ns, designs, objectives, repeat: int, problem: str = "realizable-desig
         sizing_s = time.perf_counter() - t0
         for objective in objectives:
             for n in ns:
-                spec = OcpSpec(
-                    design,
-                    objective,
-                    s.ocp.transcription,
-                    n,
-                    stiffness=dataclasses.replace(stiff, mode="free"),
-                    net_form="end-state" if objective == "net" else "quadrature",
-                    drives="eliminated",
-                    spring_limits=sd.limits,
-                )
+                spec = optimum_spec(sd, objective, s.ocp.transcription, n, stiff)
                 runs = []
                 for _ in range(repeat):
                     built = build_problem(spec, base.trajectory, sd.model, profile=base.profile)
