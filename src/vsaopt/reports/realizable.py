@@ -235,10 +235,9 @@ def findings(doc: dict) -> list[str]:
         hi = max(p[1] for p in peaks)
         out.append(
             f"Motors are not modelled: the optima need each a drive "
-            f"delivering or absorbing {1e-3 * lo:.3g} to {1e-3 * hi:.3g} kW at its peak (the "
-            "stiffness changes at up to the rate bound against kN spring forces; "
-            "peak_drive_power_W per drive in results.json); a motor's torque and speed limits "
-            "would reshape these optima."
+            f"delivering or absorbing {1e-3 * lo:.3g} to {1e-3 * hi:.3g} kW at its peak "
+            "(peak_drive_power_W per drive in results.json); a motor with lower torque or "
+            "speed limits could not follow these optima."
         )
     for r in doc["results"]:
         if r["objective"] == "net" and r.get("serial_drive") != "input":
