@@ -15,9 +15,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-import casadi as ca
 import numpy as np
 
+from vsaopt.fast_sx import vec
 from vsaopt.model import Model
 
 
@@ -63,7 +63,7 @@ class SegmentDrives:
 
 def at(v, i: int):
     """Element i (0 or -1) of a CasADi column."""
-    return ca.vec(v)[i]
+    return vec(v)[i]
 
 
 class Design(Protocol):

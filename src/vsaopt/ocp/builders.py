@@ -70,6 +70,7 @@ import numpy as np
 
 from vsaopt.designs import get_design
 from vsaopt.errors import InputError
+from vsaopt.fast_sx import vec
 from vsaopt.losses import ActuatorLosses
 from vsaopt.model import Model
 from vsaopt.ocp.collocation import Transcription, column
@@ -245,23 +246,23 @@ def _free_motion_conditions(nlp: Nlp, segs: list, mo: FreeMotionSpec, traj) -> N
     could start wound up, holding energy no motor paid for (as the human throw does not:
     its theta_dd is 0 at both ends)."""
     first, last = segs[0]["sx"], segs[-1]["sx"]
-    nlp.con(ca.vec(first["th"])[0] - mo.theta_start, scale=1e-2)
-    nlp.con(ca.vec(first["om"])[0], scale=1.0)
-    nlp.con(ca.vec(last["om"])[-1], scale=1.0)
+    nlp.con(vec(first["th"])[0] - mo.theta_start, scale=1e-2)
+    nlp.con(vec(first["om"])[0], scale=1.0)
+    nlp.con(vec(last["om"])[-1], scale=1.0)
     if mo.rest_accel:
-        nlp.con(ca.vec(first["al"])[0], scale=1e3)
-        nlp.con(ca.vec(last["al"])[-1], scale=1e3)
+        nlp.con(vec(first["al"])[0], scale=1e3)
+        nlp.con(vec(last["al"])[-1], scale=1e3)
     ir = _release_index(segs, traj)
-    nlp.con(ca.vec(segs[ir[0]]["sx"]["om"])[0] - mo.release_speed, scale=1.0)
+    nlp.con(vec(segs[ir[0]]["sx"]["om"])[0] - mo.release_speed, scale=1.0)
 
 
 def _energies(spec: OcpSpec, segs, model: Model, traj) -> dict:
     """Terms of the energy balance as SX scalars [J]: link KE change, ball, springs."""
     first, last = segs[0]["sx"], segs[-1]["sx"]
-    om0, om1 = ca.vec(first["om"])[0], ca.vec(last["om"])[-1]
+    om0, om1 = vec(first["om"])[0], vec(last["om"])[-1]
     d_ke = 0.5 * segs[-1]["J"] * om1**2 - 0.5 * segs[0]["J"] * om0**2
     ir = _release_index(segs, traj)
-    om_r = ca.vec(segs[ir[0]]["sx"]["om"])[0] if ir else 0.0 * om0
+    om_r = vec(segs[ir[0]]["sx"]["om"])[0] if ir else 0.0 * om0
     return {
         "E_link_ke_change": d_ke,
         "E_ball": 0.5 * model.body.j_ball * om_r**2,
@@ -336,7 +337,7 @@ def _build(spec, traj, model, profile, mesh, parametric: bool, twin: bool) -> Bu
     outs: dict[str, list] = {}
 
     def out(name, expr):
-        outs.setdefault(name, []).append(ca.vec(expr))
+        outs.setdefault(name, []).append(vec(expr))
 
     prev = None
     for si, sd in enumerate(segs):
@@ -355,7 +356,7 @@ def _build(spec, traj, model, profile, mesh, parametric: bool, twin: bool) -> Bu
         )
         obj = obj + terms
         out("k", k)
-        prev = {"k": ca.vec(k)[-1], "theta": ca.vec(th)[-1], "theta_d": ca.vec(om)[-1]}
+        prev = {"k": vec(k)[-1], "theta": vec(th)[-1], "theta_d": vec(om)[-1]}
         sd["sx"] = {
             "th": th,
             "om": om,
@@ -396,10 +397,10 @@ def _build(spec, traj, model, profile, mesh, parametric: bool, twin: bool) -> Bu
 def _histories(segs: list, out) -> None:
     """The link, drive positions and forces over all segments, as outputs."""
     for name, key in (("theta", "th"), ("theta_d", "om"), ("theta_dd", "al")):
-        out(name, ca.vertcat(*[ca.vec(s["sx"][key]) for s in segs]))
+        out(name, ca.vertcat(*[vec(s["sx"][key]) for s in segs]))
     for name in segs[0]["sx"]["drives"]:
-        out(f"pos_{name}", ca.vertcat(*[ca.vec(s["sx"]["drives"][name][0]) for s in segs]))
-        out(f"force_{name}", ca.vertcat(*[ca.vec(s["sx"]["drives"][name][1]) for s in segs]))
+        out(f"pos_{name}", ca.vertcat(*[vec(s["sx"]["drives"][name][0]) for s in segs]))
+        out(f"force_{name}", ca.vertcat(*[vec(s["sx"]["drives"][name][1]) for s in segs]))
 
 
 def _assemble(spec: OcpSpec, nlp: Nlp, obj, outs: dict, segs: list, mesh: Mesh) -> BuiltProblem:

@@ -13,10 +13,14 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from vsaopt import fast_sx
+from vsaopt.fast_sx import vec
 from vsaopt.ocp.cache import active_cache
 from vsaopt.ocp.collocation import Transcription
 
 INF = float("inf")
+
+fast_sx.install()  # SX arithmetic without the overload resolution (vsaopt.fast_sx)
 
 
 class Nlp:
@@ -107,7 +111,7 @@ class Nlp:
         return sp, sn
 
     def con(self, expr, *, scale=1.0, lb=0.0, ub=0.0):
-        expr = ca.vec(expr)
+        expr = vec(expr)
         n = expr.numel()
         if n == 0:
             return
@@ -159,13 +163,13 @@ def jump_objective(nlp: Nlp, objective, w, ml, e_scale, tag):
     """Jump works (a scalar or a column) under the objective: instantaneous, so free of
     friction and copper loss; one slack per jump (two for ``absolute``)."""
     if objective == "net":
-        return ca.sum1(ca.vec(w)) if isinstance(w, (ca.SX, ca.DM)) else w
+        return ca.sum1(vec(w)) if isinstance(w, (ca.SX, ca.DM)) else w
     if isinstance(w, ca.SX) and w.is_constant():
         w = ca.DM(w)
     if isinstance(w, ca.SX) and nlp.p and nlp.is_data(w):  # parameters only: no slack
         nlp.data_terms = nlp.data_terms or nlp.fold_zeros
         eta = ml.regen_efficiency
-        pos, neg = ca.sum1(ca.fmax(ca.vec(w), 0.0)), ca.sum1(ca.fmax(-ca.vec(w), 0.0))
+        pos, neg = ca.sum1(ca.fmax(vec(w), 0.0)), ca.sum1(ca.fmax(-vec(w), 0.0))
         return {
             "positive": pos,
             "absolute": pos + neg,

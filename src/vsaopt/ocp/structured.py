@@ -60,6 +60,8 @@ from dataclasses import dataclass, replace
 import casadi as ca
 import numpy as np
 
+from vsaopt.fast_sx import vec
+
 #: Relative agreement of a template with a row at the random points (the same
 #: expression on the same numbers agrees exactly; a different one by far more).
 MATCH_RTOL = 1e-9
@@ -337,12 +339,12 @@ def _assemble(plain: dict, clusters: list[_Cluster], p_map, twin_p0, nx: int, ng
         # as the keys below, ravelled row by row
         for kind, (fj, jr, jc) in zip("gf", jparts, strict=True):
             if jr.size:
-                parts[kind][0].append(ca.vec(fj.map(n)(xa, pa)))
+                parts[kind][0].append(vec(fj.map(n)(xa, pa)))
                 parts[kind][1].append(c.items[:, jr].ravel())
                 parts[kind][2].append(c.xu[:, jc].ravel())
         if hr.size:
             lam = _gather(lam_all, np.minimum(c.items, ng))
-            parts["h"][0].append(ca.vec(fh.map(n)(xa, pa, lam)))
+            parts["h"][0].append(vec(fh.map(n)(xa, pa, lam)))
             parts["h"][1].append(c.xu[:, hr].ravel())
             parts["h"][2].append(c.xu[:, hc].ravel())
     vals, rows, cols = {}, {}, {}

@@ -20,6 +20,7 @@ import numpy as np
 
 from vsaopt.designs import SegmentDrives, get_design
 from vsaopt.energy import jump_work
+from vsaopt.fast_sx import vec
 from vsaopt.losses import (
     ActuatorLosses,
     electrical_power,
@@ -78,7 +79,7 @@ def segment_terms(
                 f_motor = _lifted(nlp, f_motor, f"fm_{name}{si}", p_scale)
             p_inertia = [ml.inertia * acc * v for v in rates]
             out(f"inertial_{name}", tr.weighted(p_inertia, h))
-            v_l, v_r = ca.vec(rates[-1]), ca.vec(rates[0])
+            v_l, v_r = vec(rates[-1]), vec(rates[0])
             v_ends[name] = (v_r, v_l)
         if limits and name in limits:
             if name in sdr.extras:
@@ -130,7 +131,7 @@ def _lifted(nlp: Nlp, exprs: list, tag: str, p_scale: float) -> list:
     x, p = ca.vertcat(*nlp.x), ca.vertcat(*nlp.p) if nlp.p else ca.SX(0, 1)
     x0 = np.concatenate(nlp.x0) if nlp.x0 else np.zeros(0)
     p0 = np.concatenate(nlp.p0) if nlp.p0 else np.zeros(0)
-    exprs = [ca.vec(e) for e in exprs]
+    exprs = [vec(e) for e in exprs]
     guesses = ca.Function("f0", [x, p], exprs)(x0, p0)  # the guess's forces, in one call
     guesses = guesses if isinstance(guesses, (list, tuple)) else [guesses]
     out = []
@@ -161,13 +162,13 @@ def jump_terms(
     conv = model.tuning_work_convention
     obj = 0
     for name in left["drives"]:
-        pos_l, f_l = (ca.vec(v)[-1] for v in left["drives"][name])
-        pos_r, f_r = (ca.vec(v)[0] for v in right["drives"][name])
+        pos_l, f_l = (vec(v)[-1] for v in left["drives"][name])
+        pos_r, f_r = (vec(v)[0] for v in right["drives"][name])
         exact = get_design(spec.design).ocp_exact_jump(name, left, right, model)
         w = jump_work(conv, f_l, f_r, pos_r - pos_l, exact)
         if name in left["extras"]:
-            c_l, g_l = (ca.vec(v)[-1] for v in left["extras"][name])
-            c_r, g_r = (ca.vec(v)[0] for v in right["extras"][name])
+            c_l, g_l = (vec(v)[-1] for v in left["extras"][name])
+            c_r, g_r = (vec(v)[0] for v in right["extras"][name])
             # path: k steps at the left torque (exact = g_l * dc), as in vsaopt.evaluate
             w = w + jump_work(conv, g_l, g_r, c_r - c_l, g_l * (c_r - c_l))
         out(f"jump_{name}", w)
