@@ -145,3 +145,36 @@ def test_parametric_build_keeps_variable_powers_as_variables():
     par = build_problem(spec, base.trajectory, model, profile=base.profile, parametric=True)
     assert par.nlp["x"].numel() == plain.nlp["x"].numel()
     assert [(n, s) for n, _, s, _ in par.layout] == [(n, s) for n, _, s, _ in plain.layout]
+
+
+def test_baseline_ocp_of_another_throw_reuses_its_solver():
+    """A sweep over the release speed: the baseline OCP (Table I stiffness fixed, drives
+    as constraints) of another throw has another trajectory and other identified
+    stiffness values, which are parameters of a parametric build (the stiffness too:
+    before, its values were constants and every sweep point was a new structure). The
+    cached solver gives exactly what a fresh parametric build gives, and the
+    non-parametric optimum to rounding."""
+    from vsaopt.problem import load
+
+    bases = [
+        run_baseline(to_baseline_spec(load("optimal-stiffness", {"throw": {"release_speed": v}})))
+        for v in (30.0, 31.0)
+    ]
+    assert bases[0].profile.values != bases[1].profile.values  # the data do change
+    spec = OcpSpec("antagonistic", "positive", "hermite-simpson", N)
+    cache = SolverCache()
+    runs = []
+    for b in bases:
+        args = (spec, b.trajectory, b.spec.model)
+        runs.append(solve(build_problem(*args, profile=b.profile, parametric=True), cache=cache))
+    assert (cache.hits, cache.misses) == (1, 1)
+    b = bases[1]
+    fresh = solve(
+        build_problem(spec, b.trajectory, b.spec.model, profile=b.profile, parametric=True)
+    )
+    plain = solve(build_problem(spec, b.trajectory, b.spec.model, profile=b.profile))
+    assert all(r.success for r in (*runs, fresh, plain))
+    assert runs[1].iterations == fresh.iterations
+    assert np.array_equal(runs[1].x, fresh.x)
+    assert runs[1].energy_J == pytest.approx(plain.energy_J, rel=1e-9)
+    assert runs[1].energy_J != pytest.approx(runs[0].energy_J, rel=1e-6)

@@ -182,7 +182,9 @@ def _link(nlp: Nlp, tr: Transcription, sd: dict, si: int, motion, prev) -> tuple
 
 def _stiffness(nlp: Nlp, tr: Transcription, sd: dict, si: int, st: StiffnessSpec, prev, out):
     """k at the points and its rate penalty: data (fixed) or a state with rate control."""
-    if st.mode == "fixed":
+    if st.mode == "fixed":  # data: a parameter of a parametric NLP (vsaopt.ocp.cache)
+        if nlp.parametric:
+            return nlp.par(f"k_fixed{si}", sd["k"]), 0
         return nlp.data(f"k_fixed{si}", sd["k"]), 0
     npt, h = sd["pts"].size, _steps(nlp, sd, si)
     k = nlp.var(
@@ -296,8 +298,8 @@ def build_problem(
     its steps become hard mesh breakpoints when fixed. ``parametric``: the data that do
     not change the NLP's structure enter f and g as NLP parameters (``nlp['p']``, values
     ``BuiltProblem.p``): an imposed motion's samples, the segments' inertias (drives
-    eliminated), the rate penalty's weight and rate bound, k_start and the objective's
-    scale. Problems differing only in them then share one solver (vsaopt.ocp.cache);
+    eliminated), a fixed stiffness's values, the rate penalty's weight and rate bound,
+    k_start and the objective's scale. Problems differing only in them then share one solver (vsaopt.ocp.cache);
     everything else (mesh, model constants, losses, spec) stays a constant of the
     expressions, so a change of it is a different structure.
 

@@ -3,7 +3,8 @@
 nlpsol's setup (CasADi generating the NLP's derivative functions) is a large share of a
 solve (results/benchmarks/bench_ocp.md). Problems that differ only in data which are NLP
 parameters (``build_problem(..., parametric=True)``: an imposed motion's samples, the
-segments' inertias, the rate penalty, k_start, the objective's scale) or in bounds and
+segments' inertias, a fixed stiffness's values, the rate penalty, k_start, the objective's
+scale) or in bounds and
 initial guesses (which nlpsol takes at each call) have the same f and g as functions of
 (x, p), so one nlpsol serves them all.
 
