@@ -88,8 +88,11 @@ def test_breakdown_adds_up(report):
         "## Safe Ipopt options",
         "## Multi-start",
         "## Sweep throughput",
+        "## SX arithmetic",
     ):
         assert section in md
+    assert {r["design"] for r in data["fast_sx"]} == {"antagonistic", "serial"}
+    assert all(min(r["plain_build_s"], r["fast_build_s"]) > 0 for r in data["fast_sx"])
 
 
 def test_cases_and_new_sections(report, capsys):
@@ -177,3 +180,58 @@ def test_command_targets_render_what_limits_them(tmp_path):
     assert bench_ocp._command_targets({}) == [
         "- Command targets not measured in this run (--no-commands)."
     ]
+
+
+def test_census_counts_solves_structures_and_times():
+    """census records every OCP solve (build, setup, Ipopt, structure key); a sweep point's
+    parts add up to no more than the point, and reused solvers serve later points with
+    the structures of the first."""
+    cold = bench_ocp._sweep_point_census(points=1, reuse=False)
+    reused = bench_ocp._sweep_point_census(points=1, reuse=True)
+    for r in (cold, reused):
+        assert r["solves_per_point"] == 4  # baseline and optimum, per design
+        parts = sum(r[f"{k}_per_point"] for k in ("build_s", "setup_s", "solve_s"))
+        assert 0 < parts < r["point_s"]
+    assert cold["structures"] == 4
+    assert reused["structures"] == 4
+    # a hit's setup is the cache lookup (structure key), far below an nlpsol setup
+    assert reused["setup_s_per_point"] < cold["setup_s_per_point"]
+
+
+def test_command_targets_with_census_lines(tmp_path):
+    """The census lines are computed from their rows: solves vs structures, and the bound
+    on points/s once builds and setups are gone."""
+    runs = [{"name": name, "wall_s": 1.0 + i} for i, (name, _, _) in enumerate(bench_ocp.COMMANDS)]
+    point = {
+        "points": 10,
+        "point_s": 0.5,
+        "build_s_per_point": 0.1,
+        "setup_s_per_point": 0.15,
+        "solve_s_per_point": 0.2,
+        "solves_per_point": 4,
+        "structures": 40,
+    }
+    commands = {
+        "runs": runs,
+        "throughput": [],
+        "census": {
+            "wall_s": 20.0,
+            "solves": 18,
+            "structures": 17,
+            "setup_s": 5.0,
+            "solve_s": 9.0,
+            "build_s": 2.0,
+        },
+        "sweep_point": [
+            point | {"reuse_solvers": False},
+            point
+            | {"reuse_solvers": True, "setup_s_per_point": 0.01, "point_s": 0.4, "structures": 4},
+        ],
+    }
+    text = "\n".join(bench_ocp._command_targets(commands))
+    assert "18 solves of 17 distinct structures" in text
+    assert "save at most 1 setups" in text
+    assert "would still take 0.250 s" in text  # 0.5 - 0.1 - 0.15
+    assert "x2.00 at most" in text
+    assert "the rest, 0.050 s" in text
+    assert "(x1.25 points/s)" in text  # 0.5 / 0.4

@@ -261,7 +261,7 @@ class OcpSettings:
         False,
         "sweeps: build each OCP with its data as NLP parameters and reuse the solver of "
         "its structure across the points a worker solves (vsaopt.ocp.cache; the same "
-        "optima up to rounding; pays at large N only)",
+        "optima up to rounding; what it saves: results/benchmarks/bench_ocp.md)",
     )
 
     def __post_init__(self) -> None:

@@ -32,6 +32,7 @@ import os
 import platform
 import sys
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -41,6 +42,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from handwritten_ocp import build_and_solve  # noqa: E402
 
+from vsaopt import fast_sx  # noqa: E402
 from vsaopt.baseline import run_baseline  # noqa: E402
 from vsaopt.build import stiffness_spec  # noqa: E402
 from vsaopt.model import Model  # noqa: E402
@@ -48,6 +50,7 @@ from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve  # noqa: E40
 from vsaopt.ocp.cache import SolverCache  # noqa: E402
 from vsaopt.ocp.solve import DEFAULT_IPOPT, make_solver  # noqa: E402
 from vsaopt.problem import load_problem, to_baseline_spec  # noqa: E402
+from vsaopt.sweep_workers import solve_point  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -144,25 +147,42 @@ def _ours(design, su, n, tr, repeat, ipopt=None, structured=False):
 
 
 def _hand(design, su, n, tr, repeat):
-    """The hand-written script with the library's effective Ipopt options."""
+    """The hand-written script with the library's effective Ipopt options, built with
+    CasADi's own SX operators (as a script written without vsaopt runs; the library
+    builds with vsaopt.fast_sx)."""
     runs = []
     for _ in range(repeat):
-        r = build_and_solve(
-            design,
-            su.traj,
-            su.prof,
-            su.model,
-            n,
-            transcription=tr,
-            k_min=su.stiffness.k_min,
-            k_max=su.stiffness.k_max,
-            rate_max=su.stiffness.rate_max,
-            rate_penalty=su.stiffness.rate_penalty,
-            k_start=su.stiffness.k_start,
-            ipopt=library_ipopt(su),
-        )
+        with plain_casadi_operators():
+            r = _hand_once(design, su, n, tr)
         runs.append(r | {"total_s": r["build_s"] + r["setup_s"] + r["solve_s"]})
     return _best(runs)
+
+
+@contextmanager
+def plain_casadi_operators():
+    """CasADi's own SX operators inside (vsaopt.fast_sx uninstalled), the direct calls after."""
+    fast_sx.uninstall()
+    try:
+        yield
+    finally:
+        fast_sx.install()
+
+
+def _hand_once(design, su, n, tr) -> dict:
+    return build_and_solve(
+        design,
+        su.traj,
+        su.prof,
+        su.model,
+        n,
+        transcription=tr,
+        k_min=su.stiffness.k_min,
+        k_max=su.stiffness.k_max,
+        rate_max=su.stiffness.rate_max,
+        rate_penalty=su.stiffness.rate_penalty,
+        k_start=su.stiffness.k_start,
+        ipopt=library_ipopt(su),
+    )
 
 
 def library_ipopt(su: Setup, extra: dict | None = None) -> dict:
@@ -376,6 +396,14 @@ def _command_targets(commands: dict) -> list[str]:
         f"(`ocp.studies=false`) {no_studies:.1f} s: the baseline-agreement and convergence "
         f"studies cost {full - no_studies:.1f} s.",
     ]
+    cen = commands.get("census")
+    if cen:
+        lines.append(
+            f"- Its OCPs (in one process, {cen['wall_s']:.1f} s): {cen['solves']} solves of "
+            f"{cen['structures']} distinct structures, so reused solvers could save at most "
+            f"{cen['solves'] - cen['structures']} setups; nlpsol setups {cen['setup_s']:.1f} s, "
+            f"Ipopt {cen['solve_s']:.1f} s, builds {cen['build_s']:.1f} s."
+        )
     for r in commands["throughput"]:
         ref = TODAY_POINTS_PER_S[_mode(r)]
         ratio = r["points_per_s"] / ref
@@ -390,20 +418,43 @@ def _command_targets(commands: dict) -> list[str]:
     by = {(_mode(r), r["reuse_solvers"]): r for r in commands["throughput"]}
     if {("cold", False), ("warm", False)} <= by.keys():
         c, w = by[("cold", False)], by[("warm", False)]
-        lines.append(
-            f"- What limits the sweep: warm start cuts Ipopt's iterations "
+        line = (
+            f"- Warm start cuts Ipopt's iterations "
             f"x{w['ipopt_iterations'] / c['ipopt_iterations']:.2f} but raises points/s only "
-            f"x{w['points_per_s'] / c['points_per_s']:.2f}, so most of a point is not Ipopt's "
-            "iterations (per point: four OCP builds and nlpsol setups, the closed-form "
-            "baseline and re-evaluations)."
-            + (
-                f" Reused solvers save the setups of the two optima per point but the "
-                f"parametric builds and structure keys cost more at this N: "
+            f"x{w['points_per_s'] / c['points_per_s']:.2f}."
+        )
+        if {("cold", True), ("warm", True)} <= by.keys():
+            line += (
+                " Reused solvers: "
                 f"x{by[('cold', True)]['points_per_s'] / c['points_per_s']:.2f} cold, "
                 f"x{by[('warm', True)]['points_per_s'] / w['points_per_s']:.2f} warm."
-                if {("cold", True), ("warm", True)} <= by.keys()
-                else ""
             )
+        lines.append(line)
+    sp = {r["reuse_solvers"]: r for r in commands.get("sweep_point", [])}
+    if False in sp:
+        p = sp[False]
+        build, setup, ipopt = (p[f"{k}_per_point"] for k in ("build_s", "setup_s", "solve_s"))
+        floor = p["point_s"] - build - setup
+        rest = floor - ipopt
+        lines.append(
+            f"- What limits the sweep (a point of sweep-throughput in one process, warm "
+            f"start, {p['points']} points): {p['point_s']:.3f} s per point, of which "
+            f"{p['solves_per_point']:.0f} OCP builds {build:.3f} s, their nlpsol setups "
+            f"{setup:.3f} s and Ipopt {ipopt:.3f} s; the rest, {rest:.3f} s, "
+            "is the closed forms, re-evaluations and validity checks. With no build and no "
+            f"setup at all a point would still take {floor:.3f} s: points/s could rise "
+            f"x{p['point_s'] / floor:.2f} at most on the same work."
+        )
+    if True in sp and False in sp:
+        q, p = sp[True], sp[False]
+        lines.append(
+            f"- With reused solvers ({q['structures']} structures serve all "
+            f"{q['points']} points): nlpsol setups {q['setup_s_per_point']:.3f} s per point "
+            f"(against {p['setup_s_per_point']:.3f}), builds {q['build_s_per_point']:.3f} s "
+            f"(parametric; against {p['build_s_per_point']:.3f}), "
+            f"{q['point_s']:.3f} s per point (x{p['point_s'] / q['point_s']:.2f} points/s). "
+            "A hit saves the setup, not the build: the build is also the pass that computes "
+            "the point's numbers (parameters, guess, bounds)."
         )
     return lines
 
@@ -427,6 +478,106 @@ def _clusters(rows: list[dict]) -> list[dict]:
     for c in out:
         c["seeds"].sort()
     return out
+
+
+def _fast_sx(design, su, n, repeat):
+    """The library's build with CasADi's own SX operators and with vsaopt.fast_sx (the
+    same NLP, bit for bit: tests/test_fast_sx.py), min of ``repeat`` builds each."""
+    spec = _spec(design, n, su)
+
+    def best() -> float:
+        return min(
+            build_problem(spec, su.traj, su.model, profile=su.prof).build_time_s
+            for _ in range(repeat)
+        )
+
+    with plain_casadi_operators():
+        plain = best()
+    return {"design": design, "n": n, "plain_build_s": plain, "fast_build_s": best()}
+
+
+@contextmanager
+def census():
+    """Every OCP solve inside, recorded by vsaopt.ocp.solve (its build, nlpsol setup and
+    Ipopt times, and its structure key): yields the list of records."""
+    import importlib
+
+    from vsaopt.ocp.cache import structure_key
+
+    solve_mod = importlib.import_module("vsaopt.ocp.solve")  # the module, not vsaopt.ocp.solve()
+
+    runs: list[dict] = []
+    read, make = solve_mod.read_result, solve_mod.make_solver
+
+    def make_solver(built, **kw):
+        opts = solve_mod.solver_options(
+            ipopt_options=kw.get("ipopt_options"), warm=kw.get("warm", False)
+        )
+        runs.append({"key": structure_key(built.nlp, opts), "n": built.spec.n})
+        return make(built, **kw)
+
+    def read_result(built, x, sol=None, **kw):
+        if runs and "solve_s" not in runs[-1] and "solve_time" in kw:
+            runs[-1] |= {
+                "build_s": built.build_time_s,
+                "setup_s": kw["build_time"] - built.build_time_s,
+                "solve_s": kw["solve_time"],
+            }
+        return read(built, x, sol, **kw)
+
+    solve_mod.read_result, solve_mod.make_solver = read_result, make_solver
+    try:
+        yield runs
+    finally:
+        solve_mod.read_result, solve_mod.make_solver = read, make
+
+
+def _sums(runs: list[dict]) -> dict:
+    keys = [r["key"] for r in runs]
+    return {
+        "solves": len(runs),
+        "structures": len(set(keys)),
+        "build_s": sum(r["build_s"] for r in runs),
+        "setup_s": sum(r["setup_s"] for r in runs),
+        "solve_s": sum(r["solve_s"] for r in runs),
+    }
+
+
+def _problem_census(name: str = "optimal-stiffness") -> dict:
+    """`vsaopt solve NAME` in this process (no files): its OCP solves, how many distinct
+    structures they have (what reused solvers could share) and where the time goes."""
+    from vsaopt.runner import solve_problem_full
+
+    prob = load_problem(name)
+    t0 = time.perf_counter()
+    with census() as runs:
+        solve_problem_full(prob, None, figures=False)
+    return {"problem": name, "wall_s": time.perf_counter() - t0} | _sums(runs)
+
+
+def _sweep_point_census(points: int = 10, reuse: bool = False) -> dict:
+    """Points of sweep-throughput solved in this process as a worker solves them (warm
+    start along the chain): per point, its builds, nlpsol setups and Ipopt solves, and
+    the rest (closed forms, re-evaluations, validity). The first two points are not
+    counted (the solvers of a reused cache are made there)."""
+    from vsaopt.sweeps import load_sweep, with_reuse
+
+    sw = with_reuse(load_sweep("sweep-throughput"), reuse)
+    warm, wall = None, 0.0
+    with census() as runs:
+        for i, pt in enumerate(sw.points[: points + 2]):
+            if i == 2:
+                runs.clear()
+            t0 = time.perf_counter()
+            warm = solve_point(sw.name, pt.settings, warm)["warm"]
+            wall += time.perf_counter() - t0 if i >= 2 else 0.0
+    s = _sums(runs)
+    per = {k: s[k] / points for k in ("build_s", "setup_s", "solve_s")}
+    return (
+        {"points": points, "reuse_solvers": reuse, "point_s": wall / points}
+        | {f"{k}_per_point": v for k, v in per.items()}
+        | {"solves_per_point": s["solves"] / points, "structures": s["structures"]}
+    )
 
 
 def _jit(design, su, n):
@@ -596,7 +747,7 @@ def main(argv=None) -> int:
                 )
                 line = _case_line(tr, design, n, ours, hand, opts, struct)
                 print(json.dumps(line), flush=True)
-    warm, jit, breakdown, tols, multi, sweep = [], [], [], [], [], []
+    warm, jit, breakdown, tols, multi, sweep, fastsx = [], [], [], [], [], [], []
     if not args.cases_only:
         changes = (
             "m_ball 0.15 -> 0.16 kg",
@@ -615,6 +766,9 @@ def main(argv=None) -> int:
         ]
         for b in breakdown:
             _emit("breakdown", b)
+        fastsx = [_fast_sx(d, su, args.detail_n, args.repeat) for d in args.designs]
+        for r in fastsx:
+            _emit("fast_sx", r)
         tols = [r for d in args.designs for r in _tolerance(d, su, args.detail_n, TOLS)]
         for r in tols:
             _emit("tolerance", r)
@@ -633,6 +787,11 @@ def main(argv=None) -> int:
     commands: dict = {}
     if not args.cases_only and not args.no_commands:
         commands = _commands()
+        commands["census"] = _problem_census("optimal-stiffness")
+        _emit("census", commands["census"])
+        commands["sweep_point"] = [_sweep_point_census(reuse=r) for r in (False, True)]
+        for r in commands["sweep_point"]:
+            _emit("sweep_point", r)
         for r in commands["runs"]:
             _emit("command", r)
         for r in commands["throughput"]:
@@ -659,6 +818,7 @@ def main(argv=None) -> int:
                 "warm_start": warm,
                 "jit": jit,
                 "breakdown": breakdown,
+                "fast_sx": fastsx,
                 "tolerance": tols,
                 "multistart": multistart,
                 "sweep": sweep,
@@ -670,7 +830,7 @@ def main(argv=None) -> int:
         + "\n"
     )
     (out / "bench_ocp.md").write_text(
-        _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta, commands)
+        _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta, commands, fastsx)
     )
     return 0
 
@@ -693,7 +853,9 @@ def _time_exponent(sel: dict) -> float:
     return float(np.polyfit(x, y, 1)[0])
 
 
-def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta, commands=None) -> str:
+def _markdown(
+    rows, warm, jit, breakdown, tols, multistart, sweep, meta, commands=None, fastsx=()
+) -> str:
     lines = [
         "# Optimal-stiffness OCP benchmark (`positive`, stiffness free, throw imposed)",
         "",
@@ -823,6 +985,7 @@ def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta, command
             "(MUMPS factorisations of the KKT system, more than one per iteration when "
             "the Hessian needs regularisation) is the rest.",
         ]
+    lines += _fast_sx_section(fastsx)
     lines += [
         "",
         f"## Ipopt tolerance (Hermite-Simpson, N = {tols[0]['n'] if tols else '-'})",
@@ -841,6 +1004,30 @@ def _markdown(rows, warm, jit, breakdown, tols, multistart, sweep, meta, command
             f"{r['objective_J']:.6f} | {r['objective_J'] - ref['objective_J']:.2e} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def _fast_sx_section(fastsx) -> list[str]:
+    """The build with CasADi's own SX operators against vsaopt.fast_sx's direct calls."""
+    if not fastsx:
+        return []
+    lines = [
+        "",
+        f"## SX arithmetic (vsaopt.fast_sx; Hermite-Simpson, N = {fastsx[0]['n']})",
+        "",
+        "build_problem with CasADi's own SX operators (SWIG's overload resolution on every "
+        "+ - * /) and with the direct SX.binary calls the library installs; the NLPs are the "
+        "same bit for bit (tests/test_fast_sx.py). The hand-written script above is built "
+        "with CasADi's own operators.",
+        "",
+        "| design | build, CasADi's operators [s] | build, direct calls [s] | ratio |",
+        "|---|---|---|---|",
+    ]
+    for r in fastsx:
+        lines.append(
+            f"| {r['design']} | {r['plain_build_s']:.3f} | {r['fast_build_s']:.3f} | "
+            f"{r['fast_build_s'] / r['plain_build_s']:.2f} |"
+        )
+    return lines
 
 
 def _structured_section(rows) -> list[str]:

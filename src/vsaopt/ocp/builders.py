@@ -299,9 +299,9 @@ def build_problem(
     not change the NLP's structure enter f and g as NLP parameters (``nlp['p']``, values
     ``BuiltProblem.p``): an imposed motion's samples, the segments' inertias (drives
     eliminated), a fixed stiffness's values, the rate penalty's weight and rate bound,
-    k_start and the objective's scale. Problems differing only in them then share one solver (vsaopt.ocp.cache);
-    everything else (mesh, model constants, losses, spec) stays a constant of the
-    expressions, so a change of it is a different structure.
+    k_start and the objective's scale. Problems differing only in them then share one
+    solver (vsaopt.ocp.cache); everything else (mesh, model constants, losses, spec)
+    stays a constant of the expressions, so a change of it is a different structure.
 
     ``structured`` (None: vsaopt.ocp.structured's scope or default): also build the
     NLP's derivatives by structure (``BuiltProblem.derivatives``, nlpsol's grad_f,

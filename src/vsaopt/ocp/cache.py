@@ -31,14 +31,11 @@ build by rounding only (tests/test_sweep.py states and checks the tolerance).
 
 What it pays (issue 14, item 2): a hit saves nlpsol's setup; every solve in the scope
 pays the parametric build's extra operations (data no longer folded into constants, also
-in each function evaluation) and the key. Measured in CPU time on the optimal-stiffness
-OCPs: at N = 400 a hit's build, key and solve take 15-20 % less than a plain build,
-setup and solve (antagonistic 1.35 -> 1.15 s, serial 0.37 -> 0.29 s), a miss about 0.1 s
-more; at N = 60-100 the two
-cancel or reuse loses. build_problem makes the segments' inertias parameters only when
-called with ``parametric=True`` (an Nlp made parametric by the scope does not change
-that decision), so in the scope another ball mass is another structure. Whole sweeps:
-the benchmark (results/benchmarks/bench_ocp.md).
+in each function evaluation) and the key; a point is still built (the build is also the
+pass that computes its parameters, guess and bounds). build_problem makes the segments'
+inertias parameters only when called with ``parametric=True`` (an Nlp made parametric by
+the scope does not change that decision), so in the scope another ball mass is another
+structure. Measured on whole sweeps and per sweep point: results/benchmarks/bench_ocp.md.
 """
 
 from __future__ import annotations
