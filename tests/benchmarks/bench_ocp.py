@@ -399,7 +399,8 @@ def _command_targets(commands: dict) -> list[str]:
     cen = commands.get("census")
     if cen:
         lines.append(
-            f"- Its OCPs (in one process, {cen['wall_s']:.1f} s): {cen['solves']} solves of "
+            f"- Its OCPs, studies included (in one process, no files written, "
+            f"{cen['wall_s']:.1f} s): {cen['solves']} solves of "
             f"{cen['structures']} distinct structures, so reused solvers could save at most "
             f"{cen['solves'] - cen['structures']} setups; nlpsol setups {cen['setup_s']:.1f} s, "
             f"Ipopt {cen['solve_s']:.1f} s, builds {cen['build_s']:.1f} s."
@@ -544,14 +545,15 @@ def _sums(runs: list[dict]) -> dict:
 
 
 def _problem_census(name: str = "optimal-stiffness") -> dict:
-    """`vsaopt solve NAME` in this process (no files): its OCP solves, how many distinct
-    structures they have (what reused solvers could share) and where the time goes."""
-    from vsaopt.runner import solve_problem_full
+    """`vsaopt solve NAME` in this process, its studies included (no files written): its
+    OCP solves, how many distinct structures they have (what reused solvers could share)
+    and where the time goes."""
+    from vsaopt.runner import run_problem
 
     prob = load_problem(name)
     t0 = time.perf_counter()
     with census() as runs:
-        solve_problem_full(prob, None, figures=False)
+        run_problem(prob, studies=True)
     return {"problem": name, "wall_s": time.perf_counter() - t0} | _sums(runs)
 
 
