@@ -5,12 +5,11 @@ same bytes with CasADi's own operators and with the direct calls, and bounds, gu
 objective scale are equal bit for bit; so Ipopt sees the same problem and takes the same
 path (one solve checks that too)."""
 
-from itertools import product
-
 import casadi as ca
 import numpy as np
 import pytest
 
+from ocp_cases import CASES
 from vsaopt import fast_sx
 from vsaopt.baseline import run_baseline
 from vsaopt.ocp import (
@@ -22,24 +21,11 @@ from vsaopt.ocp import (
     build_problem,
     solve,
 )
-from vsaopt.ocp.collocation import TRANSCRIPTIONS
-from vsaopt.ocp.specs import OBJECTIVES
 from vsaopt.problem import load_problem, to_baseline_spec
 from vsaopt.stiffness import ramped
 
 N = 8
-LOSSY = ActuatorLosses(MotorLosses(viscous=0.5, coulomb=0.2, coulomb_eps=0.05, copper=1e-4))
 INERTIA = ActuatorLosses(MotorLosses(inertia=0.5, copper=1e-4))
-CASES = list(
-    product(
-        ("antagonistic", "serial"),
-        TRANSCRIPTIONS,
-        OBJECTIVES,
-        ("fixed", "free"),
-        ("eliminated", "constraints"),
-        (None, LOSSY),
-    )
-)
 
 
 @pytest.fixture(scope="module")

@@ -3,12 +3,12 @@ build is today's (f, g, bounds, guess bit for bit), its derivatives equal CasADi
 Ipopt takes the same path on it."""
 
 from dataclasses import replace
-from itertools import product
 
 import casadi as ca
 import numpy as np
 import pytest
 
+from ocp_cases import CASES
 from vsaopt.baseline import run_baseline
 from vsaopt.model import Model
 from vsaopt.ocp import (
@@ -21,9 +21,7 @@ from vsaopt.ocp import (
     solve,
 )
 from vsaopt.ocp.cache import reusing
-from vsaopt.ocp.collocation import TRANSCRIPTIONS
 from vsaopt.ocp.solve import make_solver
-from vsaopt.ocp.specs import OBJECTIVES
 from vsaopt.ocp.structured import structured_derivatives
 from vsaopt.problem import load_problem, to_baseline_spec
 from vsaopt.stiffness import ramped
@@ -38,18 +36,6 @@ DERIV_RTOL = 1e-10
 #: Ipopt on the two: the same iterations, the objective equal to this (rounding of the
 #: derivatives moves the iterates by rounding only; Ipopt's tol is 1e-9 relative).
 OBJ_RTOL = 1e-9
-LOSSY = ActuatorLosses(MotorLosses(viscous=0.5, coulomb=0.2, coulomb_eps=0.05, copper=1e-4))
-
-CASES = list(
-    product(
-        ("antagonistic", "serial"),
-        TRANSCRIPTIONS,
-        OBJECTIVES,
-        ("fixed", "free"),
-        ("eliminated", "constraints"),
-        (None, LOSSY),
-    )
-)
 
 
 @pytest.fixture(scope="module")

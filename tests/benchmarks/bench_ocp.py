@@ -514,16 +514,17 @@ def census():
         opts = solve_mod.solver_options(
             ipopt_options=kw.get("ipopt_options"), warm=kw.get("warm", False)
         )
-        runs.append({"key": structure_key(built.nlp, opts), "n": built.spec.n})
+        t0 = time.perf_counter()
+        key = structure_key(built.nlp, opts)
+        runs.append({"key": key, "n": built.spec.n, "key_s": time.perf_counter() - t0})
         return make(built, **kw)
 
     def read_result(built, x, sol=None, **kw):
         if runs and "solve_s" not in runs[-1] and "solve_time" in kw:
-            runs[-1] |= {
-                "build_s": built.build_time_s,
-                "setup_s": kw["build_time"] - built.build_time_s,
-                "solve_s": kw["solve_time"],
-            }
+            # solve() times make_solver as its setup: the census's own key is not the run's
+            setup = kw["build_time"] - built.build_time_s - runs[-1]["key_s"]
+            runs[-1] |= {"build_s": built.build_time_s, "setup_s": setup}
+            runs[-1]["solve_s"] = kw["solve_time"]
         return read(built, x, sol, **kw)
 
     solve_mod.read_result, solve_mod.make_solver = read_result, make_solver

@@ -4,9 +4,8 @@ nlpsol's setup (CasADi generating the NLP's derivative functions) is a large sha
 solve (results/benchmarks/bench_ocp.md). Problems that differ only in data which are NLP
 parameters (``build_problem(..., parametric=True)``: an imposed motion's samples, the
 segments' inertias, a fixed stiffness's values, the rate penalty, k_start, the objective's
-scale) or in bounds and
-initial guesses (which nlpsol takes at each call) have the same f and g as functions of
-(x, p), so one nlpsol serves them all.
+scale) or in bounds and initial guesses (which nlpsol takes at each call) have the same f
+and g as functions of (x, p), so one nlpsol serves them all.
 
 The key is the structure itself: a SHA-256 of the serialized CasADi function (x, p) ->
 (f, g), with the solver options. Everything the expressions hold as constants (mesh,

@@ -67,7 +67,8 @@ class Nlp:
         return s
 
     def data(self, name, value):
-        """Mesh data (steps, a fixed stiffness) as a DM column, or in a structured twin a
+        """Mesh data (steps; a fixed stiffness, which a parametric NLP takes as a
+        parameter instead, vsaopt.ocp.builders) as a DM column, or in a structured twin a
         structure-only parameter (``par(..., extra=True)``)."""
         if self.structured:
             return self.par(name, value, extra=True)
