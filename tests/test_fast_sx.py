@@ -71,15 +71,16 @@ def test_installed_by_the_nlp_collector():
 def test_operators_match_casadi_on_every_operand_type(plain_ops):
     x, y = ca.SX.sym("x", 2), ca.SX.sym("y", 2)
     operands = [y, 2.5, 3, ca.DM([1.5, -2.0]), np.float64(0.5), np.array([1.0, 2.0])]
-    exprs = []
-    for a in operands:
-        exprs += [x + a, a + x, x - a, a - x, x * a, a * x, x / a, a / x]
-    ref = ca.Function("f", [x, y], exprs).serialize()
+
+    def serialized() -> str:
+        exprs = []
+        for a in operands:
+            exprs += [x + a, a + x, x - a, a - x, x * a, a * x, x / a, a / x]
+        return ca.Function("f", [x, y], exprs).serialize()
+
+    ref = serialized()
     fast_sx.install()
-    exprs = []
-    for a in operands:
-        exprs += [x + a, a + x, x - a, a - x, x * a, a * x, x / a, a / x]
-    assert ca.Function("f", [x, y], exprs).serialize() == ref
+    assert serialized() == ref
 
 
 @pytest.mark.parametrize("case", CASES, ids=lambda c: "-".join(str(v)[:6] for v in c))
@@ -96,7 +97,7 @@ def test_same_nlp_bit_for_bit(case, base):
     assert _signature(ref) == _signature(fast)
 
 
-@pytest.mark.parametrize("kind", ["parametric", "free-motion", "inertia", "vec"])
+@pytest.mark.parametrize("kind", ["parametric", "free-motion", "inertia"])
 def test_same_nlp_other_kinds(kind, base):
     model, traj, prof = base.spec.model, base.trajectory, base.profile
     if kind == "parametric":
@@ -114,19 +115,21 @@ def test_same_nlp_other_kinds(kind, base):
             "antagonistic", "electrical", "hermite-simpson", N, losses=INERTIA, drives="eliminated"
         )
         kw = {}
-    else:  # a column is its own vec; anything else is CasADi's
-        x = ca.SX.sym("x", 2, 2)
-        assert fast_sx.vec(x).shape == (4, 1)
-        assert str(fast_sx.vec(x)) == str(ca.vec(x))
-        col = ca.SX.sym("c", 3)
-        assert fast_sx.vec(col) is col
-        return
 
     def build():
         return build_problem(spec, traj, model, profile=prof, **kw)
 
     ref, fast = _both(build)
     assert _signature(ref) == _signature(fast)
+
+
+def test_vec():
+    """A column is its own vec; anything else is CasADi's."""
+    x = ca.SX.sym("x", 2, 2)
+    assert fast_sx.vec(x).shape == (4, 1)
+    assert str(fast_sx.vec(x)) == str(ca.vec(x))
+    col = ca.SX.sym("c", 3)
+    assert fast_sx.vec(col) is col
 
 
 def test_same_ipopt_path(base):
