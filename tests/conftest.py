@@ -5,8 +5,8 @@ import pytest
 
 matplotlib.use("Agg")
 
-from vsaopt.stiffness import identify_stiffness  # noqa: E402
-from vsaopt.throw import ThrowParams, reconstruct_throw  # noqa: E402
+from vsaopt.physics.stiffness import identify_stiffness  # noqa: E402
+from vsaopt.tasks.throw import ThrowParams, reconstruct_throw  # noqa: E402
 
 
 @pytest.fixture(scope="session")

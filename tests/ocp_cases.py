@@ -1,5 +1,5 @@
 """The OCP equivalence set shared by tests that compare two builds of the same NLP
-(vsaopt.ocp.structured, vsaopt.fast_sx): design x transcription x objective x stiffness
+(vsaopt.ocp.structured, vsaopt.core.fast_sx): design x transcription x objective x stiffness
 mode x drive form x losses, 128 combinations."""
 
 from itertools import product

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from vsaopt.actuators import antagonistic as ant
-from vsaopt.actuators import serial
-from vsaopt.spring import consistent_law, paper_law
+from vsaopt.physics.actuators import antagonistic as ant
+from vsaopt.physics.actuators import serial
+from vsaopt.physics.spring import consistent_law, paper_law
 
 R = 0.05
 RNG = np.random.default_rng(7)

@@ -2,8 +2,8 @@
 
 import pytest
 
-from vsaopt.baseline import BaselineSpec, calibrate_release_speed, run_baseline
-from vsaopt.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY
+from vsaopt.core.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY
+from vsaopt.studies.baseline import BaselineSpec, calibrate_release_speed, run_baseline
 
 KR, KO, R = 2.4e7, -4.3e5, 0.05
 

@@ -17,7 +17,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent / "benchmarks"))
 
 import bench_ocp  # noqa: E402
 
-from vsaopt.problem import load_problem  # noqa: E402
+from vsaopt.config.problem import load_problem  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vsaopt.throw import ThrowParams, reconstruct_throw
+from vsaopt.tasks.throw import ThrowParams, reconstruct_throw
 
 ROOT = Path(__file__).resolve().parents[1]
 EXE = shutil.which("vsaopt", path=str(Path(sys.executable).parent)) or shutil.which("vsaopt")

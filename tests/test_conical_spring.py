@@ -5,12 +5,12 @@ import json
 import numpy as np
 import pytest
 
-from vsaopt import conical_spring as cs
-from vsaopt.designs import DESIGN_NAMES
-from vsaopt.evaluate import evaluate
-from vsaopt.model import Model
-from vsaopt.params import SpringParams
-from vsaopt.spring import paper_law
+from vsaopt.closed_form.evaluate import evaluate
+from vsaopt.core.params import SpringParams
+from vsaopt.physics import conical_spring as cs
+from vsaopt.physics.designs import DESIGN_NAMES
+from vsaopt.physics.model import Model
+from vsaopt.physics.spring import paper_law
 
 E, NU, D = 206e9, 0.33, 3e-3
 G = E / (2 * (1 + NU))
@@ -148,7 +148,7 @@ def test_consistent_law_gives_both_designs_the_same_net_energy(throw, profile):
 
 
 def test_write_spring_report(tmp_path):
-    from vsaopt.spring_report import write_spring_report
+    from vsaopt.reports.spring_study import write_spring_report
 
     res = write_spring_report(tmp_path)
     for name in res["files"]:

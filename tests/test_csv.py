@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from vsaopt.errors import InputError
-from vsaopt.trajectory import load_csv, read_csv
+from vsaopt.core.errors import InputError
+from vsaopt.physics.trajectory import load_csv, read_csv
 
 
 def _write(tmp_path, text, name="traj.csv"):
@@ -73,7 +73,7 @@ def test_local_fit_is_savitzky_golay_on_uniform_samples(half_window):
     each quantity's scale: two least-squares solutions of the same small system."""
     from scipy.signal import savgol_filter
 
-    from vsaopt.trajectory import local_polynomial_derivatives
+    from vsaopt.physics.trajectory import local_polynomial_derivatives
 
     dt = 1e-3
     t = np.arange(200) * dt

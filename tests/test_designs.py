@@ -1,15 +1,15 @@
-"""The design registry (vsaopt.designs): every design keeps the protocol and its physics."""
+"""The design registry (vsaopt.physics.designs): every design keeps the protocol and its physics."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from vsaopt.designs import DESIGN_NAMES, DESIGNS, get_design
-from vsaopt.evaluate import evaluate
-from vsaopt.model import Model
-from vsaopt.stiffness import identify_stiffness
-from vsaopt.throw import ThrowParams, reconstruct_throw
+from vsaopt.closed_form.evaluate import evaluate
+from vsaopt.physics.designs import DESIGN_NAMES, DESIGNS, get_design
+from vsaopt.physics.model import Model
+from vsaopt.physics.stiffness import identify_stiffness
+from vsaopt.tasks.throw import ThrowParams, reconstruct_throw
 
 
 def test_registry_names_and_unknown_design():

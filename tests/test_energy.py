@@ -5,12 +5,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from vsaopt.designs import DESIGN_NAMES
-from vsaopt.energy import STEP_CONVENTIONS
-from vsaopt.evaluate import evaluate
-from vsaopt.model import Model
-from vsaopt.params import TABLE_I_STIFFNESS
-from vsaopt.spring import paper_law
+from vsaopt.closed_form.evaluate import evaluate
+from vsaopt.core.energy import STEP_CONVENTIONS
+from vsaopt.core.params import TABLE_I_STIFFNESS
+from vsaopt.physics.designs import DESIGN_NAMES
+from vsaopt.physics.model import Model
+from vsaopt.physics.spring import paper_law
 
 KR, KO, R = 2.4e7, -4.3e5, 0.05
 

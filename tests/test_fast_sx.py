@@ -1,4 +1,4 @@
-"""vsaopt.fast_sx: SX arithmetic without CasADi's overload resolution builds the same NLP.
+"""vsaopt.core.fast_sx: SX arithmetic without CasADi's overload resolution builds the same NLP.
 
 The check is exact: the NLP's function (x, p) -> (f, g) and its outputs serialize to the
 same bytes with CasADi's own operators and with the direct calls, and bounds, guess and
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from ocp_cases import CASES
-from vsaopt import fast_sx
-from vsaopt.baseline import run_baseline
+from vsaopt.config.problem import load_problem, to_baseline_spec
+from vsaopt.core import fast_sx
 from vsaopt.ocp import (
     ActuatorLosses,
     FreeMotionSpec,
@@ -21,8 +21,8 @@ from vsaopt.ocp import (
     build_problem,
     solve,
 )
-from vsaopt.problem import load_problem, to_baseline_spec
-from vsaopt.stiffness import ramped
+from vsaopt.physics.stiffness import ramped
+from vsaopt.studies.baseline import run_baseline
 
 N = 8
 INERTIA = ActuatorLosses(MotorLosses(inertia=0.5, copper=1e-4))

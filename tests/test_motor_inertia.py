@@ -5,15 +5,15 @@ the optimum's re-evaluation, and the refusals (stiffness steps, trapezoidal)."""
 import numpy as np
 import pytest
 
-from vsaopt.designs import DESIGN_NAMES
-from vsaopt.errors import InputError
-from vsaopt.losses import impulse_works
-from vsaopt.model import Model
-from vsaopt.motor_work import drive_increments
+from vsaopt.closed_form.motor_work import drive_increments
+from vsaopt.core.errors import InputError
 from vsaopt.ocp import ActuatorLosses, MotorLosses, OcpSpec, StiffnessSpec, build_problem, solve
-from vsaopt.ocp.optimal import closed_form_energy, hermite_profile, run_one
-from vsaopt.stiffness import StiffnessProfile, ramped
-from vsaopt.trajectory import from_samples
+from vsaopt.physics.designs import DESIGN_NAMES
+from vsaopt.physics.losses import impulse_works
+from vsaopt.physics.model import Model
+from vsaopt.physics.stiffness import StiffnessProfile, ramped
+from vsaopt.physics.trajectory import from_samples
+from vsaopt.studies.optimal import closed_form_energy, hermite_profile, run_one
 
 M_LIN = 10.0  # kg on the linear drives
 R = 0.05  # pulley radius [m]: the rotary drive gets M_LIN * R^2
@@ -215,7 +215,7 @@ def test_a_free_motion_with_inertia_keeps_the_torque_continuous_at_the_release(t
     # the free throw can choose theta_dd on both sides of the release; with motor inertia
     # the drives cannot jump, so J- a- = J+ a+ is imposed (without it the optimum jumps the
     # antagonistic drives by ~6 mm there, measured)
-    from vsaopt.ocp.free_throw import motion_spec
+    from vsaopt.studies.free_throw import motion_spec
 
     spec = OcpSpec(
         "antagonistic",
@@ -239,7 +239,7 @@ def test_a_free_motion_with_inertia_keeps_the_torque_continuous_at_the_release(t
 def test_cubic_hermite_corners_are_where_the_slopes_differ():
     # a cubic Hermite profile is C1 where the two slopes at a breakpoint agree; where a
     # mesh-segment joint lets dk/dt jump the drive velocities jump, and the closed form
-    # must cut its grid there (vsaopt.evaluate._segments)
+    # must cut its grid there (vsaopt.closed_form.evaluate._segments)
     prof = StiffnessProfile(
         (0.0, 0.1, 0.2, 0.3),
         (200.0, 210.0, 230.0, 240.0),

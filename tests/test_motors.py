@@ -1,4 +1,4 @@
-"""Motors and gearheads (vsaopt.motors), the gearhead in the losses, and motor limits in the
+"""Motors and gearheads (vsaopt.physics.motors), the gearhead in the losses, and motor limits in the
 OCP: datasheet consistency, hand-computed referred constants, limit boundaries, and a
 motor-limited optimum against its closed-form re-evaluation."""
 
@@ -9,9 +9,15 @@ import dataclasses
 import numpy as np
 import pytest
 
-from vsaopt.losses import GEAR_POWER_EPS, ActuatorLosses, MotorLosses, shaft_power, shaft_work
-from vsaopt.motor_work import drive_motions, motor_totals
-from vsaopt.motors import (
+from vsaopt.closed_form.motor_work import drive_motions, motor_totals
+from vsaopt.physics.losses import (
+    GEAR_POWER_EPS,
+    ActuatorLosses,
+    MotorLosses,
+    shaft_power,
+    shaft_work,
+)
+from vsaopt.physics.motors import (
     GEARHEADS,
     MOTORS,
     MotorDrive,
@@ -100,9 +106,9 @@ def test_shaft_power_and_work():
 
 @pytest.fixture(scope="module")
 def serial_setup():
-    from vsaopt.baseline import run_baseline
-    from vsaopt.problem import load_problem, to_baseline_spec
-    from vsaopt.runner import stiffness_spec
+    from vsaopt.config.problem import load_problem, to_baseline_spec
+    from vsaopt.run.runner import stiffness_spec
+    from vsaopt.studies.baseline import run_baseline
 
     prob = load_problem("optimal-stiffness")
     base = run_baseline(to_baseline_spec(prob))
@@ -137,9 +143,9 @@ def test_motor_limited_optimum(serial_setup):
     unconstrained electrical optimum exceeds. The limited optimum keeps every limit on a
     grid 8 times finer (to 2 %: between collocation points), costs at least as much, and
     its electrical energy agrees with the closed form (motor_work) within 1 %."""
-    from vsaopt.evaluate import evaluate
-    from vsaopt.losses import motor_force
-    from vsaopt.ocp.optimal import closed_form, reevaluation_profile
+    from vsaopt.closed_form.evaluate import evaluate
+    from vsaopt.physics.losses import motor_force
+    from vsaopt.studies.optimal import closed_form, reevaluation_profile
 
     base, stiff = serial_setup
     model = base.spec.model
@@ -217,10 +223,10 @@ def test_electrical_with_inertia_keeps_velocities_continuous(serial_setup, monke
 def test_gearhead_on_the_table_i_steps(serial_setup):
     """The Table I profile (its steps are jumps of the tuning drive) with a gearhead of
     efficiency 0.8 and copper loss, serial design: the OCP's electrical energy (jumps through
-    the gearhead, vsaopt.ocp.nlp) agrees with the closed form (vsaopt.motor_work) within
+    the gearhead, vsaopt.ocp.nlp) agrees with the closed form (vsaopt.closed_form.motor_work) within
     1 % (quadrature of the copper loss on 200 intervals against 8000), its energy balance
     closes to 1e-6 of it, and the gearhead costs more than the same motor without it."""
-    from vsaopt.evaluate import evaluate
+    from vsaopt.closed_form.evaluate import evaluate
     from vsaopt.ocp import OcpSpec, build_problem, solve
 
     base, _ = serial_setup

@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from vsaopt.designs import DESIGN_NAMES
-from vsaopt.evaluate import evaluate
-from vsaopt.model import Model
+from vsaopt.closed_form.evaluate import evaluate
 from vsaopt.ocp import solve_baseline_ocp
 from vsaopt.ocp.builders import OcpSpec, build_problem
 from vsaopt.ocp.solve import solve
-from vsaopt.stiffness import StiffnessProfile
+from vsaopt.physics.designs import DESIGN_NAMES
+from vsaopt.physics.model import Model
+from vsaopt.physics.stiffness import StiffnessProfile
 
 DESIGNS = DESIGN_NAMES
 OBJECTIVES = ("net", "positive", "absolute")

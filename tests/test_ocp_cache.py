@@ -6,12 +6,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from vsaopt.baseline import run_baseline
+from vsaopt.config.problem import load_problem, to_baseline_spec
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve
 from vsaopt.ocp.cache import SolverCache, structure_key
 from vsaopt.ocp.collocation import TRANSCRIPTIONS
 from vsaopt.ocp.solve import solver_options
-from vsaopt.problem import load_problem, to_baseline_spec
+from vsaopt.studies.baseline import run_baseline
 
 N = 30
 
@@ -102,7 +102,7 @@ def test_structure_changes_are_not_shared(base):
 
 def test_reusing_scope_makes_builds_parametric_and_solves_reuse(base):
     """Inside ``reusing``, a caller that passes neither ``parametric`` nor ``cache`` (as
-    vsaopt.ocp.optimal does) gets a parametric build and the scope's solver: the same
+    vsaopt.studies.optimal does) gets a parametric build and the scope's solver: the same
     iterates as an explicit parametric build with a fresh solver; outside, neither. (The
     segments' inertias become parameters only with ``build_problem(parametric=True)``:
     builders decides that on its argument, not on the Nlp's.)"""
@@ -133,10 +133,10 @@ def test_parametric_build_keeps_variable_powers_as_variables():
     """A power that depends on decision variables gets its slacks in a parametric build
     too: the serial input form with explicit drives has as many variables either way (the
     earlier test for data, parameters set to zero, took J theta_dd for data)."""
-    from vsaopt.baseline import run_baseline
-    from vsaopt.model import Model
+    from vsaopt.config.problem import load_problem, to_baseline_spec
     from vsaopt.ocp import OcpSpec, build_problem
-    from vsaopt.problem import load_problem, to_baseline_spec
+    from vsaopt.physics.model import Model
+    from vsaopt.studies.baseline import run_baseline
 
     base = run_baseline(to_baseline_spec(load_problem("paper-baseline")))
     model = Model(serial_drive="input")
@@ -154,7 +154,7 @@ def test_baseline_ocp_of_another_throw_reuses_its_solver():
     before, its values were constants and every sweep point was a new structure). The
     cached solver gives exactly what a fresh parametric build gives, and the
     non-parametric optimum to rounding."""
-    from vsaopt.problem import load
+    from vsaopt.config.problem import load
 
     bases = [
         run_baseline(to_baseline_spec(load("optimal-stiffness", {"throw": {"release_speed": v}})))

@@ -5,9 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from vsaopt.model import Model
-from vsaopt.ocp import StiffnessSpec, run_free_throw
+from vsaopt.ocp import StiffnessSpec
+from vsaopt.physics.model import Model
 from vsaopt.reports.free_throw import write_free_throw
+from vsaopt.studies.free_throw import run_free_throw
 
 
 @pytest.fixture(scope="module")
@@ -76,7 +77,7 @@ def test_collocated_motion_interpolates_the_collocation(free, throw):
     (about 1e-3 rad at n = 60 where the serial optimum's acceleration jumps; 5e-3 allowed);
     and its theta_d is the integral of its theta_dd (trapezoid on 20001 points, 1e-6 of
     the speed range)."""
-    from vsaopt.ocp.free_throw import collocated_motion
+    from vsaopt.studies.free_throw import collocated_motion
 
     for r in free:
         h = r.free.histories
@@ -106,7 +107,7 @@ def test_free_throw_reevaluated_independently(free, throw, profile):
     changes sign inside an interval, so the re-evaluation is higher (measured at n = 60:
     +17 % antagonistic, +3 % serial; 25 % allowed); for the serial design the gap at least
     shrinks from n = 60 to 120 (results/free-throw/mesh.md has the published meshes)."""
-    from vsaopt.ocp.free_throw import solve_free
+    from vsaopt.studies.free_throw import solve_free
 
     for r in free:
         assert r.reevaluated_energy_J is not None
@@ -140,7 +141,7 @@ def test_serial_free_throw_pays_the_kinetic_energy_at_release(free):
 
 
 def test_write_free_throw_with_mesh_study(free, tmp_path, throw, profile):
-    from vsaopt.ocp.free_throw import mesh_study
+    from vsaopt.studies.free_throw import mesh_study
 
     mesh = mesh_study(throw, profile, Model(), designs=("serial",), ns=(30, 60))
     write_free_throw(free, tmp_path, mesh=mesh)

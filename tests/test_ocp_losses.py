@@ -4,8 +4,8 @@ energy balance with losses."""
 import numpy as np
 import pytest
 
-from vsaopt.model import Model
 from vsaopt.ocp import ActuatorLosses, MotorLosses, solve_baseline_ocp
+from vsaopt.physics.model import Model
 
 B_ROT = 2.0  # Nm s/rad on the serial output drive; no loss on the preload drive
 

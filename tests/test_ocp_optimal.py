@@ -6,18 +6,18 @@ from dataclasses import replace
 
 import pytest
 
-from vsaopt.errors import SolverFailed
-from vsaopt.model import Model
+from vsaopt.core.errors import SolverFailed
 from vsaopt.ocp import (
     ActuatorLosses,
     MotorLosses,
     OcpSpec,
     StiffnessSpec,
     build_problem,
-    run_optimal_stiffness,
     solve,
 )
+from vsaopt.physics.model import Model
 from vsaopt.reports.optimal import write_optimal_stiffness
+from vsaopt.studies.optimal import run_optimal_stiffness
 
 N = 80  # small mesh: the suite stays fast; larger meshes live in tests/benchmarks
 
@@ -148,7 +148,7 @@ def test_serial_input_drive_form(throw, profile):
     model = Model(serial_drive="input")
     spec = OcpSpec("serial", "positive", "hermite-simpson", 60)
     res = solve(build_problem(spec, throw, model, profile=profile))
-    from vsaopt.evaluate import evaluate
+    from vsaopt.closed_form.evaluate import evaluate
 
     ref = evaluate("serial", throw, profile, model, n=16001).totals["energy_positive_J"]
     # baseline of the input form reproduces the closed form like the output form (0.1 %)
@@ -208,7 +208,7 @@ def test_start_from_the_baseline_stiffness(throw, profile):
     optimum can only cost more (1e-6 relative for the solver's tolerance), and still no
     more than the baseline. The serial input form is where it matters (it starts at k_max
     when free)."""
-    from vsaopt.ocp.optimal import run_one
+    from vsaopt.studies.optimal import run_one
 
     model = replace(Model(), serial_drive="input")
     k0 = float(profile.value(profile.times[:1], "right")[0])

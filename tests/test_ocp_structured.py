@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 
 from ocp_cases import CASES
-from vsaopt.baseline import run_baseline
-from vsaopt.model import Model
+from vsaopt.config.problem import load_problem, to_baseline_spec
 from vsaopt.ocp import (
     ActuatorLosses,
     FreeMotionSpec,
@@ -23,8 +22,9 @@ from vsaopt.ocp import (
 from vsaopt.ocp.cache import reusing
 from vsaopt.ocp.solve import make_solver
 from vsaopt.ocp.structured import structured_derivatives
-from vsaopt.problem import load_problem, to_baseline_spec
-from vsaopt.stiffness import ramped
+from vsaopt.physics.model import Model
+from vsaopt.physics.stiffness import ramped
+from vsaopt.studies.baseline import run_baseline
 
 N = 12
 #: Derivative agreement, relative to the largest entry of each matrix: the templates
@@ -168,7 +168,7 @@ def test_other_problem_kinds(base, kind):
     if kind == "spring_limits":
         spec = replace(spec, spring_limits=(0.0, 0.05))
     elif kind == "motor_limits":
-        from vsaopt.motors import GEARHEADS, MOTORS, MotorDrive
+        from vsaopt.physics.motors import GEARHEADS, MOTORS, MotorDrive
 
         unit = MotorDrive(MOTORS["maxon-re40-148867"], GEARHEADS["maxon-gp42c-203115"], 512, 0.05)
         ml = replace(unit.losses(), inertia=0.0)

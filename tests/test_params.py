@@ -2,9 +2,9 @@
 
 import pytest
 
-from vsaopt.actuators import serial
-from vsaopt.params import TABLE_I_STIFFNESS, BodyParams, SpringParams
-from vsaopt.spring import paper_law
+from vsaopt.core.params import TABLE_I_STIFFNESS, BodyParams, SpringParams
+from vsaopt.physics.actuators import serial
+from vsaopt.physics.spring import paper_law
 
 
 def test_linear_stiffness_range_section_vi():

@@ -9,8 +9,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from vsaopt.errors import InputError
-from vsaopt.problem import (
+from vsaopt.config.problem import (
     SCHEMA,
     defaults,
     list_problems,
@@ -18,7 +17,8 @@ from vsaopt.problem import (
     parse_override,
     schema_markdown,
 )
-from vsaopt.throw import CALIBRATE
+from vsaopt.core.errors import InputError
+from vsaopt.tasks.throw import CALIBRATE
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -207,9 +207,9 @@ def test_fuzz_raw_text(tmp_path, text):
 
 
 def test_defaults_are_the_settings_model():
-    from vsaopt.params import ActuatorParams, BodyParams, SpringParams
-    from vsaopt.settings import Settings
-    from vsaopt.throw import ThrowParams
+    from vsaopt.config.settings import Settings
+    from vsaopt.core.params import ActuatorParams, BodyParams, SpringParams
+    from vsaopt.tasks.throw import ThrowParams
 
     s = Settings()
     assert s.to_dict() == defaults()
@@ -227,7 +227,7 @@ def test_defaults_are_the_settings_model():
 
 
 def test_every_shipped_problem_round_trips_through_plain_data():
-    from vsaopt.settings import Settings
+    from vsaopt.config.settings import Settings
 
     for n in list_problems():
         raw = tomllib.loads((ROOT / "problems" / f"{n}.toml").read_text())
@@ -238,9 +238,9 @@ def test_every_shipped_problem_round_trips_through_plain_data():
 
 
 def test_calibrate_is_a_state_until_the_calibration():
-    from vsaopt.baseline import run_baseline
-    from vsaopt.build import baseline_spec, calibrated
-    from vsaopt.throw import reconstruct_throw
+    from vsaopt.config.build import baseline_spec, calibrated
+    from vsaopt.studies.baseline import run_baseline
+    from vsaopt.tasks.throw import reconstruct_throw
 
     s = load_problem("paper-baseline", {"evaluation": {"grid_points": 1001}}).settings
     spec = baseline_spec(s)
@@ -257,7 +257,7 @@ def test_calibrate_is_a_state_until_the_calibration():
 
 
 def test_builders_take_the_settings_values():
-    from vsaopt.build import actuator_losses, model, stiffness_spec
+    from vsaopt.config.build import actuator_losses, model, stiffness_spec
 
     s = load_problem("optimal-stiffness-losses").settings
     m = model(s)
@@ -276,10 +276,26 @@ def test_builders_take_the_settings_values():
 @pytest.mark.parametrize(
     ("make", "needle"),
     [
-        (lambda: __import__("vsaopt.params").params.BodyParams(m_forearm=0.0), "body.m_forearm"),
-        (lambda: __import__("vsaopt.throw").throw.ThrowParams(t_peak=0.1), "throw times"),
-        (lambda: __import__("vsaopt.settings").settings.StiffnessSettings(k_min=600.0), "k_min"),
-        (lambda: __import__("vsaopt.settings").settings.OcpSettings(designs=("x",)), "ocp.designs"),
+        (
+            lambda: __import__("vsaopt.core.params").core.params.BodyParams(m_forearm=0.0),
+            "body.m_forearm",
+        ),
+        (
+            lambda: __import__("vsaopt.tasks.throw").tasks.throw.ThrowParams(t_peak=0.1),
+            "throw times",
+        ),
+        (
+            lambda: __import__("vsaopt.config.settings").config.settings.StiffnessSettings(
+                k_min=600.0
+            ),
+            "k_min",
+        ),
+        (
+            lambda: __import__("vsaopt.config.settings").config.settings.OcpSettings(
+                designs=("x",)
+            ),
+            "ocp.designs",
+        ),
     ],
 )
 def test_sections_check_themselves(make, needle):

@@ -1,4 +1,4 @@
-"""The reading map's shortcuts (vsaopt.reading_fits) give the numbers of the long way
+"""The reading map's shortcuts (vsaopt.studies.reading_fits) give the numbers of the long way
 exactly: memoised windows and evaluations (RunMemo), and the scan's gaps reused at the ends
 of Brent's brackets. Compared bit for bit (==), as a memoised value must be the value."""
 
@@ -9,9 +9,15 @@ import dataclasses
 import numpy as np
 import pytest
 
-from vsaopt.problem import load_problem, to_baseline_spec
-from vsaopt.reading_fits import RunMemo, _cut_gap, cut_scan, energy_curves, fit_release_speed
-from vsaopt.readings import Reading, evaluate_reading
+from vsaopt.config.problem import load_problem, to_baseline_spec
+from vsaopt.studies.reading_fits import (
+    RunMemo,
+    _cut_gap,
+    cut_scan,
+    energy_curves,
+    fit_release_speed,
+)
+from vsaopt.studies.readings import Reading, evaluate_reading
 
 N = 801  # a coarse grid: the identities hold on any grid
 

@@ -1,4 +1,4 @@
-"""Readings of Table III (vsaopt.readings): window endings, the full relation, the fits."""
+"""Readings of Table III (vsaopt.studies.readings): window endings, the full relation, the fits."""
 
 from __future__ import annotations
 
@@ -7,13 +7,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from vsaopt.evaluate import evaluate
-from vsaopt.model import Model
-from vsaopt.params import BodyParams
-from vsaopt.problem import load_problem, to_baseline_spec
-from vsaopt.reading_fits import energy_curves, fit_cut, fit_release_speed
-from vsaopt.reading_map import reading_map
-from vsaopt.readings import (
+from vsaopt.closed_form.evaluate import evaluate
+from vsaopt.config.problem import load_problem, to_baseline_spec
+from vsaopt.core.params import BodyParams
+from vsaopt.physics.model import Model
+from vsaopt.physics.stiffness import identify_stiffness
+from vsaopt.studies.reading_fits import energy_curves, fit_cut, fit_release_speed
+from vsaopt.studies.reading_map import reading_map
+from vsaopt.studies.readings import (
     Reading,
     energy_difference,
     evaluate_reading,
@@ -22,8 +23,7 @@ from vsaopt.readings import (
     stiffening_difference,
     windowed,
 )
-from vsaopt.stiffness import identify_stiffness
-from vsaopt.throw import ThrowParams, reconstruct_throw
+from vsaopt.tasks.throw import ThrowParams, reconstruct_throw
 
 R = 0.05
 K_RATE, K_OFFSET = 2.4e7, -4.3e5
@@ -107,7 +107,7 @@ def test_window_endings():
 
 
 def test_cut_out_of_the_braking_phase_is_refused():
-    from vsaopt.errors import InputError
+    from vsaopt.core.errors import InputError
 
     with pytest.raises(InputError, match="t_window_end"):
         reconstruct_throw(ThrowParams(window_end="cut", t_window_end=0.21))
@@ -228,7 +228,7 @@ def test_map_rows_are_complete(main_problem_map):
 def test_power_sign_ignores_round_off():
     """A power zero in exact arithmetic (here +/- 1e-12 of its peak after t = 1) does not
     turn negative by round-off; a real sign change is found by linear interpolation."""
-    from vsaopt.readings import _first_negative_after
+    from vsaopt.studies.readings import _first_negative_after
 
     t = np.linspace(0.0, 2.0, 2001)
     p = np.where(t < 1.0, 100.0 * np.sin(np.pi * t), 1e-10 * np.cos(500 * t))

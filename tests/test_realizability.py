@@ -1,12 +1,12 @@
-"""Realizability of closed-form evaluations (vsaopt.realizability), checked by hand."""
+"""Realizability of closed-form evaluations (vsaopt.closed_form.realizability), checked by hand."""
 
 import numpy as np
 import pytest
 
-from vsaopt.baseline import BaselineSpec, run_baseline
-from vsaopt.realizability import drive_exchange, plot_margins, realizability
-from vsaopt.spring import paper_law
-from vsaopt.spring_design import table_ii_design
+from vsaopt.closed_form.realizability import drive_exchange, plot_margins, realizability
+from vsaopt.physics.spring import paper_law
+from vsaopt.physics.spring_design import table_ii_design
+from vsaopt.studies.baseline import BaselineSpec, run_baseline
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Designs on sized springs (vsaopt.realizable): the compression window, spring banks, the
+"""Designs on sized springs (vsaopt.studies.realizable): the compression window, spring banks, the
 OCP's path constraints, and the realizable-designs problem end to end on a small mesh."""
 
 import copy
@@ -6,21 +6,21 @@ import copy
 import numpy as np
 import pytest
 
-from vsaopt.baseline import BaselineSpec, run_baseline
+from vsaopt.config.problem import load_problem
 from vsaopt.ocp.builders import OcpSpec, StiffnessSpec, build_problem
 from vsaopt.ocp.solve import solve
-from vsaopt.problem import load_problem
-from vsaopt.realizable import (
+from vsaopt.physics.spring_design import SpringBank, table_ii_design
+from vsaopt.reports.realizable import findings
+from vsaopt.run.runner import run_problem
+from vsaopt.studies.baseline import BaselineSpec, run_baseline
+from vsaopt.studies.realizable import (
     REEVALUATION_TOL,
     SizedDesign,
     compression_window,
     force_allowed,
     sized_design,
 )
-from vsaopt.reports.realizable import findings
-from vsaopt.runner import run_problem
-from vsaopt.sizing import SizingSettings
-from vsaopt.spring_design import SpringBank, table_ii_design
+from vsaopt.studies.sizing import SizingSettings
 
 N = 60  # mesh intervals of the OCP tests: seconds per solve, enough for the constraints
 
@@ -229,7 +229,7 @@ def test_findings_follow_the_numbers(run):
 def test_stress_is_judged_at_the_larger_of_the_two_forces(sized):
     """realizability's stress is the larger of the stress at the model's force and at the
     spring's own force at that compression (recomputed here from the two forces)."""
-    from vsaopt.evaluate import evaluate
+    from vsaopt.closed_form.evaluate import evaluate
 
     base = run_baseline(BaselineSpec(grid_points=801))
     ev = evaluate("serial", base.trajectory, base.profile, sized.model, n=801)

@@ -12,9 +12,9 @@ test case.
 import numpy as np
 import pytest
 
-from vsaopt.realizable import compression_window
-from vsaopt.spring import SpringLaw
-from vsaopt.spring_design import CHROME_SILICON, HelicalSpring, SpringBank
+from vsaopt.physics.spring import SpringLaw
+from vsaopt.physics.spring_design import CHROME_SILICON, HelicalSpring, SpringBank
+from vsaopt.studies.realizable import compression_window
 
 # published geometry: 12 conical chrome-silicon springs per side, squared and ground
 D_WIRE, D_SMALL, D_LARGE = 8e-3, 76.8e-3, 192e-3

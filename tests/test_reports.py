@@ -22,9 +22,9 @@ def test_import_leaves_matplotlib_alone():
     """`import vsaopt` (and the solve, report and CLI modules) import no matplotlib; a
     drawn report figure needs no pyplot, so the user's backend is never set."""
     code = (
-        "import sys, vsaopt, vsaopt.cli, vsaopt.runner, vsaopt.publish, vsaopt.reports.optimal,"
+        "import sys, vsaopt, vsaopt.cli, vsaopt.run.runner, vsaopt.publish, vsaopt.reports.optimal,"
         " vsaopt.reports.free_throw, vsaopt.reports.figures, vsaopt.reports.spring,"
-        " vsaopt.reports.sweep, vsaopt.spring_report, vsaopt.sweeps\n"
+        " vsaopt.reports.sweep, vsaopt.reports.spring_study, vsaopt.run.sweeps\n"
         "assert 'matplotlib' not in sys.modules, 'matplotlib imported'\n"
         "from vsaopt.reports.sweep import plot\n"
         "rows = [{'status': 'ok', 'x': 1.0, 'y': 2.0}, {'status': 'ok', 'x': 2.0, 'y': 3.0}]\n"
@@ -115,8 +115,8 @@ def test_figure_saver_is_deterministic(tmp_path):
 
 @pytest.fixture(scope="module")
 def baseline():
-    from vsaopt.baseline import BaselineSpec, run_baseline
-    from vsaopt.throw import ThrowParams
+    from vsaopt.studies.baseline import BaselineSpec, run_baseline
+    from vsaopt.tasks.throw import ThrowParams
 
     thr = ThrowParams(release_speed=31.0)
     return run_baseline(BaselineSpec(throw=thr, calibrate=None, grid_points=1001))
@@ -140,15 +140,15 @@ def test_plot_functions_draw_into_a_given_ax(baseline):
 
 def test_baseline_document_does_no_physics(baseline, monkeypatch):
     """The report layer takes the convention and sensitivity rows; it evaluates nothing."""
-    import vsaopt.baseline
-    import vsaopt.evaluate
+    import vsaopt.closed_form.evaluate
+    import vsaopt.studies.baseline
     from vsaopt.reports.baseline import baseline_document
 
     def forbidden(*_a, **_k):
         raise AssertionError("the report layer evaluated the physics")
 
-    monkeypatch.setattr(vsaopt.evaluate, "evaluate", forbidden)
-    monkeypatch.setattr(vsaopt.baseline, "evaluate", forbidden)
+    monkeypatch.setattr(vsaopt.closed_form.evaluate, "evaluate", forbidden)
+    monkeypatch.setattr(vsaopt.studies.baseline, "evaluate", forbidden)
     conv = [{"tuning_work_convention": "exact", "serial_J": 1.0}]
     doc = baseline_document(baseline, "p", conventions=conv, sensitivity=[])
     assert doc["conventions"] == conv
@@ -158,10 +158,10 @@ def test_baseline_document_does_no_physics(baseline, monkeypatch):
 
 def test_no_figures_writes_no_figure(tmp_path):
     """--no-figures: the baseline runner, the spring report and a sweep report draw nothing."""
-    from vsaopt.problem import load_problem
+    from vsaopt.config.problem import load_problem
+    from vsaopt.reports.spring_study import write_spring_report
     from vsaopt.reports.sweep import write_report
-    from vsaopt.runner import solve_problem
-    from vsaopt.spring_report import write_spring_report
+    from vsaopt.run.runner import solve_problem
 
     prob = load_problem("paper-baseline-exact", {"ocp": {"confirm_baseline": False}})
     solve_problem(prob, tmp_path / "b", figures=False)

@@ -1,16 +1,16 @@
-"""Spring sizing (vsaopt.sizing): the duty, a relaxed search that succeeds, the real one."""
+"""Spring sizing (vsaopt.studies.sizing): the duty, a relaxed search that succeeds, the real one."""
 
 import dataclasses
 
 import numpy as np
 import pytest
 
-from vsaopt.baseline import BaselineSpec, run_baseline
-from vsaopt.evaluate import evaluate
-from vsaopt.params import ActuatorParams
-from vsaopt.sizing import SizingSettings, duty_from, size_design
-from vsaopt.spring import consistent_law
-from vsaopt.spring_design import CHROME_SILICON
+from vsaopt.closed_form.evaluate import evaluate
+from vsaopt.core.params import ActuatorParams
+from vsaopt.physics.spring import consistent_law
+from vsaopt.physics.spring_design import CHROME_SILICON
+from vsaopt.studies.baseline import BaselineSpec, run_baseline
+from vsaopt.studies.sizing import SizingSettings, duty_from, size_design
 
 
 @pytest.fixture(scope="module")

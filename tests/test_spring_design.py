@@ -1,10 +1,10 @@
-"""Helical spring formulas (vsaopt.spring_design) against handbook values."""
+"""Helical spring formulas (vsaopt.physics.spring_design) against handbook values."""
 
 import numpy as np
 import pytest
 
-from vsaopt import conical_spring as cs
-from vsaopt import spring_design as sd
+from vsaopt.physics import conical_spring as cs
+from vsaopt.physics import spring_design as sd
 
 IN, LBF, KPSI = 0.0254, 4.4482216, 6.894757e6
 

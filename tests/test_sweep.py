@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from vsaopt.errors import InputError
-from vsaopt.sweeps import load_sweep, read_points, run_sweep
+from vsaopt.core.errors import InputError
+from vsaopt.run.sweeps import load_sweep, read_points, run_sweep
 
 EXE = shutil.which("vsaopt", path=str(Path(sys.executable).parent)) or shutil.which("vsaopt")
 
@@ -273,7 +273,7 @@ def _assert_same_points(a: Path, b: Path) -> None:
 
 
 def test_chains_are_fixed_by_the_definition():
-    from vsaopt.sweeps import CHAIN, _chains, _jobs
+    from vsaopt.run.sweeps import CHAIN, _chains, _jobs
 
     sw = load_sweep(str(Path(__file__).resolve().parents[1] / "problems" / "sweep-throughput.toml"))
     chains = _chains(sw, True)

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from vsaopt.params import TABLE_I_STIFFNESS, BodyParams
-from vsaopt.stiffness import identify_stiffness
-from vsaopt.throw import ThrowParams, reconstruct_throw
-from vsaopt.trajectory import from_samples, inertia_at
+from vsaopt.core.params import TABLE_I_STIFFNESS, BodyParams
+from vsaopt.physics.stiffness import identify_stiffness
+from vsaopt.physics.trajectory import from_samples, inertia_at
+from vsaopt.tasks.throw import ThrowParams, reconstruct_throw
 
 # events the paper states (Section V, Figs. 12-13); 0.215 s = "about 0.01 s before release"
 STATED = {"push_start": 0.16, "torque_peak": 0.203, "torque_zero": 0.215, "release": 0.225}

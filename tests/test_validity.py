@@ -1,4 +1,5 @@
-"""The published optima on the paper's springs (vsaopt.validity, vsaopt.reports.validity;
+"""The published optima on the paper's springs (vsaopt.closed_form.validity,
+vsaopt.reports.validity;
 issue 13, items 2 and 7): the flags and extremes against an independent recomputation from
 the histories, synthetic realizable and violating cases, and sentences that follow the
 numbers."""
@@ -11,19 +12,19 @@ import sys
 import numpy as np
 import pytest
 
-from vsaopt.evaluate import Evaluation, evaluate
-from vsaopt.model import Model
-from vsaopt.ocp.optimal import reevaluation_profile, run_one
-from vsaopt.reports import validity as rv
-from vsaopt.spring import paper_law
-from vsaopt.spring_design import table_ii_design
-from vsaopt.validity import (
+from vsaopt.closed_form.evaluate import Evaluation, evaluate
+from vsaopt.closed_form.validity import (
     PUBLISHED_KEYS,
     on_paper_springs,
     published_fields,
     realizability_detail,
     saving_verdict,
 )
+from vsaopt.physics.model import Model
+from vsaopt.physics.spring import paper_law
+from vsaopt.physics.spring_design import table_ii_design
+from vsaopt.reports import validity as rv
+from vsaopt.studies.optimal import reevaluation_profile, run_one
 
 N = 40  # small mesh: the checks are of bookkeeping, not of the optimum's accuracy
 R = 0.05  # the paper's pulley radius (Section VI), the Model's default
@@ -70,7 +71,9 @@ def test_published_fields_agree_with_the_histories(optima, throw, design):
     assert row["spring_range_violated"] is bool(((x < 0) | (x > x_max) | (f < 0)).any())
     assert row["fraction_of_time_violated"] == pytest.approx(np.mean(bad.any(axis=0)), abs=0)
     assert row["reevaluated_energy_J"] == pytest.approx(ev.totals["energy_positive_J"], rel=1e-12)
-    if design == "antagonistic":  # drive exchange, interval by interval (vsaopt.realizability)
+    if (
+        design == "antagonistic"
+    ):  # drive exchange, interval by interval (vsaopt.closed_form.realizability)
         w1, w2 = ev.increments["q1"], ev.increments["q2"]
         ex = np.where(w1 * w2 < 0, np.minimum(np.abs(w1), np.abs(w2)), 0.0).sum()
         pos = np.maximum(w1, 0).sum() + np.maximum(w2, 0).sum()
@@ -181,11 +184,11 @@ def test_no_pyplot_without_figures(tmp_path):
     interpreter, so other tests' imports do not count)."""
     code = (
         "import sys\n"
-        "from vsaopt.model import Model\n"
-        "from vsaopt.ocp.optimal import run_one\n"
+        "from vsaopt.physics.model import Model\n"
+        "from vsaopt.studies.optimal import run_one\n"
         "from vsaopt.reports.optimal import write_optimal_stiffness\n"
-        "from vsaopt.stiffness import identify_stiffness\n"
-        "from vsaopt.throw import ThrowParams, reconstruct_throw\n"
+        "from vsaopt.physics.stiffness import identify_stiffness\n"
+        "from vsaopt.tasks.throw import ThrowParams, reconstruct_throw\n"
         "th = reconstruct_throw(ThrowParams(release_speed=30.0))\n"
         "pr = identify_stiffness(th).profile(th.t_start, th.t_end)\n"
         "r = run_one('serial', 'positive', th, pr, Model(), n=20)\n"

@@ -18,18 +18,14 @@ Figure objects, so the user's matplotlib backend is left alone.
 
 from __future__ import annotations
 
-from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-try:
-    __version__ = version("vsaopt")
-except PackageNotFoundError:  # run from a source tree that was never installed
-    __version__ = "0+unknown"
+from vsaopt.core.version import __version__ as __version__
 
 
 def load_problem(name_or_path: str, overrides: dict | None = None):
-    """A validated Problem from problems/NAME.toml or a path (see vsaopt.problem)."""
-    from vsaopt.problem import load_problem as _load
+    """A validated Problem from problems/NAME.toml or a path (see vsaopt.config.problem)."""
+    from vsaopt.config.problem import load_problem as _load
 
     return _load(name_or_path, overrides)
 
@@ -38,7 +34,7 @@ def solve(problem, out: str | Path | None = None, *, figures: bool = False):
     """Solve a Problem (or a name/path) into its result object (vsaopt.results:
     ``.to_dict()`` is the JSON document, ``.histories`` the time histories); writes its
     files to ``out`` if given."""
-    from vsaopt.runner import run_problem, write_run
+    from vsaopt.run.runner import run_problem, write_run
 
     if isinstance(problem, str):
         problem = load_problem(problem)
@@ -59,7 +55,7 @@ def sweep(
     """Run a sweep file; returns the tidy table (one dict per point, in sweep order)."""
     import tempfile
 
-    from vsaopt.sweeps import load_sweep, run_sweep
+    from vsaopt.run.sweeps import load_sweep, run_sweep
 
     sw = load_sweep(name_or_path)
     if out is None:

@@ -12,7 +12,7 @@ import os
 import sys
 from pathlib import Path
 
-from vsaopt.errors import InputError, SolverFailed, SweepInterrupted
+from vsaopt.core.errors import InputError, SolverFailed, SweepInterrupted
 
 WORKERS_MAX = 256
 #: Longest accepted path argument [bytes] and path component [bytes] (POSIX NAME_MAX).
@@ -116,7 +116,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _overrides(items: list[str]) -> dict:
-    from vsaopt.problem import merge, parse_override
+    from vsaopt.config.problem import merge, parse_override
 
     out: dict = {}
     for item in items:
@@ -125,7 +125,7 @@ def _overrides(items: list[str]) -> dict:
 
 
 def _cmd_list() -> int:
-    from vsaopt.problem import catalogue
+    from vsaopt.config.problem import catalogue
 
     for name, kind, desc in catalogue():
         print(f"{name:28s} {kind:18s} {desc}")
@@ -133,11 +133,11 @@ def _cmd_list() -> int:
 
 
 def _cmd_show(args) -> int:
-    from vsaopt.problem import file_kind, load, resolve_path
+    from vsaopt.config.problem import file_kind, load, resolve_path
 
     path = resolve_path(args.problem)
     if file_kind(path) == "sweep":
-        from vsaopt.sweeps import load_sweep
+        from vsaopt.run.sweeps import load_sweep
 
         if args.set:
             raise InputError(
@@ -163,15 +163,15 @@ def _cmd_show(args) -> int:
 
 
 def _cmd_solve(args) -> int:
-    from vsaopt.problem import load
+    from vsaopt.config.problem import load
     from vsaopt.reports.common import check_out_dir
-    from vsaopt.runner import solve_problem
+    from vsaopt.run.runner import solve_problem
 
     check_path_arg("--out", args.out)
     check_path_arg("--trajectory", args.trajectory)
     ov = _overrides(args.set)
     if args.trajectory is not None:
-        from vsaopt.trajectory import read_csv
+        from vsaopt.physics.trajectory import read_csv
 
         p = Path(args.trajectory).resolve()
         try:
@@ -192,12 +192,12 @@ def _cmd_solve(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from vsaopt.sweeps import load_sweep, run_sweep, write_sweep_tables
+    from vsaopt.run.sweeps import load_sweep, run_sweep, write_sweep_tables
 
     if args.workers is not None and not 1 <= args.workers <= WORKERS_MAX:
         raise InputError(f"--workers must be an integer in 1..{WORKERS_MAX}")
     if args.scheduler is not None:
-        from vsaopt.sweeps import check_scheduler_address
+        from vsaopt.run.sweeps import check_scheduler_address
 
         check_scheduler_address(args.scheduler)
         if args.workers is not None:
@@ -225,7 +225,7 @@ def _cmd_sweep(args) -> int:
 
         print(write_report(rows, sw.report, out), end="")
     if args.measure_throughput:
-        from vsaopt.sweeps import measure_throughput, write_throughput
+        from vsaopt.run.sweeps import measure_throughput, write_throughput
 
         print(write_throughput(sw, measure_throughput(sw, out), out), end="")
     failed = [r for r in rows if r["status"] != "ok"]
@@ -235,7 +235,7 @@ def _cmd_sweep(args) -> int:
 
 def _cmd_table(args) -> int:
     from vsaopt.reports.tables import render
-    from vsaopt.sweep_store import read_result_table
+    from vsaopt.run.sweep_store import read_result_table
 
     check_path_arg("dir", args.dir)
     print(render(read_result_table(Path(args.dir)), args.format), end="")

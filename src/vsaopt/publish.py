@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from vsaopt import __version__
-from vsaopt.problem import load_problem, problems_dir
+from vsaopt.config.problem import load_problem, problems_dir
+from vsaopt.core.version import __version__
 from vsaopt.reports import readme
-from vsaopt.runner import run_problem, write_run
+from vsaopt.run.runner import run_problem, write_run
 
 #: Problems solved by `vsaopt publish`, in order: (name, what the directory holds, heavy).
 #: Heavy ones (OCPs) are skipped by publish(..., heavy=False), used by the determinism test.
@@ -78,7 +78,7 @@ def _sweeps(root: Path, problems: Path, *, figures: bool, heavy: bool) -> list[t
     """Run every sweep file of problems/ into results/sweeps/NAME with its report; returns
     (name, description, finding title, finding text or None) per sweep."""
     from vsaopt.reports.sweep import write_report
-    from vsaopt.sweeps import load_sweep, run_sweep, write_sweep_tables
+    from vsaopt.run.sweeps import load_sweep, run_sweep, write_sweep_tables
 
     done = []
     for path in sorted(problems.glob("*.toml"), key=lambda p: p.stem):
@@ -121,8 +121,8 @@ def _motor_block(runs: dict) -> str:
 
 def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str]:
     """Solve every problem of root/problems into root/results; returns the written dirs.
-    Named problems are read from root/problems (else vsaopt.problem.problems_dir())."""
-    from vsaopt.spring_report import write_spring_report
+    Named problems are read from root/problems (else vsaopt.config.problem.problems_dir())."""
+    from vsaopt.reports.spring_study import write_spring_report
 
     root = Path(root).resolve()
     problems = root / "problems" if (root / "problems").is_dir() else problems_dir()
@@ -157,7 +157,7 @@ def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str
     spring = write_spring_report(results / "spring", figures=figures)
     written.append("spring")
     index.append(
-        "| spring/ | `vsaopt publish` (vsaopt.spring_report) | conical spring "
+        "| spring/ | `vsaopt publish` (vsaopt.reports.spring_study) | conical spring "
         "model, Figs. 9-10 analogues, regression, consistent law |"
     )
     findings = []

@@ -43,14 +43,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from handwritten_ocp import build_and_solve  # noqa: E402
 
 from vsaopt import fast_sx  # noqa: E402
-from vsaopt.baseline import run_baseline  # noqa: E402
-from vsaopt.build import stiffness_spec  # noqa: E402
-from vsaopt.model import Model  # noqa: E402
+from vsaopt.config.build import stiffness_spec  # noqa: E402
+from vsaopt.config.problem import load_problem, to_baseline_spec  # noqa: E402
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve  # noqa: E402
 from vsaopt.ocp.cache import SolverCache  # noqa: E402
 from vsaopt.ocp.solve import DEFAULT_IPOPT, make_solver  # noqa: E402
-from vsaopt.problem import load_problem, to_baseline_spec  # noqa: E402
-from vsaopt.sweep_workers import solve_point  # noqa: E402
+from vsaopt.physics.model import Model  # noqa: E402
+from vsaopt.run.sweep_workers import solve_point  # noqa: E402
+from vsaopt.studies.baseline import run_baseline  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -149,7 +149,7 @@ def _ours(design, su, n, tr, repeat, ipopt=None, structured=False):
 def _hand(design, su, n, tr, repeat):
     """The hand-written script with the library's effective Ipopt options, built with
     CasADi's own SX operators (as a script written without vsaopt runs; the library
-    builds with vsaopt.fast_sx)."""
+    builds with vsaopt.core.fast_sx)."""
     runs = []
     for _ in range(repeat):
         with plain_casadi_operators():
@@ -160,7 +160,8 @@ def _hand(design, su, n, tr, repeat):
 
 @contextmanager
 def plain_casadi_operators():
-    """CasADi's own SX operators inside (vsaopt.fast_sx uninstalled), the direct calls after."""
+    """CasADi's own SX operators inside (vsaopt.core.fast_sx uninstalled), the direct calls
+    after."""
     fast_sx.uninstall()
     try:
         yield
@@ -355,7 +356,7 @@ def _commands() -> dict:
     """Wall times of COMMANDS and sweep-throughput's points/s (THROUGHPUT_CONFIGS)."""
     import tempfile
 
-    from vsaopt.sweeps import load_sweep, measure_throughput
+    from vsaopt.run.sweeps import load_sweep, measure_throughput
 
     runs = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -482,7 +483,7 @@ def _clusters(rows: list[dict]) -> list[dict]:
 
 
 def _fast_sx(design, su, n, repeat):
-    """The library's build with CasADi's own SX operators and with vsaopt.fast_sx (the
+    """The library's build with CasADi's own SX operators and with vsaopt.core.fast_sx (the
     same NLP, bit for bit: tests/test_fast_sx.py), min of ``repeat`` builds each."""
     spec = _spec(design, n, su)
 
@@ -549,7 +550,7 @@ def _problem_census(name: str = "optimal-stiffness") -> dict:
     """`vsaopt solve NAME` in this process, its studies included (no files written): its
     OCP solves, how many distinct structures they have (what reused solvers could share)
     and where the time goes."""
-    from vsaopt.runner import run_problem
+    from vsaopt.run.runner import run_problem
 
     prob = load_problem(name)
     t0 = time.perf_counter()
@@ -563,7 +564,7 @@ def _sweep_point_census(points: int = 10, reuse: bool = False) -> dict:
     start along the chain): per point, its builds, nlpsol setups and Ipopt solves, and
     the rest (closed forms, re-evaluations, validity). The first two points are not
     counted (the solvers of a reused cache are made there)."""
-    from vsaopt.sweeps import load_sweep, with_reuse
+    from vsaopt.run.sweeps import load_sweep, with_reuse
 
     sw = with_reuse(load_sweep("sweep-throughput"), reuse)
     warm, wall = None, 0.0
@@ -1010,12 +1011,12 @@ def _markdown(
 
 
 def _fast_sx_section(fastsx) -> list[str]:
-    """The build with CasADi's own SX operators against vsaopt.fast_sx's direct calls."""
+    """The build with CasADi's own SX operators against vsaopt.core.fast_sx's direct calls."""
     if not fastsx:
         return []
     lines = [
         "",
-        f"## SX arithmetic (vsaopt.fast_sx; Hermite-Simpson, N = {fastsx[0]['n']})",
+        f"## SX arithmetic (vsaopt.core.fast_sx; Hermite-Simpson, N = {fastsx[0]['n']})",
         "",
         "build_problem with CasADi's own SX operators (SWIG's overload resolution on every "
         "+ - * /) and with the direct SX.binary calls the library installs; the NLPs are the "

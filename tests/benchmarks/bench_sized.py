@@ -3,7 +3,7 @@
 Run:  .venv/bin/python tests/benchmarks/bench_sized.py [--ns 400] [--designs antagonistic]
       [--objectives positive] [--repeat 3] [--out results/benchmarks]
 
-For each design, the springs are sized once (vsaopt.realizable.sized_design, timed as
+For each design, the springs are sized once (vsaopt.studies.realizable.sized_design, timed as
 ``sizing_s``), then the optimal-stiffness OCP of problems/realizable-designs.toml (stiffness
 free, trajectory imposed, drives eliminated, the springs' compression window as path
 constraints at every collocation point) is built and solved at each N, timed apart (build
@@ -21,12 +21,12 @@ import sys
 import time
 from pathlib import Path
 
-from vsaopt.baseline import run_baseline
-from vsaopt.build import baseline_spec, sizing_settings, stiffness_spec
+from vsaopt.config.build import baseline_spec, sizing_settings, stiffness_spec
+from vsaopt.config.problem import load_problem
 from vsaopt.ocp import build_problem, solve
-from vsaopt.problem import load_problem
-from vsaopt.realizable import optimum_spec, sized_design
 from vsaopt.reports.tables import to_markdown
+from vsaopt.studies.baseline import run_baseline
+from vsaopt.studies.realizable import optimum_spec, sized_design
 
 
 def cases(ns, designs, objectives, repeat: int, problem: str = "realizable-designs") -> list:

@@ -2,13 +2,13 @@
 
 Layers: ``mesh`` (nodes on every discontinuity, duplicated), ``collocation``
 (trapezoidal / Hermite-Simpson, physics-free), ``builders`` (the paper's physics from
-vsaopt.actuators placed on the mesh: variables, constraints, objectives; NLP layout in
+vsaopt.physics.actuators placed on the mesh: variables, constraints, objectives; NLP layout in
 its docstring) with ``drives`` (each design's drive positions and forces on a segment)
 and ``works`` (powers, works, jumps, impulses and their objective terms), ``nlp`` (the
 variable/constraint collector and the slack formulations), ``solve`` (Ipopt, status,
-warm start, JIT), ``losses`` (motor losses, default zero), ``optimal`` (the optimal
-stiffness), ``free_throw`` (motion and stiffness together) and ``studies`` (baseline-OCP
-agreement, mesh convergence). Nothing here writes a file: vsaopt.reports does.
+warm start, JIT). The studies built on it (optimal stiffness, free motion, the
+baseline-OCP agreement and mesh convergence) live in vsaopt.studies. Nothing here writes a
+file: vsaopt.reports does.
 
 API for the CLI
 ---------------
@@ -19,65 +19,46 @@ transcription='hermite-simpson', n=200, ipopt_options=None, raise_on_failure=Fal
     ``solve_time_s``, ``build_time_s``, ``totals`` (energies under every convention,
     energy ``balance``), ``histories`` (numpy arrays: t, k, theta..., power_t, power_*).
 
-``run_optimal_stiffness(traj, profile, model, *, designs, objectives, n, losses=None,
+``vsaopt.studies.optimal.run_optimal_stiffness(traj, profile, model, *, designs, objectives, n,
+losses=None,
 transcription='hermite-simpson', stiffness=None, ipopt_options=None, jit=False)``
     -> list[OptimalResult] (baseline_energy_J, optimal_energy_J, saving_pct, status,
     iterations, solve_time_s, reevaluated_energy_J, balance, baseline/optimal OcpResult);
     vsaopt.reports.optimal.write_optimal_stiffness(results, out_dir) writes them.
 
-``run_free_throw(traj, profile, model, *, designs, objective='positive', n=200, ...)``
+``vsaopt.studies.free_throw.run_free_throw(traj, profile, model, *, designs, objective='positive',
+n=200, ...)``
     -> list[FreeThrowResult] (tracked_energy_J, free_energy_J, saving_vs_tracked_pct,
     status, iterations, free/tracked results): motion and stiffness optimised together
-    (vsaopt.ocp.free_throw); vsaopt.reports.free_throw.write_free_throw writes them.
+    (vsaopt.studies.free_throw); vsaopt.reports.free_throw.write_free_throw writes them.
 
 Publishing: ``vsaopt solve optimal-stiffness``, ``vsaopt solve free-throw`` (or
 ``vsaopt publish``) and ``python tests/benchmarks/bench_ocp.py --out results/benchmarks``.
 
 A result with ``success=False`` is a failed solve: the caller must turn it into exit
-code 1 (or pass raise_on_failure=True to get vsaopt.errors.SolverFailed).
+code 1 (or pass raise_on_failure=True to get vsaopt.core.errors.SolverFailed).
 """
 
 from __future__ import annotations
 
-from vsaopt.losses import ActuatorLosses, MotorLosses
-from vsaopt.model import Model
 from vsaopt.ocp.builders import FreeMotionSpec, OcpSpec, StiffnessSpec, build_problem
 from vsaopt.ocp.solve import OcpResult, solve
-from vsaopt.stiffness import StiffnessProfile
-from vsaopt.trajectory import Trajectory
+from vsaopt.physics.losses import ActuatorLosses, MotorLosses
+from vsaopt.physics.model import Model
+from vsaopt.physics.stiffness import StiffnessProfile
+from vsaopt.physics.trajectory import Trajectory
 
 __all__ = [
     "ActuatorLosses",
     "FreeMotionSpec",
-    "FreeThrowResult",
     "MotorLosses",
     "OcpResult",
     "OcpSpec",
-    "OptimalResult",
     "StiffnessSpec",
     "build_problem",
-    "run_free_throw",
-    "run_optimal_stiffness",
     "solve",
     "solve_baseline_ocp",
 ]
-
-# optimal and free_throw are imported on first use, so that ``python -m
-# vsaopt.ocp.optimal`` does not find its own module already imported by the package
-_LAZY = {
-    "OptimalResult": "optimal",
-    "run_optimal_stiffness": "optimal",
-    "FreeThrowResult": "free_throw",
-    "run_free_throw": "free_throw",
-}
-
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(f"vsaopt.ocp.{_LAZY[name]}"), name)
-    raise AttributeError(f"module 'vsaopt.ocp' has no attribute {name!r}")
 
 
 def solve_baseline_ocp(

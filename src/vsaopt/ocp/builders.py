@@ -1,7 +1,7 @@
 """NLP builders: the paper's physics on a collocation mesh, as CasADi SX.
 
-The physics is *not* rewritten here: every relation comes from vsaopt.actuators
-(eqs. (1)-(19)) and vsaopt.spring; this module only places it on the collocation points
+The physics is *not* rewritten here: every relation comes from vsaopt.physics.actuators
+(eqs. (1)-(19)) and vsaopt.physics.spring; this module only places it on the collocation points
 of a transcription (vsaopt.ocp.collocation) and adds variables, constraints and
 objectives. Each design's drives are in vsaopt.ocp.drives, the powers, works and their
 objective terms in vsaopt.ocp.works; ``build_problem`` strings them together.
@@ -22,7 +22,7 @@ Antagonistic (Section III.A): drive positions q1, q2 [mm] are algebraic variable
 every point with the link equation (7), J theta_dd + r (F1 - F2) = 0, and the stiffness
 equation (6), k_tors(q1, q2) = k, as equality constraints. Drive powers (20), (21):
 P_i = F_i q_i'. Ipopt thus solves eqs. (6)-(7) instead of using their closed-form
-inverse (8)-(9), which vsaopt.evaluate uses: an independent check.
+inverse (8)-(9), which vsaopt.closed_form.evaluate uses: an independent check.
 
 Serial (Section III.B): the preload x [mm] is an algebraic variable with eq. (15),
 2 k(x) r^2 = k; tuning power (23) P_tune = F_tune x' with F_tune from eq. (13). Drive
@@ -35,20 +35,20 @@ expressions of eqs. (8)-(9) (antagonistic) and (19), theta_in = theta_out + T/k 
 in the NLP's stiffness variables: a smaller NLP, used by the optimal-stiffness runs.
 
 In the serial 'input' form the tuning drive also works against the deflected springs
-when k changes: its power gets the reaction -T^2/2 d(1/k)/dt (vsaopt.evaluate does the
+when k changes: its power gets the reaction -T^2/2 d(1/k)/dt (vsaopt.closed_form.evaluate does the
 same), without which that form is not conservative.
 
 Drive velocities q' are the derivatives of the transcription's interpolant of q
 (collocation.Transcription.rates). Work per interval is the transcription's quadrature
 of P. At a duplicated node a drive position may jump (a stiffness step, or a jump of
 the torque at the release); its work is counted with Model.tuning_work_convention
-(vsaopt.energy.jump_work), ``exact`` being the spring-energy difference, as in
-vsaopt.evaluate.
+(vsaopt.core.energy.jump_work), ``exact`` being the spring-energy difference, as in
+vsaopt.closed_form.evaluate.
 
-Objectives (vsaopt.energy names): ``net`` = sum of the works; ``positive`` = quadrature
+Objectives (vsaopt.core.energy names): ``net`` = sum of the works; ``positive`` = quadrature
 of slacks s >= P, s >= 0 per drive and quadrature point; ``absolute`` = quadrature of
 s+ + s- with P = s+ - s-, s+-, >= 0; ``electrical`` = quadrature of (1 - eta) s + eta P_e
-with s >= P_e, s >= 0 (vsaopt.losses). Jump works get the same treatment with one
+with s >= P_e, s >= 0 (vsaopt.physics.losses). Jump works get the same treatment with one
 slack (two for absolute) per drive and jump.
 
 Decision vector (scaled to order one; physical = scale * NLP variable), in this order,
@@ -68,11 +68,8 @@ import time
 import casadi as ca
 import numpy as np
 
-from vsaopt.designs import get_design
-from vsaopt.errors import InputError
-from vsaopt.fast_sx import vec
-from vsaopt.losses import ActuatorLosses
-from vsaopt.model import Model
+from vsaopt.core.errors import InputError
+from vsaopt.core.fast_sx import vec
 from vsaopt.ocp.collocation import Transcription, column
 from vsaopt.ocp.drives import torque_jump
 from vsaopt.ocp.mesh import Mesh, build_mesh
@@ -86,8 +83,11 @@ from vsaopt.ocp.specs import (
     StiffnessSpec,
 )
 from vsaopt.ocp.works import impulse_terms, jump_terms, segment_terms, velocity_continuity
-from vsaopt.stiffness import StiffnessProfile
-from vsaopt.trajectory import Trajectory
+from vsaopt.physics.designs import get_design
+from vsaopt.physics.losses import ActuatorLosses
+from vsaopt.physics.model import Model
+from vsaopt.physics.stiffness import StiffnessProfile
+from vsaopt.physics.trajectory import Trajectory
 
 __all__ = [
     "DESIGNS",
@@ -145,7 +145,7 @@ def _check_inertia(losses: ActuatorLosses, tr: Transcription, profile, fixed: bo
     if fixed and profile.steps:
         raise ValueError(
             "motor inertia needs a continuous stiffness: a step moves the drives "
-            "instantly (infinite force); ramp the profile (vsaopt.stiffness.ramped)"
+            "instantly (infinite force); ramp the profile (vsaopt.physics.stiffness.ramped)"
         )
 
 

@@ -21,8 +21,8 @@ data terms are expressions): see the benchmark's sweep table for the net effect.
 
 Scope: ``reusing(cache)`` makes every build inside it parametric (vsaopt.ocp.nlp.Nlp) and
 every solve use ``cache`` (vsaopt.ocp.solve.solve), so that callers which know nothing of
-the cache (vsaopt.runner, vsaopt.ocp.optimal) reuse solvers; a sweep point runs in it when
-its ``ocp.reuse_solvers`` is set (vsaopt.sweep_workers), with the cache of its process
+the cache (vsaopt.run.runner, vsaopt.studies.optimal) reuse solvers; a sweep point runs in it when
+its ``ocp.reuse_solvers`` is set (vsaopt.run.sweep_workers), with the cache of its process
 (``process_cache``), kept from one point to the next. Reuse gives the same iterates as a
 fresh parametric build, so a point's numbers do not depend on which points its process
 solved before (workers, kills and resumes included); they differ from a non-parametric

@@ -34,9 +34,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-#: The registry: each scheme by name, and whether it collocates at interval midpoints.
-_MIDPOINTS = {"trapezoidal": False, "hermite-simpson": True}
-TRANSCRIPTIONS = tuple(_MIDPOINTS)
+from vsaopt.core.solver_options import TRANSCRIPTION_MIDPOINTS as _MIDPOINTS
+from vsaopt.core.solver_options import TRANSCRIPTIONS
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""The designs' drives on one mesh segment, as CasADi SX (vsaopt.designs holds them).
+"""The designs' drives on one mesh segment, as CasADi SX (vsaopt.physics.designs holds them).
 
 A *drive* is (position, force) at the segment's collocation points: its power is
 force * rate of the position's interpolant (vsaopt.ocp.works). Each design object gives
@@ -9,7 +9,7 @@ adds what is design-independent.
 
 from __future__ import annotations
 
-from vsaopt.designs.base import SegmentDrives, at
+from vsaopt.physics.designs.base import SegmentDrives, at
 
 __all__ = ["SegmentDrives", "torque_jump"]
 

@@ -1,4 +1,4 @@
-"""The NLP under construction and the objectives' slack formulations (vsaopt.energy names).
+"""The NLP under construction and the objectives' slack formulations (vsaopt.core.energy names).
 
 ``Nlp`` collects scaled decision variables (physical = scale * NLP variable) and scaled
 constraints; ``objective_terms`` and ``jump_objective`` turn a drive's power at the
@@ -13,14 +13,14 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from vsaopt import fast_sx
-from vsaopt.fast_sx import vec
+from vsaopt.core import fast_sx
+from vsaopt.core.fast_sx import vec
 from vsaopt.ocp.cache import active_cache
 from vsaopt.ocp.collocation import Transcription
 
 INF = float("inf")
 
-fast_sx.install()  # SX arithmetic without the overload resolution (vsaopt.fast_sx)
+fast_sx.install()  # SX arithmetic without the overload resolution (vsaopt.core.fast_sx)
 
 
 class Nlp:
@@ -198,7 +198,7 @@ def jump_objective(nlp: Nlp, objective, w, ml, e_scale, tag):
         if eta_g == 1.0:
             return ca.sum1((1 - eta) * sv + eta * w)
         # the shaft's work eta_g w + (1/eta_g - eta_g) max(w, 0), its positive part
-        # max(w, 0) / eta_g (vsaopt.losses.shaft_work); sv = max(w, 0) at the optimum
+        # max(w, 0) / eta_g (vsaopt.physics.losses.shaft_work); sv = max(w, 0) at the optimum
         shaft = eta_g * w + (1.0 / eta_g - eta_g) * sv
         return ca.sum1((1 - eta) * sv / eta_g + eta * shaft)
     return ca.sum1(sv)

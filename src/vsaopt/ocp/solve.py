@@ -2,7 +2,7 @@
 
 Every result carries Ipopt's return status and iteration count; ``success`` is True only
 for Ipopt's 'Solve_Succeeded' (or 'Solved_To_Acceptable_Level' when allowed). A failed
-solve is returned with success=False, or raised as vsaopt.errors.SolverFailed when
+solve is returned with success=False, or raised as vsaopt.core.errors.SolverFailed when
 ``raise_on_failure``. Warm start: pass a previous OcpResult of the same layout; its primal
 and dual solution seed Ipopt (warm_start_init_point). JIT: CasADi compiles the NLP's
 functions to C with the system compiler before the solve (``jit=True``); build_time_s
@@ -19,7 +19,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from vsaopt.errors import SolverFailed
+from vsaopt.core.errors import SolverFailed
+from vsaopt.core.solver_options import CHECK_TOL
 from vsaopt.ocp.builders import BuiltProblem
 from vsaopt.ocp.cache import SolverCache, active_cache
 from vsaopt.ocp.collocation import Transcription
@@ -27,10 +28,8 @@ from vsaopt.ocp.collocation import Transcription
 #: Ipopt's tolerance for solves given no options of a problem: the checks of the closed
 #: form (the baseline confirmed as an OCP, the agreement and mesh-convergence studies),
 #: whose published agreements are measured at it. A problem's optimisation solves pass
-#: their own, ``ocp.ipopt_tol`` (vsaopt.settings.OcpSettings), over these defaults.
+#: their own, ``ocp.ipopt_tol`` (vsaopt.config.settings.OcpSettings), over these defaults.
 #: Ipopt max_iter of the optimisation solves (ocp.ipopt_max_iter; the free throw also).
-IPOPT_MAX_ITER = 3000
-CHECK_TOL = 1e-9
 DEFAULT_IPOPT = {"print_level": 0, "sb": "yes", "tol": CHECK_TOL, "acceptable_tol": 1e-6}
 SUCCESS = ("Solve_Succeeded",)
 #: Ipopt's status at its acceptable tolerance (accepted where a caller allows it).

@@ -8,10 +8,10 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from vsaopt.designs import DESIGN_NAMES, get_design
-from vsaopt.losses import ActuatorLosses
+from vsaopt.core.params import STIFFNESS_RATE_MAX, TABLE_I_STIFFNESS
 from vsaopt.ocp.collocation import Transcription
-from vsaopt.params import STIFFNESS_RATE_MAX, TABLE_I_STIFFNESS
+from vsaopt.physics.designs import DESIGN_NAMES, get_design
+from vsaopt.physics.losses import ActuatorLosses
 
 OBJECTIVES = ("net", "positive", "absolute", "electrical")
 DESIGNS = DESIGN_NAMES
@@ -72,14 +72,14 @@ class OcpSpec:
     ``net_form='end-state'`` replaces the quadrature of the net power by its exact value
     for a conservative model, the change of link kinetic energy + ball + spring energy
     (valid for the antagonistic design and the serial 'output' form; the serial 'input'
-    form is not conservative when k varies, see vsaopt.ocp.optimal).
+    form is not conservative when k varies, see vsaopt.studies.optimal).
 
-    ``spring_limits`` (lo, hi) [m]: the realizability path constraints (vsaopt.realizable):
+    ``spring_limits`` (lo, hi) [m]: the realizability path constraints (vsaopt.studies.realizable):
     every spring's compression within [lo, hi] at every collocation point, the serial
     springs deflected by -/+ r T / k_tors included (the limits carry force >= 0 and stress
     <= allowable as compressions, for a law increasing over them).
 
-    ``motor_limits`` ((drive, vsaopt.motors.DriveLimits), ...): the motors' supply voltage,
+    ``motor_limits`` ((drive, vsaopt.physics.motors.DriveLimits), ...): the motors' supply voltage,
     speed and gearhead torque as constraints at every quadrature point (vsaopt.ocp.works).
     """
 

@@ -60,7 +60,7 @@ from dataclasses import dataclass, replace
 import casadi as ca
 import numpy as np
 
-from vsaopt.fast_sx import vec
+from vsaopt.core.fast_sx import vec
 
 #: Relative agreement of a template with a row at the random points (the same
 #: expression on the same numbers agrees exactly; a different one by far more).

@@ -3,10 +3,10 @@
 Per drive and segment (``segment_terms``): the power P = F q' at the transcription's
 quadrature points, q' being the rate of q's interpolant (eqs. (20)-(21), (23)-(24)); the
 motor's force adds its inertia m a (a: the interpolant's second derivative) and its
-power the mechanical losses (vsaopt.losses); the objective's quadrature with its
+power the mechanical losses (vsaopt.physics.losses); the objective's quadrature with its
 slacks (vsaopt.ocp.nlp.objective_terms). Across a duplicated node (``jump_terms``) a
 drive position may jump: its work follows Model.tuning_work_convention
-(vsaopt.energy.jump_work). With motor inertia the interpolant's velocity jumps at nodes
+(vsaopt.core.energy.jump_work). With motor inertia the interpolant's velocity jumps at nodes
 are impulses ½ m (v+^2 - v-^2) split at v = 0, the motors starting and ending at rest
 (``impulse_terms``).
 """
@@ -18,10 +18,12 @@ from collections.abc import Callable
 import casadi as ca
 import numpy as np
 
-from vsaopt.designs import SegmentDrives, get_design
-from vsaopt.energy import jump_work
-from vsaopt.fast_sx import vec
-from vsaopt.losses import (
+from vsaopt.core.energy import jump_work
+from vsaopt.core.fast_sx import vec
+from vsaopt.ocp.collocation import Transcription
+from vsaopt.ocp.nlp import Nlp, jump_objective, objective_terms
+from vsaopt.physics.designs import SegmentDrives, get_design
+from vsaopt.physics.losses import (
     ActuatorLosses,
     electrical_power,
     impulse_works,
@@ -29,9 +31,7 @@ from vsaopt.losses import (
     motor_force,
     shaft_power,
 )
-from vsaopt.model import Model
-from vsaopt.ocp.collocation import Transcription
-from vsaopt.ocp.nlp import Nlp, jump_objective, objective_terms
+from vsaopt.physics.model import Model
 
 
 def _second_term(tr: Transcription, extra, h) -> list:
@@ -54,7 +54,7 @@ def segment_terms(
 ) -> tuple:
     """Objective terms of one segment's drives; returns (objective, velocity ends
     {drive: (v at the first point, v at the last point)} of the drives with inertia).
-    ``limits`` {drive: vsaopt.motors.DriveLimits}: the motors' limits as constraints at
+    ``limits`` {drive: vsaopt.physics.motors.DriveLimits}: the motors' limits as constraints at
     every quadrature point (``motor_limit_constraints``)."""
     obj, v_ends = 0, {}
     for name, (pos, force) in sdr.drives.items():
@@ -69,7 +69,7 @@ def segment_terms(
         out(f"work_{name}", tr.weighted(p_mech, h))
         for j, p in enumerate(p_mech):
             out(f"P_{name}_{j}", p)
-        # the motor force: the spring's plus its inertia m a (vsaopt.losses); the
+        # the motor force: the spring's plus its inertia m a (vsaopt.physics.losses); the
         # interpolant's velocity jumps at nodes are impulses (impulse_terms)
         f_motor, p_inertia = forces, [0, 0, 0][: len(p_mech)]
         if ml.inertia:
@@ -143,9 +143,9 @@ def _lifted(nlp: Nlp, exprs: list, tag: str, p_scale: float) -> list:
 
 
 def motor_limit_constraints(nlp: Nlp, lim, forces: list, rates: list, ml) -> None:
-    """The motors' limits (vsaopt.motors.DriveLimits) at the quadrature points: supply
+    """The motors' limits (vsaopt.physics.motors.DriveLimits) at the quadrature points: supply
     voltage at both torque estimates, speed, gearhead torque, on the motor force
-    f_m = F + m a + friction (vsaopt.losses.motor_force)."""
+    f_m = F + m a + friction (vsaopt.physics.losses.motor_force)."""
     for f, v in zip(forces, rates, strict=True):
         fm = motor_force(f, v, ml)
         for row in lim.voltage_rows(fm, v):
@@ -169,7 +169,7 @@ def jump_terms(
         if name in left["extras"]:
             c_l, g_l = (vec(v)[-1] for v in left["extras"][name])
             c_r, g_r = (vec(v)[0] for v in right["extras"][name])
-            # path: k steps at the left torque (exact = g_l * dc), as in vsaopt.evaluate
+            # path: k steps at the left torque (exact = g_l * dc), as in vsaopt.closed_form.evaluate
             w = w + jump_work(conv, g_l, g_r, c_r - c_l, g_l * (c_r - c_l))
         out(f"jump_{name}", w)
         obj = obj + jump_objective(

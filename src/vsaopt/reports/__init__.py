@@ -1,6 +1,6 @@
 """The reports layer: the only place that writes files and prose.
 
-Solvers (vsaopt.runner, vsaopt.ocp, vsaopt.baseline) return result objects
+Solvers (vsaopt.run.runner, vsaopt.ocp, vsaopt.studies.baseline) return result objects
 (vsaopt.results); these modules turn them into results/NAME/:
 
 ``common``     the JSON encoder, the figure saver, atomic directories, timings
@@ -10,7 +10,7 @@ Solvers (vsaopt.runner, vsaopt.ocp, vsaopt.baseline) return result objects
 ``optimal``    results/optimal-stiffness; ``free_throw`` results/free-throw
 ``findings``   the findings of both, written from their numbers
 ``realizable`` results/realizable-designs (sized springs)
-``spring``     results/spring (the conical spring, vsaopt.spring_report computes it)
+``spring``     results/spring (the conical spring, vsaopt.reports.spring_study computes it)
 ``sweep``      a sweep's finding and figure; ``readme`` the generated README blocks
 
 Nothing here imports matplotlib until a figure is drawn, and pyplot never.

@@ -14,13 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
-from vsaopt import __version__
-from vsaopt.baseline import BaselineResult
-from vsaopt.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY
+from vsaopt.closed_form.validity import full_fields, on_paper_springs
+from vsaopt.core.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY
+from vsaopt.core.version import __version__
 from vsaopt.reports.common import clean, to_json, write_atomically
 from vsaopt.reports.tables import to_csv, to_markdown, write_tables
 from vsaopt.results import BaselineRun
-from vsaopt.validity import full_fields, on_paper_springs
+from vsaopt.studies.baseline import BaselineResult
 
 
 def stiffness_phases(result: BaselineResult) -> list[dict]:
@@ -145,9 +145,9 @@ def baseline_document(
     extra: dict | None = None,
 ) -> dict:
     """The whole JSON document of a baseline run; ``conventions`` and ``sensitivity`` are
-    the rows of vsaopt.baseline.convention_table / sensitivity_table (computed by the
+    the rows of vsaopt.studies.baseline.convention_table / sensitivity_table (computed by the
     solve step)."""
-    from vsaopt.readings import reading_of
+    from vsaopt.studies.readings import reading_of
 
     spec = result.spec
     doc = {
@@ -175,7 +175,7 @@ def baseline_document(
 
 def write_baseline(run: BaselineRun, out_dir: Path, *, figures: bool = True) -> None:
     """Write tables (md/csv/tex), the JSON and the figures of a baseline run."""
-    from vsaopt.trajectory import write_csv
+    from vsaopt.physics.trajectory import write_csv
 
     result, doc = run.result, run.document
     conv_rows, sens_rows = doc.get("conventions", []), doc.get("sensitivity", [])

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from vsaopt.errors import InputError
+from vsaopt.core.errors import InputError
 
 # --- JSON ------------------------------------------------------------------------------
 

@@ -11,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from vsaopt.baseline import BaselineResult
+from vsaopt.physics.trajectory import inertia_at
 from vsaopt.reports.common import new_figure, save_figure
-from vsaopt.trajectory import inertia_at
+from vsaopt.studies.baseline import BaselineResult
 
 COLORS = {"antagonistic": "tab:red", "serial": "tab:blue"}
 

@@ -1,11 +1,11 @@
 """Findings of the optimal stiffness and of the free throw: sentences written from the
-result objects' numbers (vsaopt.ocp.optimal, vsaopt.ocp.free_throw), none typed."""
+result objects' numbers (vsaopt.studies.optimal, vsaopt.studies.free_throw), none typed."""
 
 from __future__ import annotations
 
-from vsaopt.designs import get_design
-from vsaopt.ocp.free_throw import REEVALUATION_FACTOR, FreeThrowResult
-from vsaopt.ocp.optimal import OptimalResult
+from vsaopt.physics.designs import get_design
+from vsaopt.studies.free_throw import REEVALUATION_FACTOR, FreeThrowResult
+from vsaopt.studies.optimal import OptimalResult
 
 
 def optimal_notes(results: list[OptimalResult], k_start: float | None = None) -> list[str]:
@@ -44,9 +44,9 @@ def optimal_notes(results: list[OptimalResult], k_start: float | None = None) ->
         + "antagonistic springs cannot be kept in their valid compression range along this "
         "throw at any k in that range: with those bounds the problem is infeasible (Ipopt "
         "reports it; tests/test_ocp_optimal.py).",
-        "Every optimum is re-evaluated by vsaopt.evaluate on a grid 8x finer with the "
+        "Every optimum is re-evaluated by vsaopt.closed_form.evaluate on a grid 8x finer with the "
         "collocation's own k(t) (cubic Hermite through the nodes, the rate control as "
-        "slopes), motor losses and inertia by finite differences (vsaopt.motor_work): "
+        "slopes), motor losses and inertia by finite differences (vsaopt.closed_form.motor_work): "
         "reevaluated_energy_J.",
     ]
     for r in results:

@@ -1,11 +1,11 @@
 """results/free-throw: tables, mesh study, figure, JSON and README of the free throw
-(vsaopt.ocp.free_throw)."""
+(vsaopt.studies.free_throw)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from vsaopt.ocp.free_throw import FreeThrowResult
+from vsaopt.closed_form.validity import paper_spring
 from vsaopt.reports import validity
 from vsaopt.reports.common import (
     new_figure,
@@ -18,7 +18,7 @@ from vsaopt.reports.common import (
 from vsaopt.reports.findings import free_throw_notes
 from vsaopt.reports.tables import to_csv, to_markdown
 from vsaopt.results import FreeThrowRun
-from vsaopt.validity import paper_spring
+from vsaopt.studies.free_throw import FreeThrowResult
 
 FREE_COLUMNS = [
     "design",

@@ -1,4 +1,4 @@
-"""The motor study's table and findings (vsaopt.motor_study), computed from its numbers."""
+"""The motor study's table and findings (vsaopt.studies.motor_study), computed from its numbers."""
 
 from __future__ import annotations
 
@@ -68,7 +68,7 @@ def findings(motors: dict, results: list[dict]) -> list[str]:
         "the gearhead's output (supply voltage and the gearhead's continuous torque).",
         "Premises: the serial design in the paper's output form; each drive's final "
         "transmission chosen before the solve, from the design's unconstrained positive "
-        "optimum (vsaopt.motors.best_rho), so a count not solved here might be solved with "
+        "optimum (vsaopt.physics.motors.best_rho), so a count not solved here might be solved with "
         "another transmission; the rotors' inertia left out of the OCP; regeneration "
         f"{motors['regen_efficiency']:g}; counts tried "
         + ", ".join(str(c) for c in sorted({a["count_per_drive"] for a in motors["attempts"]}))
@@ -129,7 +129,7 @@ def findings(motors: dict, results: list[dict]) -> list[str]:
             f"{a['energy_with_rotor_inertia_J']:.0f} J and the limits' smallest margin "
             f"{mi:.3g}"
             + (" (violated: the rotors could not follow this motion)" if mi < 0 else "")
-            + "; the OCP leaves the inertia out (vsaopt.motor_study)."
+            + "; the OCP leaves the inertia out (vsaopt.studies.motor_study)."
         )
     for c in motors["comparison"]:
         more = c["ratio"] > 1

@@ -1,5 +1,5 @@
 """results/optimal-stiffness: the tables, figures, JSON and README of the optimal stiffness
-(vsaopt.ocp.optimal) and of its studies (vsaopt.ocp.studies)."""
+(vsaopt.studies.optimal) and of its studies (vsaopt.studies.ocp_checks)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from vsaopt.designs import get_design
-from vsaopt.ocp.optimal import OptimalResult, linear_profile
+from vsaopt.closed_form.validity import paper_spring
+from vsaopt.physics.designs import get_design
+from vsaopt.physics.stiffness import StiffnessProfile
 from vsaopt.reports import validity
 from vsaopt.reports.common import (
     is_timing,
@@ -22,8 +23,7 @@ from vsaopt.reports.common import (
 from vsaopt.reports.findings import optimal_notes
 from vsaopt.reports.tables import fixed, to_csv, to_markdown
 from vsaopt.results import OptimalRun
-from vsaopt.stiffness import StiffnessProfile
-from vsaopt.validity import paper_spring
+from vsaopt.studies.optimal import OptimalResult, linear_profile
 
 TABLE_COLUMNS = [
     "design",
@@ -53,7 +53,7 @@ SUMMARY_COLUMNS = [
     "status",
     "iterations",
     "solve_time_s",
-    "realizable",  # on the paper's springs (vsaopt.validity)
+    "realizable",  # on the paper's springs (vsaopt.closed_form.validity)
     "saving_on_paper_springs",
 ]
 

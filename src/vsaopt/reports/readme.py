@@ -97,7 +97,7 @@ def readings_block(rows: list[dict]) -> str:
         for r in one
         if (r["antagonistic step"], r["serial step"], r["window end"]) == ("exact", "exact", "rest")
     ]
-    from vsaopt.readings import STATEMENTS
+    from vsaopt.studies.readings import STATEMENTS
 
     every = [r for r in rows if len(str(r["statements met"]).split(";")) == len(STATEMENTS)]
     return "\n".join(
@@ -141,7 +141,7 @@ def exact_block(doc: dict) -> str:
             "The cleanest accounting (`paper-baseline-exact`): exact step work, the massless "
             "serial drive, a rest-to-rest window, release speed "
             f"{cal['release_speed_rad_per_s']:.3f} rad/s; W_ant - W_ser = {diff:.3f} J, the "
-            "end stiffnesses' D(k0, kf) alone (vsaopt.readings):",
+            "end stiffnesses' D(k0, kf) alone (vsaopt.studies.readings):",
             "",
             to_markdown(rows),
         ]
@@ -343,8 +343,8 @@ def replace_block(readme: Path, block: str) -> None:
 
 
 def schema_block(path: Path) -> None:
-    """Rewrite the schema block of problems/README.md from vsaopt.problem."""
-    from vsaopt.problem import schema_markdown
+    """Rewrite the schema block of problems/README.md from vsaopt.config.problem."""
+    from vsaopt.config.problem import schema_markdown
 
     begin, end = "<!-- BEGIN schema", "<!-- END schema -->"
     text = path.read_text()

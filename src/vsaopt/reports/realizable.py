@@ -1,6 +1,6 @@
 """results/realizable-designs: the sized springs, the baseline and the optimum of each design
 on them, their realizability, the comparison re-judged, figures and findings
-(vsaopt.realizable)."""
+(vsaopt.studies.realizable)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from vsaopt.params import TABLE_III_ENERGY
+from vsaopt.core.params import TABLE_III_ENERGY
+from vsaopt.physics.spring_design import table_ii_design
 from vsaopt.reports.common import (
     new_figure,
     save_figure,
@@ -19,7 +20,6 @@ from vsaopt.reports.common import (
 )
 from vsaopt.reports.tables import to_csv, to_markdown
 from vsaopt.results import RealizableRun
-from vsaopt.spring_design import table_ii_design
 
 COLUMNS = [
     "design",
@@ -388,9 +388,9 @@ def _write(run: RealizableRun, out: Path, *, figures: bool) -> None:
             if figs
             else ""
         )
-        + f". Spring sizing by vsaopt.sizing (Shigley's formulas, "
+        + f". Spring sizing by vsaopt.studies.sizing (Shigley's formulas, "
         f"{doc['sizing']['settings']['material']} wire), realizability by "
-        "vsaopt.realizability on the re-evaluation grid.",
+        "vsaopt.closed_form.realizability on the re-evaluation grid.",
         "",
         "## Sized springs",
         "",
@@ -420,7 +420,7 @@ def _motor_section(doc: dict, out: Path) -> list[str]:
     refs = [r for r in doc["results"] if r.get("serial_drive") != "input"]
     return [  # the same findings as results.json's motor_findings
         "",
-        "## Driven by datasheet motors (vsaopt.motor_study)",
+        "## Driven by datasheet motors (vsaopt.studies.motor_study)",
         "",
         tab,
         "### Findings of the motor study",

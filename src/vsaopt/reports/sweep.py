@@ -15,34 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
-from vsaopt.errors import InputError
-from vsaopt.params import TABLE_III_ENERGY
+from vsaopt.config.sweep_spec import REPORT_KEYS, check_report  # noqa: F401 (re-export)
+from vsaopt.core.errors import InputError
+from vsaopt.core.params import TABLE_III_ENERGY
 from vsaopt.reports.common import new_figure, save_figure
 from vsaopt.reports.tables import to_csv, to_markdown
 
 PAPER_EXCESS_PCT = 100.0 * (TABLE_III_ENERGY["antagonistic"] / TABLE_III_ENERGY["serial"] - 1.0)
-
-REPORT_KEYS = ("x", "y", "ratio", "title", "group", "yscale")
-
-
-def check_report(spec: dict, where: str) -> dict:
-    """Validate a [sweep.report] table."""
-    for k in spec:
-        if k not in REPORT_KEYS:
-            from vsaopt.problem import key_text
-
-            raise InputError(f"{where}: unknown key sweep.report.{key_text(k)}")
-    if not isinstance(spec.get("x"), str):
-        raise InputError(f"{where}: sweep.report.x must name a swept key")
-    y = spec.get("y")
-    if not (isinstance(y, list) and y and all(isinstance(v, str) for v in y)):
-        raise InputError(f"{where}: sweep.report.y must be a list of result columns")
-    if spec.get("yscale", "linear") not in ("linear", "log"):
-        raise InputError(f'{where}: sweep.report.yscale must be "linear" or "log"')
-    r = spec.get("ratio")
-    if r is not None and not (isinstance(r, list) and len(r) == 2):
-        raise InputError(f"{where}: sweep.report.ratio must be [numerator, denominator]")
-    return spec
 
 
 def _column(rows: list[dict], key: str) -> np.ndarray:
@@ -79,7 +58,7 @@ def _agreement(ok: list[dict], spec: dict, x: np.ndarray) -> list[str]:
 
 def _held_fixed(ok: list[dict], x_key: str) -> str:
     """The settings columns (section.key) that are the same at every point."""
-    from vsaopt.problem import SCHEMA
+    from vsaopt.config.problem import SCHEMA
 
     def fmt(v):
         return f"{v:.4g}" if isinstance(v, float) else str(v)

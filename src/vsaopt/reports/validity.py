@@ -1,15 +1,15 @@
 """Realizability on the paper's springs in the optimal-stiffness and free-throw reports:
 table columns, sentences written from a row's numbers (none typed in advance) and the
-margins figure (issue 13, items 2 and 7; vsaopt.validity computes the fields)."""
+margins figure (issue 13, items 2 and 7; vsaopt.closed_form.validity computes the fields)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from vsaopt.realizability import Realizability
+from vsaopt.closed_form.realizability import Realizability
+from vsaopt.closed_form.validity import PAPER_SPRINGS, PUBLISHED_KEYS
+from vsaopt.physics.spring_design import HelicalSpring
 from vsaopt.reports.common import new_figure, save_figure
-from vsaopt.spring_design import HelicalSpring
-from vsaopt.validity import PAPER_SPRINGS, PUBLISHED_KEYS
 
 #: Columns added to the optimal-stiffness table: the verdict, the optimum's fields, the
 #: baseline's (prefix ``baseline_``).
@@ -27,7 +27,7 @@ FREE_COLUMNS = [
     *(f"baseline_{k}" for k in PUBLISHED_KEYS),
 ]
 
-#: What a verdict (vsaopt.validity.saving_verdict) says of the saving, in a sentence.
+#: What a verdict (vsaopt.closed_form.validity.saving_verdict) says of the saving, in a sentence.
 _VERDICT_TEXT = {
     "achievable": "is achievable with these springs",
     "needs an impossible device": "needs an impossible device: these springs cannot carry "
@@ -54,7 +54,7 @@ def cell(col: str, v) -> str | None:
 
 def state_text(d: dict | None, what: str) -> str:
     """One clause on one evaluation's realizability (a ``realizability`` entry of a row:
-    vsaopt.validity.full_fields), from its numbers."""
+    vsaopt.closed_form.validity.full_fields), from its numbers."""
     if not d:
         return f"{what} was not checked"
     extremes = (
@@ -136,14 +136,14 @@ def summary_sentence(rows: list[dict], spring: HelicalSpring, kind: str) -> str:
 
 
 def margins_figure(panels: list[list[tuple[str, Realizability | None]]], *, fig=None):
-    """A grid of vsaopt.realizability.plot_margins panels (rows of (title, result)); the
+    """A grid of vsaopt.closed_form.realizability.plot_margins panels (rows of (title, result)); the
     legend on the first panel only; margins clipped to [-3, 1.5] for legibility."""
     nrows, ncols = len(panels), max(len(p) for p in panels)
     if fig is None:
         fig, axes = new_figure(nrows, ncols, figsize=(3.6 * ncols, 2.8 * nrows), squeeze=False)
     else:
         axes = fig.subplots(nrows, ncols, squeeze=False)
-    from vsaopt.realizability import plot_margins
+    from vsaopt.closed_form.realizability import plot_margins
 
     first = True
     for i, row in enumerate(panels):

@@ -1,0 +1,2 @@
+"""Closed form: a design evaluated along a task (Section III), motor work, realizability and
+validity."""

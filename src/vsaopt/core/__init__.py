@@ -1,0 +1,2 @@
+"""Core: errors, typed fields, energy conventions, the paper's parameters. Imports nothing of
+vsaopt above it."""

@@ -1,0 +1,68 @@
+"""The rigid drive, a reference design (not in the paper): one drive moves the joint through
+a lossless, stiff transmission.
+
+Its drive position is the joint angle and its force the joint torque T = J theta_dd
+(eq. (12) without a spring), so its input work is the link work: no energy is stored, a
+stiffness profile has no effect, and no jump of the torque does work. It is the reference
+that tells whether compliance pays at all (Braun et al. 2012; Haddadin et al. 2011).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from vsaopt.physics.actuators import serial as ser
+from vsaopt.physics.designs.base import ClosedForm, Drive, SegmentDrives, at
+from vsaopt.physics.model import Model
+
+
+class Rigid:
+    """One drive at the joint, no spring."""
+
+    name = "rigid"
+    drive_names = ("drive",)
+    total_keys = ("step_work_J", "spring_energy_change_J", "energy_identity_residual_J")
+    position_keys = {"drive": "theta_drive"}
+    preload_key = None
+    compression_keys = ()
+    has_drive_forms = False
+    ocp_scales = (1e2, 1e1)
+    opposed_drives = None
+    #: the stiffness profile does not act on it (reported as null)
+    uses_stiffness = False
+
+    def closed_form(self, th, al, k, j, model: Model) -> ClosedForm:
+        """Drive at theta with torque J theta_dd (eq. (12)); nothing stored."""
+        torque = ser.drive_torque(al, j)
+        return ClosedForm(
+            drives={"drive": Drive(th, torque, None)},
+            extras={},
+            histories={"torque": torque, "theta_drive": th},
+            spring_energy=0.0 * th,
+            springs={},
+        )
+
+    def spring_tracks(self, history: dict, law: Any, pulley_radius: float | None) -> dict:
+        """No spring."""
+        return {}
+
+    def torque_moves_drives(self, model: Model) -> bool:
+        """The drive is the joint: a torque jump moves nothing."""
+        return False
+
+    def ocp_drives(
+        self, nlp: Any, sd: dict, si: int, th, al, k, kg, spec: Any, model: Model, out: Callable
+    ) -> SegmentDrives:
+        """The drive at theta with torque J theta_dd on one segment."""
+        torque = ser.drive_torque(al, sd["J"])
+        out("torque", torque)
+        return SegmentDrives({"drive": (th, torque)})
+
+    def ocp_exact_jump(self, name: str, left: dict, right: dict, model: Model):
+        """The joint angle is continuous: no jump work [J]."""
+        return 0.0 * at(left["th"], -1)
+
+    def ocp_spring_energy(self, sx: dict, i: int, model: Model):
+        """No spring: zero [J]."""
+        return 0.0 * at(sx["th"], i)

@@ -1,0 +1,129 @@
+"""What a solved problem hands to vsaopt.reports: result objects, no file and no prose.
+
+``vsaopt.run.runner`` builds them (the solve step), ``vsaopt.reports`` writes them. Each holds
+``document``, the JSON document of ``vsaopt solve --json`` (today's keys, timings
+included; the written files leave the timings out).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from vsaopt.physics.stiffness import StiffnessProfile
+    from vsaopt.studies.baseline import BaselineResult
+    from vsaopt.studies.free_throw import FreeThrowResult
+    from vsaopt.studies.optimal import OptimalResult
+    from vsaopt.studies.realizable import RealizableResult
+
+
+@dataclass(frozen=True)
+class BaselineRun:
+    """A solved baseline problem: the closed form of both designs (Table III) and its JSON
+    document (conventions, sensitivity and the OCP confirmation already in it)."""
+
+    problem: str
+    result: BaselineResult
+    document: dict
+
+    def to_dict(self) -> dict:
+        """The JSON document of ``vsaopt solve --json``."""
+        return self.document
+
+    @property
+    def histories(self) -> dict[str, dict]:
+        """design -> column -> array over time (vsaopt.closed_form.evaluate.Evaluation.table)."""
+        model = self.result.spec.model
+        return {d: ev.table(model) for d, ev in self.result.evaluations.items()}
+
+
+@dataclass(frozen=True)
+class OptimalRun:
+    """Optimal stiffness per design x drive form x objective, trajectory imposed.
+
+    ``profile``: the (ramped) Table I profile the optima start from; ``max_compression``
+    [m]: the spring's valid range; ``baseline_ocp`` / ``convergence``: the study rows
+    (None when the studies were not run); ``warm``: "design/drive/objective" ->
+    runner.WarmVector of each optimum.
+    """
+
+    problem: str
+    results: tuple[OptimalResult, ...]
+    profile: StiffnessProfile
+    meta: dict
+    max_compression: float
+    document: dict
+    baseline_ocp: tuple[dict, ...] | None = None
+    convergence: tuple[dict, ...] | None = None
+    warm: dict = field(default_factory=dict, repr=False)
+
+    def to_dict(self) -> dict:
+        """The JSON document of ``vsaopt solve --json``."""
+        return self.document
+
+    @property
+    def histories(self) -> dict[str, dict]:
+        """ "design/drive/objective" (drive "-" where the design has no drive forms) ->
+        column -> array over the optimum's collocation points (OcpResult.histories)."""
+        return {
+            _key(r.design, r.serial_drive, r.objective): r.optimal.histories for r in self.results
+        }
+
+
+@dataclass(frozen=True)
+class FreeThrowRun:
+    """Motion and stiffness optimised together, one result per design x objective, and the
+    mesh study's rows (None when not run)."""
+
+    problem: str
+    results: tuple[FreeThrowResult, ...]
+    meta: dict
+    document: dict
+    mesh: tuple[dict, ...] | None = None
+
+    def to_dict(self) -> dict:
+        """The JSON document of ``vsaopt solve --json``."""
+        return self.document
+
+    @property
+    def histories(self) -> dict[str, dict]:
+        """ "design/objective" -> column -> array over the free throw's collocation points."""
+        return {f"{r.design}/{r.objective}": r.free.histories for r in self.results}
+
+
+@dataclass(frozen=True)
+class RealizableRun:
+    """Both designs on springs that can carry the throw (vsaopt.studies.realizable): per design
+    its SizedDesign (or its DesignSizing when the search found none), per design x
+    objective a RealizableResult, the stiffness profile, and the JSON document."""
+
+    problem: str
+    sized: dict
+    results: tuple[RealizableResult, ...]
+    profile: StiffnessProfile
+    trajectory: object
+    document: dict
+    motors: tuple | None = None  # vsaopt.studies.motor_study.MotorAttempt per design x count
+
+    def to_dict(self) -> dict:
+        """The JSON document of ``vsaopt solve --json``."""
+        return self.document
+
+    @property
+    def histories(self) -> dict[str, dict]:
+        """ "design/drive/objective" -> column -> array over the optimum's collocation
+        points."""
+        return {
+            _key(r.design, r.serial_drive, r.objective): r.optimal.histories for r in self.results
+        }
+
+
+def _key(design: str, drive: str | None, objective: str) -> str:
+    from vsaopt.physics.designs import get_design
+
+    form = drive if get_design(design).has_drive_forms else "-"
+    return f"{design}/{form}/{objective}"
+
+
+Run = BaselineRun | OptimalRun | FreeThrowRun | RealizableRun

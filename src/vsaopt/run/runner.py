@@ -1,0 +1,402 @@
+"""Solve a loaded problem: dispatch on its kind into a result object (vsaopt.results);
+vsaopt.reports writes it."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from vsaopt.config.build import actuator_losses, baseline_spec, model_variants, stiffness_spec
+from vsaopt.config.problem import Problem
+from vsaopt.config.settings import Settings
+from vsaopt.core.errors import InputError, SolverFailed
+from vsaopt.core.fields import to_toml
+from vsaopt.physics.designs import get_design
+from vsaopt.physics.stiffness import ramped
+from vsaopt.results import BaselineRun, FreeThrowRun, OptimalRun, RealizableRun, Run
+
+
+def confirm_by_ocp(result, settings: Settings) -> dict:
+    """Each design's baseline solved as an OCP (stiffness fixed, motion imposed) by Ipopt.
+
+    Returns per design ocp_energy_J, ocp_status, ocp_iterations and the relative
+    difference to the closed form; a failed solve raises SolverFailed.
+    """
+    from vsaopt.ocp import solve_baseline_ocp
+
+    ocp = settings.ocp
+    out = {}
+    for design, ev in result.evaluations.items():
+        # a check of the closed form: Ipopt at its check tolerance (vsaopt.ocp.solve
+        # CHECK_TOL), not the problem's ocp.ipopt_tol of the optimisation solves
+        res = solve_baseline_ocp(
+            design,
+            result.trajectory,
+            result.profile,
+            result.spec.model,
+            transcription=ocp.transcription,
+            n=ocp.intervals,
+        )
+        if not res.success:
+            raise SolverFailed(
+                f"{design} baseline OCP: Ipopt returned {res.status} "
+                f"after {res.iterations} iterations"
+            )
+        closed = ev.totals["energy_J"]
+        out[design] = {
+            "ocp_energy_J": res.energy_J,
+            "ocp_status": res.status,
+            "ocp_iterations": res.iterations,
+            "ocp_transcription": ocp.transcription,
+            "ocp_intervals": ocp.intervals,
+            "ocp_rel_diff_to_closed_form": (res.energy_J - closed) / max(abs(closed), 1e-12),
+        }
+    return out
+
+
+def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
+    """Closed-form baseline (Table III) for both designs, its convention and sensitivity
+    rows, confirmed by the OCP; the reading map (``evaluation.readings``) only with
+    ``studies`` (when the run is written: a sweep point or an API call without an output
+    directory does not carry it)."""
+    from vsaopt.reports.baseline import baseline_document
+    from vsaopt.studies.baseline import convention_table, run_baseline, sensitivity_table
+
+    spec = baseline_spec(problem.settings)
+    if not studies:
+        spec = dataclasses.replace(spec, readings=False)
+    result = run_baseline(spec)
+    doc = baseline_document(
+        result,
+        problem.name,
+        conventions=convention_table(result),
+        sensitivity=sensitivity_table(result),
+    )
+    if problem.settings.ocp.confirm_baseline:
+        for design, extra in confirm_by_ocp(result, problem.settings).items():
+            doc["designs"][design] |= extra
+    return BaselineRun(problem.name, result, doc)
+
+
+@dataclass(frozen=True)
+class WarmVector:
+    """A finished NLP's primal and dual solution: plain arrays, safe to send to a worker."""
+
+    x: np.ndarray
+    lam_x: np.ndarray
+    lam_g: np.ndarray
+
+
+def solve_optimal(problem: Problem, *, studies: bool, warm_start) -> OptimalRun:
+    """Optimal stiffness per design x objective (trajectory imposed), vs the Table I baseline;
+    with ``studies`` (and the problem's ``ocp.studies``) the baseline-OCP agreement and mesh
+    convergence too. ``warm`` of the run: {"design/drive/objective": WarmVector}.
+    """
+    from vsaopt.studies.baseline import run_baseline
+    from vsaopt.studies.ocp_checks import baseline_agreement, convergence_study
+    from vsaopt.studies.optimal import run_one
+
+    s = problem.settings
+    ocp = s.ocp
+    base = run_baseline(baseline_spec(s))
+    losses = actuator_losses(s)
+    profile = ramped(base.profile, s.stiffness.ramp_time)
+    stiff = stiffness_spec(s, profile)
+    results, warm_out = [], {}
+    for design in ocp.designs:
+        for model in model_variants(base.spec.model, design, s):
+            for objective in ocp.objectives:
+                key = f"{design}/{model.serial_drive}/{objective}"
+                res = run_one(
+                    design,
+                    objective,
+                    base.trajectory,
+                    profile,
+                    model,
+                    n=ocp.intervals,
+                    transcription=ocp.transcription,
+                    stiffness=stiff,
+                    losses=losses,
+                    ipopt_options=ocp.ipopt_options(),
+                    warm_start=(warm_start or {}).get(key),
+                )
+                if not res.success:
+                    raise SolverFailed(
+                        f"{key}: Ipopt returned {res.status} after {res.iterations} iterations"
+                    )
+                results.append(res)
+                o = res.optimal
+                warm_out[key] = WarmVector(o.x, o.lam_x, o.lam_g)
+    rows = [r.row() for r in results]
+    meta = {
+        "problem": problem.name,
+        "tuning_work_convention": base.spec.model.tuning_work_convention,
+        "release_speed_rad_per_s": base.release_speed,
+        "calibrated": base.calibrated,
+        "transcription": ocp.transcription,
+        "intervals": ocp.intervals,
+        "stiffness_bounds_Nm_per_rad": [stiff.k_min, stiff.k_max],
+        "stiffness_rate_max_Nm_per_rad_s": stiff.rate_max,
+        "stiffness_start_Nm_per_rad": stiff.k_start,
+        "stiffness_ramp_time_s": s.stiffness.ramp_time,
+        "losses": to_toml(s.losses),
+        "ipopt": ocp.ipopt_options(),
+    }
+    doc = meta | {"results": rows}
+    agree = conv = None
+    if ocp.studies and studies:
+        agree = []
+        for design in ocp.designs:
+            for model in model_variants(base.spec.model, design, s):
+                agree += baseline_agreement(base.trajectory, base.profile, model, designs=(design,))
+        conv = convergence_study(base.trajectory, base.profile, base.spec.model)
+        doc["baseline_ocp"] = agree
+        doc["convergence"] = conv
+    return OptimalRun(
+        problem.name,
+        tuple(results),
+        profile,
+        meta,
+        base.spec.model.law.max_compression,
+        doc,
+        tuple(agree) if agree is not None else None,
+        tuple(conv) if conv is not None else None,
+        warm_out,
+    )
+
+
+def solve_free(problem: Problem) -> FreeThrowRun:
+    """Motion and stiffness optimised together (the free throw), against the tracked optimum."""
+    from vsaopt.studies.baseline import run_baseline
+    from vsaopt.studies.free_throw import motion_spec, run_free_throw
+
+    s = problem.settings
+    ocp = s.ocp
+    base = run_baseline(baseline_spec(s))
+    doc_rows, results = [], []
+    for objective in ocp.objectives:
+        res = run_free_throw(
+            base.trajectory,
+            base.profile,
+            base.spec.model,
+            designs=ocp.designs,
+            objective=objective,
+            n=ocp.intervals,
+            transcription=ocp.transcription,
+            stiffness=stiffness_spec(s, base.profile),
+            ipopt_options=ocp.ipopt_options(),
+        )
+        for r in res:
+            if not r.success:
+                raise SolverFailed(
+                    f"free throw {r.design}/{objective}: Ipopt returned "
+                    f"{r.status} after {r.iterations} iterations"
+                )
+        results += res
+        doc_rows += [r.row() for r in res]
+    mo = motion_spec(base.trajectory)
+    meta = {
+        "problem": problem.name,
+        "release_speed_rad_per_s": base.release_speed,
+        "intervals": ocp.intervals,
+        "transcription": ocp.transcription,
+        "motion_bounds": dataclasses.asdict(mo),
+    }
+    mesh = None
+    if ocp.studies:  # the free throw on half and twice the mesh too
+        from vsaopt.studies.free_throw import mesh_study
+
+        n = ocp.intervals
+        mesh = []
+        for objective in ocp.objectives:
+            known = {(r.design, n): r.solved for r in results if r.objective == objective}
+            mesh += mesh_study(
+                base.trajectory,
+                base.profile,
+                base.spec.model,
+                designs=ocp.designs,
+                objective=objective,
+                ns=(n // 2, n, 2 * n),
+                transcription=ocp.transcription,
+                stiffness=stiffness_spec(s, base.profile),
+                ipopt_options=ocp.ipopt_options(),
+                known=known,
+            )
+    doc = meta | {"results": doc_rows} | ({"mesh": mesh} if mesh else {})
+    return FreeThrowRun(problem.name, tuple(results), meta, doc, tuple(mesh) if mesh else None)
+
+
+def solve_realizable(problem: Problem) -> RealizableRun:
+    """Both designs on sized springs (vsaopt.studies.realizable): the lightest realizable spring
+    bank and pulley per design for the Table I throw, then per objective the baseline and
+    the optimal stiffness with the springs' limits as path constraints, re-evaluated."""
+    from vsaopt.config.build import sizing_settings
+    from vsaopt.studies.baseline import run_baseline
+    from vsaopt.studies.realizable import (
+        REEVALUATION_TOL,
+        SizedDesign,
+        comparison,
+        limitations,
+        result_row,
+        sized_baseline,
+        sized_design,
+        solve_sized,
+    )
+    from vsaopt.studies.sizing import size_design
+
+    s = problem.settings
+    ocp = s.ocp
+    base = run_baseline(baseline_spec(s))
+    profile = base.profile
+    stiff = stiffness_spec(s, profile)
+    search = sizing_settings(s)
+    sized, results, rows, unsized, single = {}, [], [], [], {}
+    for design in ocp.designs:
+        sd = sized_design(design, base, search, margin=s.sizing.limit_margin)
+        sized[design] = sd
+        if isinstance(sd, SizedDesign) and sd.spring.count > 1:
+            # the same search with one spring per side: does a bank need to be a bank?
+            one = size_design(design, dataclasses.replace(search, parallel_counts=(1,)), base)
+            single[design] = {"found": one[0].found, "binding": one[0].binding}
+        if not isinstance(sd, SizedDesign):
+            unsized.append({"design": design} | sd.to_dict())
+            continue
+        for model in model_variants(sd.model, design, s):
+            sdv = dataclasses.replace(sd, model=model)
+            table_i = sized_baseline(
+                sdv, base.trajectory, profile, grid_points=s.evaluation.grid_points
+            )
+            for objective in ocp.objectives:
+                res = solve_sized(
+                    sdv,
+                    objective,
+                    base.trajectory,
+                    profile,
+                    stiff,
+                    table_i,
+                    n=ocp.intervals,
+                    transcription=ocp.transcription,
+                    ipopt_options=ocp.ipopt_options(),
+                )
+                if not res.success:
+                    raise SolverFailed(
+                        f"{design}/{model.serial_drive}/{objective} on sized springs: Ipopt "
+                        f"returned {res.status} after {res.iterations} iterations"
+                    )
+                results.append(res)
+                rows.append(result_row(sd, res))
+    first = {}
+    for r in results:
+        first.setdefault(r.design, r)
+    doc = {
+        "problem": problem.name,
+        "release_speed_rad_per_s": base.release_speed,
+        "calibrated": base.calibrated,
+        "tuning_work_convention": base.spec.model.tuning_work_convention,
+        "window_end": base.spec.throw.window_end,
+        "transcription": ocp.transcription,
+        "intervals": ocp.intervals,
+        "stiffness_bounds_Nm_per_rad": [stiff.k_min, stiff.k_max],
+        "stiffness_start_Nm_per_rad": stiff.k_start,
+        "reevaluation_tolerance_rel": REEVALUATION_TOL,
+        "sizing": {
+            "settings": to_toml(s.sizing),
+            "designs": {
+                d: (v.sizing if isinstance(v, SizedDesign) else v).to_dict()
+                for d, v in sized.items()
+            },
+            "single_spring": single,
+        },
+        "results": rows,
+        "unsized": unsized,
+        "comparison": comparison(results, ocp.objectives),
+        "limitations": {d: limitations(sized[d], r.baseline_eval) for d, r in first.items()},
+    }
+    motors = None
+    if s.motors.motor != "none":
+        doc["motors"], motors = _motor_study(s, sized, results, base, profile, stiff)
+    return RealizableRun(problem.name, sized, tuple(results), profile, base.trajectory, doc, motors)
+
+
+def _motor_study(s, sized: dict, results: list, base, profile, stiff) -> tuple:
+    """vsaopt.studies.motor_study on the sized designs (the serial one in its output form), each
+    referred to its positive optimum."""
+    from vsaopt.studies.motor_study import run_motor_study
+    from vsaopt.studies.realizable import SizedDesign
+
+    designs, refs = {}, {}
+    for design, sd in sized.items():
+        if not isinstance(sd, SizedDesign):
+            continue
+        for model in model_variants(sd.model, design, s):
+            if get_design(design).has_drive_forms and model.serial_drive != "output":
+                continue
+            designs[design] = dataclasses.replace(sd, model=model)
+        ref = [
+            r
+            for r in results
+            if r.design == design and r.objective == "positive" and r.serial_drive != "input"
+        ]
+        if ref:
+            refs[design] = ref[0]
+    return run_motor_study(designs, refs, base.trajectory, profile, stiff, s)
+
+
+def run_problem(problem: Problem, *, studies: bool = True, warm_start: dict | None = None) -> Run:
+    """Solve any problem kind into its result object (vsaopt.results); nothing written.
+    ``studies``: also the optimal stiffness's baseline-OCP and convergence studies and the
+    baseline's reading map."""
+    if problem.kind == "sweep":
+        raise InputError(f"{problem.name} is a sweep: run it with `vsaopt sweep`")
+    if problem.kind == "baseline":
+        return solve_baseline(problem, studies=studies)
+    if problem.kind == "optimal-stiffness":
+        return solve_optimal(problem, studies=studies, warm_start=warm_start)
+    if problem.kind == "free-throw":
+        return solve_free(problem)
+    if problem.kind == "realizable-designs":
+        return solve_realizable(problem)
+    raise InputError(f"problem kind {problem.kind!r} is not available yet")
+
+
+def write_run(run: Run, out: Path, *, figures: bool = True, histories: bool = False) -> None:
+    """Write a solved problem's files into out (vsaopt.reports)."""
+    from vsaopt.reports import write
+
+    write(run, out, figures=figures, histories=histories)
+
+
+def solve_problem_full(
+    problem: Problem,
+    out: Path | None,
+    *,
+    figures: bool = True,
+    warm_start: dict | None = None,
+    histories: bool = False,
+):
+    """Solve any problem kind, write it to out if given; returns (document, printable
+    summary, warm-start data or None). The studies run only when writing."""
+    from vsaopt.reports import summary
+
+    run = run_problem(problem, studies=out is not None, warm_start=warm_start)
+    if out is not None:
+        write_run(run, out, figures=figures, histories=histories)
+    return run.document, summary(run), getattr(run, "warm", None)
+
+
+def solve_problem(
+    problem: Problem,
+    out: Path | None,
+    *,
+    figures: bool = True,
+    warm_start: dict | None = None,
+    histories: bool = False,
+):
+    """Solve any problem kind; returns (JSON document, printable summary)."""
+    doc, text, _ = solve_problem_full(
+        problem, out, figures=figures, warm_start=warm_start, histories=histories
+    )
+    return doc, text

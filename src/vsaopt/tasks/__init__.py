@@ -1,0 +1,1 @@
+"""Tasks: the motion a design must carry, its events, inertia schedule, window and references."""
