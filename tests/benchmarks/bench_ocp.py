@@ -42,7 +42,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from handwritten_ocp import build_and_solve  # noqa: E402
 
-from vsaopt import fast_sx  # noqa: E402
+from vsaopt.core import fast_sx  # noqa: E402
 from vsaopt.config.build import stiffness_spec  # noqa: E402
 from vsaopt.config.problem import load_problem, to_baseline_spec  # noqa: E402
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve  # noqa: E402
