@@ -42,9 +42,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from handwritten_ocp import build_and_solve  # noqa: E402
 
-from vsaopt.core import fast_sx  # noqa: E402
 from vsaopt.config.build import stiffness_spec  # noqa: E402
 from vsaopt.config.problem import load_problem, to_baseline_spec  # noqa: E402
+from vsaopt.core import fast_sx  # noqa: E402
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve  # noqa: E402
 from vsaopt.ocp.cache import SolverCache  # noqa: E402
 from vsaopt.ocp.solve import DEFAULT_IPOPT, make_solver  # noqa: E402

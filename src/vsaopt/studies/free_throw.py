@@ -40,6 +40,7 @@ from vsaopt.closed_form.validity import (
     realizable_or_none,
     saving_verdict,
 )
+from vsaopt.core.solver_options import IPOPT_MAX_ITER
 from vsaopt.ocp.builders import (
     FreeMotionSpec,
     OcpSpec,
@@ -48,7 +49,7 @@ from vsaopt.ocp.builders import (
     default_mesh,
 )
 from vsaopt.ocp.collocation import Transcription
-from vsaopt.ocp.solve import IPOPT_MAX_ITER, OcpResult, solve
+from vsaopt.ocp.solve import OcpResult, solve
 from vsaopt.physics.designs import get_design
 from vsaopt.physics.model import Model
 from vsaopt.physics.stiffness import StiffnessProfile

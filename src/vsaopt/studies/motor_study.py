@@ -48,7 +48,7 @@ from vsaopt.physics.motors import (
     count_lower_bound,
     unit_output_power,
 )
-from vsaopt.studies.realizable import LIMIT_MARGIN
+from vsaopt.studies.sizing_spec import LIMIT_MARGIN
 
 #: Statuses that count as solved (with Ipopt's acceptable tolerance, 1e-6).
 SOLVED = (*SUCCESS, ACCEPTABLE)
