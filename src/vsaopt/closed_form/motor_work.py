@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from vsaopt.closed_form.evaluate import Evaluation
+from vsaopt.physics.designs import get_design
 from vsaopt.physics.losses import (
     ActuatorLosses,
     MotorLosses,
@@ -31,11 +32,12 @@ from vsaopt.physics.losses import (
     shaft_work,
 )
 
-#: Per design: (drive name, position history, force history) in an Evaluation.
-DRIVE_HISTORIES = {
-    "antagonistic": (("q1", "q1", "F1"), ("q2", "q2", "F2")),
-    "serial": (("tune", "x_tune", "F_tune"), ("drive", "theta_drive", "torque")),
-}
+
+def drive_histories(design: str) -> tuple[tuple[str, str, str], ...]:
+    """(drive name, position history key, force history key) of each of a design's drives
+    in an Evaluation (the design's own position_keys and force_keys)."""
+    d = get_design(design)
+    return tuple((n, d.position_keys[n], d.force_keys[n]) for n in d.drive_names)
 
 
 def velocities(t: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -55,7 +57,7 @@ def drive_motions(ev: Evaluation) -> dict:
     h = ev.history
     return {
         name: (h[force], velocities(h["t"], h[pos]))
-        for name, pos, force in DRIVE_HISTORIES[ev.design]
+        for name, pos, force in drive_histories(ev.design)
     }
 
 
@@ -110,7 +112,7 @@ def motor_totals(ev: Evaluation, losses: ActuatorLosses | None) -> dict:
     losses = losses or ActuatorLosses()
     h = ev.history
     mech, elec = [], 0.0
-    for name, pos, force in DRIVE_HISTORIES[ev.design]:
+    for name, pos, force in drive_histories(ev.design):
         motor = losses.for_drive(name)
         pm, pe = drive_increments(h["t"], h[pos], h[force], ev.increments[name], motor)
         mech.append(pm)

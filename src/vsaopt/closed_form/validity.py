@@ -42,9 +42,12 @@ def paper_spring() -> HelicalSpring:
     return table_ii_design()
 
 
-def on_paper_springs(evaluation: Evaluation, model: Model) -> Realizability:
+def on_paper_springs(evaluation: Evaluation, model: Model) -> Realizability | None:
     """Realizability of a closed-form evaluation on the paper's springs, with the model's
-    law (eq. 17) and pulley radius (Section VI)."""
+    law (eq. 17) and pulley radius (Section VI); None for a design without them (rigid,
+    sea)."""
+    if not evaluation.spring_range:
+        return None
     return realizability(
         evaluation,
         paper_spring(),

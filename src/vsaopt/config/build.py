@@ -37,6 +37,7 @@ def model(settings: Settings):
         law=law,
         tuning_work_convention=settings.model.tuning_work_convention,
         serial_drive=settings.model.serial_drive,
+        sea=settings.sea,
     )
 
 
@@ -56,6 +57,7 @@ def baseline_spec(settings: Settings):
     csv = settings.trajectory.csv
     return BaselineSpec(
         model=model(settings),
+        designs=settings.designs,
         throw=settings.throw,
         calibrate=calibration_design(settings),
         calibration_quantity=cal.quantity,

@@ -37,11 +37,13 @@ from vsaopt.core.params import (
     TABLE_I_STIFFNESS,
     ActuatorParams,
     BodyParams,
+    SeaParams,
     SpringParams,
 )
 from vsaopt.core.solver_options import IPOPT_MAX_ITER, TRANSCRIPTION_MIDPOINTS
 from vsaopt.physics.losses import COULOMB_EPS_LINEAR, COULOMB_EPS_ROTARY
 from vsaopt.physics.model import SERIAL_DRIVES, Model
+from vsaopt.physics.designs import PAPER_DESIGNS, design_names
 from vsaopt.physics.motors import GEARHEADS, MOTORS
 from vsaopt.physics.spring_design import MATERIALS
 from vsaopt.studies.baseline_spec import BaselineSpec
@@ -53,7 +55,6 @@ SLUG = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]{0,63}")
 SLUG_FORM = "a plain name (letters, digits, - and _, at most 64 characters)"
 #: The longest path (trajectory.csv) a problem file may give [characters].
 PATH_MAX = 1024
-DESIGN_NAMES = ("antagonistic", "serial")
 KINDS = ("baseline", "optimal-stiffness", "free-throw", "realizable-designs", "sweep")
 GRID_MAX = 200001  # closed-form grid points: ~0.1 s per evaluation, a few MB
 INTERVALS_MAX = 10000  # OCP mesh intervals: minutes of Ipopt, a few hundred MB
@@ -71,6 +72,18 @@ def is_text(v: Any) -> bool:
 
 def _is_path(v: Any) -> bool:
     return isinstance(v, str) and len(v.strip()) > 0 and len(v) <= PATH_MAX and v.isprintable()
+
+
+def _is_design_list(v: Any) -> bool:
+    """A non-empty list of distinct names of registered designs (checked when loaded, so a
+    design registered at run time is accepted)."""
+    known = design_names()
+    return (
+        isinstance(v, list | tuple)
+        and len(v) > 0
+        and all(isinstance(x, str) and x in known for x in v)
+        and len(set(v)) == len(v)
+    )
 
 
 def _defaults_of(cls) -> dict:
@@ -239,7 +252,6 @@ class OcpSettings:
         "hermite-simpson", ("trapezoidal", "hermite-simpson"), "collocation scheme"
     )
     intervals: int = integer(400, 10, INTERVALS_MAX, "mesh intervals")
-    designs: tuple[str, ...] = names(DESIGN_NAMES, DESIGN_NAMES, "designs solved")
     objectives: tuple[str, ...] = names(
         ("net", "positive", "absolute"), OBJECTIVES_ALL, "energy conventions optimised"
     )
@@ -394,10 +406,20 @@ class Settings:
         is_slug,
         "problem whose settings this one extends (a file beside this one, or a named problem)",
     )
+    designs: tuple[str, ...] = custom(
+        PAPER_DESIGNS,
+        "a list of distinct registered design names (rigid, sea, antagonistic, serial, or "
+        "one registered with vsaopt.physics.designs.register)",
+        _is_design_list,
+        "designs solved, in this order, by every problem kind",
+        to_toml=list,
+        from_toml=tuple,
+    )
     model: ModelSettings = _section(ModelSettings)
     spring: SpringParams = _section(SpringParams)
     body: BodyParams = _section(BodyParams)
     actuator: ActuatorParams = _section(ActuatorParams)
+    sea: SeaParams = _section(SeaParams)
     throw: ThrowParams = _section(ThrowParams)
     trajectory: TrajectorySettings = _section(TrajectorySettings)
     calibration: CalibrationSettings = _section(CalibrationSettings)

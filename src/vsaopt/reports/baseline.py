@@ -19,6 +19,7 @@ from vsaopt.core.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY
 from vsaopt.core.version import __version__
 from vsaopt.reports.common import clean, to_json, write_atomically
 from vsaopt.reports.tables import to_csv, to_markdown, write_tables
+from vsaopt.physics.designs import get_design
 from vsaopt.results import BaselineRun
 from vsaopt.studies.baseline import BaselineResult
 
@@ -49,15 +50,17 @@ def energy_rows(result: BaselineResult, doc: dict | None = None) -> list[dict]:
     rows = []
     for design, ev in result.evaluations.items():
         e = ev.totals["energy_J"]
-        paper = TABLE_III_ENERGY[design]
+        paper = TABLE_III_ENERGY.get(design)
         calibrated = result.calibrated and result.spec.calibrate == design
         row = {
             "design": design,
             "energy_J": e,
             "paper_J": paper,
-            "relative_difference": (e - paper) / paper,
+            "relative_difference": None if paper is None else (e - paper) / paper,
             "role": (
-                "prediction"
+                "reference (not in the paper)"
+                if paper is None
+                else "prediction"
                 if not calibrated
                 else "calibrated"
                 if result.spec.calibration_quantity == "energy_J"
@@ -75,6 +78,12 @@ def energy_rows(result: BaselineResult, doc: dict | None = None) -> list[dict]:
     return rows
 
 
+def fixed_stiffness(design: str, model) -> float | None:
+    """The design's own fixed stiffness [Nm/rad] (sea), or None."""
+    own = getattr(get_design(design), "stiffness", None)
+    return None if own is None else float(own(model))
+
+
 def design_document(result: BaselineResult) -> dict:
     """Per-design figures for the JSON's ``designs`` entry."""
     out = {}
@@ -83,15 +92,22 @@ def design_document(result: BaselineResult) -> dict:
         d = {
             "energy_J": t.pop("energy_J"),
             "link_work_J": t.pop("link_work_J"),
-            "paper_energy_J": TABLE_III_ENERGY[design],
+            "paper_energy_J": TABLE_III_ENERGY.get(design),
         }
+        fixed = fixed_stiffness(design, result.spec.model)
+        if fixed is not None:
+            d["stiffness_Nm_per_rad"] = fixed
         if "tuning_work_J" in t:
             d["tuning_work_J"] = t.pop("tuning_work_J")
         d |= t
         d["stored_end_J"] = ev.totals["stored_energy_end_J"]
         d["spring_range"] = ev.spring_range
         # issue 13: the whole realizability on the paper's springs (range, force, stress)
-        d["realizability_paper_springs"] = full_fields(on_paper_springs(ev, result.spec.model))
+        # (None for a design without springs: rigid, or sea's torsional spring)
+        has_springs = bool(ev.spring_range)
+        d["realizability_paper_springs"] = (
+            full_fields(on_paper_springs(ev, result.spec.model)) if has_springs else None
+        )
         d["spring_range_violated"] = any(
             v > 0
             for k, v in ev.spring_range.items()

@@ -15,7 +15,13 @@ from vsaopt.physics.trajectory import inertia_at
 from vsaopt.reports.common import new_figure, save_figure
 from vsaopt.studies.baseline import BaselineResult
 
-COLORS = {"antagonistic": "tab:red", "serial": "tab:blue"}
+COLORS = {"antagonistic": "tab:red", "serial": "tab:blue", "rigid": "0.3", "sea": "tab:green"}
+_MORE = ("tab:purple", "tab:brown", "tab:olive", "tab:cyan", "tab:pink")
+
+
+def color_of(design: str) -> str:
+    """A design's colour in every figure (a registered design without one gets a stable one)."""
+    return COLORS.get(design) or _MORE[sum(map(ord, design)) % len(_MORE)]
 
 
 def _events(ax, result: BaselineResult) -> None:
@@ -97,7 +103,7 @@ def design_plot(result: BaselineResult, key: str, ylabel: str, title: str, *, ax
     fig, ax = _ax(ax)
     for design, ev in result.evaluations.items():
         h = ev.history
-        ax.plot(h["t"], h[key], color=COLORS[design], label=design)
+        ax.plot(h["t"], h[key], color=color_of(design), label=design)
     _events(ax, result)
     ax.set_xlabel("time [s]")
     ax.set_ylabel(ylabel)
@@ -110,15 +116,15 @@ def design_plot(result: BaselineResult, key: str, ylabel: str, title: str, *, ax
 def spring_range(result: BaselineResult, *, ax=None):
     """Both designs' spring compressions against the valid range 0 .. max_compression."""
     fig, ax = _ax(ax)
-    ev_a, ev_s = result.evaluations["antagonistic"], result.evaluations["serial"]
+    ev_a, ev_s = result.evaluations.get("antagonistic"), result.evaluations.get("serial")
     law = result.spec.model.law
-    ax.plot(ev_a.history["t"], ev_a.history["x1"] * 1e3, color="tab:red", label="antag. spring 1")
-    ax.plot(
-        ev_a.history["t"], ev_a.history["x2"] * 1e3, color="tab:orange", label="antag. spring 2"
-    )
-    ax.plot(
-        ev_s.history["t"], ev_s.history["x_tune"] * 1e3, color="tab:blue", label="serial preload"
-    )
+    if ev_a is not None:
+        h = ev_a.history
+        ax.plot(h["t"], h["x1"] * 1e3, color="tab:red", label="antag. spring 1")
+        ax.plot(h["t"], h["x2"] * 1e3, color="tab:orange", label="antag. spring 2")
+    if ev_s is not None:
+        h = ev_s.history
+        ax.plot(h["t"], h["x_tune"] * 1e3, color="tab:blue", label="serial preload")
     ax.axhspan(
         0, law.max_compression * 1e3, color="tab:green", alpha=0.1, label="0..max compression"
     )
@@ -146,5 +152,6 @@ def write_baseline_figures(result: BaselineResult, out: Path) -> list[str]:
     files += save_figure(fig8_torque_angle(result), out, "fig8_torque_angle")
     for stem, key, ylabel, title in DESIGN_PLOTS:
         files += save_figure(design_plot(result, key, ylabel, title), out, stem)
-    files += save_figure(spring_range(result), out, "spring_compressions")
+    if any(d in result.evaluations for d in ("antagonistic", "serial")):
+        files += save_figure(spring_range(result), out, "spring_compressions")
     return files

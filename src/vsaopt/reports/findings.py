@@ -3,7 +3,7 @@ result objects' numbers (vsaopt.studies.optimal, vsaopt.studies.free_throw), non
 
 from __future__ import annotations
 
-from vsaopt.physics.designs import get_design
+from vsaopt.physics.designs import get_design, uses_stiffness
 from vsaopt.studies.free_throw import REEVALUATION_FACTOR, FreeThrowResult
 from vsaopt.studies.optimal import OptimalResult
 
@@ -51,7 +51,7 @@ def optimal_notes(results: list[OptimalResult], k_start: float | None = None) ->
     ]
     for r in results:
         if r.objective == "net":
-            notes += _NET_NOTES[get_design(r.design).name](r)
+            notes += _NET_NOTES.get(get_design(r.design).name, _net_other)(r)
         if r.objective != "net":
             notes.append(
                 f"{r.design}{' (' + r.serial_drive + ' drive)' if _forms(r) else ''}"
@@ -196,6 +196,20 @@ def _net_serial(r) -> list[str]:
             "energy)."
         )
     return out
+
+
+def _net_other(r) -> list[str]:
+    """A design without a finding of its own (rigid, sea, a registered one)."""
+    gap = r.optimal_energy_J - r.baseline_energy_J
+    why = (
+        "the stiffness profile does not act on this design, so nothing can be saved"
+        if not uses_stiffness(r.design)
+        else "the net work of a lossless design follows its end states"
+    )
+    return [
+        f"{r.design} / net: optimum {r.optimal_energy_J:.3f} J vs baseline "
+        f"{r.baseline_energy_J:.3f} J ({gap:+.3g} J): {why}."
+    ]
 
 
 #: The net objective's finding per design (the physics of its end-state optimum).

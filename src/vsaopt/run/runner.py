@@ -106,7 +106,7 @@ def solve_optimal(problem: Problem, *, studies: bool, warm_start) -> OptimalRun:
     profile = ramped(base.profile, s.stiffness.ramp_time)
     stiff = stiffness_spec(s, profile)
     results, warm_out = [], {}
-    for design in ocp.designs:
+    for design in s.designs:
         for model in model_variants(base.spec.model, design, s):
             for objective in ocp.objectives:
                 key = f"{design}/{model.serial_drive}/{objective}"
@@ -149,7 +149,7 @@ def solve_optimal(problem: Problem, *, studies: bool, warm_start) -> OptimalRun:
     agree = conv = None
     if ocp.studies and studies:
         agree = []
-        for design in ocp.designs:
+        for design in s.designs:
             for model in model_variants(base.spec.model, design, s):
                 agree += baseline_agreement(base.trajectory, base.profile, model, designs=(design,))
         conv = convergence_study(base.trajectory, base.profile, base.spec.model)
@@ -182,7 +182,7 @@ def solve_free(problem: Problem) -> FreeThrowRun:
             base.trajectory,
             base.profile,
             base.spec.model,
-            designs=ocp.designs,
+            designs=s.designs,
             objective=objective,
             n=ocp.intervals,
             transcription=ocp.transcription,
@@ -217,7 +217,7 @@ def solve_free(problem: Problem) -> FreeThrowRun:
                 base.trajectory,
                 base.profile,
                 base.spec.model,
-                designs=ocp.designs,
+                designs=s.designs,
                 objective=objective,
                 ns=(n // 2, n, 2 * n),
                 transcription=ocp.transcription,
@@ -254,7 +254,7 @@ def solve_realizable(problem: Problem) -> RealizableRun:
     stiff = stiffness_spec(s, profile)
     search = sizing_settings(s)
     sized, results, rows, unsized, single = {}, [], [], [], {}
-    for design in ocp.designs:
+    for design in s.designs:
         sd = sized_design(design, base, search, margin=s.sizing.limit_margin)
         sized[design] = sd
         if isinstance(sd, SizedDesign) and sd.spring.count > 1:

@@ -14,7 +14,7 @@ from vsaopt.closed_form.evaluate import Evaluation, evaluate
 from vsaopt.core.energy import STEP_CONVENTIONS
 from vsaopt.core.errors import InputError
 from vsaopt.core.params import TABLE_III_ENERGY
-from vsaopt.physics.designs import DESIGN_NAMES as DESIGNS
+from vsaopt.physics.designs import PAPER_DESIGNS
 from vsaopt.physics.model import Model
 from vsaopt.physics.stiffness import Identification, StiffnessProfile, identify_stiffness
 from vsaopt.physics.trajectory import Trajectory, load_csv
@@ -106,7 +106,7 @@ def run_baseline(spec: BaselineSpec) -> BaselineResult:
         speed = throw.release_speed
     ident = identify_stiffness(traj, identification_body(spec.throw, model))
     prof = ident.profile(traj.t_start, traj.t_end)
-    evals = {d: evaluate(d, traj, prof, model, n=spec.grid_points) for d in DESIGNS}
+    evals = {d: evaluate(d, traj, prof, model, n=spec.grid_points) for d in spec.designs}
     if spec.trajectory_csv is not None:
         th, om, _ = traj.sample([release])
         speed = float(om[0])
@@ -118,9 +118,16 @@ def run_baseline(spec: BaselineSpec) -> BaselineResult:
     return BaselineResult(spec, traj, ident, prof, evals, speed, calibrated, rows)
 
 
+def _has_paper_designs(spec: BaselineSpec) -> bool:
+    return all(d in spec.designs for d in PAPER_DESIGNS)
+
+
 def convention_table(result: BaselineResult) -> list[dict]:
-    """Both energies under every step-work convention and serial drive form (same throw)."""
+    """The paper's two energies under every step-work convention and serial drive form (same
+    throw); empty when the run does not evaluate both of the paper's designs."""
     rows = []
+    if not _has_paper_designs(result.spec):
+        return rows
     for conv in STEP_CONVENTIONS:
         for drive in ("output", "input"):
             m = dataclasses.replace(
@@ -130,7 +137,7 @@ def convention_table(result: BaselineResult) -> list[dict]:
                 d: evaluate(
                     d, result.trajectory, result.profile, m, n=result.spec.grid_points
                 ).totals["energy_J"]
-                for d in DESIGNS
+                for d in PAPER_DESIGNS
             }
             rows.append(
                 {
@@ -144,9 +151,10 @@ def convention_table(result: BaselineResult) -> list[dict]:
 
 
 def sensitivity_table(result: BaselineResult, *, rel_step: float = 0.1) -> list[dict]:
-    """Both energies when one reconstruction parameter moves, the others held."""
+    """The paper's two energies when one reconstruction parameter moves, the others held;
+    empty for a CSV motion or a run without both of the paper's designs."""
     spec = result.spec
-    if spec.trajectory_csv is not None:
+    if spec.trajectory_csv is not None or not _has_paper_designs(spec):
         return []
     base = dataclasses.replace(spec.throw, release_speed=result.release_speed)
     cases = [
@@ -162,7 +170,7 @@ def sensitivity_table(result: BaselineResult, *, rel_step: float = 0.1) -> list[
             "t_peak_s": "t_peak",
         }[name]
         throw = dataclasses.replace(base, **{key: value})
-        e = {d: _throw_energy(d, throw, spec.model, spec.grid_points) for d in DESIGNS}
+        e = {d: _throw_energy(d, throw, spec.model, spec.grid_points) for d in PAPER_DESIGNS}
         rows.append(
             {
                 "parameter": name,

@@ -17,6 +17,8 @@ class BaselineSpec:
     """What a baseline run needs; ``calibrate`` is a design name or None."""
 
     model: Model = field(default_factory=Model)
+    #: the designs evaluated (vsaopt.physics.designs), in order
+    designs: tuple[str, ...] = ("antagonistic", "serial")
     throw: ThrowParams = field(default_factory=ThrowParams)
     calibrate: str | None = "serial"
     calibration_target_J: float = TABLE_III_ENERGY["serial"]

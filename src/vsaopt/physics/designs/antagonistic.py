@@ -23,6 +23,8 @@ class Antagonistic:
     )
     #: history key of each drive's position
     position_keys = {"q1": "q1", "q2": "q2"}
+    #: history key of each drive's force
+    force_keys = {"q1": "F1", "q2": "F2"}
     #: history key of the preload when the design has one (the serial x)
     preload_key = None
     compression_keys = ("x1", "x2")

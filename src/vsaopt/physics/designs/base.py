@@ -78,6 +78,8 @@ class Design(Protocol):
     total_keys: tuple[str, ...]
     #: history key of each drive's position
     position_keys: dict[str, str]
+    #: history key of each drive's force
+    force_keys: dict[str, str]
     #: history key of the preload, or None (the antagonistic pair has none)
     preload_key: str | None
     #: compression histories of its springs (OCP histories), for figures

@@ -22,8 +22,14 @@ class Rigid:
 
     name = "rigid"
     drive_names = ("drive",)
-    total_keys = ("step_work_J", "spring_energy_change_J", "energy_identity_residual_J")
+    total_keys = (
+        "step_work_J",
+        "stored_energy_end_J",
+        "spring_energy_change_J",
+        "energy_identity_residual_J",
+    )
     position_keys = {"drive": "theta_drive"}
+    force_keys = {"drive": "torque"}
     preload_key = None
     compression_keys = ()
     has_drive_forms = False

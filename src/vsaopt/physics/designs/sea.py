@@ -24,8 +24,14 @@ class Sea:
 
     name = "sea"
     drive_names = ("drive",)
-    total_keys = ("step_work_J", "spring_energy_change_J", "energy_identity_residual_J")
+    total_keys = (
+        "step_work_J",
+        "stored_energy_end_J",
+        "spring_energy_change_J",
+        "energy_identity_residual_J",
+    )
     position_keys = {"drive": "theta_drive"}
+    force_keys = {"drive": "torque"}
     preload_key = None
     compression_keys = ()
     has_drive_forms = False

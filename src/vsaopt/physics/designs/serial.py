@@ -26,6 +26,8 @@ class Serial:
     )
     #: history key of each drive's position
     position_keys = {"tune": "x_tune", "drive": "theta_drive"}
+    #: history key of each drive's force
+    force_keys = {"tune": "F_tune", "drive": "torque"}
     #: history key of the preload when the design has one (the serial x)
     preload_key = "x_tune"
     compression_keys = ("x_tune",)
