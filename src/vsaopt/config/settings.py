@@ -41,9 +41,9 @@ from vsaopt.core.params import (
     SpringParams,
 )
 from vsaopt.core.solver_options import IPOPT_MAX_ITER, TRANSCRIPTION_MIDPOINTS
+from vsaopt.physics.designs import PAPER_DESIGNS, design_names
 from vsaopt.physics.losses import COULOMB_EPS_LINEAR, COULOMB_EPS_ROTARY
 from vsaopt.physics.model import SERIAL_DRIVES, Model
-from vsaopt.physics.designs import PAPER_DESIGNS, design_names
 from vsaopt.physics.motors import GEARHEADS, MOTORS
 from vsaopt.physics.spring_design import MATERIALS
 from vsaopt.studies.baseline_spec import BaselineSpec

@@ -17,9 +17,9 @@ import numpy as np
 from vsaopt.closed_form.validity import full_fields, on_paper_springs
 from vsaopt.core.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY
 from vsaopt.core.version import __version__
+from vsaopt.physics.designs import get_design
 from vsaopt.reports.common import clean, to_json, write_atomically
 from vsaopt.reports.tables import to_csv, to_markdown, write_tables
-from vsaopt.physics.designs import get_design
 from vsaopt.results import BaselineRun
 from vsaopt.studies.baseline import BaselineResult
 
