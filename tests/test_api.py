@@ -1,5 +1,8 @@
 """The Python API mirrors the CLI."""
 
+import sys
+from pathlib import Path
+
 import pytest
 
 import vsaopt
@@ -42,10 +45,9 @@ def test_cli_histories_csv(tmp_path):
     import csv
     import json
     import os
-    import shutil
     import subprocess
 
-    exe = shutil.which("vsaopt")
+    exe = str(Path(sys.executable).with_name("vsaopt"))  # this venv's, whatever PATH is
     cmd = [exe, "solve", "paper-baseline-exact", "--out", "out", "--no-figures", "--histories"]
     cmd += ["--set", "evaluation.grid_points=501", "--set", "ocp.confirm_baseline=false"]
     env = os.environ | {"MPLBACKEND": "Agg"}

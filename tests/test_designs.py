@@ -18,8 +18,8 @@ def test_registry_names_and_unknown_design():
         assert d.name == name
         assert get_design(name) is d
         assert get_design(d) is d
-    with pytest.raises(ValueError, match="design must be one of antagonistic, serial"):
-        get_design("rigid")
+    with pytest.raises(ValueError, match="design must be one of rigid, sea, antagonistic, serial"):
+        get_design("nope")
 
 
 @pytest.fixture(scope="module")

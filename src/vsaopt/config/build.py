@@ -43,7 +43,7 @@ def model(settings: Settings):
 
 def calibration_design(settings: Settings) -> str | None:
     """The design calibrated against Table III, or None when the speed is given."""
-    if settings.throw.release_speed is not CALIBRATE:
+    if settings.task != "throw" or settings.throw.release_speed is not CALIBRATE:
         return None
     return settings.calibration.design  # "none" is refused with "calibrate" (Settings)
 
@@ -65,7 +65,20 @@ def baseline_spec(settings: Settings):
         trajectory_csv=Path(csv) if csv else None,
         csv_half_window=settings.trajectory.half_window,
         grid_points=settings.evaluation.grid_points,
-        readings=settings.evaluation.readings,
+        readings=settings.evaluation.readings and settings.task == "throw",
+        task=_task(settings),
+    )
+
+
+def _task(settings: Settings):
+    """The task object of a non-throw problem (None: the paper's throw, built by the
+    baseline study from [throw])."""
+    if settings.task == "throw":
+        return None
+    from vsaopt.tasks.motion import MotionTask
+
+    return MotionTask(
+        Path(settings.trajectory.csv), settings.motion, settings.trajectory.half_window
     )
 
 

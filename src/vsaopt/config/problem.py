@@ -228,8 +228,8 @@ def _check_csv(s: Settings, where: str) -> None:
         t, _ = read_csv(csv)
     except InputError as exc:
         raise InputError(f"{where}: trajectory.csv: {exc}") from None
-    t_release = s.throw.t_release
-    if not t[0] < t_release < t[-1]:
+    t_release = s.throw.t_release if s.task == "throw" else s.motion.release_time
+    if t_release is not None and not t[0] < t_release < t[-1]:
         raise InputError(
             f"{csv}: release time {t_release} s must lie inside the trajectory "
             f"[{t[0]:g}, {t[-1]:g}] s"

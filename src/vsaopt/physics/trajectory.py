@@ -101,10 +101,11 @@ def from_samples(
     half_window: int = 3,
     source: str = "samples",
 ) -> Trajectory:
-    """A Trajectory through sampled angles, derivatives by local polynomial fits."""
+    """A Trajectory through sampled angles, derivatives by local polynomial fits;
+    ``release_time`` +inf for a motion without a release (the ball held, or none)."""
     t = np.asarray(t, dtype=float)
     theta = np.asarray(theta, dtype=float)
-    if not t[0] < release_time < t[-1]:
+    if release_time != math.inf and not t[0] < release_time < t[-1]:
         raise InputError(
             f"{source}: release time {release_time} s must lie inside the trajectory "
             f"[{t[0]:g}, {t[-1]:g}] s"

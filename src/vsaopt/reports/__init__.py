@@ -25,6 +25,10 @@ from vsaopt.results import BaselineRun, FreeThrowRun, OptimalRun, RealizableRun,
 
 def _kind(run: Run):
     """The report module of a result object."""
+    if isinstance(run, BaselineRun) and run.result.spec.task is not None:
+        from vsaopt.reports import motion
+
+        return motion.write_motion, motion.summary_text
     if isinstance(run, BaselineRun):
         from vsaopt.reports import baseline
 

@@ -69,12 +69,17 @@ def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
     if not studies:
         spec = dataclasses.replace(spec, readings=False)
     result = run_baseline(spec)
-    doc = baseline_document(
-        result,
-        problem.name,
-        conventions=convention_table(result),
-        sensitivity=sensitivity_table(result),
-    )
+    if spec.task is not None:  # a user's motion: none of the throw's tables
+        from vsaopt.reports.motion import motion_document
+
+        doc = motion_document(result, problem.name)
+    else:
+        doc = baseline_document(
+            result,
+            problem.name,
+            conventions=convention_table(result),
+            sensitivity=sensitivity_table(result),
+        )
     if problem.settings.ocp.confirm_baseline:
         for design, extra in confirm_by_ocp(result, problem.settings).items():
             doc["designs"][design] |= extra

@@ -28,10 +28,10 @@ class BaselineResult:
 
     spec: BaselineSpec
     trajectory: Trajectory
-    identification: Identification
+    identification: Identification | None
     profile: StiffnessProfile
     evaluations: dict[str, Evaluation]
-    release_speed: float
+    release_speed: float | None
     calibrated: bool
     readings: tuple[dict, ...] = ()
 
@@ -83,8 +83,12 @@ def calibrate_release_speed(
 
 
 def run_baseline(spec: BaselineSpec) -> BaselineResult:
-    """Evaluate both designs with the stiffness identified on the (given or rebuilt) throw."""
+    """Evaluate the designs with the stiffness identified on the (given or rebuilt) throw,
+    or along a task's motion with its own stiffness (``spec.task``: no identification, no
+    calibration, no readings)."""
     model = spec.model
+    if spec.task is not None:
+        return _run_task(spec)
     release = spec.throw.t_release
     if spec.trajectory_csv is not None:
         traj = load_csv(spec.trajectory_csv, release_time=release, half_window=spec.csv_half_window)
@@ -119,7 +123,17 @@ def run_baseline(spec: BaselineSpec) -> BaselineResult:
 
 
 def _has_paper_designs(spec: BaselineSpec) -> bool:
-    return all(d in spec.designs for d in PAPER_DESIGNS)
+    """The paper's throw with both of its designs: the paper's own tables apply."""
+    return spec.task is None and all(d in spec.designs for d in PAPER_DESIGNS)
+
+
+def _run_task(spec: BaselineSpec) -> BaselineResult:
+    """The designs along a task's imposed motion with the task's stiffness profile."""
+    task, model = spec.task, spec.model
+    traj = task.trajectory(model.body)
+    prof = task.profile(traj)
+    evals = {d: evaluate(d, traj, prof, model, n=spec.grid_points) for d in spec.designs}
+    return BaselineResult(spec, traj, None, prof, evals, None, False, ())
 
 
 def convention_table(result: BaselineResult) -> list[dict]:

@@ -1,0 +1,135 @@
+"""A user's motion (task ``motion``): its JSON document, tables, figures and summary.
+
+No paper number, release marker or throw event appears here: the task has none (its
+references are empty, vsaopt.tasks.motion). Per design the same keys as the throw's
+baseline (energy_J, link_work_J, energy_positive_J, energy_net_J, spring_energy_change_J,
+initial_torque_Nm, final_torque_Nm and, where fixed, stiffness_Nm_per_rad).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from vsaopt.reports.common import clean, to_json, write_atomically
+from vsaopt.reports.tables import to_markdown, write_tables
+from vsaopt.results import BaselineRun
+from vsaopt.studies.baseline import BaselineResult
+
+#: The per-design keys of the energy table, in order.
+ENERGY_KEYS = (
+    "energy_J",
+    "link_work_J",
+    "energy_positive_J",
+    "spring_energy_change_J",
+    "peak_power_W",
+)
+
+
+def motion_document(result: BaselineResult, problem: str) -> dict:
+    """The JSON document of a motion run: the task, each design's entry (without the paper's
+    values), the stiffness profile and the settings."""
+    from vsaopt.reports.baseline import design_document, settings_document
+
+    designs = design_document(result)
+    spec = result.spec
+    prof = result.profile
+    settings = settings_document(result)
+    settings.pop("calibration", None)
+    settings["trajectory_source"] = spec.task.csv.name  # not the machine's path
+    doc = {
+        "problem": problem,
+        "task": spec.task.to_dict(spec.model.body, result.trajectory),
+        "designs": {d: _design_entry(e, spec.task) for d, e in designs.items()},
+        "stiffness_profile": {
+            "kind": prof.kind,
+            "times_s": list(prof.times),
+            "stiffness_Nm_per_rad": list(prof.values),
+        },
+        "settings": settings,
+    }
+    return clean(doc)
+
+
+def _design_entry(entry: dict, task) -> dict:
+    """A design's entry without what belongs to the throw: the paper's energy, and the
+    ball's energy when nothing is released; the spring check under its own name."""
+    out = {}
+    for k, v in entry.items():
+        if k == "paper_energy_J" or (k == "ball_energy_J" and task.params.release_time is None):
+            continue
+        out["realizability_springs" if k == "realizability_paper_springs" else k] = v
+    return out
+
+
+def energy_rows(result: BaselineResult, doc: dict) -> list[dict]:
+    """One row per design: its energies along the motion (and the OCP's where solved)."""
+    rows = []
+    for design, d in doc["designs"].items():
+        row = {"design": design} | {k: d.get(k) for k in ENERGY_KEYS}
+        for k in ("ocp_energy_J", "ocp_status"):
+            if k in d:
+                row[k] = d[k]
+        rows.append(row)
+    return rows
+
+
+def write_motion(run: BaselineRun, out_dir: Path, *, figures: bool = True) -> None:
+    """Write energy tables (md/csv/tex), motion.json, the trajectory and the figures."""
+    from vsaopt.physics.trajectory import write_csv
+
+    result, doc = run.result, run.document
+
+    def writer(tmp: Path) -> None:
+        write_tables(tmp, "energy", energy_rows(result, doc))
+        (tmp / "motion.json").write_text(to_json(doc))
+        write_csv(result.trajectory, tmp / "trajectory.csv")
+        if figures:
+            write_motion_figures(result, tmp)
+
+    write_atomically(out_dir, writer)
+
+
+def write_motion_figures(result: BaselineResult, out: Path) -> list[str]:
+    """The motion (angle, velocity) and each design's input work and power over time."""
+    from vsaopt.reports.common import new_figure, save_figure
+    from vsaopt.reports.figures import color_of
+
+    traj = result.trajectory
+    t = traj.grid(2001)
+    th, om, _ = traj.sample(t)
+    fig, axes = new_figure(2, 1, figsize=(6, 4.5), sharex=True)
+    axes[0].plot(t, th, color="k")
+    axes[0].set_ylabel("joint angle θ [rad]")
+    axes[1].plot(t, om, color="k")
+    axes[1].set_ylabel("joint velocity θ̇ [rad/s]")
+    axes[1].set_xlabel("time [s]")
+    axes[0].set_title("The motion")
+    files = save_figure(fig, out, "motion")
+    for stem, key, label in (
+        ("input_work", "work_in", "input work W_in [J]"),
+        ("input_power", "power", "input power [W]"),
+    ):
+        fig, ax = new_figure(figsize=(6, 4))
+        for design, ev in result.evaluations.items():
+            ax.plot(ev.history["t"], ev.history[key], color=color_of(design), label=design)
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(label)
+        ax.legend()
+        files += save_figure(fig, out, stem)
+    return files
+
+
+def summary_text(run: BaselineRun) -> str:
+    """The printed table of a motion run."""
+    doc = run.document
+    task = doc["task"]
+    held = task.get("release_time_s") is None
+    lines = [
+        f"problem: {doc['problem']}   task: motion ({task['source']})",
+        f"window {task['window_s'][0]:g} .. {task['window_s'][1]:g} s, inertia "
+        f"{task['inertia_kg_m2']:.4g} kg m^2 ({'ball held' if held else 'ball released'})",
+        "",
+        to_markdown(energy_rows(run.result, doc)),
+    ]
+    return "\n".join(lines) + "\n"

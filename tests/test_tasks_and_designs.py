@@ -1,0 +1,394 @@
+"""Tasks and designs as objects (issue 20): the registry, the reference designs rigid and sea,
+a toy design registered by this module only, the motion task, settings that do not apply."""
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vsaopt.config.problem import load_problem
+from vsaopt.core.errors import InputError
+from vsaopt.physics.actuators import serial as ser
+from vsaopt.physics.designs import (
+    DESIGNS,
+    ClosedForm,
+    Drive,
+    SegmentDrives,
+    design_names,
+    register,
+    unregister,
+)
+from vsaopt.physics.designs.base import at
+from vsaopt.run.runner import run_problem
+from vsaopt.tasks.motion import minimum_jerk, write_minimum_jerk_csv
+
+EXE = str(Path(sys.executable).with_name("vsaopt"))
+FOUR = ["rigid", "sea", "antagonistic", "serial"]
+#: The same keys for every design (issue 20, item 3).
+COMMON_KEYS = {
+    "energy_J",
+    "link_work_J",
+    "energy_positive_J",
+    "energy_net_J",
+    "spring_energy_change_J",
+    "initial_torque_Nm",
+    "final_torque_Nm",
+}
+
+
+def run(*args, cwd):
+    env = os.environ | {"MPLBACKEND": "Agg"}
+    return subprocess.run(
+        [EXE, *args], cwd=cwd, capture_output=True, text=True, env=env, timeout=300
+    )
+
+
+@pytest.fixture(scope="module")
+def four(tmp_path_factory):
+    """paper-baseline with all four designs, closed form and the OCP confirmation."""
+    prob = load_problem("paper-baseline", {"designs": FOUR, "evaluation": {"readings": False}})
+    return run_problem(prob, studies=False)
+
+
+def test_registry_holds_the_four_designs():
+    assert set(FOUR) <= set(design_names())
+
+
+def test_every_design_reports_the_same_keys(four):
+    doc = four.to_dict()
+    assert list(doc["designs"]) == FOUR
+    for design, entry in doc["designs"].items():
+        assert set(entry) >= COMMON_KEYS, design
+        assert entry["ocp_status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+def test_rigid_input_work_is_the_link_work(four):
+    d = four.to_dict()["designs"]["rigid"]
+    # energy_J is the trapezoidal Stieltjes sum of T dtheta, link_work_J the exact kinetic
+    # energy change: equal up to the closed form's second-order quadrature error (4001
+    # nodes: ~1e-6 relative, measured 8e-7)
+    assert d["energy_J"] == pytest.approx(d["link_work_J"], rel=1e-5)
+    assert d["spring_energy_change_J"] == 0.0
+    assert d["stiffness_Nm_per_rad"] is None if "stiffness_Nm_per_rad" in d else True
+
+
+def test_sea_spring_energy_change_from_its_own_torques_and_stiffness(four):
+    d = four.to_dict()["designs"]["sea"]
+    k = d["stiffness_Nm_per_rad"]
+    t0, tf = d["initial_torque_Nm"], d["final_torque_Nm"]
+    assert d["spring_energy_change_J"] == pytest.approx((tf**2 - t0**2) / (2 * k), rel=1e-12)
+    # input work = link work + the spring's energy change (the energy identity, exact at
+    # the nodes up to the same quadrature error as the rigid drive's)
+    assert d["energy_J"] == pytest.approx(d["link_work_J"] + d["spring_energy_change_J"], rel=1e-6)
+
+
+def test_the_paper_designs_are_unchanged_by_the_references(four):
+    """Adding rigid and sea changes no number of the paper's two designs."""
+    alone = run_problem(
+        load_problem("paper-baseline", {"evaluation": {"readings": False}}), studies=False
+    ).to_dict()["designs"]
+    for design in ("antagonistic", "serial"):
+        assert four.to_dict()["designs"][design]["energy_J"] == alone[design]["energy_J"]
+
+
+# --- a toy third design, registered here only --------------------------------------------
+
+
+class Parallel:
+    """A drive at the joint with a linear spring of 10 Nm/rad in parallel (toy design):
+    T_drive = J theta_dd + k_p theta, input work = link work + k_p (theta_f^2 - theta_0^2)/2."""
+
+    name = "toy-parallel"
+    k_p = 10.0
+    drive_names = ("drive",)
+    total_keys = (
+        "step_work_J",
+        "stored_energy_end_J",
+        "spring_energy_change_J",
+        "energy_identity_residual_J",
+    )
+    position_keys = {"drive": "theta_drive"}
+    force_keys = {"drive": "torque_drive"}
+    preload_key = None
+    compression_keys = ()
+    has_drive_forms = False
+    ocp_scales = (1e2, 1e1)
+    opposed_drives = None
+    uses_stiffness = False
+
+    def closed_form(self, th, al, k, j, model):
+        force = ser.drive_torque(al, j) + self.k_p * th
+        return ClosedForm(
+            drives={"drive": Drive(th, force, None)},
+            extras={},
+            histories={"torque_drive": force, "theta_drive": th},
+            spring_energy=0.5 * self.k_p * th * th,
+            springs={},
+        )
+
+    def spring_tracks(self, history, law, pulley_radius):
+        return {}
+
+    def torque_moves_drives(self, model):
+        return False
+
+    def ocp_drives(self, nlp, sd, si, th, al, k, kg, spec, model, out):
+        force = ser.drive_torque(al, sd["J"]) + self.k_p * th
+        out("torque", force)
+        return SegmentDrives({"drive": (th, force)})
+
+    def ocp_exact_jump(self, name, left, right, model):
+        return 0.0 * at(left["th"], -1)
+
+    def ocp_spring_energy(self, sx, i, model):
+        th = at(sx["th"], i)
+        return 0.5 * self.k_p * th * th
+
+
+@pytest.fixture
+def toy():
+    design = register(Parallel())
+    yield design
+    unregister(design.name)
+
+
+def test_a_registered_design_solves_a_baseline(toy):
+    prob = load_problem(
+        "paper-baseline", {"designs": [toy.name, "rigid"], "evaluation": {"readings": False}}
+    )
+    doc = run_problem(prob, studies=False).to_dict()
+    d, rigid = doc["designs"][toy.name], doc["designs"]["rigid"]
+    th = run_problem(prob, studies=False).result.evaluations[toy.name].history["theta"]
+    spring = 0.5 * toy.k_p * (th[-1] ** 2 - th[0] ** 2)
+    assert d["spring_energy_change_J"] == pytest.approx(spring, rel=1e-12)
+    # the toy's input work = the rigid drive's + its spring's change (same quadrature)
+    assert d["energy_J"] == pytest.approx(rigid["energy_J"] + spring, rel=1e-9, abs=1e-9)
+    assert d["ocp_energy_J"] == pytest.approx(d["energy_J"], rel=1e-5)
+
+
+def test_a_registered_design_solves_an_optimal_stiffness_case(toy):
+    prob = load_problem(
+        "optimal-stiffness",
+        {
+            "designs": [toy.name],
+            "ocp": {
+                "intervals": 40,
+                "objectives": ["positive"],
+                "serial_drives": ["output"],
+                "studies": False,
+            },
+        },
+    )
+    run = run_problem(prob, studies=False)
+    (row,) = run.to_dict()["results"]
+    assert row["design"] == toy.name
+    assert row["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    # the stiffness does not act on it: the optimum is its baseline (Ipopt tolerance)
+    assert row["optimal_energy_J"] == pytest.approx(row["baseline_energy_J"], rel=1e-6)
+    assert row["reevaluated_energy_J"] == pytest.approx(row["optimal_energy_J"], rel=1e-2)
+
+
+def test_register_refuses_a_taken_or_odd_name():
+    with pytest.raises(ValueError, match="registered already"):
+        register(DESIGNS["rigid"])
+    odd = Parallel()
+    odd.name = "a b"
+    with pytest.raises(ValueError, match="plain name"):
+        register(odd)
+
+
+def test_an_unregistered_design_is_refused_in_one_line(tmp_path):
+    proc = run("solve", "paper-baseline", "--set", 'designs=["rigid","nope"]', cwd=tmp_path)
+    assert proc.returncode == 2
+    assert "designs" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+
+
+# --- the motion task ------------------------------------------------------------------------
+
+AMPLITUDE, DURATION = 1.2, 0.4
+
+
+@pytest.fixture(scope="module")
+def motion_run(tmp_path_factory):
+    cwd = tmp_path_factory.mktemp("motion")
+    csv = write_minimum_jerk_csv(
+        cwd / "flexion.csv", amplitude=AMPLITUDE, duration=DURATION, samples=401
+    )
+    proc = run("solve", "motion", "--trajectory", str(csv), "--out", "out", "--json", cwd=cwd)
+    assert proc.returncode == 0, proc.stderr
+    return cwd / "out", json.loads(proc.stdout)
+
+
+def test_minimum_jerk_is_rest_to_rest():
+    t = np.linspace(0, DURATION, 1001)
+    th = minimum_jerk(t, AMPLITUDE, DURATION)
+    assert th[0] == 0.0
+    assert th[-1] == pytest.approx(AMPLITUDE, rel=1e-15)
+    om = np.gradient(th, t)
+    assert om.max() == pytest.approx(15 * AMPLITUDE / (8 * DURATION), rel=1e-4)
+
+
+def test_motion_rigid_positive_work_is_the_peak_kinetic_energy(motion_run):
+    out, doc = motion_run
+    assert doc["task"]["kind"] == "motion"
+    j = doc["task"]["inertia_kg_m2"]
+    om_max = 15 * AMPLITUDE / (8 * DURATION)  # minimum jerk, analytic
+    rigid = doc["designs"]["rigid"]
+    # positive work = 1/2 J om_max^2 (accelerating to the peak speed, then braking): 1 %
+    # covers the CSV's 401 samples and the derivative fit (issue 20's tolerance)
+    assert rigid["energy_positive_J"] == pytest.approx(0.5 * j * om_max**2, rel=0.01)
+    assert abs(rigid["energy_net_J"]) < 1e-6 * rigid["energy_positive_J"]  # rest to rest
+    assert doc["task"]["window_s"] == [0.0, DURATION]
+
+
+def test_motion_carries_no_paper_number_release_or_throw_marker(motion_run):
+    out, doc = motion_run
+    text = (out / "motion.json").read_text()
+    for word in ("release", "Table", "paper_", "throw", "push_start", "torque_peak"):
+        assert word not in text, word
+    for md in out.glob("*.md"):
+        assert "paper" not in md.read_text().lower()
+    for pdf in out.glob("*.pdf"):
+        raw = pdf.read_bytes()
+        assert b"release" not in raw
+        assert b"throw" not in raw
+
+
+def test_motion_with_phases_and_breakpoints(tmp_path):
+    csv = write_minimum_jerk_csv(tmp_path / "m.csv", amplitude=1.0, duration=0.5)
+    for motion in (
+        {"stiffness": [200.0, 300.0], "stiffness_times": [0.25]},
+        {
+            "stiffness": [200.0, 300.0],
+            "stiffness_times": [0.1, 0.4],
+            "stiffness_form": "breakpoints",
+        },
+    ):
+        prob = load_problem(
+            "motion", {"trajectory": {"csv": str(csv)}, "motion": motion, "designs": ["serial"]}
+        )
+        run_ = run_problem(prob, studies=False)
+        prof = run_.result.profile
+        assert prof.value([0.0])[0] == 200.0
+        assert prof.value([0.5])[0] == 300.0
+
+
+@pytest.mark.parametrize(
+    ("problem", "setting", "needle"),
+    [
+        ("paper-baseline", "motion.stiffness=[100.0]", "motion.*"),
+        ("motion", "throw.t_peak=0.2", "throw.*"),
+        ("motion", 'calibration.design="antagonistic"', "calibration.*"),
+        ("motion", "motion.stiffness_times=[0.1,0.2]", "motion.stiffness_times"),
+    ],
+)
+def test_a_setting_that_does_not_apply_is_refused(tmp_path, problem, setting, needle):
+    proc = run("solve", problem, "--set", setting, cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    assert needle in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in proc.stderr
+    assert not any(tmp_path.iterdir())
+
+
+def test_motion_runs_with_the_baseline_kind_only(tmp_path):
+    csv = write_minimum_jerk_csv(tmp_path / "m.csv")
+    with pytest.raises(InputError, match="kind"):
+        load_problem(
+            "optimal-stiffness",
+            {"task": "motion", "trajectory": {"csv": str(csv)}, "throw": {}},
+        )
+
+
+@pytest.mark.parametrize("command", [["list"], ["show", "paper-baseline"], ["show", "motion"]])
+def test_list_and_show_load_neither_casadi_nor_the_solvers(command):
+    code = (
+        "import sys\n"
+        "from vsaopt.cli import main\n"
+        "try:\n"
+        f"    main({command!r})\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        "bad = [m for m in ('casadi', 'vsaopt.ocp.solve', 'vsaopt.studies.baseline') "
+        "if m in sys.modules]\n"
+        "print(bad, file=sys.stderr)\n"
+        "sys.exit(1 if bad else 0)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_the_package_tree_has_no_cycle_and_no_upward_import():
+    """Layers as packages: every import of src/vsaopt goes down the layers or stays in its
+    package, no file-level cycle, at most 6 top-level modules, none over 500 lines."""
+    import ast
+
+    rank = [
+        "core",
+        "physics",
+        "tasks",
+        "closed_form",
+        "ocp",
+        "studies",
+        "config",
+        "results",
+        "reports",
+        "run",
+    ]
+    src = Path(__file__).resolve().parents[1] / "src" / "vsaopt"
+    mods = {}
+    for p in src.rglob("*.py"):
+        parts = list(p.relative_to(src.parent).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        mods[".".join(parts)] = p
+    top = [p for p in src.glob("*.py")]
+    assert len(top) <= 6, top
+    for m, p in mods.items():
+        lines = p.read_text().count("\n")
+        assert lines <= 500, (m, lines)
+
+    def layer(m):
+        parts = m.split(".")
+        return rank.index(parts[1]) if len(parts) > 1 and parts[1] in rank else len(rank)
+
+    edges = set()
+    for m, p in mods.items():
+        for node in ast.walk(ast.parse(p.read_text())):
+            if (
+                isinstance(node, ast.ImportFrom)
+                and node.module
+                and node.module.startswith("vsaopt")
+            ):
+                subs = [f"{node.module}.{a.name}" for a in node.names]
+                targets = [s for s in subs if s in mods] or [node.module]
+            elif isinstance(node, ast.Import):
+                targets = [a.name for a in node.names if a.name.startswith("vsaopt")]
+            else:
+                continue
+            edges |= {(m, t) for t in targets if t in mods and t != m}
+    up = sorted((a, b) for a, b in edges if layer(b) > layer(a))
+    assert not up, up
+    graph = {}
+    for a, b in edges:
+        graph.setdefault(a, set()).add(b)
+    state = {}
+
+    def visit(v, path):
+        state[v] = 1
+        for w in graph.get(v, ()):
+            assert state.get(w) != 1, f"import cycle: {' -> '.join([*path, v, w])}"
+            if w not in state:
+                visit(w, [*path, v])
+        state[v] = 2
+
+    for v in mods:
+        if v not in state:
+            visit(v, [])
+    assert math.isfinite(len(edges))
