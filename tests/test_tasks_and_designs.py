@@ -392,3 +392,81 @@ def test_the_package_tree_has_no_cycle_and_no_upward_import():
         if v not in state:
             visit(v, [])
     assert math.isfinite(len(edges))
+
+
+# --- one result type with cases ----------------------------------------------------------
+
+
+def _check_case_columns(case):
+    from vsaopt.results.cases import COLUMNS
+
+    h = case.histories
+    assert set(COLUMNS) <= set(h)
+    n = h["t_s"].size
+    assert all(np.asarray(v).shape == (n,) for v in h.values())
+    # the drive powers add up to the total (both sources; interpolation is linear, so the
+    # sum commutes with it): round-off only
+    per = sum(h[f"power_W_{d}"] for d in _drives(case))
+    # away from the jumps (duplicated nodes, where the closed form's total keeps the left
+    # interval's power) the drive powers add up to the total: round-off only
+    dt = np.diff(h["t_s"])
+    smooth = np.concatenate([[True], dt > 0]) & np.concatenate([dt > 0, [True]])
+    scale = np.abs(h["power_W"]).max()
+    assert np.allclose(per[smooth], h["power_W"][smooth], rtol=1e-9, atol=1e-9 * scale)
+    assert np.all(np.diff(h["t_s"]) >= 0)
+
+
+def _drives(case):
+    from vsaopt.physics.designs import get_design
+
+    return get_design(case.design).drive_names
+
+
+def test_baseline_cases(four):
+    cases = four.cases
+    assert [c.design for c in cases] == FOUR
+    for c in cases:
+        _check_case_columns(c)
+        assert c.status == "closed-form"
+        assert c.objective == "net"
+        # the closed form's cumulative input work ends at its energy_J (same sum)
+        assert c.histories["energy_J"][-1] == pytest.approx(c.energy_J, rel=1e-12, abs=1e-12)
+    assert {c.drive for c in cases if c.design == "serial"} == {"output"}
+    assert {c.drive for c in cases if c.design != "serial"} == {None}
+
+
+def test_optimal_cases_have_the_same_columns():
+    prob = load_problem(
+        "optimal-stiffness",
+        {
+            "designs": ["serial", "rigid"],
+            "ocp": {
+                "intervals": 30,
+                "objectives": ["net", "positive"],
+                "serial_drives": ["output"],
+                "studies": False,
+            },
+        },
+    )
+    run_ = run_problem(prob, studies=False)
+    cases = run_.cases
+    assert [(c.design, c.objective) for c in cases] == [
+        ("serial", "net"),
+        ("serial", "positive"),
+        ("rigid", "net"),
+        ("rigid", "positive"),
+    ]
+    for c in cases:
+        _check_case_columns(c)
+    for c, r in zip(cases, run_.results, strict=True):
+        # energy_J: the histories' power integrated again here by the transcription's rule,
+        # against the OCP's own quadrature of the drives' works (its output expressions):
+        # the same sum by two codes, round-off only
+        tot = r.optimal.totals
+        works = sum(tot[f"work_{d}_J"] for d in _drives(c))
+        assert c.histories["energy_J"][-1] == pytest.approx(works, rel=1e-9, abs=1e-9)
+
+
+def test_histories_by_design_keep_working(four):
+    assert set(four.histories) == set(FOUR)
+    assert "t" in four.histories["rigid"]

@@ -1,5 +1,9 @@
 """What a solved problem hands to vsaopt.reports: result objects, no file and no prose.
 
+Every result object has ``.cases``: one Case (vsaopt.results.cases) per design x objective
+x drive form solved, with its status, energy and histories under the same column names in
+every problem kind, and ``to_pandas()`` (the optional pandas extra).
+
 ``vsaopt.run.runner`` builds them (the solve step), ``vsaopt.reports`` writes them. Each holds
 ``document``, the JSON document of ``vsaopt solve --json`` (today's keys, timings
 included; the written files leave the timings out).
@@ -10,6 +14,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from vsaopt.results.cases import Case, cases_to_pandas, from_closed_form, from_ocp
+
 if TYPE_CHECKING:
     from vsaopt.physics.stiffness import StiffnessProfile
     from vsaopt.studies.baseline import BaselineResult
@@ -18,8 +24,43 @@ if TYPE_CHECKING:
     from vsaopt.studies.realizable import RealizableResult
 
 
+class _Cases:
+    """``to_pandas`` of every result object (its ``cases`` in one long table)."""
+
+    def to_pandas(self):
+        """Every case's histories in one DataFrame with design, objective and drive columns
+        (``pip install 'vsaopt[pandas]'``)."""
+        return cases_to_pandas(self.cases)
+
+
+def _drive_names(design: str) -> tuple[str, ...]:
+    from vsaopt.physics.designs import get_design
+
+    return get_design(design).drive_names
+
+
+def _form(design: str, drive: str | None) -> str | None:
+    from vsaopt.physics.designs import get_design
+
+    return drive if get_design(design).has_drive_forms else None
+
+
+def _ocp_cases(results, attr: str, energy: str) -> tuple[Case, ...]:
+    return tuple(
+        Case(
+            r.design,
+            r.objective,
+            _form(r.design, getattr(r, "serial_drive", None)),
+            r.status,
+            float(getattr(r, energy)),
+            from_ocp(getattr(r, attr).histories, _drive_names(r.design)),
+        )
+        for r in results
+    )
+
+
 @dataclass(frozen=True)
-class BaselineRun:
+class BaselineRun(_Cases):
     """A solved baseline problem: the closed form of both designs (Table III) and its JSON
     document (conventions, sensitivity and the OCP confirmation already in it)."""
 
@@ -37,9 +78,31 @@ class BaselineRun:
         model = self.result.spec.model
         return {d: ev.table(model) for d, ev in self.result.evaluations.items()}
 
+    @property
+    def cases(self) -> tuple[Case, ...]:
+        """One closed-form case per design (objective "net": the paper's signed work)."""
+        from vsaopt.physics.designs import get_design
+
+        model = self.result.spec.model
+        out = []
+        for design, ev in self.result.evaluations.items():
+            d = get_design(design)
+            forces = {n: ev.history[d.force_keys[n]] for n in d.drive_names}
+            out.append(
+                Case(
+                    design,
+                    "net",
+                    _form(design, model.serial_drive),
+                    "closed-form",
+                    float(ev.totals["energy_J"]),
+                    from_closed_form(ev.table(model), d.drive_names, forces),
+                )
+            )
+        return tuple(out)
+
 
 @dataclass(frozen=True)
-class OptimalRun:
+class OptimalRun(_Cases):
     """Optimal stiffness per design x drive form x objective, trajectory imposed.
 
     ``profile``: the (ramped) Table I profile the optima start from; ``max_compression``
@@ -70,9 +133,14 @@ class OptimalRun:
             _key(r.design, r.serial_drive, r.objective): r.optimal.histories for r in self.results
         }
 
+    @property
+    def cases(self) -> tuple[Case, ...]:
+        """One case per design x drive form x objective: the optimum."""
+        return _ocp_cases(self.results, "optimal", "optimal_energy_J")
+
 
 @dataclass(frozen=True)
-class FreeThrowRun:
+class FreeThrowRun(_Cases):
     """Motion and stiffness optimised together, one result per design x objective, and the
     mesh study's rows (None when not run)."""
 
@@ -91,9 +159,14 @@ class FreeThrowRun:
         """ "design/objective" -> column -> array over the free throw's collocation points."""
         return {f"{r.design}/{r.objective}": r.free.histories for r in self.results}
 
+    @property
+    def cases(self) -> tuple[Case, ...]:
+        """One case per design x objective: the free throw's optimum."""
+        return _ocp_cases(self.results, "free", "free_energy_J")
+
 
 @dataclass(frozen=True)
-class RealizableRun:
+class RealizableRun(_Cases):
     """Both designs on springs that can carry the throw (vsaopt.studies.realizable): per design
     its SizedDesign (or its DesignSizing when the search found none), per design x
     objective a RealizableResult, the stiffness profile, and the JSON document."""
@@ -117,6 +190,11 @@ class RealizableRun:
         return {
             _key(r.design, r.serial_drive, r.objective): r.optimal.histories for r in self.results
         }
+
+    @property
+    def cases(self) -> tuple[Case, ...]:
+        """One case per design x objective: the optimum on the sized springs."""
+        return _ocp_cases(self.results, "optimal", "optimal_energy_J")
 
 
 def _key(design: str, drive: str | None, objective: str) -> str:

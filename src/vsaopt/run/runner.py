@@ -4,6 +4,7 @@ vsaopt.reports writes it."""
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -350,21 +351,30 @@ def _motor_study(s, sized: dict, results: list, base, profile, stiff) -> tuple:
     return run_motor_study(designs, refs, base.trajectory, profile, stiff, s)
 
 
+#: The kind of a sweep file (`vsaopt sweep`, vsaopt.run.sweeps), not solved here.
+SWEEP_KIND = "sweep"
+
+#: The problem kinds: name -> its solver (problem, studies, warm start) -> result object.
+KIND_SOLVERS: dict[str, Callable[[Problem, bool, dict | None], Run]] = {
+    "baseline": lambda p, studies, warm: solve_baseline(p, studies=studies),
+    "optimal-stiffness": lambda p, studies, warm: solve_optimal(
+        p, studies=studies, warm_start=warm
+    ),
+    "free-throw": lambda p, studies, warm: solve_free(p),
+    "realizable-designs": lambda p, studies, warm: solve_realizable(p),
+}
+
+
 def run_problem(problem: Problem, *, studies: bool = True, warm_start: dict | None = None) -> Run:
     """Solve any problem kind into its result object (vsaopt.results); nothing written.
     ``studies``: also the optimal stiffness's baseline-OCP and convergence studies and the
     baseline's reading map."""
-    if problem.kind == "sweep":
+    if problem.kind == SWEEP_KIND:
         raise InputError(f"{problem.name} is a sweep: run it with `vsaopt sweep`")
-    if problem.kind == "baseline":
-        return solve_baseline(problem, studies=studies)
-    if problem.kind == "optimal-stiffness":
-        return solve_optimal(problem, studies=studies, warm_start=warm_start)
-    if problem.kind == "free-throw":
-        return solve_free(problem)
-    if problem.kind == "realizable-designs":
-        return solve_realizable(problem)
-    raise InputError(f"problem kind {problem.kind!r} is not available yet")
+    solver = KIND_SOLVERS.get(problem.kind)
+    if solver is None:
+        raise InputError(f"problem kind {problem.kind!r} is not available yet")
+    return solver(problem, studies, warm_start)
 
 
 def write_run(run: Run, out: Path, *, figures: bool = True, histories: bool = False) -> None:
