@@ -291,10 +291,8 @@ def test_builders_take_the_settings_values():
             "k_min",
         ),
         (
-            lambda: __import__("vsaopt.config.settings").config.settings.OcpSettings(
-                designs=("x",)
-            ),
-            "ocp.designs",
+            lambda: __import__("vsaopt.config.settings").config.settings.Settings(designs=("x",)),
+            "designs",
         ),
     ],
 )

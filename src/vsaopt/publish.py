@@ -39,6 +39,18 @@ PUBLISHED = (
         False,
     ),
     (
+        "paper-baseline-references",
+        "the main job's throw with the reference designs beside the paper's: a rigid drive "
+        "and a fixed-stiffness SEA (energy.*, baseline.json, figures)",
+        False,
+    ),
+    (
+        "motion",
+        "a user's motion (the example minimum-jerk flexion, problems/flexion.csv): every "
+        "design along it with a given stiffness, no throw (energy.*, motion.json, figures)",
+        False,
+    ),
+    (
         "optimal-stiffness",
         "optimal stiffness per design x objective, baseline-OCP agreement "
         "(baseline_ocp.*), mesh convergence (convergence.*), figures",

@@ -15,6 +15,7 @@ import numpy as np
 
 from vsaopt.closed_form.evaluate import Evaluation
 from vsaopt.closed_form.realizability import TOL_F, TOL_TAU, TOL_X, Realizability, realizability
+from vsaopt.physics.designs import has_springs
 from vsaopt.physics.model import Model
 from vsaopt.physics.spring_design import HelicalSpring, table_ii_design
 
@@ -46,7 +47,7 @@ def on_paper_springs(evaluation: Evaluation, model: Model) -> Realizability | No
     """Realizability of a closed-form evaluation on the paper's springs, with the model's
     law (eq. 17) and pulley radius (Section VI); None for a design without them (rigid,
     sea)."""
-    if not evaluation.spring_range:
+    if not has_springs(evaluation.design):
         return None
     return realizability(
         evaluation,

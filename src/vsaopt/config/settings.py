@@ -54,7 +54,7 @@ from vsaopt.core.params import (
     SpringParams,
 )
 from vsaopt.core.solver_options import TRANSCRIPTION_MIDPOINTS
-from vsaopt.physics.designs import PAPER_DESIGNS, design_names
+from vsaopt.physics.designs import PAPER_DESIGNS, design_names, has_springs
 from vsaopt.tasks.motion import MotionParams
 from vsaopt.tasks.throw import CALIBRATE, ThrowParams
 
@@ -164,6 +164,14 @@ class Settings:
             if not TRANSCRIPTION_MIDPOINTS[self.ocp.transcription]:
                 raise InputError('losses.inertia_* > 0 needs ocp.transcription = "hermite-simpson"')
         self._check_task()
+        if self.kind == "realizable-designs":  # it sizes springs: a design must have some
+            bare = [d for d in self.designs if not has_springs(d)]
+            if bare:
+                raise InputError(
+                    f"designs: realizable-designs sizes the springs of each design; "
+                    f"{', '.join(bare)} has none (choose among "
+                    f"{', '.join(d for d in design_names() if has_springs(d))})"
+                )
         if self.throw.release_speed is CALIBRATE and self.calibration.design == "none":
             raise InputError(
                 'throw.release_speed is "calibrate" but calibration.design is "none"; give a '

@@ -104,10 +104,8 @@ def design_document(result: BaselineResult) -> dict:
         d["spring_range"] = ev.spring_range
         # issue 13: the whole realizability on the paper's springs (range, force, stress)
         # (None for a design without springs: rigid, or sea's torsional spring)
-        has_springs = bool(ev.spring_range)
-        d["realizability_paper_springs"] = (
-            full_fields(on_paper_springs(ev, result.spec.model)) if has_springs else None
-        )
+        rz = on_paper_springs(ev, result.spec.model)
+        d["realizability_paper_springs"] = full_fields(rz) if rz is not None else None
         d["spring_range_violated"] = any(
             v > 0
             for k, v in ev.spring_range.items()

@@ -51,6 +51,11 @@ def get_design(design: str | Design) -> Design:
         raise ValueError(f"design must be one of {', '.join(DESIGNS)}, got {design!r}") from None
 
 
+def has_springs(design: str | Design) -> bool:
+    """Whether the design has compression springs to check (antagonistic, serial)."""
+    return bool(get_design(design).compression_keys)
+
+
 def uses_stiffness(design: str | Design) -> bool:
     """Whether a task's stiffness profile acts on the design (False: rigid, sea)."""
     return getattr(get_design(design), "uses_stiffness", True)
@@ -72,6 +77,7 @@ __all__ = [
     "SegmentDrives",
     "design_names",
     "get_design",
+    "has_springs",
     "register",
     "unregister",
     "uses_stiffness",
