@@ -74,6 +74,7 @@ from vsaopt.ocp.collocation import Transcription, column
 from vsaopt.ocp.drives import torque_jump
 from vsaopt.ocp.mesh import Mesh, build_mesh
 from vsaopt.ocp.nlp import Nlp, rate_integral
+from vsaopt.ocp.objectives import get_objective
 from vsaopt.ocp.specs import (
     DESIGNS,
     OBJECTIVES,
@@ -374,7 +375,7 @@ def _build(spec, traj, model, profile, mesh, parametric: bool, twin: bool) -> Bu
             _torque_continuity(nlp, segs[b], segs[b + 1], spec)
         obj = obj + jump_terms(nlp, b, segs[b]["sx"], segs[b + 1]["sx"], spec, model, e_scale, out)
     if losses.has_inertia:
-        if spec.objective == "electrical":
+        if get_objective(spec.objective).electrical:
             velocity_continuity(nlp, segs, losses)
         obj = obj + impulse_terms(nlp, segs, spec.objective, losses, e_scale, out)
     if spec.motion is not None:
@@ -384,7 +385,7 @@ def _build(spec, traj, model, profile, mesh, parametric: bool, twin: bool) -> Bu
     energies = _energies(spec, segs, model, traj)
     for name, expr in energies.items():
         out(name, expr)
-    if spec.objective == "net" and spec.net_form == "end-state":
+    if get_objective(spec.objective).end_state and spec.net_form == "end-state":
         # lossless and conservative: net work = change of link KE + ball + springs
         obj = (
             penalty

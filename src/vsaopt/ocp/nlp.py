@@ -17,6 +17,7 @@ from vsaopt.core import fast_sx
 from vsaopt.core.fast_sx import vec
 from vsaopt.ocp.cache import active_cache
 from vsaopt.ocp.collocation import Transcription
+from vsaopt.ocp.objectives import get_objective, numeric_jump_parts
 
 INF = float("inf")
 
@@ -136,78 +137,35 @@ def rate_integral(tr: Transcription, ur, h):
 
 
 def objective_terms(nlp: Nlp, objective, p_mech, pe, ml, h, tr, p_scale, tag):
-    """The objective's integral over one segment and drive, with its slacks.
+    """The objective's integral over one segment and drive, with its slacks
+    (vsaopt.ocp.objectives).
 
     A power that is data (the serial 'output' drive along an imposed motion) needs no
     slack: its positive part is computed numerically.
     """
-    if objective == "net":
-        return ca.sum1(tr.weighted(p_mech, h))
+    obj = get_objective(objective)
+    if obj.name == "net":  # signed: no slack, data or not
+        return obj.interval(nlp, p_mech, pe, ml, h, tr, p_scale, tag)
     if all(isinstance(p, ca.DM) for p in [*p_mech, *pe]) or (
         nlp.p and all(nlp.is_data(p) for p in [*p_mech, *pe])
     ):
         nlp.data_terms = nlp.data_terms or nlp.fold_zeros
-        eta = ml.regen_efficiency
-        pos = {
-            "positive": [ca.fmax(p, 0) for p in p_mech],
-            "absolute": [ca.fabs(p) for p in p_mech],
-            "electrical": [(1 - eta) * ca.fmax(p, 0) + eta * p for p in pe],
-        }[objective]
-        return ca.sum1(tr.weighted(pos, h))
-    if objective == "positive":
-        s = [nlp.slack_ge(f"{tag}_{j}", p, p_scale) for j, p in enumerate(p_mech)]
-        return ca.sum1(tr.weighted(s, h))
-    if objective == "absolute":
-        terms = [sum(nlp.slack_split(f"{tag}_{j}", p, p_scale)) for j, p in enumerate(p_mech)]
-        return ca.sum1(tr.weighted(terms, h))
-    eta = ml.regen_efficiency
-    s = [nlp.slack_ge(f"{tag}_{j}", p, p_scale) for j, p in enumerate(pe)]
-    return ca.sum1(tr.weighted([(1 - eta) * sj + eta * p for sj, p in zip(s, pe, strict=True)], h))
+        return ca.sum1(tr.weighted(obj.data_interval(p_mech, pe, ml), h))
+    return obj.interval(nlp, p_mech, pe, ml, h, tr, p_scale, tag)
 
 
 def jump_objective(nlp: Nlp, objective, w, ml, e_scale, tag):
     """Jump works (a scalar or a column) under the objective: instantaneous, so free of
     friction and copper loss; one slack per jump (two for ``absolute``)."""
-    if objective == "net":
-        return ca.sum1(vec(w)) if isinstance(w, (ca.SX, ca.DM)) else w
+    obj = get_objective(objective)
+    if obj.name == "net":
+        return obj.jump(nlp, w, ml, e_scale, tag)
     if isinstance(w, ca.SX) and w.is_constant():
         w = ca.DM(w)
     if isinstance(w, ca.SX) and nlp.p and nlp.is_data(w):  # parameters only: no slack
         nlp.data_terms = nlp.data_terms or nlp.fold_zeros
-        eta = ml.regen_efficiency
         pos, neg = ca.sum1(ca.fmax(vec(w), 0.0)), ca.sum1(ca.fmax(-vec(w), 0.0))
-        return {
-            "positive": pos,
-            "absolute": pos + neg,
-            "electrical": _electrical_jump(pos, neg, ml),
-        }[objective]
+        return obj.data_jump(pos, neg, ml)
     if isinstance(w, (ca.DM, float, int)):
-        w = np.asarray(ca.DM(w)).ravel()
-        eta = ml.regen_efficiency
-        pos, neg = float(np.sum(np.maximum(w, 0.0))), float(np.sum(np.maximum(-w, 0.0)))
-        return {
-            "positive": pos,
-            "absolute": pos + neg,
-            "electrical": _electrical_jump(pos, neg, ml),
-        }[objective]
-    if objective == "absolute":
-        return ca.sum1(sum(nlp.slack_split(tag, w, e_scale)))
-    sv = nlp.slack_ge(tag, w, e_scale)
-    if objective == "electrical":
-        eta, eta_g = ml.regen_efficiency, ml.gear_efficiency
-        if eta_g == 1.0:
-            return ca.sum1((1 - eta) * sv + eta * w)
-        # the shaft's work eta_g w + (1/eta_g - eta_g) max(w, 0), its positive part
-        # max(w, 0) / eta_g (vsaopt.physics.losses.shaft_work); sv = max(w, 0) at the optimum
-        shaft = eta_g * w + (1.0 / eta_g - eta_g) * sv
-        return ca.sum1((1 - eta) * sv / eta_g + eta * shaft)
-    return ca.sum1(sv)
-
-
-def _electrical_jump(pos, neg, ml):
-    """Electrical work of jump works with positive part pos and negative part neg: the
-    shaft gives pos / eta_g and gets eta_g neg back, of which eta recovered."""
-    eta, eta_g = ml.regen_efficiency, ml.gear_efficiency
-    if eta_g == 1.0:
-        return pos - eta * neg
-    return pos / eta_g - eta * eta_g * neg
+        return obj.data_jump(*numeric_jump_parts(w), ml)
+    return obj.jump(nlp, w, ml, e_scale, tag)

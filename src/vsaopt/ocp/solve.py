@@ -24,6 +24,7 @@ from vsaopt.core.solver_options import CHECK_TOL
 from vsaopt.ocp.builders import BuiltProblem
 from vsaopt.ocp.cache import SolverCache, active_cache
 from vsaopt.ocp.collocation import Transcription
+from vsaopt.ocp.objectives import get_objective
 
 #: Ipopt's tolerance for solves given no options of a problem: the checks of the closed
 #: form (the baseline confirmed as an OCP, the agreement and mesh-convergence studies),
@@ -239,13 +240,9 @@ def read_result(
     tot["penalty_J"] = pen
     # balance: input = link KE + ball + springs + losses + not recovered, where net
     # already holds the mechanical losses (and the copper loss is electrical only)
-    unrec = {
-        "net": 0.0,
-        "positive": pos - net,
-        "absolute": pos + neg - net,
-        "electrical": unrec_elec,
-    }[spec.objective]
-    losses_obj = mech + copper if spec.objective == "electrical" else mech
+    objective = get_objective(spec.objective)
+    unrec = objective.unrecovered(pos, neg, net, unrec_elec)
+    losses_obj = mech + copper if objective.electrical else mech
     ke, ball, spring = (float(out[k][0]) for k in ("E_link_ke_change", "E_ball", "E_spring_change"))
     rhs = ke + ball + spring + losses_obj + unrec
     tot["balance"] = {

@@ -10,10 +10,11 @@ import numpy as np
 
 from vsaopt.core.params import STIFFNESS_RATE_MAX, TABLE_I_STIFFNESS
 from vsaopt.ocp.collocation import Transcription
+from vsaopt.ocp.objectives import OBJECTIVES as _OBJECTIVE_REGISTRY
 from vsaopt.physics.designs import DESIGN_NAMES, get_design
 from vsaopt.physics.losses import ActuatorLosses
 
-OBJECTIVES = ("net", "positive", "absolute", "electrical")
+OBJECTIVES = tuple(_OBJECTIVE_REGISTRY)
 DESIGNS = DESIGN_NAMES
 
 

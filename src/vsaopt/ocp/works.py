@@ -22,6 +22,7 @@ from vsaopt.core.energy import jump_work
 from vsaopt.core.fast_sx import vec
 from vsaopt.ocp.collocation import Transcription
 from vsaopt.ocp.nlp import Nlp, jump_objective, objective_terms
+from vsaopt.ocp.objectives import get_objective
 from vsaopt.physics.designs import SegmentDrives, get_design
 from vsaopt.physics.losses import (
     ActuatorLosses,
@@ -75,7 +76,7 @@ def segment_terms(
         if ml.inertia:
             acc = tr.acceleration(pos, h)
             f_motor = [f + ml.inertia * acc for f in forces]
-            if ml.copper and objective == "electrical":
+            if ml.copper and get_objective(objective).electrical:
                 f_motor = _lifted(nlp, f_motor, f"fm_{name}{si}", p_scale)
             p_inertia = [ml.inertia * acc * v for v in rates]
             out(f"inertial_{name}", tr.weighted(p_inertia, h))

@@ -45,6 +45,7 @@ from vsaopt.closed_form.validity import (
 )
 from vsaopt.ocp.builders import OcpSpec, StiffnessSpec, build_problem
 from vsaopt.ocp.collocation import Transcription
+from vsaopt.ocp.objectives import get_objective
 from vsaopt.ocp.solve import OcpResult, solve
 from vsaopt.physics.designs import get_design
 from vsaopt.physics.losses import ActuatorLosses
@@ -112,7 +113,11 @@ class OptimalResult:
             "serial_drive": self.serial_drive if get_design(self.design).has_drive_forms else None,
             "transcription": self.transcription,
             "n_intervals": self.n,
-            "net_form": self.optimal.meta.get("net_form") if self.objective == "net" else None,
+            "net_form": (
+                self.optimal.meta.get("net_form")
+                if get_objective(self.objective).end_state
+                else None
+            ),
             "baseline_energy_J": self.baseline_energy_J,
             "baseline_closed_form_J": self.baseline_closed_form_J,
             "optimal_energy_J": self.optimal_energy_J,
@@ -266,7 +271,9 @@ def run_one(
     base = solve(
         build_problem(base_spec, traj, model, profile=profile), ipopt_options=ipopt_options, jit=jit
     )
-    net_form = "end-state" if (objective == "net" and end_state_net) else "quadrature"
+    net_form = (
+        "end-state" if (get_objective(objective).end_state and end_state_net) else "quadrature"
+    )
     spec = replace(base_spec, stiffness=st, net_form=net_form, drives=drives)
     opt = solve(
         build_problem(spec, traj, model, profile=profile),

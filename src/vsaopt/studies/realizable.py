@@ -39,6 +39,7 @@ from vsaopt.closed_form.realizability import Realizability, realizability
 from vsaopt.closed_form.validity import published_fields
 from vsaopt.core.errors import SolverFailed
 from vsaopt.core.params import ActuatorParams
+from vsaopt.ocp.objectives import get_objective
 from vsaopt.physics.designs import get_design
 from vsaopt.physics.model import Model
 from vsaopt.physics.spring import SpringLaw
@@ -300,7 +301,7 @@ def optimum_spec(sd: SizedDesign, objective: str, transcription: str, n: int, st
         transcription,
         n,
         stiffness=dataclasses.replace(stiffness, mode="free"),
-        net_form="end-state" if objective == "net" else "quadrature",
+        net_form="end-state" if get_objective(objective).end_state else "quadrature",
         drives="eliminated",
         spring_limits=sd.limits,
     )
