@@ -42,6 +42,32 @@ def baseline_run(tmp_path_factory):
     return cwd, proc
 
 
+def test_the_main_reading_is_reported_as_selected_with_its_statements(baseline_run):
+    """Issue 23: the reading is selected (its map's counts and rule), each Section VII
+    statement says whether it is independent evidence; no energy is called a prediction."""
+    cwd, proc = baseline_run
+    doc = json.loads(proc.stdout)
+    sel = doc["reading"]["selection"]
+    assert sel["selected"] is True
+    assert 1 <= sel["reproducing"] <= sel["candidates"]
+    assert "rule" in sel
+    by = {s["name"]: s for s in doc["statements"]}
+    assert set(by) >= {"stored_peak_antagonistic_s", "stored_difference_end_J"}
+    for s in by.values():
+        assert s["met"] == (abs(s["value"] - s["paper"]) <= s["tolerance"])
+    # the peak sits on the reconstruction's own t_peak; the end difference is W_ant - W_ser
+    assert by["stored_peak_antagonistic_s"]["independent"] is False
+    assert by["stored_difference_end_J"]["independent"] is False
+    d = doc["designs"]
+    diff = d["antagonistic"]["energy_J"] - d["serial"]["energy_J"]
+    assert by["stored_difference_end_J"]["value"] == pytest.approx(diff, rel=1e-9)
+    spread = doc["reading"]["antagonistic_sensitivity_J"]
+    assert spread["min"] < d["antagonistic"]["energy_J"] < spread["max"]
+    energy = (cwd / "results" / "paper-baseline" / "energy.md").read_text()
+    assert "prediction" not in energy
+    assert "not independent" in (cwd / "results" / "paper-baseline" / "readings.md").read_text()
+
+
 def test_solve_writes_results_and_prints_json(baseline_run):
     cwd, proc = baseline_run
     assert proc.returncode == 0, proc.stderr
@@ -49,7 +75,7 @@ def test_solve_writes_results_and_prints_json(baseline_run):
     assert doc["problem"] == "paper-baseline"
     # the main job's reading (issue 10): one convention for both designs, named in the JSON
     reading = doc["reading"]
-    assert set(reading) == {
+    assert set(reading) >= {
         "antagonistic_convention",
         "serial_convention",
         "serial_drive",

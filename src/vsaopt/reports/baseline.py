@@ -45,6 +45,32 @@ def stiffness_phases(result: BaselineResult) -> list[dict]:
     return rows
 
 
+def selected(result: BaselineResult) -> bool:
+    """Whether the run's reading is the one its reading map's rule selects (so its energies
+    reproduce Table III by selection, not as predictions)."""
+    from vsaopt.studies.readings import reading_of, select_reading
+
+    if not result.readings:
+        return False
+    best = select_reading(list(result.readings))
+    if best is None:
+        return False
+    own = reading_of(result.spec.model, result.spec.throw).as_dict()
+    return all(best[k] == v for k, v in own.items())
+
+
+def _role(result: BaselineResult, design: str, paper, calibrated: bool) -> str:
+    """How a design's energy was obtained: calibrated, selected, predicted, or a reference."""
+    if paper is None:
+        return "reference (not in the paper)"
+    if calibrated:
+        q = result.spec.calibration_quantity
+        return "calibrated" if q == "energy_J" else f"computed ({q} calibrated)"
+    if selected(result):
+        return "selected (the reading that reproduces Table III)"
+    return "prediction"
+
+
 def energy_rows(result: BaselineResult, doc: dict | None = None) -> list[dict]:
     """Table III reproduced: energy per design next to the paper's value (and the OCP's)."""
     rows = []
@@ -57,15 +83,7 @@ def energy_rows(result: BaselineResult, doc: dict | None = None) -> list[dict]:
             "energy_J": e,
             "paper_J": paper,
             "relative_difference": None if paper is None else (e - paper) / paper,
-            "role": (
-                "reference (not in the paper)"
-                if paper is None
-                else "prediction"
-                if not calibrated
-                else "calibrated"
-                if result.spec.calibration_quantity == "energy_J"
-                else f"prediction ({result.spec.calibration_quantity} calibrated)"
-            ),
+            "role": _role(result, design, paper, calibrated),
             "link_work_J": ev.totals["link_work_J"],
             "step_work_J": ev.totals["step_work_J"],
             "stored_energy_end_J": ev.totals["stored_energy_end_J"],
@@ -184,6 +202,22 @@ def baseline_document(
     }
     doc["conventions"] = list(conventions)
     doc["sensitivity"] = list(sensitivity)
+    if result.readings and all(d in result.evaluations for d in ("antagonistic", "serial")):
+        from vsaopt.studies.readings import reading_metrics, selection, statements
+
+        rows = list(result.readings)
+        doc["reading"]["selection"] = selection(rows) | {"selected": selected(result)}
+        throw = dataclasses.replace(spec.throw, release_speed=result.release_speed)
+        doc["statements"] = statements(
+            reading_metrics(result.evaluations, result.trajectory), throw, rows
+        )
+    if sensitivity:
+        ant = [r["antagonistic_J"] for r in sensitivity]
+        doc["reading"]["antagonistic_sensitivity_J"] = {
+            "min": min(ant),
+            "max": max(ant),
+            "parameters": sorted({r["parameter"] for r in sensitivity}),
+        }
     return clean(doc | (extra or {}))
 
 

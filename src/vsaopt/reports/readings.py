@@ -176,6 +176,7 @@ def readings_markdown(result, doc: dict) -> str:
             f"against the rows' {x['antagonistic_J'] - x['serial_J']:.4f} J (two scalars)."
         )
     lines += _validity_lines(result)
+    lines += _independence_lines(doc)
     lines += [
         "",
         "## Reproducing rows",
@@ -189,3 +190,33 @@ def readings_markdown(result, doc: dict) -> str:
         to_markdown([{k: x[k] for k in _SHORT} for x in rows], digits=4),
     ]
     return "\n".join(lines).rstrip() + "\n"
+
+
+def _independence_lines(doc: dict) -> list[str]:
+    """Which statements the main reading meets are evidence, and which are not (built into
+    the reconstruction, or implied by Table III and the calibration): from doc['statements']
+    (vsaopt.studies.readings.statements)."""
+    sts = doc.get("statements")
+    sel = doc.get("reading", {}).get("selection")
+    if not sts or not sel:
+        return []
+    met = [s for s in sts if s["met"]]
+    indep = [s for s in met if s["independent"]]
+    lines = [
+        "",
+        "## What the selected reading shows",
+        "",
+        f"The reading is *selected*, not predicted: {sel['reproducing']} of the "
+        f"{sel['candidates']} one-scalar readings reproduce both Table III energies, and the "
+        f"rule picks among them ({sel['rule']}). It meets {len(met)} of {len(sts)} statements; "
+        f"{len(indep)} of those are independent of the reconstruction and the calibration:",
+        "",
+    ]
+    for s in sts:
+        tag = "met" if s["met"] else "not met"
+        why = "independent" if s["independent"] else f"not independent: {s['why_not_independent']}"
+        lines.append(
+            f"- `{s['name']}` = {s['value']:.4g} (paper {s['paper']:g} +/- {s['tolerance']:g}): "
+            f"{tag}; {why}."
+        )
+    return lines

@@ -236,6 +236,75 @@ def selection_key(row: dict) -> tuple:
     return (not same, -met, not sampled, err)
 
 
+#: The selection rule in words (selection_key), for the documents.
+SELECTION_RULE = (
+    "among the one-scalar rows (release speed fitted to the serial 19 J) that reproduce both "
+    "Table III energies within AGREEMENT: one step convention for both designs, then the most "
+    "Section VII statements met, then a sampled-data convention, then the smallest error"
+)
+#: Statements whose paper value is a time of the reconstruction (ThrowParams): column -> field.
+BUILT_IN_TIMES = {"stored_peak_antagonistic_s": "t_peak", "stored_peak_serial_s": "t_peak"}
+
+
+def selection(rows: list[dict]) -> dict:
+    """How the reading was selected: the map's size, the one-scalar rows that reproduce
+    Table III, and the rule that picks among them."""
+    one = [r for r in rows if r["fitted"] == "release_speed"]
+    return {
+        "candidates": len(one),
+        "reproducing": sum(bool(r["reproduces_table_iii"]) for r in one),
+        "rows_in_map": len(rows),
+        "rule": SELECTION_RULE,
+    }
+
+
+def statements(metrics: dict, throw: ThrowParams, rows: list[dict]) -> list[dict]:
+    """Each Section VII statement under a reading: its value, the paper's, whether it is met
+    and whether meeting it is independent evidence. Not independent (computed here):
+
+    * a statement whose value sits on a time the reconstruction is built on, equal to the
+      paper's (BUILT_IN_TIMES: a stored-energy peak at throw.t_peak, where phase 1 is made
+      to end);
+    * a statement that equals W_ant - W_ser on every row of the map (the stored-energy
+      difference at the end: the link work is the same for both designs), so that Table III's
+      two energies imply it (26.5 - 19 = 7.5 J) once both are matched.
+    """
+    diff_identity = bool(rows) and all(
+        abs(r["stored_difference_end_J"] - (r["antagonistic_J"] - r["serial_J"]))
+        <= 1e-9 * max(1.0, abs(r["antagonistic_J"]), abs(r["serial_J"]))
+        for r in rows
+        if np.isfinite(r.get("stored_difference_end_J", math.nan))
+    )
+    table_iii_diff = TABLE_III_ENERGY["antagonistic"] - TABLE_III_ENERGY["serial"]
+    out = []
+    for col, paper, tol in STATEMENTS:
+        value = metrics.get(col, math.nan)
+        why = None
+        field_name = BUILT_IN_TIMES.get(col)
+        built = getattr(throw, field_name) if field_name is not None else math.nan
+        if abs(built - paper) <= tol and abs(value - built) <= tol:
+            # the value sits on a time the reconstruction was built on, equal to the paper's
+            why = f"built into the reconstruction (throw.{field_name} = {built:g} s)"
+        elif (
+            col == "stored_difference_end_J"
+            and diff_identity
+            and abs(table_iii_diff - paper) <= tol
+        ):
+            why = "implied by Table III: it equals W_ant - W_ser on every row of the map"
+        out.append(
+            {
+                "name": col,
+                "value": value,
+                "paper": paper,
+                "tolerance": tol,
+                "met": bool(np.isfinite(value) and abs(value - paper) <= tol),
+                "independent": why is None,
+                "why_not_independent": why,
+            }
+        )
+    return out
+
+
 def select_reading(rows: list[dict]) -> dict | None:
     """The reproducing row with one fitted scalar that selection_key prefers; None if none."""
     cands = [r for r in rows if r["reproduces_table_iii"] and r["fitted"] == "release_speed"]
