@@ -49,6 +49,9 @@ def _parser() -> argparse.ArgumentParser:
         description="Energy of antagonistic vs series elastic actuators "
         "(Laffranchi et al.): baseline evaluation and optimal stiffness.",
     )
+    from vsaopt.core.version import __version__
+
+    p.add_argument("--version", action="version", version=f"vsaopt {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("list", help="list the named problems")
     s = sub.add_parser("show", help="print a problem's fully resolved settings (TOML-like JSON)")
@@ -76,6 +79,11 @@ def _parser() -> argparse.ArgumentParser:
         help="override a setting, e.g. --set model.tuning_work_convention=ignore",
     )
     s.add_argument("--json", action="store_true", help="print one JSON document to stdout")
+    _view_arguments(s)
+    s.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
+    s.add_argument(
+        "-v", "--verbose", action="store_true", help="also Ipopt's own iteration log (stdout)"
+    )
     s.add_argument("--no-figures", action="store_true", help="skip the PNG/PDF figures")
     s.add_argument(
         "--histories",
@@ -110,9 +118,35 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("table", help="print a result directory's table")
     s.add_argument("dir", help="a sweep directory (points.jsonl) or a solve directory")
     s.add_argument("--format", choices=("md", "csv", "latex"), default="md")
+    _view_arguments(s)
     s = sub.add_parser("publish", help="regenerate every table and figure in results/")
     s.add_argument("--root", default=".", help="repository root (default: current directory)")
     return p
+
+
+def _view_arguments(s) -> None:
+    s.add_argument(
+        "--columns",
+        metavar="A,B,...",
+        help="the table's columns, comma-separated (default: the main ones, 120 characters)",
+    )
+    s.add_argument("--all-columns", action="store_true", help="every column of the table")
+
+
+def _view(args):
+    """The table view of --columns / --all-columns (vsaopt.reports.terminal)."""
+    from vsaopt.reports.terminal import TableView
+
+    if args.columns is not None and args.all_columns:
+        raise InputError("--columns and --all-columns: give one of them")
+    cols = None
+    if args.columns is not None:
+        cols = tuple(c.strip() for c in args.columns.split(",") if c.strip())
+        if not cols:
+            raise InputError(
+                "--columns: expected column names separated by commas, e.g. design,energy_J"
+            )
+    return TableView(columns=cols, all_columns=args.all_columns)
 
 
 def _overrides(items: list[str]) -> dict:
@@ -164,11 +198,17 @@ def _cmd_show(args) -> int:
 
 def _cmd_solve(args) -> int:
     from vsaopt.config.problem import load
+    from vsaopt.core import progress
     from vsaopt.reports.common import check_out_dir
+    from vsaopt.reports.terminal import VIEW
     from vsaopt.run.runner import solve_problem
 
     check_path_arg("--out", args.out)
     check_path_arg("--trajectory", args.trajectory)
+    VIEW.set(_view(args))
+    if not args.quiet and not args.json:
+        progress.REPORTER.set(progress.Reporter())
+    progress.VERBOSE.set(bool(args.verbose))
     ov = _overrides(args.set)
     if args.trajectory is not None:
         from vsaopt.physics.trajectory import read_csv
@@ -238,7 +278,20 @@ def _cmd_table(args) -> int:
     from vsaopt.run.sweep_store import read_result_table
 
     check_path_arg("dir", args.dir)
-    print(render(read_result_table(Path(args.dir)), args.format), end="")
+    view = _view(args)
+    rows = read_result_table(Path(args.dir))
+    if args.format == "md":  # the terminal's table: 120 characters unless asked otherwise
+        from vsaopt.reports.terminal import VIEW, table
+
+        VIEW.set(view)
+        keys = list(dict.fromkeys(k for r in rows for k in r))
+        print(table(rows, keys) if rows else "(no rows)\n", end="")
+        return 0
+    if view.columns or view.all_columns:
+        cols = view.columns or None
+        if cols:
+            rows = [{c: r.get(c) for c in cols} for r in rows]
+    print(render(rows, args.format), end="")
     return 0
 
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from vsaopt.core import progress
 from vsaopt.core.errors import SolverFailed
 from vsaopt.core.solver_options import CHECK_TOL
 from vsaopt.ocp.builders import BuiltProblem
@@ -80,6 +81,8 @@ def solver_options(
             "mu_init": 1e-6,
         }
     ip |= dict(ipopt_options or {})
+    if progress.VERBOSE.get():  # vsaopt solve -v: Ipopt's own iteration log
+        ip |= {"print_level": 5}
     # no_nlp_grad: CasADi would otherwise build the Lagrangian's gradient function (for
     # lam_p, not needed), about 0.1 s of the setup at n = 400; Ipopt
     # returns lam_x and lam_g itself; calc_lam_p off with it (parametric NLPs)

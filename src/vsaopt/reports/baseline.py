@@ -19,7 +19,7 @@ from vsaopt.core.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY
 from vsaopt.core.version import __version__
 from vsaopt.physics.designs import get_design
 from vsaopt.reports.common import clean, to_json, write_atomically
-from vsaopt.reports.tables import to_csv, to_markdown, write_tables
+from vsaopt.reports.tables import to_csv, write_tables
 from vsaopt.results import BaselineRun
 from vsaopt.studies.baseline import BaselineResult
 
@@ -67,7 +67,7 @@ def _role(result: BaselineResult, design: str, paper, calibrated: bool) -> str:
         q = result.spec.calibration_quantity
         return "calibrated" if q == "energy_J" else f"computed ({q} calibrated)"
     if selected(result):
-        return "selected (the reading that reproduces Table III)"
+        return "selected"
     return "prediction"
 
 
@@ -250,35 +250,59 @@ def write_baseline(run: BaselineRun, out_dir: Path, *, figures: bool = True) -> 
 
 
 def summary_text(run: BaselineRun) -> str:
-    """The printed table of a baseline run."""
+    """The printed summary of a baseline run: the reading, the calibration, the phases and
+    the energies (lines of at most 120 characters by default), a one-line warning per
+    design whose springs leave their valid range."""
+    from vsaopt.reports import terminal
+
     result, doc = run.result, run.document
-    lines = [
-        f"problem: {doc['problem']}   step-work convention: "
-        f"{doc['tuning_work_convention']}   serial drive: {result.spec.model.serial_drive}"
-    ]
     r = doc["reading"]
-    lines.append(
-        f"reading: antagonistic {r['antagonistic_convention']}, serial {r['serial_convention']}"
-        f" step work, serial drive {r['serial_drive']}, window ends at {r['window_end']}"
-    )
+    lines = [
+        f"problem: {doc['problem']}   task: the paper's throw   release speed "
+        f"{result.release_speed:.5g} rad/s",
+        f"reading: step work {r['antagonistic_convention']} (antagonistic), "
+        f"{r['serial_convention']} (serial); serial drive {r['serial_drive']}; window end "
+        f"{r['window_end']}",
+    ]
+    if selected(result):
+        sel = doc["reading"]["selection"]
+        lines.append(
+            f"selected: the one of {sel['reproducing']} reproducing readings (of "
+            f"{sel['candidates']}) the map's rule picks; not a prediction (readings.md)"
+        )
     if result.calibrated:
         lines.append(
-            f"calibrated: release speed {result.release_speed:.6g} rad/s so that "
-            f"{result.spec.calibrate} {result.spec.calibration_quantity} = "
-            f"{result.spec.calibration_target_J:g} J, under these settings (they change it: "
-            f"hold it with --set throw.release_speed={result.release_speed:.10g})"
+            f"calibrated: the release speed, so that {result.spec.calibrate} "
+            f"{result.spec.calibration_quantity} = {result.spec.calibration_target_J:g} J "
+            f"(hold it: --set throw.release_speed={result.release_speed:.10g})"
         )
     lines.append("")
     lines.append(
-        to_markdown(
+        terminal.table(
             stiffness_phases(result),
             ["phase", "t_start_s", "t_end_s", "stiffness_Nm_per_rad", "paper_Nm_per_rad"],
+            main=False,
         )
     )
-    lines.append(to_markdown(energy_rows(result, doc)))
+    cols = ["design", "energy_J", "paper_J", "relative_difference", "role", "link_work_J"]
+    cols += ["ocp_energy_J", "ocp_status"]
+    lines.append(terminal.table(energy_rows(result, doc), cols))
     for design, d in doc["designs"].items():
         if d["spring_range_violated"]:
-            rng = d["spring_range"]
-            parts = [f"{k}={v:.3g}" for k, v in rng.items() if "fraction" in k or "_min_" in k]
-            lines.append(f"WARNING {design}: spring outside its valid range: " + ", ".join(parts))
+            lines.append(spring_warning(design, d["spring_range"]))
     return "\n".join(lines) + "\n"
+
+
+def spring_warning(design: str, rng: dict) -> str:
+    """One line: which springs leave their range, how far, what it means, where to read more."""
+    neg = max((v for k, v in rng.items() if k.endswith("fraction_negative_force")), default=0.0)
+    out = max(
+        (v for k, v in rng.items() if k.endswith("fraction_outside_compression_range")),
+        default=0.0,
+    )
+    lo = min((v for k, v in rng.items() if k.endswith("compression_min_mm")), default=0.0)
+    hi = max((v for k, v in rng.items() if k.endswith("compression_max_mm")), default=0.0)
+    return (
+        f"warning: {design} springs out of range {100 * out:.0f} % of the time, pull "
+        f"{100 * neg:.0f} % ({lo:.1f}..{hi:.1f} mm): not a device (spring_range)"
+    )

@@ -73,10 +73,24 @@ def _write_rows(rows: list[dict], cols: list[str], out: Path, stem: str) -> str:
 
 def summary_text(run: FreeThrowRun) -> str:
     """The printed table of `vsaopt solve` on a free-throw problem."""
-    rows = run.document["results"]
-    # every scalar column; the nested realizability detail stays in the JSON
-    cols = [k for k in rows[0] if k != "realizability"] if rows else None
-    return f"problem: {run.problem}\n\n" + to_markdown(rows, cols)
+    from vsaopt.reports import terminal
+
+    rows = terminal.savings_shown(
+        run.document["results"], degenerate_net=False, key="saving_vs_tracked_pct"
+    )
+    cols = [
+        "design",
+        "objective",
+        "tracked_energy_J",
+        "free_energy_J",
+        "saving_vs_tracked_pct",
+        "reevaluated_energy_J",
+        "saving_reevaluated_pct",
+        "status",
+        "iterations",
+    ]
+    head = f"problem: {run.problem}\nbaseline: the tracked optimum (same objective, mesh, bounds)"
+    return head + "\n\n" + terminal.table(rows, cols)
 
 
 def free_throw_figure(results: list[FreeThrowResult], *, fig=None):

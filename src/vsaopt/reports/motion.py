@@ -10,8 +10,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from vsaopt.reports import terminal
 from vsaopt.reports.common import clean, to_json, write_atomically
-from vsaopt.reports.tables import to_markdown, write_tables
+from vsaopt.reports.tables import write_tables
 from vsaopt.results import BaselineRun
 from vsaopt.studies.baseline import BaselineResult
 
@@ -130,6 +131,6 @@ def summary_text(run: BaselineRun) -> str:
         f"window {task['window_s'][0]:g} .. {task['window_s'][1]:g} s, inertia "
         f"{task['inertia_kg_m2']:.4g} kg m^2 ({'ball held' if held else 'ball released'})",
         "",
-        to_markdown(energy_rows(run.result, doc)),
+        terminal.table(energy_rows(run.result, doc), ["design", *ENERGY_KEYS, "ocp_status"]),
     ]
     return "\n".join(lines) + "\n"

@@ -82,7 +82,26 @@ def table_markdown(rows: list[dict]) -> str:
 
 def summary_text(run: OptimalRun) -> str:
     """The printed table of `vsaopt solve` on an optimal-stiffness problem."""
-    return f"problem: {run.problem}\n\n" + to_markdown(run.document["results"], SUMMARY_COLUMNS)
+    from vsaopt.reports import terminal
+
+    losses = run.meta.get("losses") or {}
+    # lossless: no damping, friction, copper loss or inertia (smoothing widths and the
+    # regeneration share are not losses); then the net optimum is an end-state choice
+    kinds = ("viscous", "coulomb_linear", "coulomb_rotary", "copper", "inertia")
+    lossless = not any(v for k, v in losses.items() if k.startswith(kinds))
+    rows = terminal.savings_shown(run.document["results"], degenerate_net=lossless)
+    cols = [c for c in SUMMARY_COLUMNS if c != "solve_time_s"]
+    return f"problem: {run.problem}\n{baseline_line(run.meta)}\n\n" + terminal.table(rows, cols)
+
+
+def baseline_line(meta: dict) -> str:
+    """What the baseline of every row is: the task, its release speed and the stiffness."""
+    speed = meta.get("release_speed_rad_per_s")
+    speed_text = f"{speed:.5g} rad/s" if isinstance(speed, float) else "-"
+    return (
+        f"baseline: the Table I stiffness on this problem's throw (release speed {speed_text}, "
+        f"step work {meta.get('tuning_work_convention')})"
+    )
 
 
 def _group(r: OptimalResult) -> tuple[str, str]:

@@ -349,9 +349,10 @@ def realizable_figure(run: RealizableRun, design: str, *, fig=None):
 def summary_text(run: RealizableRun) -> str:
     """The printed summary of `vsaopt solve realizable-designs`."""
     doc = run.document
-    text = f"problem: {run.problem}\n\n" + to_markdown(
-        doc["results"], COLUMNS[:10], cell=_cell, empty=None
-    )
+    from vsaopt.reports import terminal
+
+    rows = terminal.savings_shown(doc["results"], degenerate_net=True)
+    text = f"problem: {run.problem}\n\n" + terminal.table(rows, COLUMNS[:10] + ["realizable"])
     return text + "\n" + "\n".join(f"- {f}" for f in findings(doc)) + "\n"
 
 

@@ -13,6 +13,7 @@ import numpy as np
 from vsaopt.config.build import actuator_losses, baseline_spec, model_variants, stiffness_spec
 from vsaopt.config.problem import Problem
 from vsaopt.config.settings import Settings
+from vsaopt.core import progress
 from vsaopt.core.errors import InputError, SolverFailed
 from vsaopt.core.fields import to_toml
 from vsaopt.physics.designs import get_design
@@ -46,6 +47,7 @@ def confirm_by_ocp(result, settings: Settings) -> dict:
                 f"{design} baseline OCP: Ipopt returned {res.status} "
                 f"after {res.iterations} iterations"
             )
+        progress.step(f"{design} OCP check")
         closed = ev.totals["energy_J"]
         out[design] = {
             "ocp_energy_J": res.energy_J,
@@ -69,7 +71,9 @@ def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
     spec = baseline_spec(problem.settings)
     if not studies:
         spec = dataclasses.replace(spec, readings=False)
+    progress.begin(1 + len(spec.designs) * problem.settings.ocp.confirm_baseline, "baseline ")
     result = run_baseline(spec)
+    progress.step("closed form" + (" and reading map" if result.readings else ""))
     if spec.task is not None:  # a user's motion: none of the throw's tables
         from vsaopt.reports.motion import motion_document
 
@@ -112,30 +116,36 @@ def solve_optimal(problem: Problem, *, studies: bool, warm_start) -> OptimalRun:
     profile = ramped(base.profile, s.stiffness.ramp_time)
     stiff = stiffness_spec(s, profile)
     results, warm_out = [], {}
-    for design in s.designs:
-        for model in model_variants(base.spec.model, design, s):
-            for objective in ocp.objectives:
-                key = f"{design}/{model.serial_drive}/{objective}"
-                res = run_one(
-                    design,
-                    objective,
-                    base.trajectory,
-                    profile,
-                    model,
-                    n=ocp.intervals,
-                    transcription=ocp.transcription,
-                    stiffness=stiff,
-                    losses=losses,
-                    ipopt_options=ocp.ipopt_options(),
-                    warm_start=(warm_start or {}).get(key),
-                )
-                if not res.success:
-                    raise SolverFailed(
-                        f"{key}: Ipopt returned {res.status} after {res.iterations} iterations"
-                    )
-                results.append(res)
-                o = res.optimal
-                warm_out[key] = WarmVector(o.x, o.lam_x, o.lam_g)
+    cases = [
+        (design, model, objective)
+        for design in s.designs
+        for model in model_variants(base.spec.model, design, s)
+        for objective in ocp.objectives
+    ]
+    progress.begin(len(cases), "optimal stiffness ")
+    for design, model, objective in cases:
+        key = f"{design}/{model.serial_drive}/{objective}"
+        res = run_one(
+            design,
+            objective,
+            base.trajectory,
+            profile,
+            model,
+            n=ocp.intervals,
+            transcription=ocp.transcription,
+            stiffness=stiff,
+            losses=losses,
+            ipopt_options=ocp.ipopt_options(),
+            warm_start=(warm_start or {}).get(key),
+        )
+        if not res.success:
+            raise SolverFailed(
+                f"{key}: Ipopt returned {res.status} after {res.iterations} iterations"
+            )
+        results.append(res)
+        o = res.optimal
+        warm_out[key] = WarmVector(o.x, o.lam_x, o.lam_g)
+        progress.step(key)
     rows = [r.row() for r in results]
     meta = {
         "problem": problem.name,
@@ -183,6 +193,7 @@ def solve_free(problem: Problem) -> FreeThrowRun:
     ocp = s.ocp
     base = run_baseline(baseline_spec(s))
     doc_rows, results = [], []
+    progress.begin(len(ocp.objectives), "free throw ")
     for objective in ocp.objectives:
         res = run_free_throw(
             base.trajectory,
@@ -203,6 +214,7 @@ def solve_free(problem: Problem) -> FreeThrowRun:
                 )
         results += res
         doc_rows += [r.row() for r in res]
+        progress.step(f"{'+'.join(s.designs)}/{objective}")
     mo = motion_spec(base.trajectory)
     meta = {
         "problem": problem.name,
@@ -260,9 +272,11 @@ def solve_realizable(problem: Problem) -> RealizableRun:
     stiff = stiffness_spec(s, profile)
     search = sizing_settings(s)
     sized, results, rows, unsized, single = {}, [], [], [], {}
+    progress.begin(len(s.designs), "realizable designs ")
     for design in s.designs:
         sd = sized_design(design, base, search, margin=s.sizing.limit_margin)
         sized[design] = sd
+        progress.step(f"{design}: springs sized")
         if isinstance(sd, SizedDesign) and sd.spring.count > 1:
             # the same search with one spring per side: does a bank need to be a bank?
             one = size_design(design, dataclasses.replace(search, parallel_counts=(1,)), base)
