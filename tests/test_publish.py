@@ -28,17 +28,18 @@ def _files(root: Path) -> dict:
 
 def test_publish_twice_gives_byte_identical_files(tmp_path):
     shutil.copytree(ROOT / "problems", tmp_path / "problems")
-    shutil.copy(ROOT / "README.md", tmp_path / "README.md")
+    (tmp_path / "docs").mkdir()
+    shutil.copy(ROOT / "docs" / "results.md", tmp_path / "docs" / "results.md")
     publish(tmp_path, figures=False, heavy=False)
     first = _files(tmp_path)
-    readme = (tmp_path / "README.md").read_text()
+    readme = (tmp_path / "docs" / "results.md").read_text()
     publish(tmp_path, figures=False, heavy=False)
     second = _files(tmp_path)
     assert first.keys() == second.keys()
     assert len(first) > 10
     for k in first:
         assert first[k] == second[k], k
-    assert (tmp_path / "README.md").read_text() == readme
+    assert (tmp_path / "docs" / "results.md").read_text() == readme
     assert "(run `vsaopt publish`)" not in readme
     # no timing column or key in any published table
     for k, data in first.items():

@@ -1,6 +1,6 @@
 """`vsaopt publish`: regenerate every table and figure of results/ from problems/.
 
-Also rewrites the generated block of the top-level README (between the markers
+Also rewrites the generated block of docs/results.md (between the markers
 ``<!-- BEGIN generated -->`` and ``<!-- END generated -->``) so that every number shown
 there comes from this command (vsaopt.reports.readme), from the results in hand.
 """
@@ -17,6 +17,9 @@ from vsaopt.config.problem import load_problem, problems_dir
 from vsaopt.core.version import __version__
 from vsaopt.reports import readme
 from vsaopt.run.runner import run_problem, write_run
+
+#: The document whose generated block publish rewrites (the README links to it).
+RESULTS_DOC = Path("docs") / "results.md"
 
 #: Problems solved by `vsaopt publish`, in order: (name, what the directory holds, heavy).
 #: Heavy ones (OCPs) are skipped by publish(..., heavy=False), used by the determinism test.
@@ -179,7 +182,7 @@ def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str
         if text is not None:
             findings.append((name, title, text))
     (results / "README.md").write_text("\n".join(index) + "\n")
-    if (root / "README.md").is_file():
+    if (root / RESULTS_DOC).is_file():
         sources = {"spring": spring["energies"]}
         for name in ("optimal-stiffness", "free-throw"):
             if name in runs:
@@ -188,7 +191,7 @@ def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str
         if throughput.is_file():  # written by `vsaopt sweep ... --measure-throughput`
             sources["throughput"] = readme.read_csv_rows(throughput)
         readme.replace_block(
-            root / "README.md",
+            root / RESULTS_DOC,
             readme.baseline_block(runs["paper-baseline"].document)
             + readme.readings_block(list(runs["paper-baseline"].result.readings))
             + readme.exact_block(runs["paper-baseline-exact"].document)

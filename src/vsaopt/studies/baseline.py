@@ -2,7 +2,9 @@
 
 The reconstructed throw's amplitude (its release speed) is the one scalar calibrated
 against Table III: it is set so that one design (the serial one by default) matches its
-Table III energy; the other design's energy is then a prediction.
+Table III energy; the other design's energy is then computed under the reading (a prediction
+only where the reading was fixed before the numbers, a selected number where the reading map
+picked it).
 """
 
 from __future__ import annotations

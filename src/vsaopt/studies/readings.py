@@ -5,7 +5,7 @@ The paper's pipeline is not fully stated: how the work of a stiffness step is co
 eq. (24), or T*theta_in_d), and where the data window of the throw ends
 (vsaopt.tasks.throw's ``window_end``). A *reading* fixes those four choices; this module fits the
 throw's amplitude (its release speed, the one calibrated scalar) so that the serial design
-spends Table III's 19 J under each reading, predicts the antagonistic energy, and records
+spends Table III's 19 J under each reading, computes the antagonistic energy, and records
 what each reading implies for the paper's other statements (Section VII, Figs. 11-13).
 
 Why the window's end matters: the full relation. Take the paper's spring law (any quadratic
