@@ -157,7 +157,8 @@ def alt_block(doc: dict) -> str:
             "",
             f"Alternative reading (`paper-baseline-link-work`): the serial *link work* W_out is "
             f"matched to {cal['target_energy_J']:g} J, release speed "
-            f"{cal['release_speed_rad_per_s']:.3f} rad/s; both energies are then computed under that reading:",
+            f"{cal['release_speed_rad_per_s']:.3f} rad/s; both energies are then computed "
+            "under that reading:",
             "",
             to_markdown(rows),
         ]
