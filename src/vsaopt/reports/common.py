@@ -4,7 +4,6 @@ and the timings kept out of committed files."""
 from __future__ import annotations
 
 import json
-import math
 import os
 import shutil
 import tempfile
@@ -12,29 +11,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from vsaopt.core.errors import InputError
 
 # --- JSON ------------------------------------------------------------------------------
-
-
-def clean(v: Any) -> Any:
-    """JSON-safe values: NaN/inf -> None, numpy scalars and arrays -> Python, tuples ->
-    lists, Paths -> str, mapping keys -> str (recursively)."""
-    if isinstance(v, dict):
-        return {str(k): clean(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [clean(x) for x in v]
-    if isinstance(v, np.ndarray):
-        return [clean(x) for x in v.tolist()]
-    if isinstance(v, np.generic):
-        v = v.item()
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, Path):
-        return str(v)
-    return v
+from vsaopt.core.jsonable import clean  # noqa: E402 (re-exported)
 
 
 def to_json(doc: Any) -> str:

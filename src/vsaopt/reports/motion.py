@@ -11,9 +11,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from vsaopt.reports import terminal
-from vsaopt.reports.common import clean, to_json, write_atomically
+from vsaopt.reports.common import to_json, write_atomically
 from vsaopt.reports.tables import write_tables
 from vsaopt.results import BaselineRun
+from vsaopt.results.documents import motion_document  # noqa: F401 (re-exported)
 from vsaopt.studies.baseline import BaselineResult
 
 #: The per-design keys of the energy table, in order.
@@ -24,42 +25,6 @@ ENERGY_KEYS = (
     "spring_energy_change_J",
     "peak_power_W",
 )
-
-
-def motion_document(result: BaselineResult, problem: str) -> dict:
-    """The JSON document of a motion run: the task, each design's entry (without the paper's
-    values), the stiffness profile and the settings."""
-    from vsaopt.reports.baseline import design_document, settings_document
-
-    designs = design_document(result)
-    spec = result.spec
-    prof = result.profile
-    settings = settings_document(result)
-    settings.pop("calibration", None)
-    settings["trajectory_source"] = spec.task.csv.name  # not the machine's path
-    doc = {
-        "problem": problem,
-        "task": spec.task.to_dict(spec.model.body, result.trajectory),
-        "designs": {d: _design_entry(e, spec.task) for d, e in designs.items()},
-        "stiffness_profile": {
-            "kind": prof.kind,
-            "times_s": list(prof.times),
-            "stiffness_Nm_per_rad": list(prof.values),
-        },
-        "settings": settings,
-    }
-    return clean(doc)
-
-
-def _design_entry(entry: dict, task) -> dict:
-    """A design's entry without what belongs to the throw: the paper's energy, and the
-    ball's energy when nothing is released; the spring check under its own name."""
-    out = {}
-    for k, v in entry.items():
-        if k == "paper_energy_J" or (k == "ball_energy_J" and task.params.release_time is None):
-            continue
-        out["realizability_springs" if k == "realizability_paper_springs" else k] = v
-    return out
 
 
 def energy_rows(result: BaselineResult, doc: dict) -> list[dict]:

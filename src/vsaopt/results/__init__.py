@@ -12,6 +12,7 @@ included; the written files leave the timings out).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 from vsaopt.results.cases import Case, cases_to_pandas, from_closed_form, from_ocp
@@ -66,7 +67,30 @@ class BaselineRun(_Cases):
 
     problem: str
     result: BaselineResult
-    document: dict
+    #: the rows of vsaopt.studies.baseline.convention_table / sensitivity_table
+    conventions: tuple[dict, ...] = ()
+    sensitivity: tuple[dict, ...] = ()
+    #: design -> the baseline OCP's confirmation (ocp_energy_J, ocp_status, ...)
+    ocp_checks: dict = field(default_factory=dict)
+
+    @cached_property
+    def document(self) -> dict:
+        """The JSON document, from the fields (vsaopt.results.documents): the throw's
+        baseline document, or a motion's, with each design's OCP confirmation."""
+        from vsaopt.results.documents import baseline_document, motion_document
+
+        if self.result.spec.task is not None:
+            doc = motion_document(self.result, self.problem)
+        else:
+            doc = baseline_document(
+                self.result,
+                self.problem,
+                conventions=list(self.conventions),
+                sensitivity=list(self.sensitivity),
+            )
+        for design, extra in self.ocp_checks.items():
+            doc["designs"][design] |= extra
+        return doc
 
     def to_dict(self) -> dict:
         """The JSON document of ``vsaopt solve --json``."""
@@ -116,10 +140,20 @@ class OptimalRun(_Cases):
     profile: StiffnessProfile
     meta: dict
     max_compression: float
-    document: dict
     baseline_ocp: tuple[dict, ...] | None = None
     convergence: tuple[dict, ...] | None = None
     warm: dict = field(default_factory=dict, repr=False)
+
+    @cached_property
+    def document(self) -> dict:
+        """The JSON document, from the fields: the meta, one row per optimum and the study
+        rows (where run)."""
+        doc = dict(self.meta) | {"results": [r.row() for r in self.results]}
+        if self.baseline_ocp is not None:
+            doc["baseline_ocp"] = list(self.baseline_ocp)
+        if self.convergence is not None:
+            doc["convergence"] = list(self.convergence)
+        return doc
 
     def to_dict(self) -> dict:
         """The JSON document of ``vsaopt solve --json``."""
@@ -147,8 +181,13 @@ class FreeThrowRun(_Cases):
     problem: str
     results: tuple[FreeThrowResult, ...]
     meta: dict
-    document: dict
     mesh: tuple[dict, ...] | None = None
+
+    @cached_property
+    def document(self) -> dict:
+        """The JSON document, from the fields: the meta, one row per result, the mesh study."""
+        doc = dict(self.meta) | {"results": [r.row() for r in self.results]}
+        return doc | ({"mesh": list(self.mesh)} if self.mesh else {})
 
     def to_dict(self) -> dict:
         """The JSON document of ``vsaopt solve --json``."""
@@ -176,8 +215,47 @@ class RealizableRun(_Cases):
     results: tuple[RealizableResult, ...]
     profile: StiffnessProfile
     trajectory: object
-    document: dict
+    #: the run's scalars (release speed, mesh, bounds, ...), in the document's order
+    meta: dict
+    #: the [sizing] settings (plain data) and the one-spring searches' outcomes
+    sizing_settings: dict
+    single: dict
+    objectives: tuple[str, ...]
+    motors_doc: dict | None = None
     motors: tuple | None = None  # vsaopt.studies.motor_study.MotorAttempt per design x count
+
+    @cached_property
+    def document(self) -> dict:
+        """The JSON document, from the fields: the meta, the sizing, one row per optimum,
+        the designs not sized, the comparison re-judged, the limitations, the motors."""
+        from vsaopt.studies.realizable import SizedDesign, comparison, limitations, result_row
+
+        first = {}
+        for r in self.results:
+            first.setdefault(r.design, r)
+        doc = dict(self.meta) | {
+            "sizing": {
+                "settings": self.sizing_settings,
+                "designs": {
+                    d: (v.sizing if isinstance(v, SizedDesign) else v).to_dict()
+                    for d, v in self.sized.items()
+                },
+                "single_spring": self.single,
+            },
+            "results": [result_row(self.sized[r.design], r) for r in self.results],
+            "unsized": [
+                {"design": d} | v.to_dict()
+                for d, v in self.sized.items()
+                if not isinstance(v, SizedDesign)
+            ],
+            "comparison": comparison(list(self.results), self.objectives),
+            "limitations": {
+                d: limitations(self.sized[d], r.baseline_eval) for d, r in first.items()
+            },
+        }
+        if self.motors_doc is not None:
+            doc["motors"] = self.motors_doc
+        return doc
 
     def to_dict(self) -> dict:
         """The JSON document of ``vsaopt solve --json``."""

@@ -65,7 +65,6 @@ def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
     rows, confirmed by the OCP; the reading map (``evaluation.readings``) only with
     ``studies`` (when the run is written: a sweep point or an API call without an output
     directory does not carry it)."""
-    from vsaopt.reports.baseline import baseline_document
     from vsaopt.studies.baseline import convention_table, run_baseline, sensitivity_table
 
     spec = baseline_spec(problem.settings)
@@ -74,21 +73,16 @@ def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
     progress.begin(1 + len(spec.designs) * problem.settings.ocp.confirm_baseline, "baseline ")
     result = run_baseline(spec)
     progress.step("closed form" + (" and reading map" if result.readings else ""))
-    if spec.task is not None:  # a user's motion: none of the throw's tables
-        from vsaopt.reports.motion import motion_document
-
-        doc = motion_document(result, problem.name)
-    else:
-        doc = baseline_document(
-            result,
-            problem.name,
-            conventions=convention_table(result),
-            sensitivity=sensitivity_table(result),
-        )
-    if problem.settings.ocp.confirm_baseline:
-        for design, extra in confirm_by_ocp(result, problem.settings).items():
-            doc["designs"][design] |= extra
-    return BaselineRun(problem.name, result, doc)
+    checks = (
+        confirm_by_ocp(result, problem.settings) if problem.settings.ocp.confirm_baseline else {}
+    )
+    return BaselineRun(
+        problem.name,
+        result,
+        tuple(convention_table(result)),
+        tuple(sensitivity_table(result)),
+        checks,
+    )
 
 
 @dataclass(frozen=True)
@@ -146,7 +140,6 @@ def solve_optimal(problem: Problem, *, studies: bool, warm_start) -> OptimalRun:
         o = res.optimal
         warm_out[key] = WarmVector(o.x, o.lam_x, o.lam_g)
         progress.step(key)
-    rows = [r.row() for r in results]
     meta = {
         "problem": problem.name,
         "tuning_work_convention": base.spec.model.tuning_work_convention,
@@ -161,7 +154,6 @@ def solve_optimal(problem: Problem, *, studies: bool, warm_start) -> OptimalRun:
         "losses": to_toml(s.losses),
         "ipopt": ocp.ipopt_options(),
     }
-    doc = meta | {"results": rows}
     agree = conv = None
     if ocp.studies and studies:
         agree = []
@@ -169,15 +161,12 @@ def solve_optimal(problem: Problem, *, studies: bool, warm_start) -> OptimalRun:
             for model in model_variants(base.spec.model, design, s):
                 agree += baseline_agreement(base.trajectory, base.profile, model, designs=(design,))
         conv = convergence_study(base.trajectory, base.profile, base.spec.model)
-        doc["baseline_ocp"] = agree
-        doc["convergence"] = conv
     return OptimalRun(
         problem.name,
         tuple(results),
         profile,
         meta,
         base.spec.model.law.max_compression,
-        doc,
         tuple(agree) if agree is not None else None,
         tuple(conv) if conv is not None else None,
         warm_out,
@@ -192,7 +181,7 @@ def solve_free(problem: Problem) -> FreeThrowRun:
     s = problem.settings
     ocp = s.ocp
     base = run_baseline(baseline_spec(s))
-    doc_rows, results = [], []
+    results = []
     progress.begin(len(ocp.objectives), "free throw ")
     for objective in ocp.objectives:
         res = run_free_throw(
@@ -213,7 +202,6 @@ def solve_free(problem: Problem) -> FreeThrowRun:
                     f"{r.status} after {r.iterations} iterations"
                 )
         results += res
-        doc_rows += [r.row() for r in res]
         progress.step(f"{'+'.join(s.designs)}/{objective}")
     mo = motion_spec(base.trajectory)
     meta = {
@@ -243,8 +231,7 @@ def solve_free(problem: Problem) -> FreeThrowRun:
                 ipopt_options=ocp.ipopt_options(),
                 known=known,
             )
-    doc = meta | {"results": doc_rows} | ({"mesh": mesh} if mesh else {})
-    return FreeThrowRun(problem.name, tuple(results), meta, doc, tuple(mesh) if mesh else None)
+    return FreeThrowRun(problem.name, tuple(results), meta, tuple(mesh) if mesh else None)
 
 
 def solve_realizable(problem: Problem) -> RealizableRun:
@@ -256,9 +243,6 @@ def solve_realizable(problem: Problem) -> RealizableRun:
     from vsaopt.studies.realizable import (
         REEVALUATION_TOL,
         SizedDesign,
-        comparison,
-        limitations,
-        result_row,
         sized_baseline,
         sized_design,
         solve_sized,
@@ -271,7 +255,7 @@ def solve_realizable(problem: Problem) -> RealizableRun:
     profile = base.profile
     stiff = stiffness_spec(s, profile)
     search = sizing_settings(s)
-    sized, results, rows, unsized, single = {}, [], [], [], {}
+    sized, results, single = {}, [], {}
     progress.begin(len(s.designs), "realizable designs ")
     for design in s.designs:
         sd = sized_design(design, base, search, margin=s.sizing.limit_margin)
@@ -281,8 +265,7 @@ def solve_realizable(problem: Problem) -> RealizableRun:
             # the same search with one spring per side: does a bank need to be a bank?
             one = size_design(design, dataclasses.replace(search, parallel_counts=(1,)), base)
             single[design] = {"found": one[0].found, "binding": one[0].binding}
-        if not isinstance(sd, SizedDesign):
-            unsized.append({"design": design} | sd.to_dict())
+        if not isinstance(sd, SizedDesign):  # reported by the document's "unsized"
             continue
         for model in model_variants(sd.model, design, s):
             sdv = dataclasses.replace(sd, model=model)
@@ -307,11 +290,7 @@ def solve_realizable(problem: Problem) -> RealizableRun:
                         f"returned {res.status} after {res.iterations} iterations"
                     )
                 results.append(res)
-                rows.append(result_row(sd, res))
-    first = {}
-    for r in results:
-        first.setdefault(r.design, r)
-    doc = {
+    meta = {
         "problem": problem.name,
         "release_speed_rad_per_s": base.release_speed,
         "calibrated": base.calibrated,
@@ -322,23 +301,23 @@ def solve_realizable(problem: Problem) -> RealizableRun:
         "stiffness_bounds_Nm_per_rad": [stiff.k_min, stiff.k_max],
         "stiffness_start_Nm_per_rad": stiff.k_start,
         "reevaluation_tolerance_rel": REEVALUATION_TOL,
-        "sizing": {
-            "settings": to_toml(s.sizing),
-            "designs": {
-                d: (v.sizing if isinstance(v, SizedDesign) else v).to_dict()
-                for d, v in sized.items()
-            },
-            "single_spring": single,
-        },
-        "results": rows,
-        "unsized": unsized,
-        "comparison": comparison(results, ocp.objectives),
-        "limitations": {d: limitations(sized[d], r.baseline_eval) for d, r in first.items()},
     }
-    motors = None
+    motors_doc = motors = None
     if s.motors.motor != "none":
-        doc["motors"], motors = _motor_study(s, sized, results, base, profile, stiff)
-    return RealizableRun(problem.name, sized, tuple(results), profile, base.trajectory, doc, motors)
+        motors_doc, motors = _motor_study(s, sized, results, base, profile, stiff)
+    return RealizableRun(
+        problem.name,
+        sized,
+        tuple(results),
+        profile,
+        base.trajectory,
+        meta,
+        to_toml(s.sizing),
+        single,
+        tuple(ocp.objectives),
+        motors_doc,
+        motors,
+    )
 
 
 def _motor_study(s, sized: dict, results: list, base, profile, stiff) -> tuple:
