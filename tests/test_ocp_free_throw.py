@@ -60,7 +60,9 @@ def test_write_free_throw(free, tmp_path):
         assert row["tracked_realizable"] is r.tracked.realizability.realizable
         assert row["baseline_realizable"] is r.tracked.baseline_realizability.realizable
         assert row["max_compression_mm"] == pytest.approx(
-            1e3 * max(float(np.max(x)) for x in r.realizability.compression.values()), rel=1e-12
+            # the file holds 10 significant digits (vsaopt.core.jsonable.FILE_DIGITS)
+            1e3 * max(float(np.max(x)) for x in r.realizability.compression.values()),
+            rel=1e-9,
         )
     header = (tmp_path / "table.csv").read_text().splitlines()[0].split(",")
     assert {"realizable", "tracked_realizable", "baseline_realizable"} <= set(header)

@@ -53,9 +53,12 @@ def test_markdown_columns_and_cells():
     assert to_markdown(ROWS[:1], ["x", "none"], cell=cell).splitlines()[-1] == "| <x> | - |"
 
 
-def test_csv_full_precision_and_line_endings():
-    text = to_csv([{"x": 0.1 + 0.2, "n": np.int64(2), "y": np.float64(1e-5), "z": None}])
-    assert text == "x,n,y,z\n0.30000000000000004,2,1e-05,\n"
+def test_csv_fixed_digits_and_line_endings():
+    """Floats at 10 significant digits (the round-off of 0.1 + 0.2 is not written: a
+    re-run on another machine writes the same bytes), shortest form."""
+    row = {"x": 0.1 + 0.2, "n": np.int64(2), "y": np.float64(1e-5), "z": None, "w": 1 / 3}
+    text = to_csv([row])
+    assert text == "x,n,y,z,w\n0.3,2,1e-05,,0.3333333333\n"
     assert to_csv(ROWS, ["name"], lineterminator="\r\n") == "name\r\na\r\nb_c\r\n"
     assert to_csv([]) == ""
 

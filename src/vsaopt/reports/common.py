@@ -14,12 +14,13 @@ from typing import Any
 from vsaopt.core.errors import InputError
 
 # --- JSON ------------------------------------------------------------------------------
-from vsaopt.core.jsonable import clean  # noqa: E402 (re-exported)
+from vsaopt.core.jsonable import clean, rounded  # noqa: E402 (clean re-exported)
 
 
 def to_json(doc: Any) -> str:
-    """The one JSON text of every written document: clean(doc), indent 2, a final newline."""
-    return json.dumps(clean(doc), indent=2) + "\n"
+    """The one JSON text of every written document: clean(doc), floats at FILE_DIGITS
+    significant digits (vsaopt.core.jsonable), indent 2, a final newline."""
+    return json.dumps(rounded(clean(doc)), indent=2) + "\n"
 
 
 # --- figures ---------------------------------------------------------------------------

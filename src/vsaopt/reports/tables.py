@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from vsaopt.core.jsonable import file_float
+
 Cell = Callable[[str, Any], str]
 
 
@@ -87,13 +89,14 @@ def to_markdown(
 
 
 def _csv_value(v: Any) -> Any:
-    return repr(float(v)) if isinstance(v, float) else v
+    return repr(file_float(v)) if isinstance(v, float) else v
 
 
 def to_csv(
     rows: list[dict], columns: Sequence[str] | None = None, *, lineterminator: str = "\n"
 ) -> str:
-    """CSV text with a header row; floats at full precision (repr), None empty."""
+    """CSV text with a header row; floats at FILE_DIGITS significant digits
+    (vsaopt.core.jsonable: the same bytes on any machine), None empty."""
     if not rows:
         return ""
     buf = io.StringIO()
