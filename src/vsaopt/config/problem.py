@@ -26,6 +26,7 @@ from vsaopt.config.schema import (
 )
 from vsaopt.config.settings import PATH_MAX, SLUG_FORM, Settings, is_slug, is_text
 from vsaopt.core.errors import InputError, excerpt
+from vsaopt.core.files import kind_of, read_text
 
 __all__ = [
     "PATH_MAX",
@@ -100,14 +101,10 @@ TOML_MAX_BYTES = 1_000_000
 
 
 def read_toml(path: Path, what: str = "problem file") -> dict:
-    """A TOML file's table; InputError (one line) if it is too large, unreadable or invalid."""
-    try:
-        size = path.stat().st_size
-        if size > TOML_MAX_BYTES:
-            raise InputError(f"{path}: {what} of {size} bytes, more than {TOML_MAX_BYTES}")
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: cannot read {what} ({exc.__class__.__name__})") from None
+    """A TOML file's table; InputError (one line) if it is not a regular file (a FIFO, a
+    device: never opened), has more than TOML_MAX_BYTES bytes (as read), is unreadable or
+    invalid."""
+    text = read_text(path, TOML_MAX_BYTES, what)
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -135,8 +132,10 @@ def resolve_path(name_or_path: str) -> Path:
         )
     p = Path(name_or_path)
     if p.suffix == ".toml" or p.exists():
-        if not p.is_file():
+        if not p.exists():
             raise InputError(f"{p}: problem file not found")
+        if not p.is_file():
+            raise InputError(f"{p}: problem file is {kind_of(p.stat().st_mode)}; expected a file")
         return p
     cand = problems_dir() / f"{name_or_path}.toml"
     if not cand.is_file():

@@ -19,6 +19,7 @@ time steps >= ``DT_MIN`` s.
 from __future__ import annotations
 
 import csv
+import io
 import math
 import re
 from collections.abc import Callable
@@ -28,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from vsaopt.core.errors import InputError, excerpt
+from vsaopt.core.files import read_text
 
 Sampler = Callable[[np.ndarray, str], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
@@ -181,20 +183,12 @@ def read_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     if not str(path).strip():
         raise InputError("trajectory: expected a path to a CSV file, got an empty string")
     p = Path(path)
+    text = read_text(p, CSV_MAX_BYTES, "trajectory file")
     try:
-        if not p.is_file():
-            raise InputError(f"{p}: trajectory file not found")
-        size = p.stat().st_size
-    except OSError as exc:
-        raise InputError(f"{p}: cannot read trajectory file ({exc.__class__.__name__})") from None
-    if size > CSV_MAX_BYTES:
-        raise InputError(
-            f"{p}: trajectory file is {size} bytes, more than the limit of {CSV_MAX_BYTES}"
-        )
-    try:
-        with p.open(newline="", encoding="utf-8") as fh:
-            rows = [row for row in csv.reader(fh) if any(cell.strip() for cell in row)]
-    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        rows = [
+            row for row in csv.reader(io.StringIO(text, newline="")) if any(c.strip() for c in row)
+        ]
+    except csv.Error as exc:
         raise InputError(
             f"{p}: cannot read trajectory file ({exc.__class__.__name__}; expected a plain "
             f"CSV of numbers, cells of at most {CELL_MAX} characters)"

@@ -1,0 +1,146 @@
+"""Hostile files and inputs: planted symbolic links, FIFOs, devices, huge sparse files,
+deep extends chains, bad environment variables, wrong API types, sweeps that must not mix,
+and SIGTERM during a write.
+
+Each test is fast: sweeps run in this process with a stand-in solver (the points' numbers
+are not what is tested), problems are the shipped ones.
+"""
+
+import os
+import resource
+import signal
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from test_cli import EXE
+from vsaopt import cli
+from vsaopt.config.problem import read_toml
+from vsaopt.core.errors import InputError
+from vsaopt.run import sweeps
+
+SWEEP = """kind = "sweep"
+description = "small"
+[sweep]
+problem = "paper-baseline"
+[sweep.zip]
+"throw.release_speed" = [20.0, 30.0]
+[sweep.set]
+"evaluation.grid_points" = 501
+"""
+
+
+@pytest.fixture
+def fake_solver(monkeypatch):
+    """Sweep points solved by a stand-in (no OCP); returns the list of solved speeds."""
+    calls = []
+
+    def solve_point(name, settings, warm=None):
+        calls.append(settings.throw.release_speed)
+        row = {"serial.energy_J": 2.0 * settings.throw.release_speed}
+        return {"row": row, "status": "ok", "warm": None, "seconds": 0.0}
+
+    monkeypatch.setattr(sweeps, "solve_point", solve_point)
+    return calls
+
+
+def _main(capsys, *args) -> tuple[int, str, str]:
+    code = cli.main([*map(str, args)])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _one_line(err: str, needle: str) -> None:
+    assert needle in err, err
+    assert len(err.strip().splitlines()) == 1, err
+    assert "Traceback" not in err
+
+
+def _limited(gib: int = 3):
+    """preexec_fn: an address-space limit, so that an unbounded read fails fast."""
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (gib << 30, gib << 30))
+
+    return limit
+
+
+# --- 2. bounded reads of regular files only ------------------------------------------------
+
+
+def test_list_survives_a_fifo_and_dev_zero_among_problems(tmp_path):
+    probs = tmp_path / "probs"
+    probs.mkdir()
+    (probs / "good.toml").write_text('description = "fine"\n')
+    os.mkfifo(probs / "fifo.toml")
+    (probs / "zero.toml").symlink_to("/dev/zero")
+    env = os.environ | {"VSAOPT_PROBLEMS": str(probs)}
+    proc = subprocess.run(
+        [EXE, "list"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=20,
+        preexec_fn=_limited(),
+    )
+    assert proc.returncode == 0, proc.stderr
+    kinds = {line.split()[0]: line.split()[1] for line in proc.stdout.splitlines()}
+    assert kinds == {"fifo": "invalid", "good": "baseline", "zero": "invalid"}
+
+
+@pytest.fixture
+def deadline():
+    """Fail, rather than hang or exhaust memory, a read that never ends: a FIFO opened for
+    reading (an alarm), /dev/zero read whole (an address-space limit 1 GiB above now)."""
+
+    def expired(signum, frame):
+        raise TimeoutError("blocked on a read")
+
+    previous = signal.signal(signal.SIGALRM, expired)
+    limits = resource.getrlimit(resource.RLIMIT_AS)
+    vsize = int(Path("/proc/self/statm").read_text().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    soft = vsize + (1 << 30)
+    if limits[1] == resource.RLIM_INFINITY or soft < limits[1]:
+        resource.setrlimit(resource.RLIMIT_AS, (soft, limits[1]))
+    signal.alarm(10)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+        resource.setrlimit(resource.RLIMIT_AS, limits)
+
+
+@pytest.mark.parametrize("make", ["fifo", "dev-zero", "directory"])
+def test_read_toml_and_read_csv_refuse_non_regular_files(tmp_path, deadline, make):
+    from vsaopt.physics.trajectory import read_csv
+
+    for name in ("p.toml", "t.csv"):
+        p = tmp_path / name
+        if make == "fifo":
+            os.mkfifo(p)
+        elif make == "dev-zero":
+            p.symlink_to("/dev/zero")
+        else:
+            p.mkdir()
+    with pytest.raises(InputError, match="expected a regular file"):
+        read_toml(tmp_path / "p.toml")
+    with pytest.raises(InputError, match="expected a regular file"):
+        read_csv(tmp_path / "t.csv")
+
+
+@pytest.mark.skipif(not Path("/proc/self/maps").is_file(), reason="needs /proc")
+def test_size_caps_count_the_bytes_read_not_st_size(monkeypatch):
+    """/proc files report st_size 0 and hold more: the cap holds by what is read."""
+    from vsaopt.config import problem
+    from vsaopt.physics import trajectory
+
+    assert os.stat("/proc/self/maps").st_size == 0
+    monkeypatch.setattr(problem, "TOML_MAX_BYTES", 100)
+    monkeypatch.setattr(trajectory, "CSV_MAX_BYTES", 100)
+    with pytest.raises(InputError, match="more than 100 bytes"):
+        read_toml(Path("/proc/self/maps"))
+    with pytest.raises(InputError, match="more than 100 bytes"):
+        trajectory.read_csv("/proc/self/maps")
