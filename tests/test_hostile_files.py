@@ -14,11 +14,12 @@ from pathlib import Path
 
 import pytest
 
-from test_cli import EXE
+from test_cli import EXE, assert_refused
 from vsaopt import cli
 from vsaopt.config.problem import read_toml
 from vsaopt.core.errors import InputError
 from vsaopt.run import sweeps
+from vsaopt.run.sweep_store import read_points
 
 SWEEP = """kind = "sweep"
 description = "small"
@@ -64,6 +65,54 @@ def _limited(gib: int = 3):
         resource.setrlimit(resource.RLIMIT_AS, (gib << 30, gib << 30))
 
     return limit
+
+
+# --- 1. no symbolic link followed inside an output or sweep directory ----------------------
+
+
+@pytest.mark.parametrize("name", ["table.md", "table.csv", ".points.jsonl.tmp", "points.jsonl"])
+def test_sweep_never_writes_through_a_planted_link(tmp_path, capsys, fake_solver, name):
+    """A link planted in --out, to a file outside (existing or not yet), is replaced or
+    refused, its target never written."""
+    (tmp_path / "s.toml").write_text(SWEEP)
+    out = tmp_path / "o"
+    out.mkdir()
+    victim, absent = tmp_path / "victim.txt", tmp_path / "absent.txt"
+    victim.write_text("precious\n")
+    (out / name).symlink_to(victim)
+    (out / "timings.jsonl").symlink_to(absent)  # dangling: writing would create it
+    code, _, err = _main(capsys, "sweep", tmp_path / "s.toml", "--out", out)
+    assert code == 0, err
+    assert victim.read_text() == "precious\n"
+    assert not absent.exists()
+    assert len(read_points(out)) == 2
+
+
+def test_resume_refuses_a_linked_points_jsonl(tmp_path, capsys, fake_solver):
+    (tmp_path / "s.toml").write_text(SWEEP)
+    out = tmp_path / "o"
+    out.mkdir()
+    victim = tmp_path / "victim.jsonl"
+    victim.write_text("")
+    (out / "points.jsonl").symlink_to(victim)
+    code, _, err = _main(capsys, "sweep", tmp_path / "s.toml", "--out", out, "--resume")
+    assert code == 2
+    _one_line(err, "is a symbolic link")
+    assert victim.read_text() == ""
+    assert fake_solver == []
+
+
+def test_table_does_not_print_a_linked_table_csv(tmp_path, capsys):
+    secret = tmp_path / "secret.csv"
+    secret.write_text("user,password\nroot,hunter2\n")
+    d = tmp_path / "d"
+    d.mkdir()
+    (d / "table.csv").symlink_to(secret)
+    code, out, err = _main(capsys, "table", d)
+    assert code == 2
+    assert out == ""
+    _one_line(err, "table.csv: result table is a symbolic link")
+    assert "hunter2" not in err
 
 
 # --- 2. bounded reads of regular files only ------------------------------------------------
@@ -144,3 +193,19 @@ def test_size_caps_count_the_bytes_read_not_st_size(monkeypatch):
         read_toml(Path("/proc/self/maps"))
     with pytest.raises(InputError, match="more than 100 bytes"):
         trajectory.read_csv("/proc/self/maps")
+
+
+def test_a_4_gib_sparse_points_jsonl_is_refused_not_read(tmp_path):
+    d = tmp_path / "o"
+    d.mkdir()
+    with (d / "points.jsonl").open("wb") as fh:
+        fh.truncate(4 << 30)
+    proc = subprocess.run(
+        [EXE, "table", "o"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=30,
+        preexec_fn=_limited(),
+    )
+    assert_refused(proc, "points.jsonl: sweep record file of 4294967296 bytes, more than")

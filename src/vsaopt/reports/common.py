@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from vsaopt.core.errors import InputError
+from vsaopt.core.files import read_text, write_file
 
 # --- JSON ------------------------------------------------------------------------------
 
@@ -59,10 +60,17 @@ def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(6, 4), **subplots):
 
 def save_figure(fig, out: Path, stem: str, *, dpi: int = 120, tight: bool = True) -> list[str]:
     """Save fig as out/stem.png and out/stem.pdf with fixed metadata; returns the names."""
+    import io
+
     if tight:
         fig.tight_layout()
-    fig.savefig(Path(out) / f"{stem}.png", dpi=dpi, metadata=PNG_METADATA)
-    fig.savefig(Path(out) / f"{stem}.pdf", metadata=PDF_METADATA)
+    for ext, kw in (
+        ("png", {"dpi": dpi, "metadata": PNG_METADATA}),
+        ("pdf", {"metadata": PDF_METADATA}),
+    ):
+        buf = io.BytesIO()
+        fig.savefig(buf, format=ext, **kw)
+        write_file(Path(out) / f"{stem}.{ext}", buf.getvalue())  # a link there is replaced
     return [f"{stem}.png", f"{stem}.pdf"]
 
 
@@ -132,6 +140,8 @@ def write_timings(out_dir: Path, name: str, rows: list[dict]) -> None:
     ]
     if not kept:
         return
-    doc = json.loads(path.read_text()) if path.is_file() else {}
+    doc = {}
+    if os.path.lexists(path):  # never read through a link
+        doc = json.loads(read_text(path, 64 * 1024 * 1024, "timings file", follow=False))
     doc[name] = kept
-    path.write_text(json.dumps(clean(doc), indent=2, sort_keys=True) + "\n")
+    write_file(path, json.dumps(clean(doc), indent=2, sort_keys=True) + "\n")

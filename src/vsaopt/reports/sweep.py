@@ -17,6 +17,7 @@ import numpy as np
 
 from vsaopt.config.sweep_spec import REPORT_KEYS, check_report  # noqa: F401 (re-export)
 from vsaopt.core.errors import InputError
+from vsaopt.core.files import write_file
 from vsaopt.core.params import TABLE_III_ENERGY
 from vsaopt.reports.common import new_figure, save_figure
 from vsaopt.reports.tables import to_csv, to_markdown
@@ -183,7 +184,7 @@ def write_report(rows: list[dict], spec: dict, out: Path, *, figures: bool = Tru
     check_abscissa(rows, spec)
     if figures:
         save_figure(plot(rows, spec), out, "sweep")
-    (Path(out) / "finding.md").write_text(f"# {spec.get('title', 'Sweep')}\n\n{text}")
+    write_file(Path(out) / "finding.md", f"# {spec.get('title', 'Sweep')}\n\n{text}")
     return text
 
 
@@ -191,10 +192,11 @@ def write_throughput(rows: list[dict], sweep: str, points: int, out: Path) -> st
     """throughput.md and throughput.csv of `vsaopt sweep NAME --measure-throughput`;
     returns the Markdown table."""
     table = to_markdown(rows)
-    (Path(out) / "throughput.md").write_text(
+    write_file(
+        Path(out) / "throughput.md",
         f"# Throughput of `vsaopt sweep {sweep}`\n\n"
         f"{points} points; measured on {os.cpu_count()} cores by "
-        f"`vsaopt sweep {sweep} --measure-throughput`.\n\n" + table
+        f"`vsaopt sweep {sweep} --measure-throughput`.\n\n" + table,
     )
-    (Path(out) / "throughput.csv").write_text(to_csv(rows))
+    write_file(Path(out) / "throughput.csv", to_csv(rows))
     return table

@@ -5,26 +5,39 @@ no finished point; a torn last line (a kill during its write) is ignored and cut
 new records; when the sweep ends the file is rewritten in point order. The tidy table
 (one row per point: its index, id, overrides as section.key columns, status, results) is
 written as table.md / table.csv / table.tex.
+
+Nothing in a sweep directory is read or written through a symbolic link: points.jsonl and
+timings.jsonl are opened with O_NOFOLLOW (a link there is refused), the tables are new
+files renamed into place (a link there is replaced). points.jsonl is read up to
+``STORE_MAX_BYTES`` bytes, a result table up to ``TABLE_MAX_BYTES``.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import json
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from vsaopt.core.errors import InputError
+from vsaopt.core.files import open_append, read_regular, read_text, write_file
 
 if TYPE_CHECKING:
     from vsaopt.config.sweep_spec import Sweep
 
+#: The largest points.jsonl read [bytes] (POINTS_MAX records of a few kB each fit).
+STORE_MAX_BYTES = 256 * 1024 * 1024
+#: The largest result table (table.csv, energy.csv, ...) `vsaopt table` reads [bytes].
+TABLE_MAX_BYTES = 64 * 1024 * 1024
+
 
 def append_record(path: Path, record: dict, *, sync: bool = True) -> None:
-    """Append one JSON line in a single write (atomic for O_APPEND), then fsync."""
+    """Append one JSON line in a single write (atomic for O_APPEND), then fsync; never
+    through a symbolic link (InputError, one line)."""
     line = (json.dumps(record, sort_keys=True) + "\n").encode()
-    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    fd = open_append(path, f"sweep record file {Path(path).name}")
     try:
         os.write(fd, line)
         if sync:
@@ -46,19 +59,25 @@ def _bad_record(rec) -> str | None:
     return None
 
 
+def _store_text(p: Path) -> str | None:
+    """The text of points.jsonl (None: there is none), bounded, never through a link."""
+    if not os.path.lexists(p):
+        return None
+    return read_text(p, STORE_MAX_BYTES, "sweep record file", follow=False)
+
+
 def read_points(out_dir: Path) -> list[dict]:
     """Finished points of a sweep directory, in file order.
 
     A torn last line (a kill during its write: no final newline) is ignored; any other line
-    that is not a point record is an InputError naming the file and the line.
+    that is not a point record is an InputError naming the file and the line. A
+    points.jsonl that is a symbolic link, not a regular file or larger than
+    STORE_MAX_BYTES is an InputError too.
     """
     p = Path(out_dir) / "points.jsonl"
-    if not p.is_file():
+    text = _store_text(p)
+    if text is None:
         return []
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{p}: cannot read ({exc.__class__.__name__})") from None
     lines = text.split("\n")
     out = []
     for n, line in enumerate(lines, 1):
@@ -85,18 +104,21 @@ def read_points(out_dir: Path) -> list[dict]:
 
 def drop_torn_tail(store: Path) -> None:
     """Cut a torn last line (a kill during its write) so that new records start on a line."""
-    if not store.is_file():
+    if not os.path.lexists(store):
         return
-    data = store.read_bytes()
+    data = read_regular(store, STORE_MAX_BYTES, "sweep record file", follow=False)
     if data and not data.endswith(b"\n"):
-        with store.open("r+b") as fh:
-            fh.truncate(data.rfind(b"\n") + 1)
+        fd = open_append(store, "sweep record file")
+        try:
+            os.ftruncate(fd, data.rfind(b"\n") + 1)
+        finally:
+            os.close(fd)
 
 
 def canonical_store(sweep: Sweep, out_dir: Path) -> None:
     """Rewrite points.jsonl in point order, one record per point of the sweep (atomic)."""
     store = Path(out_dir) / "points.jsonl"
-    if not store.exists():
+    if not os.path.lexists(store):
         return
     order = {p.point_id: p.index for p in sweep.points}
     by_id: dict[str, dict] = {}
@@ -104,9 +126,7 @@ def canonical_store(sweep: Sweep, out_dir: Path) -> None:
         if r["point_id"] in order:
             by_id.setdefault(r["point_id"], r)
     recs = sorted(by_id.values(), key=lambda r: order[r["point_id"]])
-    tmp = store.with_name(".points.jsonl.tmp")
-    tmp.write_text("".join(json.dumps(r, sort_keys=True) + "\n" for r in recs))
-    os.replace(tmp, store)
+    write_file(store, "".join(json.dumps(r, sort_keys=True) + "\n" for r in recs))
 
 
 def tidy_table(sweep: Sweep, out_dir: Path) -> list[dict]:
@@ -146,30 +166,31 @@ def write_sweep_tables(rows: list[dict], out_dir: Path) -> None:
         # timings stay in points.jsonl; the tables hold only reproducible figures
         cols += [k for k in r if k not in cols and k != "seconds" and not k.endswith("time_s")]
     out_dir = Path(out_dir)
-    (out_dir / "table.csv").write_text(to_csv(rows, cols))
-    (out_dir / "table.md").write_text(to_markdown(rows, cols))
-    (out_dir / "table.tex").write_text(to_latex(rows, cols))
+    write_file(out_dir / "table.csv", to_csv(rows, cols))  # a link there is replaced
+    write_file(out_dir / "table.md", to_markdown(rows, cols))
+    write_file(out_dir / "table.tex", to_latex(rows, cols))
 
 
 def read_result_table(directory) -> list[dict]:
-    """The main table of a result directory: a sweep's points or a solve's energy table."""
+    """The main table of a result directory: a sweep's points or a solve's energy table
+    (read from regular files only, never through a symbolic link)."""
     d = Path(directory)
     if not d.is_dir():
         raise InputError(f"{d}: not a result directory")
-    if (d / "points.jsonl").is_file():
+    if os.path.lexists(d / "points.jsonl"):
         points = read_points(d)
-        if not (d / "table.csv").is_file():
+        if not os.path.lexists(d / "table.csv"):
             rows = []
             for rec in points:
                 rec.pop("overrides", None)
                 rows.append(rec)
             return sorted(rows, key=lambda r: r["index"])
     for name in ("energy.csv", "optimal_stiffness.csv", "table.csv"):
-        if (d / name).is_file():
+        if os.path.lexists(d / name):
+            text = read_text(d / name, TABLE_MAX_BYTES, "result table", follow=False)
             try:
-                with (d / name).open(newline="", encoding="utf-8") as fh:
-                    return [dict(r) for r in csv.DictReader(fh)]
-            except (OSError, UnicodeDecodeError, csv.Error) as exc:
+                return [dict(r) for r in csv.DictReader(io.StringIO(text, newline=""))]
+            except csv.Error as exc:
                 raise InputError(
                     f"{d / name}: cannot read the table ({exc.__class__.__name__}); expected "
                     "a CSV file written by vsaopt"

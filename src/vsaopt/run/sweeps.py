@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import math
 import os
+import stat
 import threading
 import time
 from pathlib import Path
@@ -54,6 +55,8 @@ from vsaopt.config.sweep_spec import (  # noqa: F401 (the sweep API's names, re-
     load_sweep,
     point_id,
 )
+from vsaopt.core.errors import InputError
+from vsaopt.core.files import kind_of, remove_entry, write_file
 from vsaopt.reports.common import is_timing
 from vsaopt.run.sweep_store import (
     append_record,
@@ -96,6 +99,17 @@ def _jobs(chains: list[list[SweepPoint]], done: set[str]) -> list[list[tuple[Swe
     return jobs
 
 
+def _check_replaceable(path: Path) -> None:
+    """Refuse a sweep record file that is a directory, a FIFO or a device (a regular file
+    or a symbolic link is fine: it is read without following or replaced)."""
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return
+    if not (stat.S_ISREG(mode) or stat.S_ISLNK(mode)):
+        raise InputError(f"{path}: is {kind_of(mode)}; expected a sweep record file (regular)")
+
+
 def run_sweep(
     sweep: Sweep,
     out_dir: Path,
@@ -106,18 +120,25 @@ def run_sweep(
     warm_start: bool | None = None,
     progress: bool = True,
 ) -> list[dict]:
-    """Solve every missing point; returns the tidy table (one dict per point, in order)."""
+    """Solve every missing point; returns the tidy table (one dict per point, in order).
+
+    A points.jsonl that is a symbolic link is refused with ``resume`` (never read through);
+    without ``resume`` the old records are removed (a link is removed itself, never
+    followed)."""
     out_dir = Path(out_dir)
     store = out_dir / "points.jsonl"
     done = {r["point_id"] for r in read_points(out_dir)} if resume else set()
+    for name in ("points.jsonl", "timings.jsonl"):
+        _check_replaceable(out_dir / name)
     client = connect(scheduler) if scheduler else None  # before anything is written
     out_dir.mkdir(parents=True, exist_ok=True)
     if resume:
         drop_torn_tail(store)
+        if os.path.islink(out_dir / "timings.jsonl"):
+            remove_entry(out_dir / "timings.jsonl")  # the link itself (timings are not kept)
     else:
         for old in (store, out_dir / "timings.jsonl"):
-            if old.exists():
-                old.unlink()
+            remove_entry(old)
     warm = sweep.warm_start if warm_start is None else warm_start
     jobs = _jobs(_chains(sweep, warm), done)
     prog = Progress(sum(rec for job in jobs for _, rec in job)) if progress else None
@@ -160,12 +181,13 @@ def write_throughput(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
     from vsaopt.reports.tables import to_csv, to_markdown
 
     out_dir = Path(out_dir)
-    (out_dir / "throughput.md").write_text(
+    write_file(
+        out_dir / "throughput.md",
         f"# Throughput of `vsaopt sweep {sweep.name}`\n\n"
         f"{len(sweep.points)} points; measured on {os.cpu_count()} cores by "
-        f"`vsaopt sweep {sweep.name} --measure-throughput`.\n\n" + to_markdown(rows)
+        f"`vsaopt sweep {sweep.name} --measure-throughput`.\n\n" + to_markdown(rows),
     )
-    (out_dir / "throughput.csv").write_text(to_csv(rows))
+    write_file(out_dir / "throughput.csv", to_csv(rows))
     return to_markdown(rows)
 
 
@@ -206,12 +228,10 @@ def measure_throughput(
     worker; in this process, the cache it holds); iterations are summed over every
     ``*.iterations`` column of the points.
     """
-    import shutil
-
     rows = []
     for workers, warm, reuse in configs:
         scratch = Path(out_dir) / f".throughput-{workers}-{int(warm)}-{int(reuse)}"
-        shutil.rmtree(scratch, ignore_errors=True)
+        remove_entry(scratch)  # a link planted there is removed itself, never followed
         t0 = time.perf_counter()
         table = run_sweep(
             with_reuse(sweep, reuse), scratch, workers=workers, warm_start=warm, progress=False
@@ -234,7 +254,7 @@ def measure_throughput(
                 "iterations_per_point": iters / max(len(ok), 1),
             }
         )
-        shutil.rmtree(scratch, ignore_errors=True)
+        remove_entry(scratch)
     base = rows[0]
     for r in rows:
         r["speedup_vs_1_worker_cold"] = r["points_per_s"] / base["points_per_s"]
