@@ -16,7 +16,7 @@ import pytest
 
 from test_cli import EXE, assert_refused
 from vsaopt import cli
-from vsaopt.config.problem import read_toml
+from vsaopt.config.problem import EXTENDS_MAX, load, read_toml
 from vsaopt.core.errors import InputError
 from vsaopt.run import sweeps
 from vsaopt.run.sweep_store import read_points
@@ -209,3 +209,22 @@ def test_a_4_gib_sparse_points_jsonl_is_refused_not_read(tmp_path):
         preexec_fn=_limited(),
     )
     assert_refused(proc, "points.jsonl: sweep record file of 4294967296 bytes, more than")
+
+
+# --- 3. extends chains ---------------------------------------------------------------------
+
+
+def test_extends_chain_depth_is_limited(tmp_path):
+    n = 1200  # deeper than Python's recursion limit
+    for i in range(n):
+        body = f'extends = "p{i + 1}"\n' if i < n - 1 else 'extends = "paper-baseline"\n'
+        (tmp_path / f"p{i}.toml").write_text(body)
+    with pytest.raises(InputError) as exc:
+        load(str(tmp_path / "p0.toml"))
+    msg = str(exc.value)
+    assert f"more than {EXTENDS_MAX} levels deep" in msg
+    assert "p0 -> p1 -> p2 -> ..." in msg
+    assert "\n" not in msg
+    # a chain within the limit loads
+    (tmp_path / f"p{EXTENDS_MAX - 1}.toml").write_text('extends = "paper-baseline"\n')
+    assert load(str(tmp_path / "p0.toml")).name == "p0"

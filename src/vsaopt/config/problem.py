@@ -147,9 +147,25 @@ def resolve_path(name_or_path: str) -> Path:
     return cand
 
 
-def _load_raw(path: Path, seen: tuple[Path, ...]) -> dict:
+#: The most ``extends`` links followed from a problem file to its last base.
+EXTENDS_MAX = 16
+
+
+def _chain_text(chain: list[Path]) -> str:
+    """An extends chain in a message: its problems' names (the middle elided if long)."""
+    names = [p.stem if is_slug(p.stem) else excerpt(p.stem) for p in chain]
+    return " -> ".join(names if len(names) <= 6 else [*names[:3], "...", *names[-2:]])
+
+
+def _load_raw(path: Path, seen: tuple[Path, ...], chain: tuple[Path, ...] = ()) -> dict:
+    chain = (*chain, path)
     if path.resolve() in seen:
-        raise InputError(f"{path}: extends forms a cycle")
+        raise InputError(f"{path}: extends forms a cycle ({_chain_text(list(chain))})")
+    if len(seen) > EXTENDS_MAX:
+        raise InputError(
+            f"{chain[0]}: extends chain {_chain_text(list(chain))} is more than "
+            f"{EXTENDS_MAX} levels deep; at most {EXTENDS_MAX} allowed"
+        )
     raw = _read(path)
     if raw.get("trajectory", {}).get("csv"):
         raw["trajectory"]["csv"] = str((path.parent / raw["trajectory"]["csv"]).resolve())
@@ -159,7 +175,7 @@ def _load_raw(path: Path, seen: tuple[Path, ...]) -> dict:
     base_path = named_or_sibling(parent, path)
     if base_path is None:
         raise InputError(f"{path}: extends {parent!r}, which is not a known problem")
-    base = _load_raw(base_path, (*seen, path.resolve()))
+    base = _load_raw(base_path, (*seen, path.resolve()), chain)
     base.pop("name", None)
     return merge(base, raw)
 
