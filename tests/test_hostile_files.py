@@ -228,3 +228,34 @@ def test_extends_chain_depth_is_limited(tmp_path):
     # a chain within the limit loads
     (tmp_path / f"p{EXTENDS_MAX - 1}.toml").write_text('extends = "paper-baseline"\n')
     assert load(str(tmp_path / "p0.toml")).name == "p0"
+
+
+# --- 4. environment variables --------------------------------------------------------------
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-1", "0", "abc"])
+def test_bad_dask_timeout_is_refused_before_connecting(tmp_path, capsys, monkeypatch, value):
+    monkeypatch.setenv("VSAOPT_DASK_TIMEOUT", value)
+    (tmp_path / "s.toml").write_text(SWEEP)
+    args = ("sweep", tmp_path / "s.toml", "--scheduler", "tcp://127.0.0.1:9", "--out", tmp_path)
+    code, _, err = _main(capsys, *args)
+    assert code == 2
+    _one_line(err, f"VSAOPT_DASK_TIMEOUT={value!r}: expected a finite, positive number of seconds")
+
+
+def test_dask_timeout_reads_a_good_value(monkeypatch):
+    from vsaopt.run.sweep_workers import DASK_LOST_TIMEOUT_S, dask_timeout
+
+    monkeypatch.setenv("VSAOPT_DASK_TIMEOUT", "5")
+    assert dask_timeout() == 5.0
+    monkeypatch.delenv("VSAOPT_DASK_TIMEOUT")
+    assert dask_timeout() == DASK_LOST_TIMEOUT_S
+
+
+def test_vsaopt_problems_must_be_a_directory(tmp_path, capsys, monkeypatch):
+    (tmp_path / "f").write_text("")
+    monkeypatch.setenv("VSAOPT_PROBLEMS", str(tmp_path / "f"))
+    code, out, err = _main(capsys, "list")
+    assert code == 2
+    assert out == ""
+    _one_line(err, "VSAOPT_PROBLEMS=")

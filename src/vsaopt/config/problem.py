@@ -61,9 +61,15 @@ def shipped_problems() -> Path:
 
 
 def problems_dir() -> Path:
-    """Where named problems live: $VSAOPT_PROBLEMS, else ./problems, else the shipped ones."""
+    """Where named problems live: $VSAOPT_PROBLEMS, else ./problems, else the shipped ones;
+    InputError (one line) if $VSAOPT_PROBLEMS is set but names no directory."""
     env = os.environ.get("VSAOPT_PROBLEMS")
     if env:
+        if len(env) > PATH_MAX or not Path(env).is_dir():
+            raise InputError(
+                f"VSAOPT_PROBLEMS={excerpt(env)}: expected the path of a directory of problem "
+                f"files (*.toml, at most {PATH_MAX} characters), or unset"
+            )
         return Path(env)
     local = Path.cwd() / "problems"
     if local.is_dir() and any(local.glob("*.toml")):

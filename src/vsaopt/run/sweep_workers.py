@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
+import math
 import os
 import re
 import sys
@@ -24,6 +25,25 @@ from vsaopt.physics.designs import get_design
 
 #: Seconds without any Dask worker (or without the scheduler) before a sweep stops.
 DASK_LOST_TIMEOUT_S = 60.0
+
+
+def dask_timeout() -> float:
+    """Seconds without any Dask worker before a sweep stops: $VSAOPT_DASK_TIMEOUT if set
+    (non-empty), else DASK_LOST_TIMEOUT_S; InputError (one line, naming the variable)
+    unless it is a finite, positive number."""
+    raw = os.environ.get("VSAOPT_DASK_TIMEOUT", "")
+    if not raw.strip():
+        return DASK_LOST_TIMEOUT_S
+    try:
+        value = float(raw) if len(raw) <= 40 else math.nan
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise InputError(
+            f"VSAOPT_DASK_TIMEOUT={excerpt(raw)}: expected a finite, positive number of "
+            f"seconds (default {DASK_LOST_TIMEOUT_S:g}), or unset"
+        )
+    return value
 
 
 class Progress:
@@ -216,12 +236,7 @@ def run_dask(client, name, jobs, warm, record, *, lost_after: float | None = Non
 
     from distributed import wait
 
-    limit = lost_after
-    if limit is None:
-        try:
-            limit = float(os.environ.get("VSAOPT_DASK_TIMEOUT", DASK_LOST_TIMEOUT_S))
-        except ValueError:
-            limit = DASK_LOST_TIMEOUT_S
+    limit = dask_timeout() if lost_after is None else lost_after
     tag = uuid.uuid4().hex[:8]
     try:
         keep, futures = [], {}

@@ -71,6 +71,7 @@ from vsaopt.run.sweep_workers import (
     Progress,
     check_scheduler_address,
     connect,
+    dask_timeout,
     run_dask,
     run_local,
     solve_point,
@@ -130,6 +131,8 @@ def run_sweep(
     done = {r["point_id"] for r in read_points(out_dir)} if resume else set()
     for name in ("points.jsonl", "timings.jsonl"):
         _check_replaceable(out_dir / name)
+    if scheduler:
+        dask_timeout()  # a bad $VSAOPT_DASK_TIMEOUT is refused before connecting
     client = connect(scheduler) if scheduler else None  # before anything is written
     out_dir.mkdir(parents=True, exist_ok=True)
     if resume:
