@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+import vsaopt
 from test_cli import EXE, assert_refused
 from vsaopt import cli
 from vsaopt.config.problem import EXTENDS_MAX, load, read_toml
@@ -259,3 +260,47 @@ def test_vsaopt_problems_must_be_a_directory(tmp_path, capsys, monkeypatch):
     assert code == 2
     assert out == ""
     _one_line(err, "VSAOPT_PROBLEMS=")
+
+
+# --- 5. the Python API ---------------------------------------------------------------------
+
+
+def test_api_load_problem_takes_a_path():
+    from vsaopt.config.problem import shipped_problems
+
+    prob = vsaopt.load_problem(shipped_problems() / "paper-baseline.toml")
+    assert prob.name == "paper-baseline"
+
+
+@pytest.mark.parametrize(
+    ("call", "needle"),
+    [
+        (lambda: vsaopt.load_problem(None), "name_or_path"),
+        (lambda: vsaopt.load_problem(123), "name_or_path"),
+        (lambda: vsaopt.load_problem("paper-baseline", [("throw", 1)]), "overrides"),
+        (lambda: vsaopt.solve(123), "problem"),
+        (lambda: vsaopt.sweep("sweep-ball-mass", workers="2"), "workers"),
+        (lambda: vsaopt.sweep(None), "name_or_path"),
+    ],
+)
+def test_api_wrong_types_are_type_errors_naming_the_argument(call, needle):
+    with pytest.raises(TypeError, match=f"^{needle}: expected"):
+        call()
+
+
+def test_api_bad_values_are_input_errors(tmp_path, monkeypatch):
+    def no_solve(*a, **k):
+        raise AssertionError("solved before the arguments were checked")
+
+    monkeypatch.setattr("vsaopt.run.runner.run_problem", no_solve)
+    monkeypatch.setattr(sweeps, "run_sweep", no_solve)
+    with pytest.raises(InputError, match=r"^workers must be an integer in 1\.\.256"):
+        vsaopt.sweep("sweep-ball-mass", workers=0)
+    with pytest.raises(InputError, match="^overrides: unknown key throw.release_sped"):
+        vsaopt.load_problem("paper-baseline", {"throw": {"release_sped": 1.0}})
+    (tmp_path / "file").write_text("")
+    bad = tmp_path / "file" / "out"
+    with pytest.raises(InputError, match=f"^out {bad}: "):
+        vsaopt.solve("paper-baseline", out=bad)
+    with pytest.raises(InputError, match=f"^out {bad}: "):
+        vsaopt.sweep("sweep-ball-mass", out=bad)

@@ -13,8 +13,8 @@ import sys
 from pathlib import Path
 
 from vsaopt.core.errors import InputError, SolverFailed, SweepInterrupted
+from vsaopt.run import WORKERS_MAX
 
-WORKERS_MAX = 256
 #: Longest accepted path argument [bytes] and path component [bytes] (POSIX NAME_MAX).
 PATH_ARG_MAX, NAME_MAX = 1024, 255
 
@@ -157,7 +157,7 @@ def _cmd_show(args) -> int:
         }
         print(json.dumps(doc, indent=2))
         return 0
-    prob = load(args.problem, _overrides(args.set))
+    prob = load(args.problem, _overrides(args.set), source="--set")
     print(json.dumps(prob.settings.to_dict(), indent=2))
     return 0
 
@@ -179,7 +179,7 @@ def _cmd_solve(args) -> int:
         except InputError as exc:
             raise InputError(f"--trajectory: {exc}") from None
         ov = ov | {"trajectory": ov.get("trajectory", {}) | {"csv": str(p)}}
-    prob = load(args.problem, ov)
+    prob = load(args.problem, ov, source="--set")
     out = Path(args.out) if args.out else Path("results") / prob.name
     check_out_dir(out)
     doc, text = solve_problem(prob, out, figures=not args.no_figures, histories=args.histories)

@@ -129,8 +129,22 @@ def _read(path: Path) -> dict:
     return raw
 
 
-def resolve_path(name_or_path: str) -> Path:
-    """A problem name in problems/ or a path to a TOML file."""
+def name_arg(value: object, param: str = "name_or_path") -> str:
+    """A problem name or path given to the Python API as a str (an os.PathLike is turned
+    into its str); TypeError naming ``param`` for anything else."""
+    if isinstance(value, os.PathLike):
+        value = os.fspath(value)
+    if not isinstance(value, str):
+        raise TypeError(
+            f"{param}: expected a problem name (str) or a path (str or os.PathLike), got "
+            f"{type(value).__name__}"
+        )
+    return value
+
+
+def resolve_path(name_or_path: str | os.PathLike) -> Path:
+    """A problem name in problems/ or a path to a TOML file (a regular file)."""
+    name_or_path = name_arg(name_or_path)
     if not name_or_path.strip() or len(name_or_path) > PATH_MAX or "\x00" in name_or_path:
         raise InputError(
             f"problem {excerpt(name_or_path)}: expected a problem name or a path to a .toml "
@@ -206,9 +220,22 @@ def default_name(path: Path) -> str:
     return path.stem
 
 
-def load(name_or_path: str, overrides: dict | None = None, *, source: str = "--set") -> Problem:
+def load(
+    name_or_path: str | os.PathLike,
+    overrides: dict | None = None,
+    *,
+    source: str = "overrides",
+) -> Problem:
     """Load, merge (extends, overrides) and validate a problem; ``source`` names where
-    the overrides come from in error messages (``--set``, a sweep's point)."""
+    the overrides come from in error messages (``overrides`` of the Python API, the CLI's
+    ``--set``, a sweep's point). TypeError naming the argument for a name that is not a str
+    or os.PathLike, or overrides that are not a dict."""
+    name_or_path = name_arg(name_or_path)
+    if overrides is not None and not isinstance(overrides, dict):
+        raise TypeError(
+            "overrides: expected a dict of settings ({section: {key: value}}) or None, got "
+            f"{type(overrides).__name__}"
+        )
     path = resolve_path(name_or_path)
     settings = _load_raw(path, ())
     where = str(path)

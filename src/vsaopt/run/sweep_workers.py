@@ -179,16 +179,17 @@ _ADDRESS = re.compile(
 )
 
 
-def check_scheduler_address(address: str) -> None:
-    """Refuse, before any work, a --scheduler value that is not a Dask address."""
+def check_scheduler_address(address: str, option: str = "--scheduler") -> None:
+    """Refuse, before any work, a scheduler address (``option`` names it) that is not a
+    Dask address."""
     if len(address) > 300 or _ADDRESS.fullmatch(address) is None:
         raise InputError(
-            f"--scheduler {excerpt(address)}: expected a Dask scheduler address such as "
+            f"{option} {excerpt(address)}: expected a Dask scheduler address such as "
             "tcp://HOST:8786 (protocol tcp, tls, ucx, ws or wss; host; optional port)"
         )
     port = re.search(r":([0-9]+)$", address)
     if port and not 0 < int(port.group(1)) < 65536:
-        raise InputError(f"--scheduler {excerpt(address)}: port must be in 1..65535")
+        raise InputError(f"{option} {excerpt(address)}: port must be in 1..65535")
 
 
 def _quiet_dask() -> None:

@@ -58,6 +58,7 @@ from vsaopt.config.sweep_spec import (  # noqa: F401 (the sweep API's names, re-
 from vsaopt.core.errors import InputError
 from vsaopt.core.files import kind_of, remove_entry, write_file
 from vsaopt.reports.common import is_timing
+from vsaopt.run import check_workers
 from vsaopt.run.sweep_store import (
     append_record,
     canonical_store,
@@ -123,9 +124,10 @@ def run_sweep(
 ) -> list[dict]:
     """Solve every missing point; returns the tidy table (one dict per point, in order).
 
-    A points.jsonl that is a symbolic link is refused with ``resume`` (never read through);
-    without ``resume`` the old records are removed (a link is removed itself, never
-    followed)."""
+    ``workers`` is checked first (TypeError, InputError). A points.jsonl that is a symbolic
+    link is refused with ``resume`` (never read through); without ``resume`` the old
+    records are removed (a link is removed itself, never followed)."""
+    check_workers(workers)
     out_dir = Path(out_dir)
     store = out_dir / "points.jsonl"
     done = {r["point_id"] for r in read_points(out_dir)} if resume else set()
