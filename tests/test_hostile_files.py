@@ -21,6 +21,7 @@ from vsaopt.config.problem import EXTENDS_MAX, load, read_toml
 from vsaopt.core.errors import InputError
 from vsaopt.run import sweeps
 from vsaopt.run.sweep_store import read_points
+from vsaopt.run.sweeps import load_sweep, run_sweep
 
 SWEEP = """kind = "sweep"
 description = "small"
@@ -304,3 +305,80 @@ def test_api_bad_values_are_input_errors(tmp_path, monkeypatch):
         vsaopt.solve("paper-baseline", out=bad)
     with pytest.raises(InputError, match=f"^out {bad}: "):
         vsaopt.sweep("sweep-ball-mass", out=bad)
+
+
+# --- 6. sweeps that cannot mix -------------------------------------------------------------
+
+
+def test_point_id_hashes_the_resolved_settings(tmp_path):
+    """Two sweeps with the same overrides on base problems that differ: other point ids."""
+    ids = []
+    for base, grid in (("b1", 501), ("b2", 601)):
+        (tmp_path / f"{base}.toml").write_text(
+            f'extends = "paper-baseline"\n[evaluation]\ngrid_points = {grid}\n'
+        )
+        body = SWEEP.replace('"paper-baseline"', f'"{base}"').split("[sweep.set]")[0]
+        (tmp_path / f"s{base}.toml").write_text(body)
+        ids.append([p.point_id for p in load_sweep(str(tmp_path / f"s{base}.toml")).points])
+    assert ids[0][0] != ids[1][0]
+    assert ids[0][1] != ids[1][1]
+
+
+def test_resume_refuses_points_of_another_sweep(tmp_path, capsys, fake_solver):
+    (tmp_path / "a.toml").write_text(SWEEP)
+    (tmp_path / "b.toml").write_text(SWEEP.replace("= 501", "= 601"))
+    out = tmp_path / "o"
+    assert _main(capsys, "sweep", tmp_path / "a.toml", "--out", out)[0] == 0
+    before = (out / "points.jsonl").read_bytes()
+    code, _, err = _main(capsys, "sweep", tmp_path / "b.toml", "--out", out, "--resume")
+    assert code == 2
+    _one_line(err, "2 of its 2 record(s) are not points of sweep b as now defined")
+    assert (out / "points.jsonl").read_bytes() == before
+    assert fake_solver == [20.0, 30.0]
+
+
+def test_complete_last_record_without_newline_is_kept(tmp_path, fake_solver):
+    (tmp_path / "s.toml").write_text(SWEEP)
+    sw, out = load_sweep(str(tmp_path / "s.toml")), tmp_path / "o"
+    rows = run_sweep(sw, out, progress=False)
+    store = out / "points.jsonl"
+    full = store.read_bytes()
+    store.write_bytes(full.rstrip(b"\n"))
+    again = run_sweep(sw, out, resume=True, progress=False)
+    assert fake_solver == [20.0, 30.0]  # nothing solved again
+    assert again == rows
+    assert store.read_bytes() == full
+
+
+def test_torn_last_record_is_still_recomputed(tmp_path, fake_solver):
+    (tmp_path / "s.toml").write_text(SWEEP)
+    sw, out = load_sweep(str(tmp_path / "s.toml")), tmp_path / "o"
+    rows = run_sweep(sw, out, progress=False)
+    store = out / "points.jsonl"
+    full = store.read_bytes()
+    store.write_bytes(full[: len(full) - 10])
+    assert run_sweep(sw, out, resume=True, progress=False) == rows
+    assert store.read_bytes() == full
+
+
+@pytest.mark.parametrize(
+    ("report", "needle"),
+    [
+        ('x = "body.m_ball"\ny = ["serial.energy_J"]\n', "sweep.report.x must name a swept key"),
+        ('x = "throw.release_speed"\ny = "serial.energy_J"\n', "sweep.report.y must be a list"),
+        ('x = "throw.release_speed"\ny = ["a"]\nyscale = "cubic"\n', "yscale must be"),
+        ('x = "throw.release_speed"\ny = ["a"]\nratio = [1, 2]\n', "ratio must be"),
+    ],
+)
+def test_bad_report_fails_before_anything_is_solved(tmp_path, capsys, monkeypatch, report, needle):
+    def no_calibration(*a, **k):
+        raise AssertionError("calibrated before the report was checked")
+
+    monkeypatch.setattr("vsaopt.config.sweep_spec.calibrated", no_calibration)
+    monkeypatch.setattr(sweeps, "solve_point", no_calibration)
+    body = SWEEP.replace("[sweep]\n", "[sweep]\nfix_calibration = true\n")
+    (tmp_path / "s.toml").write_text(body + "[sweep.report]\n" + report)
+    code, _, err = _main(capsys, "sweep", tmp_path / "s.toml", "--out", tmp_path / "o")
+    assert code == 2
+    _one_line(err, needle)
+    assert not (tmp_path / "o").exists()

@@ -4,10 +4,12 @@ it: vsaopt.run.sweeps."""
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
 import math
+import os
 from dataclasses import dataclass
 
 from vsaopt.config.build import calibrated
@@ -26,25 +28,40 @@ from vsaopt.config.problem import (
 )
 from vsaopt.config.settings import Settings
 from vsaopt.core.errors import InputError, excerpt
+from vsaopt.core.files import read_regular
 
 REPORT_KEYS = ("x", "y", "ratio", "title", "group", "yscale")
 
 
-def check_report(spec: dict, where: str) -> dict:
-    """Validate a [sweep.report] table."""
+def check_report(spec: dict, where: str, swept: list[str] | None = None) -> dict:
+    """Validate a [sweep.report] table (``swept``: the keys of [sweep.grid] and
+    [sweep.zip], one of which ``x`` must name)."""
     for k in spec:
         if k not in REPORT_KEYS:
             raise InputError(f"{where}: unknown key sweep.report.{key_text(k)}")
-    if not isinstance(spec.get("x"), str):
-        raise InputError(f"{where}: sweep.report.x must name a swept key")
+    x = spec.get("x")
+    if not isinstance(x, str) or (swept is not None and x not in swept):
+        shown = ", ".join(key_text(k) for k in swept or []) or "none"
+        raise InputError(
+            f"{where}: sweep.report.x must name a swept key ({shown}), got {excerpt(x)}"
+        )
     y = spec.get("y")
     if not (isinstance(y, list) and y and all(isinstance(v, str) for v in y)):
         raise InputError(f"{where}: sweep.report.y must be a list of result columns")
     if spec.get("yscale", "linear") not in ("linear", "log"):
         raise InputError(f'{where}: sweep.report.yscale must be "linear" or "log"')
     r = spec.get("ratio")
-    if r is not None and not (isinstance(r, list) and len(r) == 2):
-        raise InputError(f"{where}: sweep.report.ratio must be [numerator, denominator]")
+    if r is not None and not (
+        isinstance(r, list) and len(r) == 2 and all(isinstance(v, str) for v in r)
+    ):
+        raise InputError(
+            f"{where}: sweep.report.ratio must be [numerator, denominator] (two result columns)"
+        )
+    for k in ("title", "group"):
+        if k in spec and not is_text(spec[k]):
+            raise InputError(
+                f"{where}: sweep.report.{k} must be a one-line text of at most 200 characters"
+            )
     return spec
 
 
@@ -56,7 +73,7 @@ CHAIN = 8
 
 @dataclass(frozen=True)
 class SweepPoint:
-    """One point: its id (hash of its overrides), overrides and resolved settings."""
+    """One point: its id (hash of its resolved settings), overrides and settings."""
 
     index: int
     point_id: str
@@ -139,9 +156,34 @@ def _nested(dotted: dict) -> dict:
     return out
 
 
-def point_id(overrides: dict) -> str:
-    """Stable id of a point: the hash of its canonical overrides."""
-    return hashlib.sha1(json.dumps(overrides, sort_keys=True).encode()).hexdigest()[:12]
+#: The version of a sweep record's content (its result columns and their meaning); part of
+#: every point id, so that records of an older vsaopt are never resumed as current ones.
+RESULT_SCHEMA = 1
+
+
+@functools.lru_cache(maxsize=64)
+def _file_digest(path: str, stamp: tuple[int, int]) -> str:
+    """SHA-256 of a trajectory file (``stamp``: its size and mtime, the cache key)."""
+    from vsaopt.physics.trajectory import CSV_MAX_BYTES
+
+    return hashlib.sha256(read_regular(path, CSV_MAX_BYTES, "trajectory file")).hexdigest()
+
+
+def point_id(settings: Settings) -> str:
+    """Stable id of a point: the hash of its fully resolved settings (the base problem's
+    included; a trajectory file by its content, not its path) and RESULT_SCHEMA. Its name
+    and description, which change no number, are left out."""
+    doc = settings.to_dict()
+    for cosmetic in ("name", "description"):
+        doc.pop(cosmetic, None)
+    csv = settings.trajectory.csv
+    if csv:
+        st = os.stat(csv)
+        doc["trajectory"] = doc["trajectory"] | {
+            "csv": _file_digest(csv, (st.st_size, st.st_mtime_ns))
+        }
+    text = json.dumps({"schema": RESULT_SCHEMA, "settings": doc}, sort_keys=True)
+    return hashlib.sha1(text.encode()).hexdigest()[:12]
 
 
 def load_sweep(name_or_path: str) -> Sweep:
@@ -196,6 +238,11 @@ def load_sweep(name_or_path: str) -> Sweep:
     n_points = math.prod(len(v) for v in grid.values()) * (next(iter(lengths)) if lengths else 1)
     if n_points > POINTS_MAX:
         raise InputError(f"{where}: the sweep has {n_points} points, more than {POINTS_MAX}")
+    report = sw.get("report")  # checked before any problem is loaded or calibrated
+    if report is not None:
+        if not isinstance(report, dict):
+            raise InputError(f"{where}: sweep.report must be a table")
+        check_report(report, where, swept=[*grid, *zipped])
     fixed = _nested(dotted_set)
     validate(fixed, f"{where}: sweep.set")
     warm = sw.get("warm_start", True)
@@ -228,10 +275,12 @@ def load_sweep(name_or_path: str) -> Sweep:
         except InputError as exc:
             shown = ", ".join(f"{key_text(k)} = {excerpt(v)}" for k, v in dotted.items())
             raise InputError(f"{where}: point {i} ({shown}): {exc}") from None
-        points.append(SweepPoint(i, point_id(ov), ov, prob.settings))
-    report = sw.get("report")
-    if report is not None:
-        if not isinstance(report, dict):
-            raise InputError(f"{where}: sweep.report must be a table")
-        check_report(report, where)
+        points.append(SweepPoint(i, point_id(prob.settings), ov, prob.settings))
+    seen: dict[str, int] = {}
+    for pt in points:
+        if pt.point_id in seen:
+            raise InputError(
+                f"{where}: points {seen[pt.point_id]} and {pt.index} have the same settings"
+            )
+        seen[pt.point_id] = pt.index
     return Sweep(name, base, tuple(points), warm, lanes, report)

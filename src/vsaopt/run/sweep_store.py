@@ -2,7 +2,8 @@
 
 Every finished point is appended at once, in a single write, so an interrupted sweep loses
 no finished point; a torn last line (a kill during its write) is ignored and cut before
-new records; when the sweep ends the file is rewritten in point order. The tidy table
+new records, while a complete last record that only lacks its newline is kept (and given
+its newline); when the sweep ends the file is rewritten in point order. The tidy table
 (one row per point: its index, id, overrides as section.key columns, status, results) is
 written as table.md / table.csv / table.tex.
 
@@ -69,10 +70,10 @@ def _store_text(p: Path) -> str | None:
 def read_points(out_dir: Path) -> list[dict]:
     """Finished points of a sweep directory, in file order.
 
-    A torn last line (a kill during its write: no final newline) is ignored; any other line
-    that is not a point record is an InputError naming the file and the line. A
-    points.jsonl that is a symbolic link, not a regular file or larger than
-    STORE_MAX_BYTES is an InputError too.
+    A torn last line (a kill during its write: no final newline, not valid JSON) is
+    ignored, a complete one kept; any other line that is not a point record is an
+    InputError naming the file and the line. A points.jsonl that is a symbolic link, not a
+    regular file or larger than STORE_MAX_BYTES is an InputError too.
     """
     p = Path(out_dir) / "points.jsonl"
     text = _store_text(p)
@@ -103,16 +104,27 @@ def read_points(out_dir: Path) -> list[dict]:
 
 
 def drop_torn_tail(store: Path) -> None:
-    """Cut a torn last line (a kill during its write) so that new records start on a line."""
+    """Make new records start on a line of their own: a torn last line (a kill during its
+    write) is cut, a complete last record without its newline is given it."""
     if not os.path.lexists(store):
         return
     data = read_regular(store, STORE_MAX_BYTES, "sweep record file", follow=False)
-    if data and not data.endswith(b"\n"):
-        fd = open_append(store, "sweep record file")
-        try:
-            os.ftruncate(fd, data.rfind(b"\n") + 1)
-        finally:
-            os.close(fd)
+    if not data or data.endswith(b"\n"):
+        return
+    cut = data.rfind(b"\n") + 1
+    try:
+        complete = _bad_record(json.loads(data[cut:])) is None
+    except (ValueError, RecursionError):
+        complete = False
+    fd = open_append(store, "sweep record file")
+    try:
+        if complete:
+            os.write(fd, b"\n")
+        else:
+            os.ftruncate(fd, cut)
+        os.fsync(fd)
+    finally:
+        os.close(fd)
 
 
 def canonical_store(sweep: Sweep, out_dir: Path) -> None:

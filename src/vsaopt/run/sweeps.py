@@ -26,10 +26,13 @@ warm start every point is solved cold, on its own. Chains run in parallel on loc
 processes or on Dask workers. Workers receive plain data (the resolved settings), never
 paths or live objects. Every finished point is appended at once, as one line of JSON, to
 ``points.jsonl`` in the output directory, so an interrupted sweep loses no finished
-point; ``resume`` skips the points already there. When the sweep ends, ``points.jsonl`` is
-rewritten in point order, so that a finished sweep's files do not depend on how it ran;
-wall-clock timings go to ``timings.jsonl`` beside it (not committed). A failing point is
-recorded with its status and does not stop the sweep.
+point; ``resume`` skips the points already there. A point's id is the hash of its fully
+resolved settings and of the record schema (vsaopt.config.sweep_spec.point_id), so a
+``resume`` that finds records of another sweep, or of this one before its settings (or its
+base problem's) changed, refuses in one line instead of mixing them. When the sweep
+ends, ``points.jsonl`` is rewritten in point order, so that a finished sweep's files do
+not depend on how it ran; wall-clock timings go to ``timings.jsonl`` beside it (not
+committed). A failing point is recorded with its status and does not stop the sweep.
 
 Storage: vsaopt.run.sweep_store; solving the points, locally or on Dask: vsaopt.run.sweep_workers.
 
@@ -55,7 +58,7 @@ from vsaopt.config.sweep_spec import (  # noqa: F401 (the sweep API's names, re-
     load_sweep,
     point_id,
 )
-from vsaopt.core.errors import InputError
+from vsaopt.core.errors import InputError, excerpt
 from vsaopt.core.files import kind_of, remove_entry, write_file
 from vsaopt.reports.common import is_timing
 from vsaopt.run import check_workers
@@ -101,6 +104,19 @@ def _jobs(chains: list[list[SweepPoint]], done: set[str]) -> list[list[tuple[Swe
     return jobs
 
 
+def _check_resumable(sweep: Sweep, store: Path, records: list[dict]) -> None:
+    """Refuse to resume into a store holding points that are not this sweep's."""
+    known = {p.point_id for p in sweep.points}
+    foreign = [r for r in records if r["point_id"] not in known]
+    if foreign:
+        raise InputError(
+            f"{store}: {len(foreign)} of its {len(records)} record(s) are not points of sweep "
+            f"{sweep.name} as now defined (e.g. point_id {excerpt(foreign[0]['point_id'])}: "
+            "another sweep, or changed settings); --resume continues the same sweep only: "
+            "give another --out, or run without --resume to recompute every point"
+        )
+
+
 def _check_replaceable(path: Path) -> None:
     """Refuse a sweep record file that is a directory, a FIFO or a device (a regular file
     or a symbolic link is fine: it is read without following or replaced)."""
@@ -124,13 +140,16 @@ def run_sweep(
 ) -> list[dict]:
     """Solve every missing point; returns the tidy table (one dict per point, in order).
 
-    ``workers`` is checked first (TypeError, InputError). A points.jsonl that is a symbolic
-    link is refused with ``resume`` (never read through); without ``resume`` the old
-    records are removed (a link is removed itself, never followed)."""
+    Before any work: ``workers`` is checked (TypeError, InputError), and with ``resume`` a
+    points.jsonl holding records of another sweep (or of this one with other settings:
+    their point ids differ) is refused, as is a symbolic link there; without ``resume`` the
+    old records are removed (a link is removed itself, never followed)."""
     check_workers(workers)
     out_dir = Path(out_dir)
     store = out_dir / "points.jsonl"
-    done = {r["point_id"] for r in read_points(out_dir)} if resume else set()
+    records = read_points(out_dir) if resume else []
+    _check_resumable(sweep, store, records)
+    done = {r["point_id"] for r in records}
     for name in ("points.jsonl", "timings.jsonl"):
         _check_replaceable(out_dir / name)
     if scheduler:
