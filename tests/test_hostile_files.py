@@ -6,10 +6,13 @@ Each test is fast: sweeps run in this process with a stand-in solver (the points
 are not what is tested), problems are the shipped ones.
 """
 
+import contextlib
 import os
 import resource
 import signal
 import subprocess
+import sys
+import textwrap
 from pathlib import Path
 
 import pytest
@@ -382,3 +385,79 @@ def test_bad_report_fails_before_anything_is_solved(tmp_path, capsys, monkeypatc
     assert code == 2
     _one_line(err, needle)
     assert not (tmp_path / "o").exists()
+
+
+# --- 7. faults -----------------------------------------------------------------------------
+
+_KILLED_WRITE = """
+import os, signal, sys, time
+import vsaopt.reports.baseline as baseline
+from vsaopt import cli
+
+real = baseline.write_atomically
+
+def write_atomically(out_dir, writer):
+    def killed(tmp):
+        writer(tmp)
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(10)
+    real(out_dir, killed)
+
+baseline.write_atomically = write_atomically
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+def test_sigterm_during_solve_out_leaves_no_temporary_directory(tmp_path):
+    out = tmp_path / "D"
+    out.mkdir()
+    (out / "old.txt").write_text("old\n")
+    args = ["solve", "paper-baseline-exact", "--no-figures", "--out", str(out)]
+    args += ["--set", "evaluation.grid_points=501", "--set", "ocp.confirm_baseline=false"]
+    proc = subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(_KILLED_WRITE), *args],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=os.environ | {"MPLBACKEND": "Agg"},
+    )
+    assert proc.returncode == 143, proc.stderr
+    assert proc.stderr.strip().splitlines()[-1] == "vsaopt: terminated"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["D"]
+    assert sorted(p.name for p in out.iterdir()) == ["old.txt"]
+
+
+class Killed(Exception):
+    """A kill, simulated."""
+
+
+def test_write_atomically_swaps_the_whole_directory(tmp_path, monkeypatch):
+    """Killed while the new files go in, the output directory is the old one or the new
+    one, never a mix; the files a user keeps there survive; no temporary is left."""
+    from vsaopt.reports.common import write_atomically
+
+    out = tmp_path / "D"
+    out.mkdir()
+    for name in ("a.txt", "b.txt", "c.txt"):
+        (out / name).write_text("old\n")
+    (out / "mine.txt").write_text("the user's\n")
+    old = {p.name: p.read_text() for p in out.iterdir()}
+    new = {"a.txt": "new\n", "b.txt": "new\n", "c.txt": "new\n", "mine.txt": "the user's\n"}
+
+    def writer(tmp):
+        for name in ("a.txt", "b.txt", "c.txt"):
+            (tmp / name).write_text("new\n")
+
+    real_replace = os.replace
+
+    def replace_then_die(src, dst):
+        real_replace(src, dst)
+        if Path(dst).parent == out:
+            raise Killed  # after the first file moved in
+
+    monkeypatch.setattr(os, "replace", replace_then_die)
+    with contextlib.suppress(Killed):
+        write_atomically(out, writer)
+    assert {p.name: p.read_text() for p in out.iterdir()} in (old, new)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["D"]

@@ -9,7 +9,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from vsaopt.core.errors import InputError, SolverFailed, SweepInterrupted
@@ -267,16 +269,43 @@ def _stdout_gone() -> int:
     return 0
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM received: unwinds like Ctrl-C (workers stopped, temporaries removed)."""
+
+
+def _on_signal(signum: int, frame) -> None:
+    """SIGTERM / SIGINT: remove the temporary output directories at once, then unwind."""
+    from vsaopt.reports.common import remove_temporaries
+
+    remove_temporaries()
+    raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+
+
+def _install_handlers() -> dict:
+    """Install _on_signal for SIGTERM and SIGINT (main thread only); the previous ones."""
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    return {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGTERM, signal.SIGINT)}
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the CLI; returns the exit code."""
+    """Run the CLI; returns the exit code (SIGTERM: 143, SIGINT: 130)."""
     args = _parser().parse_args(argv)
     _quiet_numerics()
+    previous = _install_handlers()
     try:
         code = _main(args)
         sys.stdout.flush()
         return code
     except BrokenPipeError:
         return _stdout_gone()
+    except Terminated:  # outside _main's own handling (its last moments)
+        return 143
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def _main(args) -> int:
@@ -320,6 +349,9 @@ def _main(args) -> int:
         where = f" {exc.filename}" if exc.filename else ""
         print(f"vsaopt: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
+    except Terminated:
+        print("vsaopt: terminated", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print("vsaopt: interrupted", file=sys.stderr)
         return 130
