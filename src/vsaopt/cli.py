@@ -9,12 +9,14 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from vsaopt.core.errors import InputError, SolverFailed, SweepInterrupted
+from vsaopt.run import WORKERS_MAX
 
-WORKERS_MAX = 256
 #: Longest accepted path argument [bytes] and path component [bytes] (POSIX NAME_MAX).
 PATH_ARG_MAX, NAME_MAX = 1024, 255
 
@@ -191,7 +193,7 @@ def _cmd_show(args) -> int:
         }
         print(json.dumps(doc, indent=2))
         return 0
-    prob = load(args.problem, _overrides(args.set))
+    prob = load(args.problem, _overrides(args.set), source="--set")
     print(json.dumps(prob.settings.to_dict(), indent=2))
     return 0
 
@@ -219,7 +221,7 @@ def _cmd_solve(args) -> int:
         except InputError as exc:
             raise InputError(f"--trajectory: {exc}") from None
         ov = ov | {"trajectory": ov.get("trajectory", {}) | {"csv": str(p)}}
-    prob = load(args.problem, ov)
+    prob = load(args.problem, ov, source="--set")
     out = Path(args.out) if args.out else Path("results") / prob.name
     check_out_dir(out)
     doc, text = solve_problem(prob, out, figures=not args.no_figures, histories=args.histories)
@@ -320,16 +322,43 @@ def _stdout_gone() -> int:
     return 0
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM received: unwinds like Ctrl-C (workers stopped, temporaries removed)."""
+
+
+def _on_signal(signum: int, frame) -> None:
+    """SIGTERM / SIGINT: remove the temporary output directories at once, then unwind."""
+    from vsaopt.reports.common import remove_temporaries
+
+    remove_temporaries()
+    raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+
+
+def _install_handlers() -> dict:
+    """Install _on_signal for SIGTERM and SIGINT (main thread only); the previous ones."""
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    return {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGTERM, signal.SIGINT)}
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the CLI; returns the exit code."""
+    """Run the CLI; returns the exit code (SIGTERM: 143, SIGINT: 130)."""
     args = _parser().parse_args(argv)
     _quiet_numerics()
+    previous = _install_handlers()
     try:
         code = _main(args)
         sys.stdout.flush()
         return code
     except BrokenPipeError:
         return _stdout_gone()
+    except Terminated:  # outside _main's own handling (its last moments)
+        return 143
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def _main(args) -> int:
@@ -373,6 +402,9 @@ def _main(args) -> int:
         where = f" {exc.filename}" if exc.filename else ""
         print(f"vsaopt: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
+    except Terminated:
+        print("vsaopt: terminated", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print("vsaopt: interrupted", file=sys.stderr)
         return 130

@@ -26,6 +26,7 @@ from vsaopt.config.schema import (
 )
 from vsaopt.config.settings import PATH_MAX, SLUG_FORM, Settings, is_slug, is_text
 from vsaopt.core.errors import InputError, excerpt
+from vsaopt.core.files import kind_of, read_text
 
 __all__ = [
     "PATH_MAX",
@@ -60,9 +61,15 @@ def shipped_problems() -> Path:
 
 
 def problems_dir() -> Path:
-    """Where named problems live: $VSAOPT_PROBLEMS, else ./problems, else the shipped ones."""
+    """Where named problems live: $VSAOPT_PROBLEMS, else ./problems, else the shipped ones;
+    InputError (one line) if $VSAOPT_PROBLEMS is set but names no directory."""
     env = os.environ.get("VSAOPT_PROBLEMS")
     if env:
+        if len(env) > PATH_MAX or not Path(env).is_dir():
+            raise InputError(
+                f"VSAOPT_PROBLEMS={excerpt(env)}: expected the path of a directory of problem "
+                f"files (*.toml, at most {PATH_MAX} characters), or unset"
+            )
         return Path(env)
     local = Path.cwd() / "problems"
     if local.is_dir() and any(local.glob("*.toml")):
@@ -100,14 +107,10 @@ TOML_MAX_BYTES = 1_000_000
 
 
 def read_toml(path: Path, what: str = "problem file") -> dict:
-    """A TOML file's table; InputError (one line) if it is too large, unreadable or invalid."""
-    try:
-        size = path.stat().st_size
-        if size > TOML_MAX_BYTES:
-            raise InputError(f"{path}: {what} of {size} bytes, more than {TOML_MAX_BYTES}")
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: cannot read {what} ({exc.__class__.__name__})") from None
+    """A TOML file's table; InputError (one line) if it is not a regular file (a FIFO, a
+    device: never opened), has more than TOML_MAX_BYTES bytes (as read), is unreadable or
+    invalid."""
+    text = read_text(path, TOML_MAX_BYTES, what)
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -126,8 +129,22 @@ def _read(path: Path) -> dict:
     return raw
 
 
-def resolve_path(name_or_path: str) -> Path:
-    """A problem name in problems/ or a path to a TOML file."""
+def name_arg(value: object, param: str = "name_or_path") -> str:
+    """A problem name or path given to the Python API as a str (an os.PathLike is turned
+    into its str); TypeError naming ``param`` for anything else."""
+    if isinstance(value, os.PathLike):
+        value = os.fspath(value)
+    if not isinstance(value, str):
+        raise TypeError(
+            f"{param}: expected a problem name (str) or a path (str or os.PathLike), got "
+            f"{type(value).__name__}"
+        )
+    return value
+
+
+def resolve_path(name_or_path: str | os.PathLike) -> Path:
+    """A problem name in problems/ or a path to a TOML file (a regular file)."""
+    name_or_path = name_arg(name_or_path)
     if not name_or_path.strip() or len(name_or_path) > PATH_MAX or "\x00" in name_or_path:
         raise InputError(
             f"problem {excerpt(name_or_path)}: expected a problem name or a path to a .toml "
@@ -135,8 +152,10 @@ def resolve_path(name_or_path: str) -> Path:
         )
     p = Path(name_or_path)
     if p.suffix == ".toml" or p.exists():
-        if not p.is_file():
+        if not p.exists():
             raise InputError(f"{p}: problem file not found")
+        if not p.is_file():
+            raise InputError(f"{p}: problem file is {kind_of(p.stat().st_mode)}; expected a file")
         return p
     cand = problems_dir() / f"{name_or_path}.toml"
     if not cand.is_file():
@@ -148,9 +167,25 @@ def resolve_path(name_or_path: str) -> Path:
     return cand
 
 
-def _load_raw(path: Path, seen: tuple[Path, ...]) -> dict:
+#: The most ``extends`` links followed from a problem file to its last base.
+EXTENDS_MAX = 16
+
+
+def _chain_text(chain: list[Path]) -> str:
+    """An extends chain in a message: its problems' names (the middle elided if long)."""
+    names = [p.stem if is_slug(p.stem) else excerpt(p.stem) for p in chain]
+    return " -> ".join(names if len(names) <= 6 else [*names[:3], "...", *names[-2:]])
+
+
+def _load_raw(path: Path, seen: tuple[Path, ...], chain: tuple[Path, ...] = ()) -> dict:
+    chain = (*chain, path)
     if path.resolve() in seen:
-        raise InputError(f"{path}: extends forms a cycle")
+        raise InputError(f"{path}: extends forms a cycle ({_chain_text(list(chain))})")
+    if len(seen) > EXTENDS_MAX:
+        raise InputError(
+            f"{chain[0]}: extends chain {_chain_text(list(chain))} is more than "
+            f"{EXTENDS_MAX} levels deep; at most {EXTENDS_MAX} allowed"
+        )
     raw = _read(path)
     if raw.get("trajectory", {}).get("csv"):
         raw["trajectory"]["csv"] = str((path.parent / raw["trajectory"]["csv"]).resolve())
@@ -160,7 +195,7 @@ def _load_raw(path: Path, seen: tuple[Path, ...]) -> dict:
     base_path = named_or_sibling(parent, path)
     if base_path is None:
         raise InputError(f"{path}: extends {parent!r}, which is not a known problem")
-    base = _load_raw(base_path, (*seen, path.resolve()))
+    base = _load_raw(base_path, (*seen, path.resolve()), chain)
     base.pop("name", None)
     return merge(base, raw)
 
@@ -185,9 +220,22 @@ def default_name(path: Path) -> str:
     return path.stem
 
 
-def load(name_or_path: str, overrides: dict | None = None, *, source: str = "--set") -> Problem:
+def load(
+    name_or_path: str | os.PathLike,
+    overrides: dict | None = None,
+    *,
+    source: str = "overrides",
+) -> Problem:
     """Load, merge (extends, overrides) and validate a problem; ``source`` names where
-    the overrides come from in error messages (``--set``, a sweep's point)."""
+    the overrides come from in error messages (``overrides`` of the Python API, the CLI's
+    ``--set``, a sweep's point). TypeError naming the argument for a name that is not a str
+    or os.PathLike, or overrides that are not a dict."""
+    name_or_path = name_arg(name_or_path)
+    if overrides is not None and not isinstance(overrides, dict):
+        raise TypeError(
+            "overrides: expected a dict of settings ({section: {key: value}}) or None, got "
+            f"{type(overrides).__name__}"
+        )
     path = resolve_path(name_or_path)
     settings = _load_raw(path, ())
     where = str(path)

@@ -26,10 +26,13 @@ warm start every point is solved cold, on its own. Chains run in parallel on loc
 processes or on Dask workers. Workers receive plain data (the resolved settings), never
 paths or live objects. Every finished point is appended at once, as one line of JSON, to
 ``points.jsonl`` in the output directory, so an interrupted sweep loses no finished
-point; ``resume`` skips the points already there. When the sweep ends, ``points.jsonl`` is
-rewritten in point order, so that a finished sweep's files do not depend on how it ran;
-wall-clock timings go to ``timings.jsonl`` beside it (not committed). A failing point is
-recorded with its status and does not stop the sweep.
+point; ``resume`` skips the points already there. A point's id is the hash of its fully
+resolved settings and of the record schema (vsaopt.config.sweep_spec.point_id), so a
+``resume`` that finds records of another sweep, or of this one before its settings (or its
+base problem's) changed, refuses in one line instead of mixing them. When the sweep
+ends, ``points.jsonl`` is rewritten in point order, so that a finished sweep's files do
+not depend on how it ran; wall-clock timings go to ``timings.jsonl`` beside it (not
+committed). A failing point is recorded with its status and does not stop the sweep.
 
 Storage: vsaopt.run.sweep_store; solving the points, locally or on Dask: vsaopt.run.sweep_workers.
 
@@ -41,6 +44,7 @@ from __future__ import annotations
 
 import math
 import os
+import stat
 import threading
 import time
 from pathlib import Path
@@ -54,7 +58,10 @@ from vsaopt.config.sweep_spec import (  # noqa: F401 (the sweep API's names, re-
     load_sweep,
     point_id,
 )
+from vsaopt.core.errors import InputError, excerpt
+from vsaopt.core.files import kind_of, remove_entry, write_file
 from vsaopt.reports.common import is_timing
+from vsaopt.run import check_workers
 from vsaopt.run.sweep_store import (
     append_record,
     canonical_store,
@@ -68,6 +75,7 @@ from vsaopt.run.sweep_workers import (
     Progress,
     check_scheduler_address,
     connect,
+    dask_timeout,
     run_dask,
     run_local,
     solve_point,
@@ -96,6 +104,30 @@ def _jobs(chains: list[list[SweepPoint]], done: set[str]) -> list[list[tuple[Swe
     return jobs
 
 
+def _check_resumable(sweep: Sweep, store: Path, records: list[dict]) -> None:
+    """Refuse to resume into a store holding points that are not this sweep's."""
+    known = {p.point_id for p in sweep.points}
+    foreign = [r for r in records if r["point_id"] not in known]
+    if foreign:
+        raise InputError(
+            f"{store}: {len(foreign)} of its {len(records)} record(s) are not points of sweep "
+            f"{sweep.name} as now defined (e.g. point_id {excerpt(foreign[0]['point_id'])}: "
+            "another sweep, or changed settings); --resume continues the same sweep only: "
+            "give another --out, or run without --resume to recompute every point"
+        )
+
+
+def _check_replaceable(path: Path) -> None:
+    """Refuse a sweep record file that is a directory, a FIFO or a device (a regular file
+    or a symbolic link is fine: it is read without following or replaced)."""
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return
+    if not (stat.S_ISREG(mode) or stat.S_ISLNK(mode)):
+        raise InputError(f"{path}: is {kind_of(mode)}; expected a sweep record file (regular)")
+
+
 def run_sweep(
     sweep: Sweep,
     out_dir: Path,
@@ -106,18 +138,31 @@ def run_sweep(
     warm_start: bool | None = None,
     progress: bool = True,
 ) -> list[dict]:
-    """Solve every missing point; returns the tidy table (one dict per point, in order)."""
+    """Solve every missing point; returns the tidy table (one dict per point, in order).
+
+    Before any work: ``workers`` is checked (TypeError, InputError), and with ``resume`` a
+    points.jsonl holding records of another sweep (or of this one with other settings:
+    their point ids differ) is refused, as is a symbolic link there; without ``resume`` the
+    old records are removed (a link is removed itself, never followed)."""
+    check_workers(workers)
     out_dir = Path(out_dir)
     store = out_dir / "points.jsonl"
-    done = {r["point_id"] for r in read_points(out_dir)} if resume else set()
+    records = read_points(out_dir) if resume else []
+    _check_resumable(sweep, store, records)
+    done = {r["point_id"] for r in records}
+    for name in ("points.jsonl", "timings.jsonl"):
+        _check_replaceable(out_dir / name)
+    if scheduler:
+        dask_timeout()  # a bad $VSAOPT_DASK_TIMEOUT is refused before connecting
     client = connect(scheduler) if scheduler else None  # before anything is written
     out_dir.mkdir(parents=True, exist_ok=True)
     if resume:
         drop_torn_tail(store)
+        if os.path.islink(out_dir / "timings.jsonl"):
+            remove_entry(out_dir / "timings.jsonl")  # the link itself (timings are not kept)
     else:
         for old in (store, out_dir / "timings.jsonl"):
-            if old.exists():
-                old.unlink()
+            remove_entry(old)
     warm = sweep.warm_start if warm_start is None else warm_start
     jobs = _jobs(_chains(sweep, warm), done)
     prog = Progress(sum(rec for job in jobs for _, rec in job)) if progress else None
@@ -160,12 +205,13 @@ def write_throughput(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
     from vsaopt.reports.tables import to_csv, to_markdown
 
     out_dir = Path(out_dir)
-    (out_dir / "throughput.md").write_text(
+    write_file(
+        out_dir / "throughput.md",
         f"# Throughput of `vsaopt sweep {sweep.name}`\n\n"
         f"{len(sweep.points)} points; measured on {os.cpu_count()} cores by "
-        f"`vsaopt sweep {sweep.name} --measure-throughput`.\n\n" + to_markdown(rows)
+        f"`vsaopt sweep {sweep.name} --measure-throughput`.\n\n" + to_markdown(rows),
     )
-    (out_dir / "throughput.csv").write_text(to_csv(rows))
+    write_file(out_dir / "throughput.csv", to_csv(rows))
     return to_markdown(rows)
 
 
@@ -206,12 +252,10 @@ def measure_throughput(
     worker; in this process, the cache it holds); iterations are summed over every
     ``*.iterations`` column of the points.
     """
-    import shutil
-
     rows = []
     for workers, warm, reuse in configs:
         scratch = Path(out_dir) / f".throughput-{workers}-{int(warm)}-{int(reuse)}"
-        shutil.rmtree(scratch, ignore_errors=True)
+        remove_entry(scratch)  # a link planted there is removed itself, never followed
         t0 = time.perf_counter()
         table = run_sweep(
             with_reuse(sweep, reuse), scratch, workers=workers, warm_start=warm, progress=False
@@ -234,7 +278,7 @@ def measure_throughput(
                 "iterations_per_point": iters / max(len(ok), 1),
             }
         )
-        shutil.rmtree(scratch, ignore_errors=True)
+        remove_entry(scratch)
     base = rows[0]
     for r in rows:
         r["speedup_vs_1_worker_cold"] = r["points_per_s"] / base["points_per_s"]
