@@ -27,7 +27,7 @@ from vsaopt.core.version import __version__ as __version__
 def _out_arg(out: object) -> Path:
     """An ``out=`` argument as a Path: a str or os.PathLike path, checked like --out
     (TypeError or InputError naming ``out``), in which a directory can be made."""
-    from vsaopt.cli import check_path_arg
+    from vsaopt.core.files import check_path_arg
     from vsaopt.reports.common import check_out_dir
 
     if not isinstance(out, str | os.PathLike):

@@ -156,3 +156,26 @@ def remove_entry(path: str | Path) -> None:
         shutil.rmtree(path)
     else:
         path.unlink()
+
+
+#: Longest accepted path argument [bytes] and path component [bytes] (POSIX NAME_MAX).
+PATH_ARG_MAX, NAME_MAX = 1024, 255
+
+
+def check_path_arg(option: str, value: str | None) -> None:
+    """Refuse an empty, over-long or NUL-containing path option before any work."""
+    if value is None:
+        return
+    if not value.strip():
+        raise InputError(f"{option}: expected a path, got an empty string")
+    raw = os.fsencode(value)
+    if b"\x00" in raw or len(raw) > PATH_ARG_MAX:
+        raise InputError(
+            f"{option}: expected a path of at most {PATH_ARG_MAX} bytes without NUL, got "
+            f"{len(raw)} bytes"
+        )
+    longest = max(len(c) for c in raw.split(b"/"))
+    if longest > NAME_MAX:
+        raise InputError(
+            f"{option}: a path component of {longest} bytes; at most {NAME_MAX} allowed"
+        )
