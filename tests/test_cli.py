@@ -120,7 +120,10 @@ def test_solve_writes_results_and_prints_json(baseline_run):
     ):
         assert (out / f).is_file(), f
     on_disk = json.loads((out / "baseline.json").read_text())
-    assert on_disk["designs"]["serial"]["energy_J"] == doc["designs"]["serial"]["energy_J"]
+    # the file holds 10 significant digits (vsaopt.core.jsonable.FILE_DIGITS), --json all
+    assert on_disk["designs"]["serial"]["energy_J"] == pytest.approx(
+        doc["designs"]["serial"]["energy_J"], rel=1e-9
+    )
 
 
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
