@@ -3,6 +3,7 @@ and the timings kept out of committed files."""
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -47,22 +48,109 @@ def to_json(doc: Any) -> str:
 #: Metadata fixed so that the same figure gives the same bytes run after run.
 PNG_METADATA = {"Software": None}
 PDF_METADATA = {"Creator": None, "Producer": None, "CreationDate": None}
+#: Figure widths [in]: one column of a two-column paper, and the full text width.
+ONE_COLUMN = 3.5
+TWO_COLUMNS = 7.0
+#: The one resolution of every PNG [dpi] (the PDFs are vector graphics).
+PNG_DPI = 200
+#: The one style of every figure (matplotlib rcParams), in force while a figure is drawn
+#: and saved (vsaopt.reports.common.style): sizes for a printed column, TrueType fonts in
+#: the PDFs (Type 42: publishers reject Type 3 fonts).
+STYLE = {
+    "font.size": 8.0,
+    "axes.titlesize": 8.0,
+    "axes.labelsize": 8.0,
+    "figure.titlesize": 9.0,
+    "legend.fontsize": 7.0,
+    "xtick.labelsize": 7.0,
+    "ytick.labelsize": 7.0,
+    "lines.linewidth": 1.0,
+    "axes.linewidth": 0.6,
+    "grid.linewidth": 0.4,
+    "xtick.major.width": 0.6,
+    "ytick.major.width": 0.6,
+    "xtick.major.size": 3.0,
+    "ytick.major.size": 3.0,
+    "legend.frameon": False,
+    "legend.handlelength": 2.2,
+    "pdf.fonttype": 42,
+    "ps.fonttype": 42,
+    "savefig.dpi": PNG_DPI,
+}
+#: The tick properties of STYLE, set on every axis of a new figure: matplotlib makes ticks
+#: only when it draws, so they would otherwise take the rcParams in force at that moment.
+_TICKS = {
+    "labelsize": STYLE["xtick.labelsize"],
+    "width": STYLE["xtick.major.width"],
+    "length": STYLE["xtick.major.size"],
+}
 
 
-def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(6, 4), **subplots):
-    """A matplotlib Figure and its axes, without pyplot (the global backend is untouched)."""
+def style():
+    """A context in which matplotlib draws and saves with STYLE."""
+    from matplotlib import rc_context
+
+    return rc_context(STYLE)
+
+
+def styled(draw: Callable) -> Callable:
+    """Decorate a figure function: it draws with STYLE (its lines, texts and legends)."""
+
+    @functools.wraps(draw)
+    def wrapper(*args, **kwargs):
+        with style():
+            return draw(*args, **kwargs)
+
+    return wrapper
+
+
+def style_ticks(*axes) -> None:
+    """Give the ticks of these axes STYLE's sizes (see _TICKS)."""
+    for ax in axes:
+        ax.tick_params(which="major", **_TICKS)
+
+
+def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(ONE_COLUMN, 2.6), **subplots):
+    """A matplotlib Figure and its axes, without pyplot (the global backend is untouched):
+    ``figsize`` (width, height) [in], the width ONE_COLUMN or TWO_COLUMNS; STYLE, constrained
+    layout (labels, legends and titles are given room, never cut)."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=figsize)
-    return fig, fig.subplots(nrows, ncols, **subplots)
+    with style():
+        fig = Figure(figsize=figsize, layout="constrained")
+        axes = fig.subplots(nrows, ncols, **subplots)
+    style_ticks(*fig.axes)
+    return fig, axes
 
 
-def save_figure(fig, out: Path, stem: str, *, dpi: int = 120, tight: bool = True) -> list[str]:
-    """Save fig as out/stem.png and out/stem.pdf with fixed metadata; returns the names."""
-    if tight:
-        fig.tight_layout()
-    fig.savefig(Path(out) / f"{stem}.png", dpi=dpi, metadata=PNG_METADATA)
-    fig.savefig(Path(out) / f"{stem}.pdf", metadata=PDF_METADATA)
+def legend_below(fig, *axes, ncol: int = 1, extra: tuple = ()):
+    """One legend of the entries of ``axes`` (each label once, in order) and the (handle,
+    label) pairs ``extra``, below the panels (constrained layout gives it room), in at
+    most ``ncol`` columns: fewer when its longest entry would not fit the figure's width."""
+    handles, names = [], []
+    for ax in axes:
+        for h, n in zip(*ax.get_legend_handles_labels(), strict=True):
+            if n not in names:
+                handles.append(h)
+                names.append(n)
+    for h, n in extra:
+        handles.append(h)
+        names.append(n)
+    em = STYLE["legend.fontsize"] / 72.0  # [in]
+    # an entry: the handle, its gaps and the text (a character about 0.6 em wide)
+    entry = (STYLE["legend.handlelength"] + 2.8 + 0.6 * max(map(len, names), default=1)) * em
+    fit = max(1, int(0.95 * fig.get_figwidth() // entry))
+    return fig.legend(handles, names, loc="outside lower center", ncol=min(ncol, fit))
+
+
+def save_figure(fig, out: Path, stem: str) -> list[str]:
+    """Save fig as out/stem.png (PNG_DPI) and out/stem.pdf (TrueType fonts) with fixed
+    metadata; returns the names."""
+    with style():
+        if fig.get_layout_engine() is None:
+            fig.tight_layout()
+        fig.savefig(Path(out) / f"{stem}.png", dpi=PNG_DPI, metadata=PNG_METADATA)
+        fig.savefig(Path(out) / f"{stem}.pdf", metadata=PDF_METADATA)
     return [f"{stem}.png", f"{stem}.pdf"]
 
 

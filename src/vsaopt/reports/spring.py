@@ -11,7 +11,15 @@ import numpy as np
 from vsaopt.core.params import SpringParams
 from vsaopt.physics import conical_spring as cs
 from vsaopt.physics.spring import paper_law
-from vsaopt.reports.common import new_figure, save_figure, to_json
+from vsaopt.reports.common import (
+    ONE_COLUMN,
+    legend_below,
+    new_figure,
+    save_figure,
+    styled,
+    to_json,
+)
+from vsaopt.reports.labels import label
 from vsaopt.reports.tables import Column, to_csv, to_markdown
 
 CSV_FILES = ("fit_comparison", "sensitivity_n", "energies", "anchor_sensitivity")
@@ -256,10 +264,19 @@ def _readme(res: dict) -> str:
     return "\n".join(lines)
 
 
+def _legend(fig, ax, own: bool) -> None:
+    if own:
+        legend_below(fig, ax, ncol=2)
+    else:
+        ax.legend(loc="upper left")
+
+
+@styled
 def force_figure(base: cs.ConicalSpring, p: SpringParams, law, *, ax=None):
     """Force against compression (cf. Fig. 9): the analytic model for three coil counts,
     the paper's law F = x k(x) and the consistent law; into ``ax`` or a new figure."""
-    fig, ax = new_figure(figsize=(6.4, 4.2)) if ax is None else (ax.figure, ax)
+    own = ax is None
+    fig, ax = new_figure(figsize=(ONE_COLUMN, 3.2)) if own else (ax.figure, ax)
     xs = _working_compressions(p)
     for n, style in ((3.5, ":"), (4.5, "-"), (5.5, "--")):
         s = cs.table_ii_spring(n)
@@ -269,20 +286,22 @@ def force_figure(base: cs.ConicalSpring, p: SpringParams, law, *, ax=None):
     ax.plot(xs * 1e3, paper_law(p).force(xs), color="k", lw=2, label="paper law F = x k(x)")
     ax.plot(xs * 1e3, law.force(xs), color="C2", lw=2, label="consistent law (model anchor)")
     ax.set(
-        xlabel="compression [mm]",
-        ylabel="force [N]",
+        xlabel=label("compression", "mm"),
+        ylabel=label("force"),
         ylim=(0, 2600),
-        title="Conical spring, Table II: force (cf. Fig. 9)",
+        title="Conical spring of Table II: force",
     )
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper left")
+    _legend(fig, ax, own)
     return fig
 
 
+@styled
 def stiffness_figure(base: cs.ConicalSpring, p: SpringParams, *, ax=None):
     """Stiffness dF/dx against compression (cf. Fig. 10): the analytic model, its eq. (17)
     regression and the paper's line; into ``ax`` or a new figure."""
-    fig, ax = new_figure(figsize=(6.4, 4.2)) if ax is None else (ax.figure, ax)
+    own = ax is None
+    fig, ax = new_figure(figsize=(ONE_COLUMN, 3.2)) if own else (ax.figure, ax)
     k_lo, k_hi = cs.working_stiffness_range()
     xs = _working_compressions(p)
     fit = cs.working_range_fit(base)
@@ -303,13 +322,13 @@ def stiffness_figure(base: cs.ConicalSpring, p: SpringParams, *, ax=None):
     for k in (k_lo, k_hi):
         ax.axhline(k * 1e-3, color="0.6", lw=0.8, ls="--")
     ax.set(
-        xlabel="compression [mm]",
-        ylabel="stiffness dF/dx [kN/m]",
+        xlabel=label("compression", "mm"),
+        ylabel=label("stiffness", "kN/m"),
         ylim=(0, 250),
-        title="Conical spring, Table II: stiffness (cf. Fig. 10)",
+        title="Conical spring of Table II: stiffness",
     )
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper left")
+    _legend(fig, ax, own)
     return fig
 
 
@@ -322,10 +341,8 @@ def _working_compressions(p: SpringParams) -> np.ndarray:
 
 def write_figures(out_dir: Path, base: cs.ConicalSpring, p: SpringParams, law) -> list[str]:
     """fig09_force and fig10_stiffness (PNG and PDF); returns the file names."""
-    files = save_figure(force_figure(base, p, law), out_dir, "fig09_force", dpi=150, tight=False)
-    return files + save_figure(
-        stiffness_figure(base, p), out_dir, "fig10_stiffness", dpi=150, tight=False
-    )
+    files = save_figure(force_figure(base, p, law), out_dir, "fig09_force")
+    return files + save_figure(stiffness_figure(base, p), out_dir, "fig10_stiffness")
 
 
 def write_spring(res: dict, base: cs.ConicalSpring, law, out_dir: Path, *, figures=True) -> dict:
