@@ -1,4 +1,4 @@
-"""Figures of a baseline run, analogous to the paper's Figs. 7, 8, 11, 12 and 13.
+"""Figures of a baseline run, after the paper's Figs. 7, 8, 11, 12 and 13.
 
 Each plot function draws into a given ``ax`` (or ``fig`` for several panels), or a new
 figure, and returns the figure; ``write_baseline_figures`` saves them all (PNG and PDF).
@@ -12,11 +12,18 @@ from pathlib import Path
 import numpy as np
 
 from vsaopt.physics.trajectory import inertia_at
-from vsaopt.reports.common import new_figure, save_figure
+from vsaopt.reports.common import ONE_COLUMN, legend_below, new_figure, save_figure, styled
+from vsaopt.reports.labels import label
+from vsaopt.reports.labels import title as title_text
 from vsaopt.studies.baseline import BaselineResult
 
 COLORS = {"antagonistic": "tab:red", "serial": "tab:blue", "rigid": "0.3", "sea": "tab:green"}
 _MORE = ("tab:purple", "tab:brown", "tab:olive", "tab:cyan", "tab:pink")
+#: Event labels above the axes: their size [pt], least distance between two [pt] (the
+#: height of a rotated line of text) and their gap above the axes [pt].
+EVENT_FONTSIZE = 6.5
+EVENT_GAP_PT = 1.35 * EVENT_FONTSIZE
+EVENT_PAD_PT = 7.0
 
 
 def color_of(design: str) -> str:
@@ -24,55 +31,140 @@ def color_of(design: str) -> str:
     return COLORS.get(design) or _MORE[sum(map(ord, design)) % len(_MORE)]
 
 
-def _events(ax, result: BaselineResult) -> None:
-    for name, t in result.identification.events.items():
-        ax.axvline(t, color="0.7", lw=0.8, ls=":")
-        ax.text(
-            t,
-            1.0,
+def spread(xs, gap: float, lo: float, hi: float) -> np.ndarray:
+    """Positions as near the sorted ``xs`` as the least distance ``gap`` allows, inside
+    [lo, hi] when there is room: each run of too-close values is spaced ``gap`` apart,
+    centred on where its values are."""
+    clusters: list[list[float]] = []
+    for x in map(float, xs):
+        clusters.append([x])
+        while len(clusters) > 1:
+            a, b = clusters[-2], clusters[-1]
+            if _start(a, gap) + len(a) * gap <= _start(b, gap):
+                break
+            clusters[-2:] = [a + b]
+    out = np.array([_start(c, gap) + j * gap for c in clusters for j in range(len(c))])
+    for i in range(len(out)):  # inside [lo, hi]: push right, then left
+        out[i] = max(out[i], lo if i == 0 else out[i - 1] + gap)
+    for i in reversed(range(len(out))):
+        out[i] = min(out[i], hi if i == len(out) - 1 else out[i + 1] - gap)
+    return out
+
+
+def _start(cluster: list[float], gap: float) -> float:
+    return float(np.mean([x - j * gap for j, x in enumerate(cluster)]))
+
+
+class _EventLabels:
+    """Where the event names go above an axes: over their times, spread apart at drawing
+    time (when the axes' size is known) so that no two touch."""
+
+    def __init__(self, ax, times):
+        self.ax, self.times = ax, np.asarray(times, dtype=float)
+
+    def _x(self, renderer) -> np.ndarray:
+        xs = self.ax.get_xaxis_transform().transform(
+            np.column_stack([self.times, np.ones_like(self.times)])
+        )[:, 0]
+        gap = renderer.points_to_pixels(EVENT_GAP_PT)
+        order = np.argsort(xs, kind="stable")
+        out = np.empty_like(xs)
+        bb = self.ax.bbox
+        out[order] = spread(xs[order], gap, bb.x0 + gap / 2, bb.x1 - gap / 2)
+        return out
+
+    def coords(self, i: int):
+        """The text coordinates of label i (an Annotation's ``textcoords`` callable)."""
+        from matplotlib.transforms import Affine2D
+
+        def place(renderer):
+            x = self._x(renderer)[i]
+            return Affine2D().translate(
+                x, self.ax.bbox.y1 + renderer.points_to_pixels(EVENT_PAD_PT)
+            )
+
+        return place
+
+
+def events(ax, result: BaselineResult, *, labels: bool = True) -> None:
+    """The throw's events (vsaopt.tasks.throw) as dotted lines; with ``labels`` their names
+    above the axes, spread apart and joined to their lines."""
+    ev = result.identification.events
+    for t in ev.values():
+        ax.axvline(t, color="0.7", lw=0.6, ls=":")
+    if not labels:
+        return
+    place = _EventLabels(ax, list(ev.values()))
+    for i, (name, t) in enumerate(ev.items()):
+        ax.annotate(
             name.replace("_", " "),
+            xy=(t, 1.0),
+            xycoords=ax.get_xaxis_transform(),
+            xytext=(0.0, 0.0),
+            textcoords=place.coords(i),
             rotation=90,
-            va="top",
-            ha="right",
-            fontsize=6,
-            color="0.4",
-            transform=ax.get_xaxis_transform(),
+            ha="center",
+            va="bottom",
+            fontsize=EVENT_FONTSIZE,
+            color="0.35",
+            arrowprops={
+                "arrowstyle": "-",
+                "color": "0.6",
+                "lw": 0.5,
+                "shrinkA": 0.5,
+                "shrinkB": 0.0,
+                "relpos": (0.5, 0.0),
+            },
         )
 
 
-def _ax(ax, figsize=(6, 4)):
+def _ax(ax, figsize=(ONE_COLUMN, 2.6)):
+    """(figure, axes, own): a new figure when ``ax`` is None (own True)."""
     if ax is None:
         fig, ax = new_figure(figsize=figsize)
-        return fig, ax
-    return ax.figure, ax
+        return fig, ax, True
+    return ax.figure, ax, False
 
 
+def _title(fig, ax, own: bool, text: str) -> None:
+    """The title above the event labels: the figure's when the figure is ours."""
+    if own:
+        fig.suptitle(title_text(text, fig.get_figwidth()))
+    else:
+        ax.set_title(title_text(text, ax.figure.get_figwidth()))
+
+
+@styled
 def fig7_trajectory(result: BaselineResult, *, fig=None):
     """Elbow angle, velocity and acceleration over the throw (Fig. 7), three panels."""
     traj = result.trajectory
     t = traj.grid(2001)
     th, om, al = traj.sample(t)
     if fig is None:
-        fig, axes = new_figure(3, 1, figsize=(6, 6), sharex=True)
+        fig, axes = new_figure(3, 1, figsize=(ONE_COLUMN, 5.0), sharex=True)
     else:
         axes = fig.subplots(3, 1, sharex=True)
-    for ax, y, lab in zip(
-        axes,
-        (np.degrees(th), om, al),
-        ("elbow angle [deg]", "velocity [rad/s]", "acceleration [rad/s²]"),
-        strict=True,
+    for i, (ax, y, lab) in enumerate(
+        zip(
+            axes,
+            (np.degrees(th), om, al),
+            (label("theta", "deg"), label("theta_d"), label("theta_dd")),
+            strict=True,
+        )
     ):
         ax.plot(t, y, "k")
         ax.set_ylabel(lab)
-        _events(ax, result)
-    axes[-1].set_xlabel("time [s]")
-    axes[0].set_title(f"Fig. 7 analogue: elbow motion ({traj.source})")
+        events(ax, result, labels=i == 0)
+    axes[-1].set_xlabel(label("t"))
+    fig.align_ylabels(axes)
+    fig.suptitle(title_text(f"Elbow motion ({traj.source.replace('-', ' ')})", fig.get_figwidth()))
     return fig
 
 
+@styled
 def fig8_torque_angle(result: BaselineResult, *, ax=None):
     """Torque J theta_dd (eq. 12) against the angle, with the identified phases (Fig. 8)."""
-    fig, ax = _ax(ax, (6, 4.5))
+    fig, ax, own = _ax(ax, (ONE_COLUMN, 3.0))
     traj, body = result.trajectory, result.spec.model.body
     t = traj.grid(4001)
     th, _, al = traj.sample(t)
@@ -86,63 +178,76 @@ def fig8_torque_angle(result: BaselineResult, *, ax=None):
             th[m],
             torque[m],
             color=c,
-            lw=2.5,
+            lw=2.0,
             label=f"phase {ph.phase}: |slope| {ph.stiffness:.1f} Nm/rad",
         )
         p = np.polyfit(th[m], torque[m], 1)
-        ax.plot(th[m], np.polyval(p, th[m]), "k--", lw=0.8)
-    ax.set_xlabel("elbow angle [rad]")
-    ax.set_ylabel("torque J·θ̈ [Nm] (eq. 12)")
-    ax.set_title("Fig. 8 analogue: torque vs angle")
-    ax.legend(fontsize=8)
+        ax.plot(th[m], np.polyval(p, th[m]), "k--", lw=0.7)
+    ax.set_xlabel(label("theta"))
+    ax.set_ylabel(label("torque"))
+    ax.set_title(title_text("Torque against angle, eq. (12)", fig.get_figwidth()))
+    if own:
+        legend_below(fig, ax, ncol=2)
+    else:
+        ax.legend()
     return fig
 
 
+@styled
 def design_plot(result: BaselineResult, key: str, ylabel: str, title: str, *, ax=None):
     """One history column of both designs over time (Figs. 11-13: work_in, power, stored)."""
-    fig, ax = _ax(ax)
+    fig, ax, own = _ax(ax)
     for design, ev in result.evaluations.items():
         h = ev.history
         ax.plot(h["t"], h[key], color=color_of(design), label=design)
-    _events(ax, result)
-    ax.set_xlabel("time [s]")
+    events(ax, result)
+    ax.set_xlabel(label("t"))
     ax.set_ylabel(ylabel)
-    ax.set_title(title)
+    _title(fig, ax, own, title)
     ax.axhline(0, color="k", lw=0.5)
-    ax.legend()
+    ax.legend(loc="best")
     return fig
 
 
+@styled
 def spring_range(result: BaselineResult, *, ax=None):
     """Both designs' spring compressions against the valid range 0 .. max_compression."""
-    fig, ax = _ax(ax)
+    fig, ax, own = _ax(ax, (ONE_COLUMN, 3.0))
     ev_a, ev_s = result.evaluations.get("antagonistic"), result.evaluations.get("serial")
     law = result.spec.model.law
     if ev_a is not None:
         h = ev_a.history
-        ax.plot(h["t"], h["x1"] * 1e3, color="tab:red", label="antag. spring 1")
-        ax.plot(h["t"], h["x2"] * 1e3, color="tab:orange", label="antag. spring 2")
+        ax.plot(h["t"], h["x1"] * 1e3, color="tab:red", label="antagonistic: spring 1, x1")
+        ax.plot(h["t"], h["x2"] * 1e3, color="tab:orange", label="antagonistic: spring 2, x2")
     if ev_s is not None:
         h = ev_s.history
-        ax.plot(h["t"], h["x_tune"] * 1e3, color="tab:blue", label="serial preload")
+        ax.plot(h["t"], h["x_tune"] * 1e3, color="tab:blue", label="serial: preload spring, x")
     ax.axhspan(
-        0, law.max_compression * 1e3, color="tab:green", alpha=0.1, label="0..max compression"
+        0,
+        law.max_compression * 1e3,
+        color="tab:green",
+        alpha=0.1,
+        lw=0,
+        label="valid range 0 .. x_max",
     )
     x0 = law.zero_force_compression
     if np.isfinite(x0):
-        ax.axhline(x0 * 1e3, color="k", ls="--", lw=0.8, label=f"F = 0 at {x0 * 1e3:.1f} mm")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("compression [mm]")
-    ax.set_title("Spring compressions over the throw")
-    ax.legend(fontsize=7)
+        ax.axhline(x0 * 1e3, color="k", ls="--", lw=0.7, label=f"F = 0 at {x0 * 1e3:.1f} mm")
+    ax.set_xlabel(label("t"))
+    ax.set_ylabel(label("compression", "mm"))
+    ax.set_title(title_text("Spring compressions over the throw", fig.get_figwidth()))
+    if own:
+        legend_below(fig, ax, ncol=2)
+    else:
+        ax.legend()
     return fig
 
 
 #: Figs. 11-13: (stem, history key, y label, title).
 DESIGN_PLOTS = (
-    ("fig11_work", "work_in", "input work [J]", "Fig. 11 analogue: input work"),
-    ("fig12_power", "power", "input power [W] (jumps not shown)", "Fig. 12 analogue: power"),
-    ("fig13_stored", "stored", "W_in - W_out [J]", "Fig. 13 analogue: stored energy"),
+    ("fig11_work", "work_in", label("work_in"), "Input work"),
+    ("fig12_power", "power", label("power"), "Input power (preload jumps not shown)"),
+    ("fig13_stored", "stored", label("stored"), "Stored energy"),
 )
 
 
