@@ -10,7 +10,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from vsaopt.reports.common import clean, to_json, write_atomically
+from vsaopt.reports.common import (
+    ONE_COLUMN,
+    clean,
+    new_figure,
+    save_figure,
+    styled,
+    to_json,
+    write_atomically,
+)
+from vsaopt.reports.figures import color_of
+from vsaopt.reports.labels import label
 from vsaopt.reports.tables import to_markdown, write_tables
 from vsaopt.results import BaselineRun
 from vsaopt.studies.baseline import BaselineResult
@@ -89,34 +99,46 @@ def write_motion(run: BaselineRun, out_dir: Path, *, figures: bool = True) -> No
     write_atomically(out_dir, writer)
 
 
-def write_motion_figures(result: BaselineResult, out: Path) -> list[str]:
-    """The motion (angle, velocity) and each design's input work and power over time."""
-    from vsaopt.reports.common import new_figure, save_figure
-    from vsaopt.reports.figures import color_of
-
+@styled
+def motion_figure(result: BaselineResult):
+    """The motion: joint angle and velocity over time, two panels."""
     traj = result.trajectory
     t = traj.grid(2001)
     th, om, _ = traj.sample(t)
-    fig, axes = new_figure(2, 1, figsize=(6, 4.5), sharex=True)
+    fig, axes = new_figure(2, 1, figsize=(ONE_COLUMN, 3.2), sharex=True)
     axes[0].plot(t, th, color="k")
-    axes[0].set_ylabel("joint angle θ [rad]")
+    axes[0].set_ylabel(label("theta"))
     axes[1].plot(t, om, color="k")
-    axes[1].set_ylabel("joint velocity θ̇ [rad/s]")
-    axes[1].set_xlabel("time [s]")
-    axes[0].set_title("The motion")
-    files = save_figure(fig, out, "motion")
-    for stem, key, label in (
-        ("input_work", "work_in", "input work W_in [J]"),
-        ("input_power", "power", "input power [W]"),
-    ):
-        fig, ax = new_figure(figsize=(6, 4))
-        for design, ev in result.evaluations.items():
-            ax.plot(ev.history["t"], ev.history[key], color=color_of(design), label=design)
-        ax.axhline(0, color="k", lw=0.5)
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel(label)
-        ax.legend()
-        files += save_figure(fig, out, stem)
+    axes[1].set_ylabel(label("theta_d"))
+    axes[1].set_xlabel(label("t"))
+    fig.align_ylabels(axes)
+    fig.suptitle("Imposed motion")
+    return fig
+
+
+@styled
+def design_figure(result: BaselineResult, key: str, title: str):
+    """One history column (``key``: work_in, power) of every design over time."""
+    fig, ax = new_figure()
+    for design, ev in result.evaluations.items():
+        ax.plot(ev.history["t"], ev.history[key], color=color_of(design), label=design)
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel(label("t"))
+    ax.set_ylabel(label(key))
+    ax.set_title(title)
+    ax.legend(loc="best")
+    return fig
+
+
+#: The designs' figures of a motion: (stem, history key, title).
+DESIGN_FIGURES = (("input_work", "work_in", "Input work"), ("input_power", "power", "Input power"))
+
+
+def write_motion_figures(result: BaselineResult, out: Path) -> list[str]:
+    """The motion (angle, velocity) and each design's input work and power over time."""
+    files = save_figure(motion_figure(result), out, "motion")
+    for stem, key, title in DESIGN_FIGURES:
+        files += save_figure(design_figure(result, key, title), out, stem)
     return files
 
 
