@@ -8,14 +8,20 @@ from pathlib import Path
 from vsaopt.closed_form.validity import paper_spring
 from vsaopt.reports import validity
 from vsaopt.reports.common import (
+    TWO_COLUMNS,
+    legend_below,
     new_figure,
     save_figure,
     strip_timings,
+    styled,
     to_json,
     write_atomically,
     write_timings,
 )
+from vsaopt.reports.figures import color_of
 from vsaopt.reports.findings import free_throw_notes
+from vsaopt.reports.labels import label, objective
+from vsaopt.reports.labels import title as title_text
 from vsaopt.reports.tables import to_csv, to_markdown
 from vsaopt.results import FreeThrowRun
 from vsaopt.studies.free_throw import FreeThrowResult
@@ -79,31 +85,40 @@ def summary_text(run: FreeThrowRun) -> str:
     return f"problem: {run.problem}\n\n" + to_markdown(rows, cols)
 
 
+@styled
 def free_throw_figure(results: list[FreeThrowResult], *, fig=None):
     """The free motion (angle, speed) against the human one and the stiffness against the
-    tracked optimum's, three panels, into ``fig`` or a new figure."""
-    if fig is None:
-        fig, axes = new_figure(3, 1, figsize=(8, 9), sharex=True)
+    tracked optimum's, three panels side by side, into ``fig`` or a new figure."""
+    own = fig is None
+    if own:
+        fig, axes = new_figure(1, 3, figsize=(TWO_COLUMNS, 2.9), sharex=True)
     else:
-        axes = fig.subplots(3, 1, sharex=True)
+        axes = fig.subplots(1, 3, sharex=True)
     hu = results[0].human
     axes[0].plot(hu["t"], hu["theta"], "k--", label="human (reconstructed)")
     axes[1].plot(hu["t"], hu["theta_d"], "k--", label="human (reconstructed)")
     for r in results:
-        h = r.free.histories
-        axes[0].plot(h["t"], h["theta"], label=f"free throw, {r.design}")
-        axes[1].plot(h["t"], h["theta_d"], label=f"free throw, {r.design}")
-        axes[2].plot(h["t"], h["k"], label=f"free throw, {r.design}")
+        h, c = r.free.histories, color_of(r.design)
+        axes[0].plot(h["t"], h["theta"], color=c, label=f"free throw, {r.design}")
+        axes[1].plot(h["t"], h["theta_d"], color=c, label=f"free throw, {r.design}")
+        axes[2].plot(h["t"], h["k"], color=c, label=f"free throw, {r.design}")
         ht = r.tracked.optimal.histories
-        axes[2].plot(ht["t"], ht["k"], ":", label=f"tracked optimum, {r.design}")
+        axes[2].plot(ht["t"], ht["k"], ":", color=c, label=f"tracked optimum, {r.design}")
     for ax in axes:
-        ax.axvline(hu["release_time"], color="0.7", lw=0.8)
-        ax.legend(fontsize=8)
-    axes[0].set_ylabel("theta [rad]")
-    axes[1].set_ylabel("theta_d [rad/s]")
-    axes[2].set_ylabel("k_tors [Nm/rad]")
-    axes[2].set_xlabel("t [s]")
-    axes[0].set_title(f"free throw vs human motion ({results[0].objective})")
+        ax.axvline(hu["release_time"], color="0.7", lw=0.6, label="release")
+    axes[0].set_ylabel(label("theta"))
+    axes[1].set_ylabel(label("theta_d"))
+    axes[2].set_ylabel(label("k"))
+    for ax in axes:
+        ax.set_xlabel(label("t"))
+    text = f"Free throw against the human motion ({objective(results[0].objective)})"
+    if own:
+        fig.suptitle(title_text(text, fig.get_figwidth()))
+        legend_below(fig, *axes, ncol=3)
+    else:
+        axes[0].set_title(title_text(text, fig.get_figwidth()))
+        for ax in axes:
+            ax.legend()
     return fig
 
 
@@ -117,14 +132,18 @@ def validity_notes(results: list[FreeThrowResult], rows: list[dict]) -> list[str
     return notes
 
 
-def margins_panels(results: list[FreeThrowResult]) -> list[list[tuple]]:
-    """Per design: the Table I baseline's margins, the tracked optimum's, the free throw's."""
+def margins_panels(results: list[FreeThrowResult]) -> list[tuple[str, list[tuple]]]:
+    """Per design (its name): the Table I baseline's margins, the tracked optimum's, the
+    free throw's, as (name, Realizability or None)."""
     return [
-        [
-            (f"{r.design}: Table I", r.tracked.baseline_realizability),
-            (f"{r.design}: tracked optimum, {r.objective}", r.tracked.realizability),
-            (f"{r.design}: free throw, {r.objective}", r.realizability),
-        ]
+        (
+            r.design,
+            [
+                ("Table I", r.tracked.baseline_realizability),
+                (f"tracked optimum, {objective(r.objective)}", r.tracked.realizability),
+                (f"free throw, {objective(r.objective)}", r.realizability),
+            ],
+        )
         for r in results
     ]
 

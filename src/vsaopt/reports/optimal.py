@@ -12,15 +12,21 @@ from vsaopt.physics.designs import get_design
 from vsaopt.physics.stiffness import StiffnessProfile
 from vsaopt.reports import validity
 from vsaopt.reports.common import (
+    TWO_COLUMNS,
     is_timing,
+    legend_below,
     new_figure,
     save_figure,
     strip_timings,
+    styled,
     to_json,
     write_atomically,
     write_timings,
 )
 from vsaopt.reports.findings import optimal_notes
+from vsaopt.reports.labels import label, objective
+from vsaopt.reports.labels import name as name_of
+from vsaopt.reports.labels import title as title_text
 from vsaopt.reports.tables import fixed, to_csv, to_markdown
 from vsaopt.results import OptimalRun
 from vsaopt.studies.optimal import OptimalResult, linear_profile
@@ -89,36 +95,35 @@ def _group(r: OptimalResult) -> tuple[str, str]:
     return r.design, r.serial_drive if get_design(r.design).has_drive_forms else ""
 
 
+#: Line styles of the springs of a design (compression_keys): spring 1, spring 2.
+SPRING_STYLES = ("-", ":")
+
+
 def _plot_preloads(ax, design: str, rs: list, x_max: float | None) -> None:
-    """Spring compressions [mm] of the Table I baseline and of each optimum: x1, x2 of the
-    antagonistic pair (their sum sets the co-contraction, eq. (8)) or the serial preload x
-    (eq. (19)), against the spring's valid range 0 .. max_compression (Table II)."""
+    """Spring compressions [mm] of the Table I baseline (black) and of each optimum: x1, x2
+    of the antagonistic pair (their sum sets the co-contraction, eq. (8)) or the serial
+    preload x (eq. (19)), against the spring's valid range 0 .. max_compression (Table II)."""
     keys = get_design(design).compression_keys
     hb = rs[0].baseline.histories
     for j, key in enumerate(keys):
-        style = ("k--", "k:")[j]
-        ax.plot(hb["t"], 1e3 * hb[key], style, lw=1.0, label=f"Table I, {key}")
+        ax.plot(hb["t"], 1e3 * hb[key], color="k", ls=SPRING_STYLES[j], lw=0.9)
     for i, r in enumerate(rs):
         h = r.optimal.histories
         for j, key in enumerate(keys):
-            ax.plot(
-                h["t"],
-                1e3 * h[key],
-                ("-", "--")[j],
-                color=f"C{i}",
-                lw=1.0,
-                label=f"optimal, {r.objective}, {key}",
-            )
+            ax.plot(h["t"], 1e3 * h[key], color=f"C{i}", ls=SPRING_STYLES[j], lw=0.9)
     if x_max:
-        ax.axhspan(0.0, 1e3 * x_max, color="tab:green", alpha=0.08, lw=0)
+        ax.axhspan(
+            0.0, 1e3 * x_max, color="tab:green", alpha=0.08, lw=0, label="valid range 0 .. x_max"
+        )
     pk = get_design(design).preload_key
     if pk is not None:  # the preload stays near the top of the range: zoom on it
         lo = min(float(np.min(r.optimal.histories[pk])) for r in rs)
         lo = min(lo, float(np.min(hb[pk])))
         ax.set_ylim(bottom=1e3 * lo - 1.0)
-    ax.set_ylabel("spring compression [mm]")
+    ax.set_ylabel(label(keys[0] if len(keys) == 1 else "compression", "mm"))
 
 
+@styled
 def optimal_figure(
     rs: list[OptimalResult],
     profile: StiffnessProfile,
@@ -127,33 +132,48 @@ def optimal_figure(
     fig=None,
 ):
     """Stiffness, spring compressions and total drive power of the optima of one design
-    and drive form (``rs``), Table I dashed; three panels, into ``fig`` or a new figure."""
-    kw = {"sharex": True, "gridspec_kw": {"height_ratios": [3, 2.4, 3]}}
-    if fig is None:
-        fig, (ax1, axp, ax2) = new_figure(3, 1, figsize=(8, 9.5), **kw)
+    and drive form (``rs``), Table I black; three panels side by side, into ``fig`` or a
+    new figure."""
+    from matplotlib.lines import Line2D
+
+    own = fig is None
+    if own:
+        fig, (ax1, axp, ax2) = new_figure(1, 3, figsize=(TWO_COLUMNS, 2.9), sharex=True)
     else:
-        ax1, axp, ax2 = fig.subplots(3, 1, **kw)
+        ax1, axp, ax2 = fig.subplots(1, 3, sharex=True)
     design, drive = _group(rs[0])
     tt = np.linspace(profile.times[0], profile.times[-1], 2001)
-    ax1.plot(tt, profile.value(tt), "k--", lw=1.5, label="Table I (3 phases)")
+    ax1.plot(tt, profile.value(tt), "k--", lw=1.2, label="Table I (3 phases)")
     for s in profile.steps:
         for ax in (ax1, axp, ax2):
-            ax.axvline(s, color="0.8", lw=0.8)
-    for r in rs:
+            ax.axvline(s, color="0.8", lw=0.6)
+    for i, r in enumerate(rs):
         h = r.optimal.histories
-        ax1.plot(h["t"], h["k"], lw=1.2, label=f"optimal, {r.objective}")
-        ax2.plot(h["power_t"], h["power_total"] / 1e3, lw=1.0, label=f"optimal, {r.objective}")
+        name = f"optimum, {objective(r.objective)}"
+        ax1.plot(h["t"], h["k"], color=f"C{i}", label=name)
+        ax2.plot(h["power_t"], h["power_total"] / 1e3, color=f"C{i}", lw=0.9, label=name)
     _plot_preloads(axp, design, rs, max_compression)
     hb = rs[0].baseline.histories
-    ax2.plot(hb["power_t"], hb["power_total"] / 1e3, "k--", lw=1.0, label="Table I")
-    ax1.set_ylabel("k_tors [Nm/rad]")
-    ax2.set_ylabel("total drive power [kW]")
-    ax2.set_xlabel("t [s]")
-    label = f"{design}, {drive} drive power" if drive else design
-    ax1.set_title(f"{label}: optimal stiffness (trajectory imposed)")
-    ax1.legend(fontsize=8)
-    axp.legend(fontsize=7, ncol=2)
-    ax2.legend(fontsize=8)
+    ax2.plot(hb["power_t"], hb["power_total"] / 1e3, "k--", lw=0.9, label="Table I (3 phases)")
+    ax1.set_ylabel(label("k"))
+    ax2.set_ylabel(label("power_total", "kW"))
+    for ax in (ax1, axp, ax2):
+        ax.set_xlabel(label("t"))
+    head = f"{design} ({drive} drive power)" if drive else design
+    keys = get_design(design).compression_keys
+    springs = [
+        (Line2D([], [], color="0.4", ls=SPRING_STYLES[j], lw=0.9), name_of(key))
+        for j, key in enumerate(keys)
+        if len(keys) > 1
+    ]
+    text = title_text(f"{head}: optimal stiffness, trajectory imposed", fig.get_figwidth())
+    if own:
+        fig.suptitle(text)
+        legend_below(fig, ax1, axp, ax2, ncol=4, extra=tuple(springs))
+    else:
+        ax1.set_title(text)
+        for ax in (ax1, axp, ax2):
+            ax.legend()
     return fig
 
 
@@ -171,15 +191,16 @@ def validity_notes(results: list[OptimalResult], rows: list[dict]) -> list[str]:
     return notes
 
 
-def margins_panels(results: list[OptimalResult]) -> list[list[tuple]]:
-    """Per design and drive form: the Table I baseline's margins, then each optimum's."""
+def margins_panels(results: list[OptimalResult]) -> list[tuple[str, list[tuple]]]:
+    """Per design and drive form (its name): the Table I baseline's margins, then each
+    optimum's, as (name, Realizability or None)."""
     panels = []
     for group in sorted({_group(r) for r in results}):
         rs = [r for r in results if _group(r) == group]
-        label = f"{group[0]}{', ' + group[1] if group[1] else ''}"
-        row = [(f"{label}: Table I", rs[0].baseline_realizability)]
-        row += [(f"{label}: optimum, {r.objective}", r.realizability) for r in rs]
-        panels.append(row)
+        head = f"{group[0]} ({group[1]} drive power)" if group[1] else group[0]
+        row = [("Table I", rs[0].baseline_realizability)]
+        row += [(f"optimum, {objective(r.objective)}", r.realizability) for r in rs]
+        panels.append((head, row))
     return panels
 
 

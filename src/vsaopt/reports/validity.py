@@ -6,10 +6,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from vsaopt.closed_form.realizability import Realizability
 from vsaopt.closed_form.validity import PAPER_SPRINGS, PUBLISHED_KEYS
 from vsaopt.physics.spring_design import HelicalSpring
-from vsaopt.reports.common import new_figure, save_figure
+from vsaopt.reports.common import TWO_COLUMNS, legend_below, new_figure, save_figure, styled
+from vsaopt.reports.labels import label
+from vsaopt.reports.labels import title as title_text
 
 #: Columns added to the optimal-stiffness table: the verdict, the optimum's fields, the
 #: baseline's (prefix ``baseline_``).
@@ -135,32 +139,85 @@ def summary_sentence(rows: list[dict], spring: HelicalSpring, kind: str) -> str:
     )
 
 
-def margins_figure(panels: list[list[tuple[str, Realizability | None]]], *, fig=None):
-    """A grid of vsaopt.closed_form.realizability.plot_margins panels (rows of (title, result)); the
-    legend on the first panel only; margins clipped to [-3, 1.5] for legibility."""
-    nrows, ncols = len(panels), max(len(p) for p in panels)
-    if fig is None:
-        fig, axes = new_figure(nrows, ncols, figsize=(3.6 * ncols, 2.8 * nrows), squeeze=False)
-    else:
-        axes = fig.subplots(nrows, ncols, squeeze=False)
-    from vsaopt.closed_form.realizability import plot_margins
+#: The panels of the margins figure: (Realizability.margins key, title, scale): each margin
+#: divided by the maximum compression, by the largest |force| of the evaluation, or by the
+#: allowable stress (vsaopt.closed_form.realizability.plot_margins' normalisation).
+MARGIN_KINDS = (
+    ("lower_m", "compression above zero: x / x_max", "compression"),
+    ("upper_m", "below the maximum: (x_max − x) / x_max", "compression"),
+    ("force_N", "force pushing: F / max|F|", "force"),
+    ("stress_Pa", "stress: 1 − τ / τ_allow", "stress"),
+)
+#: The margins figure's view [-]: below it a margin is far out of range.
+MARGIN_VIEW = (-3.0, 1.5)
+#: Line styles of the evaluations of one design (Table I, then each optimum ...).
+EVALUATION_STYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)))
 
-    first = True
-    for i, row in enumerate(panels):
-        for j in range(ncols):
-            ax = axes[i][j]
-            if j >= len(row) or row[j][1] is None:
-                ax.set_axis_off()
+
+def lowest_margins(rz: Realizability) -> dict[str, object]:
+    """Per margin kind (MARGIN_KINDS) the normalised margin over time of the spring that
+    is nearest its limit (the lower of a design's springs at each instant)."""
+    scale = {
+        "compression": rz.max_compression_allowed,
+        "force": max(max(float(np.max(np.abs(f))) for f in rz.force.values()), 1e-12),
+        "stress": rz.allowable_shear_stress,
+    }
+    margins = rz.margins.values()
+    return {
+        key: np.min([np.asarray(m[key], dtype=float) for m in margins], axis=0) / scale[kind]
+        for key, _, kind in MARGIN_KINDS
+    }
+
+
+@styled
+def margins_figure(panels: list[tuple[str, list[tuple[str, Realizability | None]]]], *, fig=None):
+    """One panel per margin kind (MARGIN_KINDS), every evaluation of ``panels`` in each:
+    per design (name, [(evaluation, result)]) one colour, per evaluation one line style;
+    each curve the lower margin of the design's springs, the view MARGIN_VIEW."""
+    from matplotlib.lines import Line2D
+
+    own = fig is None
+    kw = {"sharex": True, "sharey": True}
+    if own:
+        fig, axes = new_figure(2, 2, figsize=(TWO_COLUMNS, 4.8), **kw)
+    else:
+        axes = fig.subplots(2, 2, **kw)
+    flat = list(axes.ravel())
+    evaluations = list(dict.fromkeys(e for _, entries in panels for e, _ in entries))
+    styles = {e: EVALUATION_STYLES[k % len(EVALUATION_STYLES)] for k, e in enumerate(evaluations)}
+    for i, (_, entries) in enumerate(panels):
+        for evaluation, rz in entries:
+            if rz is None:
                 continue
-            title, rz = row[j]
-            plot_margins(rz, ax, title=title)
-            ax.title.set_fontsize(8)
-            lo, hi = ax.get_ylim()
-            ax.set_ylim(max(lo, -3.0), min(hi, 1.5))
-            if not first and ax.get_legend() is not None:
-                ax.get_legend().remove()
-            first = False
-    fig.suptitle(f"Spring margins on {PAPER_SPRINGS}: >= 0 is realizable (clipped to -3 .. 1.5)")
+            m = lowest_margins(rz)
+            for ax, (key, _, _) in zip(flat, MARGIN_KINDS, strict=True):
+                ax.plot(rz.t, m[key], color=f"C{i}", ls=styles[evaluation], lw=0.9)
+    for ax, (_, text, _) in zip(flat, MARGIN_KINDS, strict=True):
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_title(text)
+        ax.grid(alpha=0.3)
+        ax.set_ylim(*MARGIN_VIEW)
+    for ax in axes[:, 0]:
+        ax.set_ylabel(label("margin"))
+    for ax in axes[-1, :]:
+        ax.set_xlabel(label("t"))
+    # the key: the designs' colours in its first row, the evaluations' styles in its second
+    designs = [(Line2D([], [], color=f"C{i}", lw=1.2), d) for i, (d, _) in enumerate(panels)]
+    styled_ = [(Line2D([], [], color="0.3", ls=styles[e], lw=0.9), e) for e in evaluations]
+    ncol = max(len(designs), len(styled_), 1)
+    blank = (Line2D([], [], alpha=0.0), "")
+    rows = [r + [blank] * (ncol - len(r)) for r in (designs, styled_)]
+    key = [entry for col in zip(*rows, strict=True) for entry in col]
+    lo, hi = MARGIN_VIEW
+    text = (
+        f"Spring margins on {PAPER_SPRINGS}, the lower of a design's springs: ≥ 0 is "
+        f"realizable (view {lo:g} .. {hi:g})"
+    )
+    if own:
+        fig.suptitle(title_text(text, fig.get_figwidth()))
+        legend_below(fig, ncol=ncol, extra=tuple(key))
+    else:
+        flat[0].legend(*zip(*(designs + styled_), strict=True))
     return fig
 
 
