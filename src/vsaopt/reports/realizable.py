@@ -11,13 +11,19 @@ import numpy as np
 from vsaopt.core.params import TABLE_III_ENERGY
 from vsaopt.physics.spring_design import table_ii_design
 from vsaopt.reports.common import (
+    TWO_COLUMNS,
+    legend_below,
     new_figure,
     save_figure,
     strip_timings,
+    styled,
     to_json,
     write_atomically,
     write_timings,
 )
+from vsaopt.reports.labels import label as axis_label
+from vsaopt.reports.labels import objective
+from vsaopt.reports.labels import title as title_text
 from vsaopt.reports.tables import to_csv, to_markdown
 from vsaopt.results import RealizableRun
 
@@ -304,45 +310,68 @@ def findings(doc: dict) -> list[str]:
     return out
 
 
+#: Line styles of a design's springs in the realizable figures: spring 1, spring 2.
+SPRING_STYLES = ("-", "--")
+
+
+@styled
 def realizable_figure(run: RealizableRun, design: str, *, fig=None):
     """Stiffness, compressions and forces over time against their limits, baseline and each
-    optimum of one design (three panels; spring 1 solid, spring 2 dashed)."""
-    if fig is None:
-        fig, axes = new_figure(3, 1, figsize=(8, 9), sharex=True)
+    optimum of one design (three panels side by side; spring 1 solid, spring 2 dashed)."""
+    from matplotlib.lines import Line2D
+
+    own = fig is None
+    if own:
+        fig, axes = new_figure(1, 3, figsize=(TWO_COLUMNS, 2.9), sharex=True)
     else:
-        axes = fig.subplots(3, 1, sharex=True)
+        axes = fig.subplots(1, 3, sharex=True)
     sd = run.sized[design]
     lo, hi = sd.limits
     res = [r for r in run.results if r.design == design]
     curves = [("Table I", res[0].baseline_eval, res[0].baseline_check, "k")] if res else []
     curves += [
         (
-            f"optimum ({r.objective}" + (f", {r.serial_drive} form)" if r.serial_drive else ")"),
+            f"optimum, {objective(r.objective)}"
+            + (f", {r.serial_drive} drive power" if r.serial_drive else ""),
             r.optimal_eval,
             r.optimal_check,
             f"C{i}",
         )
         for i, r in enumerate(res)
     ]
-    for label, ev, chk, color in curves:
+    n_springs = 0
+    for name, ev, chk, color in curves:
         t = np.asarray(ev.history["t"])
-        axes[0].plot(t, ev.history["k_tors"], color=color, lw=1, label=label)
-        for i, (name, x) in enumerate(chk.compression.items()):
-            ls = ("-", "--")[i % 2]
-            lab = label if i == 0 else None
-            axes[1].plot(t, 1e3 * x, color=color, ls=ls, lw=1, label=lab)
-            axes[2].plot(t, 1e-3 * chk.force[name], color=color, ls=ls, lw=1, label=lab)
-    axes[1].axhline(1e3 * sd.spring.max_compression, color="r", lw=0.8, ls="--", label="x_max")
-    axes[1].axhspan(1e3 * lo, 1e3 * hi, color="0.9", zorder=0, label="OCP window")
-    axes[2].axhline(1e-3 * sd.force_allowed_N, color="r", lw=0.8, ls="--", label="stress limit")
-    axes[2].axhline(0.0, color="r", lw=0.8, ls=":")
-    axes[0].set_ylabel("k_tors [Nm/rad]")
-    axes[1].set_ylabel("spring compression [mm]")
-    axes[2].set_ylabel("spring force [kN]")
-    axes[2].set_xlabel("t [s]")
+        axes[0].plot(t, ev.history["k_tors"], color=color, lw=0.9, label=name)
+        n_springs = max(n_springs, len(chk.compression))
+        for i, (spring, x) in enumerate(chk.compression.items()):
+            ls = SPRING_STYLES[i % 2]
+            axes[1].plot(t, 1e3 * x, color=color, ls=ls, lw=0.9)
+            axes[2].plot(t, 1e-3 * chk.force[spring], color=color, ls=ls, lw=0.9)
+    x_max = 1e3 * sd.spring.max_compression
+    axes[1].axhline(x_max, color="r", lw=0.7, ls="--", label="maximum compression x_max")
+    axes[1].axhspan(1e3 * lo, 1e3 * hi, color="0.9", lw=0, zorder=0, label="OCP compression window")
+    f_allow = 1e-3 * sd.force_allowed_N
+    axes[2].axhline(f_allow, color="r", lw=0.7, ls="-.", label="force at the allowable stress")
+    axes[2].axhline(0.0, color="r", lw=0.7, ls=":", label="zero force")
+    axes[0].set_ylabel(axis_label("k_tors"))
+    axes[1].set_ylabel(axis_label("compression", "mm"))
+    axes[2].set_ylabel(axis_label("force", "kN"))
     for ax in axes:
-        ax.legend(fontsize=7)
-    axes[0].set_title(f"{design} on its sized springs")
+        ax.set_xlabel(axis_label("t"))
+    springs = tuple(
+        (Line2D([], [], color="0.4", ls=SPRING_STYLES[i], lw=0.9), f"spring {i + 1}")
+        for i in range(min(n_springs, 2))
+        if n_springs > 1
+    )
+    text = title_text(f"{design} on its sized springs", fig.get_figwidth())
+    if own:
+        fig.suptitle(text)
+        legend_below(fig, *axes, ncol=3, extra=springs)
+    else:
+        axes[0].set_title(text)
+        for ax in axes:
+            ax.legend()
     return fig
 
 
