@@ -18,7 +18,9 @@ import numpy as np
 from vsaopt.config.sweep_spec import REPORT_KEYS, check_report  # noqa: F401 (re-export)
 from vsaopt.core.errors import InputError
 from vsaopt.core.params import TABLE_III_ENERGY
-from vsaopt.reports.common import new_figure, save_figure
+from vsaopt.reports.common import ONE_COLUMN, legend_below, new_figure, save_figure, styled
+from vsaopt.reports.labels import label, name, unit
+from vsaopt.reports.labels import title as title_text
 from vsaopt.reports.tables import to_csv, to_markdown
 
 PAPER_EXCESS_PCT = 100.0 * (TABLE_III_ENERGY["antagonistic"] / TABLE_III_ENERGY["serial"] - 1.0)
@@ -139,22 +141,55 @@ def check_abscissa(rows: list[dict], spec: dict) -> None:
         raise InputError(f"sweep report: column {spec['x']} has non-numeric values")
 
 
+#: The quantity a y axis shows, by the unit its curves share.
+_QUANTITY_OF_UNIT = {
+    "J": "energy",
+    "W": "power",
+    "Nm": "torque",
+    "Nm/rad": "stiffness",
+    "s": "time",
+}
+
+
+def _y_label(keys: list[str]) -> str:
+    """The y axis of a sweep's curves: the one curve's label, or the quantity their
+    common unit measures ('energy [J]')."""
+    if len(keys) == 1:
+        return label(keys[0])
+    units = {unit(k) for k in keys}
+    u = units.pop() if len(units) == 1 else None
+    if u is None:
+        return "value (units in the legend)"
+    return f"{_QUANTITY_OF_UNIT.get(u, 'value')} [{u}]"
+
+
+def _ratio_label(num: str, den: str) -> str:
+    """The y axis of num / den - 1 [%]: 'antagonistic excess over serial [%]' when both
+    are the same column of two designs."""
+    (a, _, leaf_a), (b, _, leaf_b) = num.partition("."), den.partition(".")
+    if leaf_a and leaf_a == leaf_b:
+        return f"{a} excess over {b} [%]"
+    return f"{name(num)} / {name(den)} − 1 [%]"
+
+
+@styled
 def plot(rows: list[dict], spec: dict, *, fig=None):
     """Curves y(x) (and the relative excess when a ratio is asked) into ``fig`` or a new
     figure; returns the figure."""
     ok = [r for r in rows if r.get("status") == "ok"]
     x = _column(ok, spec["x"])
     n = 2 if spec.get("ratio") else 1
-    if fig is None:
-        fig, axes = new_figure(n, 1, figsize=(6, 3.2 * n), sharex=True, squeeze=False)
+    own = fig is None
+    if own:
+        size = (ONE_COLUMN, 1.4 + 1.9 * n + 0.14 * len(spec["y"]))
+        fig, axes = new_figure(n, 1, figsize=size, sharex=True, squeeze=False)
     else:
         axes = fig.subplots(n, 1, sharex=True, squeeze=False)
     ax = axes[0, 0]
     for key in spec["y"]:
-        ax.plot(x, _column(ok, key), "o-", ms=3, label=key)
-    ax.set_ylabel("energy [J]")
-    ax.legend(fontsize=7)
-    ax.set_title(spec.get("title", "sweep"))
+        ax.plot(x, _column(ok, key), "o-", ms=3, label=label(key))
+    ax.set_ylabel(_y_label(list(spec["y"])))
+    text = title_text(spec.get("title") or f"Sweep of {name(spec['x'])}", fig.get_figwidth())
     if spec.get("yscale", "linear") == "log":
         ax.set_yscale("log")
     else:
@@ -163,7 +198,7 @@ def plot(rows: list[dict], spec: dict, *, fig=None):
         num, den = (_column(ok, k) for k in spec["ratio"])
         with np.errstate(divide="ignore", invalid="ignore"):
             rel = 100.0 * (num / den - 1.0)
-        axes[1, 0].plot(x, rel, "o-", ms=3, color="k")
+        axes[1, 0].plot(x, rel, "o-", ms=3, color="k", label=_ratio_label(*spec["ratio"]))
         axes[1, 0].axhline(
             PAPER_EXCESS_PCT,
             color="tab:red",
@@ -171,9 +206,16 @@ def plot(rows: list[dict], spec: dict, *, fig=None):
             lw=0.8,
             label=f"paper (Table III): {PAPER_EXCESS_PCT:+.1f} %",
         )
-        axes[1, 0].set_ylabel(f"{spec['ratio'][0].split('.')[0]} excess [%]")
-        axes[1, 0].legend(fontsize=7)
-    axes[-1, 0].set_xlabel(spec["x"])
+        axes[1, 0].set_ylabel(_ratio_label(*spec["ratio"]))
+    axes[-1, 0].set_xlabel(label(spec["x"]))
+    fig.align_ylabels(axes[:, 0])
+    if own:
+        fig.suptitle(text)
+        legend_below(fig, *axes[:, 0])
+    else:
+        ax.set_title(text)
+        for a in axes[:, 0]:
+            a.legend()
     return fig
 
 
