@@ -126,12 +126,15 @@ def _ax(ax, figsize=(ONE_COLUMN, 2.6)):
     return ax.figure, ax, False
 
 
-def _title(fig, ax, own: bool, text: str) -> None:
-    """The title above the event labels: the figure's when the figure is ours."""
+def _title(fig, ax, own: bool, text: str, names=()) -> None:
+    """The title above the event labels ``names``: the figure's when the figure is ours,
+    else the axes' raised over the longest label (a character about 0.6 em long)."""
     if own:
         fig.suptitle(title_text(text, fig.get_figwidth()))
-    else:
-        ax.set_title(title_text(text, ax.figure.get_figwidth()))
+        return
+    longest = 0.6 * EVENT_FONTSIZE * max(map(len, names), default=0)
+    pad = EVENT_PAD_PT + longest + 4.0 if names else None
+    ax.set_title(title_text(text, fig.get_figwidth()), pad=pad)
 
 
 @styled
@@ -196,14 +199,14 @@ def fig8_torque_angle(result: BaselineResult, *, ax=None):
 @styled
 def design_plot(result: BaselineResult, key: str, ylabel: str, title: str, *, ax=None):
     """One history column of both designs over time (Figs. 11-13: work_in, power, stored)."""
-    fig, ax, own = _ax(ax)
+    fig, ax, own = _ax(ax, (ONE_COLUMN, 2.9))
     for design, ev in result.evaluations.items():
         h = ev.history
         ax.plot(h["t"], h[key], color=color_of(design), label=design)
     events(ax, result)
     ax.set_xlabel(label("t"))
     ax.set_ylabel(ylabel)
-    _title(fig, ax, own, title)
+    _title(fig, ax, own, title, list(result.identification.events))
     ax.axhline(0, color="k", lw=0.5)
     ax.legend(loc="best")
     return fig
