@@ -3,7 +3,8 @@
 Solvers (vsaopt.run.runner, vsaopt.ocp, vsaopt.studies.baseline) return result objects
 (vsaopt.results); these modules turn them into results/NAME/:
 
-``common``     the JSON encoder, the figure saver, atomic directories, timings
+``common``     the JSON encoder, the figure style and saver, atomic directories, timings
+``labels``     the display names with units of every plotted key, figure titles
 ``tables``     the one table renderer (Markdown, CSV, LaTeX)
 ``baseline``   the baseline's JSON document, tables and summary; ``figures`` its figures
 ``readings``   readings.md (the reading map)
