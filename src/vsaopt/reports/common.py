@@ -123,10 +123,27 @@ def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(ONE_COLUMN, 2.6), **s
     return fig, axes
 
 
+def legend_columns(fig, names, ncol: int) -> int:
+    """At most ``ncol`` legend columns, fewer when entries as wide as the widest of
+    ``names`` (measured in the legend's font) would not fit side by side in the figure."""
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.textpath import TextToPath
+
+    size = STYLE["legend.fontsize"]
+    prop = FontProperties(size=size)
+    text = max(
+        (TextToPath().get_text_width_height_descent(n, prop, False)[0] for n in names), default=0.0
+    )
+    # a column: handle, gap to the text, the text; columns 2 em apart; 0.4 em border [pt]
+    column = (STYLE["legend.handlelength"] + 0.8) * size + text
+    room = 0.95 * fig.get_figwidth() * 72.0 - 0.8 * size
+    return max(1, min(ncol, int((room + 2.0 * size) // (column + 2.0 * size))))
+
+
 def legend_below(fig, *axes, ncol: int = 1, extra: tuple = ()):
     """One legend of the entries of ``axes`` (each label once, in order) and the (handle,
     label) pairs ``extra``, below the panels (constrained layout gives it room), in at
-    most ``ncol`` columns: fewer when its longest entry would not fit the figure's width."""
+    most ``ncol`` columns (legend_columns)."""
     handles, names = [], []
     for ax in axes:
         for h, n in zip(*ax.get_legend_handles_labels(), strict=True):
@@ -136,11 +153,8 @@ def legend_below(fig, *axes, ncol: int = 1, extra: tuple = ()):
     for h, n in extra:
         handles.append(h)
         names.append(n)
-    em = STYLE["legend.fontsize"] / 72.0  # [in]
-    # an entry: the handle, its gaps and the text (a character about 0.6 em wide)
-    entry = (STYLE["legend.handlelength"] + 2.8 + 0.6 * max(map(len, names), default=1)) * em
-    fit = max(1, int(0.95 * fig.get_figwidth() // entry))
-    return fig.legend(handles, names, loc="outside lower center", ncol=min(ncol, fit))
+    cols = legend_columns(fig, names, ncol)
+    return fig.legend(handles, names, loc="outside lower center", ncol=cols)
 
 
 def save_figure(fig, out: Path, stem: str) -> list[str]:

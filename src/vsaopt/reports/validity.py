@@ -11,7 +11,14 @@ import numpy as np
 from vsaopt.closed_form.realizability import Realizability
 from vsaopt.closed_form.validity import PAPER_SPRINGS, PUBLISHED_KEYS
 from vsaopt.physics.spring_design import HelicalSpring
-from vsaopt.reports.common import TWO_COLUMNS, legend_below, new_figure, save_figure, styled
+from vsaopt.reports.common import (
+    TWO_COLUMNS,
+    legend_below,
+    legend_columns,
+    new_figure,
+    save_figure,
+    styled,
+)
 from vsaopt.reports.labels import label
 from vsaopt.reports.labels import title as title_text
 
@@ -201,13 +208,16 @@ def margins_figure(panels: list[tuple[str, list[tuple[str, Realizability | None]
         ax.set_ylabel(label("margin"))
     for ax in axes[-1, :]:
         ax.set_xlabel(label("t"))
-    # the key: the designs' colours in its first row, the evaluations' styles in its second
+    # the key: the designs' colours, then the evaluations' line styles; in two rows when
+    # the columns fit the width (the designs in the first, the evaluations in the second)
     designs = [(Line2D([], [], color=f"C{i}", lw=1.2), d) for i, (d, _) in enumerate(panels)]
-    styled_ = [(Line2D([], [], color="0.3", ls=styles[e], lw=0.9), e) for e in evaluations]
-    ncol = max(len(designs), len(styled_), 1)
-    blank = (Line2D([], [], alpha=0.0), "")
-    rows = [r + [blank] * (ncol - len(r)) for r in (designs, styled_)]
-    key = [entry for col in zip(*rows, strict=True) for entry in col]
+    evals = [(Line2D([], [], color="0.3", ls=styles[e], lw=0.9), e) for e in evaluations]
+    key, wide = designs + evals, max(len(designs), len(evals), 1)
+    ncol = legend_columns(fig, [n for _, n in key], wide)
+    if ncol == wide:
+        blank = (Line2D([], [], alpha=0.0), "")
+        rows = [r + [blank] * (wide - len(r)) for r in (designs, evals)]
+        key = [entry for col in zip(*rows, strict=True) for entry in col]
     lo, hi = MARGIN_VIEW
     text = (
         f"Spring margins on {PAPER_SPRINGS}, the lower of a design's springs: ≥ 0 is "
@@ -217,7 +227,7 @@ def margins_figure(panels: list[tuple[str, list[tuple[str, Realizability | None]
         fig.suptitle(title_text(text, fig.get_figwidth()))
         legend_below(fig, ncol=ncol, extra=tuple(key))
     else:
-        flat[0].legend(*zip(*(designs + styled_), strict=True))
+        flat[0].legend(*zip(*(designs + evals), strict=True))
     return fig
 
 
