@@ -4,6 +4,7 @@ and the timings kept out of committed files."""
 from __future__ import annotations
 
 import errno
+import functools
 import json
 import os
 import secrets
@@ -32,29 +33,130 @@ def to_json(doc: Any) -> str:
 #: Metadata fixed so that the same figure gives the same bytes run after run.
 PNG_METADATA = {"Software": None}
 PDF_METADATA = {"Creator": None, "Producer": None, "CreationDate": None}
+#: Figure widths [in]: one column of a two-column paper, and the full text width.
+ONE_COLUMN = 3.5
+TWO_COLUMNS = 7.0
+#: The one resolution of every PNG [dpi] (the PDFs are vector graphics).
+PNG_DPI = 200
+#: The one style of every figure (matplotlib rcParams), in force while a figure is drawn
+#: and saved (vsaopt.reports.common.style): sizes for a printed column, TrueType fonts in
+#: the PDFs (Type 42: publishers reject Type 3 fonts).
+STYLE = {
+    "font.size": 8.0,
+    "axes.titlesize": 8.0,
+    "axes.labelsize": 8.0,
+    "figure.titlesize": 9.0,
+    "legend.fontsize": 7.0,
+    "xtick.labelsize": 7.0,
+    "ytick.labelsize": 7.0,
+    "lines.linewidth": 1.0,
+    "axes.linewidth": 0.6,
+    "grid.linewidth": 0.4,
+    "xtick.major.width": 0.6,
+    "ytick.major.width": 0.6,
+    "xtick.major.size": 3.0,
+    "ytick.major.size": 3.0,
+    "legend.frameon": False,
+    "legend.handlelength": 2.2,
+    "pdf.fonttype": 42,
+    "ps.fonttype": 42,
+    "savefig.dpi": PNG_DPI,
+}
+#: The tick properties of STYLE, set on every axis of a new figure: matplotlib makes ticks
+#: only when it draws, so they would otherwise take the rcParams in force at that moment.
+_TICKS = {
+    "labelsize": STYLE["xtick.labelsize"],
+    "width": STYLE["xtick.major.width"],
+    "length": STYLE["xtick.major.size"],
+}
 
 
-def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(6, 4), **subplots):
-    """A matplotlib Figure and its axes, without pyplot (the global backend is untouched)."""
+def style():
+    """A context in which matplotlib draws and saves with STYLE."""
+    from matplotlib import rc_context
+
+    return rc_context(STYLE)
+
+
+def styled(draw: Callable) -> Callable:
+    """Decorate a figure function: it draws with STYLE (its lines, texts and legends)."""
+
+    @functools.wraps(draw)
+    def wrapper(*args, **kwargs):
+        with style():
+            return draw(*args, **kwargs)
+
+    return wrapper
+
+
+def style_ticks(*axes) -> None:
+    """Give the ticks of these axes STYLE's sizes (see _TICKS)."""
+    for ax in axes:
+        ax.tick_params(which="major", **_TICKS)
+
+
+def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(ONE_COLUMN, 2.6), **subplots):
+    """A matplotlib Figure and its axes, without pyplot (the global backend is untouched):
+    ``figsize`` (width, height) [in], the width ONE_COLUMN or TWO_COLUMNS; STYLE, constrained
+    layout (labels, legends and titles are given room, never cut)."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=figsize)
-    return fig, fig.subplots(nrows, ncols, **subplots)
+    with style():
+        fig = Figure(figsize=figsize, layout="constrained")
+        axes = fig.subplots(nrows, ncols, **subplots)
+    style_ticks(*fig.axes)
+    return fig, axes
 
 
-def save_figure(fig, out: Path, stem: str, *, dpi: int = 120, tight: bool = True) -> list[str]:
-    """Save fig as out/stem.png and out/stem.pdf with fixed metadata; returns the names."""
+def legend_columns(fig, names, ncol: int) -> int:
+    """At most ``ncol`` legend columns, fewer when entries as wide as the widest of
+    ``names`` (measured in the legend's font) would not fit side by side in the figure."""
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.textpath import TextToPath
+
+    size = STYLE["legend.fontsize"]
+    prop = FontProperties(size=size)
+    text = max(
+        (TextToPath().get_text_width_height_descent(n, prop, False)[0] for n in names), default=0.0
+    )
+    # a column: handle, gap to the text, the text; columns 2 em apart; 0.4 em border [pt]
+    column = (STYLE["legend.handlelength"] + 0.8) * size + text
+    room = 0.95 * fig.get_figwidth() * 72.0 - 0.8 * size
+    return max(1, min(ncol, int((room + 2.0 * size) // (column + 2.0 * size))))
+
+
+def legend_below(fig, *axes, ncol: int = 1, extra: tuple = ()):
+    """One legend of the entries of ``axes`` (each label once, in order) and the (handle,
+    label) pairs ``extra``, below the panels (constrained layout gives it room), in at
+    most ``ncol`` columns (legend_columns)."""
+    handles, names = [], []
+    for ax in axes:
+        for h, n in zip(*ax.get_legend_handles_labels(), strict=True):
+            if n not in names:
+                handles.append(h)
+                names.append(n)
+    for h, n in extra:
+        handles.append(h)
+        names.append(n)
+    cols = legend_columns(fig, names, ncol)
+    return fig.legend(handles, names, loc="outside lower center", ncol=cols)
+
+
+def save_figure(fig, out: Path, stem: str) -> list[str]:
+    """Save fig as out/stem.png (PNG_DPI) and out/stem.pdf (TrueType fonts) with fixed
+    metadata; returns the names."""
     import io
 
-    if tight:
-        fig.tight_layout()
-    for ext, kw in (
-        ("png", {"dpi": dpi, "metadata": PNG_METADATA}),
-        ("pdf", {"metadata": PDF_METADATA}),
-    ):
-        buf = io.BytesIO()
-        fig.savefig(buf, format=ext, **kw)
-        write_file(Path(out) / f"{stem}.{ext}", buf.getvalue())  # a link there is replaced
+    with style():
+        if fig.get_layout_engine() is None:
+            fig.tight_layout()
+        for ext, kw in (
+            ("png", {"dpi": PNG_DPI, "metadata": PNG_METADATA}),
+            ("pdf", {"metadata": PDF_METADATA}),
+        ):
+            buf = io.BytesIO()
+            fig.savefig(buf, format=ext, **kw)
+            write_file(Path(out) / f"{stem}.{ext}", buf.getvalue())  # a link there is replaced
     return [f"{stem}.png", f"{stem}.pdf"]
 
 
