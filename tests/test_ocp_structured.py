@@ -1,6 +1,12 @@
 """Structured derivatives (vsaopt.ocp.structured, issue 14 item 1): the NLP of a structured
-build is today's (f, g, bounds, guess bit for bit), its derivatives equal CasADi's, and
-Ipopt takes the same path on it."""
+build is today's (f, g, bounds, guess bit for bit), its derivatives equal CasADi's at
+random points, at the initial guess and at the optimum, and Ipopt on the structured build
+reaches a KKT point of today's NLP (by CasADi's own derivatives of it).
+
+Not asserted: that Ipopt takes the same iterations or reaches the same local optimum on
+both builds. The derivatives differ by rounding, which moves Ipopt's path on some cases
+and machines (measured: 1-8 iterations on 5 of 128 cases here, and with motor limits
+another local optimum 0.08 % away on another machine)."""
 
 from dataclasses import replace
 
@@ -8,7 +14,15 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ocp_cases import CASES
+from nlp_checks import FEAS_TOL, KKT_TOL, assert_kkt, kkt_residuals
+from ocp_cases import (
+    CASES,
+    DERIVATIVE_CASES,
+    FAST_SX_CASES,
+    SOLVED_CASES,
+    case_id,
+    coverage,
+)
 from vsaopt.config.problem import load_problem, to_baseline_spec
 from vsaopt.ocp import (
     ActuatorLosses,
@@ -33,9 +47,6 @@ N = 12
 #: few ulps of the largest intermediate; 1e-10 is 10^6 ulps, far below any modelling or
 #: discretisation change (a wrong entry is off by its own size).
 DERIV_RTOL = 1e-10
-#: Ipopt on the two: the same iterations, the objective equal to this (rounding of the
-#: derivatives moves the iterates by rounding only; Ipopt's tol is 1e-9 relative).
-OBJ_RTOL = 1e-9
 
 
 @pytest.fixture(scope="module")
@@ -56,9 +67,9 @@ def _pair(spec, base, model=None, profile=None):
     return plain, struct
 
 
-def _same_nlp(plain, struct) -> None:
-    """The structured build's NLP is today's: f, g bit for bit at random points, the same
-    bounds, guess, layout and objective scale."""
+def _same_nlp(plain, struct, points=()) -> None:
+    """The structured build's NLP is today's: f, g bit for bit at random points (and at
+    ``points``), the same bounds, guess, layout and objective scale."""
     assert struct.static["structured"] == "structured"
     assert struct.derivatives is not None
     for k in ("lbx", "ubx", "lbg", "ubg", "x0"):
@@ -73,23 +84,30 @@ def _same_nlp(plain, struct) -> None:
 
     fa, fb = fun(plain), fun(struct)
     rng = np.random.default_rng(3)
-    for _ in range(2):
-        x = plain.x0 * (1 + 0.1 * rng.standard_normal(plain.x0.size))
+    randoms = [plain.x0 * (1 + 0.1 * rng.standard_normal(plain.x0.size)) for _ in range(2)]
+    for x in [*randoms, *points]:
         args = [x] + ([plain.p] if "p" in plain.nlp else [])
         for a, b in zip(fa(*args), fb(*args), strict=True):
             assert np.array_equal(np.asarray(a), np.asarray(b))
 
 
-def _max_rel_diff(plain, struct) -> float:
-    """The largest derivative difference (grad f, jac g, triu Hessian of the Lagrangian)
-    at two random points, relative to each matrix's largest entry; sparsities equal."""
-    solver = make_solver(plain)
+def _random_points(plain) -> list:
+    """Two random points near the guess, each with random constraint multipliers."""
     rng = np.random.default_rng(7)
-    worst = 0.0
+    out = []
     for _ in range(2):
         x = plain.x0 * (1 + 0.05 * rng.standard_normal(plain.x0.size))
-        x = x + 0.01 * rng.standard_normal(x.size)
-        lam_g = rng.standard_normal(plain.lbg.size)
+        out.append((x + 0.01 * rng.standard_normal(x.size), rng.standard_normal(plain.lbg.size)))
+    return out
+
+
+def _max_rel_diff(plain, struct, points=None) -> float:
+    """The largest derivative difference (grad f, jac g, triu Hessian of the Lagrangian)
+    at ``points`` ((x, lam_g) pairs; two random ones by default), relative to each
+    matrix's largest entry; sparsities equal."""
+    solver = make_solver(plain)
+    worst = 0.0
+    for x, lam_g in points if points is not None else _random_points(plain):
         p = plain.p if "p" in plain.nlp else []
         for name, key, args in (
             ("nlp_grad_f", "grad_f", [x, p]),
@@ -108,43 +126,38 @@ def _max_rel_diff(plain, struct) -> float:
     return worst
 
 
-@pytest.mark.parametrize("case", CASES, ids=lambda c: "-".join(str(v)[:5] for v in c))
+def test_sampled_cases_cover_the_kinds():
+    """The subsets of tests/ocp_cases.py hold what its docstring says: every combination of
+    any three factors' values (derivatives, fast_sx), of any two (solves)."""
+    assert coverage(DERIVATIVE_CASES, 3) == 1.0
+    assert coverage(FAST_SX_CASES, 3) == 1.0
+    assert not set(map(case_id, DERIVATIVE_CASES)) & set(map(case_id, FAST_SX_CASES))
+    assert coverage(SOLVED_CASES, 2) == 1.0
+    assert len(CASES) == 128
+
+
+@pytest.mark.parametrize("case", DERIVATIVE_CASES, ids=case_id)
 def test_structured_derivatives_equal_casadis(base, case):
     plain, struct = _pair(_spec(*case), base)
     _same_nlp(plain, struct)
     assert _max_rel_diff(plain, struct) <= DERIV_RTOL
 
 
-#: Cases whose Ipopt path moves with the derivatives' rounding (measured on all 128
-#: cases: 123 take the same iterations; these 5, all with free stiffness, take 1-8 more
-#: or fewer and reach the same optimum to 8e-13 relative): (design, transcription,
-#: objective, stiffness, drives, with losses).
-ROUNDING_SENSITIVE = {
-    ("antagonistic", "trapezoidal", "electrical", "free", "eliminated", True),
-    ("serial", "hermite-simpson", "positive", "free", "constraints", False),
-    ("serial", "hermite-simpson", "absolute", "free", "eliminated", False),
-    ("serial", "hermite-simpson", "absolute", "free", "eliminated", True),
-    ("serial", "hermite-simpson", "electrical", "free", "constraints", False),
-}
+def _solved_is_a_kkt_point_of_the_plain_nlp(plain, struct) -> None:
+    """Ipopt on the structured build succeeds, and its point is a KKT point of today's NLP
+    (CasADi's own derivatives: stationary, feasible, in bounds; tolerances in
+    tests/nlp_checks.py); at that point and at the guess f and g are today's bit for bit
+    and the derivatives agree to DERIV_RTOL (with the solve's multipliers at the optimum)."""
+    res = solve(struct)
+    assert_kkt(plain, res, struct.spec)
+    _same_nlp(plain, struct, points=(plain.x0, res.x))
+    lam0 = np.linspace(-1.0, 1.0, plain.lbg.size)
+    assert _max_rel_diff(plain, struct, [(plain.x0, lam0), (res.x, res.lam_g)]) <= DERIV_RTOL
 
 
-def _same_solve(plain, struct, same_path: bool = True) -> None:
-    a, b = solve(plain), solve(struct)
-    assert a.status == b.status
-    if same_path:
-        assert a.iterations == b.iterations
-    assert b.energy_J == pytest.approx(a.energy_J, rel=OBJ_RTOL, abs=1e-9)
-
-
-#: Ipopt on a quarter of the cases (every design, transcription, objective and drive
-#: form; the stiffness and losses alternating): solves cost most of the suite's time.
-SOLVED = [c for i, c in enumerate(CASES) if i % 4 in (0, 3)][::2]
-
-
-@pytest.mark.parametrize("case", SOLVED, ids=lambda c: "-".join(str(v)[:5] for v in c))
-def test_ipopt_takes_the_same_path(base, case):
-    sensitive = (*case[:5], case[5] is not None) in ROUNDING_SENSITIVE
-    _same_solve(*_pair(_spec(*case), base), same_path=not sensitive)
+@pytest.mark.parametrize("case", SOLVED_CASES, ids=case_id)
+def test_ipopt_on_the_structured_build_reaches_a_kkt_point_of_the_plain_nlp(base, case):
+    _solved_is_a_kkt_point_of_the_plain_nlp(*_pair(_spec(*case), base))
 
 
 @pytest.mark.parametrize(
@@ -166,7 +179,11 @@ def test_other_problem_kinds(base, kind):
     spec = _spec("antagonistic", "hermite-simpson", "positive", "free", "constraints", None)
     model, profile = None, None
     if kind == "spring_limits":
-        spec = replace(spec, spring_limits=(0.0, 0.05))
+        # the springs' path constraints, wide enough to be feasible: on the paper's springs
+        # any window that binds the free optimum (-12.8 ... 35.3 mm) makes this N = 12
+        # problem infeasible, and what Ipopt reports on an infeasible problem is its path;
+        # the rows' derivatives are compared at random multipliers either way
+        spec = replace(spec, spring_limits=(-0.05, 0.05))
     elif kind == "motor_limits":
         from vsaopt.physics.motors import GEARHEADS, MOTORS, MotorDrive
 
@@ -202,9 +219,7 @@ def test_other_problem_kinds(base, kind):
         plain, struct = _pair(spec, base, model, profile)
     _same_nlp(plain, struct)
     assert _max_rel_diff(plain, struct) <= DERIV_RTOL
-    # with motor limits Ipopt's path is rounding-sensitive (measured: 106 vs 108
-    # iterations, objectives equal to 1e-15): the optimum is compared, not the path
-    _same_solve(plain, struct, same_path=kind != "motor_limits")
+    _solved_is_a_kkt_point_of_the_plain_nlp(plain, struct)
 
 
 def test_a_wrong_template_is_caught(base, monkeypatch):
@@ -222,3 +237,16 @@ def test_a_wrong_template_is_caught(base, monkeypatch):
     monkeypatch.setattr(st, "_derivative_funs", off)
     spec = _spec("antagonistic", "hermite-simpson", "positive", "free", "eliminated", None)
     assert _max_rel_diff(*_pair(spec, base)) > DERIV_RTOL
+
+
+def test_a_point_off_the_optimum_is_not_a_kkt_point(base):
+    """The KKT check can fail: the optimum moved by 1e-4 (scaled variables) is neither
+    stationary nor feasible to the tolerances of tests/nlp_checks.py."""
+    spec = _spec("serial", "hermite-simpson", "positive", "free", "constraints", None)
+    plain, struct = _pair(spec, base)
+    res = solve(struct)
+    assert kkt_residuals(plain, res)["stationarity"] <= KKT_TOL
+    moved = res.x + 1e-4 * np.random.default_rng(0).standard_normal(res.x.size)
+    r = kkt_residuals(plain, replace(res, x=moved))
+    assert r["stationarity"] > KKT_TOL
+    assert r["constraints"] > FEAS_TOL
