@@ -9,7 +9,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ocp_cases import CASES
+from ocp_cases import FAST_SX_CASES, case_id
 from vsaopt.config.problem import load_problem, to_baseline_spec
 from vsaopt.core import fast_sx
 from vsaopt.ocp import (
@@ -83,7 +83,9 @@ def test_operators_match_casadi_on_every_operand_type(plain_ops):
     assert serialized() == ref
 
 
-@pytest.mark.parametrize("case", CASES, ids=lambda c: "-".join(str(v)[:6] for v in c))
+#: every third case of the equivalence set (every combination of any three factors' values,
+#: tests/ocp_cases.py); the other two thirds run the same operators in the same combinations
+@pytest.mark.parametrize("case", FAST_SX_CASES, ids=lambda c: case_id(c, 6))
 def test_same_nlp_bit_for_bit(case, base):
     design, tr, objective, mode, drives, losses = case
     spec = OcpSpec(
@@ -133,14 +135,17 @@ def test_vec():
 
 
 def test_same_ipopt_path(base):
-    """The same NLP: Ipopt's iterations and optimum are identical (bit for bit)."""
+    """The same NLP (its function serialized to the same bytes, asserted here first): Ipopt,
+    deterministic on identical input, takes identical iterations to an identical optimum
+    (bit for bit). Exact by construction, on any machine."""
     spec = OcpSpec("antagonistic", "positive", "hermite-simpson", 20, stiffness=StiffnessSpec())
 
     def run():
         built = build_problem(spec, base.trajectory, base.spec.model, profile=base.profile)
-        return solve(built)
+        return built, solve(built)
 
-    ref, fast = _both(run)
+    (ref_nlp, ref), (fast_nlp, fast) = _both(run)
+    assert _signature(ref_nlp) == _signature(fast_nlp)
     assert ref.success
     assert fast.success
     assert ref.iterations == fast.iterations
