@@ -1,16 +1,21 @@
 """Solver reuse (vsaopt.ocp.cache, issue 14 item 2): a parametric build solved with a
-cached solver gives the same iterations and objective as a fresh build."""
+cached solver gives the same iterations and objective as a fresh build (the same function,
+so exactly); and the parametric build is the plain one's NLP: f and g agree at the same
+points and the reused optimum is a KKT point of the plain NLP. The plain build is not
+solved and compared: its data as constants round otherwise, which may move Ipopt's path
+to another local optimum (tests/nlp_checks.py)."""
 
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from nlp_checks import SAME_TOL, assert_kkt, assert_same_nlp_at
 from vsaopt.config.problem import load_problem, to_baseline_spec
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve
 from vsaopt.ocp.cache import SolverCache, structure_key
 from vsaopt.ocp.collocation import TRANSCRIPTIONS
-from vsaopt.ocp.solve import solver_options
+from vsaopt.ocp.solve import read_result, solver_options
 from vsaopt.studies.baseline import run_baseline
 
 N = 30
@@ -30,30 +35,39 @@ def _heavier(model, m_ball=0.16):
     return replace(model, body=replace(model.body, m_ball=m_ball))
 
 
+def _is_the_plain_optimum_too(par, plain, res) -> None:
+    """A parametric build's optimum ``res`` is one of the plain build's NLP: the two NLPs'
+    f and g agree at the guess and at the optimum (SAME_TOL), the optimum is a KKT point of
+    the plain NLP (CasADi's derivatives of it), and the plain build reads the same energies
+    there."""
+    assert_same_nlp_at(par, plain, [par.x0, res.x])
+    assert_kkt(plain, res, plain.spec)
+    there = read_result(plain, res.x)
+    for k in ("energy_positive_J", "energy_absolute_J", "link_work_J"):
+        assert there.totals[k] == pytest.approx(res.totals[k], rel=SAME_TOL, abs=SAME_TOL), k
+
+
 @pytest.mark.parametrize("tr", TRANSCRIPTIONS)
 @pytest.mark.parametrize("design", ["antagonistic", "serial"])
 def test_reused_solver_equals_fresh_build(base, design, tr):
     """The solver of the first point, reused for a second point (another ball mass),
-    gives exactly what a fresh parametric build and nlpsol give; and the optimum of the
-    non-parametric build (the data as constants: the same NLP up to rounding, which may
-    move Ipopt's path by a few iterations on the antagonistic problem)."""
+    gives exactly what a fresh parametric build and nlpsol give (the same function of the
+    same data: Ipopt's path is the same on any machine); and that optimum is one of the
+    non-parametric build's NLP (the data as constants: the same NLP up to rounding)."""
     spec, traj, prof, model = _spec(design, tr), base.trajectory, base.profile, base.spec.model
     cache = SolverCache()
     first = solve(build_problem(spec, traj, model, profile=prof, parametric=True), cache=cache)
     heavy = _heavier(model)
-    reused = solve(build_problem(spec, traj, heavy, profile=prof, parametric=True), cache=cache)
+    par = build_problem(spec, traj, heavy, profile=prof, parametric=True)
+    reused = solve(par, cache=cache)
     assert (cache.hits, cache.misses, len(cache)) == (1, 1, 1)
     fresh = solve(build_problem(spec, traj, heavy, profile=prof, parametric=True))
-    plain = solve(build_problem(spec, traj, heavy, profile=prof))
-    assert all(r.success for r in (first, reused, fresh, plain))
+    assert all(r.success for r in (first, reused, fresh))
     assert reused.iterations == fresh.iterations
     assert reused.energy_J == fresh.energy_J
     assert np.array_equal(reused.x, fresh.x)
     assert reused.totals["energy_positive_J"] == fresh.totals["energy_positive_J"]
-    assert reused.energy_J == pytest.approx(plain.energy_J, rel=1e-9)
-    assert reused.totals["energy_positive_J"] == pytest.approx(
-        plain.totals["energy_positive_J"], rel=1e-9
-    )
+    _is_the_plain_optimum_too(par, build_problem(spec, traj, heavy, profile=prof), reused)
     assert reused.energy_J != pytest.approx(first.energy_J, rel=1e-6)  # the data did change
 
 
@@ -129,16 +143,14 @@ def test_reusing_scope_makes_builds_parametric_and_solves_reuse(base):
     assert build_problem(other, traj, model, profile=prof).p.size == 0
 
 
-def test_parametric_build_keeps_variable_powers_as_variables():
+def test_parametric_build_keeps_variable_powers_as_variables(base):
     """A power that depends on decision variables gets its slacks in a parametric build
     too: the serial input form with explicit drives has as many variables either way (the
-    earlier test for data, parameters set to zero, took J theta_dd for data)."""
-    from vsaopt.config.problem import load_problem, to_baseline_spec
-    from vsaopt.ocp import OcpSpec, build_problem
+    earlier test for data, parameters set to zero, took J theta_dd for data). On the
+    module's throw (was paper-baseline's, whose reading map costs 5 s: any throw has
+    the same layout)."""
     from vsaopt.physics.model import Model
-    from vsaopt.studies.baseline import run_baseline
 
-    base = run_baseline(to_baseline_spec(load_problem("paper-baseline")))
     model = Model(serial_drive="input")
     spec = OcpSpec("serial", "positive", "hermite-simpson", 12, drives="constraints")
     plain = build_problem(spec, base.trajectory, model, profile=base.profile)
@@ -152,8 +164,8 @@ def test_baseline_ocp_of_another_throw_reuses_its_solver():
     as constraints) of another throw has another trajectory and other identified
     stiffness values, which are parameters of a parametric build (the stiffness too:
     before, its values were constants and every sweep point was a new structure). The
-    cached solver gives exactly what a fresh parametric build gives, and the
-    non-parametric optimum to rounding."""
+    cached solver gives exactly what a fresh parametric build gives, and an optimum of
+    the non-parametric build's NLP."""
     from vsaopt.config.problem import load
 
     bases = [
@@ -169,12 +181,11 @@ def test_baseline_ocp_of_another_throw_reuses_its_solver():
         runs.append(solve(build_problem(*args, profile=b.profile, parametric=True), cache=cache))
     assert (cache.hits, cache.misses) == (1, 1)
     b = bases[1]
-    fresh = solve(
-        build_problem(spec, b.trajectory, b.spec.model, profile=b.profile, parametric=True)
-    )
-    plain = solve(build_problem(spec, b.trajectory, b.spec.model, profile=b.profile))
-    assert all(r.success for r in (*runs, fresh, plain))
+    par = build_problem(spec, b.trajectory, b.spec.model, profile=b.profile, parametric=True)
+    fresh = solve(par)
+    assert all(r.success for r in (*runs, fresh))
     assert runs[1].iterations == fresh.iterations
     assert np.array_equal(runs[1].x, fresh.x)
-    assert runs[1].energy_J == pytest.approx(plain.energy_J, rel=1e-9)
+    plain = build_problem(spec, b.trajectory, b.spec.model, profile=b.profile)
+    _is_the_plain_optimum_too(par, plain, runs[1])
     assert runs[1].energy_J != pytest.approx(runs[0].energy_J, rel=1e-6)
