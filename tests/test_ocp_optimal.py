@@ -4,8 +4,10 @@ warm start, losses, writer (issue 3, items 3, 4 and 7)."""
 import json
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
+from nlp_checks import assert_kkt, assert_same_nlp_at
 from vsaopt.core.errors import SolverFailed
 from vsaopt.ocp import (
     ActuatorLosses,
@@ -17,7 +19,7 @@ from vsaopt.ocp import (
 )
 from vsaopt.physics.model import Model
 from vsaopt.reports.optimal import write_optimal_stiffness
-from vsaopt.studies.optimal import run_optimal_stiffness
+from vsaopt.studies.optimal import reevaluate, run_optimal_stiffness
 
 N = 80  # small mesh: the suite stays fast; larger meshes live in tests/benchmarks
 
@@ -110,37 +112,65 @@ def test_infeasible_problem_reports_failure(throw, profile):
         solve(built, ipopt_options={"max_iter": 200}, raise_on_failure=True)
 
 
+def _reevaluation_rel(design, throw, res) -> float:
+    """The optimum against its own closed-form re-evaluation (8x finer grid)."""
+    return reevaluate(design, throw, res, Model()) / res.energy_J - 1
+
+
 def test_warm_start_reduces_iterations(throw, profile):
+    """Warm start from the optimum of a nearby problem: Ipopt starts there, and needs fewer
+    iterations than from the builder's guess. Cold and warm are two solves of a problem
+    that may have several local optima: each must be a KKT point whose closed-form
+    re-evaluation agrees with it; their optima are not compared with each other."""
     spec = OcpSpec("serial", "positive", "hermite-simpson", 60, stiffness=StiffnessSpec("free"))
     first = solve(build_problem(spec, throw, Model(), profile=profile))
     nearby = replace(spec, stiffness=StiffnessSpec("free", k_max=540.0))
     built = build_problem(nearby, throw, Model(), profile=profile)
+    # where Ipopt starts (no iteration taken): the previous optimum, moved into the
+    # bounds by at most the warm start's bound push (1e-9, relative) and the clipping of
+    # k <= 540; the cold start from the guess is far from it
+    at_start = solve(built, warm_start=first, ipopt_options={"max_iter": 0})
+    clipped = np.clip(first.x, built.lbx, built.ubx)
+    assert np.max(np.abs(at_start.x - clipped) / (1 + np.abs(clipped))) < 1e-6
+    assert np.max(np.abs(built.x0 - clipped)) > 1e-2
     cold = solve(built)
     warm = solve(built, warm_start=first)
-    assert cold.success
-    assert warm.success
+    for r in (cold, warm):
+        assert_kkt(built, r, "warm" if r is warm else "cold")
+        # mesh tolerance of the re-evaluation (test_independent_reevaluation_within_one_percent)
+        assert abs(_reevaluation_rel("serial", throw, r)) < 1e-2
+    # the warm start's purpose; measured 9 against 35 iterations: a margin of 4x, far
+    # beyond the few iterations by which Ipopt's path moves between machines
     assert warm.iterations < cold.iterations
-    assert warm.energy_J == pytest.approx(cold.energy_J, rel=1e-6)  # same optimum
 
 
 def test_electrical_objective_and_losses(throw, profile):
     base = OcpSpec("serial", "electrical", "hermite-simpson", 40, stiffness=StiffnessSpec("free"))
-    lossless = solve(build_problem(base, throw, Model(), profile=profile))
-    positive = solve(
-        build_problem(replace(base, objective="positive"), throw, Model(), profile=profile)
-    )
-    # zero losses and no regeneration: electrical energy is the positive mechanical work
-    assert lossless.energy_J == pytest.approx(positive.energy_J, rel=1e-6)
+    built = build_problem(base, throw, Model(), profile=profile)
+    lossless = solve(built)
+    assert_kkt(built, lossless)
+    # zero losses and no regeneration: the electrical energy is the positive mechanical
+    # work. The same NLP as the positive objective's (same layout, f and g equal to
+    # round-off at the guess and at the electrical optimum), and the same energy read at
+    # the optimum (two sums of the same powers: 1e-12)
+    positive = build_problem(replace(base, objective="positive"), throw, Model(), profile=profile)
+    assert [v[:3] for v in built.layout] == [v[:3] for v in positive.layout]
+    assert_same_nlp_at(built, positive, [built.x0, lossless.x])
+    tot = lossless.totals
+    assert tot["energy_electrical_J"] == pytest.approx(tot["energy_positive_J"], rel=1e-12)
     lossy = ActuatorLosses(MotorLosses(viscous=0.5, coulomb=0.2, coulomb_eps=0.05, copper=1e-4))
     res = solve(build_problem(replace(base, losses=lossy), throw, Model(), profile=profile))
     assert res.success
     assert res.totals["losses_J"] > 0
+    # losses cost energy: measured 115.7 J against 78.9 J lossless (52 J of losses), a
+    # margin far beyond the spread of the NLP's local optima (< 1e-4 relative)
     assert res.energy_J > lossless.energy_J
     # the balance includes the losses: residual is discretisation error only
     assert abs(res.totals["balance"]["residual_J"]) < 1e-3 * res.energy_J
     regen = ActuatorLosses(MotorLosses(regen_efficiency=1.0))
     net_like = solve(build_problem(replace(base, losses=regen), throw, Model(), profile=profile))
     # full regeneration, no losses: the electrical energy is the (end-state) net work
+    # (measured -1.7 J against 78.9 J)
     assert net_like.energy_J < lossless.energy_J
 
 
@@ -155,8 +185,16 @@ def test_serial_input_drive_form(throw, profile):
     assert res.energy_J == pytest.approx(ref, rel=1e-3)
 
 
-def test_writer(results, tmp_path, optimal_result_keys):
-    write_optimal_stiffness(results, tmp_path)
+@pytest.fixture(scope="module")
+def written(results, tmp_path_factory):
+    """The results written once with figures (the writer's figures cost seconds)."""
+    out = tmp_path_factory.mktemp("optimal")
+    write_optimal_stiffness(results, out)
+    return out
+
+
+def test_writer(written, optimal_result_keys):
+    tmp_path = written
     doc = json.loads((tmp_path / "results.json").read_text())
     assert len(doc["results"]) == 6
     # wall-clock timings are not in the committed results.json (they differ run to run):
@@ -192,14 +230,13 @@ def test_writer(results, tmp_path, optimal_result_keys):
         assert verdict in readme
 
 
-def test_writer_without_figures(results, tmp_path):
+def test_writer_without_figures(results, written, tmp_path):
     """--no-figures: the same tables and findings, no figure drawn or listed."""
-    write_optimal_stiffness(results, tmp_path / "a")
     write_optimal_stiffness(results, tmp_path / "b", figures=False)
     assert not list((tmp_path / "b").glob("*.p[dn][gf]"))
     assert json.loads((tmp_path / "b" / "results.json").read_text())["figures"] == []
     for name in ("table.md", "table.csv"):
-        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+        assert (written / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
 
 
 def test_start_from_the_baseline_stiffness(throw, profile):
@@ -225,6 +262,9 @@ def test_start_from_the_baseline_stiffness(throw, profile):
     assert fixed.success
     assert fixed.optimal.histories["k"][0] == pytest.approx(k0, abs=1e-6)
     assert free.optimal.histories["k"][0] > k0 + 100  # the free start is used
+    # a restriction costs: measured 85.6 J against 77.3 J (10 %), far beyond the spread of
+    # the NLP's local optima (< 1e-4 relative), so this comparison of two solves holds
+    # whichever local optimum each reaches
     assert fixed.optimal_energy_J >= free.optimal_energy_J * (1 - 1e-6)
     assert fixed.optimal_energy_J <= fixed.baseline_energy_J * (1 + 1e-6)
     with pytest.raises(ValueError, match="k_start"):
