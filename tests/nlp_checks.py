@@ -77,14 +77,22 @@ def kkt_residuals(built, res) -> dict:
     }
 
 
-def assert_kkt(built, res, what: str = "") -> dict:
-    """The solve succeeded and its point is a KKT point of ``built`` (CasADi's own
-    derivatives of it): stationary to KKT_TOL, feasible to FEAS_TOL."""
-    assert res.success, (what, res.status)
+#: Ipopt's acceptable level: its scaled error below acceptable_tol 1e-6 instead of tol
+#: 1e-9, so the tolerances of a point accepted there are 1e3 times wider.
+ACCEPTABLE_FACTOR = 1e3
+
+
+def assert_kkt(built, res, what: str = "", acceptable: bool = False) -> dict:
+    """The solve succeeded (or, with ``acceptable``, stopped at Ipopt's acceptable level)
+    and its point is a KKT point of ``built`` (CasADi's own derivatives of it): stationary
+    to KKT_TOL, feasible to FEAS_TOL (ACCEPTABLE_FACTOR wider at the acceptable level)."""
+    at_acceptable = acceptable and res.status == "Solved_To_Acceptable_Level"
+    assert res.success or at_acceptable, (what, res.status)
+    factor = ACCEPTABLE_FACTOR if at_acceptable else 1.0
     r = kkt_residuals(built, res)
-    assert r["stationarity"] <= KKT_TOL, (what, r)
-    assert r["constraints"] <= FEAS_TOL, (what, r)
-    assert r["bounds"] <= FEAS_TOL, (what, r)
+    assert r["stationarity"] <= factor * KKT_TOL, (what, r)
+    assert r["constraints"] <= factor * FEAS_TOL, (what, r)
+    assert r["bounds"] <= factor * FEAS_TOL, (what, r)
     return r
 
 

@@ -9,6 +9,8 @@ import dataclasses
 import numpy as np
 import pytest
 
+from nlp_checks import ACCEPTABLE_FACTOR, FEAS_TOL, SAME_TOL, assert_kkt
+from nlp_checks import evaluate as evaluate_nlp
 from vsaopt.closed_form.motor_work import drive_motions, motor_totals
 from vsaopt.physics.losses import (
     GEAR_POWER_EPS,
@@ -134,15 +136,23 @@ def _solve(base, stiff, drives, limits: bool, n: int = 40):
         motor_limits=tuple((k, d.limits()) for k, d in drives.items()) if limits else None,
     )
     model = base.spec.model
-    return solve(build_problem(spec, base.trajectory, model, profile=base.profile)), losses
+    built = build_problem(spec, base.trajectory, model, profile=base.profile)
+    return solve(built), losses, built
 
 
 def test_motor_limited_optimum(serial_setup):
     """Serial design (paper's springs, output form): the output drive gets the fewest units
     that fit its motion (data), the tuning drive 1 unit whose speed limit the
-    unconstrained electrical optimum exceeds. The limited optimum keeps every limit on a
-    grid 8 times finer (to 2 %: between collocation points), costs at least as much, and
-    its electrical energy agrees with the closed form (motor_work) within 1 %."""
+    unconstrained electrical optimum exceeds. Both optima are KKT points of their NLPs; the
+    limited optimum keeps every limit on a grid 8 times finer (to 2 %: between collocation
+    points), is a point of the unlimited NLP with the same objective there (the limits
+    only add constraints), and its electrical energy agrees with the closed form
+    (motor_work) within 1 %.
+
+    Not asserted: that the limited optimum costs at least as much as the unlimited one.
+    True of global optima, but the limit costs less than the spread of this NLP's local
+    optima (measured: the limited optimum 7e-6 relative *below* the unlimited one, and the
+    unlimited problem started at the limited optimum ends 1e-6 above it)."""
     from vsaopt.closed_form.evaluate import evaluate
     from vsaopt.physics.losses import motor_force
     from vsaopt.studies.optimal import closed_form, reevaluation_profile
@@ -171,14 +181,21 @@ def test_motor_limited_optimum(serial_setup):
         ml = losses.for_drive("tune")
         return re_j, ev, drives["tune"].limits().margins(motor_force(ft, vt, ml), vt)
 
-    free, free_losses = _solve(base, stiff, drives, limits=False)
-    assert free.success
+    free, free_losses, free_nlp = _solve(base, stiff, drives, limits=False)
+    assert_kkt(free_nlp, free, "unlimited")
     assert tune_margins(free, free_losses)[2]["speed"] < -0.05  # the limit matters
-    lim, losses = _solve(base, stiff, drives, limits=True)
-    assert lim.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-    # a constraint cannot make the optimum cheaper, up to the spread of the NLP's local
-    # optima (issue 14 measured 0.04 %)
-    assert lim.energy_J >= free.energy_J * (1 - 5e-4)
+    lim, losses, lim_nlp = _solve(base, stiff, drives, limits=True)
+    assert_kkt(lim_nlp, lim, "limited", acceptable=True)
+    # the limited optimum in the unlimited NLP: same variables, feasible there (to the
+    # tolerance it was solved to), the same objective value (one objective built twice)
+    feas = FEAS_TOL * (1.0 if lim.success else ACCEPTABLE_FACTOR)
+    assert [v[:3] for v in free_nlp.layout] == [v[:3] for v in lim_nlp.layout]
+    f_free, g_free = evaluate_nlp(free_nlp, lim.x)
+    f_lim, _ = evaluate_nlp(lim_nlp, lim.x)
+    assert abs(f_free.item() - f_lim.item()) <= SAME_TOL * max(1.0, abs(f_lim.item()))
+    g_free = g_free.ravel()
+    assert np.all(g_free >= free_nlp.lbg - feas)
+    assert np.all(g_free <= free_nlp.ubg + feas)
     re_j, ev, margins = tune_margins(lim, losses)
     assert min(margins.values()) > -0.02
     assert re_j == pytest.approx(lim.energy_J, rel=0.01)
@@ -217,6 +234,8 @@ def test_electrical_with_inertia_keeps_velocities_continuous(serial_setup, monke
     monkeypatch.setattr(builders, "velocity_continuity", lambda *a: None)
     loophole = run()
     assert loophole.totals["impulse_positive_tune_J"] > 0.1
+    # dropping a constraint lowers the optimum: measured 273.5 J against 294.9 J (7 %),
+    # far beyond the spread of the NLP's local optima (< 1e-4 relative)
     assert loophole.energy_J < closed.energy_J
 
 
