@@ -12,10 +12,13 @@ Tolerances (one set, used by every test that imports these):
   (factors up to 100 / max|grad|); 1e-6 bounds those factors with room, and is far above
   round-off (~1e-13 relative at these sizes) yet far below what a wrong derivative leaves
   (a wrong entry is off by its own size, O(1) relative).
-- FEAS_TOL on the constraint violation [the NLP's scaled units] and on the bounds: Ipopt's
-  constr_viol_tol is 1e-4 unscaled, its scaled test ``tol`` (<= 1e-8); its bounds are
-  relaxed by bound_relax_factor 1e-8 relative. 1e-6 (plus 1e-8 relative on the bounds)
-  holds for every success status and catches any infeasible point.
+- FEAS_TOL on the constraint violation and on the bounds. Ipopt's success needs the
+  violation below ``tol`` (<= 1e-8) after its gradient-based scaling of each row (by
+  min(1, 100 / max|grad g_i|) at the start), and below constr_viol_tol 1e-4 unscaled; its
+  bounds (of x and g) are relaxed by bound_relax_factor 1e-8 relative. So each row's
+  violation relative to 1 + |bound|, times that scaling factor, is checked against 1e-6
+  (100x tol and of the relaxation), and the unscaled violation against CONSTR_VIOL_TOL:
+  both hold at any success and fail at any infeasible point.
 - SAME_TOL on f and g of two builds of one NLP at one point, relative to max(1, |value|):
   the builds differ by the order of their operations (structured derivatives, data as
   parameters), which moves a value by a few ulps of its largest intermediate; 1e-9 is
@@ -31,6 +34,7 @@ import numpy as np
 
 KKT_TOL = 1e-6
 FEAS_TOL = 1e-6
+CONSTR_VIOL_TOL = 1e-4  # Ipopt's default constr_viol_tol (unscaled)
 SAME_TOL = 1e-9
 
 
@@ -56,9 +60,18 @@ def evaluate(built, x, derivatives: bool = False) -> list[np.ndarray]:
     return [np.asarray(ca.DM(v).full()) for v in out]
 
 
+def _row_scaling(built) -> np.ndarray:
+    """Ipopt's gradient-based scaling of each constraint row: min(1, 100 / max|grad g_i|)
+    at the initial point (nlp_scaling_max_gradient = 100)."""
+    jac0 = evaluate(built, built.x0, derivatives=True)[3]
+    top = np.max(np.abs(jac0), axis=1, initial=0.0)
+    return np.minimum(1.0, 100.0 / np.maximum(top, 1e-300))
+
+
 def kkt_residuals(built, res) -> dict:
     """The KKT residuals of a solve at its own point and multipliers: stationarity
-    (relative), constraint violation, bound violation (relative to 1 + |bound|)."""
+    (relative), constraint violation (as Ipopt scales it, and unscaled), bound violation
+    (relative to 1 + |bound|)."""
     f, g, grad, jac = evaluate(built, res.x, derivatives=True)
     lam_g, lam_x = np.asarray(res.lam_g).ravel(), np.asarray(res.lam_x).ravel()
     jtl = jac.T @ lam_g
@@ -66,13 +79,18 @@ def kkt_residuals(built, res) -> dict:
     scale = max(1.0, *(float(np.max(np.abs(v), initial=0.0)) for v in (grad, jtl, lam_x)))
     g = g.ravel()
     viol_g = np.maximum(built.lbg - g, 0.0) + np.maximum(g - built.ubg, 0.0)
+    # relative to the bound (Ipopt relaxes bounds by 1e-8 relative), as for x below
+    below = np.nan_to_num(np.maximum(built.lbg - g, 0.0) / (1 + np.abs(built.lbg)), posinf=0.0)
+    above = np.nan_to_num(np.maximum(g - built.ubg, 0.0) / (1 + np.abs(built.ubg)), posinf=0.0)
+    rel_g = np.maximum(below, above)
     x = np.asarray(res.x).ravel()
     viol_x = np.maximum(built.lbx - x, 0.0) / (1 + np.abs(built.lbx))
     viol_x = np.maximum(viol_x, np.maximum(x - built.ubx, 0.0) / (1 + np.abs(built.ubx)))
     finite = np.nan_to_num(viol_x, nan=0.0, posinf=0.0)
     return {
         "stationarity": float(np.max(np.abs(grad_l), initial=0.0)) / scale,
-        "constraints": float(np.max(viol_g, initial=0.0)),
+        "constraints": float(np.max(rel_g * _row_scaling(built), initial=0.0)),
+        "constraints_unscaled": float(np.max(viol_g, initial=0.0)),
         "bounds": float(np.max(finite, initial=0.0)),
     }
 
@@ -92,6 +110,7 @@ def assert_kkt(built, res, what: str = "", acceptable: bool = False) -> dict:
     r = kkt_residuals(built, res)
     assert r["stationarity"] <= factor * KKT_TOL, (what, r)
     assert r["constraints"] <= factor * FEAS_TOL, (what, r)
+    assert r["constraints_unscaled"] <= CONSTR_VIOL_TOL, (what, r)
     assert r["bounds"] <= factor * FEAS_TOL, (what, r)
     return r
 

@@ -6,6 +6,7 @@ import copy
 import numpy as np
 import pytest
 
+from nlp_checks import assert_kkt, started_at
 from vsaopt.config.problem import load_problem
 from vsaopt.ocp.builders import OcpSpec, StiffnessSpec, build_problem
 from vsaopt.ocp.solve import solve
@@ -100,30 +101,39 @@ def test_path_constraints_bind_every_spring(base, sized, design):
         d = model.actuator.pulley_radius * h["torque"] / h["k"]
         return np.concatenate([h["x_tune"] + d, h["x_tune"] - d])
 
-    free = solve(build_problem(spec, base.trajectory, model, profile=base.profile))
-    assert free.success
+    free_nlp = build_problem(spec, base.trajectory, model, profile=base.profile)
+    free = solve(free_nlp)
+    assert_kkt(free_nlp, free, "free")
     x_free = springs(free)
     lo, hi = float(x_free.min()), float(x_free.max())
     # the sized window for the serial design, whose unlimited optimum leaves it; for the
     # antagonistic one (inside it) the lower end raised by 2 % of the range it uses
     window = sized.limits if design == "serial" else (lo + 0.02 * (hi - lo), hi)
     assert lo < window[0] or hi > window[1]  # the unlimited optimum leaves the window
-    limited = solve(
-        build_problem(
-            OcpSpec(**{**spec.__dict__, "spring_limits": window}),
-            base.trajectory,
-            model,
-            profile=base.profile,
-        )
+    limited_nlp = build_problem(
+        OcpSpec(**{**spec.__dict__, "spring_limits": window}),
+        base.trajectory,
+        model,
+        profile=base.profile,
     )
-    assert limited.success, limited.status
+    limited = solve(limited_nlp)
+    assert_kkt(limited_nlp, limited, "limited")
     x = springs(limited)
     # Ipopt meets the constraints (scaled to mm) to its tolerance: 1 um is far below it
     assert x.min() >= window[0] - 1e-6
     assert x.max() <= window[1] + 1e-6
-    # a constraint cannot lower the optimum; 1e-6 J: far above Ipopt's tol 1e-9 (check
+    # a constraint cannot lower the optimum: the limited optimum is a point of the free
+    # problem, so a deterministic multi-start of the free problem from the builder's guess
+    # and from the limited optimum reaches no more than it (two local solves could
+    # otherwise land on optima of either order). 1e-6 J: far above Ipopt's tol 1e-9 (check
     # solves) times these O(1e2) J objectives, far below any saving a window could buy
-    assert limited.energy_J >= free.energy_J - 1e-6
+    # (measured: antagonistic 1148.14 J from both starts against 1148.45 J limited)
+    again = solve(started_at(free_nlp, limited.x))
+    assert again.success, again.status
+    starts = {"guess": free.energy_J, "limited optimum": again.energy_J}
+    best = min(starts.values())
+    spread = max(starts.values()) - best
+    assert limited.energy_J >= best - 1e-6, (limited.energy_J, starts, f"spread {spread:.2e} J")
 
 
 @pytest.fixture(scope="module")
