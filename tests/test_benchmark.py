@@ -1,23 +1,31 @@
-"""The benchmark's two independent NLPs agree, and its report is complete (small N).
+"""The benchmark's two independent NLPs are one NLP, and its report is complete (small N).
 
 tests/benchmarks/handwritten_ocp.py writes the optimal-stiffness ``positive`` OCP out
 flat, with the physics inlined; vsaopt.ocp builds it from the actuator modules. They are
-the same discrete problem, so their Ipopt optima must agree to the solver's tolerance
-(the problem file's ocp.ipopt_tol on the scaled problem; 1e-7 relative on the energy leaves
-room for a different path to the same local optimum).
+the same discrete problem: the same variables, bounds and guess, f and g equal to
+round-off wherever both are evaluated (the guess, a random point, each one's optimum), and
+each one's Ipopt optimum a KKT point of the other's NLP. Their two optima are not
+compared with each other: the two builds round differently, which may move Ipopt's path
+to another local optimum on another machine.
 """
 
 import json
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "benchmarks"))
 
 import bench_ocp  # noqa: E402
+from handwritten_ocp import build as build_hand  # noqa: E402
+from handwritten_ocp import build_and_solve  # noqa: E402
 
+from nlp_checks import assert_kkt, assert_same_nlp_at  # noqa: E402
 from vsaopt.config.problem import load_problem  # noqa: E402
+from vsaopt.ocp import build_problem, solve  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -27,16 +35,18 @@ def report(tmp_path_factory):
         [
             "--out",
             str(out),
-            "--ns",
+            "--ns",  # three meshes: the report fits the time's exponent in N to them
+            "12",
+            "16",
             "20",
-            "30",
-            "40",
             "--repeat",
             "1",
             "--no-jit",
             "--detail-n",
             "20",
             "--multistart-n",
+            "20",
+            "--warm-n",
             "20",
             "--starts",
             "3",
@@ -52,13 +62,57 @@ def report(tmp_path_factory):
     return json.loads((out / "bench_ocp.json").read_text()), (out / "bench_ocp.md").read_text()
 
 
-def test_handwritten_script_and_library_agree(report):
+def test_handwritten_script_and_library_both_converge(report):
     data, _md = report
     assert len(data["rows"]) == 2 * 2 * 3  # transcriptions x designs x N
     for row in data["rows"]:
         ours, hand = row["ours"], row["hand"]
         assert ours["status"] == hand["status"] == "Solve_Succeeded", row
-        assert ours["objective_J"] == pytest.approx(hand["objective_J"], rel=1e-7), row
+
+
+@pytest.fixture(scope="module")
+def setup():
+    return bench_ocp._setup()
+
+
+@pytest.mark.parametrize("tr", ["hermite-simpson", "trapezoidal"])
+@pytest.mark.parametrize("design", ["antagonistic", "serial"])
+def test_handwritten_script_and_library_are_one_nlp(setup, design, tr):
+    """The same variables (names, sizes, order), bounds, guess and objective scale bit for
+    bit; f and g to round-off at the guess, a random point and both optima
+    (tests/nlp_checks.py, SAME_TOL); each optimum a KKT point of the other's NLP."""
+    su, n = setup, 20
+    lib = build_problem(bench_ocp._spec(design, n, su, tr), su.traj, su.model, profile=su.prof)
+    st = su.stiffness
+    kw = {
+        "transcription": tr,
+        "k_min": st.k_min,
+        "k_max": st.k_max,
+        "rate_max": st.rate_max,
+        "rate_penalty": st.rate_penalty,
+        "k_start": st.k_start,
+    }
+    with bench_ocp.plain_casadi_operators():
+        hand = build_hand(design, su.traj, su.prof, su.model, n, **kw)
+        ipopt = bench_ocp.library_ipopt(su)
+        hand_opt = build_and_solve(
+            design, su.traj, su.prof, su.model, n, ipopt=ipopt, keep_x=True, **kw
+        )
+    names = [(name.replace("_", ""), size) for name, size in hand.names]
+    assert [(name.replace("_", ""), size) for name, _, size, _ in lib.layout] == names
+    assert np.array_equal(lib.x0, hand.x0)
+    assert lib.objective_scale == hand.scale
+    ours = solve(lib, ipopt_options=su.ipopt)
+    theirs = SimpleNamespace(
+        success=hand_opt["status"] == "Solve_Succeeded",
+        status=hand_opt["status"],
+        **{k: hand_opt[k] for k in ("x", "lam_x", "lam_g")},
+    )
+    rng = np.random.default_rng(1)
+    near = lib.x0 + 0.1 * rng.standard_normal(lib.x0.size)
+    assert_same_nlp_at(lib, hand, [lib.x0, near, ours.x, theirs.x], (design, tr))
+    assert_kkt(hand, ours, "library optimum in the hand-written NLP")
+    assert_kkt(lib, theirs, "hand-written optimum in the library's NLP")
 
 
 def test_breakdown_adds_up(report):
@@ -69,13 +123,15 @@ def test_breakdown_adds_up(report):
         assert b["ipopt_s"] == pytest.approx(b["solve_s"] - b["functions_s"])
     tol_rows = data["tolerance"]
     assert {r["tol"] for r in tol_rows} == set(bench_ocp.TOLS)
-    for r in tol_rows:  # a looser tolerance stops no later and moves the optimum little
-        # the tolerance table's reference is the tightest tolerance
+    for r in tol_rows:  # a looser tolerance moves the optimum little
+        assert r["status"] == "Solve_Succeeded", r
+        # the tolerance table's reference is the tightest tolerance. One problem from one
+        # guess: Ipopt's iterates are the same until its barrier parameter reaches the
+        # looser run's floor (tol / 11), so both stop in the same basin, near the same
+        # optimum (tol 1e-6 moves the serial optimum by 3e-4 relative at N = 400,
+        # bench_ocp.md). Their iteration counts are not compared: after that floor the
+        # two runs take their own final steps, a machine-dependent number of them.
         ref = next(q for q in tol_rows if q["design"] == r["design"] and q["tol"] == 1e-9)
-        # Ipopt's path is the same until the looser test is met, but its final barrier
-        # steps may differ: a few iterations of slack
-        assert r["iterations"] <= ref["iterations"] + 5
-        # tol 1e-6 moves the serial optimum by 3e-4 relative at N = 400 (bench_ocp.md)
         assert r["objective_J"] == pytest.approx(ref["objective_J"], rel=1e-3)
     assert md.count("build+solve time ~ N^") == 4  # per transcription x design
     # benchmarked with the problem file's Ipopt settings, as `vsaopt solve` runs it
@@ -112,9 +168,12 @@ def test_cases_and_new_sections(report, capsys):
     assert len(modes) == 2 * len(bench_ocp.SWEEP_MODES)
     for (_d, mode), r in modes.items():
         assert r["all_succeeded"]
-        if mode == "reused":  # the same NLP up to rounding (warm starts may find another
-            # local optimum: 0.075 J away at N = 20)
-            assert r["max_objective_diff_J"] < 1e-6
+        # the objectives' differences to the cold sweep are reported, not bounded: a reused
+        # solver's NLP is the plain one up to rounding (checked at the same points by
+        # tests/test_ocp_cache.py), which may move Ipopt to another local optimum, as warm
+        # starts do (0.075 J away at N = 20)
+        assert r["max_objective_diff_J"] >= 0
+        if mode == "reused":
             assert (r["cache_misses"], r["cache_hits"]) == (1, 1)
 
 

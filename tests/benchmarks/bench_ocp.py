@@ -3,7 +3,7 @@
 Run:  .venv/bin/python tests/benchmarks/bench_ocp.py [--out results/benchmarks]
       [--ns 200 400 800 1600] [--designs antagonistic serial]
       [--transcriptions hermite-simpson trapezoidal] [--repeat 3] [--jit-n 40] [--no-jit]
-      [--detail-n 400] [--multistart-n 200] [--starts 10] [--cases-only]
+      [--detail-n 400] [--multistart-n 200] [--warm-n 200] [--starts 10] [--cases-only]
 
 For each design and transcription, the ``positive`` optimal-stiffness OCP (stiffness
 free, trajectory imposed, drives eliminated) is built and solved at each N, timed apart
@@ -709,6 +709,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-jit", action="store_true")
     ap.add_argument("--detail-n", type=int, default=400, help="N of the time breakdown")
     ap.add_argument("--multistart-n", type=int, default=200)
+    ap.add_argument("--warm-n", type=int, default=200, help="N of the warm-start section")
     ap.add_argument("--sweep-n", type=int, default=400, help="N of the sweep throughput")
     ap.add_argument(
         "--sweep-masses",
@@ -758,7 +759,7 @@ def main(argv=None) -> int:
             "rate_max 5e4 -> 4.5e4 Nm/rad/s",
             "k_max 549 -> 540 Nm/rad",
         )
-        warm = [_warm(d, su, 200, c) for d in args.designs for c in changes]
+        warm = [_warm(d, su, args.warm_n, c) for d in args.designs for c in changes]
         for w in warm:
             _emit("warm_start", w)
         if not args.no_jit:
@@ -936,7 +937,7 @@ def _markdown(
     lines += [
         "",
         "## Warm start (a sweep step: one setting changed, re-solved cold and warm "
-        "from the previous optimum, Hermite-Simpson, N = 200)",
+        f"from the previous optimum, Hermite-Simpson, N = {warm[0]['n'] if warm else 200})",
         "",
         "| design | change | cold iterations | warm iterations | cold solve [s] | "
         "warm solve [s] | objective difference [J] |",

@@ -10,6 +10,7 @@ layered builder costs. Only the mesh (vsaopt.ocp.mesh) and the data sampling are
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -17,7 +18,24 @@ import numpy as np
 from vsaopt.ocp.mesh import build_mesh
 
 
-def build_and_solve(
+@dataclass(frozen=True)
+class HandNlp:
+    """The hand-written NLP: nlpsol's dict (f scaled by ``scale``), bounds, guess, the
+    variables' names and sizes in order, and the rate penalty as a function of x."""
+
+    nlp: dict
+    lbx: np.ndarray
+    ubx: np.ndarray
+    lbg: np.ndarray
+    ubg: np.ndarray
+    x0: np.ndarray
+    scale: float
+    penalty: ca.Function
+    names: list
+    build_s: float
+
+
+def build(
     design,
     traj,
     profile,
@@ -29,15 +47,9 @@ def build_and_solve(
     k_max=549.0,
     rate_max=5e4,
     rate_penalty=1.0,
-    ipopt=None,
     k_start=None,
-):
-    """Build and solve with the Ipopt options ``ipopt`` (the library's, for a fair
-    comparison) and nlpsol's ``no_nlp_grad`` as the library sets it.
-
-    Returns a dict: objective_J, build_s (the symbolic NLP), setup_s (nlpsol: derivative
-    generation), solve_s, iterations, status.
-    """
+) -> HandNlp:
+    """The NLP of the OCP, written out flat (see the module docstring)."""
     t0 = time.perf_counter()
     hs = transcription == "hermite-simpson"
     a, b = model.law.a, model.law.b
@@ -56,9 +68,12 @@ def build_and_solve(
     pen = 0
     ends = []
 
+    names = []
+
     def var(name, m, lo, hi, guess, scale):
         s = ca.SX.sym(name, m)
         xs.append(s)
+        names.append((name, m))
         lbx.append(np.full(m, lo / scale))
         ubx.append(np.full(m, hi / scale))
         x0.append(np.broadcast_to(np.asarray(guess, float) / scale, (m,)))
@@ -160,31 +175,52 @@ def build_and_solve(
     xv = ca.vertcat(*xs)
     x0v = np.concatenate(x0)
     scale = max(1.0, abs(float(ca.Function("f", [xv], [obj])(x0v))))
+    return HandNlp(
+        {"x": xv, "f": obj / scale, "g": ca.vertcat(*g)},
+        np.concatenate(lbx),
+        np.concatenate(ubx),
+        np.concatenate(lbg),
+        np.concatenate(ubg),
+        x0v,
+        scale,
+        ca.Function("p", [xv], [pen]),
+        names,
+        time.perf_counter() - t0,
+    )
+
+
+def build_and_solve(design, traj, profile, model, n, *, ipopt=None, **kw):
+    """Build (``kw``: those of ``build``) and solve with the Ipopt options ``ipopt`` (the
+    library's, for a fair comparison) and nlpsol's ``no_nlp_grad`` as the library sets it.
+
+    Returns a dict: objective_J, build_s (the symbolic NLP), setup_s (nlpsol: derivative
+    generation), solve_s, iterations, status; with ``keep_x`` also the optimum ``x`` and
+    its multipliers ``lam_x``, ``lam_g``.
+    """
+    keep_x = kw.pop("keep_x", False)
+    hand = build(design, traj, profile, model, n, **kw)
     ip = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 1e-6} | dict(ipopt or {})
     t_built = time.perf_counter()
     solver = ca.nlpsol(
         "hand",
         "ipopt",
-        {"x": xv, "f": obj / scale, "g": ca.vertcat(*g)},
+        hand.nlp,
         # no_nlp_grad as in vsaopt.ocp.solve.make_solver: no Lagrangian gradient function
         {"ipopt": ip, "print_time": False, "no_nlp_grad": True},
     )
     t1 = time.perf_counter()
-    sol = solver(
-        x0=x0v,
-        lbx=np.concatenate(lbx),
-        ubx=np.concatenate(ubx),
-        lbg=np.concatenate(lbg),
-        ubg=np.concatenate(ubg),
-    )
+    sol = solver(x0=hand.x0, lbx=hand.lbx, ubx=hand.ubx, lbg=hand.lbg, ubg=hand.ubg)
     t2 = time.perf_counter()
     st = solver.stats()
-    f = float(sol["f"]) * scale - float(ca.Function("p", [xv], [pen])(sol["x"]))
-    return {
+    f = float(sol["f"]) * hand.scale - float(hand.penalty(sol["x"]))
+    out = {
         "objective_J": f,
-        "build_s": t_built - t0,
+        "build_s": hand.build_s,
         "setup_s": t1 - t_built,
         "solve_s": t2 - t1,
         "iterations": int(st["iter_count"]),
         "status": str(st["return_status"]),
     }
+    if keep_x:
+        out |= {k: np.asarray(sol[k]).ravel() for k in ("x", "lam_x", "lam_g")}
+    return out
