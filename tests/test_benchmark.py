@@ -172,7 +172,7 @@ def test_cases_and_new_sections(report, capsys):
         # solver's NLP is the plain one up to rounding (checked at the same points by
         # tests/test_ocp_cache.py), which may move Ipopt to another local optimum, as warm
         # starts do (0.075 J away at N = 20)
-        assert r["max_objective_diff_J"] >= 0
+        assert np.isfinite(r["max_objective_diff_J"])
         if mode == "reused":
             assert (r["cache_misses"], r["cache_hits"]) == (1, 1)
 
