@@ -111,10 +111,37 @@ def _same_text(a: str, b: str, rel: float) -> bool:
     )
 
 
+#: Fields that record Ipopt's path, not a result: another machine's Ipopt may take another
+#: number of iterations to the same (unique) baseline optimum.
+PATH_FIELDS = ("ocp_iterations",)
+
+
+def _without_path_fields(name: str, text: str) -> str:
+    """``text`` with the values of PATH_FIELDS replaced by '#': JSON keys, and the column
+    of that name in a CSV, Markdown or LaTeX table (``name``'s suffix says which)."""
+    for field in PATH_FIELDS:
+        text = re.sub(rf'("{field}": )-?\d+', r"\1#", text)
+        sep = {".csv": ",", ".md": "|", ".tex": "&"}.get(Path(name).suffix)
+        if sep is None:
+            continue
+        lines, col, width = text.split("\n"), None, 0
+        for i, line in enumerate(lines):
+            cells = line.split(sep)
+            heads = [c.strip().replace("\\_", "_").rstrip(" \\") for c in cells]
+            if field in heads:
+                col, width = heads.index(field), len(cells)
+            elif col is not None and len(cells) == width:
+                cells[col] = re.sub(r"-?\d+", "#", cells[col])
+                lines[i] = sep.join(cells)
+        text = "\n".join(lines)
+    return text
+
+
 def test_main_job_reproduces_the_committed_results(baseline_run):
     """README's main job writes what results/paper-baseline/ holds: a newcomer's run leaves
     the checkout unchanged (numbers to 1e-6 relative, the rest exactly; figures excluded,
-    their pixels depend on the matplotlib version)."""
+    their pixels depend on the matplotlib version; Ipopt's iteration counts excluded, they
+    are its path on the machine that wrote the results, not a result)."""
     cwd, proc = baseline_run
     assert proc.returncode == 0, proc.stderr
     committed = ROOT / "results" / "paper-baseline"
@@ -124,7 +151,9 @@ def test_main_job_reproduces_the_committed_results(baseline_run):
     )
     assert len(names) >= 10
     for name in names:
-        assert _same_text((written / name).read_text(), (committed / name).read_text(), 1e-6), name
+        ours, theirs = ((d / name).read_text() for d in (written, committed))
+        a, b = (_without_path_fields(name, t) for t in (ours, theirs))
+        assert _same_text(a, b, 1e-6), name
 
 
 def test_user_trajectory_replaces_the_throw(tmp_path):
