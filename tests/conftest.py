@@ -1,4 +1,6 @@
-"""Shared fixtures: the reconstructed throw and its Table I profile."""
+"""Shared fixtures: the reconstructed throw and its Table I profile; the baseline on a
+2001-point grid and the serial design sized on it (a spring search of ~10 s, run once for
+test_sizing and test_realizable)."""
 
 import matplotlib
 import pytest
@@ -34,3 +36,21 @@ def optimal_result_keys():
             "reevaluated_energy_J",
         }
     )
+
+
+@pytest.fixture(scope="session")
+def base_2001():
+    from vsaopt.studies.baseline import BaselineSpec, run_baseline
+
+    return run_baseline(BaselineSpec(grid_points=2001))
+
+
+@pytest.fixture(scope="session")
+def serial_sized(base_2001):
+    """The serial design on the search's bank of springs (SizingSettings(refine=False)),
+    its compression window with a 1 % margin: vsaopt.studies.realizable.SizedDesign, whose
+    ``sizing`` is size_design's result."""
+    from vsaopt.studies.realizable import sized_design
+    from vsaopt.studies.sizing import SizingSettings
+
+    return sized_design("serial", base_2001, SizingSettings(refine=False), margin=0.01)

@@ -19,23 +19,20 @@ from vsaopt.studies.realizable import (
     SizedDesign,
     compression_window,
     force_allowed,
-    sized_design,
 )
-from vsaopt.studies.sizing import SizingSettings
 
 N = 60  # mesh intervals of the OCP tests: seconds per solve, enough for the constraints
 
 
 @pytest.fixture(scope="module")
-def base():
-    return run_baseline(BaselineSpec(grid_points=2001))
+def base(base_2001):
+    return base_2001
 
 
 @pytest.fixture(scope="module")
-def sized(base):
-    sd = sized_design("serial", base, SizingSettings(refine=False), margin=0.01)
-    assert isinstance(sd, SizedDesign)
-    return sd
+def sized(serial_sized):
+    assert isinstance(serial_sized, SizedDesign)
+    return serial_sized
 
 
 def test_spring_bank_adds_rates_and_shares_the_force():

@@ -9,13 +9,12 @@ from vsaopt.closed_form.evaluate import evaluate
 from vsaopt.core.params import ActuatorParams
 from vsaopt.physics.spring import consistent_law
 from vsaopt.physics.spring_design import CHROME_SILICON
-from vsaopt.studies.baseline import BaselineSpec, run_baseline
 from vsaopt.studies.sizing import SizingSettings, duty_from, size_design
 
 
 @pytest.fixture(scope="module")
-def base():
-    return run_baseline(BaselineSpec(grid_points=2001))
+def base(base_2001):
+    return base_2001
 
 
 def test_both_designs_load_their_springs_alike(base):
@@ -65,12 +64,14 @@ def test_no_single_spring_carries_the_paper_profile(base):
         assert res.shape["closest"]["stress_ratio"] > 1.0
 
 
-def test_a_bank_of_springs_carries_it_and_is_realizable_on_a_finer_grid(base):
+def test_a_bank_of_springs_carries_it_and_is_realizable_on_a_finer_grid(serial_sized):
     """With banks of identical springs side by side, the search finds one (more than one
     spring per side), realizable on the 16001-node verification: in range, pushing, stress
-    allowed; the fitted law increasing over the compressions used."""
+    allowed; the fitted law increasing over the compressions used. (The search of
+    conftest's serial_sized: size_design("serial", SizingSettings(refine=False)) on the
+    2001-point baseline, shared with test_realizable.)"""
     st = SizingSettings(refine=False)
-    res, _ = size_design("serial", st, base)
+    res = getattr(serial_sized, "sizing", serial_sized)  # a DesignSizing if none is found
     assert res.found, res.binding
     assert res.spring.count > 1
     assert res.spring.count in st.parallel_counts
