@@ -140,20 +140,28 @@ def _resume(f, out):
     )
 
 
+#: Points of the slow sweeps that are killed: the kill lands once two points are on disk
+#: (a point takes about a second), so a few more than two leave the remainder to resume;
+#: every further point only lengthens the resume (were 12 and 16).
+KILLED_POINTS = 8
+
+
 def test_killed_sweep_resumes_each_point_once(tmp_path):
-    f = _slow_sweep(tmp_path, 12)
+    f = _slow_sweep(tmp_path, KILLED_POINTS)
     out = tmp_path / "out"
     proc = _start(f, out)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     before = [r["point_id"] for r in read_points(out)]
     partial = len(before)
-    assert 2 <= partial < 12, "the kill must land mid-sweep for this test to mean anything"
+    assert 2 <= partial < KILLED_POINTS, (
+        "the kill must land mid-sweep for this test to mean anything"
+    )
     res = _resume(f, out)
     assert res.returncode == 0, res.stderr
     ids = [r["point_id"] for r in read_points(out)]
-    assert len(ids) == 12
-    assert len(set(ids)) == 12
+    assert len(ids) == KILLED_POINTS
+    assert len(set(ids)) == KILLED_POINTS
     assert ids[:partial] == before  # finished points are kept, not recomputed
 
 
@@ -216,7 +224,7 @@ def test_cli_sweep_and_table(tmp_path):
 
 def test_killed_worker_then_resume(tmp_path):
     psutil = pytest.importorskip("psutil")
-    f = _slow_sweep(tmp_path, 16)
+    f = _slow_sweep(tmp_path, KILLED_POINTS)
     out = tmp_path / "out"
     proc = _start(f, out, "--workers", "2", stderr=subprocess.PIPE)
     kids = [
@@ -228,7 +236,7 @@ def test_killed_worker_then_resume(tmp_path):
     kids[-1].kill()
     _, err = proc.communicate(timeout=300)
     partial = len(read_points(out))
-    assert partial < 16, "the kill must land mid-sweep for this test to mean anything"
+    assert partial < KILLED_POINTS, "the kill must land mid-sweep for this test to mean anything"
     assert proc.returncode == 1
     assert "rerun with --resume" in err
     assert "Traceback" not in err
@@ -236,10 +244,13 @@ def test_killed_worker_then_resume(tmp_path):
     assert res.returncode == 0, res.stderr
     ids = [r["point_id"] for r in read_points(out)]
     assert sorted(ids) == sorted({p.point_id for p in load_sweep(str(f)).points})
-    assert len(ids) == len(set(ids)) == 16
+    assert len(ids) == len(set(ids)) == KILLED_POINTS
 
 
 # --- the numbers of a warm-started sweep do not depend on how it is run ------------------
+
+#: A warm-started OCP sweep of 8 points; 16 intervals (the mesh is not the subject: the same
+#: numbers however the sweep is run), where 30 cost a quarter more per point.
 
 DET = """
 [sweep]
@@ -250,7 +261,7 @@ lanes = 2
 "throw.release_speed" = {start = 28.0, stop = 32.0, num = 8}
 [sweep.set]
 "ocp.objectives" = ["positive"]
-"ocp.intervals" = 30
+"ocp.intervals" = 16
 "ocp.serial_drives" = ["output"]
 "ocp.studies" = false
 "ocp.confirm_baseline" = false
