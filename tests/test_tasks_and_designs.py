@@ -161,9 +161,10 @@ def test_a_registered_design_solves_a_baseline(toy):
     prob = load_problem(
         "paper-baseline", {"designs": [toy.name, "rigid"], "evaluation": {"readings": False}}
     )
-    doc = run_problem(prob, studies=False).to_dict()
+    run = run_problem(prob, studies=False)  # once: the run's document and its evaluations
+    doc = run.to_dict()
     d, rigid = doc["designs"][toy.name], doc["designs"]["rigid"]
-    th = run_problem(prob, studies=False).result.evaluations[toy.name].history["theta"]
+    th = run.result.evaluations[toy.name].history["theta"]
     spring = 0.5 * toy.k_p * (th[-1] ** 2 - th[0] ** 2)
     assert d["spring_energy_change_J"] == pytest.approx(spring, rel=1e-12)
     # the toy's input work = the rigid drive's + its spring's change (same quadrature)
