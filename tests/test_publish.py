@@ -14,8 +14,11 @@ is not what determinism depends on.
 """
 
 import json
+import os
 import re
 import shutil
+import subprocess
+import sys
 import tomllib
 from pathlib import Path
 
@@ -52,20 +55,59 @@ def _files(root: Path) -> dict:
     }
 
 
+_PUBLISH = """import sys
+from pathlib import Path
+
+from vsaopt.publish import publish
+
+if __name__ == "__main__":
+    publish(Path(sys.argv[1]), figures=False, heavy=False)
+"""
+
+
+def _checkout(root: Path) -> None:
+    shutil.copytree(ROOT / "problems", root / "problems")
+    assert _thin_sweeps(root / "problems") >= 2  # sweep-ball-mass, sweep-throw-speed
+    shutil.copy(ROOT / "README.md", root / "README.md")
+
+
 def test_publish_twice_gives_byte_identical_files(tmp_path):
-    shutil.copytree(ROOT / "problems", tmp_path / "problems")
-    assert _thin_sweeps(tmp_path / "problems") >= 2  # sweep-ball-mass, sweep-throw-speed
-    shutil.copy(ROOT / "README.md", tmp_path / "README.md")
-    publish(tmp_path, figures=False, heavy=False)
-    first = _files(tmp_path)
-    readme = (tmp_path / "README.md").read_text()
-    publish(tmp_path, figures=False, heavy=False)
-    second = _files(tmp_path)
+    """Two runs, at the same time (the second in another process, so no in-process state
+    is shared): one into a fresh checkout, one over the committed results/ (as `vsaopt
+    publish` runs in the repository: every file rewritten, none appended to). Every file
+    the first writes, the second writes with the same bytes, and the same README."""
+    one, two = tmp_path / "one", tmp_path / "two"
+    _checkout(one)
+    _checkout(two)
+    shutil.copytree(ROOT / "results", two / "results")
+    # the one input publish reads from results/ (measured by `vsaopt sweep sweep-throughput
+    # --measure-throughput`, quoted in the README when present): not in a fresh checkout
+    for f in (two / "results" / "sweeps" / "sweep-throughput").glob("throughput.*"):
+        f.unlink()
+    (tmp_path / "publish.py").write_text(_PUBLISH)
+    env = os.environ | {"MPLBACKEND": "Agg"}
+    other = subprocess.Popen(
+        [sys.executable, str(tmp_path / "publish.py"), str(two)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    try:
+        publish(one, figures=False, heavy=False)
+    finally:
+        out, err = other.communicate(timeout=600)
+    assert other.returncode == 0, err
+    first = _files(one)
+    readme = (one / "README.md").read_text()
+    second = _files(two)
+    # the second holds the committed results of the heavy problems besides
+    second = {k: v for k, v in second.items() if k in first}
     assert first.keys() == second.keys()
     assert len(first) > 10
     for k in first:
         assert first[k] == second[k], k
-    assert (tmp_path / "README.md").read_text() == readme
+    assert (two / "README.md").read_text() == readme
     assert "(run `vsaopt publish`)" not in readme
     # no timing column or key in any published table
     for k, data in first.items():
@@ -74,6 +116,6 @@ def test_publish_twice_gives_byte_identical_files(tmp_path):
             assert "solve_time_s" not in text, k
             assert '"seconds"' not in text, k
     # points.jsonl is in point order
-    pts = tmp_path / "results" / "sweeps" / "sweep-ball-mass" / "points.jsonl"
+    pts = one / "results" / "sweeps" / "sweep-ball-mass" / "points.jsonl"
     idx = [json.loads(x)["index"] for x in pts.read_text().splitlines()]
     assert idx == sorted(idx) == list(range(len(idx)))
