@@ -1,6 +1,7 @@
-"""Shared fixtures: the reconstructed throw and its Table I profile; the baseline on a
-2001-point grid and the serial design sized on it (a spring search of ~10 s, run once for
-test_sizing and test_realizable)."""
+"""Shared fixtures: the reconstructed throw and its Table I profile; the baseline of the
+optimal-stiffness problem (the OCP tests' throw); the baseline on a 2001-point grid and the
+serial design sized on it (a spring search of ~10 s, run once for test_sizing and
+test_realizable)."""
 
 import matplotlib
 import pytest
@@ -36,6 +37,15 @@ def optimal_result_keys():
             "reevaluated_energy_J",
         }
     )
+
+
+@pytest.fixture(scope="session")
+def optimal_base():
+    """run_baseline of the optimal-stiffness problem (its calibrated throw and profile)."""
+    from vsaopt.config.problem import load_problem, to_baseline_spec
+    from vsaopt.studies.baseline import run_baseline
+
+    return run_baseline(to_baseline_spec(load_problem("optimal-stiffness")))
 
 
 @pytest.fixture(scope="session")

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from ocp_cases import FAST_SX_CASES, case_id
-from vsaopt.config.problem import load_problem, to_baseline_spec
 from vsaopt.core import fast_sx
 from vsaopt.ocp import (
     ActuatorLosses,
@@ -22,15 +21,14 @@ from vsaopt.ocp import (
     solve,
 )
 from vsaopt.physics.stiffness import ramped
-from vsaopt.studies.baseline import run_baseline
 
 N = 8
 INERTIA = ActuatorLosses(MotorLosses(inertia=0.5, copper=1e-4))
 
 
 @pytest.fixture(scope="module")
-def base():
-    return run_baseline(to_baseline_spec(load_problem("optimal-stiffness")))
+def base(optimal_base):
+    return optimal_base
 
 
 @pytest.fixture

@@ -107,14 +107,12 @@ def test_shaft_power_and_work():
 
 
 @pytest.fixture(scope="module")
-def serial_setup():
-    from vsaopt.config.problem import load_problem, to_baseline_spec
+def serial_setup(optimal_base):
+    from vsaopt.config.problem import load_problem
     from vsaopt.run.runner import stiffness_spec
-    from vsaopt.studies.baseline import run_baseline
 
     prob = load_problem("optimal-stiffness")
-    base = run_baseline(to_baseline_spec(prob))
-    return base, stiffness_spec(prob.settings, base.profile)
+    return optimal_base, stiffness_spec(prob.settings, optimal_base.profile)
 
 
 def _solve(base, stiff, drives, limits: bool, n: int = 40):

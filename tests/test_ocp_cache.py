@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from nlp_checks import SAME_TOL, assert_kkt, assert_same_nlp_at
-from vsaopt.config.problem import load_problem, to_baseline_spec
+from vsaopt.config.problem import to_baseline_spec
 from vsaopt.ocp import OcpSpec, StiffnessSpec, build_problem, solve
 from vsaopt.ocp.cache import SolverCache, structure_key
 from vsaopt.ocp.collocation import TRANSCRIPTIONS
@@ -22,8 +22,8 @@ N = 30
 
 
 @pytest.fixture(scope="module")
-def base():
-    return run_baseline(to_baseline_spec(load_problem("optimal-stiffness")))
+def base(optimal_base):
+    return optimal_base
 
 
 def _spec(design, tr, objective="positive", **kw):

@@ -23,7 +23,6 @@ from ocp_cases import (
     case_id,
     coverage,
 )
-from vsaopt.config.problem import load_problem, to_baseline_spec
 from vsaopt.ocp import (
     ActuatorLosses,
     FreeMotionSpec,
@@ -38,7 +37,6 @@ from vsaopt.ocp.solve import make_solver
 from vsaopt.ocp.structured import structured_derivatives
 from vsaopt.physics.model import Model
 from vsaopt.physics.stiffness import ramped
-from vsaopt.studies.baseline import run_baseline
 
 N = 12
 #: Derivative agreement, relative to the largest entry of each matrix: the templates
@@ -50,8 +48,8 @@ DERIV_RTOL = 1e-10
 
 
 @pytest.fixture(scope="module")
-def base():
-    return run_baseline(to_baseline_spec(load_problem("optimal-stiffness")))
+def base(optimal_base):
+    return optimal_base
 
 
 def _spec(design, tr, objective, mode, drives, losses, **kw):
