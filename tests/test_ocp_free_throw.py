@@ -143,8 +143,10 @@ def test_serial_free_throw_pays_the_kinetic_energy_at_release(free):
 def test_write_free_throw_with_mesh_study(free, tmp_path, throw, profile):
     from vsaopt.studies.free_throw import mesh_study
 
-    mesh = mesh_study(throw, profile, Model(), designs=("serial",), ns=(30, 60))
-    write_free_throw(free, tmp_path, mesh=mesh)
+    # two coarse meshes: the writer's table and sentence are the subject, not the meshes
+    # (the gap to the 1 % only grows as the mesh coarsens)
+    mesh = mesh_study(throw, profile, Model(), designs=("serial",), ns=(20, 30))
+    write_free_throw(free, tmp_path, mesh=mesh, figures=False)  # figures: test_write_free_throw
     text = (tmp_path / "README.md").read_text()
     assert "## Mesh study" in text
     assert "serial, mesh study" in text
