@@ -280,6 +280,7 @@ def test_optimal_stiffness_json_contract(tmp_path, optimal_result_keys):
         "--set",
         "ocp.studies=false",
         "--json",
+        "--no-figures",  # the JSON is the subject (figures: test_ocp_optimal's writer test)
         "--out",
         "o",
         cwd=tmp_path,
