@@ -127,8 +127,9 @@ def test_warm_start_reduces_iterations(throw, profile):
     nearby = replace(spec, stiffness=StiffnessSpec("free", k_max=540.0))
     built = build_problem(nearby, throw, Model(), profile=profile)
     # where Ipopt starts (no iteration taken): the previous optimum, moved into the
-    # bounds by at most the warm start's bound push (1e-9, relative) and the clipping of
-    # k <= 540; the cold start from the guess is far from it
+    # bounds by the warm start's bound push (1e-9, relative) beyond the clipping of
+    # k <= 540; 1e-6 leaves 1000x that. The cold start (the builder's guess) is 1e-2 or
+    # more away in some variable: a start that ignored warm_start would fail here
     at_start = solve(built, warm_start=first, ipopt_options={"max_iter": 0})
     clipped = np.clip(first.x, built.lbx, built.ubx)
     assert np.max(np.abs(at_start.x - clipped) / (1 + np.abs(clipped))) < 1e-6
