@@ -34,9 +34,14 @@ def test_both_designs_load_their_springs_alike(base):
 def test_relaxed_search_finds_a_design_realizable_on_a_finer_grid(base):
     """A fictitious wire five times as strong as chrome-silicon (stress no longer binds):
     the search (801 nodes) must return a spring that the full evaluation on 16001 nodes
-    finds realizable: in range, F >= 0, stress allowed."""
+    finds realizable: in range, F >= 0, stress allowed. On every other cone ratio and
+    every other s of the default shape grid (4 x 3 of 8 x 5 shapes, a quarter of the
+    search's time): the claim is of whatever the search returns, not of the grid."""
     strong = dataclasses.replace(CHROME_SILICON, name="test: 5x A401", strength_A_MPa=5 * 1974.0)
-    st = SizingSettings(material=strong, refine=False)
+    grid = SizingSettings()
+    st = SizingSettings(
+        material=strong, refine=False, betas=grid.betas[::2], s_values=grid.s_values[::2]
+    )
     res, stats = size_design("serial", st, base)
     assert res.found, res.binding
     assert st.verify_grid_points > st.search_grid_points
