@@ -102,7 +102,9 @@ def test_bad_sweep_files(tmp_path, body, needle):
 
 
 def _slow_sweep(tmp_path, num):
-    """A baseline sweep slow enough (fine grid) for a kill to land mid-way."""
+    """A baseline sweep slow enough (fine grid: about 0.75 s a point) for a kill to land
+    mid-way: the kill follows the second point within the 0.05 s poll (was 20001 points,
+    1.2 s a point: only the resume got longer)."""
     body = f"""
 [sweep]
 problem = "paper-baseline"
@@ -110,7 +112,7 @@ fix_calibration = true
 [sweep.grid]
 "body.m_ball" = {{start = 0.0, stop = 0.5, num = {num}}}
 [sweep.set]
-"evaluation.grid_points" = 20001
+"evaluation.grid_points" = 10001
 """
     return _sweep_file(tmp_path, body)
 
@@ -302,11 +304,19 @@ def test_chains_are_fixed_by_the_definition():
     assert all(len(c) == 1 for c in _chains(sw, False))
 
 
-def test_warm_sweep_same_numbers_for_workers_kills_and_resumes(tmp_path):
+@pytest.fixture(scope="module")
+def det_one(tmp_path_factory):
+    """DET run once, in this process on one worker: the reference every other way of
+    running it (two workers, killed and resumed, Dask) must reproduce."""
+    d = tmp_path_factory.mktemp("det")
+    run_sweep(load_sweep(str(_sweep_file(d, DET))), d / "one", workers=1, progress=False)
+    return d / "one"
+
+
+def test_warm_sweep_same_numbers_for_workers_kills_and_resumes(tmp_path, det_one):
     f = _sweep_file(tmp_path, DET)
     sw = load_sweep(str(f))
-    one, two = tmp_path / "one", tmp_path / "two"
-    run_sweep(sw, one, workers=1, progress=False)
+    one, two = det_one, tmp_path / "two"
     run_sweep(sw, two, workers=2, progress=False)
     _assert_same_points(one, two)
     assert (one / "points.jsonl").read_bytes() == (two / "points.jsonl").read_bytes()
@@ -394,7 +404,7 @@ def _interrupted(proc, t_kill, what):
     return time.time() - t_kill
 
 
-def test_dask_lost_workers_stop_within_the_timeout_then_resume(tmp_path):
+def test_dask_lost_workers_stop_within_the_timeout_then_resume(tmp_path, det_one):
     addr, sched, worker = _cluster()
     env = os.environ | {"VSAOPT_DASK_TIMEOUT": "5"}
     try:
@@ -426,9 +436,7 @@ def test_dask_lost_workers_stop_within_the_timeout_then_resume(tmp_path):
             env=env,
         )
         assert res.returncode == 0, res.stderr
-        local = tmp_path / "local"
-        run_sweep(load_sweep(str(f)), local, progress=False)
-        _assert_same_points(local, out)
+        _assert_same_points(det_one, out)
     finally:
         _stop(worker, sched)
 
