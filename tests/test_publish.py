@@ -6,16 +6,45 @@ checks the closed-form products, the spring report, the baseline sweeps (run wit
 workers: their points.jsonl must not depend on which point finished first) and the README
 block. Wall-clock timings are never in committed files: they go to ``timings.json`` /
 ``timings.jsonl`` (git-ignored), the only files allowed to differ.
+
+The sweeps of the copied problems/ are thinned to at most SWEEP_POINTS points per range
+(26 and 11 in the shipped files; they took two thirds of this test's time): every product
+is still written, by two workers finishing in either order; how many points a range has
+is not what determinism depends on.
 """
 
 import json
+import os
+import re
 import shutil
+import subprocess
+import sys
+import tomllib
 from pathlib import Path
 
 from vsaopt.publish import publish
 
 ROOT = Path(__file__).resolve().parents[1]
 TIMINGS = ("timings.json", "timings.jsonl")
+SWEEP_POINTS = 5
+
+
+def _thin_sweeps(problems: Path) -> int:
+    """Every ``num = N`` of the sweep files under ``problems`` capped at SWEEP_POINTS;
+    returns how many ranges were thinned."""
+    thinned = 0
+    for path in sorted(problems.glob("*.toml")):
+        text = path.read_text()
+        if tomllib.loads(text).get("kind") != "sweep":
+            continue
+
+        def cap(m):
+            return f"num = {min(int(m.group(1)), SWEEP_POINTS)}"
+
+        new, k = re.subn(r"num = (\d+)", cap, text)
+        path.write_text(new)
+        thinned += k
+    return thinned
 
 
 def _files(root: Path) -> dict:
@@ -26,20 +55,60 @@ def _files(root: Path) -> dict:
     }
 
 
+_PUBLISH = """import sys
+from pathlib import Path
+
+from vsaopt.publish import publish
+
+if __name__ == "__main__":
+    publish(Path(sys.argv[1]), figures=False, heavy=False)
+"""
+
+
+def _checkout(root: Path) -> None:
+    shutil.copytree(ROOT / "problems", root / "problems")
+    assert _thin_sweeps(root / "problems") >= 2  # sweep-ball-mass, sweep-throw-speed
+    (root / "docs").mkdir()
+    shutil.copy(ROOT / "docs" / "results.md", root / "docs" / "results.md")
+
+
 def test_publish_twice_gives_byte_identical_files(tmp_path):
-    shutil.copytree(ROOT / "problems", tmp_path / "problems")
-    (tmp_path / "docs").mkdir()
-    shutil.copy(ROOT / "docs" / "results.md", tmp_path / "docs" / "results.md")
-    publish(tmp_path, figures=False, heavy=False)
-    first = _files(tmp_path)
-    readme = (tmp_path / "docs" / "results.md").read_text()
-    publish(tmp_path, figures=False, heavy=False)
-    second = _files(tmp_path)
+    """Two runs, at the same time (the second in another process, so no in-process state
+    is shared): one into a fresh checkout, one over the committed results/ (as `vsaopt
+    publish` runs in the repository: every file rewritten, none appended to). Every file
+    the first writes, the second writes with the same bytes, and the same docs/results.md."""
+    one, two = tmp_path / "one", tmp_path / "two"
+    _checkout(one)
+    _checkout(two)
+    shutil.copytree(ROOT / "results", two / "results")
+    # the one input publish reads from results/ (measured by `vsaopt sweep sweep-throughput
+    # --measure-throughput`, quoted in the README when present): not in a fresh checkout
+    for f in (two / "results" / "sweeps" / "sweep-throughput").glob("throughput.*"):
+        f.unlink()
+    (tmp_path / "publish.py").write_text(_PUBLISH)
+    env = os.environ | {"MPLBACKEND": "Agg"}
+    other = subprocess.Popen(
+        [sys.executable, str(tmp_path / "publish.py"), str(two)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    try:
+        publish(one, figures=False, heavy=False)
+    finally:
+        out, err = other.communicate(timeout=600)
+    assert other.returncode == 0, err
+    first = _files(one)
+    readme = (one / "docs" / "results.md").read_text()
+    second = _files(two)
+    # the second holds the committed results of the heavy problems besides
+    second = {k: v for k, v in second.items() if k in first}
     assert first.keys() == second.keys()
     assert len(first) > 10
     for k in first:
         assert first[k] == second[k], k
-    assert (tmp_path / "docs" / "results.md").read_text() == readme
+    assert (two / "docs" / "results.md").read_text() == readme
     assert "(run `vsaopt publish`)" not in readme
     # no timing column or key in any published table
     for k, data in first.items():
@@ -48,6 +117,6 @@ def test_publish_twice_gives_byte_identical_files(tmp_path):
             assert "solve_time_s" not in text, k
             assert '"seconds"' not in text, k
     # points.jsonl is in point order
-    pts = tmp_path / "results" / "sweeps" / "sweep-ball-mass" / "points.jsonl"
+    pts = one / "results" / "sweeps" / "sweep-ball-mass" / "points.jsonl"
     idx = [json.loads(x)["index"] for x in pts.read_text().splitlines()]
     assert idx == sorted(idx) == list(range(len(idx)))

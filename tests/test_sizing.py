@@ -9,13 +9,12 @@ from vsaopt.closed_form.evaluate import evaluate
 from vsaopt.core.params import ActuatorParams
 from vsaopt.physics.spring import consistent_law
 from vsaopt.physics.spring_design import CHROME_SILICON
-from vsaopt.studies.baseline import BaselineSpec, run_baseline
 from vsaopt.studies.sizing import SizingSettings, duty_from, size_design
 
 
 @pytest.fixture(scope="module")
-def base():
-    return run_baseline(BaselineSpec(grid_points=2001))
+def base(base_2001):
+    return base_2001
 
 
 def test_both_designs_load_their_springs_alike(base):
@@ -35,9 +34,14 @@ def test_both_designs_load_their_springs_alike(base):
 def test_relaxed_search_finds_a_design_realizable_on_a_finer_grid(base):
     """A fictitious wire five times as strong as chrome-silicon (stress no longer binds):
     the search (801 nodes) must return a spring that the full evaluation on 16001 nodes
-    finds realizable: in range, F >= 0, stress allowed."""
+    finds realizable: in range, F >= 0, stress allowed. On every other cone ratio and
+    every other s of the default shape grid (4 x 3 of 8 x 5 shapes, a quarter of the
+    search's time): the claim is of whatever the search returns, not of the grid."""
     strong = dataclasses.replace(CHROME_SILICON, name="test: 5x A401", strength_A_MPa=5 * 1974.0)
-    st = SizingSettings(material=strong, refine=False)
+    grid = SizingSettings()
+    st = SizingSettings(
+        material=strong, refine=False, betas=grid.betas[::2], s_values=grid.s_values[::2]
+    )
     res, stats = size_design("serial", st, base)
     assert res.found, res.binding
     assert st.verify_grid_points > st.search_grid_points
@@ -65,12 +69,14 @@ def test_no_single_spring_carries_the_paper_profile(base):
         assert res.shape["closest"]["stress_ratio"] > 1.0
 
 
-def test_a_bank_of_springs_carries_it_and_is_realizable_on_a_finer_grid(base):
+def test_a_bank_of_springs_carries_it_and_is_realizable_on_a_finer_grid(serial_sized):
     """With banks of identical springs side by side, the search finds one (more than one
     spring per side), realizable on the 16001-node verification: in range, pushing, stress
-    allowed; the fitted law increasing over the compressions used."""
+    allowed; the fitted law increasing over the compressions used. (The search of
+    conftest's serial_sized: size_design("serial", SizingSettings(refine=False)) on the
+    2001-point baseline, shared with test_realizable.)"""
     st = SizingSettings(refine=False)
-    res, _ = size_design("serial", st, base)
+    res = getattr(serial_sized, "sizing", serial_sized)  # a DesignSizing if none is found
     assert res.found, res.binding
     assert res.spring.count > 1
     assert res.spring.count in st.parallel_counts
