@@ -198,8 +198,8 @@ def write_free_throw(
         + (", the mesh study in mesh.md / mesh.csv" if mesh else "")
         + (", figure free_throw.png (motion against the human one, stiffness)" if figs else "")
         + (
-            ", realizability_margins.png (each spring's margins over time on the paper's "
-            "springs, >= 0 realizable)"
+            ", realizability_margins.png (each design's smallest spring margin over time on the "
+            "paper's springs, >= 0 realizable)"
             if "realizability_margins.png" in figs
             else ""
         )

@@ -278,8 +278,8 @@ def write_optimal_stiffness(
     )
     if "realizability_margins.png" in figs:
         shown += (
-            ", realizability_margins.png (each spring's margins over time on the paper's "
-            "springs, >= 0 realizable; Table I and each optimum)"
+            ", realizability_margins.png (each design's smallest spring margin over time on the "
+            "paper's springs, >= 0 realizable; Table I and each optimum)"
         )
     body = [
         "# Optimal stiffness (trajectory imposed)",
