@@ -104,3 +104,30 @@ class Design(Protocol):
     def ocp_exact_jump(self, name: str, left: dict, right: dict, model: Model): ...
 
     def ocp_spring_energy(self, sx: dict, i: int, model: Model): ...
+
+
+class SingleDrive:
+    """What a design of one drive at the joint shares (rigid, sea): the drive ``drive`` at
+    the history keys theta_drive / torque, no compression spring to track, no drive forms,
+    and a stiffness profile that does not act on it."""
+
+    drive_names = ("drive",)
+    total_keys = (
+        "step_work_J",
+        "stored_energy_end_J",
+        "spring_energy_change_J",
+        "energy_identity_residual_J",
+    )
+    position_keys = {"drive": "theta_drive"}
+    force_keys = {"drive": "torque"}
+    preload_key = None
+    compression_keys = ()
+    has_drive_forms = False
+    ocp_scales = (1e2, 1e1)
+    opposed_drives = None
+    #: the stiffness profile does not act on it (its stiffness, if any, is its own)
+    uses_stiffness = False
+
+    def spring_tracks(self, history: dict, law: Any, pulley_radius: float | None) -> dict:
+        """No compression spring."""
+        return {}

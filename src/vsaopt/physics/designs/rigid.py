@@ -13,30 +13,14 @@ from collections.abc import Callable
 from typing import Any
 
 from vsaopt.physics.actuators import serial as ser
-from vsaopt.physics.designs.base import ClosedForm, Drive, SegmentDrives, at
+from vsaopt.physics.designs.base import ClosedForm, Drive, SegmentDrives, SingleDrive, at
 from vsaopt.physics.model import Model
 
 
-class Rigid:
+class Rigid(SingleDrive):
     """One drive at the joint, no spring."""
 
     name = "rigid"
-    drive_names = ("drive",)
-    total_keys = (
-        "step_work_J",
-        "stored_energy_end_J",
-        "spring_energy_change_J",
-        "energy_identity_residual_J",
-    )
-    position_keys = {"drive": "theta_drive"}
-    force_keys = {"drive": "torque"}
-    preload_key = None
-    compression_keys = ()
-    has_drive_forms = False
-    ocp_scales = (1e2, 1e1)
-    opposed_drives = None
-    #: the stiffness profile does not act on it (reported as null)
-    uses_stiffness = False
 
     def closed_form(self, th, al, k, j, model: Model) -> ClosedForm:
         """Drive at theta with torque J theta_dd (eq. (12)); nothing stored."""
@@ -48,10 +32,6 @@ class Rigid:
             spring_energy=0.0 * th,
             springs={},
         )
-
-    def spring_tracks(self, history: dict, law: Any, pulley_radius: float | None) -> dict:
-        """No spring."""
-        return {}
 
     def torque_moves_drives(self, model: Model) -> bool:
         """The drive is the joint: a torque jump moves nothing."""

@@ -15,29 +15,14 @@ from collections.abc import Callable
 from typing import Any
 
 from vsaopt.physics.actuators import serial as ser
-from vsaopt.physics.designs.base import ClosedForm, Drive, SegmentDrives, at
+from vsaopt.physics.designs.base import ClosedForm, Drive, SegmentDrives, SingleDrive, at
 from vsaopt.physics.model import Model
 
 
-class Sea:
+class Sea(SingleDrive):
     """One drive in series with one linear spring of fixed stiffness."""
 
     name = "sea"
-    drive_names = ("drive",)
-    total_keys = (
-        "step_work_J",
-        "stored_energy_end_J",
-        "spring_energy_change_J",
-        "energy_identity_residual_J",
-    )
-    position_keys = {"drive": "theta_drive"}
-    force_keys = {"drive": "torque"}
-    preload_key = None
-    compression_keys = ()
-    has_drive_forms = False
-    ocp_scales = (1e2, 1e1)
-    opposed_drives = None
-    uses_stiffness = False
 
     @staticmethod
     def stiffness(model: Model) -> float:
@@ -60,10 +45,6 @@ class Sea:
             spring_energy=ser.deflection_energy(torque, ks),
             springs={},
         )
-
-    def spring_tracks(self, history: dict, law: Any, pulley_radius: float | None) -> dict:
-        """A torsional spring: no compression track."""
-        return {}
 
     def torque_moves_drives(self, model: Model) -> bool:
         """A torque jump moves theta_in = theta + T/k_s."""
