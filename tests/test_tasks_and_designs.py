@@ -298,6 +298,24 @@ def test_a_setting_that_does_not_apply_is_refused(tmp_path, problem, setting, ne
     assert not any(tmp_path.iterdir())
 
 
+def test_a_throw_stiffness_with_a_csv_is_refused_not_ignored(tmp_path):
+    """With a CSV the throw's phases are identified on it: throw.stiffness would be ignored."""
+    csv = write_minimum_jerk_csv(tmp_path / "m.csv")
+    proc = run(
+        "solve",
+        "paper-baseline",
+        "--trajectory",
+        str(csv),
+        "--set",
+        "throw.stiffness=[100.0, 200.0, 300.0]",
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert "throw.stiffness" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "results").exists()
+
+
 def test_motion_runs_with_the_baseline_kind_only(tmp_path):
     csv = write_minimum_jerk_csv(tmp_path / "m.csv")
     with pytest.raises(InputError, match="kind"):

@@ -185,6 +185,12 @@ class Settings:
                 raise InputError(
                     'motion.* applies to task = "motion" only (this problem\'s task is "throw")'
                 )
+            if self.trajectory.csv and self.throw.stiffness != ThrowParams().stiffness:
+                raise InputError(
+                    "throw.stiffness shapes the reconstructed throw; with a trajectory CSV the "
+                    'phases are identified on it (impose a stiffness: task = "motion", '
+                    "[motion] stiffness)"
+                )
             return
         for name, cls in (("throw", ThrowParams), ("calibration", CalibrationSettings)):
             if getattr(self, name) != cls():
