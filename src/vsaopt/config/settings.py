@@ -137,23 +137,11 @@ class Settings:
 
     def __post_init__(self) -> None:
         check_section(self, "")
-        sp, r = self.spring, self.actuator.pulley_radius
-        top = sp.max_compression * 1e3
         for k in self.throw.stiffness:
-            x = _preload_mm(k, sp, r)
-            if not 0 < x <= top * (1 + 1e-9):
-                raise InputError(
-                    f"throw.stiffness {k:g} Nm/rad needs a spring preload of {x:.2f} mm "
-                    f"(eq. 19), outside the spring's range 0..{top:g} mm"
-                )
+            self._check_preload(f"throw.stiffness {k:g}", k)
         for name in ("k_min", "k_max"):
             k = getattr(self.stiffness, name)
-            x = _preload_mm(k, sp, r)
-            if not 0 < x <= top * (1 + 1e-9):
-                raise InputError(
-                    f"stiffness.{name} = {k:g} Nm/rad needs a preload of {x:.2f} mm (eq. 19), "
-                    f"outside 0..{top:g} mm"
-                )
+            self._check_preload(f"stiffness.{name} = {k:g}", k)
         ls = self.losses
         if ls.inertia_linear > 0 or ls.inertia_rotary > 0:
             if self.stiffness.ramp_time <= 0:
@@ -206,16 +194,20 @@ class Settings:
             raise InputError(
                 'task = "motion" needs a trajectory: --trajectory FILE or [trajectory] csv'
             )
-        sp, r = self.spring, self.actuator.pulley_radius
-        top = sp.max_compression * 1e3
         if any(d in self.designs for d in PAPER_DESIGNS):
             for k in self.motion.stiffness:
-                x = _preload_mm(k, sp, r)
-                if not 0 < x <= top * (1 + 1e-9):
-                    raise InputError(
-                        f"motion.stiffness {k:g} Nm/rad needs a spring preload of {x:.2f} mm "
-                        f"(eq. 19), outside the spring's range 0..{top:g} mm"
-                    )
+                self._check_preload(f"motion.stiffness {k:g}", k)
+
+    def _check_preload(self, what: str, k: float) -> None:
+        """A joint stiffness the serial springs can hold: its preload (eq. 19) in 0..max."""
+        sp = self.spring
+        top = sp.max_compression * 1e3
+        x = _preload_mm(k, sp, self.actuator.pulley_radius)
+        if not 0 < x <= top * (1 + 1e-9):
+            raise InputError(
+                f"{what} Nm/rad needs a spring preload of {x:.2f} mm (eq. 19), outside the "
+                f"spring's range 0..{top:g} mm"
+            )
 
     def to_dict(self) -> dict:
         """The settings as plain TOML values (the document `vsaopt show` prints)."""
