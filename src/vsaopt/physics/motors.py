@@ -26,12 +26,18 @@ motor's and the gearhead's permitted speeds; the gearhead's output torque, |f| r
 The data (``MOTORS``, ``GEARHEADS``) are maxon's published values as transcribed in
 public code found with the project's search tool, not read from maxon's PDF here; their
 self-consistency (stall torque = k_t V / R, no-load speed = (V - R I_0) / k_t) is tested.
+
+A catalogue of three sizes (``MOTOR_CATALOGUE``: size -> motor key in ``CATALOGUE_MOTORS``,
+gearhead family key in ``GEARHEAD_FAMILIES``) adds a small (RE 25, 20 W) and a large (RE 50,
+200 W) motor to the RE 40, each with a planetary gearhead family (one series at one number of
+stages, over the ratios the sources name; ``GearheadFamily.sheet(ratio)`` gives a GearheadSheet).
+Each entry's ``source`` says where its values were transcribed and which were not found.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -56,6 +62,8 @@ class MotorSheet:
     max_speed_rad_s: float
     mass_kg: float
     source: str
+    speed_constant_rad_s_per_V: float | None = None  # where a source gives it
+    mechanical_time_constant_s: float | None = None  # where a source gives it
 
     @property
     def max_power_W(self) -> float:
@@ -109,6 +117,217 @@ GEARHEADS: dict[str, GearheadSheet] = {
         mass_kg=0.36,
         source=MAXON_SOURCE,
     ),
+}
+
+
+# ---------------------------------------------------------------------------------------------
+# A catalogue of motors of different sizes with matching planetary gearhead families.
+#
+# Every value below is as transcribed in public code found with the project's search tool (not
+# read from maxon's PDFs here); each entry's ``source`` names the files, and says which values
+# were not found and how they were then chosen. Files the index returned without a repository
+# are named by what they contain and the index's file id.
+
+_SRC_RE25_A = (
+    "Constant_Motor.py, class RE_118752 ('RE 25 Ø25 mm, graphite brushes, 20 Watt, order no. "
+    "118752', module copley.scripts.constant_lib, citing maxongroup.com.cn and maxongroup.co.uk "
+    "product page 118752; search-index file id 25465484559, repository not resolved)"
+)
+_SRC_RE25_B = (
+    "an Octave motor-model file by Nicolas Schodet (APBTeam), block 'Maxon RE25G 20W 24V 118752' "
+    "(search-index file id 24433453932, repository not resolved)"
+)
+_SRC_RE50 = (
+    "CentralLabFacilities/m3meka python/scripts/m3qa/config_torso_t2r3.py (and "
+    "config_torso_t2r2.py, same repository, so not independent) at commit 6e5d6b73, motor "
+    "'Maxon RE50 200W 24V 370354'"
+)
+
+CATALOGUE_MOTORS: dict[str, MotorSheet] = {
+    "maxon-re25-118752": MotorSheet(
+        name="maxon RE 25, graphite brushes, 20 W, 24 V winding (order no. 118752)",
+        voltage_V=24.0,
+        torque_constant_Nm_per_A=23.4e-3,
+        resistance_ohm=2.32,
+        rotor_inertia_kg_m2=10.8e-7,
+        no_load_speed_rad_s=9560 * RPM,
+        no_load_current_A=36.9e-3,
+        stall_torque_Nm=0.243,
+        nominal_current_A=1.16,
+        max_speed_rad_s=14000 * RPM,
+        mass_kg=0.130,
+        source=(
+            f"All values from {_SRC_RE25_A}. Second transcription: {_SRC_RE25_B} agrees on "
+            "R 2.32 ohm and k_t 23.4 mNm/A, gives 407 (not 408) rpm/V and rotor inertia 10.3 "
+            "(not 10.8) g cm^2 (an older catalogue edition, presumably); 10.8 g cm^2 is used, "
+            "which a third source also gives (notes on RE 25 302005, the same winding: 2.32 ohm, "
+            "23.4 mNm/A, 10.8 g cm^2, 130 g, 1.16 A; ids 73914988479, 74042621287, repository not "
+            "resolved). No-load current/speed, stall torque, nominal current, max "
+            "permissible speed (14000 rpm) and weight (130 g) are from the first file only."
+        ),
+        speed_constant_rad_s_per_V=408 * RPM,
+        mechanical_time_constant_s=4.55e-3,
+    ),
+    # the entry of MOTORS (unchanged there), with the speed constant the transcriptions give
+    "maxon-re40-148867": replace(
+        MOTORS["maxon-re40-148867"],
+        speed_constant_rad_s_per_V=317 * RPM,
+        source=MAXON_SOURCE
+        + "; speed constant 317 rpm/V as in the APBTeam Octave file (id 24433453932) and in a "
+        "TypeScript motor table for 148867 (id 70657825144)",
+    ),
+    "maxon-re50-370354": MotorSheet(
+        name="maxon RE 50, graphite brushes, 200 W, 24 V winding (order no. 370354)",
+        voltage_V=24.0,
+        torque_constant_Nm_per_A=39.6e-3,
+        resistance_ohm=0.113,
+        rotor_inertia_kg_m2=584e-7,
+        no_load_speed_rad_s=5778 * RPM,
+        no_load_current_A=0.248,
+        stall_torque_Nm=8.416,
+        nominal_current_A=9.04,
+        max_speed_rad_s=5778 * RPM,
+        mass_kg=1.10,
+        source=(
+            f"R, k_t, speed constant, no-load speed and current, stall torque, nominal current, "
+            f"rotor inertia and mechanical time constant from {_SRC_RE50}; only this one "
+            "transcription was found (its values agree with each other: stall k_t V/R within "
+            "0.1 %, no-load (V - R I_0)/k_t within 0.1 %, R J/k_t^2 within 0.3 %). NOT FOUND: the "
+            "maximum permissible speed, set here to the no-load speed at 24 V (a conservative "
+            "choice: the voltage limit stops a motoring unit there anyway, and the GP 52 C's "
+            "6000 rpm input limit is close above it); the weight, 1.10 kg, is this author's "
+            "recollection of maxon's sheet, unverified: check it before relying on masses."
+        ),
+        speed_constant_rad_s_per_V=241 * RPM,
+        mechanical_time_constant_s=4.20e-3,
+    ),
+}
+
+
+@dataclass(frozen=True)
+class GearheadFamily:
+    """A planetary gearhead series at one number of stages: the reductions it comes in (the
+    ratios named in the sources, ``ratio_min`` to ``ratio_max``) and the values the sheet gives
+    for all of them (SI units; speeds rad/s). ``sheet(ratio)`` is one gearhead of the family."""
+
+    name: str
+    stages: int
+    ratio_min: float
+    ratio_max: float
+    efficiency: float
+    continuous_torque_Nm: float
+    intermittent_torque_Nm: float
+    max_input_speed_rad_s: float
+    mass_kg: float
+    source: str
+
+    def sheet(self, ratio: float) -> GearheadSheet:
+        """One gearhead of the family at ``ratio`` (inside the family's range) for MotorDrive."""
+        if not self.ratio_min <= ratio <= self.ratio_max:
+            raise ValueError(
+                f"{self.name}: ratio {ratio:g} outside {self.ratio_min:g} to {self.ratio_max:g}"
+            )
+        return GearheadSheet(
+            name=f"{self.name}, {ratio:g}:1",
+            ratio=float(ratio),
+            efficiency=self.efficiency,
+            continuous_torque_Nm=self.continuous_torque_Nm,
+            max_input_speed_rad_s=self.max_input_speed_rad_s,
+            mass_kg=self.mass_kg,
+            source=self.source,
+        )
+
+
+_SRC_GP32_B = (
+    "L4_generator.py / L4_scan.py of a pendulum-generator study (RE 25 + GP 32 C; ids 72128073321, "
+    "72347481166, repository not resolved): ratios 3.7, 14, 33, 51, 111, 190, 246, 492, maximum "
+    "efficiency 80/75/70/60 % for 1/2/3/4 stages, 8000 rpm input limit"
+)
+_SRC_ROMANIAN = (
+    "a MATLAB robot-drive file citing maxon product pages (ids 76495551127, 76695137860, "
+    "repository not resolved): GP 42 C 74:1 (203123) efficiency 0.72, 15 Nm, 8000 rpm; GP 52 C "
+    "230:1 (223101) efficiency 0.68, 30 Nm, 6000 rpm"
+)
+
+GEARHEAD_FAMILIES: dict[str, GearheadFamily] = {
+    "maxon-gp32c-2": GearheadFamily(
+        name="maxon GP 32 C planetary gearhead (ceramic), 2 stages",
+        stages=2,
+        ratio_min=14.0,
+        ratio_max=33.0,
+        efficiency=0.75,
+        continuous_torque_Nm=3.0,
+        intermittent_torque_Nm=3.75,
+        max_input_speed_rad_s=8000 * RPM,
+        mass_kg=0.160,
+        source=(
+            "Constant_Motor.py class GP_166936 (GP 32 C, 23:1, 2 stages: 3.0 Nm continuous, "
+            "3.75 Nm intermittent, 75 %, 8000 rpm, 160 g; id 25465484559, repository not "
+            f"resolved); {_SRC_GP32_B}, which agrees on 75 % and 8000 rpm and gives the 2-stage "
+            "ratios 14 and 33. Torques and weight from the first file only (for its 23:1; taken "
+            "for the whole 2-stage range)."
+        ),
+    ),
+    "maxon-gp42c-2": GearheadFamily(
+        name="maxon GP 42 C planetary gearhead (ceramic), 2 stages",
+        stages=2,
+        ratio_min=12.0,
+        ratio_max=26.0,
+        efficiency=0.81,
+        continuous_torque_Nm=7.5,
+        intermittent_torque_Nm=7.5,
+        max_input_speed_rad_s=8000 * RPM,
+        mass_kg=0.36,
+        source=(
+            "12:1 (203115): 81 %, 7.5 Nm continuous, 360 g, 8000 rpm as in GEARHEADS "
+            "['maxon-gp42c-203115'] and a TypeScript gearhead table (id 70657825144); 26:1 as a "
+            "2-stage GP 42 C ratio only in two student C++ selection tables (ids 56177227924, "
+            "56826239086; weak). NOT FOUND: the intermittent torque, set equal to the continuous "
+            "one (no overload credit)."
+        ),
+    ),
+    "maxon-gp42c-3": GearheadFamily(
+        name="maxon GP 42 C planetary gearhead (ceramic), 3 stages",
+        stages=3,
+        ratio_min=43.0,
+        ratio_max=74.0,
+        efficiency=0.72,
+        continuous_torque_Nm=15.0,
+        intermittent_torque_Nm=15.0,
+        max_input_speed_rad_s=8000 * RPM,
+        mass_kg=0.46,
+        source=(
+            f"{_SRC_ROMANIAN}; 43:1, 0.72, 460 g in a C++ selection table ('GP 42 C, 3 - 15 Nm, "
+            "Ceramic Version', id 53127848482). NOT FOUND: the intermittent torque, set equal to "
+            "the continuous one (no overload credit); ratios beyond 43 to 74 not found."
+        ),
+    ),
+    "maxon-gp52c-3": GearheadFamily(
+        name="maxon GP 52 C planetary gearhead (ceramic), 3 stages",
+        stages=3,
+        ratio_min=81.0,
+        ratio_max=91.0,
+        efficiency=0.75,
+        continuous_torque_Nm=30.0,
+        intermittent_torque_Nm=45.0,
+        max_input_speed_rad_s=6000 * RPM,
+        mass_kg=0.77,
+        source=(
+            "91:1 (223094): 30 Nm continuous, 45 Nm intermittent, up to 75 % in an EC-i 52 "
+            "elbow-drive design report (ids 74473841732, 74416291425, repository not resolved); "
+            "ratio 81.4 as the third GP 52 C ratio in a sail-drive controller comment (id "
+            f"28280413033); 6000 rpm input from {_SRC_ROMANIAN} (for the 4-stage 230:1, taken for "
+            "the series). NOT FOUND: the weight, 0.77 kg, is this author's recollection of "
+            "maxon's sheet, unverified; the 3-stage ratios below 81 and above 91."
+        ),
+    ),
+}
+
+# Size class -> (motor key in CATALOGUE_MOTORS, gearhead family key in GEARHEAD_FAMILIES).
+MOTOR_CATALOGUE: dict[str, tuple[str, str]] = {
+    "small": ("maxon-re25-118752", "maxon-gp32c-2"),
+    "medium": ("maxon-re40-148867", "maxon-gp42c-2"),
+    "large": ("maxon-re50-370354", "maxon-gp52c-3"),
 }
 
 
