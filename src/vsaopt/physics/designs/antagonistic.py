@@ -114,6 +114,21 @@ class Antagonistic:
         xl, xr = compression(left, -1)[idx], compression(right, 0)[idx]
         return law.energy(xr) - law.energy(xl)
 
+    # the device OCP (vsaopt.ocp.device): drives, springs' compressions, potential ------
+    #: each drive's kind: "linear" (a capstan of radius rho pulls it) or "rotary"
+    device_drives = {"q1": "linear", "q2": "linear"}
+    #: the spring element the device needs (vsaopt.physics.device_springs)
+    device_springs = "conical-bank"
+
+    def device_compressions(self, p: dict, theta, springs: Any, r: float) -> tuple:
+        """x1 = r theta + q1, x2 = q2 - r theta [m], eqs. (2), (3)."""
+        return ant.compressions(theta, p["q1"], p["q2"], r)
+
+    def device_positions(self, theta, compression, springs: Any, r: float) -> dict:
+        """Drive positions that give both springs the compression ``compression`` at
+        the joint angle theta (the balanced rest of eq. (7))."""
+        return {"q1": compression - r * theta, "q2": compression + r * theta}
+
     def ocp_spring_energy(self, sx: dict, i: int, model: Model):
         """U(x1) + U(x2) at point i (0 or -1) of a segment [J]."""
         law, r = model.law, model.actuator.pulley_radius

@@ -49,6 +49,19 @@ class Rigid(SingleDrive):
         """The joint angle is continuous: no jump work [J]."""
         return 0.0 * at(left["th"], -1)
 
+    # the device OCP (vsaopt.ocp.device) ----------------------------------------------
+    #: the drive is the joint
+    device_drives = {"drive": "joint"}
+    device_springs = None
+
+    def device_compressions(self, p: dict, theta, springs: Any, r: float) -> tuple:
+        """No spring."""
+        return ()
+
+    def device_positions(self, theta, compression, springs: Any, r: float) -> dict:
+        """The drive is the joint: no state of its own."""
+        return {}
+
     def ocp_spring_energy(self, sx: dict, i: int, model: Model):
         """No spring: zero [J]."""
         return 0.0 * at(sx["th"], i)

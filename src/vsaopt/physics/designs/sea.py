@@ -65,6 +65,21 @@ class Sea(SingleDrive):
         t_lo, t_hi = at(left["drives"]["drive"][1], -1), at(right["drives"]["drive"][1], 0)
         return ser.deflection_energy(t_hi, ks) - ser.deflection_energy(t_lo, ks)
 
+    # the device OCP (vsaopt.ocp.device) ----------------------------------------------
+    device_drives = {"drive": "rotary"}
+    #: realised as a preloaded push-pull pair of cylindrical springs on a pulley
+    #: (k_s = 2 r^2 k_spring), whose geometry the device OCP chooses
+    device_springs = "linear-pair"
+
+    def device_compressions(self, p: dict, theta, springs: Any, r: float) -> tuple:
+        """Both springs at their fixed preload plus/minus r (theta_in - theta)."""
+        d = r * (p["drive"] - theta)
+        return springs.preload + d, springs.preload - d
+
+    def device_positions(self, theta, compression, springs: Any, r: float) -> dict:
+        """No deflection (the preload is the springs' own)."""
+        return {"drive": theta}
+
     def ocp_spring_energy(self, sx: dict, i: int, model: Model):
         """T^2 / (2 k_s) at point i (0 or -1) of a segment [J]."""
         return ser.deflection_energy(at(sx["drives"]["drive"][1], i), self.stiffness(model))

@@ -147,6 +147,22 @@ class Serial:
         t_lo, t_hi = at(left["drives"]["drive"][1], -1), at(right["drives"]["drive"][1], 0)
         return ser.input_drive_jump_work(t_lo, t_hi, at(left["k"], -1), at(right["k"], 0))
 
+    # the device OCP (vsaopt.ocp.device) ----------------------------------------------
+    #: the tuning drive x is linear (a capstan), the output drive theta_in rotary
+    device_drives = {"tune": "linear", "drive": "rotary"}
+    device_springs = "conical-bank"
+
+    def device_compressions(self, p: dict, theta, springs: Any, r: float) -> tuple:
+        """Both springs at the preload x plus/minus the deflection r (theta_in - theta)
+        (Fig. 4): for a quadratic law the torque is exactly 2 r^2 F'(x) (theta_in -
+        theta), eq. (15) without linearisation."""
+        d = r * (p["drive"] - theta)
+        return p["tune"] + d, p["tune"] - d
+
+    def device_positions(self, theta, compression, springs: Any, r: float) -> dict:
+        """Preload ``compression``, no deflection."""
+        return {"tune": compression, "drive": theta}
+
     def ocp_spring_energy(self, sx: dict, i: int, model: Model):
         """2 U(x) (+ T^2/(2k) in the input form) at point i (0 or -1) of a segment [J]."""
         law, k = model.law, at(sx["k"], i)

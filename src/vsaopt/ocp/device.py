@@ -1,0 +1,439 @@
+"""The device-limited throw as one NLP: motors in the dynamics, the motion free (issue 21).
+
+Two phases by trapezoidal collocation on nodes, each with a free duration: the push (ball
+held, inertia J_before) until the release, and the braking (J_after) until the forearm is
+at rest. Per node the states are the joint angle theta and speed omega and, for each
+drive d of the design that is not the joint, its position p_d and velocity v_d; the
+controls are the winding currents i_d of one unit (lifted currents: the voltage, the
+torque and the power are then explicit). The dynamics, with U the springs' energy
+(SpringElement.law over the design's compressions):
+
+* J omega' = -dU/dtheta, M_d v_d' = f_d - dU/dp_d, with M_d the rotors' reflected inertia
+  and f_d the drive's force (vsaopt.physics.motor_unit);
+* a rigid design's drive is the joint: (J + M) omega' = f.
+
+Static design variables: each drive's gear ratio (within the gearhead's range), the
+units per drive (continuous within the budget in a relaxed build, fixed integers
+otherwise), the springs (vsaopt.physics.device_springs). Path constraints at the nodes,
+each reduced by ``limit_margin``: supply voltage, current, motor speed, gearhead output
+torque, the springs' allowed compressions, the joint range. Boundary conditions: at rest
+at the start (theta = theta_start, omega = v = 0, no net spring torque) and at the end
+(omega = v = 0, no net spring torque), and where the drives set the preload, at least
+the springs' energy of the start left in them at the end (no energy is taken from a
+preload found in the springs; the same state would over-determine the rest conditions).
+
+Objectives: ``max_speed`` maximises the joint speed at the release; ``min_energy``
+minimises the electrical energy sum_d n_d int [(1 - eta_r) s_d + eta_r P_d] dt with
+s_d >= P_d = V_d i_d, s_d >= 0 (eta_r the regeneration efficiency; Simpson's rule on the
+nodes and the midpoints of the interpolating motion) at a release speed of
+at least ``target_speed``. Both add 1e-6 times the squared current steps (so that the
+currents do not ring between nodes); the reported energies leave it out.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from vsaopt.core.fast_sx import vec
+from vsaopt.ocp.nlp import INF, Nlp
+from vsaopt.physics.device_springs import SpringElement, conical_bank, linear_pair
+from vsaopt.physics.motor_unit import Smoothing, Unit
+
+OBJECTIVES = ("max_speed", "min_energy")
+REGULARISATION = 1e-6
+SCALES = {"linear": (1e-2, 1.0), "rotary": (1.0, 10.0)}
+
+
+@dataclass(frozen=True)
+class DeviceOcp:
+    """One device-limited throw to solve (module docstring); lengths m, times s."""
+
+    design: Any
+    unit: Unit
+    objective: str
+    target_speed: float | None
+    #: fixed units per drive, or None: continuous, sum at most ``unit_budget``
+    counts: dict | None
+    unit_budget: float
+    ratio_range: tuple[float, float]
+    #: the range of a linear drive's capstan radius [m] (a design variable)
+    capstan_radius: tuple[float, float]
+    pulley_radius: float
+    #: conical-bank springs per place (fixed), or None: continuous within the budget
+    spring_count: float | None
+    spring_mass_budget: float
+    j_before: float
+    j_after: float
+    theta_start: float
+    theta_range: tuple[float, float]
+    regen_efficiency: float = 0.0
+    nodes: tuple[int, int] = (40, 30)
+    durations: tuple[tuple[float, float], tuple[float, float]] = ((0.03, 1.0), (0.02, 1.0))
+    smoothing: Smoothing = field(default_factory=Smoothing)
+    limit_margin: float = 0.01
+    start: int = 0
+
+    def __post_init__(self) -> None:
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}")
+        if self.objective == "min_energy" and self.target_speed is None:
+            raise ValueError("min_energy needs a target release speed")
+
+    def is_linear(self, drive: str) -> bool:
+        return self.design.device_drives[drive] == "linear"
+
+
+@dataclass
+class Built:
+    """An NLP and what reading its solution needs."""
+
+    nlp: Nlp
+    ocp: DeviceOcp
+    out: dict  # name -> SX expression (physical values)
+    springs: SpringElement | None
+    f: Any = None
+    g: Any = None
+
+
+def _springs(nlp: Nlp, ocp: DeviceOcp) -> SpringElement | None:
+    kind = ocp.design.device_springs
+    if kind is None:
+        return None
+    if kind == "conical-bank":
+        top = ocp.spring_mass_budget / conical_bank(1.0).mass
+        lo = hi = guess = ocp.spring_count
+        if lo is None:
+            lo, hi, guess = 1.0, max(1.0, top), min(4.0, max(1.0, top))
+        count = nlp.var("spring_count", 1, scale=1.0, lb=lo, ub=hi, x0=guess)
+        el = conical_bank(count)
+    elif kind == "linear-pair":
+        d = nlp.var("wire_d", 1, scale=1e-3, lb=0.5e-3, ub=6.5e-3, x0=3e-3 + 0.3e-3 * ocp.start)
+        big = nlp.var("coil_D", 1, scale=1e-2, lb=4e-3, ub=80e-3, x0=24e-3)
+        n = nlp.var("coils", 1, scale=1.0, lb=2.0, ub=30.0, x0=6.0)
+        travel = nlp.var("travel", 1, scale=1e-2, lb=2e-3, ub=0.1, x0=0.03)
+        x0 = nlp.var("preload", 1, scale=1e-2, lb=0.0, ub=0.1, x0=0.012)
+        el = linear_pair(d, big, n, travel, x0)
+        nlp.con(x0, scale=1e-2, lb=0.0, ub=INF)
+    else:
+        raise ValueError(f"unknown spring element {kind!r}")
+    for expr, lb, ub in el.size_constraints:
+        nlp.con(expr, scale=1.0, lb=lb, ub=ub)
+    nlp.con(el.mass, scale=0.1, lb=-INF, ub=ocp.spring_mass_budget)
+    return el
+
+
+class _Zero:
+    """A spring element stand-in whose preload is zero (for the compressions' slopes)."""
+
+    preload = 0.0
+
+
+def _slopes(design, drives: tuple[str, ...], r: float) -> tuple[np.ndarray, np.ndarray]:
+    """d x_s / d theta and d x_s / d p_d of the design's compressions (affine in both):
+    the springs' torque on the joint is sum_s F_s dx_s/dtheta, a drive's reaction
+    sum_s F_s dx_s/dp_d (U = sum_s U_s(x_s))."""
+    th = ca.SX.sym("th")
+    p = ca.SX.sym("p", len(drives))
+    xs = design.device_compressions({d: p[i] for i, d in enumerate(drives)}, th, _Zero(), r)
+    if not xs:
+        return np.zeros(0), np.zeros((0, len(drives)))
+    x = ca.vertcat(*xs)
+    jac = ca.Function("j", [th, p], [ca.jacobian(x, th), ca.jacobian(x, p)])
+    a, b = jac(0.0, np.zeros(len(drives)))
+    return np.asarray(a).reshape(-1), np.asarray(b).reshape(len(xs), len(drives))
+
+
+def build(ocp: DeviceOcp) -> Built:
+    """The NLP of ``ocp`` (module docstring)."""
+    nlp = Nlp()
+    design, unit, m = ocp.design, ocp.unit, 1.0 - ocp.limit_margin
+    all_drives = tuple(design.device_drives)
+    drives = tuple(d for d in all_drives if design.device_drives[d] != "joint")
+    joint_drive = next((d for d in all_drives if design.device_drives[d] == "joint"), None)
+    springs = _springs(nlp, ocp)
+    r = ocp.pulley_radius
+    d_th, d_p = _slopes(design, drives, r)
+    out: dict = {}
+    s = ocp.start
+    # static design variables -----------------------------------------------------------
+    lo_g, hi_g = ocp.ratio_range
+    lo_t, hi_t = ocp.theta_range
+    span = hi_t - ocp.theta_start
+    t_guess = (0.12 * (1.0 + 0.35 * (s % 3)), 0.10 * (1.0 + 0.3 * ((s + 1) % 2)))
+    w_guess = 0.5 * span / t_guess[0]
+    ratio, count, rho = {}, {}, {}
+    for i, d in enumerate(all_drives):
+        # a transmission whose motor speed limit allows the guessed joint speed
+        share = 0.35 + 0.2 * ((s + i) % 3)
+        g0 = float(np.sqrt(lo_g * hi_g))
+        if ocp.is_linear(d):
+            lo_c, hi_c = ocp.capstan_radius
+            c0 = float(np.clip(g0 * w_guess * r / (share * unit.max_speed_rad_s), lo_c, hi_c))
+            rho[d] = nlp.var(f"capstan_{d}", 1, scale=1e-2, lb=lo_c, ub=hi_c, x0=c0)
+        else:
+            g0 = float(np.clip(share * unit.max_speed_rad_s / w_guess, lo_g, hi_g))
+            rho[d] = 1.0
+        ratio[d] = nlp.var(f"ratio_{d}", 1, scale=10.0, lb=lo_g, ub=hi_g, x0=g0)
+        # fixed counts are variables with equal bounds: the same layout as a relaxed
+        # build, so that its optimum can start the fixed one
+        if ocp.counts is None:
+            each = max(1.0, ocp.unit_budget / len(all_drives))
+            lo_n, hi_n = 1.0, ocp.unit_budget
+        else:
+            each = lo_n = hi_n = float(ocp.counts[d])
+        count[d] = nlp.var(f"count_{d}", 1, scale=1.0, lb=lo_n, ub=hi_n, x0=each)
+    nlp.con(sum(count.values()), lb=-INF, ub=ocp.unit_budget)
+    # phases -------------------------------------------------------------------------
+    phases = []
+    x_mid = None
+    if springs is not None and springs.preload is None:
+        x_mid = 0.5 * (springs.x_lo + springs.x_hi) * (0.5 + 0.15 * (s % 3))
+    for k, (nk, (tlo, thi), jj) in enumerate(
+        zip(ocp.nodes, ocp.durations, (ocp.j_before, ocp.j_after), strict=True)
+    ):
+        dur = nlp.var(f"T{k}", 1, scale=0.1, lb=tlo, ub=thi, x0=t_guess[k])
+        tau = np.linspace(0.0, 1.0, nk + 1)
+        if k == 0:
+            w0 = w_guess * tau
+            th0 = ocp.theta_start + 0.5 * w_guess * t_guess[0] * tau**2
+        else:
+            w0 = w_guess * (1.0 - tau)
+            th_r = ocp.theta_start + 0.5 * w_guess * t_guess[0]
+            th0 = th_r + w_guess * t_guess[1] * (tau - 0.5 * tau**2)
+        th0 = np.clip(th0, lo_t, hi_t)
+        th = nlp.var(f"theta{k}", nk + 1, scale=1.0, lb=lo_t, ub=hi_t, x0=th0)
+        om = nlp.var(f"omega{k}", nk + 1, scale=10.0, x0=w0)
+        pos0 = design.device_positions(th0, x_mid if x_mid is not None else 0.0, springs, r)
+        p, v, cur = {}, {}, {}
+        for d in drives:
+            sp, sv = SCALES[design.device_drives[d]]
+            pg = np.broadcast_to(np.asarray(pos0[d], float), th0.shape)
+            vg = np.gradient(pg, tau * t_guess[k])
+            p[d] = nlp.var(f"p_{d}{k}", nk + 1, scale=sp, x0=pg)
+            v[d] = nlp.var(f"v_{d}{k}", nk + 1, scale=sv, x0=vg)
+        for d in all_drives:
+            cur[d] = nlp.var(f"i_{d}{k}", nk + 1, scale=10.0, x0=0.0)
+        phases.append({"T": dur, "n": nk, "J": jj, "th": th, "om": om, "p": p, "v": v, "i": cur})
+    # dynamics and path constraints ------------------------------------------------------
+
+    def reactions(theta, pos: dict):
+        """(dU/dtheta, [dU/dp_d], compressions) at one point."""
+        if springs is None:
+            return 0.0, [0.0] * len(drives), ca.SX(0, 1)
+        xs = design.device_compressions(pos, theta, springs, r)
+        fs = [springs.law.force(x) for x in xs]
+        g_th = sum(float(d_th[q]) * fs[q] for q in range(len(fs)))
+        g_p = [sum(float(d_p[q, a]) * fs[q] for q in range(len(fs))) for a in range(len(drives))]
+        return g_th, g_p, ca.vertcat(*xs)
+
+    energy_terms, reg = [], 0
+    for ph in phases:
+        nk, h = ph["n"], ph["T"] / ph["n"]
+        th, om = ph["th"], ph["om"]
+        acc_th, acc_p, forces, comps = [], {d: [] for d in drives}, {}, []
+        for d in all_drives:
+            vel = om if d == joint_drive else ph["v"][d]
+            forces[d] = unit.drive_force(ph["i"][d], vel, ratio[d], rho[d], count[d], ocp.smoothing)
+        for j in range(nk + 1):
+            g_th, g_p, xj = reactions(th[j], {d: ph["p"][d][j] for d in drives})
+            comps.append(xj)
+            if joint_drive is not None:
+                mj = ph["J"] + unit.reflected_inertia(ratio[joint_drive], 1.0, count[joint_drive])
+                acc_th.append((forces[joint_drive][j] - g_th) / mj)
+            else:
+                acc_th.append(-g_th / ph["J"])
+            for a, d in enumerate(drives):
+                md = unit.reflected_inertia(ratio[d], rho[d], count[d])
+                acc_p[d].append((forces[d][j] - g_p[a]) / md)
+        acc_th = ca.vertcat(*acc_th)
+        _trapezoid(nlp, th, om, h, 1.0)
+        _trapezoid(nlp, om, acc_th, h, 10.0)
+        for d in drives:
+            sp, sv = SCALES[design.device_drives[d]]
+            _trapezoid(nlp, ph["p"][d], ph["v"][d], h, sp)
+            _trapezoid(nlp, ph["v"][d], ca.vertcat(*acc_p[d]), h, sv)
+        for d in all_drives:
+            i = ph["i"][d]
+            vel = om if d == joint_drive else ph["v"][d]
+            w_m = unit.motor_speed(vel, ratio[d], rho[d])
+            volt = unit.voltage(i, w_m)
+            nlp.con(volt, scale=10.0, lb=-m * unit.supply_voltage_V, ub=m * unit.supply_voltage_V)
+            nlp.con(i, scale=10.0, lb=-m * unit.max_current_A, ub=m * unit.max_current_A)
+            nlp.con(w_m, scale=100.0, lb=-m * unit.max_speed_rad_s, ub=m * unit.max_speed_rad_s)
+            # the gearhead torque at the braking factor 1/eta, the larger: the limit then
+            # holds whichever way the power flows (the smoothed factor lies between)
+            om_m = unit.motor_speed(vel, ratio[d], rho[d])
+            t_out = ratio[d] * unit.shaft_torque(i, om_m, ocp.smoothing) / unit.efficiency
+            nlp.con(
+                t_out,
+                scale=1.0,
+                lb=-m * unit.max_output_torque_Nm,
+                ub=m * unit.max_output_torque_Nm,
+            )
+            power = count[d] * unit.electrical_power(i, w_m)
+            ph.setdefault("power", {})[d] = power
+            # Simpson's rule on the interpolants (state quadratic, current linear between
+            # nodes): the power at the midpoints too, each with its slack
+            acc = acc_th if d == joint_drive else ca.vertcat(*acc_p[d])
+            v_mid = vel[:-1] + h * (3.0 * acc[:-1] + acc[1:]) / 8.0
+            i_mid = 0.5 * (i[:-1] + i[1:])
+            p_mid = count[d] * unit.electrical_power(
+                i_mid, unit.motor_speed(v_mid, ratio[d], rho[d])
+            )
+            ph.setdefault("power_mid", {})[d] = p_mid
+            # the limits at the midpoints too (the interpolants between the nodes)
+            wm_mid = unit.motor_speed(v_mid, ratio[d], rho[d])
+            v_lim = m * unit.supply_voltage_V
+            nlp.con(unit.voltage(i_mid, wm_mid), scale=10.0, lb=-v_lim, ub=v_lim)
+            w_lim = m * unit.max_speed_rad_s
+            nlp.con(wm_mid, scale=100.0, lb=-w_lim, ub=w_lim)
+            eta_r = ocp.regen_efficiency
+            e = (1.0 - eta_r) * nlp.slack_ge(f"s_{d}", power, 100.0) + eta_r * power
+            e_m = (1.0 - eta_r) * nlp.slack_ge(f"sm_{d}", p_mid, 100.0) + eta_r * p_mid
+            energy_terms.append(h / 6.0 * (ca.sum1(e[:-1] + e[1:]) + 4.0 * ca.sum1(e_m)))
+            reg = reg + ca.sumsqr(i[1:] - i[:-1])
+        if springs is not None and comps[0].numel():
+            th_mid = th[:-1] + h * (3.0 * om[:-1] + om[1:]) / 8.0
+            p_mid = {
+                d: ph["p"][d][:-1] + h * (3.0 * ph["v"][d][:-1] + ph["v"][d][1:]) / 8.0
+                for d in drives
+            }
+            mids = design.device_compressions(p_mid, th_mid, springs, r)
+            allc = ca.vertcat(*comps, *mids)
+            keep = ocp.limit_margin * (springs.x_hi - springs.x_lo)  # free between nodes
+            for bound, sign in ((springs.x_lo, -1.0), (springs.x_hi, 1.0)):
+                nlp.con(sign * (allc - bound) + keep, scale=1e-2, lb=-INF, ub=0.0)
+            if "x_stress" in springs.sizes:
+                nlp.con(allc - springs.sizes["x_stress"] + keep, scale=1e-2, lb=-INF, ub=0.0)
+        ph.update(forces=forces, comps=comps, acc_th=acc_th)
+        ph["acc_p"] = {d: ca.vertcat(*acc_p[d]) for d in drives}
+    a, b = phases
+    # continuity at the release, rest at both ends ----------------------------------------
+    for key in ("th", "om"):
+        nlp.con(b[key][0] - a[key][-1], scale=1.0)
+    for d in drives:
+        nlp.con(b["p"][d][0] - a["p"][d][-1], scale=SCALES[design.device_drives[d]][0])
+        nlp.con(b["v"][d][0] - a["v"][d][-1], scale=SCALES[design.device_drives[d]][1])
+    for d in all_drives:  # one current at the release node
+        nlp.con(b["i"][d][0] - a["i"][d][-1], scale=10.0)
+    nlp.con(a["th"][0] - ocp.theta_start)
+    nlp.con(a["om"][0], scale=10.0)
+    nlp.con(b["om"][-1], scale=10.0)
+    for d in drives:
+        nlp.con(a["v"][d][0], scale=SCALES[design.device_drives[d]][1])
+        nlp.con(b["v"][d][-1], scale=SCALES[design.device_drives[d]][1])
+    if springs is not None:
+        g0, _, x0 = reactions(a["th"][0], {d: a["p"][d][0] for d in drives})
+        g1, _, x1 = reactions(b["th"][-1], {d: b["p"][d][-1] for d in drives})
+        nlp.con(g0, scale=10.0)
+        nlp.con(g1, scale=10.0)
+        if springs.preload is None:  # no energy taken from a preload the drives set
+            u0 = sum(springs.law.energy(x0[q]) for q in range(x0.numel()))
+            u1 = sum(springs.law.energy(x1[q]) for q in range(x1.numel()))
+            nlp.con(u1 - u0, scale=1.0, lb=0.0, ub=INF)
+    release = a["om"][-1]
+    nlp.con(release, scale=10.0, lb=0.0, ub=INF)
+    energy = sum(energy_terms)
+    if ocp.objective == "max_speed":
+        f = -release / 10.0 + 1e-5 * energy / 10.0
+    else:
+        nlp.con(release - ocp.target_speed, scale=10.0, lb=0.0, ub=INF)
+        f = energy / 10.0
+    f = f + REGULARISATION * reg
+    out.update(
+        release=release,
+        energy=energy,
+        ratio=ca.vertcat(*[ratio[d] for d in all_drives]),
+        rho=ca.vertcat(
+            *[ca.SX(rho[d]) if isinstance(rho[d], float) else rho[d] for d in all_drives]
+        ),
+        count=ca.vertcat(*[count[d] for d in all_drives]),
+        T=ca.vertcat(a["T"], b["T"]),
+    )
+    for k, ph in enumerate(phases):
+        out[f"th{k}"], out[f"om{k}"], out[f"a_th{k}"] = ph["th"], ph["om"], ph["acc_th"]
+        for d in drives:
+            out[f"p_{d}{k}"], out[f"v_{d}{k}"] = ph["p"][d], ph["v"][d]
+            out[f"a_{d}{k}"] = ph["acc_p"][d]
+        for d in all_drives:
+            out[f"i_{d}{k}"] = ph["i"][d]
+            out[f"P_{d}{k}"] = ph["power"][d]
+            out[f"Pm_{d}{k}"] = ph["power_mid"][d]
+    if springs is not None:
+        for key, val in springs.sizes.items():
+            out[f"spring_{key}"] = val if isinstance(val, ca.SX) else ca.SX(val)
+        out["spring_mass"] = (
+            springs.mass if isinstance(springs.mass, ca.SX) else ca.SX(springs.mass)
+        )
+    return Built(nlp, ocp, out, springs, f=f)
+
+
+def _trapezoid(nlp: Nlp, x, xd, h, scale: float) -> None:
+    """x_{k+1} - x_k - h/2 (x'_k + x'_{k+1}) = 0."""
+    x, xd = vec(x), vec(xd)
+    nlp.con(x[1:] - x[:-1] - 0.5 * h * (xd[1:] + xd[:-1]), scale=scale)
+
+
+def solve_nlp(built: Built, *, x0: np.ndarray | None = None, max_iter: int = 3000) -> dict:
+    """Ipopt on the built NLP: {status, success, iterations, x, values (out names)}."""
+    from vsaopt.core import progress
+    from vsaopt.ocp.solve import SUCCESS
+
+    nlp = built.nlp
+    x = ca.vertcat(*nlp.x)
+    g = ca.vertcat(*nlp.g)
+    opts = {
+        "ipopt": {
+            "print_level": 5 if progress.VERBOSE.get() else 0,
+            "sb": "yes",
+            "max_iter": max_iter,
+            "tol": 1e-8,
+            "acceptable_iter": 0,
+            "mu_strategy": "adaptive",
+            "linear_solver": "mumps",
+        },
+        "print_time": False,
+    }
+    solver = ca.nlpsol("device", "ipopt", {"x": x, "f": built.f, "g": g}, opts)
+    start = np.concatenate(nlp.x0) if x0 is None else x0
+    sol = solver(
+        x0=start,
+        lbx=np.concatenate(nlp.lbx),
+        ubx=np.concatenate(nlp.ubx),
+        lbg=np.concatenate(nlp.lbg),
+        ubg=np.concatenate(nlp.ubg),
+    )
+    stats = solver.stats()
+    status = str(stats.get("return_status", "unknown"))
+    xv = np.asarray(sol["x"]).ravel()
+    names = list(built.out)
+    fout = ca.Function("out", [x], [built.out[k] for k in names])
+    vals = {k: np.asarray(v).ravel() for k, v in zip(names, fout(xv), strict=True)}
+    return {
+        "status": status,
+        "success": status in SUCCESS,
+        "iterations": int(stats.get("iter_count", -1)),
+        "x": xv,
+        "f": float(sol["f"]),
+        "values": vals,
+    }
+
+
+def node_energy(values: dict, drives, regen_efficiency: float) -> float:
+    """The electrical energy of a solution from its node and midpoint powers with the
+    exact max() (Simpson, as the OCP), free of how tight the slacks are [J]."""
+    total = 0.0
+    for k in range(2):
+        n = values[f"th{k}"].size - 1
+        h = float(values["T"][k]) / n
+        for d in drives:
+            e, em = (
+                (1.0 - regen_efficiency) * np.maximum(p, 0.0) + regen_efficiency * p
+                for p in (values[f"P_{d}{k}"], values[f"Pm_{d}{k}"])
+            )
+            total += h / 6.0 * (float(np.sum(e[:-1] + e[1:])) + 4.0 * float(np.sum(em)))
+    return total

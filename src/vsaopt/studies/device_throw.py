@@ -1,0 +1,325 @@
+"""The device-limited throw study (issue 21): each design's best device under one budget.
+
+For every design of the registry with a device model and each objective:
+
+1. the relaxed OCP (vsaopt.ocp.device: unit counts and, for the conical banks, springs
+   per place continuous) from ``starts`` deterministic starts; the best one is kept;
+2. integer rounding: every combination of the floor and ceiling of each relaxed count
+   (at least 1, within the budget) is solved from the relaxed optimum, and the best
+   integer device is kept (a heuristic for the mixed-integer problem, stated);
+3. that device again from the ``starts`` cold starts: the reported optimum is the best of
+   all its solves and ``spread`` the range of the successful ones' objective values
+   (local optima; 0 when all agree);
+4. the exact re-evaluation on an 8x finer grid (vsaopt.studies.device_check).
+
+``max_speed`` runs first for every design; ``min_energy`` then runs at the release speeds
+``target_fractions`` times the slowest design's largest, so that every design can reach
+them. The cases of each stage are independent: they run on ``workers`` processes, in a
+fixed order, each deterministic, so the numbers do not depend on the worker count.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
+
+from vsaopt.core.params import BodyParams
+from vsaopt.ocp.device import DeviceOcp, build, node_energy, solve_nlp
+from vsaopt.physics.designs import get_design
+from vsaopt.physics.device_springs import (
+    conical_bank,
+    conical_bank_report,
+    linear_pair,
+    linear_pair_report,
+)
+from vsaopt.physics.motor_unit import Unit, catalogue_unit
+from vsaopt.studies.device_check import reevaluate
+from vsaopt.studies.device_spec import DeviceParams
+
+#: The re-evaluated energy must agree with the OCP's within this share (issue 21).
+REEVALUATION_TOL = 0.01
+
+
+@dataclass(frozen=True)
+class Case:
+    """One (design, objective, target) of the study."""
+
+    design: str
+    objective: str
+    target: float | None
+
+
+def has_device(design: str) -> bool:
+    """Whether a registered design has a device model (vsaopt.ocp.device)."""
+    return hasattr(get_design(design), "device_drives")
+
+
+def template(params: DeviceParams, body: BodyParams, pulley_radius: float) -> tuple:
+    """(Unit, ratio range, motor description, unit budget, base DeviceOcp kwargs)."""
+    unit, ratios, about = catalogue_unit(params.motor, current_factor=params.current_factor)
+    units = math.floor(params.motor_mass_kg / unit.mass_kg + 1e-9)
+    base = {
+        "unit": unit,
+        "unit_budget": float(units),
+        "ratio_range": ratios,
+        "capstan_radius": (params.capstan_min_m, params.capstan_max_m),
+        "pulley_radius": pulley_radius,
+        "spring_mass_budget": params.spring_mass_kg,
+        "j_before": body.j_before,
+        "j_after": body.j_after,
+        "theta_start": params.theta_start_rad,
+        "theta_range": (params.theta_start_rad, params.theta_max_rad),
+        "regen_efficiency": params.regen_efficiency,
+        "nodes": (params.nodes_push, params.nodes_brake),
+        "limit_margin": params.limit_margin,
+    }
+    return unit, ratios, about, units, base
+
+
+def _better(objective: str, a: dict | None, b: dict) -> bool:
+    """Whether solve b beats a (successful first, then the objective value)."""
+    if not b["success"]:
+        return False
+    if a is None or not a["success"]:
+        return True
+    return b["f"] < a["f"] - 1e-12
+
+
+def _solve(ocp: DeviceOcp, x0=None) -> dict:
+    built = build(ocp)
+    sol = solve_nlp(built, x0=x0)
+    sol["springs"] = built.springs
+    return sol
+
+
+def _candidates(sol: dict, design, units: int, spring_top: int) -> list[tuple]:
+    """Integer (counts, spring count) around a relaxed optimum (module docstring)."""
+    drives = list(design.device_drives)
+    relaxed = sol["values"]["count"]
+    per = [sorted({max(1, math.floor(c + 1e-9)), max(1, math.ceil(c - 1e-9))}) for c in relaxed]
+    counts = [dict(zip(drives, map(float, c), strict=True)) for c in itertools.product(*per)]
+    counts = [c for c in counts if sum(c.values()) <= units]
+    springs: list = [None]
+    if design.device_springs == "conical-bank":
+        c = float(sol["values"]["spring_count"][0])
+        springs = sorted(
+            {max(1, math.floor(c + 1e-9)), min(spring_top, max(1, math.ceil(c - 1e-9)))}
+        )
+        springs = [float(s) for s in springs]
+    return [(c, s) for c in counts for s in springs]
+
+
+def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius: float) -> dict:
+    """Steps 1-4 of the module docstring for one case; a plain dict (row + histories)."""
+    unit, ratios, about, units, base = template(params, body, pulley_radius)
+    design = get_design(case.design)
+    ocp0 = DeviceOcp(
+        design=design,
+        objective=case.objective,
+        target_speed=case.target,
+        counts=None,
+        spring_count=None,
+        **base,
+    )
+    solves = 0
+    relaxed = None
+    for s in range(params.starts):
+        sol = _solve(replace(ocp0, start=s))
+        solves += 1
+        if _better(case.objective, relaxed, sol):
+            relaxed = sol
+    if relaxed is None or not relaxed["success"]:
+        return _failed(case, relaxed, solves, about, units)
+    spring_top = max(1, math.floor(params.spring_mass_kg / conical_bank(1.0).mass + 1e-9))
+    best, best_ocp = None, None
+    for counts, spring_count in _candidates(relaxed, design, units, spring_top):
+        ocp = replace(ocp0, counts=counts, spring_count=spring_count)
+        sol = _solve(ocp, x0=relaxed["x"])
+        solves += 1
+        if _better(case.objective, best, sol):
+            best, best_ocp = sol, ocp
+    if best is None:
+        return _failed(case, relaxed, solves, about, units)
+    values = []
+    for s in range(params.starts):
+        sol = _solve(replace(best_ocp, start=s))
+        solves += 1
+        if sol["success"]:
+            values.append(sol["f"])
+        if _better(case.objective, best, sol):
+            best = sol
+    values.append(best["f"])
+    return _row(
+        case, best, best_ocp, unit, about, units, solves, values, params, body, pulley_radius
+    )
+
+
+def _objective_value(case: Case, f: float) -> float:
+    """The physical objective of a solve's f (release speed [rad/s] or energy [J])."""
+    return -10.0 * f if case.objective == "max_speed" else 10.0 * f
+
+
+def _failed(case: Case, sol: dict | None, solves: int, about: dict, units: int) -> dict:
+    return {
+        "row": {
+            "design": case.design,
+            "objective": case.objective,
+            "target_release_speed_rad_per_s": case.target,
+            "status": "no solve" if sol is None else sol["status"],
+            "success": False,
+            "starts": solves,
+            "motor": {"name": about["motor_name"]},
+        },
+        "histories": None,
+    }
+
+
+def _row(case, best, ocp, unit: Unit, about, units, solves, values, params, body, r) -> dict:
+    design = get_design(case.design)
+    v = best["values"]
+    drives = list(design.device_drives)
+    springs = _numeric_springs(design, v)
+    check = reevaluate(
+        best,
+        design,
+        unit,
+        springs,
+        pulley_radius=r,
+        j_before=body.j_before,
+        j_after=body.j_after,
+        regen_efficiency=params.regen_efficiency,
+        smooth=ocp.smoothing,
+    )
+    energy = node_energy(v, drives, params.regen_efficiency)
+    obj = [_objective_value(case, f) for f in values]
+    spring_doc = None
+    spring_mass = 0.0
+    if design.device_springs == "conical-bank":
+        spring_doc = conical_bank_report(int(round(float(v["spring_count"][0]))))
+    elif design.device_springs == "linear-pair":
+        sizes = {k[len("spring_") :]: float(v[k][0]) for k in v if k.startswith("spring_")}
+        spring_doc = linear_pair_report(sizes, r)
+    if spring_doc is not None:
+        spring_mass = float(spring_doc["mass_kg"])
+    count = {d: int(round(float(c))) for d, c in zip(drives, v["count"], strict=True)}
+    motor_mass = sum(count.values()) * unit.mass_kg
+    reeval_ok = abs(check["electrical_energy_J"] - energy) <= REEVALUATION_TOL * max(
+        abs(energy), 1e-9
+    )
+    springs_ok = spring_doc is None or (
+        check["spring_margin"] >= 0.0 and spring_doc["buckling_safe"]
+    )
+    within = (
+        motor_mass <= params.motor_mass_kg + 1e-9
+        and spring_mass <= params.spring_mass_kg * (1 + 1e-6) + 1e-9
+    )
+    row = {
+        "design": case.design,
+        "objective": case.objective,
+        "target_release_speed_rad_per_s": case.target,
+        "release_speed_rad_per_s": float(v["release"][0]),
+        "release_time_s": float(v["T"][0]),
+        "stop_time_s": float(v["T"][0] + v["T"][1]),
+        "electrical_energy_J": energy,
+        "reevaluated_energy_J": check["electrical_energy_J"],
+        "mechanical_positive_work_J": check["mechanical_positive_work_J"],
+        "copper_loss_J": check["copper_loss_J"],
+        "status": best["status"],
+        "success": bool(best["success"]),
+        "iterations": best["iterations"],
+        "starts": solves,
+        "spread": float(max(obj) - min(obj)),
+        "drives": drives,
+        "motor": {
+            "name": f"{about['motor_name']} + {about['gearhead_name']}",
+            "count_per_drive": count,
+            "gear_ratio": {d: float(g) for d, g in zip(drives, v["ratio"], strict=True)},
+            "final_transmission": {d: float(x) for d, x in zip(drives, v["rho"], strict=True)},
+            "terminal_resistance_ohm": unit.resistance_ohm,
+            "torque_constant_Nm_per_A": unit.torque_constant_Nm_per_A,
+            "supply_voltage_V": unit.supply_voltage_V,
+            "max_current_A": unit.max_current_A,
+            "rotor_inertia_kg_m2": unit.rotor_inertia_kg_m2,
+            "max_speed_rad_per_s": unit.max_speed_rad_s,
+        },
+        "motor_mass_kg": motor_mass,
+        "spring": spring_doc,
+        "spring_mass_kg": spring_mass,
+        "realizable": bool(
+            best["success"] and check["min_motor_margin"] >= 0.0 and springs_ok and within
+        ),
+        "min_motor_margin": check["min_motor_margin"],
+        "motor_margins": check["margins"],
+        "spring_margin": check["spring_margin"],
+        "reevaluation_agrees": bool(reeval_ok),
+        "smoothing_force_error_rel": check["smoothing_force_error_rel"],
+        "peak_joint_torque_Nm": check["peak_joint_torque_Nm"],
+    }
+    return {"row": row, "histories": check["histories"]}
+
+
+def _numeric_springs(design, v: dict):
+    """The optimum's spring element with numbers (for the re-evaluation)."""
+    if design.device_springs == "conical-bank":
+        return conical_bank(float(v["spring_count"][0]))
+    if design.device_springs == "linear-pair":
+        g = {
+            k: float(v[f"spring_{k}"][0])
+            for k in ("wire_diameter", "mean_diameter", "active_coils", "travel", "preload")
+        }
+        return linear_pair(
+            g["wire_diameter"], g["mean_diameter"], g["active_coils"], g["travel"], g["preload"]
+        )
+    return None
+
+
+def _map(cases: list[Case], params, body, r, workers: int) -> list[dict]:
+    """solve_case over the cases, in their order, on ``workers`` processes."""
+    if workers <= 1 or len(cases) <= 1:
+        return [solve_case(c, params, body, r) for c in cases]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = [pool.submit(solve_case, c, params, body, r) for c in cases]
+        return [f.result() for f in futures]
+
+
+def run_study(
+    designs: tuple[str, ...],
+    params: DeviceParams,
+    body: BodyParams,
+    pulley_radius: float,
+    *,
+    workers: int = 1,
+    report=None,
+) -> dict:
+    """Both stages of the module docstring: {rows, histories, targets, frontier, about}."""
+    unit, ratios, about, units, base = template(params, body, pulley_radius)
+    fast = _map([Case(d, "max_speed", None) for d in designs], params, body, pulley_radius, workers)
+    speeds = [o["row"].get("release_speed_rad_per_s") for o in fast if o["row"]["success"]]
+    targets: list[float] = []
+    slow = None
+    if len(speeds) == len(designs):
+        slow = min(speeds)
+        targets = [round(f * slow, 6) for f in params.target_fractions]
+    cases = [Case(d, "min_energy", t) for d in designs for t in targets]
+    frugal = _map(cases, params, body, pulley_radius, workers)
+    outs = fast + frugal
+    frontier = {
+        d: [
+            [o["row"]["release_speed_rad_per_s"], o["row"]["electrical_energy_J"]]
+            for o in frugal
+            if o["row"]["design"] == d and o["row"]["success"]
+        ]
+        for d in designs
+    }
+    return {
+        "outputs": outs,
+        "targets": targets,
+        "slowest_max_speed": slow,
+        "frontier": frontier,
+        "about": about,
+        "units": units,
+        "unit": unit,
+        "ratios": ratios,
+    }
