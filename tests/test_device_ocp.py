@@ -57,6 +57,7 @@ def _solve(design_name, objective="max_speed", target=None):
             pulley_radius=PULLEY,
             j_before=BODY.j_before,
             j_after=BODY.j_after,
+            theta_range=ocp.theta_range,
             regen_efficiency=ocp.regen_efficiency,
             smooth=ocp.smoothing,
         )
@@ -98,20 +99,8 @@ def test_max_speed_solves(fastest, name):
     assert np.all(v["ratio"] <= g_hi + BOUND_TOL)
 
 
-# Finding (not fixed here): vsaopt/ocp/device.py bounds theta only at the nodes (the
-# variable bounds of theta{k} in build()), while the motor and spring limits are imposed at
-# the midpoints too. The trapezoidal interpolant that device_check.fine_histories rebuilds
-# leaves the range between nodes. On this mesh: rigid -64 mrad below theta_start and +17
-# mrad above theta_max (its push swings out to theta_max, back to theta_start, and reverses
-# omega from -5.49 to +5.49 rad/s within one interval whose two nodes both sit at
-# theta_start: a bounce off the range's end that the continuous motion cannot make); sea
-# -1.1/+15, antagonistic -0.8/+6.7, serial 0/+0.9 mrad. device_check.reevaluate reports no
-# joint-range margin, so the study does not see it. strict: the test starts failing loudly
-# (XPASS) once the OCP constrains theta between the nodes.
-@pytest.mark.xfail(
-    strict=True,
-    reason="device OCP bounds the joint angle at the nodes only; it leaves the range between",
-)
+# The joint range holds between the nodes too: the OCP bounds the interpolant's midpoints
+# (it bounded the nodes only, and the rigid push bounced off the range's end between them).
 @pytest.mark.parametrize("name", DESIGNS)
 def test_joint_range_between_nodes(fastest, name):
     """The joint angle on the fine interpolants (8x the nodes) stays in the range, to the

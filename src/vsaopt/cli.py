@@ -71,6 +71,14 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="also write the time histories, histories_<design>.csv (one row per time)",
     )
+    s.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="processes for a problem's independent OCPs (device-limited-throw); the numbers "
+        "do not depend on N",
+    )
     s = sub.add_parser("sweep", help="run a parameter sweep (a problem file of kind sweep)")
     s.add_argument("problem", help="sweep name (see `vsaopt list`) or path to a .toml file")
     s.add_argument(
@@ -190,6 +198,9 @@ def _cmd_solve(args) -> int:
     if not args.quiet and not args.json:
         progress.REPORTER.set(progress.Reporter())
     progress.VERBOSE.set(bool(args.verbose))
+    if not 1 <= args.workers <= WORKERS_MAX:
+        raise InputError(f"--workers must be an integer in 1..{WORKERS_MAX}")
+    progress.WORKERS.set(args.workers)
     ov = _overrides(args.set)
     if args.trajectory is not None:
         from vsaopt.physics.trajectory import read_csv

@@ -80,6 +80,12 @@ PUBLISHED = (
         "per number of units per drive",
         True,
     ),
+    (
+        "device-limited-throw",
+        "each design with real motors, gearheads and springs inside the OCP, the motion free, "
+        "one budget: the fastest throw and the least electrical energy at common speeds",
+        True,
+    ),
 )
 
 

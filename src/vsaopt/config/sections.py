@@ -42,7 +42,14 @@ PATH_MAX = 1024
 TASKS = ("throw", "motion")
 #: The problem kinds a motion runs with (the others are the throw's studies).
 MOTION_KINDS = ("baseline",)
-KINDS = ("baseline", "optimal-stiffness", "free-throw", "realizable-designs", "sweep")
+KINDS = (
+    "baseline",
+    "optimal-stiffness",
+    "free-throw",
+    "realizable-designs",
+    "device-limited-throw",
+    "sweep",
+)
 GRID_MAX = 200001  # closed-form grid points: ~0.1 s per evaluation, a few MB
 INTERVALS_MAX = 10000  # OCP mesh intervals: minutes of Ipopt, a few hundred MB
 

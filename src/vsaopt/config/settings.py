@@ -54,7 +54,8 @@ from vsaopt.core.params import (
     SpringParams,
 )
 from vsaopt.core.solver_options import TRANSCRIPTION_MIDPOINTS
-from vsaopt.physics.designs import PAPER_DESIGNS, design_names, has_springs
+from vsaopt.physics.designs import PAPER_DESIGNS, design_names, has_device, has_springs
+from vsaopt.studies.device_spec import DeviceParams
 from vsaopt.tasks.motion import MotionParams
 from vsaopt.tasks.throw import CALIBRATE, ThrowParams
 
@@ -134,6 +135,7 @@ class Settings:
     ocp: OcpSettings = _section(OcpSettings)
     sizing: SizingSection = _section(SizingSection)
     motors: MotorsSection = _section(MotorsSection)
+    device: DeviceParams = _section(DeviceParams)
 
     def __post_init__(self) -> None:
         check_section(self, "")
@@ -160,6 +162,15 @@ class Settings:
                     f"{', '.join(bare)} has none (choose among "
                     f"{', '.join(d for d in design_names() if has_springs(d))})"
                 )
+        if self.kind == "device-limited-throw":  # each design needs a device model
+            bare = [d for d in self.designs if not has_device(d)]
+            if bare:
+                raise InputError(
+                    f"designs: device-limited-throw needs a device model (device_drives) for "
+                    f"each design; {', '.join(bare)} has none"
+                )
+        elif self.device != DeviceParams():
+            raise InputError('device.* applies to kind = "device-limited-throw" only')
         if self.throw.release_speed is CALIBRATE and self.calibration.design == "none":
             raise InputError(
                 'throw.release_speed is "calibrate" but calibration.design is "none"; give a '

@@ -37,6 +37,8 @@ class Reporter:
 REPORTER: ContextVar[Reporter | None] = ContextVar("vsaopt_progress", default=None)
 #: Whether Ipopt prints its own iterations (``vsaopt solve -v``).
 VERBOSE: ContextVar[bool] = ContextVar("vsaopt_verbose", default=False)
+#: Processes a problem's independent OCPs may run on (vsaopt solve --workers N).
+WORKERS: ContextVar[int] = ContextVar("vsaopt_workers", default=1)
 
 
 def begin(total: int, what: str = "") -> None:

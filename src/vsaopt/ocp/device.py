@@ -250,6 +250,13 @@ def build(ocp: DeviceOcp) -> Built:
                 md = unit.reflected_inertia(ratio[d], rho[d], count[d])
                 acc_p[d].append((forces[d][j] - g_p[a]) / md)
         acc_th = ca.vertcat(*acc_th)
+        # the joint range between the nodes too: the quadratic interpolant at the seven
+        # interior points of the re-evaluation grid (vsaopt.studies.device_check); between
+        # those it can pass them by at most alpha (h / 16)^2 / 2
+        for q in range(1, 8):
+            tq = q / 8.0
+            th_q = th[:-1] + h * (tq * om[:-1] + 0.5 * tq * tq * (om[1:] - om[:-1]))
+            nlp.con(th_q, scale=1.0, lb=lo_t, ub=hi_t)
         _trapezoid(nlp, th, om, h, 1.0)
         _trapezoid(nlp, om, acc_th, h, 10.0)
         for d in drives:
@@ -378,8 +385,19 @@ def _trapezoid(nlp: Nlp, x, xd, h, scale: float) -> None:
     nlp.con(x[1:] - x[:-1] - 0.5 * h * (xd[1:] + xd[:-1]), scale=scale)
 
 
-def solve_nlp(built: Built, *, x0: np.ndarray | None = None, max_iter: int = 3000) -> dict:
-    """Ipopt on the built NLP: {status, success, iterations, x, values (out names)}."""
+def solve_nlp(
+    built: Built,
+    *,
+    x0: np.ndarray | None = None,
+    max_iter: int = 3000,
+    solvers: dict | None = None,
+) -> dict:
+    """Ipopt on the built NLP: {status, success, iterations, x, values (out names)}.
+
+    ``solvers``: a cache of nlpsol objects by the NLP's layout. The builds of one case
+    that differ only in the start, the fixed counts or the mesh's guess differ only in x0
+    and the bounds (DeviceOcp: counts fixed by equal bounds), so they share one solver
+    (its setup, the derivatives' generation, is about a third of a solve)."""
     from vsaopt.core import progress
     from vsaopt.ocp.solve import SUCCESS
 
@@ -398,7 +416,12 @@ def solve_nlp(built: Built, *, x0: np.ndarray | None = None, max_iter: int = 300
         },
         "print_time": False,
     }
-    solver = ca.nlpsol("device", "ipopt", {"x": x, "f": built.f, "g": g}, opts)
+    key = (tuple((n, k) for n, _, k, _ in nlp.layout), g.numel(), built.ocp.nodes)
+    solver = None if solvers is None else solvers.get(key)
+    if solver is None:
+        solver = ca.nlpsol("device", "ipopt", {"x": x, "f": built.f, "g": g}, opts)
+        if solvers is not None:
+            solvers[key] = solver
     start = np.concatenate(nlp.x0) if x0 is None else x0
     sol = solver(
         x0=start,
@@ -437,3 +460,19 @@ def node_energy(values: dict, drives, regen_efficiency: float) -> float:
             )
             total += h / 6.0 * (float(np.sum(e[:-1] + e[1:])) + 4.0 * float(np.sum(em)))
     return total
+
+
+def interpolated_start(x: np.ndarray, layout_from: list, layout_to: list) -> np.ndarray:
+    """A solution x of one mesh as the starting point of another of the same case: each
+    variable block by its name, copied when the sizes agree, else linearly interpolated
+    over its normalised index (nodes onto nodes, interval values onto intervals)."""
+    blocks = {name: x[off : off + n] for name, off, n, _ in layout_from}
+    out = np.zeros(sum(n for _, _, n, _ in layout_to))
+    for name, off, n, _ in layout_to:
+        v = blocks[name]
+        out[off : off + n] = (
+            v
+            if v.size == n
+            else np.interp(np.linspace(0.0, 1.0, n), np.linspace(0.0, 1.0, v.size), v)
+        )
+    return out

@@ -11,6 +11,7 @@ Solvers (vsaopt.run.runner, vsaopt.ocp, vsaopt.studies.baseline) return result o
 ``optimal``    results/optimal-stiffness; ``free_throw`` results/free-throw
 ``findings``   the findings of both, written from their numbers
 ``realizable`` results/realizable-designs (sized springs)
+``device``     results/device-limited-throw (motors and springs in the OCP)
 ``spring``     results/spring (the conical spring, vsaopt.reports.spring_study computes it)
 ``sweep``      a sweep's finding and figure; ``readme`` the generated README blocks
 
@@ -21,7 +22,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from vsaopt.results import BaselineRun, FreeThrowRun, OptimalRun, RealizableRun, Run
+from vsaopt.results import BaselineRun, DeviceRun, FreeThrowRun, OptimalRun, RealizableRun, Run
 
 
 def _kind(run: Run):
@@ -46,6 +47,10 @@ def _kind(run: Run):
         from vsaopt.reports import realizable
 
         return realizable.write_realizable, realizable.summary_text
+    if isinstance(run, DeviceRun):
+        from vsaopt.reports import device
+
+        return device.write_device, device.summary_text
     raise TypeError(f"no report for {type(run).__name__}")
 
 

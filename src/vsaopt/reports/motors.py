@@ -131,24 +131,39 @@ def findings(motors: dict, results: list[dict]) -> list[str]:
             + (" (violated: the rotors could not follow this motion)" if mi < 0 else "")
             + "; the OCP leaves the inertia out (vsaopt.studies.motor_study)."
         )
+        tried = max(x["count_per_drive"] for x in mine)
+        if all(
+            not x["solved"] or _min_margin(x["limit_margins_with_rotor_inertia"]) < 0
+            for x in mine
+        ):
+            out.append(
+                f"{design}: no device within {tried} units per drive: every count tried is "
+                "unsolved or violates the limits once the rotors' inertia is added, so these "
+                "counts measure how infeasible the imposed throw is, not a design "
+                "(device-limited-throw models the inertia and frees the motion)."
+            )
     for c in motors["comparison"]:
         more = c["ratio"] > 1
         pair = [a for a in att if a["count_per_drive"] == c["count_per_drive"] and a["solved"]]
         unfollowable = all(_min_margin(a["limit_margins_with_rotor_inertia"]) < 0 for a in pair)
-        out.append(
+        head = (
             f"At {c['count_per_drive']} units per drive the antagonistic design spends "
             f"{c['antagonistic_J']:.0f} J of electrical energy and the serial "
-            f"{c['serial_J']:.0f} J ({c['ratio']:.2f} times): under these premises the "
-            "paper's ranking (antagonistic more) "
-            + ("holds" if more else "is reversed")
-            + " for the energy the motors draw"
-            + (
-                ", on motions neither set of rotors could follow (limits violated once "
-                "their inertia is added)."
-                if unfollowable
-                else "."
-            )
+            f"{c['serial_J']:.0f} J ({c['ratio']:.2f} times)"
         )
+        if unfollowable:  # neither is a device: no ranking is drawn from them
+            out.append(
+                head + ", on motions neither set of rotors could follow (limits violated once "
+                "their inertia is added): neither is a device, so no ranking is drawn (both "
+                "serial drives also get the same count, though the tuning drive carries both "
+                "preloads)."
+            )
+        else:
+            out.append(
+                head + ": under these premises the paper's ranking (antagonistic more) "
+                + ("holds" if more else "is reversed")
+                + " for the energy the motors draw (both serial drives get the same count)."
+            )
     solved = [a for a in att if a["solved"]]
     if solved:
         worst = max(abs(a["reevaluation_rel_diff"]) for a in solved)

@@ -282,4 +282,63 @@ def _key(design: str, drive: str | None, objective: str) -> str:
     return f"{design}/{form}/{objective}"
 
 
-Run = BaselineRun | OptimalRun | FreeThrowRun | RealizableRun
+@dataclass(frozen=True)
+class DeviceRun(_Cases):
+    """The device-limited throw (vsaopt.studies.device_throw): per design x objective x
+    target its row and fine histories, the frontier, the findings and the settings."""
+
+    problem: str
+    rows: tuple[dict, ...]
+    fine: tuple[dict | None, ...]
+    meta: dict
+    frontier: dict
+    findings: tuple[dict, ...]
+
+    @cached_property
+    def document(self) -> dict:
+        """The JSON document: the meta (budget, motor, settings), one row per case, the
+        speed-energy frontier per design, the findings."""
+        return dict(self.meta) | {
+            "results": [dict(r) for r in self.rows],
+            "frontier": self.frontier,
+            "findings": list(self.findings),
+        }
+
+    def to_dict(self) -> dict:
+        """The JSON document of ``vsaopt solve --json``."""
+        return self.document
+
+    @property
+    def histories(self) -> dict[str, dict]:
+        """ "design/objective[/target]" -> column -> array on the re-evaluation grid."""
+        return {
+            device_key(r): h for r, h in zip(self.rows, self.fine, strict=True) if h is not None
+        }
+
+    @property
+    def cases(self) -> tuple[Case, ...]:
+        """One case per row with its re-evaluated histories (energy: electrical)."""
+        out = []
+        for r, h in zip(self.rows, self.fine, strict=True):
+            if h is None:
+                continue
+            out.append(
+                Case(
+                    r["design"],
+                    device_key(r).split("/", 1)[1],
+                    None,
+                    r["status"],
+                    r["electrical_energy_J"],
+                    h,
+                )
+            )
+        return tuple(out)
+
+
+def device_key(row: dict) -> str:
+    """design/objective, with the target speed for min_energy (e.g. rigid/min_energy@12.7)."""
+    t = row["target_release_speed_rad_per_s"]
+    return f"{row['design']}/{row['objective']}" + ("" if t is None else f"@{t:.4g}")
+
+
+Run = BaselineRun | OptimalRun | FreeThrowRun | RealizableRun | DeviceRun

@@ -344,6 +344,57 @@ def _motor_study(s, sized: dict, results: list, base, profile, stiff) -> tuple:
     return run_motor_study(designs, refs, base.trajectory, profile, stiff, s)
 
 
+def solve_device(problem: Problem) -> Run:
+    """The device-limited throw (vsaopt.studies.device_throw) on the problem's designs,
+    its OCPs on ``progress.WORKERS`` processes."""
+    from dataclasses import asdict
+
+    from vsaopt.core.fields import to_toml
+    from vsaopt.results import DeviceRun
+    from vsaopt.studies.device_findings import findings
+    from vsaopt.studies.device_throw import REEVALUATION_TOL, run_study
+
+    s = problem.settings
+    dev = s.device
+    res = run_study(
+        tuple(s.designs),
+        dev,
+        s.body,
+        s.actuator.pulley_radius,
+        workers=progress.WORKERS.get(),
+    )
+    for o in res["outputs"]:
+        if not o["row"]["success"]:
+            r = o["row"]
+            raise SolverFailed(
+                f"device-limited throw {r['design']}/{r['objective']}: Ipopt returned "
+                f"{r['status']} on every start"
+            )
+    rows = tuple(o["row"] for o in res["outputs"])
+    meta = {
+        "problem": problem.name,
+        "kind": problem.kind,
+        "budget": {"motor_mass_kg": dev.motor_mass_kg, "spring_mass_kg": dev.spring_mass_kg},
+        "regen_efficiency": dev.regen_efficiency,
+        "units_within_budget": res["units"],
+        "motor_catalogue_entry": res["about"],
+        "slowest_max_speed_rad_per_s": res["slowest_max_speed"],
+        "target_release_speeds_rad_per_s": res["targets"],
+        "body": asdict(s.body),
+        "pulley_radius_m": s.actuator.pulley_radius,
+        "device_settings": to_toml(dev),
+        "reevaluation_tolerance_rel": REEVALUATION_TOL,
+    }
+    return DeviceRun(
+        problem.name,
+        rows,
+        tuple(o["histories"] for o in res["outputs"]),
+        meta,
+        res["frontier"],
+        tuple(findings(list(rows), res["targets"])),
+    )
+
+
 #: The kind of a sweep file (`vsaopt sweep`, vsaopt.run.sweeps), not solved here.
 SWEEP_KIND = "sweep"
 
@@ -355,6 +406,7 @@ KIND_SOLVERS: dict[str, Callable[[Problem, bool, dict | None], Run]] = {
     ),
     "free-throw": lambda p, studies, warm: solve_free(p),
     "realizable-designs": lambda p, studies, warm: solve_realizable(p),
+    "device-limited-throw": lambda p, studies, warm: solve_device(p),
 }
 
 

@@ -8,7 +8,8 @@ module rebuilds the motion that way and evaluates, without the OCP's smoothing
 * the electrical energy sum_d n_d int [(1 - eta_r) max(P_d, 0) + eta_r P_d] dt and the
   copper loss sum_d n_d int R i_d^2 dt (trapezoid on the fine grid);
 * every limit's smallest share left free (voltage, current, motor speed, gearhead torque;
-  negative where violated) and the springs' (compressions inside their allowed range);
+  negative where violated), the springs' (compressions inside their allowed range) and
+  the joint range's;
 * how far the OCP's smoothed drive forces are from the exact ones, relative to the largest.
 
 It returns the fine histories as well (t, theta, omega, and per drive one unit's voltage,
@@ -80,6 +81,7 @@ def reevaluate(
     pulley_radius: float,
     j_before: float,
     j_after: float,
+    theta_range: tuple[float, float],
     regen_efficiency: float,
     refine: int = REFINE,
     smooth=None,
@@ -136,6 +138,9 @@ def reevaluate(
         spring_margin = min(min(float(np.min(x)) - lo, hi - float(np.max(x))) / span for x in xs)
         for q, x in enumerate(xs):
             hist[f"compression_m_{q + 1}"] = np.asarray(x, float)
+    lo_t, hi_t = theta_range
+    joint_margin = min(float(np.min(h["theta"])) - lo_t, hi_t - float(np.max(h["theta"])))
+    joint_margin /= hi_t - lo_t
     torque = np.where(h["phase"] == 0, j_before, j_after) * h["alpha"]  # on the link
     return {
         "electrical_energy_J": energy,
@@ -144,6 +149,7 @@ def reevaluate(
         "margins": margins,
         "min_motor_margin": min(margins.values()),
         "spring_margin": spring_margin,
+        "joint_range_margin": joint_margin,
         "smoothing_force_error_rel": force_err / force_max if force_max > 0 else 0.0,
         "peak_joint_torque_Nm": float(np.max(np.abs(torque))),
         "histories": hist,

@@ -10,7 +10,11 @@ For every design of the registry with a device model and each objective:
 3. that device again from the ``starts`` cold starts: the reported optimum is the best of
    all its solves and ``spread`` the range of the successful ones' objective values
    (local optima; 0 when all agree);
-4. the exact re-evaluation on an 8x finer grid (vsaopt.studies.device_check).
+4. the exact re-evaluation on an 8x finer grid (vsaopt.studies.device_check), and the mesh
+   check: the chosen device on twice the nodes, started from its optimum interpolated (and,
+   for max_speed, whose local optima differ more, from the best start too: the better one)
+   (``mesh_check``: its objective and the relative change, the discretisation's share of
+   the answer).
 
 ``max_speed`` runs first for every design; ``min_energy`` then runs at the release speeds
 ``target_fractions`` times the slowest design's largest, so that every design can reach
@@ -25,8 +29,9 @@ import math
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 
+from vsaopt.core import progress
 from vsaopt.core.params import BodyParams
-from vsaopt.ocp.device import DeviceOcp, build, node_energy, solve_nlp
+from vsaopt.ocp.device import DeviceOcp, build, interpolated_start, node_energy, solve_nlp
 from vsaopt.physics.designs import get_design
 from vsaopt.physics.device_springs import (
     conical_bank,
@@ -40,6 +45,9 @@ from vsaopt.studies.device_spec import DeviceParams
 
 #: The re-evaluated energy must agree with the OCP's within this share (issue 21).
 REEVALUATION_TOL = 0.01
+#: The joint range's margin (share of the range) allowed below 0: Ipopt keeps bounds to
+#: about 1e-8 relative (bound_relax_factor), far below this.
+JOINT_TOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -49,11 +57,6 @@ class Case:
     design: str
     objective: str
     target: float | None
-
-
-def has_device(design: str) -> bool:
-    """Whether a registered design has a device model (vsaopt.ocp.device)."""
-    return hasattr(get_design(design), "device_drives")
 
 
 def template(params: DeviceParams, body: BodyParams, pulley_radius: float) -> tuple:
@@ -87,10 +90,11 @@ def _better(objective: str, a: dict | None, b: dict) -> bool:
     return b["f"] < a["f"] - 1e-12
 
 
-def _solve(ocp: DeviceOcp, x0=None) -> dict:
+def _solve(ocp: DeviceOcp, x0=None, solvers: dict | None = None) -> dict:
     built = build(ocp)
-    sol = solve_nlp(built, x0=x0)
+    sol = solve_nlp(built, x0=x0, solvers=solvers)
     sol["springs"] = built.springs
+    sol["layout"] = built.nlp.layout
     return sol
 
 
@@ -125,8 +129,9 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
     )
     solves = 0
     relaxed = None
+    solvers: dict = {}  # one nlpsol per layout (vsaopt.ocp.device.solve_nlp)
     for s in range(params.starts):
-        sol = _solve(replace(ocp0, start=s))
+        sol = _solve(replace(ocp0, start=s), solvers=solvers)
         solves += 1
         if _better(case.objective, relaxed, sol):
             relaxed = sol
@@ -136,29 +141,54 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
     best, best_ocp = None, None
     for counts, spring_count in _candidates(relaxed, design, units, spring_top):
         ocp = replace(ocp0, counts=counts, spring_count=spring_count)
-        sol = _solve(ocp, x0=relaxed["x"])
+        sol = _solve(ocp, x0=relaxed["x"], solvers=solvers)
         solves += 1
         if _better(case.objective, best, sol):
             best, best_ocp = sol, ocp
     if best is None:
         return _failed(case, relaxed, solves, about, units)
-    values = []
+    values, best_start = [], 0
     for s in range(params.starts):
-        sol = _solve(replace(best_ocp, start=s))
+        sol = _solve(replace(best_ocp, start=s), solvers=solvers)
         solves += 1
         if sol["success"]:
-            values.append(sol["f"])
+            values.append(_physical(case, sol, params))
         if _better(case.objective, best, sol):
-            best = sol
-    values.append(best["f"])
-    return _row(
+            best, best_start = sol, s
+    values.append(_physical(case, best, params))
+    # the mesh check: the chosen device on twice the nodes, from the best start
+    n1, n2 = best_ocp.nodes
+    fine_ocp = replace(best_ocp, nodes=(2 * n1, 2 * n2), start=best_start)
+    guess = interpolated_start(best["x"], best["layout"], build(fine_ocp).nlp.layout)
+    fine = _solve(fine_ocp, x0=guess)
+    solves += 1
+    if case.objective == "max_speed":  # its local optima: the cold start as well, the better
+        cold = _solve(fine_ocp)
+        solves += 1
+        if _better(case.objective, fine, cold):
+            fine = cold
+    here = _physical(case, best, params)
+    there = _physical(case, fine, params) if fine["success"] else None
+    mesh = {
+        "nodes": [2 * n1, 2 * n2],
+        "status": fine["status"],
+        "value": there,
+        "rel_change": None if there is None else (there - here) / abs(here),
+    }
+    out = _row(
         case, best, best_ocp, unit, about, units, solves, values, params, body, pulley_radius
     )
+    out["row"]["mesh_check"] = mesh
+    return out
 
 
-def _objective_value(case: Case, f: float) -> float:
-    """The physical objective of a solve's f (release speed [rad/s] or energy [J])."""
-    return -10.0 * f if case.objective == "max_speed" else 10.0 * f
+def _physical(case: Case, sol: dict, params: DeviceParams) -> float:
+    """A solve's objective in physical terms: release speed [rad/s] or energy [J]."""
+    v = sol["values"]
+    if case.objective == "max_speed":
+        return float(v["release"][0])
+    drives = list(get_design(case.design).device_drives)
+    return node_energy(v, drives, params.regen_efficiency)
 
 
 def _failed(case: Case, sol: dict | None, solves: int, about: dict, units: int) -> dict:
@@ -189,11 +219,12 @@ def _row(case, best, ocp, unit: Unit, about, units, solves, values, params, body
         pulley_radius=r,
         j_before=body.j_before,
         j_after=body.j_after,
+        theta_range=(params.theta_start_rad, params.theta_max_rad),
         regen_efficiency=params.regen_efficiency,
         smooth=ocp.smoothing,
     )
     energy = node_energy(v, drives, params.regen_efficiency)
-    obj = [_objective_value(case, f) for f in values]
+    obj = values
     spring_doc = None
     spring_mass = 0.0
     if design.device_springs == "conical-bank":
@@ -248,11 +279,16 @@ def _row(case, best, ocp, unit: Unit, about, units, solves, values, params, body
         "spring": spring_doc,
         "spring_mass_kg": spring_mass,
         "realizable": bool(
-            best["success"] and check["min_motor_margin"] >= 0.0 and springs_ok and within
+            best["success"]
+            and check["min_motor_margin"] >= 0.0
+            and check["joint_range_margin"] >= -JOINT_TOL
+            and springs_ok
+            and within
         ),
         "min_motor_margin": check["min_motor_margin"],
         "motor_margins": check["margins"],
         "spring_margin": check["spring_margin"],
+        "joint_range_margin": check["joint_range_margin"],
         "reevaluation_agrees": bool(reeval_ok),
         "smoothing_force_error_rel": check["smoothing_force_error_rel"],
         "peak_joint_torque_Nm": check["peak_joint_torque_Nm"],
@@ -275,13 +311,28 @@ def _numeric_springs(design, v: dict):
     return None
 
 
-def _map(cases: list[Case], params, body, r, workers: int) -> list[dict]:
-    """solve_case over the cases, in their order, on ``workers`` processes."""
+def _label(case: Case) -> str:
+    t = "" if case.target is None else f" at {case.target:.4g} rad/s"
+    return f"{case.design}/{case.objective}{t}"
+
+
+def _map(cases: list[Case], params, body, r, workers: int, stage: str) -> list[dict]:
+    """solve_case over the cases, in their order, on ``workers`` processes (progress on
+    stderr from this process, case by case in their order)."""
+    progress.begin(len(cases), stage)
     if workers <= 1 or len(cases) <= 1:
-        return [solve_case(c, params, body, r) for c in cases]
+        out = []
+        for c in cases:
+            out.append(solve_case(c, params, body, r))
+            progress.step(_label(c))
+        return out
     with ProcessPoolExecutor(max_workers=workers) as pool:
         futures = [pool.submit(solve_case, c, params, body, r) for c in cases]
-        return [f.result() for f in futures]
+        out = []
+        for c, f in zip(cases, futures, strict=True):
+            out.append(f.result())
+            progress.step(_label(c))
+        return out
 
 
 def run_study(
@@ -295,7 +346,14 @@ def run_study(
 ) -> dict:
     """Both stages of the module docstring: {rows, histories, targets, frontier, about}."""
     unit, ratios, about, units, base = template(params, body, pulley_radius)
-    fast = _map([Case(d, "max_speed", None) for d in designs], params, body, pulley_radius, workers)
+    fast = _map(
+        [Case(d, "max_speed", None) for d in designs],
+        params,
+        body,
+        pulley_radius,
+        workers,
+        "fastest throw ",
+    )
     speeds = [o["row"].get("release_speed_rad_per_s") for o in fast if o["row"]["success"]]
     targets: list[float] = []
     slow = None
@@ -303,7 +361,7 @@ def run_study(
         slow = min(speeds)
         targets = [round(f * slow, 6) for f in params.target_fractions]
     cases = [Case(d, "min_energy", t) for d in designs for t in targets]
-    frugal = _map(cases, params, body, pulley_radius, workers)
+    frugal = _map(cases, params, body, pulley_radius, workers, "least energy ")
     outs = fast + frugal
     frontier = {
         d: [

@@ -56,6 +56,12 @@ def has_springs(design: str | Design) -> bool:
     return bool(get_design(design).compression_keys)
 
 
+def has_device(design: str | Design) -> bool:
+    """Whether the design has a device model for the device-limited throw (its drives'
+    kinds and springs' compressions, vsaopt.ocp.device)."""
+    return hasattr(get_design(design), "device_drives")
+
+
 def uses_stiffness(design: str | Design) -> bool:
     """Whether a task's stiffness profile acts on the design (False: rigid, sea)."""
     return getattr(get_design(design), "uses_stiffness", True)
