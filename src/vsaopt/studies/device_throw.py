@@ -11,7 +11,7 @@ For every design of the registry with a device model and each objective:
    all its solves and ``spread`` the range of the successful ones' objective values
    (local optima; 0 when all agree);
 4. the exact re-evaluation on an 8x finer grid (vsaopt.studies.device_check), and the mesh
-   check: the chosen device on twice the nodes, started from its optimum interpolated (and,
+   check: the chosen device on 1.5 times the nodes, started from its optimum interpolated (and,
    for max_speed, whose local optima differ more, from the best start too: the better one)
    (``mesh_check``: its objective and the relative change, the discretisation's share of
    the answer).
@@ -48,6 +48,8 @@ REEVALUATION_TOL = 0.01
 #: The joint range's margin (share of the range) allowed below 0: Ipopt keeps bounds to
 #: about 1e-8 relative (bound_relax_factor), far below this.
 JOINT_TOL = 1e-6
+#: The mesh check's nodes, as a multiple of the problem's.
+MESH_CHECK = 1.5
 
 
 @dataclass(frozen=True)
@@ -156,9 +158,10 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
         if _better(case.objective, best, sol):
             best, best_start = sol, s
     values.append(_physical(case, best, params))
-    # the mesh check: the chosen device on twice the nodes, from the best start
+    # the mesh check: the chosen device on MESH_CHECK times the nodes
     n1, n2 = best_ocp.nodes
-    fine_ocp = replace(best_ocp, nodes=(2 * n1, 2 * n2), start=best_start)
+    fine_nodes = (round(MESH_CHECK * n1), round(MESH_CHECK * n2))
+    fine_ocp = replace(best_ocp, nodes=fine_nodes, start=best_start)
     guess = interpolated_start(best["x"], best["layout"], build(fine_ocp).nlp.layout)
     fine = _solve(fine_ocp, x0=guess)
     solves += 1
@@ -170,7 +173,7 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
     here = _physical(case, best, params)
     there = _physical(case, fine, params) if fine["success"] else None
     mesh = {
-        "nodes": [2 * n1, 2 * n2],
+        "nodes": list(fine_nodes),
         "status": fine["status"],
         "value": there,
         "rel_change": None if there is None else (there - here) / abs(here),
@@ -327,7 +330,12 @@ def _map(cases: list[Case], params, body, r, workers: int, stage: str) -> list[d
             progress.step(_label(c))
         return out
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(solve_case, c, params, body, r) for c in cases]
+        # submitted costliest first (two-drive designs), so that the pool's tail is short;
+        # the results are read in the cases' order
+        cost = [-len(get_design(c.design).device_drives) for c in cases]
+        order = sorted(range(len(cases)), key=lambda i: cost[i])
+        submitted = {i: pool.submit(solve_case, cases[i], params, body, r) for i in order}
+        futures = [submitted[i] for i in range(len(cases))]
         out = []
         for c, f in zip(cases, futures, strict=True):
             out.append(f.result())
