@@ -12,7 +12,8 @@ For every design of the registry with a device model and each objective:
    (local optima; 0 when all agree);
 4. the exact re-evaluation on an 8x finer grid (vsaopt.studies.device_check), and the mesh
    check: the chosen device on 1.5 times the nodes, started from its optimum interpolated (and,
-   for max_speed, whose local optima differ more, from the best start too: the better one)
+   for max_speed, whose local optima differ more, when that lands more than 1 % slower,
+   from the best start too: the better one)
    (``mesh_check``: its objective and the relative change, the discretisation's share of
    the answer).
 
@@ -50,6 +51,9 @@ REEVALUATION_TOL = 0.01
 JOINT_TOL = 1e-6
 #: The mesh check's nodes, as a multiple of the problem's.
 MESH_CHECK = 1.5
+#: A max_speed mesh check below the coarse optimum by more than this share is also solved
+#: from the cold best start (its local optima), the better one kept.
+COLD_CHECK = 0.01
 
 
 @dataclass(frozen=True)
@@ -165,12 +169,14 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
     guess = interpolated_start(best["x"], best["layout"], build(fine_ocp).nlp.layout)
     fine = _solve(fine_ocp, x0=guess)
     solves += 1
-    if case.objective == "max_speed":  # its local optima: the cold start as well, the better
+    here = _physical(case, best, params)
+    if case.objective == "max_speed" and (
+        not fine["success"] or _physical(case, fine, params) < (1.0 - COLD_CHECK) * here
+    ):  # landed on a slower local optimum: the cold start as well, the better
         cold = _solve(fine_ocp)
         solves += 1
         if _better(case.objective, fine, cold):
             fine = cold
-    here = _physical(case, best, params)
     there = _physical(case, fine, params) if fine["success"] else None
     mesh = {
         "nodes": list(fine_nodes),
@@ -319,28 +325,25 @@ def _label(case: Case) -> str:
     return f"{case.design}/{case.objective}{t}"
 
 
-def _map(cases: list[Case], params, body, r, workers: int, stage: str) -> list[dict]:
-    """solve_case over the cases, in their order, on ``workers`` processes (progress on
-    stderr from this process, case by case in their order)."""
+def _map(cases: list[Case], params, body, r, pool, stage: str) -> list[dict]:
+    """solve_case over the cases, in their order, in this process or on ``pool`` (progress
+    on stderr from this process, case by case in their order)."""
     progress.begin(len(cases), stage)
-    if workers <= 1 or len(cases) <= 1:
-        out = []
+    out = []
+    if pool is None:
         for c in cases:
             out.append(solve_case(c, params, body, r))
             progress.step(_label(c))
         return out
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        # submitted costliest first (two-drive designs), so that the pool's tail is short;
-        # the results are read in the cases' order
-        cost = [-len(get_design(c.design).device_drives) for c in cases]
-        order = sorted(range(len(cases)), key=lambda i: cost[i])
-        submitted = {i: pool.submit(solve_case, cases[i], params, body, r) for i in order}
-        futures = [submitted[i] for i in range(len(cases))]
-        out = []
-        for c, f in zip(cases, futures, strict=True):
-            out.append(f.result())
-            progress.step(_label(c))
-        return out
+    # submitted costliest first (two-drive designs), so that the pool's tail is short; the
+    # results are read in the cases' order
+    cost = [-len(get_design(c.design).device_drives) for c in cases]
+    order = sorted(range(len(cases)), key=lambda i: cost[i])
+    submitted = {i: pool.submit(solve_case, cases[i], params, body, r) for i in order}
+    for i, c in enumerate(cases):
+        out.append(submitted[i].result())
+        progress.step(_label(c))
+    return out
 
 
 def run_study(
@@ -350,16 +353,23 @@ def run_study(
     pulley_radius: float,
     *,
     workers: int = 1,
-    report=None,
 ) -> dict:
-    """Both stages of the module docstring: {rows, histories, targets, frontier, about}."""
+    """Both stages of the module docstring: {rows, histories, targets, frontier, about};
+    one pool of ``workers`` processes serves both."""
+    if workers <= 1:
+        return _stages(designs, params, body, pulley_radius, None)
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        return _stages(designs, params, body, pulley_radius, pool)
+
+
+def _stages(designs, params: DeviceParams, body: BodyParams, pulley_radius: float, pool) -> dict:
     unit, ratios, about, units, base = template(params, body, pulley_radius)
     fast = _map(
         [Case(d, "max_speed", None) for d in designs],
         params,
         body,
         pulley_radius,
-        workers,
+        pool,
         "fastest throw ",
     )
     speeds = [o["row"].get("release_speed_rad_per_s") for o in fast if o["row"]["success"]]
@@ -369,7 +379,7 @@ def run_study(
         slow = min(speeds)
         targets = [round(f * slow, 6) for f in params.target_fractions]
     cases = [Case(d, "min_energy", t) for d in designs for t in targets]
-    frugal = _map(cases, params, body, pulley_radius, workers, "least energy ")
+    frugal = _map(cases, params, body, pulley_radius, pool, "least energy ")
     outs = fast + frugal
     frontier = {
         d: [
