@@ -47,6 +47,7 @@ COLUMNS = (
     "peak_joint_torque_Nm",
     "spread",
     "starts",
+    "solves",
     "status",
 )
 #: What `vsaopt solve` prints by default (the others with --all-columns).
@@ -161,7 +162,9 @@ def _readme(run: DeviceRun, figures: list[str], table: str) -> str:
         "`min_motor_margin` is the smallest share of a motor limit (voltage, current, motor "
         "speed, gearhead torque) left free on a grid 8 times finer than the OCP's nodes "
         "(negative: violated); `spring_margin` the same for the springs' allowed "
-        "compressions; `spread` the range of the objective over the starts (local optima).",
+        "compressions; `spread` the range of the objective over the chosen device's `starts` "
+        "(local optima); `solves` every Ipopt solve of the row (relaxed, integer candidates, "
+        "starts, mesh check).",
         "",
         table,
     ]

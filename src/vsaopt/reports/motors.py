@@ -133,8 +133,7 @@ def findings(motors: dict, results: list[dict]) -> list[str]:
         )
         tried = max(x["count_per_drive"] for x in mine)
         if all(
-            not x["solved"] or _min_margin(x["limit_margins_with_rotor_inertia"]) < 0
-            for x in mine
+            not x["solved"] or _min_margin(x["limit_margins_with_rotor_inertia"]) < 0 for x in mine
         ):
             out.append(
                 f"{design}: no device within {tried} units per drive: every count tried is "
@@ -160,7 +159,8 @@ def findings(motors: dict, results: list[dict]) -> list[str]:
             )
         else:
             out.append(
-                head + ": under these premises the paper's ranking (antagonistic more) "
+                head
+                + ": under these premises the paper's ranking (antagonistic more) "
                 + ("holds" if more else "is reversed")
                 + " for the energy the motors draw (both serial drives get the same count)."
             )
