@@ -53,7 +53,8 @@ def main() -> int:
     verdict = (
         "not measured with 2 workers"
         if not two
-        else ("met" if two[0] <= TARGET_S else "NOT met") + f" ({two[0]:.0f} s, target {TARGET_S:.0f} s)"
+        else ("met" if two[0] <= TARGET_S else "NOT met")
+        + f" ({two[0]:.0f} s, target {TARGET_S:.0f} s)"
     )
     lines = [
         "# Device-limited throw: wall time of the whole problem",
