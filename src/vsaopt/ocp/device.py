@@ -96,7 +96,6 @@ class Built:
     out: dict  # name -> SX expression (physical values)
     springs: SpringElement | None
     f: Any = None
-    g: Any = None
 
 
 def _springs(nlp: Nlp, ocp: DeviceOcp) -> SpringElement | None:

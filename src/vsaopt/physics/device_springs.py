@@ -37,6 +37,7 @@ from vsaopt.physics.spring_design import (
     FittedLaw,
     HelicalSpring,
     Material,
+    cylindrical_rate,
     fit_quadratic_law,
     table_ii_design,
     wahl_factor,
@@ -114,7 +115,7 @@ def linear_pair(
     d, mean_d, coils, travel, preload, material: Material = MUSIC_WIRE
 ) -> SpringElement:
     """Two cylindrical springs of the given sizes (module docstring); sizes SX or floats."""
-    rate = material.shear_modulus * d**4 / (8.0 * mean_d**3 * coils)
+    rate = cylindrical_rate(material.shear_modulus, d, mean_d, coils)
     index = mean_d / d
     allow = (
         material.allowable_fraction
