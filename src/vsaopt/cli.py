@@ -16,6 +16,7 @@ from pathlib import Path
 
 from vsaopt.core.errors import InputError, SolverFailed, SweepInterrupted
 from vsaopt.core.files import NAME_MAX, PATH_ARG_MAX, check_path_arg  # noqa: F401 (re-exported)
+from vsaopt.core.parallel import DEFAULT_WORKERS_MAX, default_workers
 from vsaopt.run import WORKERS_MAX
 
 
@@ -74,10 +75,11 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--workers",
         type=int,
-        default=1,
+        default=None,
         metavar="N",
-        help="processes for a problem's independent OCPs (device-limited-throw); the numbers "
-        "do not depend on N",
+        help="processes for a problem's independent parts (the reading map and figures of a "
+        "baseline, the OCPs of device-limited-throw); default: the CPUs available, at most "
+        f"{DEFAULT_WORKERS_MAX}; the numbers do not depend on N",
     )
     s = sub.add_parser("sweep", help="run a parameter sweep (a problem file of kind sweep)")
     s.add_argument("problem", help="sweep name (see `vsaopt list`) or path to a .toml file")
@@ -198,6 +200,8 @@ def _cmd_solve(args) -> int:
     if not args.quiet and not args.json:
         progress.REPORTER.set(progress.Reporter())
     progress.VERBOSE.set(bool(args.verbose))
+    if args.workers is None:
+        args.workers = default_workers()
     if not 1 <= args.workers <= WORKERS_MAX:
         raise InputError(f"--workers must be an integer in 1..{WORKERS_MAX}")
     progress.WORKERS.set(args.workers)

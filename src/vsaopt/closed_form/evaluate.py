@@ -11,6 +11,7 @@ so the energy identities test the integration.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,7 +19,7 @@ import numpy as np
 from vsaopt.core.energy import POWER_CONVENTIONS, jump_work, stieltjes_increments
 from vsaopt.core.energy import total as total_work
 from vsaopt.physics.designs import DESIGN_NAMES, Design, get_design
-from vsaopt.physics.designs.base import Drive
+from vsaopt.physics.designs.base import ClosedForm, Drive
 from vsaopt.physics.model import SERIAL_DRIVES, Model
 from vsaopt.physics.spring import SpringLaw
 from vsaopt.physics.stiffness import StiffnessProfile
@@ -89,25 +90,24 @@ def _segments(traj: Trajectory, profile: StiffnessProfile, n: int):
     return segs
 
 
-def _sample_segment(traj, profile, body, tt):
-    """theta, theta_d, theta_dd, J, k on one segment, using one-sided limits at its ends."""
-    th, om, al = traj.sample(tt, "left")
-    th0, om0, al0 = traj.sample(tt[:1], "right")
-    th[0], om[0], al[0] = th0[0], om0[0], al0[0]
-    mid = 0.5 * (tt[0] + tt[-1])
-    j = body.j_after if mid > traj.release_time else body.j_before
-    k = profile.value(tt, "left")
-    k[0] = profile.value(tt[:1], "right")[0]
-    return th, om, al, np.full_like(tt, j), k
-
-
 def _assemble(traj, profile, model, n):
+    """theta, theta_d, theta_dd, J, k on every segment's nodes, each segment's first node at
+    its one-sided (right) limit; and the jump intervals. All segments are sampled in one
+    call per side (elementwise, the same numbers as one call per segment)."""
     segs = _segments(traj, profile, n)
-    parts = [(tt, *_sample_segment(traj, profile, model.body, tt)) for tt in segs]
-    cols = [np.concatenate([p[i] for p in parts]) for i in range(6)]
-    seg_id = np.concatenate([np.full(p[0].size, i) for i, p in enumerate(parts)])
-    jumps = np.nonzero(np.diff(seg_id))[0]  # interval index j: node j | node j+1 is a jump
-    return cols, jumps
+    t = np.concatenate(segs)
+    sizes = np.array([tt.size for tt in segs])
+    first = np.concatenate([[0], np.cumsum(sizes)[:-1]])  # each segment's first node
+    th, om, al = traj.sample(t, "left")
+    th0, om0, al0 = traj.sample(t[first], "right")
+    th[first], om[first], al[first] = th0, om0, al0
+    k = profile.value(t, "left")
+    k[first] = profile.value(t[first], "right")
+    mids = np.array([0.5 * (tt[0] + tt[-1]) for tt in segs])
+    body = model.body
+    j = np.repeat(np.where(mids > traj.release_time, body.j_after, body.j_before), sizes)
+    jumps = first[1:] - 1  # interval index j: node j | node j+1 is a jump
+    return [t, th, om, al, j, k], jumps
 
 
 def _link_work_increments(om: np.ndarray, j: np.ndarray, jumps: np.ndarray) -> np.ndarray:
@@ -167,6 +167,39 @@ def _increments(dr: Drive, conv: str, lo: np.ndarray, hi: np.ndarray) -> np.ndar
     return inc
 
 
+def _work_increments(cf: ClosedForm, conv: str, jumps: np.ndarray) -> dict[str, np.ndarray]:
+    """Each drive's work per interval (its second work terms added), jumps under ``conv``."""
+    lo, hi = jumps, jumps + 1
+    inc = {name: _increments(dr, conv, lo, hi) for name, dr in cf.drives.items()}
+    for name, dr in cf.extras.items():
+        inc[name] = inc[name] + _increments(dr, conv, lo, hi)
+    return inc
+
+
+def net_energies(
+    traj: Trajectory, profile: StiffnessProfile, cases: list[tuple[str, Model]], *, n: int = 4001
+) -> list[float]:
+    """``evaluate(design, traj, profile, model, n=n).totals["energy_J"]`` for each (design,
+    model) of ``cases``, the same numbers with less work: the motion is sampled once and a
+    closed form computed once per design and model up to its step convention (the models
+    share one body). For the reading map's energy curves (vsaopt.studies.reading_fits)."""
+    bodies = {m.body for _, m in cases}
+    if len(bodies) > 1:
+        raise ValueError("net_energies: the cases' models must share one body")
+    if not cases:
+        return []
+    (_t, th, _om, al, j, k), jumps = _assemble(traj, profile, cases[0][1], n)
+    forms: dict = {}
+    out = []
+    for design, model in cases:
+        key = (design, dataclasses.replace(model, tuning_work_convention="exact"))
+        if key not in forms:
+            forms[key] = get_design(design).closed_form(th, al, k, j, model)
+        inc = _work_increments(forms[key], model.tuning_work_convention, jumps)
+        out.append(sum(total_work(v, "net") for v in inc.values()))
+    return out
+
+
 def evaluate(
     design: str | Design,
     traj: Trajectory,
@@ -180,10 +213,7 @@ def evaluate(
     d = get_design(design)
     (t, th, om, al, j, k), jumps = _assemble(traj, profile, model, n)
     cf = d.closed_form(th, al, k, j, model)
-    conv, lo, hi = model.tuning_work_convention, jumps, jumps + 1
-    inc = {name: _increments(dr, conv, lo, hi) for name, dr in cf.drives.items()}
-    for name, dr in cf.extras.items():
-        inc[name] = inc[name] + _increments(dr, conv, lo, hi)
+    inc = _work_increments(cf, model.tuning_work_convention, jumps)
     link = _link_work_increments(om, j, jumps)
     totals = _totals(inc, link, model.body.j_ball, _release_speed(t, om, traj.release_time))
     e = cf.spring_energy

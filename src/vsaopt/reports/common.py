@@ -3,6 +3,7 @@ and the timings kept out of committed files."""
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import functools
 import json
@@ -69,6 +70,15 @@ _TICKS = {
     "width": STYLE["xtick.major.width"],
     "length": STYLE["xtick.major.size"],
 }
+
+
+def preload_matplotlib() -> None:
+    """Import what drawing and saving a figure needs (the figure, the PNG and PDF backends,
+    the font subsetter), so that processes forked afterwards have it."""
+    import fontTools.subset  # noqa: F401
+    import matplotlib.backends.backend_agg  # noqa: F401
+    import matplotlib.backends.backend_pdf  # noqa: F401
+    import matplotlib.figure  # noqa: F401
 
 
 def style():
@@ -142,12 +152,37 @@ def legend_below(fig, *axes, ncol: int = 1, extra: tuple = ()):
     return fig.legend(handles, names, loc="outside lower center", ncol=cols)
 
 
+#: OpenType layout tables left out of the fonts a PDF embeds: matplotlib places every glyph
+#: itself (kerning included), so the PDF needs only the outlines and metrics, and reading
+#: these tables was most of the time of writing a PDF (fontTools' subsetter).
+LAYOUT_TABLES = ("GSUB", "GPOS", "GDEF", "kern")
+
+
+@contextlib.contextmanager
+def lean_font_subsets():
+    """A context in which fontTools' subsetter (used by matplotlib for Type 42 fonts) drops
+    LAYOUT_TABLES by default; restored on exit."""
+    from fontTools import subset
+
+    default = getattr(subset.Options, "_drop_tables_default", None)
+    if not isinstance(default, list):  # another fontTools: its own defaults, slower PDFs
+        yield
+        return
+    subset.Options._drop_tables_default = list(default) + [
+        t for t in LAYOUT_TABLES if t not in default
+    ]
+    try:
+        yield
+    finally:
+        subset.Options._drop_tables_default = default
+
+
 def save_figure(fig, out: Path, stem: str) -> list[str]:
-    """Save fig as out/stem.png (PNG_DPI) and out/stem.pdf (TrueType fonts) with fixed
-    metadata; returns the names."""
+    """Save fig as out/stem.png (PNG_DPI) and out/stem.pdf (TrueType fonts without their
+    layout tables, LAYOUT_TABLES) with fixed metadata; returns the names."""
     import io
 
-    with style():
+    with style(), lean_font_subsets():
         if fig.get_layout_engine() is None:
             fig.tight_layout()
         for ext, kw in (
@@ -157,6 +192,8 @@ def save_figure(fig, out: Path, stem: str) -> list[str]:
             buf = io.BytesIO()
             fig.savefig(buf, format=ext, **kw)
             write_file(Path(out) / f"{stem}.{ext}", buf.getvalue())  # a link there is replaced
+            # the layout is made once, by the first save: the PDF keeps the PNG's positions
+            fig.set_layout_engine("none")
     return [f"{stem}.png", f"{stem}.pdf"]
 
 

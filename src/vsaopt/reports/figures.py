@@ -11,8 +11,17 @@ from pathlib import Path
 
 import numpy as np
 
+from vsaopt.core import progress
+from vsaopt.core.parallel import ordered_map
 from vsaopt.physics.trajectory import inertia_at
-from vsaopt.reports.common import ONE_COLUMN, legend_below, new_figure, save_figure, styled
+from vsaopt.reports.common import (
+    ONE_COLUMN,
+    legend_below,
+    new_figure,
+    preload_matplotlib,
+    save_figure,
+    styled,
+)
 from vsaopt.reports.labels import label
 from vsaopt.reports.labels import title as title_text
 from vsaopt.studies.baseline import BaselineResult
@@ -114,6 +123,8 @@ def events(ax, result: BaselineResult, *, labels: bool = True) -> None:
                 "shrinkA": 0.5,
                 "shrinkB": 0.0,
                 "relpos": (0.5, 0.0),
+                # from the label's foot, not clipped to a box around it (no path clipping)
+                "patchA": None,
             },
         )
 
@@ -208,7 +219,10 @@ def design_plot(result: BaselineResult, key: str, ylabel: str, title: str, *, ax
     ax.set_ylabel(ylabel)
     _title(fig, ax, own, title, list(result.identification.events))
     ax.axhline(0, color="k", lw=0.5)
-    ax.legend(loc="best")
+    if own:
+        legend_below(fig, ax, ncol=len(result.evaluations))
+    else:
+        ax.legend(loc="best")
     return fig
 
 
@@ -254,12 +268,24 @@ DESIGN_PLOTS = (
 )
 
 
-def write_baseline_figures(result: BaselineResult, out: Path) -> list[str]:
-    """All baseline figures into the directory out (PNG and PDF); returns the file names."""
-    files = save_figure(fig7_trajectory(result), out, "fig7_trajectory")
-    files += save_figure(fig8_torque_angle(result), out, "fig8_torque_angle")
-    for stem, key, ylabel, title in DESIGN_PLOTS:
-        files += save_figure(design_plot(result, key, ylabel, title), out, stem)
+def write_baseline_figures(
+    result: BaselineResult, out: Path, *, workers: int | None = None
+) -> list[str]:
+    """All baseline figures into the directory out (PNG and PDF); returns the file names.
+    Each figure is drawn and saved on its own, on ``workers`` processes (default: the run's,
+    ``vsaopt solve --workers``; vsaopt.core.parallel): the same bytes for any number."""
+    jobs = [
+        (fig7_trajectory, (), "fig7_trajectory"),
+        (fig8_torque_angle, (), "fig8_torque_angle"),
+    ]
+    jobs += [(design_plot, args, stem) for stem, *args in DESIGN_PLOTS]
     if any(d in result.evaluations for d in ("antagonistic", "serial")):
-        files += save_figure(spring_range(result), out, "spring_compressions")
-    return files
+        jobs.append((spring_range, (), "spring_compressions"))
+
+    def save(i: int) -> list[str]:
+        draw, args, stem = jobs[i]
+        return save_figure(draw(result, *args), out, stem)
+
+    n = progress.WORKERS.get() if workers is None else workers
+    preload_matplotlib()  # once here, not once per process
+    return [name for names in ordered_map(save, len(jobs), n) for name in names]

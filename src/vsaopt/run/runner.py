@@ -71,7 +71,7 @@ def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
     if not studies:
         spec = dataclasses.replace(spec, readings=False)
     progress.begin(1 + len(spec.designs) * problem.settings.ocp.confirm_baseline, "baseline ")
-    result = run_baseline(spec)
+    result = run_baseline(spec, workers=progress.WORKERS.get())
     progress.step("closed form" + (" and reading map" if result.readings else ""))
     checks = (
         confirm_by_ocp(result, problem.settings) if problem.settings.ocp.confirm_baseline else {}

@@ -84,10 +84,11 @@ def calibrate_release_speed(
     return float(brentq(gap, lo, hi, xtol=1e-12, rtol=1e-12))
 
 
-def run_baseline(spec: BaselineSpec) -> BaselineResult:
+def run_baseline(spec: BaselineSpec, *, workers: int = 1) -> BaselineResult:
     """Evaluate the designs with the stiffness identified on the (given or rebuilt) throw,
     or along a task's motion with its own stiffness (``spec.task``: no identification, no
-    calibration, no readings)."""
+    calibration, no readings); the reading map on ``workers`` processes (the same rows for
+    any number)."""
     model = spec.model
     if spec.task is not None:
         return _run_task(spec)
@@ -120,7 +121,7 @@ def run_baseline(spec: BaselineSpec) -> BaselineResult:
     if spec.readings and spec.trajectory_csv is None:
         from vsaopt.studies.reading_map import reading_map
 
-        rows = tuple(reading_map(spec.throw, model, n=spec.grid_points))
+        rows = tuple(reading_map(spec.throw, model, n=spec.grid_points, workers=workers))
     return BaselineResult(spec, traj, ident, prof, evals, speed, calibrated, rows)
 
 

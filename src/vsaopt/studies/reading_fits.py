@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from vsaopt.closed_form.evaluate import Evaluation, evaluate
+from vsaopt.closed_form.evaluate import Evaluation, evaluate, net_energies
 from vsaopt.core.energy import STEP_CONVENTIONS
 from vsaopt.core.params import TABLE_III_ENERGY, BodyParams
 from vsaopt.physics.designs import DESIGN_NAMES
@@ -134,12 +134,18 @@ def energy_curves(
             prof = identify_stiffness(traj, identification_body(throw, model)).profile(
                 traj.t_start, traj.t_end
             )
+        cases = [
+            ("antagonistic", dataclasses.replace(model, tuning_work_convention=c))
+            for c in ant_conventions
+        ] + [
+            ("serial", dataclasses.replace(model, tuning_work_convention=c, serial_drive=drive))
+            for c, drive in serial_keys
+        ]
+        energies = iter(net_energies(traj, prof, cases, n=n))
         for c in ant_conventions:
-            m = dataclasses.replace(model, tuning_work_convention=c)
-            ant[c].append(evaluate("antagonistic", traj, prof, m, n=n).totals["energy_J"])
-        for c, drive in serial_keys:
-            m = dataclasses.replace(model, tuning_work_convention=c, serial_drive=drive)
-            ser[(c, drive)].append(evaluate("serial", traj, prof, m, n=n).totals["energy_J"])
+            ant[c].append(next(energies))
+        for key in serial_keys:
+            ser[key].append(next(energies))
 
     def fit(v):
         return np.polynomial.polynomial.polyfit(PROBE_SPEEDS, v, 3)

@@ -8,6 +8,7 @@ import itertools
 import math
 
 from vsaopt.core.energy import STEP_CONVENTIONS
+from vsaopt.core.parallel import ordered_map
 from vsaopt.core.params import TABLE_III_ENERGY
 from vsaopt.physics.model import SERIAL_DRIVES, Model
 from vsaopt.studies.reading_fits import RunMemo, cut_scan, energy_curves, fit_cut, fit_release_speed
@@ -55,18 +56,20 @@ def reading_map(
     *,
     targets: dict[str, float] = TABLE_III_ENERGY,
     n: int = 4001,
+    workers: int = 1,
 ) -> list[dict]:
     """One row per antagonistic x serial step convention x serial drive x window end.
 
     Rows ``rest`` and ``stop`` fit the release speed (one scalar) to the serial energy; when
     neither reproduces both Table III numbers, a ``cut`` row fits the release speed and the
-    cut time (two scalars). A fit that does not exist leaves the row's numbers NaN.
+    cut time (two scalars). A fit that does not exist leaves the row's numbers NaN. The cut
+    rows are independent of each other and run on ``workers`` processes
+    (vsaopt.core.parallel): the rows do not depend on ``workers``.
     """
-    rows = []
     memo = RunMemo()  # windows and evaluations shared by the rows (the same numbers)
     fits: dict[tuple, float | None] = {}
     curves = {w: energy_curves(windowed(throw, w), model, n=n) for w in ("rest", "stop")}
-    scan = None
+    groups: list[list] = []  # per (ac, sc, drive): its rows, then the reading of its cut row
     for ac, sc, drive in itertools.product(STEP_CONVENTIONS, STEP_CONVENTIONS, SERIAL_DRIVES):
         one = []
         for window in ("rest", "stop"):
@@ -91,17 +94,29 @@ def reading_map(
                 )
                 metrics = reading_metrics(ev, traj)
             one.append(_row(r, ("release_speed",), w, None, metrics, targets))
-        rows += one
+        cut = None
         if not any(row["reproduces_table_iii"] for row in one):
-            r = Reading(ac, sc, drive, "cut")
-            scan = scan or cut_scan(throw, model, n=n)
-            fit = fit_cut(r, throw, model, targets=targets, n=n, scan=scan, memo=memo)
-            if fit is None:
-                metrics, w, tc = dict.fromkeys(_EMPTY, math.nan), None, None
-            else:
-                w, tc = fit
-                thr = dataclasses.replace(throw, release_speed=w, window_end="cut", t_window_end=tc)
-                ev, traj = memo.evaluate_reading(r, thr, model, n=n)
-                metrics = reading_metrics(ev, traj)
-            rows.append(_row(r, ("release_speed", "t_window_end"), w, tc, metrics, targets))
+            cut = Reading(ac, sc, drive, "cut")
+        groups.append([one, cut])
+    cuts = [cut for _, cut in groups if cut is not None]
+    scan = cut_scan(throw, model, n=n) if cuts else None
+
+    def cut_row(i: int) -> dict:
+        r = cuts[i]
+        fit = fit_cut(r, throw, model, targets=targets, n=n, scan=scan, memo=memo)
+        if fit is None:
+            metrics, w, tc = dict.fromkeys(_EMPTY, math.nan), None, None
+        else:
+            w, tc = fit
+            thr = dataclasses.replace(throw, release_speed=w, window_end="cut", t_window_end=tc)
+            ev, traj = memo.evaluate_reading(r, thr, model, n=n)
+            metrics = reading_metrics(ev, traj)
+        return _row(r, ("release_speed", "t_window_end"), w, tc, metrics, targets)
+
+    cut_rows = iter(ordered_map(cut_row, len(cuts), workers))
+    rows = []
+    for one, cut in groups:
+        rows += one
+        if cut is not None:
+            rows.append(next(cut_rows))
     return rows

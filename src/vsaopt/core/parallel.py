@@ -1,0 +1,68 @@
+"""Independent computations of one run on forked local processes, in order.
+
+``ordered_map(job, n, workers)`` returns ``[job(0), ..., job(n - 1)]``. Each job is a pure
+function of its index and of what the process held when the pool was made (the children are
+forked, so they see it without pickling); only the results travel back. The numbers do not
+depend on ``workers``: each job is computed the same way wherever it runs. Where ``fork`` is
+not available (Windows, and macOS is left out too: frameworks there are not fork-safe) or
+``workers`` is 1, the jobs run in this process.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import signal
+import sys
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from typing import TypeVar
+
+T = TypeVar("T")
+
+#: The most processes ``vsaopt solve`` uses when not told (default_workers).
+DEFAULT_WORKERS_MAX = 8
+#: The job of the pool being run (read by the forked children; set before they start).
+_JOB: Callable | None = None
+
+
+def can_fork() -> bool:
+    """Whether ordered_map may use forked processes on this platform."""
+    return sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods()
+
+
+def default_workers() -> int:
+    """The CPUs this process may run on, at most DEFAULT_WORKERS_MAX (at least 1)."""
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        cpus = os.cpu_count() or 1
+    return max(1, min(cpus, DEFAULT_WORKERS_MAX))
+
+
+def _child_signals() -> None:
+    """In a child: Ctrl-C goes to the parent, which stops the pool; SIGTERM ends the child
+    (the parent's handler, which removes the run's temporary files, stays the parent's)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _run(i: int):
+    assert _JOB is not None
+    return _JOB(i)
+
+
+def ordered_map(job: Callable[[int], T], n: int, workers: int) -> list[T]:
+    """``[job(i) for i in range(n)]``, on up to ``workers`` forked processes (module doc)."""
+    global _JOB
+    procs = min(workers, n)
+    if procs <= 1 or not can_fork():
+        return [job(i) for i in range(n)]
+    _JOB = job
+    try:
+        with ProcessPoolExecutor(
+            max_workers=procs, mp_context=mp.get_context("fork"), initializer=_child_signals
+        ) as pool:
+            return list(pool.map(_run, range(n)))
+    finally:
+        _JOB = None

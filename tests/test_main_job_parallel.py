@@ -1,0 +1,182 @@
+"""The main job's faster paths give the same numbers and the same files.
+
+- the energy curves' shared evaluation (closed_form.evaluate.net_energies) equals
+  evaluate(...).totals["energy_J"] bit for bit, for every design, step convention and drive;
+- the reading map's rows and the baseline figures' bytes do not depend on the number of
+  processes (vsaopt.core.parallel);
+- the PDFs' fonts lose only their layout tables (reports.common.LAYOUT_TABLES): TrueType
+  outlines for every glyph drawn.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import math
+import re
+import zlib
+
+import numpy as np
+import pytest
+
+from vsaopt.closed_form.evaluate import evaluate, net_energies
+from vsaopt.core.energy import STEP_CONVENTIONS
+from vsaopt.core.errors import InputError
+from vsaopt.core.parallel import can_fork, ordered_map
+from vsaopt.physics.model import SERIAL_DRIVES, Model
+from vsaopt.physics.stiffness import identify_stiffness
+from vsaopt.studies.baseline_spec import identification_body
+from vsaopt.tasks.throw import ThrowParams, reconstruct_throw
+
+N = 801  # a coarse grid: equality of two computations holds on any grid
+
+needs_fork = pytest.mark.skipif(not can_fork(), reason="no fork here: the jobs run in-process")
+
+
+@pytest.mark.parametrize("window", ["rest", "stop"])
+def test_net_energies_equal_evaluate_bit_for_bit(window):
+    thr = ThrowParams(release_speed=22.3, window_end=window)
+    model = Model()
+    traj = reconstruct_throw(thr, model.body)
+    prof = identify_stiffness(traj, identification_body(thr, model)).profile(
+        traj.t_start, traj.t_end
+    )
+    cases = [("rigid", model), ("sea", model)]
+    cases += [
+        ("antagonistic", dataclasses.replace(model, tuning_work_convention=c))
+        for c in STEP_CONVENTIONS
+    ]
+    cases += [
+        ("serial", dataclasses.replace(model, tuning_work_convention=c, serial_drive=d))
+        for c in STEP_CONVENTIONS
+        for d in SERIAL_DRIVES
+    ]
+    shared = net_energies(traj, prof, cases, n=N)
+    alone = [evaluate(d, traj, prof, m, n=N).totals["energy_J"] for d, m in cases]
+    assert shared == alone  # exact: the same operations on the same numbers
+    # and the conventions really differ (the test would not notice a convention ignored)
+    assert len({round(e, 9) for e in shared[2:7]}) > 1
+
+
+def test_net_energies_refuse_models_of_two_bodies():
+    m = Model()
+    other = dataclasses.replace(m, body=dataclasses.replace(m.body, m_ball=0.3))
+    traj = reconstruct_throw(ThrowParams(release_speed=22.3), m.body)
+    prof = identify_stiffness(traj, identification_body(ThrowParams(), m)).profile(
+        traj.t_start, traj.t_end
+    )
+    with pytest.raises(ValueError, match="one body"):
+        net_energies(traj, prof, [("serial", m), ("serial", other)], n=N)
+
+
+def _square(i: int) -> int:
+    return i * i
+
+
+def _fails(i: int) -> int:
+    if i == 2:
+        raise InputError("job 2: refused")
+    return i
+
+
+@pytest.mark.parametrize("workers", [1, 2, 5])
+def test_ordered_map_keeps_the_order(workers):
+    assert ordered_map(_square, 7, workers) == [i * i for i in range(7)]
+    assert ordered_map(_square, 0, workers) == []
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_ordered_map_raises_the_jobs_error(workers):
+    with pytest.raises(InputError, match="job 2: refused"):
+        ordered_map(_fails, 4, workers)
+
+
+def _same_rows(a: list[dict], b: list[dict]) -> bool:
+    def same(x, y) -> bool:
+        if isinstance(x, float) and isinstance(y, float) and math.isnan(x):
+            return math.isnan(y)
+        return x == y
+
+    return len(a) == len(b) and all(
+        r.keys() == s.keys() and all(same(r[k], s[k]) for k in r) for r, s in zip(a, b, strict=True)
+    )
+
+
+@needs_fork
+def test_reading_map_rows_do_not_depend_on_workers():
+    from vsaopt.studies.reading_map import reading_map
+
+    one = reading_map(ThrowParams(), Model(), n=N, workers=1)
+    two = reading_map(ThrowParams(), Model(), n=N, workers=2)
+    assert any(r["window_end"] == "cut" for r in one)  # the parallel part is exercised
+    assert _same_rows(one, two)
+
+
+@pytest.fixture(scope="module")
+def baseline():
+    from vsaopt.studies.baseline import BaselineSpec, run_baseline
+
+    thr = ThrowParams(release_speed=22.3)
+    return run_baseline(BaselineSpec(throw=thr, calibrate=None, grid_points=N))
+
+
+@needs_fork
+def test_baseline_figures_same_bytes_on_one_and_two_workers(baseline, tmp_path):
+    from vsaopt.reports.figures import write_baseline_figures
+
+    a, b = tmp_path / "one", tmp_path / "two"
+    a.mkdir()
+    b.mkdir()
+    names = write_baseline_figures(baseline, a, workers=1)
+    assert write_baseline_figures(baseline, b, workers=2) == names
+    assert len(names) == 12
+    for name in names:
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+
+
+def _font_streams(pdf: bytes) -> list[bytes]:
+    """The embedded TrueType programs (FontFile2 streams, Flate-decoded) of a PDF."""
+    out = []
+    for ref in re.findall(rb"/FontFile2 (\d+) 0 R", pdf):
+        obj = re.search(rb"\n" + ref + rb" 0 obj\n(.*?)stream\n", pdf, re.S)
+        assert obj is not None
+        head = obj.group(1)
+        length = int(re.search(rb"/Length (\d+)", head).group(1))
+        start = obj.end()
+        data = pdf[start : start + length]
+        out.append(zlib.decompress(data) if b"FlateDecode" in head else data)
+    return out
+
+
+def test_pdf_fonts_keep_outlines_and_lose_only_layout_tables(baseline, tmp_path):
+    from fontTools.ttLib import TTFont
+
+    from vsaopt.reports.common import LAYOUT_TABLES, save_figure
+    from vsaopt.reports.figures import design_plot
+
+    fig = design_plot(baseline, "power", "input power [W]", "Input power")
+    save_figure(fig, tmp_path, "power")
+    streams = _font_streams((tmp_path / "power.pdf").read_bytes())
+    assert streams
+    for data in streams:
+        font = TTFont(io.BytesIO(data))
+        tables = set(font.keys())
+        assert {"glyf", "loca", "hmtx", "head", "maxp"} <= tables
+        assert not tables & set(LAYOUT_TABLES)
+        glyf = font["glyf"]
+        blank = (".notdef", ".null", "space", "nonmarkingreturn")  # no outline by design
+        drawn = [g for g in font.getGlyphOrder() if g not in blank]
+        assert drawn
+        assert all(glyf[g].numberOfContours != 0 for g in drawn), "a glyph without outline"
+
+
+def test_lean_font_subsets_restores_the_defaults():
+    from fontTools import subset
+
+    from vsaopt.reports.common import lean_font_subsets
+
+    before = list(subset.Options._drop_tables_default)
+    with lean_font_subsets():
+        assert "GSUB" in subset.Options().drop_tables
+    assert subset.Options._drop_tables_default == before
+    assert np.all([t not in before for t in ("GSUB", "GPOS")])
