@@ -64,7 +64,7 @@ def calibrate_release_speed(
     (the reading of Section VII where the serial input work is spent entirely on the
     link's motion, W_out = 19 J). Bisection to 1e-9 relative.
     """
-    from scipy.optimize import brentq  # imported here: scipy.optimize costs ~0.6 s
+    from vsaopt.core.roots import brentq
 
     p, m = throw or ThrowParams(), model or Model()
 

@@ -14,11 +14,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from vsaopt.closed_form.evaluate import Evaluation, evaluate, net_energies
 from vsaopt.core.energy import STEP_CONVENTIONS
 from vsaopt.core.params import TABLE_III_ENERGY, BodyParams
+from vsaopt.core.roots import brentq
 from vsaopt.physics.designs import DESIGN_NAMES
 from vsaopt.physics.model import SERIAL_DRIVES, Model
 from vsaopt.physics.stiffness import identify_stiffness
@@ -190,7 +190,7 @@ def fit_release_speed(
 
     The lowest root of the serial energy's cubic curve (EnergyCurves), checked by a direct
     evaluation and, if that misses the target by more than 1e-9 J, polished by Brent's
-    method (scipy.optimize.brentq) on the surrounding 10 % of speed. ``memo``: the
+    method (vsaopt.core.roots.brentq) on the surrounding 10 % of speed. ``memo``: the
     reading map's (RunMemo), which then holds the checked window and evaluation (not
     Brent's iterates: they are not evaluated again).
     """
