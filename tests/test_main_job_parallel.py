@@ -85,6 +85,25 @@ def test_ordered_map_keeps_the_order(workers):
     assert ordered_map(_square, 0, workers) == []
 
 
+def _pid(i: int) -> int:
+    import os
+    import time
+
+    time.sleep(0.05)  # long enough that both processes take jobs
+    return os.getpid()
+
+
+def test_ordered_map_forks_where_it_can():
+    import os
+
+    if not can_fork():
+        pytest.skip("fork not available here: ordered_map runs the jobs in this process")
+    pids = ordered_map(_pid, 8, 2)
+    assert os.getpid() not in pids
+    assert len(set(pids)) == 2
+    assert ordered_map(_pid, 3, 1) == [os.getpid()] * 3
+
+
 @pytest.mark.parametrize("workers", [1, 2])
 def test_ordered_map_raises_the_jobs_error(workers):
     with pytest.raises(InputError, match="job 2: refused"):

@@ -5,7 +5,8 @@ function of its index and of what the process held when the pool was made (the c
 forked, so they see it without pickling); only the results travel back. The numbers do not
 depend on ``workers``: each job is computed the same way wherever it runs. Where ``fork`` is
 not available (Windows, and macOS is left out too: frameworks there are not fork-safe) or
-``workers`` is 1, the jobs run in this process.
+``workers`` is 1 (or, from Python 3.12, this process has other threads), the jobs run in
+this process.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import multiprocessing as mp
 import os
 import signal
 import sys
+import threading
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from typing import TypeVar
@@ -27,8 +29,11 @@ _JOB: Callable | None = None
 
 
 def can_fork() -> bool:
-    """Whether ordered_map may use forked processes on this platform."""
-    return sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods()
+    """Whether ordered_map may use forked processes: on Linux; from Python 3.12 on only from
+    a process without other threads (forking one is deprecated there: it can deadlock the
+    child). The children run numpy and matplotlib code only, no lock another thread holds."""
+    single = threading.active_count() == 1 or sys.version_info < (3, 12)
+    return sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods() and single
 
 
 def default_workers() -> int:

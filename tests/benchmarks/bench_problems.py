@@ -1,0 +1,184 @@
+"""Benchmark of every named problem's whole command, and of the main job (issue 23, item 6:
+`vsaopt solve paper-baseline` in <= 3 s on 2 cores); not a test.
+
+Run:  .venv/bin/python tests/benchmarks/bench_problems.py [--out results/benchmarks]
+      [--readme README.md] [--only NAME ...] [--repeat 3]
+
+Times (wall clock, the whole command as a user runs it, into a temporary --out) each named
+problem of `vsaopt list` once: `vsaopt solve NAME` or `vsaopt sweep NAME` (sweeps with
+--workers 2); the main job `repeat` times with and without figures and with 1 and 2
+workers, its best run kept. Writes results/benchmarks/bench_problems.md and .json and, with
+--readme, the README's table of named problems (between `<!-- BEGIN problems -->` and
+`<!-- END problems -->`; the descriptions are the problem files' own). Timings are this
+machine's (its CPUs stated), not the CI's; nothing else in results/ holds a timing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+TARGET_MAIN_S = 3.0
+BEGIN, END = "<!-- BEGIN problems -->", "<!-- END problems -->"
+#: The main job's variants: (name, extra arguments).
+MAIN_VARIANTS = (
+    ("paper-baseline", []),
+    ("paper-baseline --no-figures", ["--no-figures"]),
+    ("paper-baseline --workers 1", ["--workers", "1"]),
+    ("paper-baseline --no-figures --workers 1", ["--no-figures", "--workers", "1"]),
+)
+
+
+def vsaopt() -> str:
+    return str(Path(sys.executable).with_name("vsaopt"))
+
+
+def timed(args: list[str]) -> float:
+    """Wall time [s] of one `vsaopt ARGS` (its output discarded; a failure stops the run)."""
+    t0 = time.perf_counter()
+    subprocess.run([vsaopt(), *args], check=True, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
+def catalogue() -> list[tuple[str, str, str]]:
+    from vsaopt.config.problem import catalogue as cat
+
+    return [row for row in cat() if row[1] != "invalid"]
+
+
+def measure(names: list[str] | None, repeat: int, tmp: Path) -> dict:
+    rows = []
+    for name, kind, desc in catalogue():
+        if names and name not in names:
+            continue
+        out = tmp / name
+        if kind == "sweep":
+            args = ["sweep", name, "--workers", "2", "--out", str(out)]
+        else:
+            args = ["solve", name, "-q", "--out", str(out)]
+        rows.append({"problem": name, "kind": kind, "description": desc, "wall_s": timed(args)})
+    main = []
+    if not names or "paper-baseline" in names:
+        for label, extra in MAIN_VARIANTS:
+            args = ["solve", "paper-baseline", "-q", *extra, "--out", str(tmp / "main")]
+            main.append(
+                {
+                    "command": f"vsaopt solve {label}",
+                    "best_of": repeat,
+                    "wall_s": min(timed(args) for _ in range(repeat)),
+                }
+            )
+    return {"problems": rows, "main_job": main}
+
+
+def environment() -> dict:
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:
+        cpus = os.cpu_count()
+    return {"cpus": cpus, "python": platform.python_version(), "machine": platform.machine()}
+
+
+def _runtime(s: float) -> str:
+    return f"{s:.1f} s" if s < 60 else f"{s / 60:.1f} min"
+
+
+def problems_table(data: dict) -> str:
+    """The README's table: each named problem, what it answers (its file's description) and
+    how long its command took here."""
+    env = data["environment"]
+    lines = [
+        f"| problem | what it answers | runtime ({env['cpus']} CPUs) |",
+        "|---|---|---|",
+    ]
+    for r in data["problems"]:
+        lines.append(f"| `{r['problem']}` | {r['description']} | {_runtime(r['wall_s'])} |")
+    return "\n".join(lines)
+
+
+def main_job_lines(data: dict) -> list[str]:
+    main = {r["command"]: r["wall_s"] for r in data["main_job"]}
+    if not main:
+        return ["- The main job was not timed in this run (--only)."]
+    full = main["vsaopt solve paper-baseline"]
+    bare = main["vsaopt solve paper-baseline --no-figures"]
+    verdict = "met" if full <= TARGET_MAIN_S else "NOT met"
+    verdict_bare = "met" if bare <= TARGET_MAIN_S else "NOT met"
+    lines = [
+        f"- `vsaopt solve paper-baseline` (figures included): {full:.2f} s, target <= "
+        f"{TARGET_MAIN_S:g} s on 2 cores: {verdict}.",
+        f"- without figures (`--no-figures`): {bare:.2f} s: {verdict_bare}.",
+    ]
+    one = main.get("vsaopt solve paper-baseline --workers 1")
+    one_bare = main.get("vsaopt solve paper-baseline --no-figures --workers 1")
+    if one and one_bare:
+        lines.append(
+            f"- on one process (`--workers 1`): {one:.2f} s, without figures {one_bare:.2f} s: "
+            f"the figures cost {one - one_bare:.2f} s of one core, the rest {one_bare:.2f} s."
+        )
+    return lines
+
+
+def markdown(data: dict) -> str:
+    env = data["environment"]
+    lines = [
+        "# Named problems: wall time of each command",
+        "",
+        f"Measured by `python tests/benchmarks/bench_problems.py` on {env['cpus']} CPUs "
+        f"({env['machine']}, Python {env['python']}); one run each (the main job: best of "
+        f"{data['repeat']}). A shared machine's timings vary by tens of per cent.",
+        "",
+        "## The main job",
+        "",
+        *main_job_lines(data),
+        "",
+        "| command | best wall time [s] |",
+        "|---|---|",
+        *[f"| `{r['command']}` | {r['wall_s']:.2f} |" for r in data["main_job"]],
+        "",
+        "## Every named problem",
+        "",
+        problems_table(data),
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def replace_block(readme: Path, block: str) -> None:
+    text = readme.read_text()
+    if BEGIN not in text or END not in text:
+        raise SystemExit(f"{readme}: no {BEGIN} ... {END} block")
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    readme.write_text(f"{head}{BEGIN}\n{block}\n{END}{tail}")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default="results/benchmarks")
+    ap.add_argument("--readme", default=None, help="update this README's problems table")
+    ap.add_argument("--only", nargs="+", default=None, help="only these problems")
+    ap.add_argument("--repeat", type=int, default=3, help="runs of the main job (best kept)")
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        data = measure(args.only, args.repeat, Path(tmp))
+    data |= {"environment": environment(), "repeat": args.repeat}
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "bench_problems.json").write_text(json.dumps(data, indent=2) + "\n")
+    (out / "bench_problems.md").write_text(markdown(data))
+    if args.readme and not args.only:
+        replace_block(Path(args.readme), problems_table(data))
+    print("\n".join(main_job_lines(data)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
