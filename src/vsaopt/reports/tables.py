@@ -82,14 +82,20 @@ def to_markdown(
     if not rows and empty is not None:
         return empty
     cols = _columns(rows, columns)
-    cell = cell or (lambda _key, v: number(v, digits))
+    cell = cell or (lambda key, v: number(_as_written(key, v), digits))
     lines = ["| " + " | ".join(c.header for c in cols) + " |", "|" + "---|" * len(cols)]
     lines += ["| " + " | ".join(_text(c, r, cell) for c in cols) + " |" for r in rows]
     return "\n".join(lines) + "\n"
 
 
-def _csv_value(v: Any) -> Any:
-    return repr(file_float(v)) if isinstance(v, float) else v
+def _as_written(key: str, v: Any) -> Any:
+    """A float as the files hold it (vsaopt.core.jsonable.file_float: no round-off digits),
+    anything else as it is."""
+    return file_float(v, key) if isinstance(v, float) else v
+
+
+def _csv_value(key: str, v: Any) -> Any:
+    return repr(file_float(v, key)) if isinstance(v, float) else v
 
 
 def to_csv(
@@ -104,7 +110,7 @@ def to_csv(
     w = csv.DictWriter(buf, fieldnames=cols, extrasaction="ignore", lineterminator=lineterminator)
     w.writeheader()
     for r in rows:
-        w.writerow({c: _csv_value(v) for c, v in r.items()})
+        w.writerow({c: _csv_value(c, v) for c, v in r.items()})
     return buf.getvalue()
 
 
@@ -127,7 +133,7 @@ def to_latex(
     if not rows:
         return ""
     cols = _columns(rows, columns)
-    cell = lambda _key, v: number(v, digits)  # noqa: E731
+    cell = lambda key, v: number(_as_written(key, v), digits)  # noqa: E731
     lines = [
         r"\begin{tabular}{" + "l" * len(cols) + "}",
         r"\toprule",
