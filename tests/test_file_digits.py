@@ -20,9 +20,17 @@ def test_diagnostics_keep_three_digits():
     a, b = -6.327847046e-08, -6.327797308e-08
     assert file_float(a, "balance_residual_J") == file_float(b, "balance_residual_J") == -6.3e-8
     assert file_float(a, "fit_error") == file_float(b, "fit_error") == -6.33e-8
+    assert file_float(7e-10, "residual_J") == 1e-9  # below the resolution: one unit
     assert file_float(0.1464358123, "order_vs_closed_form") == 0.146
     assert file_float(-2.722030473e-07, "rel_diff") == -2.72e-7
     assert file_float(14.1234, "spread") == 14.1
+
+
+def test_one_rounding_only():
+    # 38.998175354990 to 10 digits is ...35; first to 9 decimals (...355) then to 10 digits
+    # would give ...36
+    assert file_float(38.99817535499, "antagonistic_J") == 38.99817535
+    assert file_float(-7.908519454, "energy_identity_residual_J") == -7.908519454
 
 
 def test_energies_keep_nine_decimals_and_no_negative_zero():
@@ -38,7 +46,7 @@ def test_energies_keep_nine_decimals_and_no_negative_zero():
 
 def test_documents_and_tables_use_the_keys():
     doc = rounded({"a": {"residual_J": [1.23456e-3, 2.0e-14], "energy_J": 1.0 / 3.0}})
-    assert doc == {"a": {"residual_J": [0.00123, 0.0], "energy_J": 0.333333333}}
+    assert doc == {"a": {"residual_J": [0.00123456, 0.0], "energy_J": 0.333333333}}
     rows = [{"energy_J": 2.487e-14, "x": 1.0 / 3.0}]
     assert to_csv(rows) == "energy_J,x\n0.0,0.3333333333\n"
     assert to_markdown(rows) == "| energy_J | x |\n|---|---|\n| 0 | 0.3333 |\n"

@@ -14,30 +14,33 @@ import numpy as np
 #: (the committed results are compared to 1e-6), few enough that the last-digit differences
 #: between machines (round-off of ~1e-13 relative) leave the written bytes unchanged.
 FILE_DIGITS = 10
-#: Diagnostics that compare nearly equal numbers (residuals, relative differences, fit
+#: Dimensionless diagnostics that compare nearly equal numbers (relative differences, fit
 #: errors, the convergence orders fitted to errors, the spread of local optima): their
 #: digits beyond these are the round-off of the numbers compared, and differ on another
 #: machine (a run with other CPU kernels moved them in the 6th digit).
-DIAGNOSTIC = re.compile(r"residual|rel_diff|error|order|spread")
+DIAGNOSTIC = re.compile(r"rel_diff|error|order|spread")
 DIAGNOSTIC_DIGITS = 3
 #: Decimals kept by unit (key suffix): an energy is a sum of thousands of work increments
 #: of up to ~1e3 J, so its round-off is ~1e-12 J, and a digit below 1e-9 J is noise (an
-#: energy that is zero by construction is written 0, not 2.5e-14); percentages likewise.
+#: energy that is zero by construction is written 0, not 2.5e-14; a residual of 6e-8 J
+#: keeps two digits); percentages likewise. A key with a unit here is not a DIAGNOSTIC.
 DECIMALS = {"_J": 9, "_pct": 8}
 
 
 def file_float(v: float, key: str | None = None) -> float:
-    """v as written to a file: FILE_DIGITS significant digits (DIAGNOSTIC_DIGITS for a
-    DIAGNOSTIC key), at most DECIMALS[suffix] decimals for a key with that unit; no -0."""
-    if not math.isfinite(v):
-        return v
+    """v as written to a file, rounded once: to FILE_DIGITS significant digits, and no
+    further than DECIMALS[suffix] decimals for a key with that unit, or DIAGNOSTIC_DIGITS
+    for a DIAGNOSTIC key; never -0."""
+    if not math.isfinite(v) or v == 0:
+        return v + 0.0
     digits = FILE_DIGITS
-    if key is not None:
-        if DIAGNOSTIC.search(key):
-            digits = DIAGNOSTIC_DIGITS
-        for suffix, decimals in DECIMALS.items():
-            if key.endswith(suffix):
-                v = round(v, decimals)
+    decimals = next((d for s, d in DECIMALS.items() if key and key.endswith(s)), None)
+    if decimals is not None:
+        digits = min(digits, decimals + math.floor(math.log10(abs(v))) + 1)
+        if digits < 1:  # below the resolution: 0 or one unit of the last decimal
+            return round(v, decimals) + 0.0
+    elif key is not None and DIAGNOSTIC.search(key):
+        digits = DIAGNOSTIC_DIGITS
     return float(f"{v:.{digits}g}") + 0.0
 
 

@@ -22,40 +22,47 @@ from vsaopt.results import BaselineRun, FreeThrowRun, OptimalRun, RealizableRun,
 
 
 def confirm_by_ocp(result, settings: Settings) -> dict:
-    """Each design's baseline solved as an OCP (stiffness fixed, motion imposed) by Ipopt.
+    """Each design's baseline solved as an OCP (stiffness fixed, motion imposed) by Ipopt,
+    the designs on ``progress.WORKERS`` processes (vsaopt.core.parallel: the same solves).
 
     Returns per design ocp_energy_J, ocp_status, ocp_iterations and the relative
     difference to the closed form; a failed solve raises SolverFailed.
     """
+    from vsaopt.core.parallel import ordered_map
     from vsaopt.ocp import solve_baseline_ocp
 
     ocp = settings.ocp
-    out = {}
-    for design, ev in result.evaluations.items():
+    designs = list(result.evaluations)
+
+    def solve(i: int) -> tuple[float, str, int, bool]:
         # a check of the closed form: Ipopt at its check tolerance (vsaopt.ocp.solve
         # CHECK_TOL), not the problem's ocp.ipopt_tol of the optimisation solves
         res = solve_baseline_ocp(
-            design,
+            designs[i],
             result.trajectory,
             result.profile,
             result.spec.model,
             transcription=ocp.transcription,
             n=ocp.intervals,
         )
-        if not res.success:
+        return res.energy_J, res.status, res.iterations, res.success
+
+    out = {}
+    solved = ordered_map(solve, len(designs), progress.WORKERS.get())
+    for design, (energy, status, iterations, success) in zip(designs, solved, strict=True):
+        if not success:
             raise SolverFailed(
-                f"{design} baseline OCP: Ipopt returned {res.status} "
-                f"after {res.iterations} iterations"
+                f"{design} baseline OCP: Ipopt returned {status} after {iterations} iterations"
             )
         progress.step(f"{design} OCP check")
-        closed = ev.totals["energy_J"]
+        closed = result.evaluations[design].totals["energy_J"]
         out[design] = {
-            "ocp_energy_J": res.energy_J,
-            "ocp_status": res.status,
-            "ocp_iterations": res.iterations,
+            "ocp_energy_J": energy,
+            "ocp_status": status,
+            "ocp_iterations": iterations,
             "ocp_transcription": ocp.transcription,
             "ocp_intervals": ocp.intervals,
-            "ocp_rel_diff_to_closed_form": (res.energy_J - closed) / max(abs(closed), 1e-12),
+            "ocp_rel_diff_to_closed_form": (energy - closed) / max(abs(closed), 1e-12),
         }
     return out
 

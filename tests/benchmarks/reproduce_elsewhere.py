@@ -1,0 +1,204 @@
+"""Do the committed results reproduce on another machine? A check, not a test.
+
+Run:  .venv/bin/python tests/benchmarks/reproduce_elsewhere.py [--out results/benchmarks]
+      [--only NAME ...]
+
+Another machine differs from this one in its CPU: other BLAS kernels (summation order, FMA)
+and other SIMD paths of numpy's math functions, so the last bits of sums, factorizations and
+hence Ipopt's iterates differ. This check makes this machine such another one: it runs each
+named problem (`vsaopt solve NAME --no-figures`, into a temporary directory) with
+OpenBLAS's kernels of an old core (OPENBLAS_CORETYPE, read by numpy's and CasADi's OpenBLAS)
+and numpy's AVX/FMA paths switched off (NPY_DISABLE_CPU_FEATURES), then compares every
+committed JSON, CSV, Markdown and LaTeX file with the fresh one: the same bytes, or else
+every number within 1e-6 relative (iteration counts excepted: they may differ). It writes
+results/benchmarks/reproduce_elsewhere.md (and .json): per problem, the files that are the
+same bytes and the numbers that differ by more than 1e-6, with both values. A problem that
+reports the spread of its local optima (its rows' `spread`) is listed with it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+#: The emulated machine: OpenBLAS kernels of a Prescott core (SSE3), numpy without AVX/FMA.
+ELSEWHERE = {
+    "OPENBLAS_CORETYPE": "Prescott",
+    "NPY_DISABLE_CPU_FEATURES": "AVX2 FMA3 F16C AVX AVX512F",
+}
+REL_TOL = 1e-6
+#: Numbers that may differ between machines (not results).
+EXEMPT = ("iterations", "ocp_iterations", "solves")
+SUFFIXES = (".json", ".csv", ".md", ".tex")
+
+
+def _numbers(x, path=""):
+    if isinstance(x, dict):
+        for k, v in x.items():
+            yield from _numbers(v, f"{path}.{k}" if path else k)
+    elif isinstance(x, list):
+        for i, v in enumerate(x):
+            yield from _numbers(v, f"{path}[{i}]")
+    else:
+        yield path, x
+
+
+def _table(text: str) -> dict:
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows:
+        return {}
+    head = rows[0]
+    return {
+        f"row {i}.{head[j] if j < len(head) else j}": c
+        for i, r in enumerate(rows[1:], 1)
+        for j, c in enumerate(r)
+    }
+
+
+def _as_number(v):
+    if isinstance(v, bool) or v is None:
+        return None
+    if isinstance(v, int | float):
+        return float(v)
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return None
+
+
+def compare_file(committed: Path, fresh: Path) -> dict:
+    """{'same': bool, 'differ': [(field, committed, fresh, rel)], 'text': bool}."""
+    a, b = committed.read_bytes(), fresh.read_bytes()
+    if a == b:
+        return {"same": True, "differ": [], "text": False}
+    if committed.suffix == ".json":
+        da, db = dict(_numbers(json.loads(a))), dict(_numbers(json.loads(b)))
+    elif committed.suffix == ".csv":
+        da, db = _table(a.decode()), _table(b.decode())
+    else:  # Markdown and LaTeX: rendered from the same numbers as the CSV and JSON
+        return {"same": False, "differ": [], "text": True}
+    out = []
+    for k in sorted(set(da) | set(db)):
+        x, y = da.get(k), db.get(k)
+        if x == y or k.rsplit(".", 1)[-1] in EXEMPT:
+            continue
+        fx, fy = _as_number(x), _as_number(y)
+        if fx is None or fy is None or math.isnan(fx) != math.isnan(fy):
+            out.append((k, x, y, math.inf))
+            continue
+        rel = abs(fx - fy) / max(abs(fx), abs(fy), 1e-300)
+        if rel > REL_TOL:
+            out.append((k, x, y, rel))
+    return {"same": False, "differ": out, "text": False}
+
+
+def run_problem(name: str, out: Path) -> float:
+    env = os.environ | ELSEWHERE
+    exe = str(Path(sys.executable).with_name("vsaopt"))
+    cmd = [exe, "solve", name, "--no-figures", "-q", "--out", str(out)]
+    import time
+
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
+def check(names: list[str], results: Path, tmp: Path) -> list[dict]:
+    rows = []
+    for name in names:
+        committed = results / name
+        fresh = tmp / name
+        seconds = run_problem(name, fresh)
+        files = sorted(p for p in committed.rglob("*") if p.suffix in SUFFIXES)
+        same, text, differ = 0, [], []
+        for f in files:
+            g = fresh / f.relative_to(committed)
+            if not g.exists():
+                differ.append((str(f.relative_to(committed)), "present", "missing", math.inf))
+                continue
+            c = compare_file(f, g)
+            same += c["same"]
+            if c["text"]:
+                text.append(str(f.relative_to(committed)))
+            differ += [(f"{f.relative_to(committed)}: {k}", x, y, r) for k, x, y, r in c["differ"]]
+        rows.append(
+            {
+                "problem": name,
+                "files": len(files),
+                "same_bytes": same,
+                "text_differs": text,
+                "numbers_beyond_tol": [list(d) for d in differ],
+                "seconds": seconds,
+            }
+        )
+    return rows
+
+
+def markdown(rows: list[dict]) -> str:
+    env = " ".join(f"{k}={v!r}" for k, v in ELSEWHERE.items())
+    lines = [
+        "# Reproduction on another machine (emulated CPU)",
+        "",
+        f"Each named problem run with `{env}` (other BLAS kernels, numpy without AVX/FMA) by",
+        "`python tests/benchmarks/reproduce_elsewhere.py`, compared with its committed files:",
+        f"numbers beyond {REL_TOL:g} relative (iteration counts excepted) are listed.",
+        "",
+        "| problem | files | same bytes | numbers beyond 1e-6 | Markdown/LaTeX that differ |",
+        "|---|---|---|---|---|",
+    ]
+    for r in rows:
+        n = len(r["numbers_beyond_tol"])
+        lines.append(
+            f"| `{r['problem']}` | {r['files']} | {r['same_bytes']} | {n} | "
+            f"{', '.join(r['text_differs']) or '-'} |"
+        )
+    for r in rows:
+        if not r["numbers_beyond_tol"]:
+            continue
+        lines += [
+            "",
+            f"## {r['problem']}",
+            "",
+            "| field | committed | fresh | rel |",
+            "|---|---|---|---|",
+        ]
+        for k, x, y, rel in r["numbers_beyond_tol"][:40]:
+            lines.append(f"| {k} | {x} | {y} | {rel:.3g} |")
+        if len(r["numbers_beyond_tol"]) > 40:
+            lines.append(f"| ... {len(r['numbers_beyond_tol']) - 40} more | | | |")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> int:
+    from vsaopt.config.problem import catalogue
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default="results/benchmarks")
+    ap.add_argument("--results", default="results")
+    ap.add_argument("--only", nargs="+", default=None)
+    args = ap.parse_args()
+    names = [n for n, kind, _ in catalogue() if kind not in ("sweep", "invalid")]
+    names = [n for n in names if (Path(args.results) / n).is_dir()]
+    if args.only:
+        names = [n for n in names if n in args.only]
+    with tempfile.TemporaryDirectory() as tmp:
+        rows = check(names, Path(args.results), Path(tmp))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "reproduce_elsewhere.json").write_text(json.dumps(rows, indent=2, default=str) + "\n")
+    (out / "reproduce_elsewhere.md").write_text(markdown(rows))
+    bad = [r["problem"] for r in rows if r["numbers_beyond_tol"]]
+    print(f"{len(rows)} problems; numbers beyond {REL_TOL:g}: {', '.join(bad) or 'none'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
