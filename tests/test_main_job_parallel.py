@@ -199,3 +199,27 @@ def test_lean_font_subsets_restores_the_defaults():
         assert "GSUB" in subset.Options().drop_tables
     assert subset.Options._drop_tables_default == before
     assert np.all([t not in before for t in ("GSUB", "GPOS")])
+
+
+def test_figures_do_not_move_with_round_off(baseline, tmp_path):
+    """Histories perturbed at the level of another machine's round-off (a few ulps, and
+    1e-12 W around the zeros of the power) give the same PNG and PDF bytes."""
+    from vsaopt.reports.common import save_figure
+    from vsaopt.reports.figures import DESIGN_PLOTS, design_plot
+
+    rng = np.random.default_rng(7)
+    evals = {}
+    for name, ev in baseline.evaluations.items():
+        hist = {}
+        for k, v in ev.history.items():
+            v = np.asarray(v, dtype=float)
+            noise = v * 4e-16 * rng.standard_normal(v.shape)
+            hist[k] = v + noise + (1e-12 * rng.standard_normal(v.shape) if k == "power" else 0)
+        evals[name] = dataclasses.replace(ev, history=hist)
+    moved = dataclasses.replace(baseline, evaluations=evals)
+    for stem, key, ylabel, title in DESIGN_PLOTS:
+        for tag, res in (("a", baseline), ("b", moved)):
+            save_figure(design_plot(res, key, ylabel, title), tmp_path, f"{stem}_{tag}")
+        for ext in ("png", "pdf"):
+            a = (tmp_path / f"{stem}_a.{ext}").read_bytes()
+            assert a == (tmp_path / f"{stem}_b.{ext}").read_bytes(), f"{stem}.{ext}"

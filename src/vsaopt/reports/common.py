@@ -7,6 +7,7 @@ import contextlib
 import errno
 import functools
 import json
+import math
 import os
 import secrets
 import shutil
@@ -16,11 +17,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from vsaopt.core.errors import InputError
 from vsaopt.core.files import read_text, write_file
 
 # --- JSON ------------------------------------------------------------------------------
-from vsaopt.core.jsonable import clean, rounded  # noqa: E402 (clean re-exported)
+from vsaopt.core.jsonable import FILE_DIGITS, clean, rounded  # noqa: E402 (clean re-exported)
 
 
 def to_json(doc: Any) -> str:
@@ -177,12 +180,48 @@ def lean_font_subsets():
         subset.Options._drop_tables_default = default
 
 
+def as_written(values) -> np.ndarray:
+    """Numbers at the resolution of FILE_DIGITS significant digits of the largest of them
+    (vsaopt.core.jsonable), as a float array of the same shape: a curve's round-off, also
+    where it is near zero, is left out."""
+    a = np.asarray(values, dtype=float)
+    finite = np.abs(a[np.isfinite(a)])
+    top = float(finite.max()) if finite.size else 0.0
+    if top == 0.0:
+        return a + 0.0
+    step = 10.0 ** (math.floor(math.log10(top)) - (FILE_DIGITS - 1))
+    return np.round(a / step) * step + 0.0
+
+
+def _plotted_as_written(fig) -> None:
+    """Every line and marker of fig drawn from its data at FILE_DIGITS significant digits:
+    another machine's round-off in the last bits of the data (its BLAS kernels, numpy's
+    SIMD paths) would otherwise move vertices the path simplifier keeps and pixels at the
+    antialiasing's edges, and with them the bytes of the PNG and PDF."""
+    for ax in fig.axes:
+        for line in ax.lines:
+            x, y = line.get_xdata(orig=True), line.get_ydata(orig=True)
+            if np.asarray(x).dtype.kind in "fiu" and np.asarray(y).dtype.kind in "fiu":
+                line.set_data(as_written(x), as_written(y))
+        for coll in ax.collections:
+            offsets = coll.get_offsets()
+            if len(offsets):
+                coll.set_offsets(as_written(offsets))
+        ax.relim()  # the limits from the data as drawn (a limit set by hand stays)
+        for coll in ax.collections:  # relim leaves collections out: add them back
+            box = coll.get_datalim(ax.transData)
+            if np.all(np.isfinite(box.get_points())):
+                ax.update_datalim(box.get_points())
+        ax.autoscale_view()
+
+
 def save_figure(fig, out: Path, stem: str) -> list[str]:
     """Save fig as out/stem.png (PNG_DPI) and out/stem.pdf (TrueType fonts without their
     layout tables, LAYOUT_TABLES) with fixed metadata; returns the names."""
     import io
 
     with style(), lean_font_subsets():
+        _plotted_as_written(fig)
         if fig.get_layout_engine() is None:
             fig.tight_layout()
         for ext, kw in (
