@@ -29,10 +29,22 @@ import sys
 import tempfile
 from pathlib import Path
 
-#: The emulated machine: OpenBLAS kernels of a Prescott core (SSE3), numpy without AVX/FMA.
+
+def _numpy_dispatch() -> str:
+    """Every CPU feature numpy dispatches to at run time (its names differ between numpy
+    versions: AVX2 ... in 1.x, X86_V3 ... in 2.4): disabling them leaves numpy's baseline."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_dispatch__
+    except ImportError:  # numpy 1.x
+        from numpy.core._multiarray_umath import __cpu_dispatch__
+    return " ".join(__cpu_dispatch__)
+
+
+#: The emulated machine: OpenBLAS kernels of a Prescott core (SSE3), numpy on its baseline
+#: instruction set (no run-time dispatch to AVX2, FMA or AVX-512 loops).
 ELSEWHERE = {
     "OPENBLAS_CORETYPE": "Prescott",
-    "NPY_DISABLE_CPU_FEATURES": "AVX2 FMA3 F16C AVX AVX512F",
+    "NPY_DISABLE_CPU_FEATURES": _numpy_dispatch(),
 }
 REL_TOL = 1e-6
 #: Numbers that may differ between machines (not results).
@@ -101,7 +113,7 @@ def compare_file(committed: Path, fresh: Path) -> dict:
 
 
 def run_problem(name: str, out: Path) -> float:
-    env = os.environ | ELSEWHERE
+    env = os.environ | ELSEWHERE | {"PYTHONWARNINGS": "error::ImportWarning"}
     exe = str(Path(sys.executable).with_name("vsaopt"))
     cmd = [exe, "solve", name, "--no-figures", "-q", "--out", str(out)]
     import time
