@@ -378,6 +378,9 @@ def _main(args) -> int:
                     f"--root {root}: no problems/ directory there (give the repository root)"
                 )
             check_out_dir(root / "results", "--root")
+            from vsaopt.core import progress
+
+            progress.WORKERS.set(default_workers())  # the numbers do not depend on it
             for d in publish(root):
                 print(f"wrote results/{d}/")
             return 0

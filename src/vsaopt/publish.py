@@ -8,6 +8,7 @@ there comes from this command (vsaopt.reports.readme), from the results in hand.
 from __future__ import annotations
 
 import platform
+import time
 import tomllib
 from pathlib import Path
 
@@ -16,6 +17,7 @@ import numpy as np
 from vsaopt.config.problem import load_problem, problems_dir
 from vsaopt.core.version import __version__
 from vsaopt.reports import readme
+from vsaopt.reports.common import write_timings
 from vsaopt.run.runner import run_problem, write_run
 
 #: The document whose generated block publish rewrites (the README links to it).
@@ -97,7 +99,7 @@ def _casadi_version() -> str:
 
 def _sweeps(root: Path, problems: Path, *, figures: bool, heavy: bool) -> list[tuple]:
     """Run every sweep file of problems/ into results/sweeps/NAME with its report; returns
-    (name, description, finding title, finding text or None) per sweep."""
+    (name, description, finding title, finding text or None, wall time [s]) per sweep."""
     from vsaopt.reports.sweep import write_report
     from vsaopt.run.sweeps import load_sweep, run_sweep, write_sweep_tables
 
@@ -110,13 +112,15 @@ def _sweeps(root: Path, problems: Path, *, figures: bool, heavy: bool) -> list[t
         if not heavy and sw.points[0].settings.kind != "baseline":
             continue  # an OCP sweep (heavy); closed-form sweeps always run
         out = root / "results" / "sweeps" / sw.name
+        t0 = time.perf_counter()
         rows = run_sweep(sw, out, workers=2, progress=False)
         write_sweep_tables(rows, out)
         text = None
         if sw.report:
             text = write_report(rows, sw.report, out, figures=figures)
         title = sw.report.get("title", "Sweep") if sw.report else ""
-        done.append((sw.name, raw.get("description", ""), title, text))
+        wall = time.perf_counter() - t0
+        done.append((sw.name, raw.get("description", ""), title, text, wall))
     return done
 
 
@@ -168,11 +172,14 @@ def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str
         "|---|---|---|",
     ]
     runs = {}
+    times = []  # wall times [s] of each command's work, to results/timings.json (git-ignored)
     for name, what, is_heavy in PUBLISHED:
         if is_heavy and not heavy:
             continue
+        t0 = time.perf_counter()
         runs[name] = run_problem(load_problem(str(problems / f"{name}.toml")))
         write_run(runs[name], results / name, figures=figures)
+        times.append({"problem": name, "wall_time_s": time.perf_counter() - t0})
         written.append(name)
         index.append(f"| {name}/ | `vsaopt solve {name}` | {what} |")
     spring = write_spring_report(results / "spring", figures=figures)
@@ -182,12 +189,14 @@ def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str
         "model, Figs. 9-10 analogues, regression, consistent law |"
     )
     findings = []
-    for name, sw_text, title, text in _sweeps(root, problems, figures=figures, heavy=heavy):
+    for name, sw_text, title, text, wall in _sweeps(root, problems, figures=figures, heavy=heavy):
+        times.append({"problem": name, "wall_time_s": wall})
         written.append(f"sweeps/{name}")
         index.append(f"| sweeps/{name}/ | `vsaopt sweep {name}` | {sw_text} |")
         if text is not None:
             findings.append((name, title, text))
     (results / "README.md").write_text("\n".join(index) + "\n")
+    write_timings(results, "publish", times)
     if (root / RESULTS_DOC).is_file():
         sources = {"spring": spring["energies"]}
         for name in ("optimal-stiffness", "free-throw"):

@@ -385,7 +385,15 @@ def write_atomically(out_dir: Path, writer: Callable[[Path], Any]) -> None:
 #: Wall-clock measurements: never in committed tables (they differ run to run); writers put
 #: them in an uncommitted ``timings.json`` (git-ignored) instead.
 TIMING_KEYS = ("seconds", "solve_time_s", "build_time_s", "wall_time_s")
-_ID_KEYS = ("design", "serial_drive", "objective", "transcription", "n_intervals", "point_id")
+_ID_KEYS = (
+    "problem",
+    "design",
+    "serial_drive",
+    "objective",
+    "transcription",
+    "n_intervals",
+    "point_id",
+)
 
 
 def is_timing(key: str) -> bool:
