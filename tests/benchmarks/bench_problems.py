@@ -6,8 +6,9 @@ Run:  .venv/bin/python tests/benchmarks/bench_problems.py [--out results/benchma
 
 Times (wall clock, the whole command as a user runs it, into a temporary --out) each named
 problem of `vsaopt list` once: `vsaopt solve NAME` or `vsaopt sweep NAME` (sweeps with
---workers 2); the main job `repeat` times with and without figures and with 1 and 2
-workers, its best run kept. Writes results/benchmarks/bench_problems.md and .json and, with
+--workers 2), or, with --times results/timings.json, takes each problem's time from the
+last `vsaopt publish` (which solved and wrote every one); and the main job `repeat` times
+with and without figures and with 1 and 2 workers, its best run kept. Writes results/benchmarks/bench_problems.md and .json and, with
 --readme, the README's table of named problems (between `<!-- BEGIN problems -->` and
 `<!-- END problems -->`; the descriptions are the problem files' own). Timings are this
 machine's (its CPUs stated), not the CI's; nothing else in results/ holds a timing.
@@ -53,17 +54,31 @@ def catalogue() -> list[tuple[str, str, str]]:
     return [row for row in cat() if row[1] != "invalid"]
 
 
-def measure(names: list[str] | None, repeat: int, tmp: Path) -> dict:
+def publish_times(path: Path) -> dict[str, float]:
+    """{problem: wall time [s]} of the last `vsaopt publish` (its results/timings.json)."""
+    doc = json.loads(path.read_text())
+    return {r["problem"]: r["wall_time_s"] for r in doc.get("publish", [])}
+
+
+def measure(names: list[str] | None, repeat: int, tmp: Path, times: dict | None) -> dict:
     rows = []
     for name, kind, desc in catalogue():
         if names and name not in names:
             continue
-        out = tmp / name
-        if kind == "sweep":
-            args = ["sweep", name, "--workers", "2", "--out", str(out)]
+        if times is not None:  # publish's own measurement of this problem
+            if name not in times:
+                continue
+            wall, how = times[name], "vsaopt publish"
         else:
-            args = ["solve", name, "-q", "--out", str(out)]
-        rows.append({"problem": name, "kind": kind, "description": desc, "wall_s": timed(args)})
+            out = tmp / name
+            if kind == "sweep":
+                args = ["sweep", name, "--workers", "2", "--out", str(out)]
+            else:
+                args = ["solve", name, "-q", "--out", str(out)]
+            wall, how = timed(args), "vsaopt " + " ".join(args[:2])
+        rows.append(
+            {"problem": name, "kind": kind, "description": desc, "wall_s": wall, "timed_by": how}
+        )
     main = []
     if not names or "paper-baseline" in names:
         for label, extra in MAIN_VARIANTS:
@@ -133,7 +148,9 @@ def markdown(data: dict) -> str:
         "",
         f"Measured by `python tests/benchmarks/bench_problems.py` on {env['cpus']} CPUs "
         f"({env['machine']}, Python {env['python']}); one run each (the main job: best of "
-        f"{data['repeat']}). A shared machine's timings vary by tens of per cent.",
+        f"{data['repeat']}), each problem's work timed by "
+        f"{data['problems'][0]['timed_by'] if data['problems'] else 'nothing'}. "
+        "A shared machine's timings vary by tens of per cent.",
         "",
         "## The main job",
         "",
@@ -166,9 +183,16 @@ def main() -> int:
     ap.add_argument("--readme", default=None, help="update this README's problems table")
     ap.add_argument("--only", nargs="+", default=None, help="only these problems")
     ap.add_argument("--repeat", type=int, default=3, help="runs of the main job (best kept)")
+    ap.add_argument(
+        "--times",
+        default=None,
+        help="take each problem's time from this timings.json of `vsaopt publish` "
+        "(results/timings.json) instead of running it again",
+    )
     args = ap.parse_args()
+    times = publish_times(Path(args.times)) if args.times else None
     with tempfile.TemporaryDirectory() as tmp:
-        data = measure(args.only, args.repeat, Path(tmp))
+        data = measure(args.only, args.repeat, Path(tmp), times)
     data |= {"environment": environment(), "repeat": args.repeat}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
