@@ -8,10 +8,11 @@ Times (wall clock, the whole command as a user runs it, into a temporary --out) 
 problem of `vsaopt list` once: `vsaopt solve NAME` or `vsaopt sweep NAME` (sweeps with
 --workers 2), or, with --times results/timings.json, takes each problem's time from the
 last `vsaopt publish` (which solved and wrote every one); and the main job `repeat` times
-with and without figures and with 1 and 2 workers, its best run kept. Writes results/benchmarks/bench_problems.md and .json and, with
---readme, the README's table of named problems (between `<!-- BEGIN problems -->` and
-`<!-- END problems -->`; the descriptions are the problem files' own). Timings are this
-machine's (its CPUs stated), not the CI's; nothing else in results/ holds a timing.
+with and without figures and with 1 and 2 workers, its best run kept. Writes
+results/benchmarks/bench_problems.md and .json and, with --readme, the README's table of
+named problems (between `<!-- BEGIN problems -->` and `<!-- END problems -->`; the
+descriptions are the problem files' own). Timings are this machine's (its CPUs stated), not
+the CI's; nothing else committed in results/ holds a timing.
 """
 
 from __future__ import annotations
