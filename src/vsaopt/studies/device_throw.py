@@ -27,10 +27,8 @@ from __future__ import annotations
 
 import itertools
 import math
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 
-from vsaopt.core import progress
 from vsaopt.core.params import BodyParams
 from vsaopt.ocp.device import DeviceOcp, build, interpolated_start, node_energy, solve_nlp
 from vsaopt.physics.designs import get_design
@@ -43,6 +41,7 @@ from vsaopt.physics.device_springs import (
 from vsaopt.physics.motor_unit import Unit, catalogue_unit
 from vsaopt.studies.device_check import reevaluate
 from vsaopt.studies.device_spec import DeviceParams
+from vsaopt.studies.multistart import better, local_pool, ordered_map, spread
 
 #: The re-evaluated energy must agree with the OCP's within this share (issue 21).
 REEVALUATION_TOL = 0.01
@@ -85,15 +84,6 @@ def template(params: DeviceParams, body: BodyParams, pulley_radius: float) -> tu
         "limit_margin": params.limit_margin,
     }
     return unit, ratios, about, units, base
-
-
-def _better(objective: str, a: dict | None, b: dict) -> bool:
-    """Whether solve b beats a (successful first, then the objective value)."""
-    if not b["success"]:
-        return False
-    if a is None or not a["success"]:
-        return True
-    return b["f"] < a["f"] - 1e-12
 
 
 def _solve(ocp: DeviceOcp, x0=None, solvers: dict | None = None) -> dict:
@@ -139,7 +129,7 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
     for s in range(params.starts):
         sol = _solve(replace(ocp0, start=s), solvers=solvers)
         solves += 1
-        if _better(case.objective, relaxed, sol):
+        if better(relaxed, sol):
             relaxed = sol
     if relaxed is None or not relaxed["success"]:
         return _failed(case, relaxed, solves, about, units)
@@ -149,7 +139,7 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
         ocp = replace(ocp0, counts=counts, spring_count=spring_count)
         sol = _solve(ocp, x0=relaxed["x"], solvers=solvers)
         solves += 1
-        if _better(case.objective, best, sol):
+        if better(best, sol):
             best, best_ocp = sol, ocp
     if best is None:
         return _failed(case, relaxed, solves, about, units)
@@ -159,7 +149,7 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
         solves += 1
         if sol["success"]:
             values.append(_physical(case, sol, params))
-        if _better(case.objective, best, sol):
+        if better(best, sol):
             best, best_start = sol, s
     values.append(_physical(case, best, params))
     # the mesh check: the chosen device on MESH_CHECK times the nodes
@@ -175,7 +165,7 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
     ):  # landed on a slower local optimum: the cold start as well, the better
         cold = _solve(fine_ocp)
         solves += 1
-        if _better(case.objective, fine, cold):
+        if better(fine, cold):
             fine = cold
     there = _physical(case, fine, params) if fine["success"] else None
     mesh = {
@@ -272,7 +262,7 @@ def _row(case, best, ocp, unit: Unit, about, units, solves, values, params, body
         "iterations": best["iterations"],
         "starts": params.starts,
         "solves": solves,
-        "spread": float(max(obj) - min(obj)),
+        "spread": spread(obj),
         "drives": drives,
         "motor": {
             "name": f"{about['motor_name']} + {about['gearhead_name']}",
@@ -328,24 +318,16 @@ def _label(case: Case) -> str:
 
 
 def _map(cases: list[Case], params, body, r, pool, stage: str) -> list[dict]:
-    """solve_case over the cases, in their order, in this process or on ``pool`` (progress
-    on stderr from this process, case by case in their order)."""
-    progress.begin(len(cases), stage)
-    out = []
-    if pool is None:
-        for c in cases:
-            out.append(solve_case(c, params, body, r))
-            progress.step(_label(c))
-        return out
-    # submitted costliest first (two-drive designs), so that the pool's tail is short; the
-    # results are read in the cases' order
-    cost = [-len(get_design(c.design).device_drives) for c in cases]
-    order = sorted(range(len(cases)), key=lambda i: cost[i])
-    submitted = {i: pool.submit(solve_case, cases[i], params, body, r) for i in order}
-    for i, c in enumerate(cases):
-        out.append(submitted[i].result())
-        progress.step(_label(c))
-    return out
+    """solve_case over the cases, in their order, in this process or on ``pool`` (the
+    two-drive designs submitted first, so that the pool's tail is short)."""
+    return ordered_map(
+        solve_case,
+        [(c, params, body, r) for c in cases],
+        pool,
+        labels=[_label(c) for c in cases],
+        stage=stage,
+        cost=[len(get_design(c.design).device_drives) for c in cases],
+    )
 
 
 def run_study(
@@ -358,9 +340,7 @@ def run_study(
 ) -> dict:
     """Both stages of the module docstring: {rows, histories, targets, frontier, about};
     one pool of ``workers`` processes serves both."""
-    if workers <= 1:
-        return _stages(designs, params, body, pulley_radius, None)
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    with local_pool(workers) as pool:
         return _stages(designs, params, body, pulley_radius, pool)
 
 
