@@ -111,6 +111,11 @@ CASES = {
         ["solve", "motor-limited-designs", "--set", "motors.regen_efficiency=1.5"],
         "motors.regen_efficiency must be a number in [0, 1]",
     ),
+    "motors-starts": (
+        {},
+        ["solve", "motor-limited-designs", "--set", "motors.starts=0"],
+        "motors.starts must be an integer >= 1 and <= 16",
+    ),
     "sweep-num": (
         {
             "s.toml": _sweep(

@@ -76,8 +76,8 @@ def _parser() -> argparse.ArgumentParser:
         type=int,
         default=1,
         metavar="N",
-        help="processes for a problem's independent OCPs (device-limited-throw); the numbers "
-        "do not depend on N",
+        help="processes for a problem's independent OCPs (device-limited-throw, "
+        "motor-limited-designs); the numbers do not depend on N",
     )
     s = sub.add_parser("sweep", help="run a parameter sweep (a problem file of kind sweep)")
     s.add_argument("problem", help="sweep name (see `vsaopt list`) or path to a .toml file")

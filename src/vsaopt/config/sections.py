@@ -306,6 +306,8 @@ class SizingSection:
 
 #: Largest number of motor units per drive the motor study may try.
 MAX_MOTORS_PER_DRIVE = 4096
+#: Most starts per design x count of the motor study (each an OCP solve).
+MAX_MOTOR_STARTS = 16
 
 
 def _is_counts(v: Any) -> bool:
@@ -348,6 +350,12 @@ class MotorsSection:
         hi=1.0,
         strict=False,
         interval=True,
+    )
+    starts: int = integer(
+        3,
+        1,
+        MAX_MOTOR_STARTS,
+        "deterministic starts of each design x count's OCP, the best converged one kept",
     )
 
     def __post_init__(self) -> None:

@@ -322,7 +322,7 @@ def solve_realizable(problem: Problem) -> RealizableRun:
 
 def _motor_study(s, sized: dict, results: list, base, profile, stiff) -> tuple:
     """vsaopt.studies.motor_study on the sized designs (the serial one in its output form), each
-    referred to its positive optimum."""
+    referred to its positive optimum, its solves on ``progress.WORKERS`` processes."""
     from vsaopt.studies.motor_study import run_motor_study
     from vsaopt.studies.realizable import SizedDesign
 
@@ -341,7 +341,9 @@ def _motor_study(s, sized: dict, results: list, base, profile, stiff) -> tuple:
         ]
         if ref:
             refs[design] = ref[0]
-    return run_motor_study(designs, refs, base.trajectory, profile, stiff, s)
+    return run_motor_study(
+        designs, refs, base.trajectory, profile, stiff, s, workers=progress.WORKERS.get()
+    )
 
 
 def solve_device(problem: Problem) -> Run:
