@@ -315,12 +315,16 @@ def realizable_block(doc: dict, findings: list[str]) -> str:
 
 
 def motor_block(motors: dict, findings: list[str]) -> str:
-    """The motor study's attempts (solved ones with their energies) and its findings."""
+    """The motor study's attempts (those with a converged start with their energies and
+    spread) and its findings."""
     columns = {
         "design": "design",
         "units per drive": "count_per_drive",
         "motor mass [kg]": "motor_mass_kg",
-        "Ipopt status": "status",
+        "starts": "starts",
+        "converged": "converged",
+        "status (best start)": "status",
+        "spread [J]": "spread_J",
         "electrical, re-evaluated [J]": "reevaluated_energy_J",
         "with rotor inertia [J]": "energy_with_rotor_inertia_J",
     }
