@@ -77,7 +77,7 @@ PUBLISHED = (
         "motor-limited-designs",
         "the sized designs driven by datasheet motors (maxon RE 40 + GP 42 C per unit): the "
         "electrical optimum with supply voltage, speed and gearhead torque as constraints, "
-        "per number of units per drive",
+        "per number of units per drive, the best of deterministic starts with their spread",
         True,
     ),
     (
