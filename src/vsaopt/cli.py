@@ -77,9 +77,10 @@ def _parser() -> argparse.ArgumentParser:
         type=int,
         default=None,
         metavar="N",
-        help="processes for a problem's independent parts (the reading map and figures of a "
-        "baseline, the OCPs of device-limited-throw); default: the CPUs available, at most "
-        f"{DEFAULT_WORKERS_MAX}; the numbers do not depend on N",
+        help="processes for a problem's independent parts (the reading map, OCP checks and "
+        "figures of a baseline, the OCPs of device-limited-throw and motor-limited-designs); "
+        f"default: the CPUs available, at most {DEFAULT_WORKERS_MAX}; the numbers do not "
+        "depend on N",
     )
     s = sub.add_parser("sweep", help="run a parameter sweep (a problem file of kind sweep)")
     s.add_argument("problem", help="sweep name (see `vsaopt list`) or path to a .toml file")

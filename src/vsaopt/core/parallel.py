@@ -45,7 +45,7 @@ def default_workers() -> int:
     return max(1, min(cpus, DEFAULT_WORKERS_MAX))
 
 
-def _child_signals() -> None:
+def child_signals() -> None:
     """In a child: Ctrl-C goes to the parent, which stops the pool; SIGTERM ends the child
     (the parent's handler, which removes the run's temporary files, stays the parent's)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -66,7 +66,7 @@ def ordered_map(job: Callable[[int], T], n: int, workers: int) -> list[T]:
     _JOB = job
     try:
         with ProcessPoolExecutor(
-            max_workers=procs, mp_context=mp.get_context("fork"), initializer=_child_signals
+            max_workers=procs, mp_context=mp.get_context("fork"), initializer=child_signals
         ) as pool:
             return list(pool.map(_run, range(n)))
     finally:
