@@ -123,12 +123,12 @@ def run_problem(name: str, out: Path) -> float:
     return time.perf_counter() - t0
 
 
-def check(names: list[str], results: Path, tmp: Path) -> list[dict]:
+def check(names: list[str], results: Path, tmp: Path, *, run: bool = True) -> list[dict]:
     rows = []
     for name in names:
         committed = results / name
         fresh = tmp / name
-        seconds = run_problem(name, fresh)
+        seconds = run_problem(name, fresh) if run else None
         files = sorted(p for p in committed.rglob("*") if p.suffix in SUFFIXES)
         same, text, differ = 0, [], []
         for f in files:
@@ -196,13 +196,20 @@ def main() -> int:
     ap.add_argument("--out", default="results/benchmarks")
     ap.add_argument("--results", default="results")
     ap.add_argument("--only", nargs="+", default=None)
+    ap.add_argument("--fresh", default=None, help="keep the emulated runs in this directory")
+    ap.add_argument(
+        "--compare-only", action="store_true", help="compare the runs already in --fresh"
+    )
     args = ap.parse_args()
     names = [n for n, kind, _ in catalogue() if kind not in ("sweep", "invalid")]
     names = [n for n in names if (Path(args.results) / n).is_dir()]
     if args.only:
         names = [n for n in names if n in args.only]
-    with tempfile.TemporaryDirectory() as tmp:
-        rows = check(names, Path(args.results), Path(tmp))
+    if args.fresh:
+        rows = check(names, Path(args.results), Path(args.fresh), run=not args.compare_only)
+    else:
+        with tempfile.TemporaryDirectory() as tmp:
+            rows = check(names, Path(args.results), Path(tmp))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "reproduce_elsewhere.json").write_text(json.dumps(rows, indent=2, default=str) + "\n")
