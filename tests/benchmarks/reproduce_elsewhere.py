@@ -47,8 +47,11 @@ ELSEWHERE = {
     "NPY_DISABLE_CPU_FEATURES": _numpy_dispatch(),
 }
 REL_TOL = 1e-6
-#: Numbers that may differ between machines (not results).
-EXEMPT = ("iterations", "ocp_iterations", "solves")
+#: Numbers that may differ between machines (not results), and the list of figures (the
+#: emulated runs draw none).
+EXEMPT = ("iterations", "ocp_iterations", "solves", "figures")
+#: Files not committed (git-ignored wall-clock timings).
+NOT_COMMITTED = ("timings.json", "timings.jsonl")
 SUFFIXES = (".json", ".csv", ".md", ".tex")
 
 
@@ -100,7 +103,7 @@ def compare_file(committed: Path, fresh: Path) -> dict:
     out = []
     for k in sorted(set(da) | set(db)):
         x, y = da.get(k), db.get(k)
-        if x == y or k.rsplit(".", 1)[-1] in EXEMPT:
+        if x == y or k.rsplit(".", 1)[-1].split("[")[0] in EXEMPT:
             continue
         fx, fy = _as_number(x), _as_number(y)
         if fx is None or fy is None or math.isnan(fx) != math.isnan(fy):
@@ -129,7 +132,9 @@ def check(names: list[str], results: Path, tmp: Path, *, run: bool = True) -> li
         committed = results / name
         fresh = tmp / name
         seconds = run_problem(name, fresh) if run else None
-        files = sorted(p for p in committed.rglob("*") if p.suffix in SUFFIXES)
+        files = sorted(
+            p for p in committed.rglob("*") if p.suffix in SUFFIXES and p.name not in NOT_COMMITTED
+        )
         same, text, differ = 0, [], []
         for f in files:
             g = fresh / f.relative_to(committed)
