@@ -1,7 +1,26 @@
 """Shared fixtures: the reconstructed throw and its Table I profile; the baseline of the
 optimal-stiffness problem (the OCP tests' throw); the baseline on a 2001-point grid and the
 serial design sized on it (a spring search of ~10 s, run once for test_sizing and
-test_realizable)."""
+test_realizable).
+
+Parallel runs (pyproject: ``-n auto --dist loadgroup``, pytest-xdist). Each worker is a
+process of its own: session fixtures are computed once per worker that needs them, and a
+module-scoped fixture once per run of consecutive tests of its module in a worker. So:
+
+* a module whose module-scoped fixtures cost seconds carries
+  ``pytestmark = pytest.mark.xdist_group(<module name>)``: its tests run in one worker, in
+  order, and each such fixture is computed once per run (test_cli, test_benchmark,
+  test_device_ocp, test_ocp_free_throw, test_ocp_optimal, test_readings, test_sweep,
+  test_tasks_and_designs, test_terminal);
+* the spring searches (serial_sized here; the realizable-designs run of test_realizable)
+  are shared by test_realizable and test_sizing, both in the group "sized-springs";
+* tests marked ``slow`` are collected first (pytest_collection_modifyitems below): xdist
+  hands tests out in collection order, groups of more tests first, so a long test handed
+  out last would leave the other worker idle while it runs.
+
+No test may depend on the worker or the order it runs in: every test writes under its own
+tmp_path, ports are asked of the OS, and process-wide state a test changes is restored.
+"""
 
 import matplotlib
 import pytest
@@ -64,3 +83,10 @@ def serial_sized(base_2001):
     from vsaopt.studies.sizing import SizingSettings
 
     return sized_design("serial", base_2001, SizingSettings(refine=False), margin=0.01)
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_collection_modifyitems(config, items):
+    """The tests marked slow first, the rest after, each in collection order (a stable
+    sort, after pytest's own reordering by fixture parameters)."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)

@@ -33,6 +33,7 @@ def test_import_leaves_matplotlib_and_version():
     assert out.stdout.strip() == importlib.metadata.version("vsaopt")
 
 
+@pytest.mark.slow
 def test_api_sweep_returns_tidy_rows():
     rows = vsaopt.sweep("sweep-ball-mass")
     assert [r["index"] for r in rows] == list(range(11))

@@ -27,6 +27,9 @@ from nlp_checks import assert_kkt, assert_same_nlp_at  # noqa: E402
 from vsaopt.config.problem import load_problem  # noqa: E402
 from vsaopt.ocp import build_problem, solve  # noqa: E402
 
+#: one worker (tests/conftest.py): the report and the setup are computed once
+pytestmark = pytest.mark.xdist_group("test_benchmark")
+
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):

@@ -14,6 +14,9 @@ import pytest
 
 from vsaopt.tasks.throw import ThrowParams, reconstruct_throw
 
+#: one worker (tests/conftest.py): baseline_run is the main job, solved once
+pytestmark = pytest.mark.xdist_group("test_cli")
+
 ROOT = Path(__file__).resolve().parents[1]
 EXE = shutil.which("vsaopt", path=str(Path(sys.executable).parent)) or shutil.which("vsaopt")
 

@@ -13,6 +13,9 @@ from vsaopt.studies.device_check import fine_histories, reevaluate
 from vsaopt.studies.device_spec import DeviceParams
 from vsaopt.studies.device_throw import Case, _numeric_springs, solve_case, template
 
+#: one worker (tests/conftest.py): the fastest and frugal solves are computed once
+pytestmark = pytest.mark.xdist_group("test_device_ocp")
+
 PARAMS = DeviceParams(nodes_push=16, nodes_brake=12, starts=1)
 BODY = BodyParams()
 PULLEY = 0.05

@@ -75,6 +75,7 @@ def test_a_design_without_a_device_model_is_refused():
         unregister("bare")
 
 
+@pytest.mark.slow
 def test_the_numbers_do_not_depend_on_the_worker_count():
     """Each OCP is deterministic and the cases keep their order: 1 and 2 workers agree to
     the last bit (JSON of every row)."""
@@ -117,6 +118,7 @@ def test_cli_refuses_a_bad_worker_count_in_one_line():
     assert "Traceback" not in p.stderr
 
 
+@pytest.mark.slow
 def test_the_written_histories_alone_show_the_limits_and_the_energy(tmp_path):
     """Issue 21's check from the files alone: per row's histories CSV, |V| within the
     supply and |I| within the limit (to Ipopt's 1e-8 relative bound tolerance, plus the

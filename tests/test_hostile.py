@@ -429,6 +429,7 @@ def test_corrupt_points_jsonl_names_file_and_line(tmp_path, content, line, why):
         assert _snapshot(tmp_path) == before
 
 
+@pytest.mark.slow
 def test_torn_last_line_is_ignored_on_resume(tmp_path):
     """A kill during a write leaves a torn last line (no newline): resume recomputes it."""
     (tmp_path / "s.toml").write_text(SWEEP)
@@ -442,6 +443,7 @@ def test_torn_last_line_is_ignored_on_resume(tmp_path):
     assert store.read_text() == full
 
 
+@pytest.mark.slow
 def test_resume_of_a_finished_sweep_does_nothing(tmp_path):
     (tmp_path / "s.toml").write_text(SWEEP)
     assert run("sweep", "s.toml", "--out", "o", cwd=tmp_path).returncode == 0
@@ -469,6 +471,7 @@ def test_list_into_a_closed_pipe_is_quiet(tmp_path):
     assert lines[1] == "rc=0"
 
 
+@pytest.mark.slow
 def test_physical_extremes_inside_the_bounds_give_no_warning_noise(tmp_path):
     """At the edge of the accepted ranges the run succeeds or fails in one line; never a
     flood of numpy/casadi warnings."""

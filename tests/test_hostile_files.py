@@ -37,6 +37,23 @@ problem = "paper-baseline"
 """
 
 
+@pytest.fixture(autouse=True)
+def _cli_state_restored():
+    """cli.main run in this process sets np.seterr(all="ignore") and PYTHONWARNINGS=ignore
+    (for the worker processes it spawns) for the rest of the process: both are restored
+    after each test, so that no later test of this process (which ones follow depends on
+    the xdist worker and the order) runs with numpy's warnings silenced."""
+    import numpy as np
+
+    err, env = np.geterr(), os.environ.get("PYTHONWARNINGS")
+    yield
+    np.seterr(**err)
+    if env is None:
+        os.environ.pop("PYTHONWARNINGS", None)
+    else:
+        os.environ["PYTHONWARNINGS"] = env
+
+
 @pytest.fixture
 def fake_solver(monkeypatch):
     """Sweep points solved by a stand-in (no OCP); returns the list of solved speeds."""

@@ -10,6 +10,9 @@ from vsaopt.physics.model import Model
 from vsaopt.reports.free_throw import write_free_throw
 from vsaopt.studies.free_throw import run_free_throw
 
+#: one worker (tests/conftest.py): the free-throw optima are solved once
+pytestmark = pytest.mark.xdist_group("test_ocp_free_throw")
+
 
 @pytest.fixture(scope="module")
 def free(throw, profile):

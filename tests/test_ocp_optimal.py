@@ -21,6 +21,9 @@ from vsaopt.physics.model import Model
 from vsaopt.reports.optimal import write_optimal_stiffness
 from vsaopt.studies.optimal import reevaluate, run_optimal_stiffness
 
+#: one worker (tests/conftest.py): the optima and their files are computed once
+pytestmark = pytest.mark.xdist_group("test_ocp_optimal")
+
 N = 80  # small mesh: the suite stays fast; larger meshes live in tests/benchmarks
 
 

@@ -237,6 +237,7 @@ def test_every_shipped_problem_round_trips_through_plain_data():
         assert Settings.from_dict(s.to_dict()) == s
 
 
+@pytest.mark.slow
 def test_calibrate_is_a_state_until_the_calibration():
     from vsaopt.config.build import baseline_spec, calibrated
     from vsaopt.studies.baseline import run_baseline

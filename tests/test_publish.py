@@ -22,7 +22,12 @@ import sys
 import tomllib
 from pathlib import Path
 
+import pytest
+
 from vsaopt.publish import publish
+
+#: two publishes end to end (tests/conftest.py: run first)
+pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[1]
 TIMINGS = ("timings.json", "timings.jsonl")

@@ -25,6 +25,9 @@ from vsaopt.studies.readings import (
 )
 from vsaopt.tasks.throw import ThrowParams, reconstruct_throw
 
+#: one worker (tests/conftest.py): the reading map of the main job is computed once
+pytestmark = pytest.mark.xdist_group("test_readings")
+
 R = 0.05
 K_RATE, K_OFFSET = 2.4e7, -4.3e5
 

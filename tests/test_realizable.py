@@ -21,6 +21,9 @@ from vsaopt.studies.realizable import (
     force_allowed,
 )
 
+#: one worker with test_sizing (tests/conftest.py): the spring searches are shared; run first
+pytestmark = [pytest.mark.xdist_group("sized-springs"), pytest.mark.slow]
+
 N = 60  # mesh intervals of the OCP tests: seconds per solve, enough for the constraints
 
 

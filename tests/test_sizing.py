@@ -11,6 +11,9 @@ from vsaopt.physics.spring import consistent_law
 from vsaopt.physics.spring_design import CHROME_SILICON
 from vsaopt.studies.sizing import SizingSettings, duty_from, size_design
 
+#: one worker with test_realizable (tests/conftest.py): serial_sized is shared; run first
+pytestmark = [pytest.mark.xdist_group("sized-springs"), pytest.mark.slow]
+
 
 @pytest.fixture(scope="module")
 def base(base_2001):

@@ -14,6 +14,9 @@ import pytest
 from vsaopt.core.errors import InputError
 from vsaopt.run.sweeps import load_sweep, read_points, run_sweep
 
+#: one worker (tests/conftest.py): det_one is solved once; end-to-end sweeps, run first
+pytestmark = [pytest.mark.xdist_group("test_sweep"), pytest.mark.slow]
+
 EXE = shutil.which("vsaopt", path=str(Path(sys.executable).parent)) or shutil.which("vsaopt")
 
 

@@ -27,6 +27,9 @@ from vsaopt.physics.designs.base import at
 from vsaopt.run.runner import run_problem
 from vsaopt.tasks.motion import minimum_jerk, write_minimum_jerk_csv
 
+#: one worker (tests/conftest.py): the four-design run and the motion run are solved once
+pytestmark = pytest.mark.xdist_group("test_tasks_and_designs")
+
 EXE = str(Path(sys.executable).with_name("vsaopt"))
 FOUR = ["rigid", "sea", "antagonistic", "serial"]
 #: The same keys for every design (issue 20, item 3).

@@ -12,6 +12,9 @@ import pytest
 from vsaopt.core import progress
 from vsaopt.reports import terminal
 
+#: one worker (tests/conftest.py): the free-throw run is solved once
+pytestmark = pytest.mark.xdist_group("test_terminal")
+
 EXE = str(Path(sys.executable).with_name("vsaopt"))
 
 
