@@ -21,6 +21,9 @@ from vsaopt.reports import figures, free_throw, motion, optimal, realizable, spr
 from vsaopt.reports.common import ONE_COLUMN, TWO_COLUMNS, new_figure, save_figure
 from vsaopt.reports.labels import label, strip_paths, title
 
+#: one worker (tests/conftest.py): the inputs are solved and each figure drawn once
+pytestmark = pytest.mark.xdist_group("test_figures_style")
+
 TOL = 0.5  # px: boxes closer than this do not count as overlapping or sticking out
 UNIT = re.compile(r"\[[^\[\]]+\]")
 #: What a code name looks like: a unit suffix, a dotted column key, a history key.
