@@ -14,6 +14,8 @@ from test_cli import EXE, assert_refused, run
 
 SECRET = "API_TOKEN=sk_live_0123456789abcdefABCDEF"
 GOOD_CSV = "t_s,theta_deg\n" + "".join(f"{i * 0.01:.2f},{i * 0.5}\n" for i in range(31))
+#: Two closed-form points (the sweeps run to completion are about resuming; the baseline's
+#: OCP confirmation, most of their time, is tested by test_sweep's DET sweeps).
 SWEEP = """kind = "sweep"
 description = "small"
 [sweep]
@@ -22,6 +24,7 @@ problem = "paper-baseline"
 "throw.release_speed" = [20.0, 30.0]
 [sweep.set]
 "evaluation.grid_points" = 501
+"ocp.confirm_baseline" = false
 """
 
 

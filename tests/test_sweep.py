@@ -26,6 +26,10 @@ def _sweep_file(tmp_path, body, name="s.toml"):
     return p
 
 
+#: Six closed-form points. Without the baseline's OCP confirmation (400 intervals a point,
+#: 85 % of these sweeps' time): the tests that run SMALL are of the sweep's mechanics
+#: (tidy table, CLI, Dask equals local); the OCP's numbers across processes, kills,
+#: resumes and Dask are those of DET below (test_warm_sweep_..., test_dask_lost_workers_...).
 SMALL = """
 [sweep]
 problem = "paper-baseline"
@@ -36,6 +40,7 @@ fix_calibration = true
 "actuator.pulley_radius" = [0.05, 0.06]
 [sweep.set]
 "evaluation.grid_points" = 501
+"ocp.confirm_baseline" = false
 """
 
 
@@ -146,9 +151,10 @@ def _resume(f, out):
 
 
 #: Points of the slow sweeps that are killed: the kill lands once two points are on disk
-#: (a point takes about a second), so a few more than two leave the remainder to resume;
-#: every further point only lengthens the resume (were 12 and 16).
-KILLED_POINTS = 8
+#: (a point takes about a second, more on a loaded machine), so a few more than two leave
+#: the remainder to resume; every further point only lengthens the resume (were 12 and 16,
+#: then 8).
+KILLED_POINTS = 6
 
 
 def test_killed_sweep_resumes_each_point_once(tmp_path):
