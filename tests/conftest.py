@@ -1,7 +1,8 @@
 """Shared fixtures: the reconstructed throw and its Table I profile; the baseline of the
 optimal-stiffness problem (the OCP tests' throw); the baseline on a 2001-point grid and the
 serial design sized on it (a spring search of ~10 s, run once for test_sizing and
-test_realizable).
+test_realizable); the realizable-designs problem run on a small mesh (its four spring
+searches, ~60 s, run once for test_realizable and test_bench_sized).
 
 Parallel runs (pyproject: ``-n auto --dist loadgroup``, pytest-xdist). Each worker is a
 process of its own: session fixtures are computed once per worker that needs them, and a
@@ -10,10 +11,10 @@ module-scoped fixture once per run of consecutive tests of its module in a worke
 * a module whose module-scoped fixtures cost seconds carries
   ``pytestmark = pytest.mark.xdist_group(<module name>)``: its tests run in one worker, in
   order, and each such fixture is computed once per run (test_cli, test_benchmark,
-  test_device_ocp, test_ocp_free_throw, test_ocp_optimal, test_readings, test_sweep,
-  test_tasks_and_designs, test_terminal);
-* the spring searches (serial_sized here; the realizable-designs run of test_realizable)
-  are shared by test_realizable and test_sizing, both in the group "sized-springs";
+  test_device_ocp, test_figures_style, test_ocp_free_throw, test_ocp_optimal,
+  test_readings, test_sweep, test_tasks_and_designs, test_terminal);
+* the spring searches (serial_sized, realizable_run) are shared by test_realizable,
+  test_sizing and test_bench_sized, all in the group "sized-springs";
 * tests marked ``slow`` are collected first (pytest_collection_modifyitems below): xdist
   hands tests out in collection order, groups of more tests first, so a long test handed
   out last would leave the other worker idle while it runs.
@@ -83,6 +84,24 @@ def serial_sized(base_2001):
     from vsaopt.studies.sizing import SizingSettings
 
     return sized_design("serial", base_2001, SizingSettings(refine=False), margin=0.01)
+
+
+@pytest.fixture(scope="session")
+def realizable_problem():
+    """realizable-designs on 120 intervals (the mesh is not what its tests are about: the
+    sizing, the keys, the re-evaluation, the findings), two objectives."""
+    from vsaopt.config.problem import load_problem
+
+    return load_problem(
+        "realizable-designs", {"ocp": {"intervals": 120, "objectives": ["net", "positive"]}}
+    )
+
+
+@pytest.fixture(scope="session")
+def realizable_run(realizable_problem):
+    from vsaopt.run.runner import run_problem
+
+    return run_problem(realizable_problem)
 
 
 @pytest.hookimpl(trylast=True)

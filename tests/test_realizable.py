@@ -7,12 +7,10 @@ import numpy as np
 import pytest
 
 from nlp_checks import assert_kkt, started_at
-from vsaopt.config.problem import load_problem
 from vsaopt.ocp.builders import OcpSpec, StiffnessSpec, build_problem
 from vsaopt.ocp.solve import solve
 from vsaopt.physics.spring_design import SpringBank, table_ii_design
 from vsaopt.reports.realizable import findings
-from vsaopt.run.runner import run_problem
 from vsaopt.studies.baseline import BaselineSpec, run_baseline
 from vsaopt.studies.realizable import (
     REEVALUATION_TOL,
@@ -137,12 +135,10 @@ def test_path_constraints_bind_every_spring(base, sized, design):
 
 
 @pytest.fixture(scope="module")
-def run():
-    prob = load_problem(
-        "realizable-designs",
-        {"ocp": {"intervals": 2 * N, "objectives": ["net", "positive"]}},
-    )
-    return run_problem(prob)
+def run(realizable_run, realizable_problem):
+    """conftest's realizable-designs run (shared with test_bench_sized), on 2 N intervals."""
+    assert realizable_problem.settings.ocp.intervals == 2 * N
+    return realizable_run
 
 
 def test_realizable_designs_json_has_the_issue_keys(run):
