@@ -1,6 +1,7 @@
 """Problem files: schema, extends, validation errors, and fuzzing of the parser."""
 
 import contextlib
+import re
 import string
 import tomllib
 from pathlib import Path
@@ -321,3 +322,21 @@ def test_no_private_import_across_modules():
                     if a.name.startswith("_") and not a.name.startswith("__")
                 }
     assert found <= _PRIVATE_IMPORTS_LEFT
+
+
+def test_readme_problem_table_lists_every_named_problem():
+    """README's table (written by tests/benchmarks/bench_problems.py) has one row per named
+    problem, with the problem file's own description and a runtime."""
+    from vsaopt.config.problem import catalogue
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    block = text.split("<!-- BEGIN problems -->", 1)[1].split("<!-- END problems -->", 1)[0]
+    rows = {
+        line.split("|")[1].strip().strip("`"): line.split("|")[2:4]
+        for line in block.strip().splitlines()[2:]
+    }
+    named = {name: desc for name, kind, desc in catalogue() if kind != "invalid"}
+    assert set(rows) == set(named)
+    for name, (desc, runtime) in rows.items():
+        assert desc.strip() == named[name], name
+        assert re.fullmatch(r"\s*[0-9.]+ (s|min)\s*", runtime), (name, runtime)
