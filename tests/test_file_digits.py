@@ -24,6 +24,10 @@ def test_diagnostics_keep_three_digits():
     assert file_float(0.1464358123, "order_vs_closed_form") == 0.146
     assert file_float(-2.722030473e-07, "rel_diff") == -2.72e-7
     assert file_float(14.1234, "spread") == 14.1
+    # the calibrated design's relative difference: round-off of a zero, either sign
+    assert file_float(3.739698609e-16, "relative_difference") == 0.0
+    assert file_float(-5.609547914e-16, "relative_difference") == 0.0
+    assert file_float(0.025582345, "relative_difference") == 0.0256
 
 
 def test_one_rounding_only():

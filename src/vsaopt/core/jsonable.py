@@ -18,8 +18,12 @@ FILE_DIGITS = 10
 #: errors, the convergence orders fitted to errors, the spread of local optima): their
 #: digits beyond these are the round-off of the numbers compared, and differ on another
 #: machine (a run with other CPU kernels moved them in the 6th digit).
-DIAGNOSTIC = re.compile(r"rel_diff|error|order|spread")
+DIAGNOSTIC = re.compile(r"rel_diff|relative_difference|error|order|spread")
 DIAGNOSTIC_DIGITS = 3
+#: A DIAGNOSTIC below this in magnitude is written 0: it is the round-off of a zero (the
+#: calibrated design's relative difference to its paper value, 3.7e-16 here, -5.6e-16 or 0
+#: on another machine).
+DIAGNOSTIC_ZERO = 5e-13
 #: Decimals kept by unit (key suffix): an energy is a sum of thousands of work increments
 #: of up to ~1e3 J, so its round-off is ~1e-12 J, and a digit below 1e-9 J is noise (an
 #: energy that is zero by construction is written 0, not 2.5e-14; a residual of 6e-8 J
@@ -30,7 +34,7 @@ DECIMALS = {"_J": 9, "_pct": 8}
 def file_float(v: float, key: str | None = None) -> float:
     """v as written to a file, rounded once: to FILE_DIGITS significant digits, and no
     further than DECIMALS[suffix] decimals for a key with that unit, or DIAGNOSTIC_DIGITS
-    for a DIAGNOSTIC key; never -0."""
+    for a DIAGNOSTIC key (0 below DIAGNOSTIC_ZERO); never -0."""
     if not math.isfinite(v) or v == 0:
         return v + 0.0
     digits = FILE_DIGITS
@@ -40,6 +44,8 @@ def file_float(v: float, key: str | None = None) -> float:
         if digits < 1:  # below the resolution: 0 or one unit of the last decimal
             return round(v, decimals) + 0.0
     elif key is not None and DIAGNOSTIC.search(key):
+        if abs(v) < DIAGNOSTIC_ZERO:
+            return 0.0
         digits = DIAGNOSTIC_DIGITS
     return float(f"{v:.{digits}g}") + 0.0
 
