@@ -217,6 +217,11 @@ def main() -> int:
             rows = check(names, Path(args.results), Path(tmp))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    previous = out / "reproduce_elsewhere.json"
+    if args.only and previous.is_file():  # keep the other problems' rows of the last run
+        done = {r["problem"] for r in rows}
+        kept = [r for r in json.loads(previous.read_text()) if r["problem"] not in done]
+        rows = sorted(kept + rows, key=lambda r: r["problem"])
     (out / "reproduce_elsewhere.json").write_text(json.dumps(rows, indent=2, default=str) + "\n")
     (out / "reproduce_elsewhere.md").write_text(markdown(rows))
     bad = [r["problem"] for r in rows if r["numbers_beyond_tol"]]
