@@ -169,15 +169,6 @@ def markdown(data: dict) -> str:
     return "\n".join(lines)
 
 
-def replace_block(readme: Path, block: str) -> None:
-    text = readme.read_text()
-    if BEGIN not in text or END not in text:
-        raise SystemExit(f"{readme}: no {BEGIN} ... {END} block")
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    readme.write_text(f"{head}{BEGIN}\n{block}\n{END}{tail}")
-
-
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="results/benchmarks")
@@ -200,7 +191,10 @@ def main() -> int:
     (out / "bench_problems.json").write_text(json.dumps(data, indent=2) + "\n")
     (out / "bench_problems.md").write_text(markdown(data))
     if args.readme and not args.only:
-        replace_block(Path(args.readme), problems_table(data))
+        from vsaopt.reports.readme import replace_block
+
+        if not replace_block(Path(args.readme), problems_table(data), BEGIN, END):
+            raise SystemExit(f"{args.readme}: no {BEGIN} ... {END} block")
     print("\n".join(main_job_lines(data)))
     return 0
 

@@ -27,6 +27,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 
@@ -119,8 +120,6 @@ def run_problem(name: str, out: Path) -> float:
     env = os.environ | ELSEWHERE | {"PYTHONWARNINGS": "error::ImportWarning"}
     exe = str(Path(sys.executable).with_name("vsaopt"))
     cmd = [exe, "solve", name, "--no-figures", "-q", "--out", str(out)]
-    import time
-
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL)
     return time.perf_counter() - t0

@@ -337,14 +337,16 @@ def motor_block(motors: dict, findings: list[str]) -> str:
     return "\n".join(parts + [""] + [f"- {f}" for f in findings])
 
 
-def replace_block(readme: Path, block: str) -> None:
-    """Rewrite the generated block of readme (nothing without both markers)."""
+def replace_block(readme: Path, block: str, begin: str = BEGIN, end: str = END) -> bool:
+    """Rewrite the block of readme between the markers ``begin`` and ``end`` (the generated
+    block by default); False, and nothing written, without both markers."""
     text = readme.read_text()
-    if BEGIN not in text or END not in text:
-        return
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    readme.write_text(f"{head}{BEGIN}\n{block}\n{END}{tail}")
+    if begin not in text or end not in text:
+        return False
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    readme.write_text(f"{head}{begin}\n{block}\n{end}{tail}")
+    return True
 
 
 def schema_block(path: Path) -> None:
