@@ -18,8 +18,8 @@ from vsaopt.studies.motor_study import (
     MotorAttempt,
     StartSolve,
     guess_weights,
-    status_summary,
 )
+from vsaopt.studies.multistart import status_summary
 
 RE40 = MOTORS["maxon-re40-148867"]
 GP42 = GEARHEADS["maxon-gp42c-203115"]

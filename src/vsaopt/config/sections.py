@@ -25,7 +25,7 @@ from vsaopt.core.params import (
     STIFFNESS_RATE_MAX,
     TABLE_I_STIFFNESS,
 )
-from vsaopt.core.solver_options import IPOPT_MAX_ITER
+from vsaopt.core.solver_options import IPOPT_MAX_ITER, MAX_STIFFNESS_STARTS
 from vsaopt.physics.losses import COULOMB_EPS_LINEAR, COULOMB_EPS_ROTARY
 from vsaopt.physics.model import SERIAL_DRIVES, Model
 from vsaopt.physics.motors import GEARHEADS, MOTORS
@@ -249,6 +249,14 @@ class OcpSettings:
     )
     ipopt_max_iter: int = integer(IPOPT_MAX_ITER, 0, 100000, "Ipopt max_iter")
     ipopt_tol: float = number(1e-8, "Ipopt tol", hi=1.0)
+    starts: int = integer(
+        1,
+        1,
+        MAX_STIFFNESS_STARTS,
+        "initial guesses of k(t) of each optimal-stiffness OCP (the baseline profile, and "
+        "it moved toward constant at its start or largest value), the lowest converged energy "
+        "kept and the spread of all reported (vsaopt.studies.stiffness_starts)",
+    )
     confirm_baseline: bool = flag(
         True, "also solve the baseline as an OCP (ocp_energy_J, ocp_status, ocp_iterations)"
     )

@@ -13,3 +13,5 @@ TRANSCRIPTIONS = tuple(TRANSCRIPTION_MIDPOINTS)
 IPOPT_MAX_ITER = 3000
 #: Ipopt's tolerance for the checks of the closed form (baseline OCPs, re-evaluations).
 CHECK_TOL = 1e-9
+#: Most initial guesses of an optimal-stiffness OCP (vsaopt.studies.stiffness_starts.GUESSES).
+MAX_STIFFNESS_STARTS = 5

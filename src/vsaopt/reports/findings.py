@@ -8,6 +8,11 @@ from vsaopt.studies.free_throw import REEVALUATION_FACTOR, FreeThrowResult
 from vsaopt.studies.optimal import OptimalResult
 
 
+def _label_of(r: OptimalResult) -> str:
+    drive = f" ({r.serial_drive} drive)" if get_design(r.design).has_drive_forms else ""
+    return f"{r.design}{drive} / {r.objective}"
+
+
 def optimal_notes(results: list[OptimalResult], k_start: float | None = None) -> list[str]:
     """Findings written from the numbers (only those about what was solved)."""
     objectives = {r.objective for r in results}
@@ -49,6 +54,16 @@ def optimal_notes(results: list[OptimalResult], k_start: float | None = None) ->
         "slopes), motor losses and inertia by finite differences (vsaopt.closed_form.motor_work): "
         "reevaluated_energy_J.",
     ]
+    multi = [r for r in results if r.starts is not None]
+    if multi:
+        notes.append(
+            starts_note(
+                [(_label_of(r), r.starts.spread_J, r.optimal_energy_J) for r in multi],
+                f"Each optimum from {len(multi[0].starts.outcomes)} initial guesses of k(t) "
+                "(vsaopt.studies.stiffness_starts: the baseline profile, and it moved toward "
+                "constant stiffness)",
+            )
+        )
     for r in results:
         if r.objective == "net":
             notes += _NET_NOTES.get(get_design(r.design).name, _net_other)(r)
@@ -64,6 +79,27 @@ def optimal_notes(results: list[OptimalResult], k_start: float | None = None) ->
                 f"{r.baseline.totals['step_work_J']:.2f} J (net)."
             )
     return notes
+
+
+def starts_note(spreads: list[tuple[str, float | None, float]], how: str) -> str | None:
+    """One sentence on the local optima of multi-start solves, from (label, spread [J] of
+    the converged starts, kept energy [J]) per solve; ``how``: the starts, in words.
+    None without any spread."""
+    known = [(label, sp, e) for label, sp, e in spreads if sp is not None]
+    if not known:
+        return None
+    label, sp, e = max(known, key=lambda x: x[1])
+    head = f"{how}, the lowest energy kept. "
+    if sp == 0.0:
+        return head + "Every solve's converged starts reached the same energy."
+    return head + (
+        f"Their energies differ by up to {sp:.3g} J ({100 * sp / abs(e):.2g} % of the best; "
+        f"{label}; spread_J per row): local optima. Each kept energy is the best found, not a "
+        "proven optimum; which start reaches which optimum can change with the last bits of "
+        "the arithmetic, so on another machine the kept energy, the kept start, the "
+        "quantities of that optimum and the iteration counts can move within about that "
+        "spread."
+    )
 
 
 def free_throw_notes(results: list[FreeThrowResult], mesh: list[dict] | None) -> list[str]:
@@ -96,11 +132,23 @@ def free_throw_notes(results: list[FreeThrowResult], mesh: list[dict] | None) ->
                 f"cannot recover; the free throw's OCP energy is "
                 f"{r.free_energy_J - r.kinetic_bound_J:+.2e} J from that bound."
             )
+    spreads = [(f"{r.design} / {r.objective}", r.spread_J, r.free_energy_J) for r in results]
+    spreads += [
+        (
+            f"{m['design']} / {m['objective']}, n = {m['n_intervals']}",
+            m["spread_J"],
+            m["free_energy_J"],
+        )
+        for m in mesh or []
+    ]
     notes.append(
-        "Two starts per solve, the lower optimum kept (both in direct_J / continuation_J): "
-        "directly from the human motion and Table I, and by mesh continuation (n/4 and n/2 "
-        "intervals first, each from the coarser optimum's motion and k(t)). The problem is "
-        "nonconvex; where the two differ, each is a local optimum."
+        starts_note(
+            spreads,
+            "Two starts per free solve (direct_J / continuation_J): directly from the human "
+            "motion and Table I, and by mesh continuation (n/4 and n/2 intervals first, each "
+            "from the coarser optimum's motion and k(t))",
+        )
+        or "Two starts per free solve (direct_J / continuation_J), neither converged."
     )
     rels = [r.reevaluation_rel_diff for r in results if r.reevaluation_rel_diff is not None]
     rels += [

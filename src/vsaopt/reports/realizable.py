@@ -21,11 +21,13 @@ from vsaopt.reports.common import (
     write_atomically,
     write_timings,
 )
+from vsaopt.reports.findings import starts_note
 from vsaopt.reports.labels import label as axis_label
 from vsaopt.reports.labels import objective
 from vsaopt.reports.labels import title as title_text
 from vsaopt.reports.tables import to_csv, to_markdown
 from vsaopt.results import RealizableRun
+from vsaopt.studies.stiffness_starts import SAME_ENERGY_REL
 
 COLUMNS = [
     "design",
@@ -67,6 +69,11 @@ SPRING_KEYS = [
     ("allowable_shear_stress_MPa", "allowable shear stress [MPa]"),
 ]
 PAPER_RATIO = TABLE_III_ENERGY["antagonistic"] / TABLE_III_ENERGY["serial"]
+
+
+def _row_label(r: dict) -> str:
+    drive = f" ({r['serial_drive']} form)" if r.get("serial_drive") else ""
+    return f"{r['design']}{drive} / {r['objective']}"
 
 
 def _cell(col: str, v) -> str:
@@ -251,6 +258,30 @@ def findings(doc: dict) -> list[str]:
             "(peak_drive_power_W per drive in results.json); a motor with lower torque or "
             "speed limits could not follow these optima."
         )
+    multi = [r for r in doc["results"] if r.get("starts")]
+    if multi:
+        out.append(
+            starts_note(
+                [(_row_label(r), r["spread_J"], r["optimal_energy_J"]) for r in multi],
+                f"Each optimum from {multi[0]['starts']} initial guesses of k(t) "
+                "(vsaopt.studies.stiffness_starts)",
+            )
+        )
+        loose = [
+            (r, d, hi - lo, hi)
+            for r in multi
+            for d, (lo, hi) in r["peak_drive_power_range_W"].items()
+            if hi - lo > 1e-6 * hi
+        ]
+        if loose:
+            r, d, width, _hi = max(loose, key=lambda x: x[2] / x[3])
+            out.append(
+                f"Not fixed by the optimum: in {len(loose)} row(s) starts of the same energy "
+                f"(within {SAME_ENERGY_REL:g}) need different peak drive powers, by up to "
+                f"{1e-3 * width:.3g} kW ({d} drive, {_row_label(r)}; "
+                "peak_drive_power_range_W): the energy hardly depends on how fast that drive "
+                "moves, so its peak power is one optimum's, not a requirement of the throw."
+            )
     for r in doc["results"]:
         if r["objective"] == "net" and r.get("serial_drive") != "input":
             out.append(

@@ -62,9 +62,20 @@ def confirm_by_ocp(result, settings: Settings) -> dict:
             "ocp_iterations": iterations,
             "ocp_transcription": ocp.transcription,
             "ocp_intervals": ocp.intervals,
-            "ocp_rel_diff_to_closed_form": (energy - closed) / max(abs(closed), 1e-12),
+            "ocp_rel_diff_to_closed_form": _rel_diff(energy, closed),
         }
     return out
+
+
+#: Energies below this [J] are zero as the files write them (vsaopt.core.jsonable keeps 9
+#: decimals of a joule): a relative difference to such an energy is round-off of a zero.
+ZERO_ENERGY_J = 1e-9
+
+
+def _rel_diff(energy: float, closed: float) -> float | None:
+    """(energy - closed) / |closed|; None where the closed form's energy is zero (a lossless
+    rest-to-rest motion's net energy), whose relative difference is not defined."""
+    return None if abs(closed) < ZERO_ENERGY_J else (energy - closed) / abs(closed)
 
 
 def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
@@ -138,6 +149,7 @@ def solve_optimal(problem: Problem, *, studies: bool, warm_start) -> OptimalRun:
             losses=losses,
             ipopt_options=ocp.ipopt_options(),
             warm_start=(warm_start or {}).get(key),
+            starts=ocp.starts,
         )
         if not res.success:
             raise SolverFailed(
@@ -201,6 +213,7 @@ def solve_free(problem: Problem) -> FreeThrowRun:
             transcription=ocp.transcription,
             stiffness=stiffness_spec(s, base.profile),
             ipopt_options=ocp.ipopt_options(),
+            starts=ocp.starts,
         )
         for r in res:
             if not r.success:
@@ -290,6 +303,7 @@ def solve_realizable(problem: Problem) -> RealizableRun:
                     n=ocp.intervals,
                     transcription=ocp.transcription,
                     ipopt_options=ocp.ipopt_options(),
+                    starts=ocp.starts,
                 )
                 if not res.success:
                     raise SolverFailed(

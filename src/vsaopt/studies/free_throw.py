@@ -54,6 +54,7 @@ from vsaopt.physics.designs import get_design
 from vsaopt.physics.model import Model
 from vsaopt.physics.stiffness import StiffnessProfile
 from vsaopt.physics.trajectory import Trajectory
+from vsaopt.studies.multistart import spread
 from vsaopt.studies.optimal import (
     OptimalResult,
     closed_form,
@@ -91,6 +92,11 @@ class FreeThrowResult:
     @property
     def reevaluation_rel_diff(self) -> float | None:
         return _rel_diff(self.reevaluated_energy_J, self.free_energy_J)
+
+    @property
+    def spread_J(self) -> float | None:
+        """max - min of the converged starts' energies [J] (starts_spread)."""
+        return starts_spread(self.starts_J)
 
     @property
     def saving_reevaluated_pct(self) -> float | None:
@@ -167,7 +173,13 @@ class FreeThrowResult:
             "kinetic_bound_J": self.kinetic_bound_J,
             "direct_J": self.starts_J.get("direct"),
             "continuation_J": self.starts_J.get("continuation"),
+            "spread_J": self.spread_J,
             "tracked_status": self.tracked.status,
+            **(
+                {"tracked_spread_J": self.tracked.starts.spread_J}
+                if self.tracked.starts is not None
+                else {}
+            ),
             "theta_range_rad": [float(np.min(h["theta"])), float(np.max(h["theta"]))],
             "energy_balance": self.balance,
         }
@@ -355,6 +367,12 @@ def solve_free(
     return FreeSolve(free, reeval, starts | {"kept": best}, rz)
 
 
+def starts_spread(starts_J: dict) -> float | None:
+    """max - min [J] of the free solve's converged starts (direct, continuation): the
+    spread of the local optima they reach (None: none converged)."""
+    return spread([v for k, v in starts_J.items() if k != "kept" and v is not None])
+
+
 def _mesh_row(design: str, objective: str, fs: FreeSolve) -> dict:
     free, reeval = fs.result, fs.reevaluated_energy_J
     return {
@@ -368,6 +386,7 @@ def _mesh_row(design: str, objective: str, fs: FreeSolve) -> dict:
         "reevaluation_rel_diff": _rel_diff(reeval, free.energy_J),
         "direct_J": fs.starts_J.get("direct"),
         "continuation_J": fs.starts_J.get("continuation"),
+        "spread_J": starts_spread(fs.starts_J),
         "springs": PAPER_SPRINGS,
         "realizable": realizable_or_none(fs.realizability),
         "fraction_of_time_violated": (
@@ -420,8 +439,10 @@ def run_free_throw(
     transcription: str = "hermite-simpson",
     stiffness: StiffnessSpec | None = None,
     ipopt_options: dict | None = None,
+    starts: int = 1,
 ) -> list[FreeThrowResult]:
-    """One FreeThrowResult per design (the tracked optimum is solved alongside)."""
+    """One FreeThrowResult per design (the tracked optimum is solved alongside, from
+    ``starts`` initial guesses of k(t): vsaopt.studies.stiffness_starts)."""
     st = stiffness or StiffnessSpec(mode="free")
     mo = motion_spec(traj)
     out = []
@@ -430,7 +451,7 @@ def run_free_throw(
     # the tracked and the free optimum are solved with the same mesh, bounds and options
     same = {"n": n, "transcription": transcription, "stiffness": st, "ipopt_options": ipopt_options}
     for d in designs:
-        tracked = run_one(d, objective, traj, profile, model, **same)
+        tracked = run_one(d, objective, traj, profile, model, starts=starts, **same)
         fs = solve_free(d, objective, traj, profile, model, **same)
         free, reeval = fs.result, fs.reevaluated_energy_J
         save = 100.0 * (tracked.optimal_energy_J - free.energy_J) / abs(tracked.optimal_energy_J)

@@ -44,7 +44,6 @@ nothing is taken back.
 from __future__ import annotations
 
 import dataclasses
-from collections import Counter
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -62,7 +61,7 @@ from vsaopt.physics.motors import (
     unit_output_power,
 )
 from vsaopt.physics.stiffness import StiffnessProfile
-from vsaopt.studies.multistart import best_index, local_pool, run_cases, spread
+from vsaopt.studies.multistart import best_index, local_pool, run_cases, spread, status_summary
 from vsaopt.studies.sizing_spec import LIMIT_MARGIN
 
 #: Statuses that count as solved (with Ipopt's acceptable tolerance, 1e-6).
@@ -121,11 +120,6 @@ class StartSolve:
 def _min_margin(m: dict) -> float | None:
     vals = [v for per in m.values() for v in per.values()]
     return min(vals) if vals else None
-
-
-def status_summary(statuses) -> str:
-    """Statuses with their counts, in order of first appearance: "A x2, B"."""
-    return ", ".join(f"{s} x{n}" if n > 1 else s for s, n in Counter(statuses).items())
 
 
 @dataclass(frozen=True)

@@ -1,11 +1,13 @@
-"""What the multi-start studies share (vsaopt.studies.device_throw, vsaopt.studies.motor_study):
-which of two solves is better, the best of a list of starts, the spread of the converged
-ones' values, and independent cases run on a local process pool with their results read
-in a fixed order, so that no number depends on the worker count."""
+"""What the multi-start studies share (vsaopt.studies.device_throw, vsaopt.studies.motor_study,
+vsaopt.studies.stiffness_starts): which of two solves is better, the best of a list of
+starts, the spread of the converged ones' values, their statuses in one line, and
+independent cases run on a local process pool with their results read in a fixed order,
+so that no number depends on the worker count."""
 
 from __future__ import annotations
 
 import multiprocessing
+from collections import Counter
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
@@ -41,6 +43,11 @@ def spread(values: Sequence[float]) -> float | None:
     """max - min of the converged starts' values (0 when they agree); None without any."""
     vals = list(values)
     return float(max(vals) - min(vals)) if vals else None
+
+
+def status_summary(statuses) -> str:
+    """Statuses with their counts, in order of first appearance: "A x2, B"."""
+    return ", ".join(f"{s} x{n}" if n > 1 else s for s, n in Counter(statuses).items())
 
 
 @contextmanager

@@ -52,6 +52,7 @@ from vsaopt.physics.losses import ActuatorLosses
 from vsaopt.physics.model import Model
 from vsaopt.physics.stiffness import StiffnessProfile
 from vsaopt.physics.trajectory import Trajectory
+from vsaopt.studies.stiffness_starts import Starts, solve_from_starts
 
 
 @dataclass(frozen=True)
@@ -80,6 +81,8 @@ class OptimalResult:
     #: on the paper's springs: the re-evaluated optimum's and the baseline closed form's
     realizability: Realizability | None = field(default=None, repr=False)
     baseline_realizability: Realizability | None = field(default=None, repr=False)
+    #: the optimal OCP's starts (vsaopt.studies.stiffness_starts); None: one start
+    starts: Starts | None = None
 
     @property
     def saving_on_paper_springs(self) -> str:
@@ -103,8 +106,10 @@ class OptimalResult:
         )
 
     def row(self) -> dict:
-        """The JSON/CSV record (scalars, the energy balance, the realizability)."""
-        return self._energy_row() | self.validity_fields()
+        """The JSON/CSV record (scalars, the energy balance, the realizability; the starts'
+        energies and spread where more than one start was solved)."""
+        starts = self.starts.to_dict() if self.starts is not None else {}
+        return self._energy_row() | starts | self.validity_fields()
 
     def _energy_row(self) -> dict:
         return {
@@ -253,12 +258,15 @@ def run_one(
     warm_start: OcpResult | None = None,
     end_state_net: bool = True,
     drives: str = "eliminated",
+    starts: int = 1,
 ) -> OptimalResult:
     """Baseline OCP, optimal OCP and re-evaluation for one design x objective.
 
     The baseline OCP keeps the drive positions as NLP variables with eqs. (6)-(7) (or
     (15), (10)) as constraints; the optimal OCP by default eliminates them with the
     closed-form eqs. (8)-(9) / (19) (``drives='eliminated'``), which halves its size.
+    ``starts`` > 1: the optimal OCP from that many initial guesses, the lowest converged
+    energy kept (vsaopt.studies.stiffness_starts).
     """
     st = stiffness or StiffnessSpec(mode="free")
     st = replace(st, mode="free")
@@ -275,12 +283,25 @@ def run_one(
         "end-state" if (get_objective(objective).end_state and end_state_net) else "quadrature"
     )
     spec = replace(base_spec, stiffness=st, net_form=net_form, drives=drives)
-    opt = solve(
-        build_problem(spec, traj, model, profile=profile),
-        ipopt_options=ipopt_options,
-        jit=jit,
-        warm_start=warm_start,
-    )
+    tried = None
+    if starts == 1:
+        opt = solve(
+            build_problem(spec, traj, model, profile=profile),
+            ipopt_options=ipopt_options,
+            jit=jit,
+            warm_start=warm_start,
+        )
+    else:
+        opt, tried, _ = solve_from_starts(
+            spec,
+            traj,
+            model,
+            profile,
+            starts,
+            ipopt_options=ipopt_options,
+            jit=jit,
+            warm_start=warm_start,
+        )
     closed_j, base_ev = closed_form(
         design,
         traj,
@@ -319,6 +340,7 @@ def run_one(
         opt,
         on_paper_springs(re_ev, model),
         on_paper_springs(base_ev, model),
+        tried,
     )
 
 

@@ -44,6 +44,7 @@ from vsaopt.physics.designs import get_design
 from vsaopt.physics.model import Model
 from vsaopt.physics.spring import SpringLaw
 from vsaopt.studies.sizing import DesignSizing, SizingSettings, size_design
+from vsaopt.studies.stiffness_starts import SAME_ENERGY_REL, Starts, solve_from_starts
 
 #: A re-evaluated optimum must agree with the OCP within this (relative) to count (issue 13).
 REEVALUATION_TOL = 0.01
@@ -200,6 +201,11 @@ class RealizableResult:
     baseline_eval: object = field(repr=False)
     optimal_eval: object = field(repr=False)
     optimal: object = field(repr=False)
+    #: the optimum's starts (vsaopt.studies.stiffness_starts; None: one start) and the
+    #: re-evaluations of the converged starts whose energy equals the kept one's
+    #: (within SAME_ENERGY_REL): other minimisers of the same energy, if they differ
+    starts: Starts | None = None
+    equal_energy_evals: tuple = field(default=(), repr=False)
 
     @property
     def saving_pct(self) -> float:
@@ -262,6 +268,16 @@ def result_row(sd: SizedDesign, res: RealizableResult) -> dict:
         "peak_drive_power_W": peak_drive_power(res.optimal_eval, sd.model),
         "baseline_peak_drive_power_W": peak_drive_power(res.baseline_eval, sd.model),
     }
+    if res.starts is not None:
+        peaks = [
+            peak_drive_power(ev, sd.model) for ev in (res.optimal_eval, *res.equal_energy_evals)
+        ]
+        row |= res.starts.to_dict() | {
+            "equal_energy_starts": len(peaks),
+            "peak_drive_power_range_W": {
+                d: [min(p[d] for p in peaks), max(p[d] for p in peaks)] for d in peaks[0]
+            },
+        }
     row |= {
         "k_start_Nm_per_rad": float(k[0]),
         "k_end_Nm_per_rad": float(k[-1]),
@@ -319,9 +335,12 @@ def solve_sized(
     transcription: str,
     ipopt_options: dict | None,
     reevaluate_factor: int = 8,
+    starts: int = 1,
 ) -> RealizableResult:
     """Baseline OCP and the limit-constrained optimum of one objective, the optimum
-    re-evaluated by the closed form (vsaopt.studies.optimal.closed_form)."""
+    re-evaluated by the closed form (vsaopt.studies.optimal.closed_form); ``starts`` > 1:
+    the optimum from that many initial guesses (vsaopt.studies.stiffness_starts), the
+    other converged starts of the same energy re-evaluated too."""
     from vsaopt.closed_form.motor_work import motor_totals
     from vsaopt.ocp.builders import OcpSpec, build_problem
     from vsaopt.ocp.solve import solve
@@ -334,16 +353,33 @@ def solve_sized(
     if not base.success:
         raise SolverFailed(f"{design}/{objective} sized baseline OCP: Ipopt returned {base.status}")
     spec = optimum_spec(sd, objective, transcription, n, stiffness)
-    opt = solve(build_problem(spec, traj, model, profile=profile), ipopt_options=ipopt_options)
-    re_j, opt_ev = closed_form(
-        design,
-        traj,
-        reevaluation_profile(opt),
-        model,
-        objective,
-        None,
-        n=reevaluate_factor * opt.n + 1,
-    )
+    tried, others = None, ()
+    if starts == 1:
+        opt = solve(build_problem(spec, traj, model, profile=profile), ipopt_options=ipopt_options)
+    else:
+        opt, tried, every = solve_from_starts(
+            spec, traj, model, profile, starts, ipopt_options=ipopt_options
+        )
+        others = [
+            r
+            for i, r in enumerate(every)
+            if i != tried.kept
+            and r.success
+            and abs(r.energy_J - opt.energy_J) <= SAME_ENERGY_REL * abs(opt.energy_J)
+        ]
+
+    def reevaluated(res):
+        return closed_form(
+            design,
+            traj,
+            reevaluation_profile(res),
+            model,
+            objective,
+            None,
+            n=reevaluate_factor * res.n + 1,
+        )
+
+    re_j, opt_ev = reevaluated(opt)
     return RealizableResult(
         design,
         objective,
@@ -361,6 +397,8 @@ def solve_sized(
         baseline.evaluation,
         opt_ev,
         opt,
+        tried,
+        tuple(reevaluated(r)[1] for r in others),
     )
 
 
