@@ -48,6 +48,10 @@ ELSEWHERE = {
     "NPY_DISABLE_CPU_FEATURES": _numpy_dispatch(),
 }
 REL_TOL = 1e-6
+#: A dimensionless diagnostic (a relative difference, error or order: vsaopt.core.jsonable.
+#: DIAGNOSTIC, written with 3 significant digits) is itself relative: it reproduces when it
+#: agrees to this absolute difference (-6.40e-07 against -6.39e-07 does).
+DIAGNOSTIC_ABS_TOL = 1e-6
 #: Numbers that may differ between machines (not results), and the list of figures (the
 #: emulated runs draw none).
 EXEMPT = ("iterations", "ocp_iterations", "solves", "figures")
@@ -90,8 +94,29 @@ def _as_number(v):
         return None
 
 
+def _is_diagnostic(key: str) -> bool:
+    from vsaopt.core.jsonable import DECIMALS, DIAGNOSTIC
+
+    last = key.rsplit(".", 1)[-1].split("[")[0]
+    return bool(DIAGNOSTIC.search(last)) and not any(last.endswith(u) for u in DECIMALS)
+
+
+def row_spread(numbers: dict, key: str) -> float | None:
+    """The spread of the local optima reported by the record that holds ``key`` (its own
+    ``spread_J`` or ``spread``, the nearest enclosing record's first), if any."""
+    parts = key.split(".")
+    for i in range(len(parts) - 1, 0, -1):
+        head = ".".join(parts[:i])
+        for name in ("spread_J", "spread"):
+            v = _as_number(numbers.get(f"{head}.{name}"))
+            if v is not None:
+                return v
+    return None
+
+
 def compare_file(committed: Path, fresh: Path) -> dict:
-    """{'same': bool, 'differ': [(field, committed, fresh, rel)], 'text': bool}."""
+    """{'same': bool, 'differ': [(field, committed, fresh, rel, spread)], 'text': bool}:
+    ``spread`` the spread of the local optima its record reports (None: none)."""
     a, b = committed.read_bytes(), fresh.read_bytes()
     if a == b:
         return {"same": True, "differ": [], "text": False}
@@ -106,13 +131,17 @@ def compare_file(committed: Path, fresh: Path) -> dict:
         x, y = da.get(k), db.get(k)
         if x == y or k.rsplit(".", 1)[-1].split("[")[0] in EXEMPT:
             continue
+        sa, sb = row_spread(da, k), row_spread(db, k)
+        spread = None if sa is None and sb is None else max(sa or 0.0, sb or 0.0)
         fx, fy = _as_number(x), _as_number(y)
         if fx is None or fy is None or math.isnan(fx) != math.isnan(fy):
-            out.append((k, x, y, math.inf))
+            out.append((k, x, y, math.inf, spread))
             continue
         rel = abs(fx - fy) / max(abs(fx), abs(fy), 1e-300)
+        if _is_diagnostic(k) and abs(fx - fy) <= DIAGNOSTIC_ABS_TOL:
+            continue
         if rel > REL_TOL:
-            out.append((k, x, y, rel))
+            out.append((k, x, y, rel, spread))
     return {"same": False, "differ": out, "text": False}
 
 
@@ -138,13 +167,13 @@ def check(names: list[str], results: Path, tmp: Path, *, run: bool = True) -> li
         for f in files:
             g = fresh / f.relative_to(committed)
             if not g.exists():
-                differ.append((str(f.relative_to(committed)), "present", "missing", math.inf))
+                differ.append((str(f.relative_to(committed)), "present", "missing", math.inf, None))
                 continue
             c = compare_file(f, g)
             same += c["same"]
             if c["text"]:
                 text.append(str(f.relative_to(committed)))
-            differ += [(f"{f.relative_to(committed)}: {k}", x, y, r) for k, x, y, r in c["differ"]]
+            differ += [(f"{f.relative_to(committed)}: {k}", *rest) for k, *rest in c["differ"]]
         rows.append(
             {
                 "problem": name,
@@ -165,15 +194,21 @@ def markdown(rows: list[dict]) -> str:
         "",
         f"Each named problem run with `{env}` (other BLAS kernels, numpy without AVX/FMA) by",
         "`python tests/benchmarks/reproduce_elsewhere.py`, compared with its committed files:",
-        f"numbers beyond {REL_TOL:g} relative (iteration counts excepted) are listed.",
+        f"numbers beyond {REL_TOL:g} relative are listed (iteration counts excepted; a "
+        f"dimensionless diagnostic, itself relative, within {DIAGNOSTIC_ABS_TOL:g} absolute "
+        "passes). A number of a record that reports the spread of its local optima "
+        "(`spread_J` or `spread`, from its multi-start) is listed with that spread: those "
+        "records say that they may move within it.",
         "",
-        "| problem | files | same bytes | numbers beyond 1e-6 | Markdown/LaTeX that differ |",
-        "|---|---|---|---|---|",
+        "| problem | files | same bytes | numbers beyond 1e-6 | of them in records with a spread "
+        "| Markdown/LaTeX that differ |",
+        "|---|---|---|---|---|---|",
     ]
     for r in rows:
         n = len(r["numbers_beyond_tol"])
+        with_spread = sum(1 for d in r["numbers_beyond_tol"] if len(d) > 4 and d[4] is not None)
         lines.append(
-            f"| `{r['problem']}` | {r['files']} | {r['same_bytes']} | {n} | "
+            f"| `{r['problem']}` | {r['files']} | {r['same_bytes']} | {n} | {with_spread} | "
             f"{', '.join(r['text_differs']) or '-'} |"
         )
     for r in rows:
@@ -183,13 +218,14 @@ def markdown(rows: list[dict]) -> str:
             "",
             f"## {r['problem']}",
             "",
-            "| field | committed | fresh | rel |",
-            "|---|---|---|---|",
+            "| field | committed | fresh | rel | its record's spread |",
+            "|---|---|---|---|---|",
         ]
-        for k, x, y, rel in r["numbers_beyond_tol"][:40]:
-            lines.append(f"| {k} | {x} | {y} | {rel:.3g} |")
+        for k, x, y, rel, *sp in r["numbers_beyond_tol"][:40]:
+            spread = f"{sp[0]:.3g}" if sp and sp[0] is not None else "-"
+            lines.append(f"| {k} | {x} | {y} | {rel:.3g} | {spread} |")
         if len(r["numbers_beyond_tol"]) > 40:
-            lines.append(f"| ... {len(r['numbers_beyond_tol']) - 40} more | | | |")
+            lines.append(f"| ... {len(r['numbers_beyond_tol']) - 40} more | | | | |")
     return "\n".join(lines) + "\n"
 
 
