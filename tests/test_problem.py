@@ -271,7 +271,9 @@ def test_builders_take_the_settings_values():
     assert losses.for_drive("drive").viscous == s.losses.viscous_rotary
     st = stiffness_spec(s)
     assert (st.k_min, st.k_max, st.rate_max) == (124.0, 549.0, 5e4)
-    assert s.ocp.ipopt_options() == {"max_iter": 3000, "tol": 1e-8}
+    assert s.ocp.ipopt_options() == {"max_iter": 3000, "tol": s.ocp.ipopt_tol}
+    assert s.ocp.ipopt_tol == 1e-10  # the problem file's, over the default 1e-8
+    assert load_problem("optimal-stiffness").settings.ocp.ipopt_tol == 1e-8
     assert actuator_losses(load_problem("paper-baseline").settings) is None
 
 
