@@ -3,7 +3,10 @@
 - the energy curves' shared evaluation (closed_form.evaluate.net_energies) equals
   evaluate(...).totals["energy_J"] bit for bit, for every design, step convention and drive;
 - the reading map's rows and the baseline figures' bytes do not depend on the number of
-  processes (vsaopt.core.parallel);
+  processes (vsaopt.core.parallel), nor on whether the figures were rendered ahead on a
+  forked process (vsaopt.core.parallel.Ahead);
+- the throw's sampler gives the same bits whether its pieces are selected by slices (a
+  sorted time grid) or masks (any other);
 - the PDFs' fonts lose only their layout tables (reports.common.LAYOUT_TABLES): TrueType
   outlines for every glyph drawn.
 """
@@ -22,7 +25,7 @@ import pytest
 from vsaopt.closed_form.evaluate import evaluate, net_energies
 from vsaopt.core.energy import STEP_CONVENTIONS
 from vsaopt.core.errors import InputError
-from vsaopt.core.parallel import can_fork, ordered_map
+from vsaopt.core.parallel import Ahead, can_fork, ordered_map
 from vsaopt.physics.model import SERIAL_DRIVES, Model
 from vsaopt.physics.stiffness import identify_stiffness
 from vsaopt.studies.baseline_spec import identification_body
@@ -110,6 +113,58 @@ def test_ordered_map_raises_the_jobs_error(workers):
         ordered_map(_fails, 4, workers)
 
 
+def _getpid_and(x: int):
+    import os
+
+    return os.getpid(), x
+
+
+def test_ahead_runs_on_another_process_or_says_none():
+    import os
+
+    res = Ahead(lambda: _getpid_and(7)).result()
+    if can_fork():
+        assert res[1] == 7
+        assert res[0] != os.getpid()
+    else:
+        assert res is None  # the caller does the job itself
+    assert Ahead(lambda: 1, enabled=False).result() is None
+
+
+def _boom():
+    raise InputError("refused")
+
+
+@needs_fork
+def test_ahead_reports_a_failed_or_late_job_as_none():
+    import time
+
+    assert Ahead(_boom).result() is None  # the caller then does the job, raising itself
+    slow = Ahead(lambda: time.sleep(30))
+    t0 = time.perf_counter()
+    assert slow.result(timeout=0.2) is None
+    assert time.perf_counter() - t0 < 10  # stopped, not waited for
+    late = Ahead(lambda: 1)
+    late.cancel()  # a result not needed: the process is stopped
+    assert late.result() is None
+
+
+@pytest.mark.parametrize("window", ["rest", "stop", "cut"])
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_sampler_slices_and_masks_give_the_same_bits(window, side):
+    kw = {"t_window_end": 0.23} if window == "cut" else {}
+    traj = reconstruct_throw(ThrowParams(release_speed=22.3, window_end=window, **kw))
+    rng = np.random.default_rng(3)
+    t = np.sort(np.concatenate([traj.grid(1001), rng.uniform(traj.t_start, traj.t_end, 500)]))
+    t = np.insert(t, np.searchsorted(t, traj.release_time), [traj.release_time] * 2)
+    shuffled = rng.permutation(t.size)
+    # sorted: slices; shuffled (not sorted): masks. The same samples, bit for bit
+    a = traj.sample(t, side)
+    b = traj.sample(t[shuffled], side)
+    for x, y in zip(a, b, strict=True):
+        assert x[shuffled].tobytes() == y.tobytes()
+
+
 def _same_rows(a: list[dict], b: list[dict]) -> bool:
     def same(x, y) -> bool:
         if isinstance(x, float) and isinstance(y, float) and math.isnan(x):
@@ -151,6 +206,36 @@ def test_baseline_figures_same_bytes_on_one_and_two_workers(baseline, tmp_path):
     assert len(names) == 12
     for name in names:
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
+
+
+@needs_fork
+def test_main_job_writes_the_same_files_with_figures_rendered_ahead(tmp_path, monkeypatch):
+    """vsaopt solve with figures: rendered ahead on a forked process (2 workers) or
+    in turn (1 worker), the same files, byte for byte."""
+    from vsaopt.config.problem import load_problem
+    from vsaopt.core import parallel, progress
+    from vsaopt.run.runner import solve_problem
+
+    taken = []
+    result = parallel.Ahead.result
+    monkeypatch.setattr(
+        parallel.Ahead, "result", lambda self, *a: taken.append(result(self, *a)) or taken[-1]
+    )
+    prob = load_problem("paper-baseline", {"evaluation": {"grid_points": N}})
+    for workers in (1, 2):
+        token = progress.WORKERS.set(workers)
+        try:
+            solve_problem(prob, tmp_path / str(workers))
+        finally:
+            progress.WORKERS.reset(token)
+    one = sorted(p.name for p in (tmp_path / "1").iterdir())
+    assert one == sorted(p.name for p in (tmp_path / "2").iterdir())
+    assert sum(n.endswith(".pdf") for n in one) == 6
+    # 1 worker: nothing ahead (drawn in turn); 2 workers: rendered ahead, and used
+    assert taken[0] is None
+    assert len(taken[1]) == 12
+    for name in one:
+        assert (tmp_path / "1" / name).read_bytes() == (tmp_path / "2" / name).read_bytes(), name
 
 
 def _font_streams(pdf: bytes) -> list[bytes]:

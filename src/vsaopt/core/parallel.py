@@ -71,3 +71,62 @@ def ordered_map(job: Callable[[int], T], n: int, workers: int) -> list[T]:
             return list(pool.map(_run, range(n)))
     finally:
         _JOB = None
+
+
+def _ahead_child(job: Callable, conn) -> None:
+    child_signals()
+    try:
+        value = (True, job())
+    except BaseException as exc:  # reported to the parent, which does the job itself
+        value = (False, f"{type(exc).__name__}: {exc}")
+    try:
+        conn.send(value)
+    finally:
+        conn.close()
+        os._exit(0)  # no atexit handlers or buffers of the parent's in the child
+
+
+#: How long Ahead.result waits for a job started ahead before doing it itself [s].
+AHEAD_TIMEOUT_S = 120.0
+
+
+class Ahead:
+    """A job started now on one forked process, its result taken later (``result``), so
+    that it overlaps with this process's work. Where ordered_map would not fork, or
+    ``enabled`` is false, nothing starts: ``result`` is then None, as when the child
+    fails, and the caller does the job itself (the same result: the job is a pure
+    function of what the process held when it forked)."""
+
+    def __init__(self, job: Callable[[], T], *, enabled: bool = True) -> None:
+        self._proc = self._conn = None
+        if enabled and can_fork():
+            ctx = mp.get_context("fork")
+            self._conn, send = ctx.Pipe(duplex=False)
+            self._proc = ctx.Process(target=_ahead_child, args=(job, send), daemon=True)
+            self._proc.start()
+            send.close()
+
+    def result(self, timeout: float = AHEAD_TIMEOUT_S) -> T | None:
+        """The job's result (waits for it up to ``timeout`` seconds), or None (class doc;
+        also when it does not come in time: the caller then does the job itself)."""
+        if self._proc is None:
+            return None
+        ok, value = False, None
+        try:
+            if self._conn.poll(timeout):
+                ok, value = self._conn.recv()
+                self._proc.join(timeout=10.0)  # it exits once its result is sent
+        except EOFError:  # the child died without a result
+            pass
+        finally:
+            self.cancel()
+        return value if ok else None
+
+    def cancel(self) -> None:
+        """Stop the job if it still runs (its result is not needed)."""
+        if self._proc is not None:
+            if self._proc.is_alive():
+                self._proc.terminate()
+            self._proc.join()
+            self._conn.close()
+            self._proc = None

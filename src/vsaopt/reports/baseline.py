@@ -85,7 +85,10 @@ def write_baseline(run: BaselineRun, out_dir: Path, *, figures: bool = True) -> 
         if figures:
             from vsaopt.reports.figures import write_baseline_figures
 
-            write_baseline_figures(result, tmp)
+            ahead = run.figures.result() if run.figures is not None else None
+            write_baseline_figures(result, tmp, rendered=ahead)
+        elif run.figures is not None:
+            run.figures.cancel()
 
     write_atomically(out_dir, writer)
 

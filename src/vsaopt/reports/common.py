@@ -215,11 +215,12 @@ def _plotted_as_written(fig) -> None:
         ax.autoscale_view()
 
 
-def save_figure(fig, out: Path, stem: str) -> list[str]:
-    """Save fig as out/stem.png (PNG_DPI) and out/stem.pdf (TrueType fonts without their
-    layout tables, LAYOUT_TABLES) with fixed metadata; returns the names."""
+def figure_files(fig, stem: str) -> list[tuple[str, bytes]]:
+    """fig as stem.png (PNG_DPI) and stem.pdf (TrueType fonts without their layout tables,
+    LAYOUT_TABLES) with fixed metadata: [(file name, bytes)], nothing written."""
     import io
 
+    files = []
     with style(), lean_font_subsets():
         _plotted_as_written(fig)
         if fig.get_layout_engine() is None:
@@ -230,10 +231,22 @@ def save_figure(fig, out: Path, stem: str) -> list[str]:
         ):
             buf = io.BytesIO()
             fig.savefig(buf, format=ext, **kw)
-            write_file(Path(out) / f"{stem}.{ext}", buf.getvalue())  # a link there is replaced
+            files.append((f"{stem}.{ext}", buf.getvalue()))
             # the layout is made once, by the first save: the PDF keeps the PNG's positions
             fig.set_layout_engine("none")
-    return [f"{stem}.png", f"{stem}.pdf"]
+    return files
+
+
+def write_figure_files(files: list[tuple[str, bytes]], out: Path) -> list[str]:
+    """Write figure_files' files into out (a link there is replaced); returns the names."""
+    for name, data in files:
+        write_file(Path(out) / name, data)
+    return [name for name, _ in files]
+
+
+def save_figure(fig, out: Path, stem: str) -> list[str]:
+    """Save fig as out/stem.png and out/stem.pdf (figure_files); returns the names."""
+    return write_figure_files(figure_files(fig, stem), out)
 
 
 # --- output directories ----------------------------------------------------------------

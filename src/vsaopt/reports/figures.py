@@ -16,11 +16,12 @@ from vsaopt.core.parallel import ordered_map
 from vsaopt.physics.trajectory import inertia_at
 from vsaopt.reports.common import (
     ONE_COLUMN,
+    figure_files,
     legend_below,
     new_figure,
     preload_matplotlib,
-    save_figure,
     styled,
+    write_figure_files,
 )
 from vsaopt.reports.labels import label
 from vsaopt.reports.labels import title as title_text
@@ -268,12 +269,13 @@ DESIGN_PLOTS = (
 )
 
 
-def write_baseline_figures(
-    result: BaselineResult, out: Path, *, workers: int | None = None
-) -> list[str]:
-    """All baseline figures into the directory out (PNG and PDF); returns the file names.
-    Each figure is drawn and saved on its own, on ``workers`` processes (default: the run's,
-    ``vsaopt solve --workers``; vsaopt.core.parallel): the same bytes for any number."""
+def render_baseline_figures(
+    result: BaselineResult, *, workers: int | None = None
+) -> list[tuple[str, bytes]]:
+    """All baseline figures (PNG and PDF) as [(file name, bytes)], nothing written. Each
+    figure is drawn and saved on its own, on ``workers`` processes (default: the run's,
+    ``vsaopt solve --workers``; vsaopt.core.parallel): the same bytes for any number. They
+    draw from the evaluations, the trajectory and the profile only (not the reading map)."""
     jobs = [
         (fig7_trajectory, (), "fig7_trajectory"),
         (fig8_torque_angle, (), "fig8_torque_angle"),
@@ -282,10 +284,23 @@ def write_baseline_figures(
     if any(d in result.evaluations for d in ("antagonistic", "serial")):
         jobs.append((spring_range, (), "spring_compressions"))
 
-    def save(i: int) -> list[str]:
+    def render(i: int) -> list[tuple[str, bytes]]:
         draw, args, stem = jobs[i]
-        return save_figure(draw(result, *args), out, stem)
+        return figure_files(draw(result, *args), stem)
 
     n = progress.WORKERS.get() if workers is None else workers
     preload_matplotlib()  # once here, not once per process
-    return [name for names in ordered_map(save, len(jobs), n) for name in names]
+    return [f for files in ordered_map(render, len(jobs), n) for f in files]
+
+
+def write_baseline_figures(
+    result: BaselineResult,
+    out: Path,
+    *,
+    workers: int | None = None,
+    rendered: list[tuple[str, bytes]] | None = None,
+) -> list[str]:
+    """All baseline figures into the directory out (render_baseline_figures, or the files
+    ``rendered`` ahead of the write: vsaopt.run.runner); returns the file names."""
+    files = rendered if rendered is not None else render_baseline_figures(result, workers=workers)
+    return write_figure_files(files, out)

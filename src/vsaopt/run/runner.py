@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
+from contextvars import ContextVar
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -83,13 +84,24 @@ def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
     rows, confirmed by the OCP; the reading map (``evaluation.readings``) only with
     ``studies`` (when the run is written: a sweep point or an API call without an output
     directory does not carry it)."""
-    from vsaopt.studies.baseline import convention_table, run_baseline, sensitivity_table
+    from vsaopt.core.parallel import Ahead
+    from vsaopt.studies.baseline import (
+        convention_table,
+        run_baseline,
+        sensitivity_table,
+        with_reading_map,
+    )
 
     spec = baseline_spec(problem.settings)
     if not studies:
         spec = dataclasses.replace(spec, readings=False)
     progress.begin(1 + len(spec.designs) * problem.settings.ocp.confirm_baseline, "baseline ")
-    result = run_baseline(spec, workers=progress.WORKERS.get())
+    workers = progress.WORKERS.get()
+    core = run_baseline(dataclasses.replace(spec, readings=False), workers=workers)
+    # the figures draw from the closed form only: rendered on a forked process while this
+    # one computes the reading map and the OCP checks (when the run writes figures)
+    figures = Ahead(lambda: _baseline_figures(core), enabled=FIGURES_AHEAD.get() and workers > 1)
+    result = with_reading_map(core, spec, workers=workers)
     progress.step("closed form" + (" and reading map" if result.readings else ""))
     checks = (
         confirm_by_ocp(result, problem.settings) if problem.settings.ocp.confirm_baseline else {}
@@ -100,7 +112,19 @@ def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
         tuple(convention_table(result)),
         tuple(sensitivity_table(result)),
         checks,
+        figures,
     )
+
+
+#: Whether the run being solved will write its figures (solve_problem_full sets it): a
+#: baseline then renders them ahead, beside its other work (vsaopt.core.parallel.Ahead).
+FIGURES_AHEAD: ContextVar[bool] = ContextVar("figures_ahead", default=False)
+
+
+def _baseline_figures(result) -> list[tuple[str, bytes]]:
+    from vsaopt.reports.figures import render_baseline_figures
+
+    return render_baseline_figures(result, workers=1)
 
 
 @dataclass(frozen=True)
@@ -464,7 +488,11 @@ def solve_problem_full(
     summary, warm-start data or None). The studies run only when writing."""
     from vsaopt.reports import summary
 
-    run = run_problem(problem, studies=out is not None, warm_start=warm_start)
+    token = FIGURES_AHEAD.set(out is not None and figures)
+    try:
+        run = run_problem(problem, studies=out is not None, warm_start=warm_start)
+    finally:
+        FIGURES_AHEAD.reset(token)
     if out is not None:
         write_run(run, out, figures=figures, histories=histories)
     return run.document, summary(run), getattr(run, "warm", None)

@@ -117,12 +117,21 @@ def run_baseline(spec: BaselineSpec, *, workers: int = 1) -> BaselineResult:
     if spec.trajectory_csv is not None:
         th, om, _ = traj.sample([release])
         speed = float(om[0])
+    result = BaselineResult(
+        dataclasses.replace(spec, readings=False), traj, ident, prof, evals, speed, calibrated, ()
+    )
+    return with_reading_map(result, spec, workers=workers)
+
+
+def with_reading_map(result: BaselineResult, spec: BaselineSpec, *, workers: int = 1):
+    """``result`` of ``spec`` (computed without its readings) with the reading map of
+    ``spec`` when it asks for one (the paper's throw; not a CSV motion)."""
     rows: tuple[dict, ...] = ()
-    if spec.readings and spec.trajectory_csv is None:
+    if spec.readings and spec.trajectory_csv is None and spec.task is None:
         from vsaopt.studies.reading_map import reading_map
 
-        rows = tuple(reading_map(spec.throw, model, n=spec.grid_points, workers=workers))
-    return BaselineResult(spec, traj, ident, prof, evals, speed, calibrated, rows)
+        rows = tuple(reading_map(spec.throw, spec.model, n=spec.grid_points, workers=workers))
+    return dataclasses.replace(result, spec=spec, readings=rows)
 
 
 def _has_paper_designs(spec: BaselineSpec) -> bool:

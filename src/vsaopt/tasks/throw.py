@@ -276,59 +276,79 @@ def reconstruct_throw(
     th_start = p.theta_push + a0 * tp**2 / 20.0
     settle = te - tm
 
+    stop = p.window_end == "stop"
+
+    def pieces(t: np.ndarray, side: str) -> list:
+        """Per piece, the index selecting its samples: a slice where t is sorted (the
+        samples of each piece are then contiguous), else a boolean mask; the pieces in
+        the order they are written (a later one overwrites an earlier one's samples)."""
+        if t.size < 2 or bool(np.all(t[1:] >= t[:-1])):
+            i1, i2, i3, i6 = np.searchsorted(t, (tp, tk, tz, tm), side="left")
+            i4 = int(np.searchsorted(t, tr, side="right" if side == "left" else "left"))
+            i5 = t.size if stop else max(i4, int(i6))
+            i4a = max(int(i3), i4)
+            return [
+                slice(0, i1),
+                slice(i1, i2),
+                slice(i2, i3),
+                slice(int(i3), i4a),
+                slice(i4, i5),
+                slice(t.size if stop else int(i6), t.size),
+            ]
+        before = (t < tr) | ((t == tr) & (side == "left"))
+        return [
+            t < tp,
+            (t >= tp) & (t < tk),
+            (t >= tk) & (t < tz),
+            (t >= tz) & before,
+            ~before & ((t < tm) | stop),
+            (t >= tm) & (not stop),
+        ]
+
     def sampler(t: np.ndarray, side: str):
         th = np.zeros_like(t)
         om = np.zeros_like(t)
         al = np.zeros_like(t)
-        # each piece only where it has samples (the same arithmetic on the same elements)
+        # each piece only where it has samples (the same arithmetic on the same elements,
+        # whether selected by a slice or a mask)
+        m1, m2, m3, m4, m5, m6 = pieces(t, side)
         # loading: theta_dd = a0 (4 s^3 - 3 s^2), s = t / t_push
-        m = t < tp
-        if m.any():
-            s = t[m] / tp
-            al[m] = a0 * (4 * s**3 - 3 * s**2)
-            om[m] = a0 * tp * (s**4 - s**3)
-            th[m] = th_start + a0 * tp**2 * (s**5 / 5 - s**4 / 4)
-        m = (t >= tp) & (t < tk)
-        if m.any():
-            tau = t[m] - tp
-            th[m] = p.theta_push + t0 / k1 * (np.cosh(w1 * tau) - 1.0)
-            om[m] = t0 / k1 * w1 * np.sinh(w1 * tau)
-            al[m] = t0 / jb * np.cosh(w1 * tau)
-        m = (t >= tk) & (t < tz)
-        if m.any():
-            tau = t[m] - tk
+        if (s := t[m1] / tp).size:
+            al[m1] = a0 * (4 * s**3 - 3 * s**2)
+            om[m1] = a0 * tp * (s**4 - s**3)
+            th[m1] = th_start + a0 * tp**2 * (s**5 / 5 - s**4 / 4)
+        if (tau := t[m2] - tp).size:
+            th[m2] = p.theta_push + t0 / k1 * (np.cosh(w1 * tau) - 1.0)
+            om[m2] = t0 / k1 * w1 * np.sinh(w1 * tau)
+            al[m2] = t0 / jb * np.cosh(w1 * tau)
+        if (tau := t[m3] - tk).size:
             torque = t0 * (u["t_k"] * np.cos(w2 * tau) - k2 * u["om_k"] / w2 * np.sin(w2 * tau))
-            th[m] = p.theta_push + t0 * u["th_k"] + (t0 * u["t_k"] - torque) / k2
-            om[m] = t0 * (u["t_k"] * w2 * np.sin(w2 * tau) + k2 * u["om_k"] * np.cos(w2 * tau)) / k2
-            al[m] = torque / jb
-        before = (t < tr) | ((t == tr) & (side == "left"))
-        m = (t >= tz) & before
-        if m.any():
-            tau = t[m] - tz
+            th[m3] = p.theta_push + t0 * u["th_k"] + (t0 * u["t_k"] - torque) / k2
+            om[m3] = (
+                t0 * (u["t_k"] * w2 * np.sin(w2 * tau) + k2 * u["om_k"] * np.cos(w2 * tau)) / k2
+            )
+            al[m3] = torque / jb
+        if (tau := t[m4] - tz).size:
             d = t0 * u["om_z"] / w3b * np.sin(w3b * tau)
-            th[m] = p.theta_push + t0 * u["th_z"] + d
-            om[m] = t0 * u["om_z"] * np.cos(w3b * tau)
-            al[m] = -k3 * d / jb
-        m = ~before & ((t < tm) | (p.window_end == "stop"))
-        if m.any():
-            tau = t[m] - tr
+            th[m4] = p.theta_push + t0 * u["th_z"] + d
+            om[m4] = t0 * u["om_z"] * np.cos(w3b * tau)
+            al[m4] = -k3 * d / jb
+        if (tau := t[m5] - tr).size:
             d = t0 * (u["d_r"] * np.cos(w3a * tau) + u["om_r"] / w3a * np.sin(w3a * tau))
-            th[m] = p.theta_push + t0 * u["th_z"] + d
-            om[m] = t0 * (-u["d_r"] * w3a * np.sin(w3a * tau) + u["om_r"] * np.cos(w3a * tau))
-            al[m] = -k3 * d / ja
-        m = t >= tm
-        if p.window_end != "stop" and m.any():
-            tau = np.minimum(t[m] - tm, settle)
+            th[m5] = p.theta_push + t0 * u["th_z"] + d
+            om[m5] = t0 * (-u["d_r"] * w3a * np.sin(w3a * tau) + u["om_r"] * np.cos(w3a * tau))
+            al[m5] = -k3 * d / ja
+        if not stop and (tau := np.minimum(t[m6] - tm, settle)).size:
             a_m = t0 * u["t_min"] / ja
             om_m = t0 * u["om_m"]
-            th[m] = (
+            th[m6] = (
                 p.theta_push
                 + t0 * (u["th_z"] + u["d_m"])
                 + om_m * tau
                 + a_m * (tau**2 / 2 - tau**3 / (6 * settle))
             )
-            om[m] = om_m + a_m * (tau - tau**2 / (2 * settle))
-            al[m] = a_m * (1.0 - tau / settle)
+            om[m6] = om_m + a_m * (tau - tau**2 / (2 * settle))
+            al[m6] = a_m * (1.0 - tau / settle)
         return th, om, al
 
     events = {
