@@ -138,8 +138,15 @@ def test_free_throw_spread_is_over_the_converged_starts():
     assert starts_spread({"direct": None, "kept": "direct"}) is None
 
 
-def test_starts_note_is_written_from_the_largest_spread():
-    note = starts_note([("a / positive", 0.0, 10.0), ("b / electrical", 0.5, 100.0)], "Two starts")
+def test_starts_note_is_written_from_the_largest_relative_spread():
+    rows = [("a / positive", 0.0, 10.0), ("b / electrical", 0.5, 100.0), ("c", 1.0, 1e4)]
+    note = starts_note(rows, "Two starts")
+    # b: 0.5 % of its energy, c: 0.01 % (larger in J, smaller relative)
+    assert "In 2 of 3 solves" in note
     assert "0.5 J (0.5 % of the best; b / electrical" in note
-    assert "Every solve" in starts_note([("a", 0.0, 1.0)], "Two starts")
+    # differences within Ipopt's tolerance are not called local optima
+    same = starts_note([("a", 0.0, 1.0), ("b", 1e-7, 1.0)], "Two starts", "the first kept")
+    assert "reached the same energy to 1e-06" in same
+    assert "local optima" not in same
+    assert same.startswith("Two starts, the first kept.")
     assert starts_note([("a", None, 1.0)], "Two starts") is None

@@ -6,6 +6,10 @@ from __future__ import annotations
 from vsaopt.physics.designs import get_design, uses_stiffness
 from vsaopt.studies.free_throw import REEVALUATION_FACTOR, FreeThrowResult
 from vsaopt.studies.optimal import OptimalResult
+from vsaopt.studies.stiffness_starts import SAME_ENERGY_REL
+
+#: Which of the stiffness starts is kept, in words (vsaopt.studies.stiffness_starts).
+STIFFNESS_KEPT = f"the earliest start of the lowest energy (to {SAME_ENERGY_REL:g}) kept"
 
 
 def _label_of(r: OptimalResult) -> str:
@@ -62,6 +66,7 @@ def optimal_notes(results: list[OptimalResult], k_start: float | None = None) ->
                 f"Each optimum from {len(multi[0].starts.outcomes)} initial guesses of k(t) "
                 "(vsaopt.studies.stiffness_starts: the baseline profile, and it moved toward "
                 "constant stiffness)",
+                STIFFNESS_KEPT,
             )
         )
     for r in results:
@@ -81,24 +86,34 @@ def optimal_notes(results: list[OptimalResult], k_start: float | None = None) ->
     return notes
 
 
-def starts_note(spreads: list[tuple[str, float | None, float]], how: str) -> str | None:
+def starts_note(
+    spreads: list[tuple[str, float | None, float]],
+    how: str,
+    kept: str = "the lowest energy kept",
+) -> str | None:
     """One sentence on the local optima of multi-start solves, from (label, spread [J] of
-    the converged starts, kept energy [J]) per solve; ``how``: the starts, in words.
-    None without any spread."""
-    known = [(label, sp, e) for label, sp, e in spreads if sp is not None]
+    the converged starts, kept energy [J]) per solve; ``how``: the starts, ``kept``: which
+    one is kept, in words. None without any spread."""
+    known = [
+        (label, sp, e, sp / abs(e) if e else 0.0) for label, sp, e in spreads if sp is not None
+    ]
     if not known:
         return None
-    label, sp, e = max(known, key=lambda x: x[1])
-    head = f"{how}, the lowest energy kept. "
-    if sp == 0.0:
-        return head + "Every solve's converged starts reached the same energy."
+    label, sp, e, rel = max(known, key=lambda x: x[3])
+    head = f"{how}, {kept}. "
+    apart = [k for k in known if k[3] > SAME_ENERGY_REL]
+    if not apart:
+        return head + (
+            f"In every solve the converged starts reached the same energy to "
+            f"{SAME_ENERGY_REL:g} relative (spread_J per row: Ipopt's tolerance)."
+        )
     return head + (
-        f"Their energies differ by up to {sp:.3g} J ({100 * sp / abs(e):.2g} % of the best; "
-        f"{label}; spread_J per row): local optima. Each kept energy is the best found, not a "
-        "proven optimum; which start reaches which optimum can change with the last bits of "
-        "the arithmetic, so on another machine the kept energy, the kept start, the "
-        "quantities of that optimum and the iteration counts can move within about that "
-        "spread."
+        f"In {len(apart)} of {len(known)} solves they reached different local optima, whose "
+        f"energies differ by up to {sp:.3g} J ({100 * rel:.2g} % of the best; {label}; "
+        "spread_J per row). Each kept energy is the best found, not a proven optimum; which "
+        "start reaches which optimum can change with the last bits of the arithmetic, so on "
+        "another machine the kept energy, the kept start, the quantities of that optimum and "
+        "the iteration counts can move within about that spread."
     )
 
 

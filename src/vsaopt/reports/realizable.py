@@ -21,7 +21,7 @@ from vsaopt.reports.common import (
     write_atomically,
     write_timings,
 )
-from vsaopt.reports.findings import starts_note
+from vsaopt.reports.findings import STIFFNESS_KEPT, starts_note
 from vsaopt.reports.labels import label as axis_label
 from vsaopt.reports.labels import objective
 from vsaopt.reports.labels import title as title_text
@@ -265,6 +265,7 @@ def findings(doc: dict) -> list[str]:
                 [(_row_label(r), r["spread_J"], r["optimal_energy_J"]) for r in multi],
                 f"Each optimum from {multi[0]['starts']} initial guesses of k(t) "
                 "(vsaopt.studies.stiffness_starts)",
+                STIFFNESS_KEPT,
             )
         )
         loose = [
