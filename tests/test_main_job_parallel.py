@@ -4,7 +4,7 @@
   evaluate(...).totals["energy_J"] bit for bit, for every design, step convention and drive;
 - the reading map's rows and the baseline figures' bytes do not depend on the number of
   processes (vsaopt.core.parallel), nor on whether the figures were rendered ahead on a
-  forked process (vsaopt.core.parallel.Ahead);
+  forked helper process (vsaopt.core.parallel.SharedMap);
 - the throw's sampler gives the same bits whether its pieces are selected by slices (a
   sorted time grid) or masks (any other);
 - the PDFs' fonts lose only their layout tables (reports.common.LAYOUT_TABLES): TrueType
@@ -25,7 +25,7 @@ import pytest
 from vsaopt.closed_form.evaluate import evaluate, net_energies
 from vsaopt.core.energy import STEP_CONVENTIONS
 from vsaopt.core.errors import InputError
-from vsaopt.core.parallel import Ahead, can_fork, ordered_map
+from vsaopt.core.parallel import SharedMap, can_fork, ordered_map
 from vsaopt.physics.model import SERIAL_DRIVES, Model
 from vsaopt.physics.stiffness import identify_stiffness
 from vsaopt.studies.baseline_spec import identification_body
@@ -119,34 +119,62 @@ def _getpid_and(x: int):
     return os.getpid(), x
 
 
-def test_ahead_runs_on_another_process_or_says_none():
+def _slow_pid(i: int):
+    import os
+    import time
+
+    time.sleep(0.05)
+    return os.getpid(), i
+
+
+def test_shared_map_runs_every_job_once_in_order():
     import os
 
-    res = Ahead(lambda: _getpid_and(7)).result()
-    if can_fork():
-        assert res[1] == 7
-        assert res[0] != os.getpid()
-    else:
-        assert res is None  # the caller does the job itself
-    assert Ahead(lambda: 1, enabled=False).result() is None
-
-
-def _boom():
-    raise InputError("refused")
+    m = SharedMap(_slow_pid, 8)
+    out = m.results()
+    assert [i for _pid, i in out] == list(range(8))
+    pids = {pid for pid, _i in out}
+    assert m.started is False  # closed after its results
+    if not can_fork():
+        assert pids == {os.getpid()}
+    off = SharedMap(_slow_pid, 3, enabled=False)
+    assert not off.started
+    assert off.results() == [(os.getpid(), i) for i in range(3)]
+    assert SharedMap(_slow_pid, 0).results() == []
 
 
 @needs_fork
-def test_ahead_reports_a_failed_or_late_job_as_none():
+def test_shared_map_shares_the_jobs_when_this_process_joins_in():
+    """Both processes take jobs: the helper from the front, this one from the back, each
+    job once (the results in order, whoever ran them)."""
+    import os
     import time
 
-    assert Ahead(_boom).result() is None  # the caller then does the job, raising itself
-    slow = Ahead(lambda: time.sleep(30))
-    t0 = time.perf_counter()
-    assert slow.result(timeout=0.2) is None
-    assert time.perf_counter() - t0 < 10  # stopped, not waited for
-    late = Ahead(lambda: 1)
-    late.cancel()  # a result not needed: the process is stopped
-    assert late.result() is None
+    m = SharedMap(_slow_pid, 40)
+    time.sleep(0.3)  # the helper has begun
+    out = m.results()
+    assert [i for _pid, i in out] == list(range(40))
+    pids = [pid for pid, _i in out]
+    assert pids[0] != os.getpid()  # the first by the helper
+    assert pids[-1] == os.getpid()  # the last by this process
+    # one run of each: a contiguous block of the helper's, then this process's
+    switches = sum(a != b for a, b in zip(pids, pids[1:], strict=False))
+    assert switches == 1
+
+
+def _fails_on_three(i: int) -> int:
+    if i == 3:
+        raise InputError("job 3: refused")
+    return i
+
+
+@needs_fork
+def test_shared_map_raises_a_jobs_error_here_and_survives_a_dead_helper():
+    with pytest.raises(InputError, match="job 3: refused"):
+        SharedMap(_fails_on_three, 6).results()  # the helper's failure is redone here
+    dead = SharedMap(_slow_pid, 20)
+    dead.cancel()  # the helper stopped before it could finish: the rest is done here
+    assert [i for _pid, i in dead.results()] == list(range(20))
 
 
 @pytest.mark.parametrize("window", ["rest", "stop", "cut"])
@@ -217,9 +245,11 @@ def test_main_job_writes_the_same_files_with_figures_rendered_ahead(tmp_path, mo
     from vsaopt.run.runner import solve_problem
 
     taken = []
-    result = parallel.Ahead.result
+    results = parallel.SharedMap.results
     monkeypatch.setattr(
-        parallel.Ahead, "result", lambda self, *a: taken.append(result(self, *a)) or taken[-1]
+        parallel.SharedMap,
+        "results",
+        lambda self, *a: taken.append((self.started, results(self, *a))) or taken[-1][1],
     )
     prob = load_problem("paper-baseline", {"evaluation": {"grid_points": N}})
     for workers in (1, 2):
@@ -231,9 +261,10 @@ def test_main_job_writes_the_same_files_with_figures_rendered_ahead(tmp_path, mo
     one = sorted(p.name for p in (tmp_path / "1").iterdir())
     assert one == sorted(p.name for p in (tmp_path / "2").iterdir())
     assert sum(n.endswith(".pdf") for n in one) == 6
-    # 1 worker: nothing ahead (drawn in turn); 2 workers: rendered ahead, and used
-    assert taken[0] is None
-    assert len(taken[1]) == 12
+    # 1 worker: nothing ahead (drawn in turn); 2 workers: a helper rendered them
+    assert len(taken) == 1
+    assert taken[0][0] is True
+    assert len(taken[0][1]) == 6
     for name in one:
         assert (tmp_path / "1" / name).read_bytes() == (tmp_path / "2" / name).read_bytes(), name
 

@@ -73,60 +73,110 @@ def ordered_map(job: Callable[[int], T], n: int, workers: int) -> list[T]:
         _JOB = None
 
 
-def _ahead_child(job: Callable, conn) -> None:
+def _helper_loop(job: Callable[[int], T], queue: _Queue, conn) -> None:
+    """A SharedMap's helper: jobs from the front of the queue, each result sent as soon as
+    it is done ((index, ok, value); value the error's text when not ok), then None."""
     child_signals()
     try:
-        value = (True, job())
-    except BaseException as exc:  # reported to the parent, which does the job itself
-        value = (False, f"{type(exc).__name__}: {exc}")
-    try:
-        conn.send(value)
+        while (i := queue.take()) is not None:
+            try:
+                conn.send((i, True, job(i)))
+            except BaseException as exc:  # reported: the parent does that job itself
+                conn.send((i, False, f"{type(exc).__name__}: {exc}"))
+        conn.send(None)
+    except BaseException:  # the parent is gone or stopped us: nothing to report to
+        pass
     finally:
-        conn.close()
         os._exit(0)  # no atexit handlers or buffers of the parent's in the child
 
 
-#: How long Ahead.result waits for a job started ahead before doing it itself [s].
-AHEAD_TIMEOUT_S = 120.0
+class _Queue:
+    """Job indices 0..n-1 shared by forked processes: taken from the front or the back,
+    each exactly once."""
+
+    def __init__(self, n: int, ctx) -> None:
+        self._lock = ctx.Lock()
+        self._front = ctx.RawValue("q", 0)
+        self._back = ctx.RawValue("q", n - 1)
+
+    def take(self, back: bool = False) -> int | None:
+        with self._lock:
+            if self._front.value > self._back.value:
+                return None
+            if back:
+                self._back.value -= 1
+                return self._back.value + 1
+            self._front.value += 1
+            return self._front.value - 1
 
 
-class Ahead:
-    """A job started now on one forked process, its result taken later (``result``), so
-    that it overlaps with this process's work. Where ordered_map would not fork, or
-    ``enabled`` is false, nothing starts: ``result`` is then None, as when the child
-    fails, and the caller does the job itself (the same result: the job is a pure
-    function of what the process held when it forked)."""
+#: How long SharedMap.results waits for the helper's next result before doing the
+#: outstanding jobs itself [s].
+HELPER_TIMEOUT_S = 120.0
 
-    def __init__(self, job: Callable[[], T], *, enabled: bool = True) -> None:
-        self._proc = self._conn = None
-        if enabled and can_fork():
+
+class SharedMap:
+    """``[job(0), ..., job(n - 1)]`` started now on one forked helper process, which takes
+    the jobs from the first on, so that they overlap with this process's other work;
+    ``results`` then takes the jobs left from the last one on in this process (after
+    ``prepare``, e.g. an import the jobs need), and collects the helper's. Each job runs
+    exactly once, on either process; as each is a pure function of its index and of what
+    the process held when it forked, the results do not depend on who ran which. Where
+    ordered_map would not fork, or ``enabled`` is false, no helper starts and ``results``
+    runs every job here; a job that failed in the helper, or a helper that died or went
+    silent for HELPER_TIMEOUT_S, leaves its jobs to this process (which raises their
+    errors itself)."""
+
+    def __init__(self, job: Callable[[int], T], n: int, *, enabled: bool = True) -> None:
+        self._job, self._n = job, n
+        self._proc = self._conn = self._queue = None
+        if enabled and n > 0 and can_fork():
             ctx = mp.get_context("fork")
+            self._queue = _Queue(n, ctx)
             self._conn, send = ctx.Pipe(duplex=False)
-            self._proc = ctx.Process(target=_ahead_child, args=(job, send), daemon=True)
+            self._proc = ctx.Process(
+                target=_helper_loop, args=(job, self._queue, send), daemon=True
+            )
             self._proc.start()
             send.close()
 
-    def result(self, timeout: float = AHEAD_TIMEOUT_S) -> T | None:
-        """The job's result (waits for it up to ``timeout`` seconds), or None (class doc;
-        also when it does not come in time: the caller then does the job itself)."""
+    @property
+    def started(self) -> bool:
+        """Whether a helper process was started."""
+        return self._proc is not None
+
+    def results(self, prepare: Callable[[], None] | None = None) -> list[T]:
+        """Every job's result, in order (class doc)."""
+        if prepare is not None:
+            prepare()
         if self._proc is None:
-            return None
-        ok, value = False, None
+            return [self._job(i) for i in range(self._n)]
+        done: dict[int, T] = {}
+        while (i := self._queue.take(back=True)) is not None:
+            done[i] = self._job(i)
         try:
-            if self._conn.poll(timeout):
-                ok, value = self._conn.recv()
-                self._proc.join(timeout=10.0)  # it exits once its result is sent
-        except EOFError:  # the child died without a result
+            while self._conn.poll(HELPER_TIMEOUT_S):
+                msg = self._conn.recv()
+                if msg is None:
+                    break
+                i, ok, value = msg
+                if ok:
+                    done[i] = value
+        except EOFError:  # the helper died: its jobs are done here
             pass
         finally:
-            self.cancel()
-        return value if ok else None
+            self._stop(wait=1.0)  # it exits once it has sent None
+        return [done[i] if i in done else self._job(i) for i in range(self._n)]
 
     def cancel(self) -> None:
-        """Stop the job if it still runs (its result is not needed)."""
+        """Stop the helper if it still runs (its results are not needed)."""
+        self._stop(wait=0.0)
+
+    def _stop(self, wait: float) -> None:
         if self._proc is not None:
+            self._proc.join(timeout=wait)
             if self._proc.is_alive():
                 self._proc.terminate()
-            self._proc.join()
+                self._proc.join()
             self._conn.close()
             self._proc = None

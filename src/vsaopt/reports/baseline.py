@@ -85,7 +85,11 @@ def write_baseline(run: BaselineRun, out_dir: Path, *, figures: bool = True) -> 
         if figures:
             from vsaopt.reports.figures import write_baseline_figures
 
-            ahead = run.figures.result() if run.figures is not None else None
+            ahead = None
+            if run.figures is not None:
+                from vsaopt.reports.common import preload_matplotlib
+
+                ahead = [f for files in run.figures.results(preload_matplotlib) for f in files]
             write_baseline_figures(result, tmp, rendered=ahead)
         elif run.figures is not None:
             run.figures.cancel()

@@ -7,6 +7,7 @@ matplotlib is imported only when a figure is drawn, and pyplot never.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -269,13 +270,10 @@ DESIGN_PLOTS = (
 )
 
 
-def render_baseline_figures(
-    result: BaselineResult, *, workers: int | None = None
-) -> list[tuple[str, bytes]]:
-    """All baseline figures (PNG and PDF) as [(file name, bytes)], nothing written. Each
-    figure is drawn and saved on its own, on ``workers`` processes (default: the run's,
-    ``vsaopt solve --workers``; vsaopt.core.parallel): the same bytes for any number. They
-    draw from the evaluations, the trajectory and the profile only (not the reading map)."""
+def baseline_figure_jobs(result: BaselineResult) -> tuple[int, Callable[[int], list]]:
+    """The baseline figures as jobs: (n, job), job(i) the i-th figure's PNG and PDF as
+    [(file name, bytes)]. They draw from the evaluations, the trajectory and the profile
+    only (not the reading map)."""
     jobs = [
         (fig7_trajectory, (), "fig7_trajectory"),
         (fig8_torque_angle, (), "fig8_torque_angle"),
@@ -288,9 +286,19 @@ def render_baseline_figures(
         draw, args, stem = jobs[i]
         return figure_files(draw(result, *args), stem)
 
+    return len(jobs), render
+
+
+def render_baseline_figures(
+    result: BaselineResult, *, workers: int | None = None
+) -> list[tuple[str, bytes]]:
+    """All baseline figures (PNG and PDF) as [(file name, bytes)], nothing written. Each
+    figure is drawn and saved on its own, on ``workers`` processes (default: the run's,
+    ``vsaopt solve --workers``; vsaopt.core.parallel): the same bytes for any number."""
+    n_jobs, render = baseline_figure_jobs(result)
     n = progress.WORKERS.get() if workers is None else workers
     preload_matplotlib()  # once here, not once per process
-    return [f for files in ordered_map(render, len(jobs), n) for f in files]
+    return [f for files in ordered_map(render, n_jobs, n) for f in files]
 
 
 def write_baseline_figures(

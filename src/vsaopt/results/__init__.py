@@ -72,7 +72,7 @@ class BaselineRun(_Cases):
     sensitivity: tuple[dict, ...] = ()
     #: design -> the baseline OCP's confirmation (ocp_energy_J, ocp_status, ...)
     ocp_checks: dict = field(default_factory=dict)
-    #: the figures rendered ahead of the write (vsaopt.core.parallel.Ahead), or None
+    #: the figures being rendered ahead of the write (vsaopt.core.parallel.SharedMap), or None
     figures: object = field(default=None, compare=False, repr=False)
 
     @cached_property

@@ -16,7 +16,7 @@ from vsaopt.results import BaselineRun
 
 #: Whether the run being solved will write its figures (vsaopt.run.runner.
 #: solve_problem_full sets it): a baseline then renders them ahead, beside its other work
-#: (vsaopt.core.parallel.Ahead).
+#: (vsaopt.core.parallel.SharedMap).
 FIGURES_AHEAD: ContextVar[bool] = ContextVar("figures_ahead", default=False)
 
 
@@ -82,7 +82,7 @@ def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
     rows, confirmed by the OCP; the reading map (``evaluation.readings``) only with
     ``studies`` (when the run is written: a sweep point or an API call without an output
     directory does not carry it)."""
-    from vsaopt.core.parallel import Ahead
+    from vsaopt.core.parallel import SharedMap
     from vsaopt.studies.baseline import (
         convention_table,
         run_baseline,
@@ -96,9 +96,15 @@ def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
     progress.begin(1 + len(spec.designs) * problem.settings.ocp.confirm_baseline, "baseline ")
     workers = progress.WORKERS.get()
     core = run_baseline(dataclasses.replace(spec, readings=False), workers=workers)
-    # the figures draw from the closed form only: rendered on a forked process while this
-    # one computes the reading map and the OCP checks (when the run writes figures)
-    figures = Ahead(lambda: _baseline_figures(core), enabled=FIGURES_AHEAD.get() and workers > 1)
+    # the figures draw from the closed form only: rendered on a forked helper while this
+    # process computes the reading map and the OCP checks, this one taking the figures
+    # left when it comes to write them (when the run writes figures)
+    figures = None
+    if FIGURES_AHEAD.get() and workers > 1:
+        from vsaopt.reports.figures import baseline_figure_jobs
+
+        n, render = baseline_figure_jobs(core)
+        figures = SharedMap(render, n)
     result = with_reading_map(core, spec, workers=workers)
     progress.step("closed form" + (" and reading map" if result.readings else ""))
     checks = (
@@ -112,9 +118,3 @@ def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
         checks,
         figures,
     )
-
-
-def _baseline_figures(result) -> list[tuple[str, bytes]]:
-    from vsaopt.reports.figures import render_baseline_figures
-
-    return render_baseline_figures(result, workers=1)
