@@ -114,9 +114,61 @@ def row_spread(numbers: dict, key: str) -> float | None:
     return None
 
 
-def compare_file(committed: Path, fresh: Path) -> dict:
+def _records(x):
+    """Every list of records (dicts) in a JSON document."""
+    if isinstance(x, dict):
+        for v in x.values():
+            yield from _records(v)
+    elif isinstance(x, list):
+        if x and all(isinstance(r, dict) for r in x):
+            yield x
+        for v in x:
+            yield from _records(v)
+
+
+def _spread_of(record: dict) -> float | None:
+    for name in ("spread_J", "spread"):
+        v = _as_number(record.get(name))
+        if v is not None:
+            return v
+    return None
+
+
+def csv_spreads(problem_dir: Path) -> dict:
+    """{(csv name, row number): spread} from the problem's JSON documents: a CSV whose rows
+    are the records of a JSON list (as many, each CSV value equal to the record's field of
+    that name) takes each record's spread; a CSV a record names (``histories_csv``) takes
+    that record's spread for every row."""
+    docs = [json.loads(p.read_text()) for p in problem_dir.glob("*.json")]
+    lists = [rs for d in docs for rs in _records(d)]
+    out = {}
+    for f in problem_dir.glob("*.csv"):
+        rows = list(csv.DictReader(io.StringIO(f.read_text())))
+        for rs in lists:
+            for r in rs:
+                if r.get("histories_csv") == f.name and _spread_of(r) is not None:
+                    out |= {(f.name, i): _spread_of(r) for i in range(1, len(rows) + 1)}
+            if len(rs) != len(rows) or not rows:
+                continue
+            common = [c for c in rows[0] if all(c in r for r in rs)]
+            if "design" not in common:
+                continue
+
+            def same(v, w) -> bool:
+                a, b = _as_number(v), _as_number(w)
+                return a == b if a is not None and b is not None else str(w) == (v or "None")
+
+            if all(same(row[c], rec[c]) for row, rec in zip(rows, rs, strict=True) for c in common):
+                for i, rec in enumerate(rs, 1):
+                    if _spread_of(rec) is not None:
+                        out[(f.name, i)] = _spread_of(rec)
+    return out
+
+
+def compare_file(committed: Path, fresh: Path, spreads: dict | None = None) -> dict:
     """{'same': bool, 'differ': [(field, committed, fresh, rel, spread)], 'text': bool}:
-    ``spread`` the spread of the local optima its record reports (None: none)."""
+    ``spread`` the spread of the local optima its record reports (None: none; a CSV row's
+    from ``spreads``, csv_spreads)."""
     a, b = committed.read_bytes(), fresh.read_bytes()
     if a == b:
         return {"same": True, "differ": [], "text": False}
@@ -132,6 +184,8 @@ def compare_file(committed: Path, fresh: Path) -> dict:
         if x == y or k.rsplit(".", 1)[-1].split("[")[0] in EXEMPT:
             continue
         sa, sb = row_spread(da, k), row_spread(db, k)
+        if committed.suffix == ".csv" and sa is None:
+            sa = (spreads or {}).get((committed.name, int(k.split(".")[0].split()[1])))
         spread = None if sa is None and sb is None else max(sa or 0.0, sb or 0.0)
         fx, fy = _as_number(x), _as_number(y)
         if fx is None or fy is None or math.isnan(fx) != math.isnan(fy):
@@ -164,12 +218,13 @@ def check(names: list[str], results: Path, tmp: Path, *, run: bool = True) -> li
             p for p in committed.rglob("*") if p.suffix in SUFFIXES and p.name not in NOT_COMMITTED
         )
         same, text, differ = 0, [], []
+        spreads = csv_spreads(committed)
         for f in files:
             g = fresh / f.relative_to(committed)
             if not g.exists():
                 differ.append((str(f.relative_to(committed)), "present", "missing", math.inf, None))
                 continue
-            c = compare_file(f, g)
+            c = compare_file(f, g, spreads)
             same += c["same"]
             if c["text"]:
                 text.append(str(f.relative_to(committed)))
