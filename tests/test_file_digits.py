@@ -5,8 +5,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+import pytest
+
 from vsaopt.core.jsonable import FILE_DIGITS, file_float, rounded
 from vsaopt.reports.tables import to_csv, to_markdown
+from vsaopt.tasks.throw import ThrowParams, reconstruct_throw
 
 
 def test_plain_values_keep_ten_significant_digits():
@@ -55,3 +59,27 @@ def test_documents_and_tables_use_the_keys():
     assert to_csv(rows) == "energy_J,x\n0.0,0.3333333333\n"
     assert to_markdown(rows) == "| energy_J | x |\n|---|---|\n| 0 | 0.3333 |\n"
     assert math.isnan(file_float(math.nan, "energy_J"))
+
+
+def test_trajectory_columns_keep_digits_of_their_scale(tmp_path):
+    """write_csv writes each column at 9 significant digits of its largest magnitude: the
+    round-off of a zero (an acceleration at rest) is 0 on every machine, every other value
+    keeps its digits down to that step."""
+    from vsaopt.physics.trajectory import column_resolution, load_csv, write_csv
+
+    col = np.array([-1.36398829e-11, 312.345678912, -150.0, 2.5e-6])
+    out = column_resolution(col)
+    assert out[0] == 0.0
+    assert not np.signbit(out[0])
+    # the step is 1e-6 (9 digits of 312.3...): every value within half of it
+    assert np.max(np.abs(out - col)) <= 0.5e-6
+    assert np.array_equal(column_resolution(np.zeros(3)), np.zeros(3))
+    traj = reconstruct_throw(ThrowParams(release_speed=22.3))
+    write_csv(traj, tmp_path / "t.csv")
+    back = np.loadtxt(tmp_path / "t.csv", delimiter=",", skiprows=1)
+    t = traj.grid(1001)
+    for got, want in zip(back.T, (t, *traj.sample(t)), strict=True):
+        # written to 9 digits of each column's scale (half a step, and %.9g of the value)
+        assert np.max(np.abs(got - want)) <= 1e-8 * np.max(np.abs(want))
+    back_traj = load_csv(tmp_path / "t.csv", release_time=traj.release_time)
+    assert back_traj.t_end == pytest.approx(traj.t_end, abs=1e-9)

@@ -241,11 +241,27 @@ def load_csv(path: str | Path, *, release_time: float, half_window: int = 3) -> 
     )
 
 
+#: Significant digits of each column's largest magnitude kept by write_csv.
+CSV_DIGITS = 9
+
+
+def column_resolution(col: np.ndarray, digits: int = CSV_DIGITS) -> np.ndarray:
+    """col rounded to ``digits`` significant digits of its largest magnitude (one absolute
+    step per column): a value that is zero up to round-off (an acceleration at rest,
+    ~1e-11 against hundreds of rad/s^2) is written 0 on any machine, not its noise."""
+    top = float(np.max(np.abs(col))) if col.size else 0.0
+    if top == 0.0 or not np.isfinite(top):
+        return col
+    step = 10.0 ** (np.floor(np.log10(top)) - (digits - 1))
+    return np.round(col / step) * step + 0.0
+
+
 def write_csv(traj: Trajectory, path: str | Path, n: int = 1001) -> None:
-    """Export t [s], theta [rad], theta_d [rad/s], theta_dd [rad/s^2] on n points."""
+    """Export t [s], theta [rad], theta_d [rad/s], theta_dd [rad/s^2] on n points, each
+    column at CSV_DIGITS significant digits of its largest magnitude (column_resolution)."""
     t = traj.grid(n)
     th, om, al = traj.sample(t)
-    arr = np.column_stack([t, th, om, al])
+    arr = np.column_stack([column_resolution(c) for c in (t, th, om, al)])
     np.savetxt(
         path,
         arr,
