@@ -74,16 +74,19 @@ def ordered_map(job: Callable[[int], T], n: int, workers: int) -> list[T]:
 
 
 def _helper_loop(job: Callable[[int], T], queue: _Queue, conn) -> None:
-    """A SharedMap's helper: jobs from the front of the queue, each result sent as soon as
-    it is done ((index, ok, value); value the error's text when not ok), then None."""
+    """A SharedMap's helper: jobs from the front of the queue until none is left, then
+    their results in one message, [(index, ok, value)] (value the error's text when not
+    ok): sent at the end, so that the helper never waits on a pipe the parent does not
+    read yet."""
     child_signals()
     try:
+        done = []
         while (i := queue.take()) is not None:
             try:
-                conn.send((i, True, job(i)))
+                done.append((i, True, job(i)))
             except BaseException as exc:  # reported: the parent does that job itself
-                conn.send((i, False, f"{type(exc).__name__}: {exc}"))
-        conn.send(None)
+                done.append((i, False, f"{type(exc).__name__}: {exc}"))
+        conn.send(done)
     except BaseException:  # the parent is gone or stopped us: nothing to report to
         pass
     finally:
@@ -110,8 +113,8 @@ class _Queue:
             return self._front.value - 1
 
 
-#: How long SharedMap.results waits for the helper's next result before doing the
-#: outstanding jobs itself [s].
+#: How long SharedMap.results waits for the helper's results before doing its jobs
+#: itself [s].
 HELPER_TIMEOUT_S = 120.0
 
 
@@ -155,17 +158,12 @@ class SharedMap:
         while (i := self._queue.take(back=True)) is not None:
             done[i] = self._job(i)
         try:
-            while self._conn.poll(HELPER_TIMEOUT_S):
-                msg = self._conn.recv()
-                if msg is None:
-                    break
-                i, ok, value = msg
-                if ok:
-                    done[i] = value
+            if self._conn.poll(HELPER_TIMEOUT_S):
+                done |= {i: value for i, ok, value in self._conn.recv() if ok}
         except EOFError:  # the helper died: its jobs are done here
             pass
         finally:
-            self._stop(wait=1.0)  # it exits once it has sent None
+            self._stop(wait=1.0)  # it exits once it has sent its results
         return [done[i] if i in done else self._job(i) for i in range(self._n)]
 
     def cancel(self) -> None:
