@@ -162,6 +162,25 @@ def test_shared_map_shares_the_jobs_when_this_process_joins_in():
     assert switches == 1
 
 
+def _big(i: int):
+    import os
+
+    return os.getpid(), b"x" * 500_000  # larger than a pipe's buffer
+
+
+@needs_fork
+def test_shared_map_helper_does_not_wait_on_the_pipe():
+    """Results larger than a pipe's buffer: the helper keeps taking jobs while this process
+    is busy (it sends its results once, at the end), so it does all of them here."""
+    import os
+    import time
+
+    m = SharedMap(_big, 8)
+    time.sleep(2.0)  # busy elsewhere; the jobs take microseconds
+    pids = [pid for pid, _data in m.results()]
+    assert os.getpid() not in pids
+
+
 def _fails_on_three(i: int) -> int:
     if i == 3:
         raise InputError("job 3: refused")
