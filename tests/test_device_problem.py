@@ -162,3 +162,35 @@ def test_the_written_histories_alone_show_the_limits_and_the_energy(tmp_path):
             energy += float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(t)))
         assert energy == pytest.approx(row["electrical_energy_J"], rel=0.02)
         assert row["reevaluated_energy_J"] == pytest.approx(energy, rel=1e-6)
+
+
+def _row(design, objective, speed, energy, spread, target=None):
+    return {
+        "design": design,
+        "objective": objective,
+        "release_speed_rad_per_s": speed,
+        "electrical_energy_J": energy,
+        "target_release_speed_rad_per_s": target,
+        "success": True,
+        "realizable": True,
+        "spread": spread,
+    }
+
+
+def test_findings_carry_the_spreads_and_say_a_lead_within_them():
+    rows = [
+        _row("rigid", "max_speed", 22.96, 160.0, 0.0),
+        _row("sea", "max_speed", 24.82, 150.0, 1e-8),
+        _row("antagonistic", "max_speed", 24.66, 162.0, 0.29),
+        _row("rigid", "min_energy", 11.46, 9.6, 0.0, 11.46),
+        _row("sea", "min_energy", 11.46, 7.8, 0.0, 11.46),
+        _row("serial", "min_energy", 11.46, 8.3, 0.1, 11.46),
+    ]
+    fast, energy = findings(rows, [11.46])[:2]
+    assert fast["spreads"] == {"rigid": 0.0, "sea": 1e-8, "antagonistic": 0.29}
+    assert fast["spread"] == 0.29
+    # sea leads antagonistic by 0.16 rad/s, less than antagonistic's spread of 0.29
+    assert "within antagonistic's spread over its starts, 0.29" in fast["statement"]
+    # sea's 7.8 J against serial's 8.3 J: a lead of 0.5 J, beyond serial's spread of 0.1
+    assert "spread" not in energy["statement"]
+    assert energy["spread"] == 0.1

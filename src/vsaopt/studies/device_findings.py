@@ -2,6 +2,9 @@
 
 Each finding is {name, statement, values}; a statement about a row that is not
 realizable (a motor limit, a spring or the budget violated, or no successful solve) says so.
+The fastest-throw and least-energy findings also carry the spread of the starts of the
+rows they compare (``spreads`` per design, ``spread`` the largest) and say where the
+winner's lead is within the runner-up's spread (another start could reverse it).
 """
 
 from __future__ import annotations
@@ -13,6 +16,32 @@ def _ok(row: dict) -> bool:
 
 def _label(row: dict) -> str:
     return row["design"] + ("" if _ok(row) else " (not realizable)")
+
+
+def _spreads(at: dict) -> dict:
+    """The spread of each compared row's starts, and the largest (None: none reported)."""
+    spreads = {d: r.get("spread") for d, r in at.items()}
+    known = [v for v in spreads.values() if v is not None]
+    return {"spreads": spreads, "spread": max(known) if known else None}
+
+
+def _close_call(at: dict, best: str, key: str) -> str:
+    """ " (... within its spread ...)" when the runner-up by ``key`` is behind the best by
+    less than the runner-up's own spread over its starts; else ""."""
+    others = sorted(
+        (r for d, r in at.items() if d != best),
+        key=lambda r: abs(r[key] - at[best][key]),
+    )
+    if not others:
+        return ""
+    nxt = others[0]
+    lead = abs(nxt[key] - at[best][key])
+    if nxt.get("spread") is not None and lead < nxt["spread"]:
+        return (
+            f" (its lead over {nxt['design']}, {lead:.3g}, is within {nxt['design']}'s "
+            f"spread over its starts, {nxt['spread']:.3g}: another start could reverse it)"
+        )
+    return ""
 
 
 def findings(rows: list[dict], targets: list[float]) -> list[dict]:
@@ -32,7 +61,8 @@ def findings(rows: list[dict], targets: list[float]) -> list[dict]:
             gain = best["release_speed_rad_per_s"] / rigid - 1.0
             text += f", {100 * gain:+.3g} % against rigid ({rigid:.4g} rad/s)"
             values["gain_over_rigid"] = gain
-        out.append({"name": "fastest", "statement": text + ".", "values": values})
+        text += _close_call(fast, best["design"], "release_speed_rad_per_s")
+        out.append({"name": "fastest", "statement": text + ".", "values": values} | _spreads(fast))
     for t in targets:
         at = {
             r["design"]: r
@@ -58,7 +88,10 @@ def findings(rows: list[dict], targets: list[float]) -> list[dict]:
                 + f"{e0:.4g} J): "
                 + ", ".join(f"{d} x{q:.3g}" for d, q in ratios.items())
             )
-        out.append({"name": f"energy_at_{t:.4g}", "statement": text + ".", "values": values})
+        text += _close_call(at, least["design"], "electrical_energy_J")
+        out.append(
+            {"name": f"energy_at_{t:.4g}", "statement": text + ".", "values": values} | _spreads(at)
+        )
     pairs = []
     for t in targets:
         e = {
