@@ -97,6 +97,16 @@ def test_the_lowest_converged_start_is_kept(monkeypatch, solves, kept, spread):
     assert starts.kept == kept
     assert every == tuple(solves)
     assert starts.spread_J == (pytest.approx(spread, abs=1e-15) if spread is not None else None)
+    # the other converged starts of the kept energy (to 1e-6): the ties of the first case
+    same = [
+        i
+        for i, s in enumerate(solves)
+        if i != kept
+        and s.success
+        and solves[kept].success
+        and abs(s.energy_J - solves[kept].energy_J) <= 1e-6 * solves[kept].energy_J
+    ]
+    assert starts.same_energy_as_kept() == same
     d = starts.to_dict()
     assert d["starts"] == len(solves)
     assert d["kept_start"] == GUESSES[kept]
@@ -150,3 +160,14 @@ def test_starts_note_is_written_from_the_largest_relative_spread():
     assert "local optima" not in same
     assert same.startswith("Two starts, the first kept.")
     assert starts_note([("a", None, 1.0)], "Two starts") is None
+
+
+def test_a_relative_difference_to_a_zero_energy_is_not_defined():
+    """vsaopt.run.baseline_run._rel_diff: a lossless rest-to-rest net energy is zero up to
+    round-off (1e-11 J); below the files' 1e-9 J the relative difference is None."""
+    from vsaopt.run.baseline_run import ZERO_ENERGY_J, _rel_diff
+
+    assert ZERO_ENERGY_J == 1e-9
+    assert _rel_diff(1.2e-11, -1.4e-11) is None
+    assert _rel_diff(27.18, 27.0) == pytest.approx(0.18 / 27.0, rel=1e-12)
+    assert _rel_diff(-1.0, -2.0) == pytest.approx(0.5, rel=1e-12)

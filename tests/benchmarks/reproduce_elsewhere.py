@@ -134,6 +134,12 @@ def _spread_of(record: dict) -> float | None:
     return None
 
 
+def _same_cell(cell: str, value) -> bool:
+    """A CSV cell and a JSON value are the same (numbers as numbers, None as empty)."""
+    a, b = _as_number(cell), _as_number(value)
+    return a == b if a is not None and b is not None else str(value) == (cell or "None")
+
+
 def csv_spreads(problem_dir: Path) -> dict:
     """{(csv name, row number): spread} from the problem's JSON documents: a CSV whose rows
     are the records of a JSON list (as many, each CSV value equal to the record's field of
@@ -153,12 +159,11 @@ def csv_spreads(problem_dir: Path) -> dict:
             common = [c for c in rows[0] if all(c in r for r in rs)]
             if "design" not in common:
                 continue
-
-            def same(v, w) -> bool:
-                a, b = _as_number(v), _as_number(w)
-                return a == b if a is not None and b is not None else str(w) == (v or "None")
-
-            if all(same(row[c], rec[c]) for row, rec in zip(rows, rs, strict=True) for c in common):
+            if all(
+                _same_cell(row[c], rec[c])
+                for row, rec in zip(rows, rs, strict=True)
+                for c in common
+            ):
                 for i, rec in enumerate(rs, 1):
                     if _spread_of(rec) is not None:
                         out[(f.name, i)] = _spread_of(rec)

@@ -309,6 +309,6 @@ def write_baseline_figures(
     rendered: list[tuple[str, bytes]] | None = None,
 ) -> list[str]:
     """All baseline figures into the directory out (render_baseline_figures, or the files
-    ``rendered`` ahead of the write: vsaopt.run.runner); returns the file names."""
+    ``rendered`` ahead of the write: vsaopt.run.baseline_run); returns the file names."""
     files = rendered if rendered is not None else render_baseline_figures(result, workers=workers)
     return write_figure_files(files, out)

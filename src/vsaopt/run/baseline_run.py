@@ -12,6 +12,7 @@ from vsaopt.config.problem import Problem
 from vsaopt.config.settings import Settings
 from vsaopt.core import progress
 from vsaopt.core.errors import SolverFailed
+from vsaopt.core.jsonable import DECIMALS
 from vsaopt.results import BaselineRun
 
 #: Whether the run being solved will write its figures (vsaopt.run.runner.
@@ -66,9 +67,9 @@ def confirm_by_ocp(result, settings: Settings) -> dict:
     return out
 
 
-#: Energies below this [J] are zero as the files write them (vsaopt.core.jsonable keeps 9
-#: decimals of a joule): a relative difference to such an energy is round-off of a zero.
-ZERO_ENERGY_J = 1e-9
+#: Energies below this [J] are zero as the files write them (vsaopt.core.jsonable.DECIMALS:
+#: 9 decimals of a joule): a relative difference to such an energy is round-off of a zero.
+ZERO_ENERGY_J = 10.0 ** -DECIMALS["_J"]
 
 
 def _rel_diff(energy: float, closed: float) -> float | None:

@@ -283,25 +283,16 @@ def run_one(
         "end-state" if (get_objective(objective).end_state and end_state_net) else "quadrature"
     )
     spec = replace(base_spec, stiffness=st, net_form=net_form, drives=drives)
-    tried = None
-    if starts == 1:
-        opt = solve(
-            build_problem(spec, traj, model, profile=profile),
-            ipopt_options=ipopt_options,
-            jit=jit,
-            warm_start=warm_start,
-        )
-    else:
-        opt, tried, _ = solve_from_starts(
-            spec,
-            traj,
-            model,
-            profile,
-            starts,
-            ipopt_options=ipopt_options,
-            jit=jit,
-            warm_start=warm_start,
-        )
+    opt, tried, _ = solve_from_starts(
+        spec,
+        traj,
+        model,
+        profile,
+        starts,
+        ipopt_options=ipopt_options,
+        jit=jit,
+        warm_start=warm_start,
+    )
     closed_j, base_ev = closed_form(
         design,
         traj,

@@ -44,7 +44,7 @@ from vsaopt.physics.designs import get_design
 from vsaopt.physics.model import Model
 from vsaopt.physics.spring import SpringLaw
 from vsaopt.studies.sizing import DesignSizing, SizingSettings, size_design
-from vsaopt.studies.stiffness_starts import SAME_ENERGY_REL, Starts, solve_from_starts
+from vsaopt.studies.stiffness_starts import Starts, solve_from_starts
 
 #: A re-evaluated optimum must agree with the OCP within this (relative) to count (issue 13).
 REEVALUATION_TOL = 0.01
@@ -202,8 +202,7 @@ class RealizableResult:
     optimal_eval: object = field(repr=False)
     optimal: object = field(repr=False)
     #: the optimum's starts (vsaopt.studies.stiffness_starts; None: one start) and the
-    #: re-evaluations of the converged starts whose energy equals the kept one's
-    #: (within SAME_ENERGY_REL): other minimisers of the same energy, if they differ
+    #: re-evaluations of Starts.same_energy_as_kept: other minimisers of the same energy
     starts: Starts | None = None
     equal_energy_evals: tuple = field(default=(), repr=False)
 
@@ -353,20 +352,10 @@ def solve_sized(
     if not base.success:
         raise SolverFailed(f"{design}/{objective} sized baseline OCP: Ipopt returned {base.status}")
     spec = optimum_spec(sd, objective, transcription, n, stiffness)
-    tried, others = None, ()
-    if starts == 1:
-        opt = solve(build_problem(spec, traj, model, profile=profile), ipopt_options=ipopt_options)
-    else:
-        opt, tried, every = solve_from_starts(
-            spec, traj, model, profile, starts, ipopt_options=ipopt_options
-        )
-        others = [
-            r
-            for i, r in enumerate(every)
-            if i != tried.kept
-            and r.success
-            and abs(r.energy_J - opt.energy_J) <= SAME_ENERGY_REL * abs(opt.energy_J)
-        ]
+    opt, tried, every = solve_from_starts(
+        spec, traj, model, profile, starts, ipopt_options=ipopt_options
+    )
+    others = [every[i] for i in tried.same_energy_as_kept()] if tried is not None else []
 
     def reevaluated(res):
         return closed_form(

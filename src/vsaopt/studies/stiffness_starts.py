@@ -13,10 +13,10 @@ drive ramps: which of them is kept must not hang on the last bits of their energ
 The guesses, in order: the given profile (Table I; the single start when ``starts`` = 1),
 and that profile moved halfway toward the constant stiffness at its start value (less
 modulation), halfway toward the constant at its largest value (stiffer), then a quarter
-of the way toward each. No random numbers:
-the same starts on every machine. Measured on optimal-stiffness-losses (antagonistic,
-electrical): twelve such blends reach twelve local optima within 0.04 J of each other
-(2e-4 relative), and which one a start reaches changes with the machine.
+of the way toward each. No random numbers: the same starts on every machine. Measured on
+optimal-stiffness-losses (antagonistic, electrical): twelve such blends reach local
+optima spread over 0.03 J (2e-4 relative) on each machine, and which one a start
+reaches changes with the machine.
 """
 
 from __future__ import annotations
@@ -92,6 +92,19 @@ class Starts:
     def converged(self) -> list[float]:
         return [o.energy_J for o in self.outcomes if o.energy_J is not None]
 
+    def same_energy_as_kept(self) -> list[int]:
+        """The other converged starts whose energy equals the kept one's (to
+        SAME_ENERGY_REL): other minimisers of the same energy, if they differ."""
+        kept = self.outcomes[self.kept].energy_J
+        return [
+            i
+            for i, o in enumerate(self.outcomes)
+            if i != self.kept
+            and o.energy_J is not None
+            and kept is not None
+            and abs(o.energy_J - kept) <= SAME_ENERGY_REL * abs(kept)
+        ]
+
     @property
     def spread_J(self) -> float | None:
         """max - min of the converged starts' energies [J] (None: none converged)."""
@@ -134,7 +147,8 @@ def solve_from_starts(
 ) -> tuple[OcpResult, Starts, tuple[OcpResult, ...]]:
     """The free-stiffness OCP ``spec`` solved from each guess of ``guess_profiles`` on the
     given profile's mesh (``warm_start`` for the first only): the kept result, the
-    outcomes, and every start's result (in the order of the guesses)."""
+    outcomes (None for a single start: the solve of old, nothing to report), and every
+    start's result (in the order of the guesses)."""
     mesh = default_mesh(spec, traj, profile)
     results = tuple(
         solve(
@@ -150,4 +164,4 @@ def solve_from_starts(
         StartOutcome(name, r.success, r.status, r.energy_J if r.success else None, r.iterations)
         for name, r in zip(GUESSES, results, strict=False)
     )
-    return results[kept], Starts(outcomes, kept), results
+    return results[kept], (Starts(outcomes, kept) if starts > 1 else None), results
