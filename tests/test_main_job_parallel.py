@@ -162,6 +162,43 @@ def test_shared_map_shares_the_jobs_when_this_process_joins_in():
     assert switches == 1
 
 
+def test_queue_takes_from_both_ends_and_leaves_what_it_is_told():
+    import multiprocessing as mp
+
+    from vsaopt.core.parallel import _Queue
+
+    q = _Queue(5, mp.get_context())
+    assert [q.take(), q.take(back=True)] == [0, 4]
+    assert q.take(back=True, leave=2) == 3  # 1, 2, 3 queued: more than 2
+    assert q.take(back=True, leave=2) is None  # 1, 2: left
+    assert [q.take(), q.take(), q.take()] == [1, 2, None]
+
+
+@needs_fork
+def test_shared_map_leaves_the_last_jobs_to_the_helper_and_prepares_only_to_join_in():
+    """With ``leave``, this process takes no job while no more than that many are queued,
+    and makes ``prepare`` only before a job of its own."""
+    import os
+    import time
+
+    prepared = []
+    m = SharedMap(_slow_pid, 3)
+    time.sleep(0.3)  # the helper has begun: no more than 2 are queued
+    out = m.results(lambda: prepared.append(1), leave=2)
+    assert [i for _pid, i in out] == [0, 1, 2]
+    assert os.getpid() not in {pid for pid, _i in out}
+    assert prepared == []
+    m = SharedMap(_slow_pid, 40)
+    time.sleep(0.3)
+    out = m.results(lambda: prepared.append(1), leave=2)
+    pids = [pid for pid, _i in out]
+    assert pids[-1] == os.getpid()
+    assert prepared == [1]
+    off = SharedMap(_slow_pid, 2, enabled=False)  # no helper: every job here, prepared once
+    assert [i for _pid, i in off.results(lambda: prepared.append(2), leave=2)] == [0, 1]
+    assert prepared == [1, 2]
+
+
 def _big(i: int):
     import os
 
@@ -210,6 +247,29 @@ def test_sampler_slices_and_masks_give_the_same_bits(window, side):
     b = traj.sample(t[shuffled], side)
     for x, y in zip(a, b, strict=True):
         assert x[shuffled].tobytes() == y.tobytes()
+
+
+@pytest.mark.parametrize("window", ["rest", "stop", "cut"])
+def test_throw_samples_are_the_same_bits_whether_their_shape_was_kept_or_not(window):
+    """The shape arrays kept from other amplitudes (vsaopt.tasks.throw_shape) give the same
+    samples as computed afresh, and the amplitude scales them (theta - theta at the push
+    start is linear in the release speed, to rounding)."""
+    from vsaopt.tasks import throw_shape
+
+    kw = {"t_window_end": 0.23} if window == "cut" else {}
+    trajs = [
+        reconstruct_throw(ThrowParams(release_speed=w, window_end=window, **kw))
+        for w in (10.0, 22.3, 50.0)
+    ]
+    t = trajs[0].grid(1001)
+    for side in ("left", "right"):
+        throw_shape._SHAPES.clear()
+        cold = [tuple(a.tobytes() for a in tr.sample(t, side)) for tr in trajs]
+        warm = [tuple(a.tobytes() for a in tr.sample(t, side)) for tr in reversed(trajs)]
+        assert cold == warm[::-1]
+        assert len(throw_shape._SHAPES) == 1  # one shape, three amplitudes
+    lo, hi = (tr.sample(t)[1] for tr in (trajs[0], trajs[2]))
+    assert np.allclose(hi, 5.0 * lo, rtol=1e-12, atol=1e-12 * np.abs(hi).max())
 
 
 def _same_rows(a: list[dict], b: list[dict]) -> bool:
@@ -268,7 +328,9 @@ def test_main_job_writes_the_same_files_with_figures_rendered_ahead(tmp_path, mo
     monkeypatch.setattr(
         parallel.SharedMap,
         "results",
-        lambda self, *a: taken.append((self.started, results(self, *a))) or taken[-1][1],
+        lambda self, *a, **kw: (
+            taken.append((self.started, results(self, *a, **kw))) or taken[-1][1]
+        ),
     )
     prob = load_problem("paper-baseline", {"evaluation": {"grid_points": N}})
     for workers in (1, 2):

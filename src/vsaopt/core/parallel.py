@@ -102,9 +102,11 @@ class _Queue:
         self._front = ctx.RawValue("q", 0)
         self._back = ctx.RawValue("q", n - 1)
 
-    def take(self, back: bool = False) -> int | None:
+    def take(self, back: bool = False, leave: int = 0) -> int | None:
+        """The next index from the front (or the back); None once no more than ``leave``
+        are left."""
         with self._lock:
-            if self._front.value > self._back.value:
+            if self._back.value - self._front.value < leave:
                 return None
             if back:
                 self._back.value -= 1
@@ -122,7 +124,9 @@ class SharedMap:
     """``[job(0), ..., job(n - 1)]`` started now on one forked helper process, which takes
     the jobs from the first on, so that they overlap with this process's other work;
     ``results`` then takes the jobs left from the last one on in this process (after
-    ``prepare``, e.g. an import the jobs need), and collects the helper's. Each job runs
+    ``prepare``, e.g. an import the jobs need, made only if it takes one), leaving the
+    helper the first ``leave`` of them (worth it where ``prepare`` costs about as much as
+    that many jobs), and collects the helper's. Each job runs
     exactly once, on either process; as each is a pure function of its index and of what
     the process held when it forked, the results do not depend on who ran which. Where
     ordered_map would not fork, or ``enabled`` is false, no helper starts and ``results``
@@ -148,15 +152,22 @@ class SharedMap:
         """Whether a helper process was started."""
         return self._proc is not None
 
-    def results(self, prepare: Callable[[], None] | None = None) -> list[T]:
+    def results(self, prepare: Callable[[], None] | None = None, *, leave: int = 0) -> list[T]:
         """Every job's result, in order (class doc)."""
-        if prepare is not None:
-            prepare()
+        prepared = prepare is None
+
+        def here(i: int) -> T:
+            nonlocal prepared
+            if not prepared:
+                prepare()
+                prepared = True
+            return self._job(i)
+
         if self._proc is None:
-            return [self._job(i) for i in range(self._n)]
+            return [here(i) for i in range(self._n)]
         done: dict[int, T] = {}
-        while (i := self._queue.take(back=True)) is not None:
-            done[i] = self._job(i)
+        while (i := self._queue.take(back=True, leave=leave)) is not None:
+            done[i] = here(i)
         try:
             if self._conn.poll(HELPER_TIMEOUT_S):
                 done |= {i: value for i, ok, value in self._conn.recv() if ok}
@@ -164,7 +175,7 @@ class SharedMap:
             pass
         finally:
             self._stop(wait=1.0)  # it exits once it has sent its results
-        return [done[i] if i in done else self._job(i) for i in range(self._n)]
+        return [done[i] if i in done else here(i) for i in range(self._n)]
 
     def cancel(self) -> None:
         """Stop the helper if it still runs (its results are not needed)."""

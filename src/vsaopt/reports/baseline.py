@@ -24,6 +24,11 @@ from vsaopt.results.documents import (  # noqa: F401 (re-exported for the writer
 )
 from vsaopt.studies.baseline import BaselineResult
 
+#: Figures this process leaves to the helper that renders them ahead (SharedMap.results):
+#: its own first figure would cost matplotlib's import too (~0.6 s on this machine, about
+#: one and a half figures' rendering), so it joins in only while more than two are queued.
+LEFT_TO_HELPER = 2
+
 
 def _role(result: BaselineResult, design: str, paper, calibrated: bool) -> str:
     """How a design's energy was obtained: calibrated, selected, predicted, or a reference."""
@@ -89,7 +94,8 @@ def write_baseline(run: BaselineRun, out_dir: Path, *, figures: bool = True) -> 
             if run.figures is not None:
                 from vsaopt.reports.common import preload_matplotlib
 
-                ahead = [f for files in run.figures.results(preload_matplotlib) for f in files]
+                done = run.figures.results(preload_matplotlib, leave=LEFT_TO_HELPER)
+                ahead = [f for files in done for f in files]
             write_baseline_figures(result, tmp, rendered=ahead)
         elif run.figures is not None:
             run.figures.cancel()

@@ -54,6 +54,8 @@ from vsaopt.core.errors import InputError
 from vsaopt.core.fields import check_section, choice, custom, is_number, number
 from vsaopt.core.params import RELEASE_TIME, TABLE_I_STIFFNESS, BodyParams
 from vsaopt.physics.trajectory import Trajectory
+from vsaopt.tasks import throw_shape
+from vsaopt.tasks.throw_shape import ThrowShape
 
 #: Named endings of the reconstructed window (module docstring).
 WINDOW_ENDS = ("rest", "stop", "cut")
@@ -276,80 +278,30 @@ def reconstruct_throw(
     th_start = p.theta_push + a0 * tp**2 / 20.0
     settle = te - tm
 
-    stop = p.window_end == "stop"
-
-    def pieces(t: np.ndarray, side: str) -> list:
-        """Per piece, the index selecting its samples: a slice where t is sorted (the
-        samples of each piece are then contiguous), else a boolean mask; the pieces in
-        the order they are written (a later one overwrites an earlier one's samples)."""
-        if t.size < 2 or bool(np.all(t[1:] >= t[:-1])):
-            i1, i2, i3, i6 = np.searchsorted(t, (tp, tk, tz, tm), side="left")
-            i4 = int(np.searchsorted(t, tr, side="right" if side == "left" else "left"))
-            i5 = t.size if stop else max(i4, int(i6))
-            i4a = max(int(i3), i4)
-            return [
-                slice(0, i1),
-                slice(i1, i2),
-                slice(i2, i3),
-                slice(int(i3), i4a),
-                slice(i4, i5),
-                slice(t.size if stop else int(i6), t.size),
-            ]
-        before = (t < tr) | ((t == tr) & (side == "left"))
-        return [
-            t < tp,
-            (t >= tp) & (t < tk),
-            (t >= tk) & (t < tz),
-            (t >= tz) & before,
-            ~before & ((t < tm) | stop),
-            (t >= tm) & (not stop),
-        ]
+    shape = ThrowShape(
+        tp,
+        tk,
+        tz,
+        tr,
+        tm,
+        settle,
+        (k1, k2, k3),
+        jb,
+        ja,
+        (w1, w2, w3b, w3a),
+        u["t_k"],
+        u["om_k"],
+        u["om_z"],
+        u["d_r"],
+        u["om_r"],
+        p.window_end == "stop",
+    )
+    states = {key: u[key] for key in ("th_k", "th_z", "d_m", "t_min", "om_m")}
 
     def sampler(t: np.ndarray, side: str):
-        th = np.zeros_like(t)
-        om = np.zeros_like(t)
-        al = np.zeros_like(t)
-        # each piece only where it has samples (the same arithmetic on the same elements,
-        # whether selected by a slice or a mask)
-        m1, m2, m3, m4, m5, m6 = pieces(t, side)
-        # loading: theta_dd = a0 (4 s^3 - 3 s^2), s = t / t_push
-        if (s := t[m1] / tp).size:
-            al[m1] = a0 * (4 * s**3 - 3 * s**2)
-            om[m1] = a0 * tp * (s**4 - s**3)
-            th[m1] = th_start + a0 * tp**2 * (s**5 / 5 - s**4 / 4)
-        if (tau := t[m2] - tp).size:
-            th[m2] = p.theta_push + t0 / k1 * (np.cosh(w1 * tau) - 1.0)
-            om[m2] = t0 / k1 * w1 * np.sinh(w1 * tau)
-            al[m2] = t0 / jb * np.cosh(w1 * tau)
-        if (tau := t[m3] - tk).size:
-            torque = t0 * (u["t_k"] * np.cos(w2 * tau) - k2 * u["om_k"] / w2 * np.sin(w2 * tau))
-            th[m3] = p.theta_push + t0 * u["th_k"] + (t0 * u["t_k"] - torque) / k2
-            om[m3] = (
-                t0 * (u["t_k"] * w2 * np.sin(w2 * tau) + k2 * u["om_k"] * np.cos(w2 * tau)) / k2
-            )
-            al[m3] = torque / jb
-        if (tau := t[m4] - tz).size:
-            d = t0 * u["om_z"] / w3b * np.sin(w3b * tau)
-            th[m4] = p.theta_push + t0 * u["th_z"] + d
-            om[m4] = t0 * u["om_z"] * np.cos(w3b * tau)
-            al[m4] = -k3 * d / jb
-        if (tau := t[m5] - tr).size:
-            d = t0 * (u["d_r"] * np.cos(w3a * tau) + u["om_r"] / w3a * np.sin(w3a * tau))
-            th[m5] = p.theta_push + t0 * u["th_z"] + d
-            om[m5] = t0 * (-u["d_r"] * w3a * np.sin(w3a * tau) + u["om_r"] * np.cos(w3a * tau))
-            al[m5] = -k3 * d / ja
-        if not stop and (tau := np.minimum(t[m6] - tm, settle)).size:
-            a_m = t0 * u["t_min"] / ja
-            om_m = t0 * u["om_m"]
-            th[m6] = (
-                p.theta_push
-                + t0 * (u["th_z"] + u["d_m"])
-                + om_m * tau
-                + a_m * (tau**2 / 2 - tau**3 / (6 * settle))
-            )
-            om[m6] = om_m + a_m * (tau - tau**2 / (2 * settle))
-            al[m6] = a_m * (1.0 - tau / settle)
-        return th, om, al
+        return throw_shape.sample(
+            shape, t, side, t0=t0, theta_push=p.theta_push, th_start=th_start, **states
+        )
 
     events = {
         "push_start": tp,
