@@ -164,20 +164,33 @@ LAYOUT_TABLES = ("GSUB", "GPOS", "GDEF", "kern")
 @contextlib.contextmanager
 def lean_font_subsets():
     """A context in which fontTools' subsetter (used by matplotlib for Type 42 fonts) drops
-    LAYOUT_TABLES by default; restored on exit."""
+    LAYOUT_TABLES by default, and the fonts it loads lose them before it reads them (the
+    subsetter of fontTools 4.69 decompiles the layout tables before it drops them);
+    restored on exit."""
     from fontTools import subset
 
     default = getattr(subset.Options, "_drop_tables_default", None)
-    if not isinstance(default, list):  # another fontTools: its own defaults, slower PDFs
-        yield
+    load_font = getattr(subset, "load_font", None)
+    if not isinstance(default, list) or not callable(load_font):  # another fontTools: its
+        yield  # own defaults, slower PDFs
         return
+
+    def lean_load_font(*args, **kwargs):
+        font = load_font(*args, **kwargs)
+        for tag in LAYOUT_TABLES:
+            if tag in font:
+                del font[tag]  # not decompiled: a lazy font only forgets where it lies
+        return font
+
     subset.Options._drop_tables_default = list(default) + [
         t for t in LAYOUT_TABLES if t not in default
     ]
+    subset.load_font = lean_load_font
     try:
         yield
     finally:
         subset.Options._drop_tables_default = default
+        subset.load_font = load_font
 
 
 def as_written(values) -> np.ndarray:
@@ -233,7 +246,7 @@ def figure_files(fig, stem: str) -> list[tuple[str, bytes]]:
             fig.savefig(buf, format=ext, **kw)
             files.append((f"{stem}.{ext}", buf.getvalue()))
             # the layout is made once, by the first save: the PDF keeps the PNG's positions
-            fig.set_layout_engine("none")
+            fig.set_layout_engine(None)
     return files
 
 
