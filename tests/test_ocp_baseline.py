@@ -5,7 +5,7 @@ import pytest
 
 from vsaopt.closed_form.evaluate import evaluate
 from vsaopt.ocp import solve_baseline_ocp
-from vsaopt.ocp.builders import OcpSpec, build_problem
+from vsaopt.ocp.builders import OcpSpec, StiffnessSpec, build_problem
 from vsaopt.ocp.solve import solve
 from vsaopt.physics.designs import DESIGN_NAMES
 from vsaopt.physics.model import Model
@@ -121,3 +121,23 @@ def test_net_is_path_independent(throw, profile):
         assert np.ptp(nets) < 1e-4 * abs(nets[0]), nets
         # positive: path dependent (0.2 % serial, more antagonistic): 10x the net spread
         assert np.ptp(pos) > 1e-3 * pos[0], pos
+
+
+@pytest.mark.parametrize("design", DESIGNS)
+def test_square_baseline_solves_the_same_with_a_quasi_newton_hessian(throw, profile, design):
+    """Motion and stiffness imposed: the NLP is square (the drives follow from g = 0), so
+    solve_baseline_ocp's limited-memory Hessian reaches the exact-Hessian solution: the
+    energies agree to 1e-10 relative (both solves stop at g = 0 to Ipopt's 1e-8 check
+    tolerance, from the same guess, in Newton steps that the Hessian does not enter)."""
+    built = build_problem(
+        OcpSpec(design, "net", "hermite-simpson", 100), throw, Model(), profile=profile
+    )
+    assert built.square
+    exact = solve(built, ipopt_options={"hessian_approximation": "exact"})
+    quasi = solve_baseline_ocp(design, throw, profile, Model(), n=100)
+    assert exact.success
+    assert quasi.success
+    assert abs(quasi.energy_J - exact.energy_J) <= 1e-10 * max(1.0, abs(exact.energy_J))
+    free = OcpSpec(design, "net", "hermite-simpson", 20, stiffness=StiffnessSpec(mode="free"))
+    # the stiffness free: more unknowns than constraints
+    assert not build_problem(free, throw, Model(), profile=profile).square

@@ -12,6 +12,7 @@ so the energy identities test the integration.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,13 +82,20 @@ def _segments(traj: Trajectory, profile: StiffnessProfile, n: int):
     cuts |= {s for s in profile.corners if traj.t_start < s < traj.t_end}
     # the motion's own events (kinks of theta_dd) too, so each segment is smooth
     cuts |= {float(v) for v in traj.events.values() if traj.t_start < v < traj.t_end}
-    cuts = sorted(cuts)
-    span = traj.t_end - traj.t_start
+    return _segment_nodes(tuple(sorted(cuts)), traj.t_end - traj.t_start, n)
+
+
+@functools.lru_cache(maxsize=32)
+def _segment_nodes(cuts: tuple[float, ...], span: float, n: int) -> tuple[np.ndarray, ...]:
+    """The nodes of each segment between consecutive cuts (read-only arrays, kept for the
+    windows evaluated again: the reading map's probe speeds share their segments)."""
     segs = []
     for a, b in zip(cuts[:-1], cuts[1:], strict=True):
         m = max(4, int(round(n * (b - a) / span)) + 1)
-        segs.append(np.linspace(a, b, m))
-    return segs
+        nodes = np.linspace(a, b, m)
+        nodes.flags.writeable = False
+        segs.append(nodes)
+    return tuple(segs)
 
 
 def _assemble(traj, profile, model, n):

@@ -17,6 +17,7 @@ are already the house style of every physics object, so the physics parameters
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -142,20 +143,28 @@ def specs(cls: type) -> dict[str, Spec]:
     order differs from the fields' (ThrowParams: the dataclass order is that of its
     documents).
     """
+    return dict(_specs(cls))
+
+
+@functools.cache
+def _specs(cls: type) -> tuple[tuple[str, Spec], ...]:
+    """specs(cls) as pairs, found once per class (a section instance is checked each time
+    it is made: the reading map makes some thousand throws)."""
     by_name = {f.name: f.metadata["spec"] for f in dataclasses.fields(cls) if "spec" in f.metadata}
     order = getattr(cls, "SCHEMA_ORDER", tuple(by_name))
-    return {name: by_name[name] for name in order}
+    return tuple((name, by_name[name]) for name in order)
 
 
+@functools.cache
 def default_of(cls: type, name: str) -> Any:
-    """The dataclass default of a field."""
+    """The dataclass default of a field (found once per class and field)."""
     return next(f.default for f in dataclasses.fields(cls) if f.name == name)
 
 
 def check_section(obj: Any, section: str) -> None:
     """Check every setting of a section instance against its Spec (defaults are valid)."""
     cls = type(obj)
-    for name, spec in specs(cls).items():
+    for name, spec in _specs(cls):
         v = getattr(obj, name)
         if v is default_of(cls, name) or v == default_of(cls, name):
             continue

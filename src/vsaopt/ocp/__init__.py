@@ -74,10 +74,14 @@ def solve_baseline_ocp(
     losses: ActuatorLosses | None = None,
     raise_on_failure: bool = False,
 ) -> OcpResult:
-    """The baseline as an OCP: stiffness fixed to ``profile``, trajectory imposed."""
+    """The baseline as an OCP: stiffness fixed to ``profile``, trajectory imposed.
+
+    With the motion and the stiffness imposed, the NLP is square (BuiltProblem.square:
+    the drives follow from the constraints): Ipopt's Newton steps on g = 0 then do not
+    depend on the Lagrangian's Hessian, and a quasi-Newton one (``limited-memory``) spares
+    the setup its symbolic second derivatives (most of a check's time)."""
     spec = OcpSpec(design, objective, transcription, n, losses=losses)
-    return solve(
-        build_problem(spec, traj, model, profile=profile),
-        ipopt_options=ipopt_options,
-        raise_on_failure=raise_on_failure,
-    )
+    built = build_problem(spec, traj, model, profile=profile)
+    if built.square:
+        ipopt_options = {"hessian_approximation": "limited-memory"} | dict(ipopt_options or {})
+    return solve(built, ipopt_options=ipopt_options, raise_on_failure=raise_on_failure)

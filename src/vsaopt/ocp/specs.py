@@ -135,6 +135,13 @@ class BuiltProblem:
     output_subs: tuple | None = None
 
     @property
+    def square(self) -> bool:
+        """As many unknowns as constraints, all of them equalities: the NLP is a system of
+        equations g(x) = c, whose solution the objective does not choose (bounds on x only
+        say where it may lie)."""
+        return self.x0.size == self.lbg.size and bool(np.all(self.lbg == self.ubg))
+
+    @property
     def outputs(self) -> ca.Function:
         """Function x -> named outputs (histories, works, energies); built on first use,
         after the solve, so that it does not count as build time. A parametric NLP's

@@ -238,6 +238,14 @@ def figure_files(fig, stem: str) -> list[tuple[str, bytes]]:
         _plotted_as_written(fig)
         if fig.get_layout_engine() is None:
             fig.tight_layout()
+        else:  # the layout made once, at the PNG's resolution, as savefig would make it
+            dpi = fig.dpi
+            fig.set_dpi(PNG_DPI)
+            fig.get_layout_engine().execute(fig)
+            fig.set_dpi(dpi)
+        # without a layout engine, savefig prints at once (an engine, even the
+        # placeholder "none", makes it draw the figure once more before printing)
+        fig.set_layout_engine(None)
         for ext, kw in (
             ("png", {"dpi": PNG_DPI, "metadata": PNG_METADATA}),
             ("pdf", {"metadata": PDF_METADATA}),
@@ -245,8 +253,6 @@ def figure_files(fig, stem: str) -> list[tuple[str, bytes]]:
             buf = io.BytesIO()
             fig.savefig(buf, format=ext, **kw)
             files.append((f"{stem}.{ext}", buf.getvalue()))
-            # the layout is made once, by the first save: the PDF keeps the PNG's positions
-            fig.set_layout_engine(None)
     return files
 
 

@@ -128,19 +128,19 @@ def energy_curves(
     prof = None
     ant = {c: [] for c in ant_conventions}
     ser = {k: [] for k in serial_keys}
+    cases = [
+        ("antagonistic", dataclasses.replace(model, tuning_work_convention=c))
+        for c in ant_conventions
+    ] + [
+        ("serial", dataclasses.replace(model, tuning_work_convention=c, serial_drive=drive))
+        for c, drive in serial_keys
+    ]
     for w in PROBE_SPEEDS:
         traj = _memoised(reconstruct_throw(dataclasses.replace(throw, release_speed=w), model.body))
         if prof is None:  # amplitude-invariant (class docstring); identified once per window
             prof = identify_stiffness(traj, identification_body(throw, model)).profile(
                 traj.t_start, traj.t_end
             )
-        cases = [
-            ("antagonistic", dataclasses.replace(model, tuning_work_convention=c))
-            for c in ant_conventions
-        ] + [
-            ("serial", dataclasses.replace(model, tuning_work_convention=c, serial_drive=drive))
-            for c, drive in serial_keys
-        ]
         energies = iter(net_energies(traj, prof, cases, n=n))
         for c in ant_conventions:
             ant[c].append(next(energies))
@@ -278,12 +278,15 @@ def fit_cut(
     ]
 
     known = {float(t): float(g) for t, g in zip(ts, gs, strict=True)}
+    evaluated: dict[float, EnergyCurves] = {}  # Brent's iterates' curves: its root is one
 
     def gap(tc: float) -> float:
         if tc in known:
             return known[tc]
         thr = dataclasses.replace(throw, window_end="cut", t_window_end=tc)
-        c = energy_curves(thr, model, n=n, ant_conventions=(ac,), serial_keys=(key,))
+        c = evaluated[tc] = energy_curves(
+            thr, model, n=n, ant_conventions=(ac,), serial_keys=(key,)
+        )
         return _cut_gap(c, ac, key, targets)
 
     for i in reversed(brackets):
@@ -291,7 +294,17 @@ def fit_cut(
         ga, gb = gs[i], gs[i + 1]
         tc = (a if ga == 0 else b) if ga * gb == 0 else float(brentq(gap, a, b, xtol=1e-9))
         thr = dataclasses.replace(throw, window_end="cut", t_window_end=tc)
-        w = fit_release_speed(reading, thr, model, target_J=targets["serial"], n=n, memo=memo)
+        # the serial curve of tc's window as Brent's iterate computed it (one convention's
+        # curve does not depend on the others': the same numbers)
+        w = fit_release_speed(
+            reading,
+            thr,
+            model,
+            target_J=targets["serial"],
+            n=n,
+            curves=evaluated.get(tc),
+            memo=memo,
+        )
         if w is not None:
             return w, tc
     return None
