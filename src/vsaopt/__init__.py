@@ -21,8 +21,6 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from vsaopt.core.version import __version__ as __version__
-
 
 def _out_arg(out: object) -> Path:
     """An ``out=`` argument as a Path: a str or os.PathLike path, checked like --out
@@ -119,3 +117,12 @@ def sweep(
     return run_sweep(
         sw, out_path, workers=workers, scheduler=scheduler, resume=resume, progress=False
     )
+
+
+def __getattr__(name: str):
+    """``vsaopt.__version__``, read when first asked (vsaopt.core.version)."""
+    if name == "__version__":
+        from vsaopt.core.version import version
+
+        return version()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -25,15 +25,23 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"vsaopt: error: {message} (see `vsaopt --help`)\n")
 
 
+class _Version(argparse.Action):
+    """``--version``: the installed version, read only when asked (vsaopt.core.version)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from vsaopt.core.version import version
+
+        print(f"vsaopt {version()}")
+        parser.exit()
+
+
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="vsaopt",
         description="Energy of antagonistic vs series elastic actuators "
         "(Laffranchi et al.): baseline evaluation and optimal stiffness.",
     )
-    from vsaopt.core.version import __version__
-
-    p.add_argument("--version", action="version", version=f"vsaopt {__version__}")
+    p.add_argument("--version", action=_Version, nargs=0, help="print the installed version")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("list", help="list the named problems")
     s = sub.add_parser("show", help="print a problem's fully resolved settings (TOML-like JSON)")

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from vsaopt.config.problem import load_problem, problems_dir
-from vsaopt.core.version import __version__
+from vsaopt.core.version import version
 from vsaopt.reports import readme
 from vsaopt.reports.common import write_timings
 from vsaopt.run.runner import run_problem, write_run
@@ -164,7 +164,7 @@ def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str
         "results/sweeps/sweep-throughput/throughput.*, written by "
         "`vsaopt sweep sweep-throughput --measure-throughput`.",
         "",
-        f"vsaopt {__version__}, Python {platform.python_version()}, numpy {np.__version__}, "
+        f"vsaopt {version()}, Python {platform.python_version()}, numpy {np.__version__}, "
         f"casadi {_casadi_version()} (Ipopt, MUMPS). Solver settings of each run are in its "
         "JSON (`settings`, `meta` or `ipopt`).",
         "",

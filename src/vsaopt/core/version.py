@@ -1,10 +1,28 @@
-"""The installed package's version (``vsaopt --version``, the provenance of written files)."""
+"""The installed package's version (``vsaopt --version``, the provenance of written files).
+
+Read from the installed metadata when first asked (``version()``, or the module attribute
+``__version__``): importing importlib.metadata costs ~50 ms, which every command would
+otherwise pay at its start, before any work can run in parallel.
+"""
 
 from __future__ import annotations
 
-from importlib.metadata import PackageNotFoundError, version
+import functools
 
-try:
-    __version__ = version("vsaopt")
-except PackageNotFoundError:  # run from a source tree that was never installed
-    __version__ = "0+unknown"
+
+@functools.cache
+def version() -> str:
+    """The installed version of vsaopt; ``0+unknown`` in a source tree never installed."""
+    from importlib.metadata import PackageNotFoundError
+    from importlib.metadata import version as installed
+
+    try:
+        return installed("vsaopt")
+    except PackageNotFoundError:
+        return "0+unknown"
+
+
+def __getattr__(name: str) -> str:
+    if name == "__version__":
+        return version()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -12,7 +12,7 @@ import numpy as np
 from vsaopt.closed_form.validity import full_fields, on_paper_springs
 from vsaopt.core.jsonable import clean
 from vsaopt.core.params import TABLE_I_STIFFNESS, TABLE_III_ENERGY
-from vsaopt.core.version import __version__
+from vsaopt.core.version import version
 from vsaopt.physics.designs import get_design
 from vsaopt.studies.baseline import BaselineResult
 
@@ -117,7 +117,7 @@ def settings_document(result: BaselineResult) -> dict:
             "release_speed_rad_per_s": result.release_speed,
         },
         "versions": {
-            "vsaopt": __version__,
+            "vsaopt": version(),
             "python": platform.python_version(),
             "numpy": np.__version__,
         },
