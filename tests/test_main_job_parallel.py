@@ -199,6 +199,70 @@ def test_shared_map_leaves_the_last_jobs_to_the_helper_and_prepares_only_to_join
     assert prepared == [1, 2]
 
 
+_PREPARED: int | None = None
+
+
+def _prepare_here() -> None:
+    global _PREPARED
+    _PREPARED = __import__("os").getpid()
+
+
+def _slow_pid_prepared(i: int):
+    import os
+    import time
+
+    time.sleep(0.05)
+    return os.getpid(), _PREPARED, i
+
+
+@needs_fork
+def test_shared_map_twins_share_the_jobs_and_what_the_helper_prepared():
+    """With twins, the helper prepares once and forks a twin: two processes other than
+    this one run the jobs, both with the helper's preparation; each job once, in order."""
+    import os
+
+    m = SharedMap(_slow_pid_prepared, 24, prepare=_prepare_here, twins=True)
+    out = m.results(leave=24)  # this process joins in only with more than 24 queued
+    assert [i for *_, i in out] == list(range(24))
+    pids = {pid for pid, _p, _i in out}
+    assert len(pids) == 2
+    assert os.getpid() not in pids
+    assert len({prepared for _pid, prepared, _i in out}) == 1  # prepared once, inherited
+    assert _PREPARED is None  # not here
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def _pid_to_file(i: int):
+    import os
+    import time
+
+    with open(os.environ["VSAOPT_TEST_PIDS"], "a") as f:
+        f.write(f"{os.getpid()}\n")
+    time.sleep(0.5)
+    return i
+
+
+@needs_fork
+def test_shared_map_cancel_stops_the_helper_and_its_twin(tmp_path, monkeypatch):
+    import time
+
+    monkeypatch.setenv("VSAOPT_TEST_PIDS", str(tmp_path / "pids"))
+    m = SharedMap(_pid_to_file, 40, twins=True)
+    time.sleep(0.3)  # both have begun a job
+    m.cancel()
+    time.sleep(1.0)  # the twin's current job ends, or it ends with the helper
+    pids = {int(x) for x in (tmp_path / "pids").read_text().split()}
+    assert len(pids) == 2
+    assert not any(_alive(pid) for pid in pids)
+
+
 def _big(i: int):
     import os
 

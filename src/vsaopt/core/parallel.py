@@ -73,13 +73,38 @@ def ordered_map(job: Callable[[int], T], n: int, workers: int) -> list[T]:
         _JOB = None
 
 
-def _helper_loop(job: Callable[[int], T], queue: _Queue, conn) -> None:
-    """A SharedMap's helper: jobs from the front of the queue until none is left, then
-    their results in one message, [(index, ok, value)] (value the error's text when not
-    ok): sent at the end, so that the helper never waits on a pipe the parent does not
-    read yet."""
+def _die_with_parent() -> None:
+    """In a forked grandchild: end when the process that forked it ends (Linux prctl
+    PR_SET_PDEATHSIG), so that a helper stopped by its parent takes its twin with it."""
+    import contextlib
+    import ctypes
+
+    # without prctl, the twin ends after its current job (the queue is closed)
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG = 1
+
+
+def _helper_loop(job: Callable[[int], T], queue: _Queue, conns: list, prepare) -> None:
+    """A SharedMap's helper: ``prepare``, then (given a second pipe and more than one job
+    left) a forked twin that shares its work; each takes jobs from the front of the queue
+    until none is left, then sends their results in one message on its own pipe,
+    [(index, ok, value)] (value the error's text when not ok): sent at the end, so that a
+    helper never waits on a pipe the parent does not read yet."""
     child_signals()
+    conn, twin = conns[0], None
     try:
+        if prepare is not None:
+            prepare()
+        if len(conns) > 1 and queue.left() > 1:
+            twin = os.fork()
+            if twin == 0:  # the twin: the second pipe
+                _die_with_parent()
+                conn.close()
+                conn, twin = conns[1], None
+            else:
+                conns[1].close()
+        elif len(conns) > 1:
+            conns[1].close()
         done = []
         while (i := queue.take()) is not None:
             try:
@@ -87,6 +112,8 @@ def _helper_loop(job: Callable[[int], T], queue: _Queue, conn) -> None:
             except BaseException as exc:  # reported: the parent does that job itself
                 done.append((i, False, f"{type(exc).__name__}: {exc}"))
         conn.send(done)
+        if twin:
+            os.waitpid(twin, 0)
     except BaseException:  # the parent is gone or stopped us: nothing to report to
         pass
     finally:
@@ -101,6 +128,16 @@ class _Queue:
         self._lock = ctx.Lock()
         self._front = ctx.RawValue("q", 0)
         self._back = ctx.RawValue("q", n - 1)
+
+    def left(self) -> int:
+        """How many jobs are not taken yet."""
+        with self._lock:
+            return max(0, self._back.value - self._front.value + 1)
+
+    def close(self) -> None:
+        """No job is taken any more."""
+        with self._lock:
+            self._front.value = self._back.value + 1
 
     def take(self, back: bool = False, leave: int = 0) -> int | None:
         """The next index from the front (or the back); None once no more than ``leave``
@@ -121,31 +158,45 @@ HELPER_TIMEOUT_S = 120.0
 
 
 class SharedMap:
-    """``[job(0), ..., job(n - 1)]`` started now on one forked helper process, which takes
-    the jobs from the first on, so that they overlap with this process's other work;
-    ``results`` then takes the jobs left from the last one on in this process (after
-    ``prepare``, e.g. an import the jobs need, made only if it takes one), leaving the
-    helper the first ``leave`` of them (worth it where ``prepare`` costs about as much as
-    that many jobs), and collects the helper's. Each job runs
-    exactly once, on either process; as each is a pure function of its index and of what
-    the process held when it forked, the results do not depend on who ran which. Where
-    ordered_map would not fork, or ``enabled`` is false, no helper starts and ``results``
-    runs every job here; a job that failed in the helper, or a helper that died or went
-    silent for HELPER_TIMEOUT_S, leaves its jobs to this process (which raises their
-    errors itself)."""
+    """``[job(0), ..., job(n - 1)]`` started now on a forked helper process, which makes
+    ``prepare`` (e.g. an import the jobs need) and, with ``twins``, then forks a twin of
+    itself (where more than one job is left; the twin has what the helper prepared): they
+    take the jobs from the first on, so that the jobs overlap with this process's other
+    work and keep two CPUs busy once that is done. ``results`` then takes the jobs left
+    from the last one on in this process (after ``prepare``, made only if it takes one),
+    leaving the helpers the first ``leave`` of them (worth it where ``prepare`` costs
+    about as much as that many jobs), and collects the helpers'. Each job runs exactly
+    once, on one of the processes; as each is a pure function of its index and of what
+    the process held when it forked (``prepare`` adds nothing a result depends on), the
+    results do not depend on who ran which. Where ordered_map would not fork, or
+    ``enabled`` is false, no helper starts and ``results`` runs every job here; a job that
+    failed in a helper, or a helper that died or went silent for HELPER_TIMEOUT_S, leaves
+    its jobs to this process (which raises their errors itself)."""
 
-    def __init__(self, job: Callable[[int], T], n: int, *, enabled: bool = True) -> None:
+    def __init__(
+        self,
+        job: Callable[[int], T],
+        n: int,
+        *,
+        enabled: bool = True,
+        prepare: Callable[[], None] | None = None,
+        twins: bool = False,
+    ) -> None:
         self._job, self._n = job, n
-        self._proc = self._conn = self._queue = None
+        self._proc = self._queue = None
+        self._conns: list = []
         if enabled and n > 0 and can_fork():
             ctx = mp.get_context("fork")
             self._queue = _Queue(n, ctx)
-            self._conn, send = ctx.Pipe(duplex=False)
+            pipes = [ctx.Pipe(duplex=False) for _ in range(2 if twins else 1)]
+            self._conns = [recv for recv, _ in pipes]
+            sends = [send for _, send in pipes]
             self._proc = ctx.Process(
-                target=_helper_loop, args=(job, self._queue, send), daemon=True
+                target=_helper_loop, args=(job, self._queue, sends, prepare), daemon=True
             )
             self._proc.start()
-            send.close()
+            for send in sends:
+                send.close()
 
     @property
     def started(self) -> bool:
@@ -169,16 +220,20 @@ class SharedMap:
         while (i := self._queue.take(back=True, leave=leave)) is not None:
             done[i] = here(i)
         try:
-            if self._conn.poll(HELPER_TIMEOUT_S):
-                done |= {i: value for i, ok, value in self._conn.recv() if ok}
-        except EOFError:  # the helper died: its jobs are done here
-            pass
+            for conn in self._conns:
+                try:
+                    if conn.poll(HELPER_TIMEOUT_S):
+                        done |= {i: value for i, ok, value in conn.recv() if ok}
+                except EOFError:  # a helper died (or no twin was forked): done here
+                    pass
         finally:
-            self._stop(wait=1.0)  # it exits once it has sent its results
+            self._stop(wait=1.0)  # the helper exits once it and its twin have sent
         return [done[i] if i in done else here(i) for i in range(self._n)]
 
     def cancel(self) -> None:
-        """Stop the helper if it still runs (its results are not needed)."""
+        """Stop the helpers if they still run (their results are not needed)."""
+        if self._queue is not None:
+            self._queue.close()
         self._stop(wait=0.0)
 
     def _stop(self, wait: float) -> None:
@@ -187,5 +242,6 @@ class SharedMap:
             if self._proc.is_alive():
                 self._proc.terminate()
                 self._proc.join()
-            self._conn.close()
+            for conn in self._conns:
+                conn.close()
             self._proc = None

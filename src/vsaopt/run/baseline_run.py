@@ -102,10 +102,12 @@ def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
     # left when it comes to write them (when the run writes figures)
     figures = None
     if FIGURES_AHEAD.get() and workers > 1:
+        from vsaopt.reports.common import preload_matplotlib
         from vsaopt.reports.figures import baseline_figure_jobs
 
+        # matplotlib imported once, by the helper, whose twin then shares the figures
         n, render = baseline_figure_jobs(core)
-        figures = SharedMap(render, n)
+        figures = SharedMap(render, n, prepare=preload_matplotlib, twins=True)
     result = with_reading_map(core, spec, workers=workers)
     progress.step("closed form" + (" and reading map" if result.readings else ""))
     checks = (
