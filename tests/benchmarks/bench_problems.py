@@ -21,6 +21,7 @@ import argparse
 import json
 import os
 import platform
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -82,13 +83,21 @@ def measure(names: list[str] | None, repeat: int, tmp: Path, times: dict | None)
         )
     main = []
     if not names or "paper-baseline" in names:
-        for label, extra in MAIN_VARIANTS:
-            args = ["solve", "paper-baseline", "-q", *extra, "--out", str(tmp / "main")]
+        # the variants in turn, round after round: a drift of the machine's load reaches
+        # each alike (a variant's runs back to back would each catch a different moment)
+        walls: dict[str, list[float]] = {label: [] for label, _ in MAIN_VARIANTS}
+        for _ in range(repeat):
+            for label, extra in MAIN_VARIANTS:
+                args = ["solve", "paper-baseline", "-q", *extra, "--out", str(tmp / "main")]
+                walls[label].append(timed(args))
+        for label, _ in MAIN_VARIANTS:
             main.append(
                 {
                     "command": f"vsaopt solve {label}",
                     "best_of": repeat,
-                    "wall_s": min(timed(args) for _ in range(repeat)),
+                    "wall_s": min(walls[label]),
+                    "median_s": statistics.median(walls[label]),
+                    "runs_s": walls[label],
                 }
             )
     return {"problems": rows, "main_job": main}
@@ -99,7 +108,13 @@ def environment() -> dict:
         cpus = len(os.sched_getaffinity(0))
     except AttributeError:
         cpus = os.cpu_count()
-    return {"cpus": cpus, "python": platform.python_version(), "machine": platform.machine()}
+    return {
+        "cpus": cpus,
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+        # set (as on this sandbox), every run compiles the package's modules afresh
+        "PYTHONDONTWRITEBYTECODE": os.environ.get("PYTHONDONTWRITEBYTECODE", ""),
+    }
 
 
 def _runtime(s: float) -> str:
@@ -121,16 +136,19 @@ def problems_table(data: dict) -> str:
 
 def main_job_lines(data: dict) -> list[str]:
     main = {r["command"]: r["wall_s"] for r in data["main_job"]}
+    median = {r["command"]: r.get("median_s", r["wall_s"]) for r in data["main_job"]}
     if not main:
         return ["- The main job was not timed in this run (--only)."]
     full = main["vsaopt solve paper-baseline"]
     bare = main["vsaopt solve paper-baseline --no-figures"]
     verdict = "met" if full <= TARGET_MAIN_S else "NOT met"
     verdict_bare = "met" if bare <= TARGET_MAIN_S else "NOT met"
+    verdict_median = "met" if median["vsaopt solve paper-baseline"] <= TARGET_MAIN_S else "NOT met"
     lines = [
-        f"- `vsaopt solve paper-baseline` (figures included): {full:.2f} s, target <= "
-        f"{TARGET_MAIN_S:g} s on 2 cores: {verdict}.",
-        f"- without figures (`--no-figures`): {bare:.2f} s: {verdict_bare}.",
+        f"- `vsaopt solve paper-baseline` (figures included): best {full:.2f} s, target <= "
+        f"{TARGET_MAIN_S:g} s on 2 cores: {verdict}; median "
+        f"{median['vsaopt solve paper-baseline']:.2f} s: {verdict_median}.",
+        f"- without figures (`--no-figures`): best {bare:.2f} s: {verdict_bare}.",
     ]
     one = main.get("vsaopt solve paper-baseline --workers 1")
     one_bare = main.get("vsaopt solve paper-baseline --no-figures --workers 1")
@@ -148,18 +166,24 @@ def markdown(data: dict) -> str:
         "# Named problems: wall time of each command",
         "",
         f"Measured by `python tests/benchmarks/bench_problems.py` on {env['cpus']} CPUs "
-        f"({env['machine']}, Python {env['python']}); one run each (the main job: best of "
-        f"{data['repeat']}), each problem's work timed by "
+        f"({env['machine']}, Python {env['python']}); one run each (the main job: "
+        f"{data['repeat']} runs of each variant, the variants in turn), each problem's work "
+        "timed by "
         f"{data['problems'][0]['timed_by'] if data['problems'] else 'nothing'}. "
-        "A shared machine's timings vary by tens of per cent.",
+        "A shared machine's timings vary by tens of per cent. PYTHONDONTWRITEBYTECODE "
+        f"was {env.get('PYTHONDONTWRITEBYTECODE') or 'unset'} (set, every run compiles "
+        "the package's modules afresh).",
         "",
         "## The main job",
         "",
         *main_job_lines(data),
         "",
-        "| command | best wall time [s] |",
-        "|---|---|",
-        *[f"| `{r['command']}` | {r['wall_s']:.2f} |" for r in data["main_job"]],
+        "| command | best wall time [s] | median [s] |",
+        "|---|---|---|",
+        *[
+            f"| `{r['command']}` | {r['wall_s']:.2f} | {r.get('median_s', r['wall_s']):.2f} |"
+            for r in data["main_job"]
+        ],
         "",
         "## Every named problem",
         "",
@@ -174,7 +198,9 @@ def main() -> int:
     ap.add_argument("--out", default="results/benchmarks")
     ap.add_argument("--readme", default=None, help="update this README's problems table")
     ap.add_argument("--only", nargs="+", default=None, help="only these problems")
-    ap.add_argument("--repeat", type=int, default=3, help="runs of the main job (best kept)")
+    ap.add_argument(
+        "--repeat", type=int, default=5, help="runs of each main-job variant (best and median)"
+    )
     ap.add_argument(
         "--times",
         default=None,
