@@ -100,6 +100,12 @@ def measure(names: list[str] | None, repeat: int, tmp: Path, times: dict | None)
                     "runs_s": walls[label],
                 }
             )
+        # the main job's row: its own command's best run, not the time publish measured
+        # of its work inside a longer process
+        for r in rows:
+            if r["problem"] == "paper-baseline":
+                r["wall_s"] = main[0]["wall_s"]
+                r["timed_by"] = f"vsaopt solve paper-baseline (best of {repeat})"
     return {"problems": rows, "main_job": main}
 
 
