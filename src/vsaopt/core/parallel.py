@@ -95,16 +95,14 @@ def _helper_loop(job: Callable[[int], T], queue: _Queue, conns: list, prepare) -
     try:
         if prepare is not None:
             prepare()
-        if len(conns) > 1 and queue.left() > 1:
-            twin = os.fork()
+        if len(conns) > 1:
+            twin = os.fork() if queue.left() > 1 else None
             if twin == 0:  # the twin: the second pipe
                 _die_with_parent()
                 conn.close()
                 conn, twin = conns[1], None
-            else:
+            else:  # no twin, or the helper: the second pipe is the twin's alone
                 conns[1].close()
-        elif len(conns) > 1:
-            conns[1].close()
         done = []
         while (i := queue.take()) is not None:
             try:

@@ -1,7 +1,7 @@
 """The installed package's version (``vsaopt --version``, the provenance of written files).
 
-Read from the installed metadata when first asked (``version()``, or the module attribute
-``__version__``): importing importlib.metadata costs ~50 ms, which every command would
+Read from the installed metadata when first asked (``version()``, and ``vsaopt.__version__``):
+importing importlib.metadata costs ~50 ms, which every command would
 otherwise pay at its start, before any work can run in parallel.
 """
 
@@ -20,9 +20,3 @@ def version() -> str:
         return installed("vsaopt")
     except PackageNotFoundError:
         return "0+unknown"
-
-
-def __getattr__(name: str) -> str:
-    if name == "__version__":
-        return version()
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -54,8 +54,8 @@ from vsaopt.core.errors import InputError
 from vsaopt.core.fields import check_section, choice, custom, is_number, number
 from vsaopt.core.params import RELEASE_TIME, TABLE_I_STIFFNESS, BodyParams
 from vsaopt.physics.trajectory import Trajectory
-from vsaopt.tasks import throw_shape
-from vsaopt.tasks.throw_shape import ThrowShape
+from vsaopt.tasks.throw_shape import UNIT_STATES, ThrowShape
+from vsaopt.tasks.throw_shape import sample as sample_shape
 
 #: Named endings of the reconstructed window (module docstring).
 WINDOW_ENDS = ("rest", "stop", "cut")
@@ -289,19 +289,12 @@ def reconstruct_throw(
         jb,
         ja,
         (w1, w2, w3b, w3a),
-        u["t_k"],
-        u["om_k"],
-        u["om_z"],
-        u["d_r"],
-        u["om_r"],
-        p.window_end == "stop",
+        **{key: u[key] for key in UNIT_STATES},
+        stop=p.window_end == "stop",
     )
-    states = {key: u[key] for key in ("th_k", "th_z", "d_m", "t_min", "om_m")}
 
     def sampler(t: np.ndarray, side: str):
-        return throw_shape.sample(
-            shape, t, side, t0=t0, theta_push=p.theta_push, th_start=th_start, **states
-        )
+        return sample_shape(shape, t, side, t0=t0, theta_push=p.theta_push, th_start=th_start)
 
     events = {
         "push_start": tp,

@@ -19,6 +19,8 @@ import numpy as np
 #: Shapes kept (least recently used dropped), and (times, side) kept per shape.
 SHAPES_KEPT = 4
 SAMPLES_KEPT = 6
+#: The unit-amplitude states of vsaopt.tasks.throw.unit_throw a shape holds.
+UNIT_STATES = ("t_k", "om_k", "th_k", "th_z", "om_z", "d_r", "om_r", "d_m", "om_m", "t_min")
 
 
 @dataclass(frozen=True)
@@ -26,7 +28,7 @@ class ThrowShape:
     """The numbers of a throw's shape: event times [s] (push start, torque peak, torque
     zero, release, torque minimum), the settling time [s], Table I slopes [Nm/rad], the
     inertias before and after the release [kg m^2], the phases' angular frequencies
-    [rad/s], the unit-amplitude state at the torque peak (torque t_k, speed om_k), and
+    [rad/s], the unit-amplitude states of vsaopt.tasks.throw.unit_throw (T0 = 1 Nm), and
     whether the window ends at the forearm's stop (no settling piece)."""
 
     tp: float
@@ -41,9 +43,14 @@ class ThrowShape:
     w: tuple[float, float, float, float]
     t_k: float
     om_k: float
+    th_k: float
+    th_z: float
     om_z: float
     d_r: float
     om_r: float
+    d_m: float
+    om_m: float
+    t_min: float
     stop: bool
 
     def pieces(self, t: np.ndarray, side: str) -> list:
@@ -77,7 +84,7 @@ class ThrowShape:
     def factors(self, t: np.ndarray, side: str) -> list:
         """Per piece with samples, (index, its amplitude-free arrays); none for an empty
         piece."""
-        k1, k2, k3 = self.k
+        k2 = self.k[1]
         w1, w2, w3b, w3a = self.w
         m1, m2, m3, m4, m5, m6 = self.pieces(t, side)
         out: list = [None] * 6
@@ -136,23 +143,13 @@ def cached_factors(shape: ThrowShape, t: np.ndarray, side: str) -> list:
 
 
 def sample(
-    shape: ThrowShape,
-    t: np.ndarray,
-    side: str,
-    *,
-    t0: float,
-    theta_push: float,
-    th_start: float,
-    th_k: float,
-    th_z: float,
-    d_m: float,
-    t_min: float,
-    om_m: float,
+    shape: ThrowShape, t: np.ndarray, side: str, *, t0: float, theta_push: float, th_start: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(theta, theta_d, theta_dd) at t for the amplitude t0 [Nm] (the phase laws of
-    vsaopt.tasks.throw, module doc); th_start [rad] the angle at t = 0, the others the
-    unit-amplitude states of vsaopt.tasks.throw.unit_throw."""
+    vsaopt.tasks.throw, module doc), theta_push [rad] the angle at the push start and
+    th_start [rad] the one at t = 0."""
     k1, k2, k3 = shape.k
+    th_k, th_z, d_m, t_min, om_m = shape.th_k, shape.th_z, shape.d_m, shape.t_min, shape.om_m
     w1 = shape.w[0]
     jb, ja, tp = shape.jb, shape.ja, shape.tp
     a0 = t0 / jb
