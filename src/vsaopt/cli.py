@@ -167,8 +167,13 @@ def _cmd_list() -> int:
 
 
 def _cmd_show(args) -> int:
+    from vsaopt.config.layout import composed_path
     from vsaopt.config.problem import file_kind, load, resolve_path
 
+    if composed_path(args.problem) is not None:
+        from vsaopt.compose.cli import show_composed
+
+        return show_composed(args)
     path = resolve_path(args.problem)
     if file_kind(path) == "sweep":
         from vsaopt.run.sweeps import load_sweep
@@ -205,6 +210,12 @@ def _cmd_solve(args) -> int:
 
     check_path_arg("--out", args.out)
     check_path_arg("--trajectory", args.trajectory)
+    from vsaopt.config.layout import composed_path
+
+    if composed_path(args.problem) is not None:
+        from vsaopt.compose.cli import solve_composed
+
+        return solve_composed(args)
     VIEW.set(_view(args))
     if not args.quiet and not args.json:
         progress.REPORTER.set(progress.Reporter())

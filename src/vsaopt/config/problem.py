@@ -338,7 +338,11 @@ def catalogue() -> list[tuple[str, str, str]]:
     for name in list_problems():
         try:
             raw = read_toml(problems_dir() / f"{name}.toml")
-            if raw.get("kind") == "sweep":
+            from vsaopt.config.layout import is_composed
+
+            if is_composed(raw):
+                kind, desc = "composed", raw.get("description", "")
+            elif raw.get("kind") == "sweep":
                 kind, desc = "sweep", raw.get("description", "")
             else:  # a problem's kind may come from the problem it extends: resolve it
                 prob = load(name)
