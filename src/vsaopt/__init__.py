@@ -3,126 +3,65 @@
 Reproduces and extends Laffranchi et al., "Antagonistic and Series Elastic Actuators:
 a Comparative Analysis on the Energy Consumption" (IROS 2009).
 
-Python API (same shape as the CLI):
+Python API (same shape as the CLI; docs/api.md):
 
     import vsaopt
     prob = vsaopt.load_problem("paper-baseline", {"throw": {"release_speed": 30.0}})
-    run = vsaopt.solve(prob)                    # a result object (vsaopt.results)
+    run = vsaopt.solve(prob)                    # a result object (vsaopt.BaselineRun, ...)
     doc = run.to_dict()                         # the JSON document of `vsaopt solve --json`
     t = run.histories["serial"]["t"]            # design -> column -> array over time
     rows = vsaopt.sweep("sweep-ball-mass")      # tidy table: one dict per point
 
-Importing vsaopt imports neither matplotlib nor CasADi; figures are drawn on their own
-Figure objects, so the user's matplotlib backend is left alone.
+``__all__`` lists the public names: the functions, the exception classes, the problem and
+result types (imported when first asked, so that importing vsaopt loads neither numpy,
+matplotlib nor CasADi). Figures are drawn on their own Figure objects, so the user's
+matplotlib backend is left alone.
 """
 
-from __future__ import annotations
+from vsaopt.api import load_problem, solve, sweep
+from vsaopt.core.errors import InputError, SolverFailed, SweepInterrupted, VsaoptError
 
-import os
-from pathlib import Path
+#: public name -> the module that defines it (imported on first access)
+_LAZY = {
+    "Problem": "vsaopt.config.problem",
+    "Settings": "vsaopt.config.settings",
+    "MotionParams": "vsaopt.tasks.motion",
+    "MotionTask": "vsaopt.tasks.motion",
+    "Case": "vsaopt.results.cases",
+    "BaselineRun": "vsaopt.results",
+    "OptimalRun": "vsaopt.results",
+    "FreeThrowRun": "vsaopt.results",
+    "RealizableRun": "vsaopt.results",
+    "DeviceRun": "vsaopt.results",
+}
 
-
-def _out_arg(out: object) -> Path:
-    """An ``out=`` argument as a Path: a str or os.PathLike path, checked like --out
-    (TypeError or InputError naming ``out``), in which a directory can be made."""
-    from vsaopt.core.files import check_path_arg
-    from vsaopt.reports.common import check_out_dir
-
-    if not isinstance(out, str | os.PathLike):
-        raise TypeError(
-            f"out: expected a path (str or os.PathLike) or None, got {type(out).__name__}"
-        )
-    text = os.fspath(out)
-    if not isinstance(text, str):
-        raise TypeError("out: expected a str path, got bytes")
-    check_path_arg("out", text)
-    check_out_dir(Path(text), "out")
-    return Path(text)
-
-
-def _flag(value: object, name: str) -> bool:
-    if not isinstance(value, bool):
-        raise TypeError(f"{name}: expected True or False, got {type(value).__name__}")
-    return value
-
-
-def load_problem(name_or_path: str | os.PathLike, overrides: dict | None = None):
-    """A validated Problem from problems/NAME.toml or a path (a str or os.PathLike; see
-    vsaopt.config.problem); ``overrides`` a dict of settings tables, e.g.
-    ``{"throw": {"release_speed": 30.0}}``. TypeError naming the argument of a wrong type,
-    InputError (a ValueError) for a bad value."""
-    from vsaopt.config.problem import load as _load
-
-    return _load(name_or_path, overrides, source="overrides")
-
-
-def solve(problem, out: str | os.PathLike | None = None, *, figures: bool = False):
-    """Solve a Problem (or a name/path) into its result object (vsaopt.results:
-    ``.to_dict()`` is the JSON document, ``.histories`` the time histories); writes its
-    files to ``out`` if given (checked before solving)."""
-    from vsaopt.config.problem import Problem
-    from vsaopt.run.runner import run_problem, write_run
-
-    if not isinstance(problem, Problem | str | os.PathLike):
-        raise TypeError(
-            "problem: expected a Problem (vsaopt.load_problem), a problem name or a path, got "
-            f"{type(problem).__name__}"
-        )
-    _flag(figures, "figures")
-    out_path = None if out is None else _out_arg(out)
-    if not isinstance(problem, Problem):
-        problem = load_problem(problem)
-    run = run_problem(problem, studies=out_path is not None)
-    if out_path is not None:
-        write_run(run, out_path, figures=figures)
-    return run
-
-
-def sweep(
-    name_or_path: str | os.PathLike,
-    out: str | os.PathLike | None = None,
-    *,
-    workers: int = 1,
-    scheduler: str | None = None,
-    resume: bool = False,
-) -> list[dict]:
-    """Run a sweep file; returns the tidy table (one dict per point, in sweep order). The
-    arguments are checked before any work, as the CLI checks its options (TypeError for a
-    wrong type, InputError for a bad value, each naming the argument)."""
-    import tempfile
-
-    from vsaopt.config.problem import name_arg
-    from vsaopt.run import check_workers
-    from vsaopt.run.sweeps import check_scheduler_address, load_sweep, run_sweep
-
-    name = name_arg(name_or_path)
-    check_workers(workers)
-    _flag(resume, "resume")
-    if scheduler is not None:
-        if not isinstance(scheduler, str):
-            raise TypeError(f"scheduler: expected a str or None, got {type(scheduler).__name__}")
-        check_scheduler_address(scheduler, "scheduler")
-        if workers != 1:
-            from vsaopt.core.errors import InputError
-
-            raise InputError(
-                "workers: local processes do not apply with scheduler (the cluster's workers "
-                "run the sweep); give one of them"
-            )
-    out_path = None if out is None else _out_arg(out)
-    sw = load_sweep(name)
-    if out_path is None:
-        with tempfile.TemporaryDirectory() as tmp:
-            return run_sweep(sw, Path(tmp), workers=workers, scheduler=scheduler, progress=False)
-    return run_sweep(
-        sw, out_path, workers=workers, scheduler=scheduler, resume=resume, progress=False
-    )
+__all__ = [
+    "load_problem",
+    "solve",
+    "sweep",
+    "VsaoptError",
+    "InputError",
+    "SolverFailed",
+    "SweepInterrupted",
+    *_LAZY,
+]
 
 
 def __getattr__(name: str):
-    """``vsaopt.__version__``, read when first asked (vsaopt.core.version)."""
+    """The lazily imported public types, and ``vsaopt.__version__`` (read when first
+    asked, vsaopt.core.version)."""
     if name == "__version__":
         from vsaopt.core.version import version
 
         return version()
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*__all__, "__version__"])

@@ -5,20 +5,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-#: Top-level keys only the composed layout has (the older layout's ``task`` is a string).
-COMPOSED_KEYS = ("decisions", "objective")
+# is_composed lives with the reader (vsaopt.config.problem's catalogue needs it too), so
+# that this module imports problem and not the other way round (no import cycle)
+from vsaopt.config.problem import COMPOSED_KEYS, is_composed, read_toml, resolve_path
 
-
-def is_composed(raw: dict) -> bool:
-    """Whether a problem file's table is of the composed layout: ``[task]`` is a table, or
-    it has ``[decisions]`` or ``[[objective]]``."""
-    return isinstance(raw.get("task"), dict) or any(k in raw for k in COMPOSED_KEYS)
+__all__ = ["COMPOSED_KEYS", "composed_path", "is_composed"]
 
 
 def composed_path(name_or_path: str) -> Path | None:
     """The file of a problem name or path when it is of the composed layout, else None
     (InputError, one line, when the file cannot be read)."""
-    from vsaopt.config.problem import read_toml, resolve_path
-
     path = resolve_path(name_or_path)
     return path if is_composed(read_toml(path)) else None

@@ -331,6 +331,16 @@ def file_kind(path: Path) -> str | None:
     return kind if isinstance(kind, str) else None
 
 
+#: Top-level keys only the composed layout has (the older layout's ``task`` is a string).
+COMPOSED_KEYS = ("decisions", "objective")
+
+
+def is_composed(raw: dict) -> bool:
+    """Whether a problem file's table is of the composed layout (vsaopt.compose): ``[task]``
+    is a table, or it has ``[decisions]`` or ``[[objective]]``."""
+    return isinstance(raw.get("task"), dict) or any(k in raw for k in COMPOSED_KEYS)
+
+
 def catalogue() -> list[tuple[str, str, str]]:
     """(name, kind, description) of every named problem; kind "invalid" when it does not
     load (`vsaopt show NAME` tells why)."""
@@ -338,8 +348,6 @@ def catalogue() -> list[tuple[str, str, str]]:
     for name in list_problems():
         try:
             raw = read_toml(problems_dir() / f"{name}.toml")
-            from vsaopt.config.layout import is_composed
-
             if is_composed(raw):
                 kind, desc = "composed", raw.get("description", "")
             elif raw.get("kind") == "sweep":

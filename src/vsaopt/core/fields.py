@@ -168,9 +168,20 @@ def check_section(obj: Any, section: str) -> None:
         v = getattr(obj, name)
         if v is default_of(cls, name) or v == default_of(cls, name):
             continue
-        if not spec.check(spec.to_toml(v)):
+        try:
+            ok = spec.check(spec.to_toml(v))
+        except (TypeError, ValueError):  # a value of another type (None for a list, ...)
+            ok = False
+        if not ok:
             key = f"{section}.{name}" if section else name
-            raise InputError(f"{key} must be {spec.form}, got {excerpt(v)}")
+            raise InputError(f"{key} must be {spec.form}, got {got(v)}")
+
+
+def got(value: Any) -> str:
+    """A refused value for a message: its sanitised excerpt and its type, e.g.
+    ``None (NoneType)``, ``0 (int)``, ``'abc' (str)``."""
+    text = "None" if value is None else excerpt(value)
+    return f"{text} ({type(value).__name__})"
 
 
 def to_toml(obj: Any) -> dict:

@@ -13,6 +13,7 @@ the user's: one value (constant), several with their phase boundaries (piecewise
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from vsaopt.core.errors import InputError
-from vsaopt.core.fields import check_section, choice, custom, is_number
+from vsaopt.core.fields import check_section, choice, custom, got, is_number
 from vsaopt.core.params import BodyParams
 from vsaopt.physics.stiffness import StiffnessProfile
 from vsaopt.physics.trajectory import Trajectory, load_csv
@@ -28,6 +29,9 @@ from vsaopt.physics.trajectory import Trajectory, load_csv
 #: Longest stiffness list of a motion, and the largest time [s] a motion setting may give.
 STIFFNESS_VALUES_MAX = 100
 TIME_MAX = 100.0
+#: Largest half window of the derivatives' local fits, and most samples of an example CSV.
+HALF_WINDOW_MAX = 50
+SAMPLES_MAX = 1_000_000
 
 
 def _values_check(v: Any) -> bool:
@@ -105,6 +109,20 @@ class MotionTask:
     half_window: int = 3
     kind: str = "motion"
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.csv, str | os.PathLike) or not os.fspath(self.csv):
+            raise InputError(f"MotionTask csv must be a non-empty path, got {got(self.csv)}")
+        object.__setattr__(self, "csv", Path(self.csv))
+        if not isinstance(self.params, MotionParams):
+            raise InputError(f"MotionTask params must be a MotionParams, got {got(self.params)}")
+        hw = self.half_window
+        if isinstance(hw, bool) or not isinstance(hw, int) or not 1 <= hw <= HALF_WINDOW_MAX:
+            raise InputError(
+                f"MotionTask half_window must be an integer in 1..{HALF_WINDOW_MAX}, got {got(hw)}"
+            )
+        if self.kind != "motion":
+            raise InputError(f"MotionTask kind must be 'motion', got {got(self.kind)}")
+
     @property
     def release_time(self) -> float:
         """The release [s], or +inf: the ball held throughout."""
@@ -174,7 +192,25 @@ def write_minimum_jerk_csv(
     path: str | Path, *, amplitude: float = 1.5, duration: float = 0.5, samples: int = 201
 ) -> Path:
     """A minimum-jerk flexion as a trajectory CSV (t_s, theta_rad): the example motion of
-    problems/motion.toml (``python -m vsaopt.tasks.motion PATH`` writes it)."""
+    problems/motion.toml (``python -m vsaopt.tasks.motion PATH`` writes it). InputError
+    naming the argument of a bad value, before anything is written."""
+    if not isinstance(path, str | os.PathLike) or not os.fspath(path):
+        raise InputError(f"write_minimum_jerk_csv path must be a non-empty path, got {got(path)}")
+    if not is_number(amplitude, -1e3, 1e3, strict=False):
+        raise InputError(
+            f"write_minimum_jerk_csv amplitude must be a number in [-1000, 1000] [rad], "
+            f"got {got(amplitude)}"
+        )
+    if not is_number(duration, 0.0, TIME_MAX):
+        raise InputError(
+            f"write_minimum_jerk_csv duration must be a number > 0 and <= {TIME_MAX:g} [s], "
+            f"got {got(duration)}"
+        )
+    if isinstance(samples, bool) or not isinstance(samples, int) or not 7 <= samples <= SAMPLES_MAX:
+        raise InputError(
+            f"write_minimum_jerk_csv samples must be an integer in 7..{SAMPLES_MAX} (a "
+            f"trajectory needs at least 7 rows), got {got(samples)}"
+        )
     t = np.linspace(0.0, duration, samples)
     rows = "\n".join(
         f"{a:.10g},{b:.10g}" for a, b in zip(t, minimum_jerk(t, amplitude, duration), strict=True)
