@@ -164,3 +164,51 @@ def test_exact_functions_work_on_arrays():
     om = np.array([-500.0, 0.0, 500.0])
     np.testing.assert_allclose(unit.voltage(i, om), 0.299 * i + 30.2e-3 * om, rtol=1e-12)
     np.testing.assert_allclose(unit.shaft_torque(i, om, None), 30.2e-3 * (i - 0.137 * np.sign(om)))
+
+
+def test_gear_output_torque_both_power_directions_by_hand():
+    """The gearhead's output torque of the medium unit (RE 40: k_t 30.2 mNm/A, I_0 0.137 A;
+    GP 42 C: eta 0.81) at G = 15 and omega_m = +100 rad/s, worked out by hand:
+
+    * motoring, i = +10 A: tau = 0.0302 (10 - 0.137) = 0.2978626 Nm, tau omega_m > 0, so
+      the output is G eta tau = 15 * 0.81 * 0.2978626 = 3.6190306 Nm;
+    * braking, i = -10 A: tau = 0.0302 (-10 - 0.137) = -0.3061374 Nm, tau omega_m < 0 (the
+      load drives the gearhead), so the output is G tau / eta = -5.6692111 Nm.
+
+    The braking output is larger than G tau by 1/eta: a limit on G tau / eta (the braking
+    factor) put on motoring would cap the motoring output at eta^2 of the gearhead's limit.
+    The OCP (vsaopt.ocp.device) constrains exactly this function, the re-evaluation checks
+    it with exact signs."""
+    unit, _, _, _ = _unit("medium")
+    assert unit.torque_constant_Nm_per_A == 30.2e-3
+    assert unit.no_load_current_A == 0.137
+    assert unit.efficiency == 0.81
+    motoring = unit.gear_output_torque(10.0, 100.0, 15.0, None)
+    braking = unit.gear_output_torque(-10.0, 100.0, 15.0, None)
+    assert motoring == pytest.approx(3.6190306, rel=1e-7)
+    assert braking == pytest.approx(-5.6692111, rel=1e-7)
+    # the same with both signs reversed (omega_m < 0): motoring at -i, braking at +i
+    assert unit.gear_output_torque(-10.0, -100.0, 15.0, None) == pytest.approx(-3.6190306, 1e-7)
+    assert unit.gear_output_torque(10.0, -100.0, 15.0, None) == pytest.approx(5.6692111, 1e-7)
+    # the drive force is count / rho times it (a 0.02 m capstan, 2 units)
+    f = unit.drive_force(10.0, 100.0 * 0.02 / 15.0, 15.0, 0.02, 2, None)
+    assert f == pytest.approx(2 / 0.02 * 3.6190306, rel=1e-7)
+
+
+@pytest.mark.parametrize("size", SIZES)
+def test_catalogue_limits_carry_values_and_sources(size):
+    """Each limit of a catalogue unit with its datasheet value, peak or RMS, and source."""
+    unit, _, sheet, about = _unit(size)
+    gear = GEARHEAD_FAMILIES[about["gearhead_key"]]
+    lim = about["limits"]
+    assert lim["continuous_current_A"]["value"] == sheet.nominal_current_A
+    assert lim["continuous_current_A"]["on"] == "rms"
+    assert lim["peak_current_A"]["value"] == pytest.approx(3.0 * sheet.nominal_current_A)
+    assert lim["intermittent_output_torque_Nm"]["value"] == gear.intermittent_torque_Nm
+    assert lim["continuous_output_torque_Nm"]["value"] == gear.continuous_torque_Nm
+    assert lim["continuous_output_torque_Nm"]["on"] == "rms"
+    assert unit.continuous_output_torque_Nm == gear.continuous_torque_Nm
+    assert unit.continuous_current_A == sheet.nominal_current_A
+    for entry in lim.values():
+        assert entry["source"]
+        assert entry["value"] > 0

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from vsaopt.core.params import BodyParams
-from vsaopt.ocp.device import DeviceOcp, build, node_energy, solve_nlp
+from vsaopt.ocp.device import DeviceOcp, node_energy, solve_continued
 from vsaopt.physics.designs import get_design
 from vsaopt.studies.device_check import fine_histories, reevaluate
 from vsaopt.studies.device_spec import DeviceParams
@@ -47,8 +47,7 @@ def _solve(design_name, objective="max_speed", target=None):
         spring_count=None,
         **base,
     )
-    built = build(ocp)
-    sol = solve_nlp(built)
+    sol, ocp, _ = solve_continued(ocp)
     springs = _numeric_springs(design, sol["values"]) if sol["success"] else None
     check = None
     if sol["success"]:
@@ -96,6 +95,12 @@ def test_max_speed_solves(fastest, name):
     assert float(np.sum(counts)) <= ocp.unit_budget * (1.0 + 1e-6)
     if design.device_springs is not None:
         assert float(v["spring_mass"][0]) <= ocp.spring_mass_budget * (1.0 + 1e-6)
+    # the limits as the datasheets state them, on the exact re-evaluation (signs exact,
+    # 8x the nodes): the OCP keeps limit_margin (5 %) free at the nodes and midpoints, and
+    # between them the interpolants differ from those points by O(h^2), far less
+    m = r["check"]["margins"]
+    for name in ("gear_torque", "gear_torque_rms", "current", "current_rms", "voltage"):
+        assert m[name] >= 0.0, (name, m[name])
     # the gear ratio inside the family's range
     g_lo, g_hi = ocp.ratio_range
     assert np.all(v["ratio"] >= g_lo - BOUND_TOL)
@@ -121,14 +126,16 @@ def _rigid_bound(ocp: DeviceOcp, j_before: float) -> tuple[float, float]:
     n = the unit budget (the acceleration n G eta tau / (J + n J_r G^2) rises with n),
     joint inertia J = j_before + n J_rotor G^2 (the push phase). Each unit's shaft torque
     tau = k_t (i - I_0 sgn) is at most k_t m i_max (friction dropped) and, by the OCP's
-    gearhead constraint G tau / eta <= m T_max, at most eta m T_max / G; the drive passes
-    eta G tau while motoring. So alpha <= n G eta tau_max / J. The speed at the release is
-    at most the voltage's (omega_m <= m V / k_t with i >= 0, so V - R i drops), the motor
-    speed limit's m omega_max / G, and sqrt(2 alpha_max (theta_max - theta_start)) (the
+    gearhead constraint on the motoring output G eta tau <= m T_max, at most
+    m T_max / (eta G); the drive passes eta G tau while motoring. So
+    alpha <= n G eta tau_max / J. The speed at the release is at most the voltage's
+    (omega_m <= m V / k_t with i >= 0, so V - R i drops), the motor speed limit's
+    m omega_max / G, and sqrt(2 alpha_max (theta_max - theta_start)) (the
     push from rest covers at most the range). m = 1 - limit_margin, as in the OCP.
 
     Caveat, stated: the OCP's smoothed efficiency factor exceeds eta where |tau omega_m|
-    is below a few Smoothing.power_W (20 W): at the very start of the push, a few ms. The
+    is below a few Smoothing.power_W (0.2 W after the continuation): at the very start of
+    the push, well under a ms. The
     bound ignores that; the test would show it if it mattered (it does not: see the ratio).
     """
     u, m = ocp.unit, 1.0 - ocp.limit_margin
@@ -136,7 +143,7 @@ def _rigid_bound(ocp: DeviceOcp, j_before: float) -> tuple[float, float]:
     g = np.linspace(*ocp.ratio_range, 200001)
     kt, eta = u.torque_constant_Nm_per_A, u.efficiency
     j = j_before + n * u.rotor_inertia_kg_m2 * g**2
-    tau = np.minimum(kt * m * u.max_current_A, eta * m * u.max_output_torque_Nm / g)
+    tau = np.minimum(kt * m * u.max_current_A, m * u.max_output_torque_Nm / (eta * g))
     alpha = n * g * eta * tau / j
     span = ocp.theta_range[1] - ocp.theta_start
     w = np.minimum.reduce(

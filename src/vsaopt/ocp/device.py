@@ -14,9 +14,13 @@ torque and the power are then explicit). The dynamics, with U the springs' energ
 
 Static design variables: each drive's gear ratio (within the gearhead's range), the
 units per drive (continuous within the budget in a relaxed build, fixed integers
-otherwise), the springs (vsaopt.physics.device_springs). Path constraints at the nodes,
-each reduced by ``limit_margin``: supply voltage, current, motor speed, gearhead output
-torque, the springs' allowed compressions, the joint range. Boundary conditions: at rest
+otherwise), the springs (vsaopt.physics.device_springs). Path constraints at the nodes
+(and at the interpolants' midpoints), each reduced by ``limit_margin``: supply voltage,
+peak current, motor speed, the gearhead's output torque (G eta tau motoring, G tau / eta
+braking: the efficiency in the direction the power flows) below its intermittent limit,
+the springs' allowed compressions, the joint range; over the motion, the RMS of the
+current below the nominal current and of the output torque below the gearhead's
+continuous torque (Simpson's rule, as the energy). Boundary conditions: at rest
 at the start (theta = theta_start, omega = v = 0, no net spring torque) and at the end
 (omega = v = 0, no net spring torque), and where the drives set the preload, at least
 the springs' energy of the start left in them at the end (no energy is taken from a
@@ -32,7 +36,7 @@ currents do not ring between nodes); the reported energies leave it out.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import casadi as ca
@@ -230,6 +234,7 @@ def build(ocp: DeviceOcp) -> Built:
         return g_th, g_p, ca.vertcat(*xs)
 
     energy_terms, reg = [], 0
+    rms_terms: dict = {}
     for ph in phases:
         nk, h = ph["n"], ph["T"] / ph["n"]
         th, om = ph["th"], ph["om"]
@@ -270,16 +275,11 @@ def build(ocp: DeviceOcp) -> Built:
             nlp.con(volt, scale=10.0, lb=-m * unit.supply_voltage_V, ub=m * unit.supply_voltage_V)
             nlp.con(i, scale=10.0, lb=-m * unit.max_current_A, ub=m * unit.max_current_A)
             nlp.con(w_m, scale=100.0, lb=-m * unit.max_speed_rad_s, ub=m * unit.max_speed_rad_s)
-            # the gearhead torque at the braking factor 1/eta, the larger: the limit then
-            # holds whichever way the power flows (the smoothed factor lies between)
-            om_m = unit.motor_speed(vel, ratio[d], rho[d])
-            t_out = ratio[d] * unit.shaft_torque(i, om_m, ocp.smoothing) / unit.efficiency
-            nlp.con(
-                t_out,
-                scale=1.0,
-                lb=-m * unit.max_output_torque_Nm,
-                ub=m * unit.max_output_torque_Nm,
-            )
+            # the gearhead's OUTPUT torque, G eta tau motoring and G tau / eta braking (the
+            # efficiency in the direction the power flows), its intermittent limit on the peak
+            t_out = unit.gear_output_torque(i, w_m, ratio[d], ocp.smoothing)
+            t_lim = m * unit.max_output_torque_Nm
+            nlp.con(t_out, scale=1.0, lb=-t_lim, ub=t_lim)
             power = count[d] * unit.electrical_power(i, w_m)
             ph.setdefault("power", {})[d] = power
             # Simpson's rule on the interpolants (state quadratic, current linear between
@@ -297,6 +297,24 @@ def build(ocp: DeviceOcp) -> Built:
             nlp.con(unit.voltage(i_mid, wm_mid), scale=10.0, lb=-v_lim, ub=v_lim)
             w_lim = m * unit.max_speed_rad_s
             nlp.con(wm_mid, scale=100.0, lb=-w_lim, ub=w_lim)
+            t_mid = unit.gear_output_torque(i_mid, wm_mid, ratio[d], ocp.smoothing)
+            # the output torque at the re-evaluation grid's interior points too: where the
+            # motor's speed reverses under load between two nodes, the exact output jumps
+            # from G eta tau to G tau / eta, which the node values alone do not bound
+            for q in range(1, 8):
+                tq = q / 8.0
+                if q == 4:
+                    nlp.con(t_mid, scale=1.0, lb=-t_lim, ub=t_lim)
+                    continue
+                v_q = vel[:-1] + h * (tq * acc[:-1] + 0.5 * tq * tq * (acc[1:] - acc[:-1]))
+                i_q = (1.0 - tq) * i[:-1] + tq * i[1:]
+                w_q = unit.motor_speed(v_q, ratio[d], rho[d])
+                t_q = unit.gear_output_torque(i_q, w_q, ratio[d], ocp.smoothing)
+                nlp.con(t_q, scale=1.0, lb=-t_lim, ub=t_lim)
+            # the continuous limits on the RMS over the motion (Simpson, as the energy)
+            for key, y, y_mid in (("t_sq", t_out, t_mid), ("i_sq", i, i_mid)):
+                sq = h / 6.0 * (ca.sum1(y[:-1] ** 2 + y[1:] ** 2) + 4.0 * ca.sum1(y_mid**2))
+                rms_terms.setdefault((key, d), []).append(sq)
             eta_r = ocp.regen_efficiency
             e = (1.0 - eta_r) * nlp.slack_ge(f"s_{d}", power, 100.0) + eta_r * power
             e_m = (1.0 - eta_r) * nlp.slack_ge(f"sm_{d}", p_mid, 100.0) + eta_r * p_mid
@@ -341,6 +359,16 @@ def build(ocp: DeviceOcp) -> Built:
             u0 = sum(springs.law.energy(x0[q]) for q in range(x0.numel()))
             u1 = sum(springs.law.energy(x1[q]) for q in range(x1.numel()))
             nlp.con(u1 - u0, scale=1.0, lb=0.0, ub=INF)
+    total = a["T"] + b["T"]
+    for d in all_drives:  # mean square <= (m limit)^2, as integral - limit^2 T <= 0
+        for key, lim in (
+            ("t_sq", unit.continuous_output_torque_Nm),
+            ("i_sq", unit.continuous_current_A),
+        ):
+            if np.isfinite(lim):
+                sq = sum(rms_terms[(key, d)])
+                nlp.con(sq - (m * lim) ** 2 * total, scale=lim**2 * 0.1, lb=-INF, ub=0.0)
+                out[f"rms_{key}_{d}"] = ca.sqrt(sq / total)
     release = a["om"][-1]
     nlp.con(release, scale=10.0, lb=0.0, ub=INF)
     energy = sum(energy_terms)
@@ -415,7 +443,12 @@ def solve_nlp(
         },
         "print_time": False,
     }
-    key = (tuple((n, k) for n, _, k, _ in nlp.layout), g.numel(), built.ocp.nodes)
+    key = (
+        tuple((n, k) for n, _, k, _ in nlp.layout),
+        g.numel(),
+        built.ocp.nodes,
+        built.ocp.smoothing,
+    )
     solver = None if solvers is None else solvers.get(key)
     if solver is None:
         solver = ca.nlpsol("device", "ipopt", {"x": x, "f": built.f, "g": g}, opts)
@@ -443,6 +476,34 @@ def solve_nlp(
         "f": float(sol["f"]),
         "values": vals,
     }
+
+
+#: The smoothing continuation's widths (Smoothing.speed_rad_s = Smoothing.power_W), each
+#: solve started from the last: the tanh signs of friction and efficiency narrow until
+#: the exact-sign re-evaluation agrees (vsaopt.studies.device_resim).
+CONTINUATION = (20.0, 2.0, 0.2)
+
+
+def solve_continued(
+    ocp: DeviceOcp,
+    *,
+    x0: np.ndarray | None = None,
+    solvers: dict | None = None,
+    widths: tuple[float, ...] = CONTINUATION,
+) -> tuple[dict, DeviceOcp, Built]:
+    """``ocp`` solved at each smoothing width of ``widths`` in turn, each from the last
+    (the first from ``x0``): (solution, the OCP of the last width, its build). A failed
+    solve ends the continuation and is returned (its ``success`` False, ``width`` set)."""
+    sol, o, built = None, ocp, None
+    for w in widths:
+        o = replace(ocp, smoothing=Smoothing(w, w))
+        built = build(o)
+        start = x0 if sol is None else sol["x"]
+        sol = solve_nlp(built, x0=start, solvers=solvers)
+        sol["width"] = w
+        if not sol["success"]:
+            break
+    return sol, o, built
 
 
 def node_energy(values: dict, drives, regen_efficiency: float) -> float:

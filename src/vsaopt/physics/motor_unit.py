@@ -7,8 +7,9 @@ linear drive, 1 rad/rad for a rotary one), v the drive's velocity and f its forc
 
 * motor speed omega_m = G v / rho;
 * shaft torque tau = k_t i - k_t I_0 sgn(omega_m) (the no-load current's friction);
-* gearhead output: while motoring (tau omega_m >= 0) it passes eta G tau, while braking
-  G tau / eta (the load drives the motor through the losses); the drive's force is
+* gearhead output torque: while motoring (tau omega_m >= 0) it passes eta G tau, while
+  braking G tau / eta (the load drives the motor through the losses): the efficiency in
+  the direction the power flows (``gear_output_torque``); the drive's force is
   f = count (G / rho) eta_eff tau;
 * voltage V = R i + k_t omega_m (the winding's inductance is left out: L/R is well below a
   millisecond, the throw lasts tenths of a second);
@@ -20,6 +21,12 @@ An OCP needs these smooth: ``smooth`` replaces the two signs by tanh with the st
 widths (vsaopt.ocp.device); the same functions with ``smooth=None`` give the exact
 values that the re-evaluation uses. Plain arithmetic (numpy and CasADi SX alike) except
 the sign functions, which are chosen by the argument types.
+
+Limits as the datasheets state them (``catalogue_unit``): the gearhead's OUTPUT torque,
+its continuous value on the RMS over the motion and its intermittent value on the peak;
+the winding current, the nominal (continuous) current on the RMS and ``current_factor``
+times it on the peak; the motor speed (the smaller of the motor's and the gearhead's
+permitted input speeds) and the supply voltage on the peak.
 """
 
 from __future__ import annotations
@@ -63,6 +70,9 @@ class Unit:
     max_speed_rad_s: float
     max_output_torque_Nm: float
     mass_kg: float
+    #: the continuous limits, on the RMS over the motion (module docstring)
+    continuous_current_A: float = float("inf")
+    continuous_output_torque_Nm: float = float("inf")
 
     def motor_speed(self, v, ratio, rho: float):
         """omega_m = G v / rho [rad/s]."""
@@ -81,11 +91,16 @@ class Unit:
         w = None if smooth is None else smooth.power_W
         return mean - half * _sign(tau * omega_m, w)
 
+    def gear_output_torque(self, i, omega_m, ratio, smooth: Smoothing | None):
+        """The gearhead's output torque of one unit, G eta tau motoring and G tau / eta
+        braking (tau the shaft torque) [Nm]."""
+        tau = self.shaft_torque(i, omega_m, smooth)
+        return ratio * self.efficiency_factor(tau, omega_m, smooth) * tau
+
     def drive_force(self, i, v, ratio, rho: float, count, smooth: Smoothing | None):
         """f = count (G / rho) eta_eff tau [N or Nm] at the drive."""
         om = self.motor_speed(v, ratio, rho)
-        tau = self.shaft_torque(i, om, smooth)
-        return count * (ratio / rho) * self.efficiency_factor(tau, om, smooth) * tau
+        return count / rho * self.gear_output_torque(i, om, ratio, smooth)
 
     def voltage(self, i, omega_m):
         """V = R i + k_t omega_m [V]."""
@@ -112,9 +127,11 @@ def catalogue_unit(size: str, *, current_factor: float, supply_voltage_V: float 
     """The Unit of a catalogue size (vsaopt.physics.motors.MOTOR_CATALOGUE), its gear
     ratio range and a description: the current limit is ``current_factor`` times the
     nominal (continuous) current (a short-time overload the datasheets leave to the
-    amplifier), the speed the smaller of the motor's and the gearhead's permitted input
-    speeds, the output torque the gearhead's intermittent torque, the supply the motor's
-    nominal voltage unless given."""
+    amplifier) on the peak and the nominal current on the RMS, the speed the smaller of the
+    motor's and the gearhead's permitted input speeds, the output torque the gearhead's
+    intermittent torque on the peak and its continuous torque on the RMS, the supply the
+    motor's nominal voltage unless given. ``about["limits"]`` lists each limit with its
+    datasheet value and source."""
     from vsaopt.physics.motors import CATALOGUE_MOTORS, GEARHEAD_FAMILIES, MOTOR_CATALOGUE
 
     motor_key, gear_key = MOTOR_CATALOGUE[size]
@@ -130,7 +147,26 @@ def catalogue_unit(size: str, *, current_factor: float, supply_voltage_V: float 
         max_speed_rad_s=min(m.max_speed_rad_s, g.max_input_speed_rad_s),
         max_output_torque_Nm=g.intermittent_torque_Nm,
         mass_kg=m.mass_kg + g.mass_kg,
+        continuous_current_A=m.nominal_current_A,
+        continuous_output_torque_Nm=g.continuous_torque_Nm,
     )
+    limits = {
+        "supply_voltage_V": (unit.supply_voltage_V, "peak", m.source),
+        "peak_current_A": (
+            unit.max_current_A,
+            "peak",
+            f"{current_factor:g} x the nominal current of: {m.source}",
+        ),
+        "continuous_current_A": (unit.continuous_current_A, "rms", m.source),
+        "motor_speed_rad_per_s": (
+            unit.max_speed_rad_s,
+            "peak",
+            f"min(motor {m.max_speed_rad_s:.6g}, gearhead input {g.max_input_speed_rad_s:.6g}"
+            f" rad/s): {m.source} | {g.source}",
+        ),
+        "intermittent_output_torque_Nm": (unit.max_output_torque_Nm, "peak", g.source),
+        "continuous_output_torque_Nm": (unit.continuous_output_torque_Nm, "rms", g.source),
+    }
     about = {
         "size": size,
         "motor_key": motor_key,
@@ -141,5 +177,8 @@ def catalogue_unit(size: str, *, current_factor: float, supply_voltage_V: float 
         "unit": asdict(unit),
         "motor_source": m.source,
         "gearhead_source": g.source,
+        "limits": {
+            k: {"value": v, "on": on, "source": src} for k, (v, on, src) in limits.items()
+        },
     }
     return unit, (g.ratio_min, g.ratio_max), about

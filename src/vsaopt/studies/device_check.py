@@ -7,8 +7,10 @@ module rebuilds the motion that way and evaluates, without the OCP's smoothing
 
 * the electrical energy sum_d n_d int [(1 - eta_r) max(P_d, 0) + eta_r P_d] dt and the
   copper loss sum_d n_d int R i_d^2 dt (trapezoid on the fine grid);
-* every limit's smallest share left free (voltage, current, motor speed, gearhead torque;
-  negative where violated), the springs' (compressions inside their allowed range) and
+* every limit's smallest share left free (voltage, peak current, motor speed, the
+  gearhead's output torque G eta tau motoring, G tau / eta braking; the RMS over the motion
+  of the current and of the output torque against the continuous limits; negative where
+  violated), the springs' (compressions inside their allowed range) and
   the joint range's;
 * how far the OCP's smoothed drive forces are from the exact ones, relative to the largest.
 
@@ -123,6 +125,13 @@ def reevaluate(
         ):
             m = 1.0 - float(np.max(np.abs(val))) / lim
             margins[name] = min(margins.get(name, np.inf), m)
+        for name, val, lim in (
+            ("current_rms", i, unit.continuous_current_A),
+            ("gear_torque_rms", t_out, unit.continuous_output_torque_Nm),
+        ):
+            if np.isfinite(lim):
+                rms = np.sqrt(_trapz(np.asarray(val, float) ** 2, t) / float(t[-1] - t[0]))
+                margins[name] = min(margins.get(name, np.inf), 1.0 - float(rms) / lim)
         hist[f"voltage_V_{d}"] = volt
         hist[f"current_A_{d}"] = i
         hist[f"motor_speed_rad_per_s_{d}"] = w_m
