@@ -49,7 +49,7 @@ def solve(problem, out: str | os.PathLike | None = None, *, figures: bool = Fals
     ``.to_dict()`` is the JSON document, ``.histories`` the time histories); writes its
     files to ``out`` if given (checked before solving)."""
     from vsaopt.config.problem import Problem
-    from vsaopt.run.runner import run_problem, write_run
+    from vsaopt.run.runner import inputs_of, run_problem, write_run
 
     if not isinstance(problem, Problem | str | os.PathLike):
         raise TypeError(
@@ -62,7 +62,7 @@ def solve(problem, out: str | os.PathLike | None = None, *, figures: bool = Fals
         problem = load_problem(problem)
     run = run_problem(problem, studies=out_path is not None)
     if out_path is not None:
-        write_run(run, out_path, figures=figures)
+        write_run(run, out_path, figures=figures, protect=inputs_of(problem))
     return run
 
 

@@ -60,7 +60,13 @@ def _parser() -> argparse.ArgumentParser:
         metavar="CSV",
         help="replace the throw by a CSV trajectory (header t_s,theta_deg or alike)",
     )
-    s.add_argument("--out", metavar="DIR", help="output directory (default results/NAME)")
+    s.add_argument(
+        "--out",
+        metavar="DIR",
+        help="output directory (default: results/NAME for a named problem as published, "
+        "vsaopt-out/NAME for a run changed by --set, --trajectory or a problem file of your own)",
+    )
+    _force_argument(s)
     s.add_argument(
         "--set",
         action="append",
@@ -114,7 +120,13 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="also time the sweep with 1 and 2 workers, warm and cold (throughput.md/csv)",
     )
-    s.add_argument("--out", metavar="DIR", help="output directory (default results/sweeps/NAME)")
+    s.add_argument(
+        "--out",
+        metavar="DIR",
+        help="output directory (default: results/sweeps/NAME for a named sweep, "
+        "vsaopt-out/sweeps/NAME for a sweep file of your own)",
+    )
+    _force_argument(s)
     s = sub.add_parser("table", help="print a result directory's table")
     s.add_argument("dir", help="a sweep directory (points.jsonl) or a solve directory")
     s.add_argument("--format", choices=("md", "csv", "latex"), default="md")
@@ -122,6 +134,14 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("publish", help="regenerate every table and figure in results/")
     s.add_argument("--root", default=".", help="repository root (default: current directory)")
     return p
+
+
+def _force_argument(s) -> None:
+    s.add_argument(
+        "--force",
+        action="store_true",
+        help="let a changed run replace the published results/NAME it is pointed at",
+    )
 
 
 def _view_arguments(s) -> None:
@@ -204,7 +224,6 @@ def _cmd_show(args) -> int:
 def _cmd_solve(args) -> int:
     from vsaopt.config.problem import load
     from vsaopt.core import progress
-    from vsaopt.reports.common import check_out_dir
     from vsaopt.reports.terminal import VIEW
     from vsaopt.run.runner import solve_problem
 
@@ -236,8 +255,7 @@ def _cmd_solve(args) -> int:
             raise InputError(f"--trajectory: {exc}") from None
         ov = ov | {"trajectory": ov.get("trajectory", {}) | {"csv": str(p)}}
     prob = load(args.problem, ov, source="--set")
-    out = Path(args.out) if args.out else Path("results") / prob.name
-    check_out_dir(out)
+    out = _solve_out(args, prob)
     doc, text = solve_problem(prob, out, figures=not args.no_figures, histories=args.histories)
     if args.json:
         print(json.dumps(doc, indent=2))
@@ -245,6 +263,22 @@ def _cmd_solve(args) -> int:
         print(text, end="")
         print(f"results written to {out}/")
     return 0
+
+
+def _solve_out(args, prob) -> Path:
+    """The checked output directory of a solve (vsaopt.run.outputs), before any work."""
+    from vsaopt.reports.common import check_out_dir
+    from vsaopt.run import outputs
+    from vsaopt.run.runner import inputs_of
+
+    changed = outputs.changes(
+        prob.path, prob.name, sets=bool(args.set), trajectory=args.trajectory is not None
+    )
+    out = Path(args.out) if args.out else outputs.default_out(prob.name, changed)
+    check_out_dir(out)
+    outputs.check_replace(out, prob.name, changed, force=args.force)
+    outputs.check_inputs(out, inputs_of(prob), ("trajectory.csv",))
+    return out
 
 
 def _cmd_sweep(args) -> int:
@@ -262,11 +296,15 @@ def _cmd_sweep(args) -> int:
                 "workers run the sweep); give one of them"
             )
     check_path_arg("--out", args.out)
+    from vsaopt.config.problem import resolve_path
     from vsaopt.reports.common import check_out_dir
+    from vsaopt.run import outputs
 
     sw = load_sweep(args.problem)
-    out = Path(args.out) if args.out else Path("results") / "sweeps" / sw.name
+    changed = outputs.changes(resolve_path(args.problem), sw.name, sets=False, trajectory=False)
+    out = Path(args.out) if args.out else outputs.default_out(sw.name, changed, sweep=True)
     check_out_dir(out)
+    outputs.check_replace(out, sw.name, changed, force=args.force)
     rows = run_sweep(
         sw,
         out,

@@ -4,22 +4,16 @@ and the timings kept out of committed files."""
 from __future__ import annotations
 
 import contextlib
-import errno
 import functools
 import json
 import math
 import os
-import secrets
-import shutil
-import stat
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from vsaopt.core.errors import InputError
 from vsaopt.core.files import read_text, write_file
 
 # --- JSON ------------------------------------------------------------------------------
@@ -268,149 +262,13 @@ def save_figure(fig, out: Path, stem: str) -> list[str]:
     return write_figure_files(figure_files(fig, stem), out)
 
 
-# --- output directories ----------------------------------------------------------------
-
-
-def check_out_dir(out_dir: Path, option: str = "--out") -> None:
-    """Refuse, before any work, an output directory that cannot be made or written: an
-    existing non-directory, or a nearest existing ancestor in which no directory can be
-    created (probed with a temporary directory, removed at once)."""
-    p = Path(out_dir)
-    if p.exists() and not p.is_dir():
-        raise InputError(f"{option} {p}: exists and is not a directory")
-    anc = p if p.exists() else next(a for a in p.absolute().parents if a.exists())
-    if not anc.is_dir():
-        raise InputError(f"{option} {p}: {anc} is not a directory")
-    try:
-        os.rmdir(tempfile.mkdtemp(prefix=".vsaopt-probe-", dir=anc))
-    except OSError as exc:
-        reason = exc.strerror or exc.__class__.__name__
-        raise InputError(f"{option} {p}: cannot create a directory in {anc} ({reason})") from None
-
-
-#: Temporary directories of write_atomically still in use (removed by remove_temporaries).
-_LIVE: set[Path] = set()
-
-
-def remove_temporaries() -> None:
-    """Remove every temporary directory write_atomically still holds (the CLI's SIGTERM /
-    SIGINT handler calls this before it exits: a kill leaves no ``.vsaopt-*`` behind)."""
-    for tmp in list(_LIVE):
-        shutil.rmtree(tmp, ignore_errors=True)
-        _LIVE.discard(tmp)
-
-
-def _exchange(a: Path, b: Path) -> bool:
-    """Atomically exchange two directories (Linux renameat2 RENAME_EXCHANGE); False where
-    it is not available (the caller falls back)."""
-    import ctypes
-    import sys
-
-    if not sys.platform.startswith("linux"):
-        return False
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        fn = libc.renameat2
-    except (OSError, AttributeError):
-        return False
-    at_fdcwd, rename_exchange = -100, 2
-    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
-    if fn(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0:
-        return True
-    err = ctypes.get_errno()
-    if err in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP, errno.EOPNOTSUPP):
-        return False
-    raise OSError(err, os.strerror(err), str(b))
-
-
-#: Most entries of an existing output directory carried into its new version; a larger
-#: directory (say, --out $HOME) is written file by file instead.
-CARRY_MAX = 10000
-
-
-def _carry(old: Path, new: Path, names: set[str]) -> bool:
-    """Hard-link (or copy) into ``new`` every entry of ``old`` the writer did not make
-    (``names``), so that what a user keeps beside vsaopt's outputs survives the swap;
-    symbolic links are copied as links (never followed). False (the caller falls back to
-    moving files one by one) for a tree of more than CARRY_MAX entries or holding a FIFO,
-    a device or a socket."""
-    kept = [e for e in sorted(old.iterdir()) if e.name not in names]
-    count = 0
-    for entry in kept:
-        if entry.is_dir() and not entry.is_symlink():
-            for _, dirs, files in os.walk(entry):
-                count += len(dirs) + len(files)
-        count += 1
-        if count > CARRY_MAX:
-            return False
-    for entry in kept:
-        target = new / entry.name
-        if entry.is_symlink():
-            os.symlink(os.readlink(entry), target)
-        elif entry.is_dir():
-            shutil.copytree(entry, target, symlinks=True, copy_function=_link_or_copy)
-        else:
-            _link_or_copy(entry, target)
-    return True
-
-
-def _link_or_copy(src, dst) -> None:
-    src, dst = Path(src), Path(dst)
-    if src.is_symlink() or not src.is_file():  # a FIFO, a device: never opened
-        raise OSError(errno.EPERM, "not a regular file", str(src))
-    try:
-        os.link(src, dst)
-    except OSError:
-        shutil.copy2(src, dst)
-
-
-def _new_dir_beside(path: Path) -> Path:
-    """A new, empty directory ``.vsaopt-XXXXXXXX`` beside ``path`` (mode as by mkdir)."""
-    while True:
-        tmp = path.parent / f".vsaopt-{secrets.token_hex(4)}"
-        try:
-            os.mkdir(tmp)
-            return tmp
-        except FileExistsError:
-            continue
-
-
-def write_atomically(out_dir: Path, writer: Callable[[Path], Any]) -> None:
-    """Run writer(tmp_dir) in a new directory beside out_dir, then swap it in whole: a kill
-    leaves out_dir as it was or as written, never a mix, and no temporary directory once
-    the CLI's signal handler has run (remove_temporaries). Entries of an existing out_dir
-    the writer does not make are kept (hard-linked into the new directory first). Where the
-    directories cannot be exchanged atomically (not Linux, a mount point, the working
-    directory or one above it, a large tree) the new files are moved in one by one."""
-    out_dir = Path(os.path.abspath(out_dir))
-    if out_dir.is_symlink() and out_dir.is_dir():  # the user's link to a directory: write there
-        out_dir = Path(os.path.realpath(out_dir))
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _new_dir_beside(out_dir)
-    _LIVE.add(tmp)
-    try:
-        writer(tmp)
-        names = {f.name for f in tmp.iterdir()}
-        if not os.path.lexists(out_dir):
-            os.rename(tmp, out_dir)  # nothing there: renaming the new directory is the swap
-            return
-        cwd = Path.cwd()
-        swapped = False
-        if out_dir.is_dir() and out_dir != cwd and out_dir not in cwd.parents:
-            try:
-                swapped = _carry(out_dir, tmp, names) and _exchange(tmp, out_dir)
-            except OSError:
-                swapped = False
-        if swapped:  # tmp now holds the old directory, removed below; keep its mode
-            os.chmod(out_dir, stat.S_IMODE(os.stat(tmp).st_mode))
-            return
-        out_dir.mkdir(parents=True, exist_ok=True)
-        for name in sorted(names):  # the fallback: file by file (a link there is replaced)
-            os.replace(tmp / name, out_dir / name)
-    finally:
-        _LIVE.discard(tmp)
-        shutil.rmtree(tmp, ignore_errors=True)
-
+# --- output directories (vsaopt.reports.outdir; re-exported) ----------------------------
+from vsaopt.reports.outdir import (  # noqa: E402, F401
+    check_out_dir,
+    output_session,
+    remove_temporaries,
+    write_atomically,
+)
 
 # --- timings ---------------------------------------------------------------------------
 

@@ -365,11 +365,29 @@ def run_problem(problem: Problem, *, studies: bool = True, warm_start: dict | No
     return solver(problem, studies, warm_start)
 
 
-def write_run(run: Run, out: Path, *, figures: bool = True, histories: bool = False) -> None:
-    """Write a solved problem's files into out (vsaopt.reports)."""
-    from vsaopt.reports import write
+def inputs_of(problem: Problem) -> tuple[Path, ...]:
+    """The files a problem reads (its problem file, its trajectory CSV): no output of its
+    run may replace them."""
+    files = [problem.path, problem.settings.trajectory.csv]
+    return tuple(Path(f) for f in files if f)
 
-    write(run, out, figures=figures, histories=histories)
+
+def write_run(
+    run: Run,
+    out: Path,
+    *,
+    figures: bool = True,
+    histories: bool = False,
+    protect: tuple[Path, ...] = (),
+) -> None:
+    """Write a solved problem's files into out (vsaopt.reports) as one output session
+    (vsaopt.reports.outdir): an earlier run's files this one does not write are removed,
+    and no file of ``protect`` (the run's inputs) is replaced."""
+    from vsaopt.reports import write
+    from vsaopt.reports.outdir import output_session
+
+    with output_session(out, protect):
+        write(run, out, figures=figures, histories=histories)
 
 
 def solve_problem_full(
@@ -390,7 +408,7 @@ def solve_problem_full(
     finally:
         FIGURES_AHEAD.reset(token)
     if out is not None:
-        write_run(run, out, figures=figures, histories=histories)
+        write_run(run, out, figures=figures, histories=histories, protect=inputs_of(problem))
     return run.document, summary(run), getattr(run, "warm", None)
 
 
