@@ -17,6 +17,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
+from vsaopt.config.effect import check_effect
 from vsaopt.config.sections import (
     GRID_MAX,
     INTERVALS_MAX,
@@ -176,6 +177,7 @@ class Settings:
                 'throw.release_speed is "calibrate" but calibration.design is "none"; give a '
                 "number [rad/s]"
             )
+        check_effect(self)  # a setting the problem does not read is refused, not ignored
 
     def _check_task(self) -> None:
         """A setting that does not apply to the task is refused, never ignored."""
