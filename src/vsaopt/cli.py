@@ -328,6 +328,7 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_table(args) -> int:
+    from vsaopt.core.text import printable
     from vsaopt.reports.tables import render
     from vsaopt.run.sweep_store import read_result_table
 
@@ -339,13 +340,13 @@ def _cmd_table(args) -> int:
 
         VIEW.set(view)
         keys = list(dict.fromkeys(k for r in rows for k in r))
-        print(table(rows, keys) if rows else "(no rows)\n", end="")
+        print(printable(table(rows, keys) if rows else "(no rows)\n"), end="")
         return 0
     if view.columns or view.all_columns:
         cols = view.columns or None
         if cols:
             rows = [{c: r.get(c) for c in cols} for r in rows]
-    print(render(rows, args.format), end="")
+    print(printable(render(rows, args.format)), end="")
     return 0
 
 
@@ -413,6 +414,13 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(sig, handler)
 
 
+def _error(prefix: str, exc: object) -> None:
+    """One line on stderr, its control characters escaped (vsaopt.core.text)."""
+    from vsaopt.core.text import printable
+
+    print(printable(f"{prefix}: {exc}".replace("\n", " ")), file=sys.stderr)
+
+
 def _main(args) -> int:
     try:
         if args.command == "list":
@@ -443,19 +451,19 @@ def _main(args) -> int:
                 print(f"wrote results/{d}/")
             return 0
     except InputError as exc:
-        print(f"vsaopt: error: {exc}", file=sys.stderr)
+        _error("vsaopt: error", exc)
         return 2
     except SolverFailed as exc:
-        print(f"vsaopt: solver failed: {exc}", file=sys.stderr)
+        _error("vsaopt: solver failed", exc)
         return 1
     except SweepInterrupted as exc:
-        print(f"vsaopt: sweep interrupted: {exc}", file=sys.stderr)
+        _error("vsaopt: sweep interrupted", exc)
         return 1
     except BrokenPipeError:
         raise
     except OSError as exc:  # a write that failed after the checks (disk full, permissions)
         where = f" {exc.filename}" if exc.filename else ""
-        print(f"vsaopt: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
+        _error(f"vsaopt: error: cannot write{where}", exc.strerror or exc)
         return 2
     except Terminated:
         print("vsaopt: terminated", file=sys.stderr)

@@ -184,19 +184,8 @@ def read_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         raise InputError("trajectory: expected a path to a CSV file, got an empty string")
     p = Path(path)
     text = read_text(p, CSV_MAX_BYTES, "trajectory file")
-    try:
-        rows = [
-            row for row in csv.reader(io.StringIO(text, newline="")) if any(c.strip() for c in row)
-        ]
-    except csv.Error as exc:
-        raise InputError(
-            f"{p}: cannot read trajectory file ({exc.__class__.__name__}; expected a plain "
-            f"CSV of numbers, cells of at most {CELL_MAX} characters)"
-        ) from None
-    if not rows:
-        raise InputError(f"{p}: trajectory file is empty")
-    header, body = rows[0], rows[1:]
-    if len(header) < 2:
+    header, body, lines = _rows(p, text)
+    if len(header) != 2:
         raise InputError(f"{p}: expected two columns (time, angle), found {len(header)}")
     t_scale = _unit(header[0], _TIME_UNITS, "time", p)
     a_scale = _unit(header[1], _ANGLE_UNITS, "angle", p)
@@ -206,27 +195,55 @@ def read_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         raise InputError(f"{p}: {len(body)} data rows, more than the limit of {CSV_MAX_ROWS}")
     data = np.empty((len(body), 2))
     for i, row in enumerate(body):
-        if len(row) < 2:
-            raise InputError(f"{p}: row {i + 2} has {len(row)} column(s), expected 2")
+        if len(row) != 2:
+            raise InputError(f"{p}: row {lines[i]} has {len(row)} column(s), expected 2")
         for j in range(2):
-            data[i, j] = _cell(p, row[j], i + 2, j + 1)
+            data[i, j] = _cell(p, row[j], lines[i], j + 1)
     t, theta = data[:, 0] * t_scale, data[:, 1] * a_scale
     for k in range(len(body)):
+        # repr: the value as read, never rounded into the range the message states
         if abs(t[k]) > T_MAX:
             raise InputError(
-                f"{p}: row {k + 2}: time {t[k]:.6g} s is outside [-{T_MAX:g}, {T_MAX:g}] s"
+                f"{p}: row {lines[k]}: time {float(t[k])!r} s is outside [-{T_MAX:g}, {T_MAX:g}] s"
             )
         if abs(theta[k]) > ANGLE_MAX:
             raise InputError(
-                f"{p}: row {k + 2}: angle {theta[k]:.6g} rad is outside [-2pi, 2pi] rad"
+                f"{p}: row {lines[k]}: angle {float(theta[k])!r} rad is outside [-2pi, 2pi] rad"
             )
     bad = np.nonzero(np.diff(t) <= 0)[0]
     if bad.size:
-        raise InputError(f"{p}: time must increase strictly (row {bad[0] + 3})")
+        raise InputError(f"{p}: time must increase strictly (row {lines[bad[0] + 1]})")
     small = np.nonzero(np.diff(t) < DT_MIN)[0]
     if small.size:
-        raise InputError(f"{p}: time steps must be >= {DT_MIN:g} s (row {small[0] + 3})")
+        raise InputError(f"{p}: time steps must be >= {DT_MIN:g} s (row {lines[small[0] + 1]})")
     return t, theta
+
+
+def _rows(p: Path, text: str) -> tuple[list[str], list[list[str]], list[int]]:
+    """(header, data rows, each data row's line in the file): blank rows skipped; a cell
+    with a control character or a file csv cannot parse is an InputError (one line)."""
+    reader = csv.reader(io.StringIO(text, newline=""))
+    rows, lines = [], []
+    try:
+        for row in reader:
+            if any(c.strip() for c in row):
+                rows.append(row)
+                lines.append(reader.line_num)
+    except csv.Error as exc:
+        raise InputError(
+            f"{p}: line {reader.line_num}: cannot read trajectory file "
+            f"({exc.__class__.__name__}; expected a plain CSV of numbers, cells of at most "
+            f"{CELL_MAX} characters)"
+        ) from None
+    if not rows:
+        raise InputError(f"{p}: trajectory file is empty")
+    for col, name in enumerate(rows[0], 1):
+        if not name.isprintable():
+            raise InputError(
+                f"{p}: row {lines[0]}, column {col}: the header holds a control or invisible "
+                "character; expected a name with its unit, e.g. 't_s,theta_deg'"
+            )
+    return rows[0], rows[1:], lines[1:]
 
 
 def load_csv(path: str | Path, *, release_time: float, half_window: int = 3) -> Trajectory:

@@ -60,6 +60,12 @@ def _bad_record(rec) -> str | None:
     return None
 
 
+def _too_big(exc: BaseException) -> str:
+    if isinstance(exc, RecursionError):
+        return "JSON nested too deeply"
+    return "a number too long for a point record"
+
+
 def _store_text(p: Path) -> str | None:
     """The text of points.jsonl (None: there is none), bounded, never through a link."""
     if not os.path.lexists(p):
@@ -87,10 +93,10 @@ def read_points(out_dir: Path) -> list[dict]:
         torn = n == len(lines)  # the last piece, without a newline after it
         try:
             rec = json.loads(line)
-        except (json.JSONDecodeError, RecursionError):
-            if torn:
+        except (ValueError, RecursionError) as exc:  # JSONDecodeError, a 5000-digit integer
+            if torn and isinstance(exc, json.JSONDecodeError):
                 continue
-            why = "not valid JSON"
+            why = "not valid JSON" if isinstance(exc, json.JSONDecodeError) else _too_big(exc)
         else:
             why = _bad_record(rec)
         if why is not None:
@@ -200,11 +206,35 @@ def read_result_table(directory) -> list[dict]:
     for name in ("energy.csv", "optimal_stiffness.csv", "table.csv"):
         if os.path.lexists(d / name):
             text = read_text(d / name, TABLE_MAX_BYTES, "result table", follow=False)
-            try:
-                return [dict(r) for r in csv.DictReader(io.StringIO(text, newline=""))]
-            except csv.Error as exc:
-                raise InputError(
-                    f"{d / name}: cannot read the table ({exc.__class__.__name__}); expected "
-                    "a CSV file written by vsaopt"
-                ) from None
+            return read_csv_table(d / name, text)
     raise InputError(f"{d}: no points.jsonl or result table found")
+
+
+def read_csv_table(path: Path, text: str) -> list[dict]:
+    """The rows of a result table's CSV text as dicts; a row of another length than the
+    header (a ragged row), an empty or duplicate header name is an InputError naming the
+    file and the line."""
+    reader = csv.reader(io.StringIO(text, newline=""))
+    expected = "expected a CSV table written by vsaopt"
+    try:
+        header = next(reader, None)
+        if header is None:
+            return []
+        if any(not h for h in header) or len(set(header)) != len(header):
+            raise InputError(f"{path}:1: the header has an empty or repeated name; {expected}")
+        rows = []
+        for row in reader:
+            if not row:
+                continue
+            if len(row) != len(header):
+                raise InputError(
+                    f"{path}:{reader.line_num}: a row of {len(row)} field(s), the header has "
+                    f"{len(header)}; {expected}"
+                )
+            rows.append(dict(zip(header, row, strict=True)))
+    except csv.Error as exc:
+        raise InputError(
+            f"{path}:{reader.line_num}: cannot read the table ({exc.__class__.__name__}); "
+            f"{expected}"
+        ) from None
+    return rows
