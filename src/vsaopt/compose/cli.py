@@ -1,15 +1,126 @@
-"""The CLI's commands on a problem file of the composed layout (vsaopt.config.layout)."""
+"""The CLI's commands on a problem file of the composed layout (vsaopt.config.layout).
+
+``vsaopt solve FILE`` loads the whole problem (vsaopt.compose.problem), solves each design
+(vsaopt.compose.solve) on ``--workers`` processes (the numbers do not depend on how many),
+prints one table with every design's validity, writes the directory atomically, and exits 1 if
+any design's NLP failed. Flags a composed problem has no use for are refused, naming the flag.
+"""
 
 from __future__ import annotations
 
-from vsaopt.core.errors import InputError
+import json
+import sys
+from pathlib import Path
+
+from vsaopt.core.errors import InputError, SolverFailed
+
+#: flags of `vsaopt solve` with no effect on a composed problem, and why
+NO_EFFECT = {
+    "histories": "a composed problem always writes its histories",
+    "columns": "a composed problem prints its one table",
+    "all_columns": "a composed problem prints its one table",
+    "verbose": "Ipopt's log is not shown for composed problems",
+}
+
+
+def _load(args):
+    from vsaopt.compose.problem import load_composed
+    from vsaopt.config.layout import composed_path
+    from vsaopt.config.problem import merge, parse_override
+
+    path = composed_path(args.problem)
+    ov: dict = {}
+    for item in getattr(args, "set", []) or []:
+        ov = merge(ov, parse_override(item))
+    traj = getattr(args, "trajectory", None)
+    if traj is not None:
+        ov = merge(ov, {"task": {"csv": str(Path(traj).resolve()), "opensim": None}})
+    return path, load_composed(path, overrides=ov)
+
+
+def _solve_all(problem, workers: int) -> list:
+    from vsaopt.compose.solve import solve_design
+    from vsaopt.core.parallel import ordered_map
+
+    def job(i: int):
+        return solve_design(problem, problem.designs[i])
+
+    return ordered_map(job, len(problem.designs), workers)
 
 
 def solve_composed(args) -> int:
-    """`vsaopt solve FILE` for a composed problem file."""
-    raise InputError(f"{args.problem}: the composed problem layout is not solvable yet")
+    """`vsaopt solve FILE` for a composed problem file (module docstring)."""
+    from vsaopt.compose import report
+    from vsaopt.compose.designs import get_face
+    from vsaopt.compose.evaluate import histories
+    from vsaopt.compose.solve import stiffness_curve
+    from vsaopt.core.parallel import default_workers
+    from vsaopt.reports.common import check_out_dir
+    from vsaopt.reports.outdir import output_session, write_atomically
+    from vsaopt.run import WORKERS_MAX, outputs
+
+    for flag, why in NO_EFFECT.items():
+        if getattr(args, flag, None):
+            raise InputError(f"--{flag.replace('_', '-')} has no effect: {why}")
+    workers = args.workers if args.workers is not None else default_workers()
+    if not 1 <= workers <= WORKERS_MAX:
+        raise InputError(f"--workers must be an integer in 1..{WORKERS_MAX}")
+    path, problem = _load(args)
+    changed = outputs.changes(
+        path, problem.name, sets=bool(args.set), trajectory=args.trajectory is not None
+    )
+    out = Path(args.out) if args.out else outputs.default_out(problem.name, changed)
+    check_out_dir(out)
+    outputs.check_replace(out, problem.name, changed, force=getattr(args, "force", False))
+    inputs = (Path(problem.task.samples.path),)
+    outputs.check_inputs(out, inputs, ())
+    if not args.quiet and not args.json:
+        print(
+            f"solving {problem.name}: {', '.join(problem.designs)} ({workers} workers)",
+            file=sys.stderr,
+        )
+    results = _solve_all(problem, workers)
+    curves, hist = {}, {}
+    for r in results:
+        if r.success:
+            curves[r.design] = stiffness_curve(problem, r.design, r.params)
+            hist[r.design] = histories(
+                problem, get_face(r.design), r.params, 2 * problem.mesh.intervals
+            )
+    holder: dict = {}
+
+    def writer(tmp: Path) -> None:
+        holder["doc"] = report.write(
+            problem, results, curves, hist, tmp, figures=not args.no_figures
+        )
+
+    with output_session(out, inputs):
+        write_atomically(out, writer)
+    doc = holder["doc"]
+    if args.json:
+        print(json.dumps(doc, indent=2))
+    else:
+        rows = [report.row(r) for r in results]
+        print(report.table_text(rows), end="")
+        for r in results:
+            for line in report.notes(problem, r):
+                print(line)
+        print(f"results written to {out}/")
+    failed = [r.design for r in results if not r.success]
+    if failed:
+        raise SolverFailed(f"{problem.name}: no start converged for {', '.join(failed)}")
+    return 0
 
 
 def show_composed(args) -> int:
-    """`vsaopt show FILE` for a composed problem file."""
-    raise InputError(f"{args.problem}: the composed problem layout is not solvable yet")
+    """`vsaopt show FILE` for a composed problem: the resolved problem as JSON."""
+    from vsaopt.compose.report import document
+
+    _, problem = _load(args)
+    doc = document(problem, [], {})
+    doc.pop("designs")
+    doc.pop("best")
+    doc.pop("stiffness_curves")
+    doc["designs"] = list(problem.designs)
+    print(json.dumps(doc, indent=2))
+    return 0

@@ -1,0 +1,120 @@
+"""The exact re-evaluation of one design at its decided parameters: numpy, exact signs.
+
+On a mesh four times finer than the NLP's (its own Simpson points), the same quantities
+(vsaopt.compose.quantities) and terms (vsaopt.compose.terms) are evaluated with exact signs, and
+the report's figures are taken from them: the energies (the headline: the supply's energy with a
+motor, P+ - r P-; the positive drive work for ideal drives; never the net work alone), RMS and
+peak values, the device's limits with their margins, the spring's deflection, and the energy
+identity of an ideal drive (net drive work = link work + the spring's energy change).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vsaopt.compose.motor import exact_sign
+from vsaopt.compose.quantities import quantities
+from vsaopt.compose.terms import activate, simpson, term_value
+
+#: the re-evaluation's mesh, as a multiple of the NLP's intervals
+REFINE = 4
+#: a limit counts as held when its margin is at least this (between-point overshoot of a
+#: limit held at the NLP's points: 0.1 % of the limit)
+MARGIN_TOL = -1e-3
+
+
+def grid_values(problem, face, p: dict, intervals: int) -> tuple[np.ndarray, np.ndarray, dict]:
+    """(t, Simpson weights, quantities) on ``intervals`` equal intervals of the window."""
+    t, w = simpson(*problem.task.window, intervals)
+    kin = problem.task.kinematics(t)
+    jt = problem.task.joint_torque(kin)
+    return t, w, quantities(problem, face, kin, jt, p, exact_sign)
+
+
+def _rms(x: np.ndarray, w: np.ndarray) -> float:
+    return math.sqrt(max(float(w @ (x * x)) / float(np.sum(w)), 0.0))
+
+
+def limits(problem, q: dict, w: np.ndarray) -> dict:
+    """Each device limit: its value along the motion, the limit and the margin 1 - value/limit."""
+    train = problem.device.train
+    if train is None:
+        return {}
+    mo, ge = train.motor, train.gearhead
+    rows = {
+        "voltage_V": (float(np.max(np.abs(q["voltage_V"]))), mo.supply_voltage_V),
+        "peak_current_A": (float(np.max(np.abs(q["current_A"]))), mo.max_current_A),
+        "rms_current_A": (_rms(q["current_A"], w), mo.continuous_current_A),
+        "motor_speed_rad_per_s": (
+            float(np.max(np.abs(q["motor_speed_rad_per_s"]))),
+            min(mo.max_speed_rad_per_s, ge.max_input_speed_rad_per_s),
+        ),
+        "peak_output_torque_Nm": (
+            float(np.max(np.abs(q["output_torque_Nm"]))),
+            ge.intermittent_torque_Nm,
+        ),
+        "rms_output_torque_Nm": (_rms(q["output_torque_Nm"], w), ge.continuous_torque_Nm),
+    }
+    out = {}
+    for name, (value, limit) in rows.items():
+        if math.isfinite(limit):
+            out[name] = {"value": value, "limit": limit, "margin": 1.0 - value / limit}
+    return out
+
+
+def metrics(problem, face, p: dict, intervals: int) -> dict:
+    """Everything a report states of one design at parameters p (module docstring)."""
+    t, w, q = grid_values(problem, face, p, intervals)
+    pd = q["drive_power_W"]
+    out = {
+        "link_work_J": float(w @ q["joint_power_W"]),
+        "positive_drive_work_J": float(w @ np.maximum(pd, 0.0)),
+        "net_drive_work_J": float(w @ pd),
+        "peak_drive_power_W": float(np.max(np.abs(pd))),
+        "peak_output_torque_Nm": float(np.max(np.abs(q["output_torque_Nm"]))),
+        "peak_joint_torque_Nm": float(np.max(np.abs(q["joint_torque_Nm"]))),
+    }
+    if "stiffness" in face.parameters:
+        out["max_spring_deflection_rad"] = float(np.max(np.abs(q["spring_deflection_rad"])))
+        out["peak_spring_energy_J"] = float(np.max(q["spring_energy_J"]))
+    de = float(q["spring_energy_J"][-1] - q["spring_energy_J"][0])
+    out["spring_energy_change_J"] = de
+    out["energy_identity_residual_J"] = out["net_drive_work_J"] - out["link_work_J"] - de
+    if problem.device.train is not None:
+        pe = q["electrical_power_W"]
+        r = problem.device.regen_efficiency
+        out |= {
+            "energy_J": float(w @ activate(pe, "net", r)),
+            "positive_electrical_J": float(w @ np.maximum(pe, 0.0)),
+            "net_electrical_J": float(w @ pe),
+            "copper_loss_J": float(w @ q["copper_loss_W"]),
+            "rms_current_A": _rms(q["current_A"], w),
+            "peak_current_A": float(np.max(np.abs(q["current_A"]))),
+            "peak_motor_torque_Nm": float(np.max(np.abs(q["motor_torque_Nm"]))),
+            "peak_electrical_power_W": float(np.max(np.abs(pe))),
+        }
+    else:
+        out["energy_J"] = out["positive_drive_work_J"]
+    out["terms"] = {tm.label: term_value(tm, q, w, problem.device) for tm in problem.terms}
+    out["objective"] = sum(
+        tm.weight * out["terms"][tm.label] for tm in problem.terms if tm.mode == "cost"
+    )
+    lim = limits(problem, q, w)
+    out["limits"] = lim
+    bad = [n for n, v in lim.items() if v["margin"] < MARGIN_TOL]
+    bad += [
+        tm.label
+        for tm in problem.terms
+        if tm.mode == "constraint" and out["terms"][tm.label] > tm.bound * (1 + 1e-3) + 1e-9
+    ]
+    out["violations"] = bad
+    out["valid"] = not bad
+    return out
+
+
+def histories(problem, face, p: dict, intervals: int) -> dict:
+    """Time histories on the nodes of ``intervals`` equal intervals (t and every quantity)."""
+    t, _, q = grid_values(problem, face, p, intervals)
+    return {"t_s": t} | {k: np.asarray(v, float) for k, v in q.items()}

@@ -1,0 +1,248 @@
+"""One design's NLP: the decided parameters, the terms with their slacks, the device's limits.
+
+The motion is imposed, so the drive's and the motor's histories follow from the decided
+parameters in closed form (vsaopt.compose.designs, vsaopt.compose.motor): the NLP's unknowns
+are the decisions and the slacks of the nonsmooth activations. Decision vector layout
+z = [decided parameters (scaled to order one) | term slacks, one block per term].
+
+* stiffness of a sea: its compliance c = z / K_REF (the motor angle is affine in c, the
+  electrical energy a convex quadratic in c: vsaopt.compose.convex); of a pea: k = K_REF z;
+* a pea's rest angle: theta0 = z [rad]; the gear ratio: G = ratio_max z;
+* positive / negative / absolute activations: a slack s_j >= x_j (and >= 0, or >= -x_j) at each
+  quadrature point, exact at the optimum (the cost decreases with s); a peak: one slack above
+  every point's activation;
+* limits (device.limits): |V| <= V_supply, |i| <= I_peak, |omega_m| <= omega_max, |tau_o| <=
+  the intermittent gearhead torque at every point; RMS i <= I_cont and RMS tau_o <= the
+  continuous gearhead torque over the window.
+
+Signs of power (gearhead efficiency) and motor speed (no-load current friction) are tanh of a
+width; vsaopt.compose.solve shrinks the widths until the exact-sign value agrees.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from vsaopt.compose.quantities import KEYS, quantities
+from vsaopt.compose.task import JointTorque, Kinematics
+
+#: scale of a decided stiffness [Nm/rad]
+K_REF = 100.0
+
+
+@dataclass(frozen=True)
+class Variable:
+    name: str
+    lb: float
+    ub: float
+
+
+def decided_variables(problem, face) -> list[Variable]:
+    """The decided parameters of one design, in the order of z (module docstring)."""
+    d, out = problem.decisions, []
+    if "stiffness" in face.parameters and d.stiffness == "constant":
+        lo, hi = d.stiffness_min_Nm_per_rad, d.stiffness_max_Nm_per_rad
+        if face.name == "sea" or face.coupling == "series":
+            out.append(Variable("compliance", K_REF / hi, K_REF / max(lo, 1e-12)))
+        else:
+            out.append(Variable("stiffness", lo / K_REF, hi / K_REF))
+    if "rest_angle" in face.parameters and d.rest_angle:
+        out.append(Variable("rest_angle", -2 * math.pi, 2 * math.pi))
+    if problem.device.train is not None and d.gear_ratio:
+        lo, hi = problem.device.train.gearhead.ratio_range
+        out.append(Variable("ratio", lo / hi, 1.0))
+    return out
+
+
+def parameters(problem, face, values: dict) -> dict:
+    """The face's parameters and the gear ratio from decided values by name (numbers or symbols)
+    and the problem's data for the others."""
+    d = problem.decisions
+    p: dict = {}
+    if "stiffness" in face.parameters:
+        if "compliance" in values:
+            p["c"] = values["compliance"] / K_REF
+            p["k"] = 1.0 / p["c"]
+        elif "stiffness" in values:
+            p["k"] = values["stiffness"] * K_REF
+            p["c"] = 1.0 / p["k"]
+        else:
+            p["k"] = d.stiffness_Nm_per_rad
+            p["c"] = 1.0 / p["k"]
+    if "rest_angle" in face.parameters:
+        p["theta0"] = values.get("rest_angle", d.rest_angle_rad)
+    train = problem.device.train
+    if train is not None:
+        if "ratio" in values:
+            p["ratio"] = values["ratio"] * train.gearhead.ratio_range[1]
+        else:
+            p["ratio"] = train.gearhead.ratio
+    return p
+
+
+def physical(problem, face, p: dict) -> dict:
+    """The parameters a report states: stiffness [Nm/rad], rest angle [rad], gear ratio."""
+    out = {}
+    if "stiffness" in face.parameters:
+        out["stiffness_Nm_per_rad"] = float(p["k"])
+    if "rest_angle" in face.parameters:
+        out["rest_angle_rad"] = float(p["theta0"])
+    if "ratio" in p:
+        out["gear_ratio"] = float(p["ratio"])
+    return out
+
+
+def _dm(x: Kinematics | JointTorque):
+    return type(x)(*[ca.DM(np.asarray(v, float)) for v in vars(x).values()])
+
+
+@dataclass
+class BuiltNLP:
+    """A built solver with its bounds and the map from z to the decided values."""
+
+    solver: object
+    lbz: np.ndarray
+    ubz: np.ndarray
+    lbg: np.ndarray
+    ubg: np.ndarray
+    names: list[str]
+    n_slack: int
+    slack_scale: list[tuple[int, int, float]]
+
+
+#: the order of the sign widths in the NLP's parameter vector
+WIDTHS = ("power", "speed")
+
+
+def build(problem, face, kin, jt, weights: np.ndarray, scales: dict) -> BuiltNLP:
+    """The NLP of one design on the quadrature points (module docstring), its parameters the
+    sign widths in the order of WIDTHS. ``scales``: a typical magnitude per quantity key (slack
+    scaling)."""
+    dv = decided_variables(problem, face)
+    z_dec = ca.SX.sym("z", len(dv))
+    values = {v.name: z_dec[i] for i, v in enumerate(dv)}
+    p = parameters(problem, face, values)
+    width = ca.SX.sym("width", len(WIDTHS))
+
+    def sign(x, name):
+        return ca.tanh(x / width[WIDTHS.index(name)])
+
+    q = quantities(problem, face, _dm(kin), _dm(jt), p, sign)
+    w = ca.DM(weights)
+    m = weights.size
+    slacks, g, lbg, ubg = [], [], [], []
+    cost = 0
+    slack_scale = []
+    offset = len(dv)
+
+    def new_slack(n: int, scale: float):
+        nonlocal offset
+        s = ca.SX.sym(f"s{len(slacks)}", n)
+        slacks.append(s)
+        slack_scale.append((offset, n, scale))
+        offset += n
+        return s * scale
+
+    for term in problem.terms:
+        x = q[KEYS[term.quantity]]
+        sc = max(scales.get(KEYS[term.quantity], 1.0), 1e-9)
+        act, regen = term.activation, None
+        if term.quantity == "electrical_power" and act == "net":
+            regen = problem.device.regen_efficiency
+        if term.where == "integral":
+            if act == "square":
+                val = ca.dot(w, x * x)
+            elif act == "net" and (regen is None or regen == 1.0):
+                val = ca.dot(w, x)
+            else:
+                s = new_slack(m, sc)
+                lower = {"net": x, "positive": x, "negative": -x, "absolute": x}[act]
+                g += [s - lower]
+                lbg += [0.0] * m
+                ubg += [math.inf] * m
+                if act == "absolute":
+                    g += [s + x]
+                    lbg += [0.0] * m
+                    ubg += [math.inf] * m
+                pos = ca.dot(w, s)
+                val = regen * ca.dot(w, x) + (1.0 - regen) * pos if regen is not None else pos
+        else:  # peak: one slack above every point's activation
+            s = new_slack(1, sc * sc if act == "square" else sc)
+            rows = {
+                "net": [x],
+                "positive": [x, 0 * x],
+                "negative": [-x, 0 * x],
+                "absolute": [x, -x],
+                "square": [x * x],
+            }[act]
+            for r in rows:
+                g += [s - r]
+                lbg += [0.0] * m
+                ubg += [math.inf] * m
+            val = s
+        if term.mode == "cost":
+            cost = cost + term.weight * val
+        else:
+            g += [val]
+            lbg += [-math.inf]
+            ubg += [term.bound]
+    train = problem.device.train
+    if train is not None and problem.device.limits:
+        g_lim, lo_lim, hi_lim = limit_rows(q, train, w, float(np.sum(weights)))
+        g += g_lim
+        lbg += lo_lim
+        ubg += hi_lim
+    z = ca.vertcat(z_dec, *slacks)
+    nlp = {"x": z, "p": width, "f": cost, "g": ca.vertcat(*g) if g else ca.SX(0, 1)}
+    opts = {
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "print_time": False,
+        "ipopt.tol": problem.mesh.tol,
+        "ipopt.max_iter": problem.mesh.max_iter,
+    }
+    solver = ca.nlpsol("composed", "ipopt", nlp, opts)
+    n_slack = int(z.numel()) - len(dv)
+    lbz = np.concatenate([[v.lb for v in dv], np.full(n_slack, -np.inf)])
+    ubz = np.concatenate([[v.ub for v in dv], np.full(n_slack, np.inf)])
+    return BuiltNLP(
+        solver,
+        lbz,
+        ubz,
+        np.asarray(lbg, float),
+        np.asarray(ubg, float),
+        [v.name for v in dv],
+        n_slack,
+        slack_scale,
+    )
+
+
+def limit_rows(q: dict, train, w, duration: float):
+    """The device's limits as rows g with bounds (module docstring), each scaled by its limit."""
+    mo, ge = train.motor, train.gearhead
+    rows, lo, hi = [], [], []
+
+    def both(expr, limit):
+        if math.isfinite(limit):
+            rows.append(expr / limit)
+            n = expr.numel()
+            lo.extend([-1.0] * n)
+            hi.extend([1.0] * n)
+
+    both(q["voltage_V"], mo.supply_voltage_V)
+    both(q["current_A"], mo.max_current_A)
+    both(q["motor_speed_rad_per_s"], min(mo.max_speed_rad_per_s, ge.max_input_speed_rad_per_s))
+    both(q["output_torque_Nm"], ge.intermittent_torque_Nm)
+    for key, limit in (
+        ("current_A", mo.continuous_current_A),
+        ("output_torque_Nm", ge.continuous_torque_Nm),
+    ):
+        if math.isfinite(limit):
+            rows.append(ca.dot(w, q[key] * q[key]) / (duration * limit * limit))
+            lo.append(-math.inf)
+            hi.append(1.0)
+    return rows, lo, hi

@@ -1,0 +1,305 @@
+"""A composed problem, loaded and validated as a whole: task x designs x device x terms x decisions.
+
+``load_composed(path)`` reads a problem file of the composed layout (vsaopt.compose.schema),
+checks every key, fills the defaults and refuses, in one line naming it, any setting that takes no
+effect in the composed problem (a stiffness decision without a spring, a gear ratio of an ideal
+drive, a user motor with a catalogue motor, ...). The result is one frozen ComposedProblem.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from vsaopt.compose.designs import get_face
+from vsaopt.compose.motion_file import read_motion_csv, read_opensim
+from vsaopt.compose.motor import Drivetrain, GearheadData, MotorData, catalogue_train
+from vsaopt.compose.schema import ARRAYS, TABLES, TOP, check_table
+from vsaopt.compose.task import Body, ImposedMotion
+from vsaopt.core.errors import InputError, excerpt
+
+#: quantities that need a motor model (not an ideal drive)
+MOTOR_QUANTITIES = (
+    "electrical_power",
+    "copper_loss",
+    "motor_current",
+    "motor_torque",
+    "motor_speed",
+    "voltage",
+)
+
+
+@dataclass(frozen=True)
+class Term:
+    """An objective term: weight x where(activation(quantity)); a cost, or a constraint
+    value <= bound (Moco's goal modes, Crocoddyl's activation of a residual)."""
+
+    quantity: str
+    activation: str = "net"
+    where: str = "integral"
+    weight: float = 1.0
+    mode: str = "cost"
+    bound: float | None = None
+
+    @property
+    def label(self) -> str:
+        return f"{self.where}_{self.activation}_{self.quantity}"
+
+
+@dataclass(frozen=True)
+class Decisions:
+    """Which design parameters are decided, and the imposed values of the others."""
+
+    stiffness: str = "data"
+    stiffness_Nm_per_rad: float = 250.0
+    stiffness_min_Nm_per_rad: float = 1.0
+    stiffness_max_Nm_per_rad: float = 1e5
+    rest_angle: bool = False
+    rest_angle_rad: float = 0.0
+    gear_ratio: bool = False
+
+
+@dataclass(frozen=True)
+class Device:
+    """Each drive's device: ideal (train None), or a motor + gearhead train; the regeneration
+    efficiency and whether the limits are held."""
+
+    train: Drivetrain | None
+    motor: str
+    regen_efficiency: float = 0.0
+    limits: bool = True
+
+
+@dataclass(frozen=True)
+class Mesh:
+    intervals: int = 400
+    starts: int = 4
+    tol: float = 1e-10
+    max_iter: int = 3000
+
+
+@dataclass(frozen=True)
+class ComposedProblem:
+    """The whole problem (module docstring); ``source`` the file it was read from."""
+
+    name: str
+    description: str
+    source: str
+    task: ImposedMotion
+    designs: tuple[str, ...]
+    device: Device
+    terms: tuple[Term, ...]
+    decisions: Decisions
+    mesh: Mesh
+
+
+def _body(b: dict, where: str) -> Body:
+    from vsaopt.core.params import BodyParams
+
+    inertia = b["inertia_kg_m2"]
+    if inertia is None:
+        inertia = BodyParams().j_before
+    inertia += b["payload_kg"] * b["payload_distance_m"] ** 2
+    weight = b["gravity_m_s2"] * (
+        b["mass_kg"] * b["com_m"] + b["payload_kg"] * b["payload_distance_m"]
+    )
+    return Body(inertia, weight, b["angle_offset_rad"], b["damping_Nm_s_per_rad"])
+
+
+def _no_effect(raw: dict, key: str, why: str, where: str) -> None:
+    if key in raw:
+        raise InputError(f"{where}: {key} has no effect: {why}")
+
+
+def _user_train(dev: dict, raw_dev: dict, where: str) -> Drivetrain:
+    for tab in ("user_motor", "user_gearhead"):
+        if tab not in raw_dev:
+            raise InputError(f"{where}: device.motor = 'user' needs a [device.{tab}] table")
+    m = check_table(raw_dev["user_motor"], "device.user_motor", where)
+    g = check_table(raw_dev["user_gearhead"], "device.user_gearhead", where)
+    for tab, vals in (("user_motor", m), ("user_gearhead", g)):
+        for k, v in vals.items():
+            req = TABLES[f"device.{tab}"][k].default is None and k not in (
+                "continuous_current_A",
+                "ratio_min",
+                "ratio_max",
+                "continuous_torque_Nm",
+                "intermittent_torque_Nm",
+                "max_input_speed_rad_per_s",
+            )
+            if req and v is None:
+                raise InputError(f"{where}: device.{tab}.{k} is required")
+    inf = float("inf")
+    motor = MotorData(
+        name="user motor",
+        terminal_resistance_ohm=m["terminal_resistance_ohm"],
+        torque_constant_Nm_per_A=m["torque_constant_Nm_per_A"],
+        rotor_inertia_kg_m2=m["rotor_inertia_kg_m2"],
+        viscous_friction_Nm_s_per_rad=m["viscous_friction_Nm_s_per_rad"],
+        no_load_current_A=m["no_load_current_A"],
+        supply_voltage_V=m["supply_voltage_V"],
+        max_current_A=m["max_current_A"],
+        continuous_current_A=m["continuous_current_A"] or m["max_current_A"],
+        max_speed_rad_per_s=m["max_speed_rad_per_s"],
+        mass_kg=m["mass_kg"],
+    )
+    lo = g["ratio_min"] if g["ratio_min"] is not None else None
+    hi = g["ratio_max"] if g["ratio_max"] is not None else None
+    if (lo is None) != (hi is None) or (lo is not None and not lo <= g["ratio"] <= hi):
+        raise InputError(
+            f"{where}: device.user_gearhead.ratio_min and ratio_max: give both, with "
+            "ratio_min <= ratio <= ratio_max"
+        )
+    gear = GearheadData(
+        name="user gearhead",
+        ratio=g["ratio"],
+        efficiency=g["efficiency"],
+        inertia_kg_m2=g["inertia_kg_m2"],
+        continuous_torque_Nm=g["continuous_torque_Nm"] or inf,
+        intermittent_torque_Nm=g["intermittent_torque_Nm"] or inf,
+        max_input_speed_rad_per_s=g["max_input_speed_rad_per_s"] or inf,
+        mass_kg=g["mass_kg"],
+        ratio_min=lo,
+        ratio_max=hi,
+    )
+    return Drivetrain(motor, gear, dev["count"])
+
+
+def _device(raw: dict, where: str, terms: tuple[Term, ...], decided_gear: bool) -> Device:
+    raw_dev = raw.get("device", {})
+    if not isinstance(raw_dev, dict):
+        raise InputError(f"{where}: [device] must be a table")
+    flat = {k: v for k, v in raw_dev.items() if k not in ("user_motor", "user_gearhead")}
+    dev = check_table(flat, "device", where)
+    kind = dev["motor"]
+    if kind != "user":
+        for tab in ("user_motor", "user_gearhead"):
+            _no_effect(raw_dev, tab, f"device.motor is {kind!r}, not 'user'", where + ": device")
+    if kind == "ideal":
+        why = "the drives are ideal (device.motor = 'ideal')"
+        for key in ("count", "regen_efficiency", "limits"):
+            _no_effect(raw_dev, key, why, where + ": device")
+        for t in terms:
+            if t.quantity in MOTOR_QUANTITIES:
+                raise InputError(
+                    f"{where}: objective quantity {t.quantity!r} needs a motor "
+                    "(device.motor = ideal)"
+                )
+        if decided_gear:
+            raise InputError(f"{where}: decisions.gear_ratio has no effect: {why}")
+        return Device(None, kind)
+    train = (
+        _user_train(dev, raw_dev, where) if kind == "user" else catalogue_train(kind, dev["count"])
+    )
+    lo, hi = train.gearhead.ratio_range
+    if decided_gear and lo == hi:
+        raise InputError(
+            f"{where}: decisions.gear_ratio has no effect: the gearhead has one ratio "
+            "(give device.user_gearhead.ratio_min and ratio_max)"
+        )
+    return Device(train, kind, dev["regen_efficiency"], dev["limits"])
+
+
+def _terms(raw: dict, where: str) -> tuple[Term, ...]:
+    items = raw.get("objective")
+    if items is None:
+        raise InputError(f"{where}: at least one [[objective]] term is required")
+    if not isinstance(items, list) or not items or len(items) > 16:
+        raise InputError(f"{where}: [[objective]] must be a list of 1 to 16 tables")
+    out = []
+    for i, item in enumerate(items):
+        v = check_table(item, "objective", f"{where}: objective {i + 1}")
+        if v["quantity"] is None:
+            raise InputError(f"{where}: objective {i + 1}: quantity is required")
+        if v["mode"] == "constraint" and v["bound"] is None:
+            raise InputError(f"{where}: objective {i + 1}: a constraint needs a bound")
+        if v["mode"] == "cost" and v["bound"] is not None:
+            raise InputError(f"{where}: objective {i + 1}: bound has no effect on a cost term")
+        out.append(Term(**v))
+    if not any(t.mode == "cost" for t in out):
+        raise InputError(f"{where}: at least one objective term must be a cost")
+    return tuple(out)
+
+
+def _task(t: dict, where: str, base: Path) -> ImposedMotion:
+    if (t["csv"] is None) == (t["opensim"] is None):
+        raise InputError(f"{where}: task: give one of csv or opensim")
+    if t["csv"] is not None:
+        for key in ("coordinate", "moment"):
+            if t[key] is not None:
+                raise InputError(f"{where}: task.{key} has no effect on a CSV (opensim files)")
+        samples = read_motion_csv(base / t["csv"])
+    else:
+        if t["coordinate"] is None:
+            raise InputError(f"{where}: task.coordinate is required with task.opensim")
+        samples = read_opensim(base / t["opensim"], t["coordinate"], t["moment"])
+    return samples
+
+
+def _overlay(raw: dict, top: dict) -> dict:
+    """raw with top's keys set table by table (a None value removes the key)."""
+    out = dict(raw)
+    for k, v in top.items():
+        if v is None:
+            out.pop(k, None)
+        elif isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _overlay(out[k], v)
+        else:
+            out[k] = v
+    return out
+
+
+def load_composed(
+    path: str | Path, name: str | None = None, overrides: dict | None = None
+) -> ComposedProblem:
+    """Read and validate a composed problem file (module docstring); ``overrides`` (--set,
+    --trajectory) are set key by key before the checks."""
+    from vsaopt.config.problem import read_toml
+
+    p = Path(path)
+    where = str(p)
+    raw = _overlay(read_toml(p), overrides or {})
+    for k in raw:
+        if k not in TOP and k not in TABLES and k not in ARRAYS:
+            raise InputError(
+                f"{where}: unknown key {excerpt(k)} (composed layout: {', '.join([*TOP, *TABLES])})"
+            )
+    top = check_table({k: raw[k] for k in TOP if k in raw}, "", where)
+    designs = tuple(str(d) for d in top["designs"])
+    faces = [get_face(d) for d in designs]
+    tsk = check_table(raw.get("task", {}), "task", where)
+    body = check_table(raw.get("body", {}), "body", where)
+    if body["mass_kg"] > 0 and body["com_m"] == 0 or body["com_m"] > 0 and body["mass_kg"] == 0:
+        raise InputError(f"{where}: body.mass_kg and body.com_m: give both (gravity) or neither")
+    if body["payload_kg"] > 0 and body["payload_distance_m"] == 0:
+        raise InputError(f"{where}: body.payload_kg needs body.payload_distance_m > 0")
+    dec = Decisions(**check_table(raw.get("decisions", {}), "decisions", where))
+    raw_dec = raw.get("decisions", {})
+    springs = [f.name for f in faces if "stiffness" in f.parameters]
+    if not springs:
+        for key in (
+            "stiffness",
+            "stiffness_Nm_per_rad",
+            "stiffness_min_Nm_per_rad",
+            "stiffness_max_Nm_per_rad",
+        ):
+            _no_effect(raw_dec, key, "no design of designs has a spring", where + ": decisions")
+    elif dec.stiffness == "constant":
+        _no_effect(raw_dec, "stiffness_Nm_per_rad", "the stiffness is decided", where)
+        if not dec.stiffness_min_Nm_per_rad < dec.stiffness_max_Nm_per_rad:
+            raise InputError(f"{where}: decisions.stiffness_min_Nm_per_rad must be < max")
+    if "pea" not in designs:
+        for key in ("rest_angle", "rest_angle_rad"):
+            _no_effect(raw_dec, key, "pea is not among the designs", where + ": decisions")
+    elif dec.rest_angle:
+        _no_effect(raw_dec, "rest_angle_rad", "the rest angle is decided", where)
+    terms = _terms(raw, where)
+    device = _device(raw, where, terms, dec.gear_ratio)
+    mesh = Mesh(**check_table(raw.get("ocp", {}), "ocp", where))
+    samples = _task(tsk, where, p.parent)
+    task = ImposedMotion(samples, _body(body, where), tsk["periodic"])
+    nm = name or top["name"] or p.stem
+    if not re.fullmatch(r"[A-Za-z0-9_-]{1,64}", nm):
+        raise InputError(f"{where}: name must be a plain name (letters, digits, - and _)")
+    return ComposedProblem(nm, top["description"], where, task, designs, device, terms, dec, mesh)

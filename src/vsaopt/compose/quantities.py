@@ -1,0 +1,47 @@
+"""Every quantity a term or a report can take, from one design's face and its device.
+
+``quantities(problem, face, kin, jt, p, sign)`` returns name -> values at the kinematics'
+times (numpy arrays, or CasADi columns when ``p`` holds symbols): the drive's output motion and
+torque (vsaopt.compose.designs), its mechanical power, and with a motor the motor's speed, torque,
+current, voltage, electrical power and copper loss (vsaopt.compose.motor). One function serves
+the NLP, the exact re-evaluation and the histories, so peak values and energies come from the same
+quantities (no second, staircase computation).
+"""
+
+from __future__ import annotations
+
+from vsaopt.compose.motor import motor_side
+
+#: quantity name (schema) -> key in the dict ``quantities`` returns
+KEYS = {
+    "drive_power": "drive_power_W",
+    "joint_power": "joint_power_W",
+    "electrical_power": "electrical_power_W",
+    "copper_loss": "copper_loss_W",
+    "motor_current": "current_A",
+    "motor_torque": "motor_torque_Nm",
+    "motor_speed": "motor_speed_rad_per_s",
+    "voltage": "voltage_V",
+    "output_torque": "output_torque_Nm",
+    "spring_energy": "spring_energy_J",
+}
+
+
+def quantities(problem, face, kin, jt, p: dict, sign) -> dict:
+    """name -> values (module docstring); ``p``: the face's parameters and ``ratio``."""
+    d = face.drive(kin, jt, p)
+    out = {
+        "theta_rad": kin.theta,
+        "drive_angle_rad": d.q,
+        "drive_speed_rad_per_s": d.q_d,
+        "output_torque_Nm": d.tau_o,
+        "joint_torque_Nm": jt.tau,
+        "drive_power_W": d.tau_o * d.q_d,
+        "joint_power_W": jt.tau * kin.omega,
+        "spring_energy_J": d.spring_energy,
+        "spring_deflection_rad": d.deflection,
+    }
+    train = problem.device.train
+    if train is not None:
+        out |= motor_side(train, p["ratio"], d.q_d, d.q_dd, d.tau_o, sign)
+    return out

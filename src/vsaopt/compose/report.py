@@ -1,0 +1,265 @@
+"""The composed problem's documents: one JSON, a table by design, histories, a summary, a figure.
+
+Generic over the composition: the table's columns are the decided values and the re-evaluated
+metrics every design has; validity (limits with their margins, constraint terms, active bounds,
+a design that degenerates to another) is stated on the terminal and in every file, never only
+inside the JSON. Only this module (and vsaopt.compose.cli, which calls it) writes.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+from vsaopt.core.jsonable import rounded
+
+#: the table's columns, in order (present where the design has them)
+COLUMNS = (
+    "design",
+    "status",
+    "stiffness_Nm_per_rad",
+    "rest_angle_rad",
+    "gear_ratio",
+    "objective",
+    "energy_J",
+    "copper_loss_J",
+    "rms_current_A",
+    "peak_output_torque_Nm",
+    "peak_drive_power_W",
+    "max_spring_deflection_rad",
+    "valid",
+)
+
+
+def notes(problem, res) -> list[str]:
+    """One line per validity fact of a design (module docstring)."""
+    if not res.success:
+        return [f"{res.design}: FAILED ({res.status}): no start converged; no result"]
+    out = []
+    m = res.metrics
+    for v in m["violations"]:
+        lim = m["limits"].get(v)
+        if lim:
+            out.append(
+                f"{res.design}: INVALID: {v} {lim['value']:.4g} exceeds the limit "
+                f"{lim['limit']:.4g} (margin {100 * lim['margin']:.2f} %)"
+            )
+        else:
+            out.append(f"{res.design}: INVALID: constraint {v} not held")
+    for b in res.active:
+        out.append(f"{res.design}: {b} (the optimum may lie beyond it)")
+    rs = res.resim or {}
+    if "failed" in rs:
+        out.append(f"{res.design}: re-simulation FAILED: {rs['failed']}")
+    if res.smoothing_residual > 1e-3:
+        out.append(
+            f"{res.design}: the smoothed signs' value differs from the exact by "
+            f"{100 * res.smoothing_residual:.3f} %"
+        )
+    cv = res.convex or {}
+    if cv.get("applies") and abs(cv["nlp_gap"]) > 1e-3:
+        out.append(
+            f"{res.design}: the NLP's optimum is {100 * cv['nlp_gap']:.3f} % from the convex "
+            "global optimum"
+        )
+    return out
+
+
+def row(res) -> dict:
+    """The table row of a design."""
+    r = {"design": res.design, "status": "ok" if res.success else "failed"}
+    if res.success:
+        r |= res.decided
+        m = res.metrics
+        for k in COLUMNS[5:]:
+            if k in m:
+                r[k] = m[k]
+    return r
+
+
+def document(problem, results, curves) -> dict:
+    """The JSON document of a composed run."""
+    task = problem.task
+    train = problem.device.train
+    doc = {
+        "problem": problem.name,
+        "description": problem.description,
+        "task": {
+            "kind": "motion",
+            "file": Path(task.samples.path).name,
+            "window_s": list(task.window),
+            "periodic": task.periodic,
+            "closure": task.closure if task.periodic else None,
+            "has_torque": task.samples.has_torque,
+            "inertia_kg_m2": task.body.inertia_kg_m2,
+            "gravity_moment_Nm": task.body.gravity_moment_Nm,
+            "damping_Nm_s_per_rad": task.body.damping_Nm_s_per_rad,
+        },
+        "device": {
+            "motor": problem.device.motor,
+            "regen_efficiency": problem.device.regen_efficiency if train else None,
+            "limits": problem.device.limits if train else None,
+            "train": None
+            if train is None
+            else {
+                "motor": train.motor.name,
+                "gearhead": train.gearhead.name,
+                "count": train.count,
+                "ratio_range": list(train.gearhead.ratio_range),
+                "efficiency": train.gearhead.efficiency,
+                "source": train.motor.source + " | " + train.gearhead.source,
+            },
+        },
+        "objective": [vars(t) | {"label": t.label} for t in problem.terms],
+        "decisions": vars(problem.decisions),
+        "mesh": vars(problem.mesh),
+        "designs": {},
+    }
+    for res in results:
+        d = {
+            "success": res.success,
+            "status": res.status,
+            "decided": res.decided,
+            "parameters": res.params,
+            "objective_nlp": res.objective_nlp,
+            "smoothing_residual": res.smoothing_residual,
+            "active_bounds": res.active,
+            "starts": [{k: v for k, v in s.items() if k != "values"} for s in res.starts],
+            "metrics": res.metrics,
+            "convex": res.convex,
+            "resimulation": res.resim,
+            "notes": notes(problem, res),
+            "valid": bool(res.success and res.metrics["valid"]),
+        }
+        doc["designs"][res.design] = d
+    ok = [r for r in results if r.success]
+    doc["best"] = {
+        "objective": min(ok, key=lambda r: r.metrics["objective"]).design if ok else None,
+        "objective_valid_only": (
+            min([r for r in ok if r.metrics["valid"]], key=lambda r: r.metrics["objective"]).design
+            if any(r.metrics["valid"] for r in ok)
+            else None
+        ),
+    }
+    doc["stiffness_curves"] = curves
+    return rounded(doc)
+
+
+def table_text(rows: list[dict], sep: str = " | ") -> str:
+    """A plain text table of rows (4 significant figures)."""
+    cols = [c for c in COLUMNS if any(c in r for r in rows)]
+
+    def cell(v):
+        if isinstance(v, float):
+            return f"{v:.4g}"
+        return "" if v is None else str(v)
+
+    body = [[cell(r.get(c)) for c in cols] for r in rows]
+    widths = [max(len(c), *(len(b[i]) for b in body)) for i, c in enumerate(cols)]
+    lines = [sep.join(c.ljust(widths[i]) for i, c in enumerate(cols))]
+    lines.append(sep.join("-" * w for w in widths))
+    lines += [sep.join(b[i].ljust(widths[i]) for i in range(len(cols))) for b in body]
+    return "\n".join(lines) + "\n"
+
+
+def csv_text(rows: list[dict]) -> str:
+    cols = [c for c in COLUMNS if any(c in r for r in rows)]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(cols)
+    for r in rows:
+        w.writerow([f"{r[c]:.10g}" if isinstance(r.get(c), float) else r.get(c, "") for c in cols])
+    return buf.getvalue()
+
+
+def histories_csv(h: dict) -> str:
+    keys = list(h)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(keys)
+    for i in range(len(h["t_s"])):
+        w.writerow([f"{float(h[k][i]):.10g}" for k in keys])
+    return buf.getvalue()
+
+
+def summary_md(problem, doc: dict, rows: list[dict]) -> str:
+    lines = [f"# {problem.name}", "", problem.description or "", ""]
+    lines += ["Written by `vsaopt solve` (vsaopt.compose); every number below is computed.", ""]
+    lines += ["```", table_text(rows).rstrip(), "```", ""]
+    lines += ["Validity and checks:", ""]
+    for name, d in doc["designs"].items():
+        for n in d["notes"]:
+            lines.append(f"- {n}")
+        rs = d["resimulation"] or {}
+        if "energy_error" in rs:
+            err = {k: rs[k] for k in ("angle_error", "speed_error", "torque_error") if k in rs}
+            errs = ", ".join(f"{k} {v:.2g}" for k, v in err.items())
+            lines.append(
+                f"- {name}: re-simulated ({rs['integrated']}): {errs}, "
+                f"energy error {rs['energy_error']:.2g}"
+            )
+        cv = d["convex"] or {}
+        if cv.get("applies"):
+            lines.append(
+                f"- {name}: convex global optimum {cv['objective']:.6g} at "
+                f"{cv['stiffness_Nm_per_rad']:.6g} Nm/rad; NLP gap {cv['nlp_gap']:.2g}"
+            )
+        elif cv:
+            lines.append(f"- {name}: no convex check ({cv.get('why_not')})")
+    b = doc["best"]
+    lines += [
+        "",
+        f"Lowest objective: {b['objective']}; among valid designs: {b['objective_valid_only']}.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def figure(problem, doc: dict, out: Path) -> list[str]:
+    """Objective against stiffness per design with a spring, its optimum marked."""
+    from vsaopt.reports.common import new_figure, save_figure
+
+    curves = {k: v for k, v in doc["stiffness_curves"].items() if v}
+    if not curves:
+        return []
+    fig, ax = new_figure()
+    for name, c in curves.items():
+        (line,) = ax.plot(c["stiffness_Nm_per_rad"], c["objective"], label=name)
+        d = doc["designs"][name]
+        ax.plot(
+            [d["decided"].get("stiffness_Nm_per_rad", d["parameters"].get("k"))],
+            [d["metrics"]["objective"]],
+            "o",
+            color=line.get_color(),
+        )
+    for name, d in doc["designs"].items():
+        if name not in curves and d["success"]:
+            ax.axhline(d["metrics"]["objective"], ls="--", lw=0.8, label=f"{name} (no spring)")
+    ax.set_xscale("log")
+    ax.set_xlabel("stiffness [Nm/rad]")
+    ax.set_ylabel("objective")
+    ax.legend(fontsize=7)
+    return save_figure(fig, out, "objective_vs_stiffness")
+
+
+def write(problem, results, curves, histories: dict, out_tmp: Path, figures: bool) -> dict:
+    """Write every file into the (temporary) directory out_tmp; returns the document."""
+    doc = document(problem, results, curves)
+    rows = [row(r) for r in results]
+    files = {
+        "result.json": json.dumps(doc, indent=2) + "\n",
+        "designs.csv": csv_text(rows),
+        "summary.md": summary_md(problem, doc, rows),
+    }
+    for name, h in histories.items():
+        files[f"histories_{name}.csv"] = histories_csv(h)
+    for fn, text in files.items():
+        (out_tmp / fn).write_text(text)
+    if figures:
+        figure(problem, doc, out_tmp)
+    return doc
+
+
+__all__ = ["write", "row", "notes", "table_text"]

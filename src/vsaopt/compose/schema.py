@@ -1,0 +1,272 @@
+"""The composed layout's keys: each key's form, check, default and meaning, in one table.
+
+The same table validates a problem file (vsaopt.compose.load), fills its defaults, and writes the
+reference page docs/problem-keys.md (``reference_page``; a test checks the page is current).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from vsaopt.core.errors import InputError, excerpt
+
+
+@dataclass(frozen=True)
+class Key:
+    """One key: the expected form (error messages, the reference page), its check, default
+    (None: unset) and meaning."""
+
+    form: str
+    check: Callable[[Any], bool]
+    default: Any
+    doc: str
+
+
+def _num(lo: float | None = None, hi: float | None = None, strict: bool = False):
+    def check(v: Any) -> bool:
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            return False
+        if isinstance(v, int) and abs(v) > 2**53:
+            return False
+        if lo is not None and (v <= lo if strict else v < lo):
+            return False
+        return hi is None or v <= hi
+
+    return check
+
+
+def num(lo, hi, default, doc, unit="", strict=False) -> Key:
+    op = ">" if strict else ">="
+    form = f"a number {op} {lo:g} and <= {hi:g}" + (f" [{unit}]" if unit else "")
+    return Key(form, _num(lo, hi, strict), default, doc)
+
+
+def integer(lo: int, hi: int, default, doc) -> Key:
+    def check(v):
+        return isinstance(v, int) and not isinstance(v, bool) and lo <= v <= hi
+
+    return Key(f"an integer in [{lo}, {hi}]", check, default, doc)
+
+
+def choice(options: tuple[str, ...], default, doc) -> Key:
+    return Key(f"one of {', '.join(options)}", lambda v: v in options, default, doc)
+
+
+def flag(default: bool, doc: str) -> Key:
+    return Key("true or false", lambda v: isinstance(v, bool), default, doc)
+
+
+def text(max_len: int, default, doc) -> Key:
+    def check(v):
+        return isinstance(v, str) and 0 < len(v) <= max_len and v.isprintable()
+
+    return Key(f"a text of 1 to {max_len} printable characters", check, default, doc)
+
+
+QUANTITIES = (
+    "drive_power",
+    "joint_power",
+    "electrical_power",
+    "copper_loss",
+    "motor_current",
+    "motor_torque",
+    "motor_speed",
+    "voltage",
+    "output_torque",
+    "spring_energy",
+)
+ACTIVATIONS = ("net", "positive", "negative", "absolute", "square")
+WHERE = ("integral", "peak")
+MOTORS = ("ideal", "small", "medium", "large", "user")
+BIG = 1e9
+
+TOP = {
+    "name": text(64, None, "names the output directory (default: the file's name)"),
+    "description": text(200, "", "one-line description shown by `vsaopt list`"),
+    "designs": Key(
+        "a list of distinct design names (rigid, sea, pea)",
+        lambda v: isinstance(v, list) and 0 < len(v) == len(set(map(str, v))),
+        ["rigid", "sea", "pea"],
+        "the designs solved, each its own NLP, in this order",
+    ),
+}
+TABLES: dict[str, dict[str, Key]] = {
+    "task": {
+        "kind": choice(("motion",), "motion", "the task: an imposed joint motion"),
+        "csv": text(
+            1024,
+            None,
+            "motion CSV (t_s, theta_rad|theta_deg, optional torque_Nm), "
+            "relative to the problem file",
+        ),
+        "opensim": text(1024, None, "an OpenSim .mot/.sto file instead of csv"),
+        "coordinate": text(100, None, "opensim: the coordinate's column (e.g. ankle_angle_r)"),
+        "moment": text(100, None, "opensim: the inverse-dynamics moment column [Nm]"),
+        "periodic": flag(
+            False, "the motion is one cycle: its last sample closes it; energies are per cycle"
+        ),
+    },
+    "body": {
+        "inertia_kg_m2": num(
+            0,
+            1e3,
+            None,
+            "inertia about the joint (default: the paper's "
+            "forearm and hand holding the ball, 0.0920 kg m^2)",
+            "kg m^2",
+        ),
+        "mass_kg": num(0, 1e3, 0.0, "mass whose weight acts at com_m (gravity)", "kg"),
+        "com_m": num(0, 10, 0.0, "distance of that mass's centre from the joint", "m"),
+        "payload_kg": num(0, 1e3, 0.0, "a point payload (inertia and weight)", "kg"),
+        "payload_distance_m": num(0, 10, 0.0, "its distance from the joint", "m"),
+        "gravity_m_s2": num(0, 100, 9.81, "gravitational acceleration", "m/s^2"),
+        "angle_offset_rad": num(
+            -2 * math.pi,
+            2 * math.pi,
+            0.0,
+            "phi: theta + phi = 0 with the mass straight below",
+            "rad",
+        ),
+        "damping_Nm_s_per_rad": num(0, 1e4, 0.0, "viscous joint damping", "Nm s/rad"),
+    },
+    "device": {
+        "motor": choice(
+            MOTORS,
+            "ideal",
+            "ideal drives (mechanical power), a catalogue size "
+            "(maxon motor + gearhead family), or user ([device.user_motor])",
+        ),
+        "count": integer(1, 64, 1, "identical motor + gearhead units on each drive"),
+        "regen_efficiency": num(0, 1, 0.0, "share of negative electrical power returned"),
+        "limits": flag(True, "hold the motor and gearhead limits as constraints"),
+    },
+    "device.user_motor": {
+        "terminal_resistance_ohm": num(0, 1e3, None, "R", "ohm", strict=True),
+        "torque_constant_Nm_per_A": num(0, 10, None, "k_t", "Nm/A", strict=True),
+        "rotor_inertia_kg_m2": num(0, 1, 0.0, "J_r", "kg m^2"),
+        "viscous_friction_Nm_s_per_rad": num(0, 10, 0.0, "b", "Nm s/rad"),
+        "no_load_current_A": num(0, 100, 0.0, "I_0 (its Coulomb torque k_t I_0)", "A"),
+        "supply_voltage_V": num(0, 1e4, None, "supply voltage", "V", strict=True),
+        "max_current_A": num(0, 1e4, None, "peak current", "A", strict=True),
+        "continuous_current_A": num(
+            0, 1e4, None, "continuous (RMS) current (default: peak)", "A", strict=True
+        ),
+        "max_speed_rad_per_s": num(0, 1e5, None, "largest speed", "rad/s", strict=True),
+        "mass_kg": num(0, 100, 0.0, "mass", "kg"),
+    },
+    "device.user_gearhead": {
+        "ratio": num(0, 1e4, None, "reduction G (output turns 1/G per motor turn)", strict=True),
+        "ratio_min": num(0, 1e4, None, "smallest ratio a decided gear ratio may take", strict=True),
+        "ratio_max": num(0, 1e4, None, "largest ratio a decided gear ratio may take", strict=True),
+        "efficiency": num(0, 1, 1.0, "efficiency (1/eta motoring, eta braking)", strict=True),
+        "inertia_kg_m2": num(0, 1, 0.0, "inertia at its input", "kg m^2"),
+        "continuous_torque_Nm": num(
+            0, 1e5, None, "output torque limit on the RMS", "Nm", strict=True
+        ),
+        "intermittent_torque_Nm": num(
+            0, 1e5, None, "output torque limit on the peak", "Nm", strict=True
+        ),
+        "max_input_speed_rad_per_s": num(0, 1e5, None, "input speed limit", "rad/s", strict=True),
+        "mass_kg": num(0, 100, 0.0, "mass", "kg"),
+    },
+    "decisions": {
+        "stiffness": choice(
+            ("constant", "data"),
+            "data",
+            "constant: one stiffness decided "
+            "per design with a spring; data: stiffness_Nm_per_rad imposed",
+        ),
+        "stiffness_Nm_per_rad": num(
+            0, 1e6, 250.0, "the imposed stiffness (data)", "Nm/rad", strict=True
+        ),
+        "stiffness_min_Nm_per_rad": num(0, 1e6, 1.0, "smallest decided stiffness", "Nm/rad"),
+        "stiffness_max_Nm_per_rad": num(
+            0, 1e7, 1e5, "largest decided stiffness", "Nm/rad", strict=True
+        ),
+        "rest_angle": flag(False, "pea: its spring's rest angle decided"),
+        "rest_angle_rad": num(-2 * math.pi, 2 * math.pi, 0.0, "pea: the imposed rest angle", "rad"),
+        "gear_ratio": flag(False, "the gear ratio decided within the gearhead's ratio range"),
+    },
+    "objective": {
+        "quantity": choice(QUANTITIES, None, "the quantity the term takes"),
+        "activation": choice(
+            ACTIVATIONS,
+            "net",
+            "net x (electrical power: P+ - regen P-), "
+            "positive max(x,0), negative max(-x,0), absolute |x|, square x^2",
+        ),
+        "where": choice(
+            WHERE, "integral", "integral over the window (per cycle), or peak (the largest value)"
+        ),
+        "weight": num(0, BIG, 1.0, "weight of a cost term", strict=True),
+        "mode": choice(("cost", "constraint"), "cost", "cost, or constraint (value <= bound)"),
+        "bound": num(-BIG, BIG, None, "the bound of a constraint term"),
+    },
+    "ocp": {
+        "intervals": integer(20, 20000, 400, "mesh intervals (Simpson: nodes and midpoints)"),
+        "starts": integer(
+            1,
+            16,
+            4,
+            "starts of each design's NLP (log-spaced stiffness, the "
+            "convex optimum first where it exists)",
+        ),
+        "tol": num(0, 1e-2, 1e-10, "Ipopt tol", strict=True),
+        "max_iter": integer(1, 100000, 3000, "Ipopt max_iter"),
+    },
+}
+#: tables that are lists of tables
+ARRAYS = ("objective",)
+
+
+def suggest(key: str, valid) -> str:
+    close = difflib.get_close_matches(key, list(valid), n=1) if len(key) < 100 else []
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def check_table(raw: Any, table: str, where: str) -> dict:
+    """The table's values with defaults filled in; InputError naming the first bad key."""
+    keys = TOP if table == "" else TABLES[table]
+    if not isinstance(raw, dict):
+        raise InputError(f"{where}: [{table}] must be a table")
+    out = {}
+    for k in raw:
+        if k not in keys:
+            name = f"{table}.{k}" if table else k
+            raise InputError(f"{where}: unknown key {excerpt(name)}{suggest(str(k), keys)}")
+    for k, spec in keys.items():
+        name = f"{table}.{k}" if table else k
+        if k in raw:
+            if not spec.check(raw[k]):
+                raise InputError(f"{where}: {name} must be {spec.form}, got {excerpt(raw[k])}")
+            out[k] = raw[k]
+        else:
+            out[k] = spec.default
+    return out
+
+
+def reference_page() -> str:
+    """docs/problem-keys.md: every key of the composed layout."""
+    lines = [
+        "# Problem keys (composed layout)",
+        "",
+        "Generated from `vsaopt.compose.schema` (a test checks it is current). A problem file of",
+        "this layout has a `[task]` table; `vsaopt solve FILE` solves each design's NLP, its",
+        "independent re-evaluation and re-simulation, and writes `results/NAME/`. A key that",
+        "takes no effect in the composed problem is refused in one line naming it.",
+        "",
+        "| key | expected form | default | meaning |",
+        "|---|---|---|---|",
+    ]
+    for table, keys in [("", TOP), *TABLES.items()]:
+        for k, spec in keys.items():
+            name = f"{table}.{k}" if table else k
+            if table in ARRAYS:
+                name = f"[[{table}]] {k}"
+            default = "unset" if spec.default is None else f"`{spec.default!r}`"
+            lines.append(f"| `{name}` | {spec.form} | {default} | {spec.doc} |")
+    return "\n".join(lines) + "\n"

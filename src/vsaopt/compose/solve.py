@@ -1,0 +1,289 @@
+"""One solve path: each design's NLP from several starts, the smoothing continuation, and the
+checks every optimum carries (exact re-evaluation, the convex optimum, the re-simulation).
+
+Starts: the convex optimum first where the convex path applies (vsaopt.compose.convex), then
+stiffnesses log-spaced over the decided range (gear ratios at the range's middle); the lowest
+objective of the converged starts is kept and the spread of all is reported. Continuation: the
+tanh widths of the signs start at 1 % of the quantity's peak and shrink tenfold, from the best
+start of the first round, until the NLP's value agrees with the exact-sign value on its own
+points within 1e-3 relative (at most ``ROUNDS`` rounds; the residual is reported either way).
+A design none of whose starts converged is a failure, never a result.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vsaopt.compose import convex, evaluate, resim
+from vsaopt.compose.designs import get_face
+from vsaopt.compose.motor import exact_sign
+from vsaopt.compose.nlp import K_REF, WIDTHS, build, decided_variables, parameters, physical
+from vsaopt.compose.quantities import KEYS, quantities
+from vsaopt.compose.terms import objective_value, simpson
+
+ROUNDS = 5
+AGREE = 1e-3
+
+
+@dataclass(frozen=True)
+class DesignResult:
+    """One design's optimum and its checks (the report's row)."""
+
+    design: str
+    success: bool
+    status: str
+    params: dict
+    decided: dict
+    objective_nlp: float
+    smoothing_residual: float
+    starts: list
+    metrics: dict = field(default_factory=dict)
+    convex: dict | None = None
+    resim: dict | None = None
+    active: list = field(default_factory=list)
+
+
+#: a decided value within this share of its range from a bound is at the bound
+AT_BOUND = 1e-6
+
+
+def active_bounds(problem, face, values: dict) -> list[str]:
+    """The decided variables at a bound (no finding may rest on one unstated)."""
+    out = []
+    for v in decided_variables(problem, face):
+        x, span = values[v.name], v.ub - v.lb
+        name = {
+            "compliance": "stiffness",
+            "stiffness": "stiffness",
+            "rest_angle": "rest angle",
+            "ratio": "gear ratio",
+        }[v.name]
+        low, high = ("upper", "lower") if v.name == "compliance" else ("lower", "upper")
+        if x - v.lb <= AT_BOUND * span:
+            out.append(f"{name} at its {low} bound")
+        elif v.ub - x <= AT_BOUND * span:
+            out.append(f"{name} at its {high} bound")
+    return out
+
+
+def _widths(q: dict) -> dict:
+    def peak(key):
+        return max(float(np.max(np.abs(q[key]))), 1e-6) if key in q else 1.0
+
+    return {"power": 1e-2 * peak("drive_power_W"), "speed": 1e-2 * peak("motor_speed_rad_per_s")}
+
+
+def _start_values(problem, face, conv) -> list[dict]:
+    """The starts (module docstring): the convex optimum, then log-spaced stiffnesses, each at
+    both ends of a decided gear ratio's range."""
+    dv = decided_variables(problem, face)
+    if not dv:
+        return [{}]
+    d = problem.decisions
+    n = problem.mesh.starts
+    names = {v.name for v in dv}
+    ks: list = [None]
+    if names & {"compliance", "stiffness"}:
+        grid = np.geomspace(
+            max(d.stiffness_min_Nm_per_rad, 1e-3), d.stiffness_max_Nm_per_rad, n + 2
+        )[1:-1]
+        ks = ([conv.params["k"]] if conv is not None else []) + list(grid)
+        ks = ks[:n]
+    ratios = [None]
+    var_of = {v.name: v for v in dv}
+    if "ratio" in names:
+        ratios = [var_of["ratio"].lb, var_of["ratio"].ub]
+    out = []
+    for k in ks:
+        for r in ratios:
+            v = {}
+            if "compliance" in names:
+                v["compliance"] = K_REF / k
+            if "stiffness" in names:
+                v["stiffness"] = k / K_REF
+            if "rest_angle" in names:
+                v["rest_angle"] = (
+                    conv.params["theta0"] if conv is not None and k == ks[0] else d.rest_angle_rad
+                )
+            if r is not None:
+                v["ratio"] = r
+            out.append({nm: float(np.clip(x, var_of[nm].lb, var_of[nm].ub)) for nm, x in v.items()})
+    return out
+
+
+def _solve_start(
+    problem, face, kin, jt, w, built, widths0: dict, z0: dict, rounds_max: int = ROUNDS
+) -> tuple:
+    """One start with its continuation: (status, success, decided values, nlp value, residual,
+    rounds)."""
+    dv = decided_variables(problem, face)
+    widths = dict(widths0)
+    values = dict(z0)
+    f_nlp, f_exact, residual, status, ok, rounds = math.nan, math.nan, math.inf, "not run", False, 0
+    while rounds < rounds_max:
+        rounds += 1
+        x0 = np.ones(built.lbz.size)  # slacks (scaled) start at one
+        for i, var in enumerate(dv):
+            x0[i] = values[var.name]
+        sol = built.solver(
+            x0=x0,
+            p=[widths[k] for k in WIDTHS],
+            lbx=built.lbz,
+            ubx=built.ubz,
+            lbg=built.lbg,
+            ubg=built.ubg,
+        )
+        stats = built.solver.stats()
+        if not stats["success"]:
+            if ok:  # a later round failed: the last converged round stands, and says so
+                status = f"{status} (a narrower round: {stats['return_status']})"
+            else:
+                status = stats["return_status"]
+            break
+        status, ok = stats["return_status"], True
+        z = np.asarray(sol["x"]).ravel()
+        values = {var.name: float(z[i]) for i, var in enumerate(dv)}
+        f_nlp = float(sol["f"])
+        p = parameters(problem, face, values)
+        q = quantities(problem, face, kin, jt, p, exact_sign)
+        f_exact = objective_value(problem.terms, q, w, problem.device)
+        residual = abs(f_nlp - f_exact) / max(abs(f_exact), 1e-12)
+        if residual <= AGREE:
+            break
+        widths = {k: v * 0.1 for k, v in widths.items()}
+    return status, ok, values, (f_nlp, f_exact), residual, rounds
+
+
+def solve_design(problem, design: str) -> DesignResult:
+    """One design's optimum and its checks (module docstring)."""
+    face = get_face(design)
+    t, w = simpson(*problem.task.window, problem.mesh.intervals)
+    kin = problem.task.kinematics(t)
+    jt = problem.task.joint_torque(kin)
+    why_not = convex.applies(problem, face)
+    conv = convex.solve_convex(problem, face, problem.mesh.intervals) if why_not is None else None
+    starts = _start_values(problem, face, conv)
+    q0 = quantities(problem, face, kin, jt, parameters(problem, face, starts[0]), exact_sign)
+    scales = {k: float(np.max(np.abs(v))) for k, v in q0.items() if np.ndim(v)}
+    built = build(problem, face, kin, jt, w, scales)
+    runs = []
+    widths = _widths(q0)
+    for z0 in starts:
+        status, ok, values, f_nlp, residual, rounds = _solve_start(
+            problem, face, kin, jt, w, built, widths, z0, 1
+        )
+        runs.append(
+            {
+                "start": physical(problem, face, parameters(problem, face, z0)),
+                "status": status,
+                "success": ok,
+                "objective": f_nlp[0],
+                "objective_exact": f_nlp[1],
+                "smoothing_residual": residual,
+                "continuation_rounds": rounds,
+                "values": values,
+            }
+        )
+    good = [r for r in runs if r["success"]]
+    if good:  # the continuation, from the best start
+        first = min(good, key=lambda r: r["objective_exact"])
+        if first["smoothing_residual"] > AGREE:
+            status, ok, values, f_nlp, residual, rounds = _solve_start(
+                problem,
+                face,
+                kin,
+                jt,
+                w,
+                built,
+                {k: v * 0.1 for k, v in widths.items()},
+                first["values"],
+                ROUNDS - 1,
+            )
+            first.update(
+                status=status,
+                success=ok,
+                values=values,
+                objective=f_nlp[0],
+                objective_exact=f_nlp[1],
+                smoothing_residual=residual,
+                continuation_rounds=1 + rounds,
+            )
+        good = [r for r in runs if r["success"]]
+    if not good:
+        return DesignResult(
+            design, False, runs[0]["status"], {}, {}, math.nan, math.nan, _starts(runs)
+        )
+    best = min(good, key=lambda r: r["objective_exact"])
+    p = parameters(problem, face, best["values"])
+    res = DesignResult(
+        design=design,
+        success=True,
+        status=best["status"],
+        params={k: float(v) for k, v in p.items()},
+        decided={
+            k: v for k, v in physical(problem, face, p).items() if _is_decided(problem, face, k)
+        },
+        objective_nlp=best["objective"],
+        smoothing_residual=best["smoothing_residual"],
+        starts=_starts(runs),
+        metrics=evaluate.metrics(problem, face, p, evaluate.REFINE * problem.mesh.intervals),
+        convex=_convex_doc(conv, why_not, best["objective"]),
+        resim=resim.resimulate(problem, face, p, 2 * problem.mesh.intervals),
+        active=active_bounds(problem, face, best["values"]),
+    )
+    return res
+
+
+def _is_decided(problem, face, key: str) -> bool:
+    names = {v.name for v in decided_variables(problem, face)}
+    return {
+        "stiffness_Nm_per_rad": bool(names & {"compliance", "stiffness"}),
+        "rest_angle_rad": "rest_angle" in names,
+        "gear_ratio": "ratio" in names,
+    }[key]
+
+
+def _starts(runs: list) -> list:
+    return [{k: v for k, v in r.items() if k != "values"} for r in runs]
+
+
+def _convex_doc(conv, why_not: str | None, f_nlp: float) -> dict:
+    if conv is None:
+        return {"applies": False, "why_not": why_not}
+    return {
+        "applies": True,
+        "objective": conv.objective,
+        "stiffness_Nm_per_rad": conv.params["k"],
+        **({"rest_angle_rad": conv.params["theta0"]} if "theta0" in conv.params else {}),
+        "curvature": list(conv.curvature),
+        "at_bound": conv.at_bound,
+        "nlp_gap": (f_nlp - conv.objective) / max(abs(conv.objective), 1e-12),
+    }
+
+
+def stiffness_curve(problem, design: str, params: dict, points: int = 41) -> dict | None:
+    """The objective against stiffness around the optimum (the other parameters held), for the
+    figure; None for a design without a spring."""
+    face = get_face(design)
+    if "stiffness" not in face.parameters:
+        return None
+    k0 = params["k"]
+    d = problem.decisions
+    lo = max(d.stiffness_min_Nm_per_rad, k0 / 10, 1e-6)
+    hi = min(d.stiffness_max_Nm_per_rad, k0 * 10)
+    ks = np.geomspace(lo, max(hi, lo * 1.01), points)
+    t, w = simpson(*problem.task.window, problem.mesh.intervals)
+    kin = problem.task.kinematics(t)
+    jt = problem.task.joint_torque(kin)
+    vals = []
+    for k in ks:
+        p = dict(params) | {"k": float(k), "c": 1.0 / float(k)}
+        q = quantities(problem, face, kin, jt, p, exact_sign)
+        vals.append(objective_value(problem.terms, q, w, problem.device))
+    return {"stiffness_Nm_per_rad": ks.tolist(), "objective": vals}
+
+
+__all__ = ["KEYS", "DesignResult", "solve_design", "stiffness_curve"]

@@ -1,0 +1,132 @@
+"""The task owns the joint torque: a body, an imposed motion, and what the actuator must supply.
+
+The actuator must supply (SI units, theta [rad] positive as the motion file's angle)
+
+    tau(t) = J theta_dd + b theta_d + W sin(theta + phi) + tau_ext(t)
+
+with J the body's inertia about the joint [kg m^2], b a viscous joint damping [Nm s/rad],
+W = g * sum(m l) the gravity moment's amplitude [Nm] (phi the angle offset: theta + phi = 0 with
+the centre of mass straight below the joint) and tau_ext the external torque of the motion file
+(an inverse-dynamics moment; with J = 0 it is the whole required torque).
+
+The motion is represented by a quintic interpolating spline of its samples (periodic when the task
+is a cycle; the file's last sample is then the first's repeat, and its mismatch is reported, not
+hidden), so theta and its derivatives up to the fourth exist everywhere: the series spring's motor
+side needs tau's second derivative (vsaopt.compose.designs).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vsaopt.compose.motion_file import MotionSamples
+
+
+@dataclass(frozen=True)
+class Body:
+    """The body about the joint: inertia [kg m^2], gravity moment amplitude W = g sum(m l)
+    [Nm], angle offset phi [rad], viscous joint damping b [Nm s/rad]."""
+
+    inertia_kg_m2: float
+    gravity_moment_Nm: float = 0.0
+    angle_offset_rad: float = 0.0
+    damping_Nm_s_per_rad: float = 0.0
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """theta and its first four time derivatives at times t [s], each shape (n,)."""
+
+    t: np.ndarray
+    theta: np.ndarray
+    omega: np.ndarray
+    alpha: np.ndarray
+    jerk: np.ndarray
+    snap: np.ndarray
+
+
+@dataclass(frozen=True)
+class JointTorque:
+    """The torque the actuator must supply and its first two derivatives, each shape (n,)."""
+
+    tau: np.ndarray
+    tau_d: np.ndarray
+    tau_dd: np.ndarray
+
+
+def _spline(t: np.ndarray, y: np.ndarray, periodic: bool):
+    from scipy.interpolate import make_interp_spline
+
+    if periodic:
+        return make_interp_spline(t, y, k=5, bc_type="periodic")
+    return make_interp_spline(t, y, k=5)
+
+
+@dataclass(frozen=True)
+class ImposedMotion:
+    """A task with its motion imposed: the samples, whether it is one cycle, and the body."""
+
+    samples: MotionSamples
+    body: Body
+    periodic: bool = False
+    _theta: object = field(init=False, repr=False, compare=False)
+    _torque: object = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        s = self.samples
+        th, tq = s.theta, s.torque
+        if self.periodic:  # the last sample repeats the first (the cycle's closure)
+            th, tq = th.copy(), tq.copy()
+            th[-1], tq[-1] = th[0], tq[0]
+        object.__setattr__(self, "_theta", _spline(s.t, th, self.periodic))
+        object.__setattr__(self, "_torque", _spline(s.t, tq, self.periodic))
+
+    @property
+    def window(self) -> tuple[float, float]:
+        """[t_start, t_end] [s] (one period when periodic)."""
+        return float(self.samples.t[0]), float(self.samples.t[-1])
+
+    @property
+    def closure(self) -> dict:
+        """How far the file's last sample is from a closed cycle (angle [rad], torque [Nm])."""
+        s = self.samples
+        return {
+            "angle_rad": float(s.theta[-1] - s.theta[0]),
+            "torque_Nm": float(s.torque[-1] - s.torque[0]),
+        }
+
+    def kinematics(self, t: np.ndarray) -> Kinematics:
+        """theta and its derivatives up to the fourth at times t (inside the window)."""
+        d = [self._theta(t, nu=k) for k in range(5)]
+        return Kinematics(np.asarray(t, float), *d)
+
+    def joint_torque(self, kin: Kinematics) -> JointTorque:
+        """tau, tau_d, tau_dd of the module docstring at the kinematics' times."""
+        b = self.body
+        x = kin.theta + b.angle_offset_rad
+        w = b.gravity_moment_Nm
+        ext = [self._torque(kin.t, nu=k) for k in range(3)]
+        tau = b.inertia_kg_m2 * kin.alpha + b.damping_Nm_s_per_rad * kin.omega + w * np.sin(x)
+        tau_d = (
+            b.inertia_kg_m2 * kin.jerk
+            + b.damping_Nm_s_per_rad * kin.alpha
+            + w * np.cos(x) * kin.omega
+        )
+        tau_dd = (
+            b.inertia_kg_m2 * kin.snap
+            + b.damping_Nm_s_per_rad * kin.jerk
+            + w * (np.cos(x) * kin.alpha - np.sin(x) * kin.omega**2)
+        )
+        return JointTorque(tau + ext[0], tau_d + ext[1], tau_dd + ext[2])
+
+    def load_torque(self, t, theta, omega):
+        """The torque the body and the load take at a state, beyond J theta_dd (for the forward
+        re-simulation): b omega + W sin(theta + phi) + tau_ext(t) [Nm]."""
+        b = self.body
+        return (
+            b.damping_Nm_s_per_rad * omega
+            + b.gravity_moment_Nm * np.sin(theta + b.angle_offset_rad)
+            + self._torque(t)
+        )

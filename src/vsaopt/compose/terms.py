@@ -1,0 +1,67 @@
+"""Objective terms in numpy: the mesh's quadrature and each term's exact value.
+
+A term is weight x where(activation(quantity)) (vsaopt.compose.problem.Term). The activations:
+net x, positive max(x, 0), negative max(-x, 0), absolute |x|, square x^2; for the electrical
+power, net is what the supply gives: P+ - r P- with r the regeneration efficiency (the plain
+net integral when r = 1). Where: the integral over the window (one cycle when periodic), or the
+peak (largest value over the window's points).
+
+The quadrature is Simpson's rule on a uniform mesh of N intervals: 2N+1 points (nodes and
+midpoints), weights h/6 (1, 4, 2, 4, ..., 4, 1) * ... (``simpson``). The NLP (vsaopt.compose.nlp)
+takes the same points; the re-evaluation takes a mesh four times finer.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def simpson(t0: float, t1: float, intervals: int) -> tuple[np.ndarray, np.ndarray]:
+    """Points (2N+1,) and Simpson weights (2N+1,) of [t0, t1] in N equal intervals."""
+    t = np.linspace(t0, t1, 2 * intervals + 1)
+    h = (t1 - t0) / intervals
+    w = np.full(t.size, 2.0)
+    w[1::2] = 4.0
+    w[0] = w[-1] = 1.0
+    return t, w * h / 6.0
+
+
+def activate(x: np.ndarray, activation: str, regen: float | None = None) -> np.ndarray:
+    """The activation of values x (exact signs); ``regen`` for the supply's net."""
+    if activation == "net":
+        if regen is None:
+            return x
+        return np.maximum(x, 0.0) - regen * np.maximum(-x, 0.0)
+    if activation == "positive":
+        return np.maximum(x, 0.0)
+    if activation == "negative":
+        return np.maximum(-x, 0.0)
+    if activation == "absolute":
+        return np.abs(x)
+    if activation == "square":
+        return x * x
+    raise ValueError(f"unknown activation {activation!r}")
+
+
+def regen_of(term, device) -> float | None:
+    """The regeneration efficiency a term's net activation applies (electrical power only)."""
+    if term.quantity == "electrical_power" and term.activation == "net":
+        return device.regen_efficiency
+    return None
+
+
+def term_value(term, values: dict, weights: np.ndarray, device) -> float:
+    """A term's value (unweighted) from the quantities' values at the quadrature points."""
+    from vsaopt.compose.quantities import KEYS
+
+    a = activate(
+        np.asarray(values[KEYS[term.quantity]], float), term.activation, regen_of(term, device)
+    )
+    if term.where == "integral":
+        return float(weights @ a)
+    return float(np.max(a))
+
+
+def objective_value(terms, values: dict, weights: np.ndarray, device) -> float:
+    """The weighted sum of the cost terms."""
+    return sum(t.weight * term_value(t, values, weights, device) for t in terms if t.mode == "cost")
