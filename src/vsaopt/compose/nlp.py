@@ -139,11 +139,14 @@ def build(problem, face, kin, jt, weights: np.ndarray, scales: dict) -> BuiltNLP
     slack_scale = []
     offset = len(dv)
 
-    def new_slack(n: int, scale: float):
+    slack_lb: list[float] = []
+
+    def new_slack(n: int, scale: float, lb: float):
         nonlocal offset
         s = ca.SX.sym(f"s{len(slacks)}", n)
         slacks.append(s)
         slack_scale.append((offset, n, scale))
+        slack_lb.extend([lb] * n)
         offset += n
         return s * scale
 
@@ -159,7 +162,7 @@ def build(problem, face, kin, jt, weights: np.ndarray, scales: dict) -> BuiltNLP
             elif act == "net" and (regen is None or regen == 1.0):
                 val = ca.dot(w, x)
             else:
-                s = new_slack(m, sc)
+                s = new_slack(m, sc, 0.0)  # every integral slack bounds a part >= 0
                 lower = {"net": x, "positive": x, "negative": -x, "absolute": x}[act]
                 g += [s - lower]
                 lbg += [0.0] * m
@@ -171,7 +174,7 @@ def build(problem, face, kin, jt, weights: np.ndarray, scales: dict) -> BuiltNLP
                 pos = ca.dot(w, s)
                 val = regen * ca.dot(w, x) + (1.0 - regen) * pos if regen is not None else pos
         else:  # peak: one slack above every point's activation
-            s = new_slack(1, sc * sc if act == "square" else sc)
+            s = new_slack(1, sc * sc if act == "square" else sc, -math.inf)
             rows = {
                 "net": [x],
                 "positive": [x, 0 * x],
@@ -207,7 +210,7 @@ def build(problem, face, kin, jt, weights: np.ndarray, scales: dict) -> BuiltNLP
     }
     solver = ca.nlpsol("composed", "ipopt", nlp, opts)
     n_slack = int(z.numel()) - len(dv)
-    lbz = np.concatenate([[v.lb for v in dv], np.full(n_slack, -np.inf)])
+    lbz = np.concatenate([[v.lb for v in dv], slack_lb])
     ubz = np.concatenate([[v.ub for v in dv], np.full(n_slack, np.inf)])
     return BuiltNLP(
         solver,

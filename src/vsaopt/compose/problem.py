@@ -107,9 +107,10 @@ def _body(b: dict, where: str) -> Body:
     return Body(inertia, weight, b["angle_offset_rad"], b["damping_Nm_s_per_rad"])
 
 
-def _no_effect(raw: dict, key: str, why: str, where: str) -> None:
+def _no_effect(raw: dict, key: str, why: str, where: str, table: str) -> None:
+    """Refuse table.key of raw (a setting that takes no effect), naming it and why."""
     if key in raw:
-        raise InputError(f"{where}: {key} has no effect: {why}")
+        raise InputError(f"{where}: {table}.{key} has no effect: {why}")
 
 
 def _user_train(dev: dict, raw_dev: dict, where: str) -> Drivetrain:
@@ -175,11 +176,11 @@ def _device(raw: dict, where: str, terms: tuple[Term, ...], decided_gear: bool) 
     kind = dev["motor"]
     if kind != "user":
         for tab in ("user_motor", "user_gearhead"):
-            _no_effect(raw_dev, tab, f"device.motor is {kind!r}, not 'user'", where + ": device")
+            _no_effect(raw_dev, tab, f"device.motor is {kind!r}, not 'user'", where, "device")
     if kind == "ideal":
         why = "the drives are ideal (device.motor = 'ideal')"
         for key in ("count", "regen_efficiency", "limits"):
-            _no_effect(raw_dev, key, why, where + ": device")
+            _no_effect(raw_dev, key, why, where, "device")
         for t in terms:
             if t.quantity in MOTOR_QUANTITIES:
                 raise InputError(
@@ -284,16 +285,16 @@ def load_composed(
             "stiffness_min_Nm_per_rad",
             "stiffness_max_Nm_per_rad",
         ):
-            _no_effect(raw_dec, key, "no design of designs has a spring", where + ": decisions")
+            _no_effect(raw_dec, key, "no design of designs has a spring", where, "decisions")
     elif dec.stiffness == "constant":
-        _no_effect(raw_dec, "stiffness_Nm_per_rad", "the stiffness is decided", where)
+        _no_effect(raw_dec, "stiffness_Nm_per_rad", "the stiffness is decided", where, "decisions")
         if not dec.stiffness_min_Nm_per_rad < dec.stiffness_max_Nm_per_rad:
             raise InputError(f"{where}: decisions.stiffness_min_Nm_per_rad must be < max")
     if "pea" not in designs:
         for key in ("rest_angle", "rest_angle_rad"):
-            _no_effect(raw_dec, key, "pea is not among the designs", where + ": decisions")
+            _no_effect(raw_dec, key, "pea is not among the designs", where, "decisions")
     elif dec.rest_angle:
-        _no_effect(raw_dec, "rest_angle_rad", "the rest angle is decided", where)
+        _no_effect(raw_dec, "rest_angle_rad", "the rest angle is decided", where, "decisions")
     terms = _terms(raw, where)
     device = _device(raw, where, terms, dec.gear_ratio)
     mesh = Mesh(**check_table(raw.get("ocp", {}), "ocp", where))

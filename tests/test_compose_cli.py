@@ -1,0 +1,125 @@
+"""The composed layout from the command line: refusals in one line (exit 2, nothing written),
+the issue's problem file as written, the documents and their validity, re-simulation."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+FLEXION = ROOT / "problems" / "flexion.csv"
+
+ISSUE_30 = """description = "least copper loss along a flexion: rigid vs sea vs pea, stiffness and gear optimised"
+designs = ["rigid", "sea", "pea"]
+[task]
+kind = "motion"
+csv = "flexion.csv"
+[device]
+motor = "medium"
+[decisions]
+stiffness = "constant"
+gear_ratio = true
+[[objective]]
+quantity = "motor_current"
+activation = "square"
+where = "integral"
+"""
+
+
+def run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "vsaopt.cli", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+def write(tmp: Path, text: str) -> Path:
+    shutil.copy(FLEXION, tmp / "flexion.csv")
+    p = tmp / "prob.toml"
+    p.write_text(text)
+    return p
+
+
+REFUSALS = [
+    ("stiffness", 'designs = ["rigid"]\n', "decisions.stiffness has no effect"),
+    ("gear", "", "decisions.gear_ratio has no effect"),
+    (
+        "user_motor",
+        "[device.user_motor]\nterminal_resistance_ohm = 1.0\n",
+        "user_motor has no effect",
+    ),
+    ("typo", '[decisions]\nstifness = "constant"\n', "did you mean 'stiffness'"),
+    ("quantity", "", "needs a motor"),
+    ("rest", 'designs = ["sea"]\n', "rest_angle has no effect"),
+]
+
+
+@pytest.mark.parametrize(("case", "extra", "message"), REFUSALS, ids=[r[0] for r in REFUSALS])
+def test_refusals_name_the_key(tmp_path, case, extra, message):
+    """Each setting that takes no effect, or is unknown, is refused in one line: exit 2, no
+    traceback, nothing written."""
+    top = 'designs = ["rigid", "sea"]\n'
+    body = '[task]\ncsv = "flexion.csv"\n'
+    obj = '[[objective]]\nquantity = "drive_power"\nactivation = "positive"\n'
+    if case == "stiffness":
+        top = extra
+        body += '[decisions]\nstiffness = "constant"\n'
+    elif case == "gear":
+        body += "[decisions]\ngear_ratio = true\n"
+    elif case == "user_motor":
+        body += '[device]\nmotor = "medium"\n' + extra
+    elif case == "typo":
+        body += extra
+    elif case == "quantity":
+        obj = '[[objective]]\nquantity = "electrical_power"\n'
+    elif case == "rest":
+        top = extra
+        body += "[decisions]\nrest_angle = true\n"
+    p = write(tmp_path, top + body + obj)
+    r = run(["solve", str(p), "--out", str(tmp_path / "out")], tmp_path)
+    assert r.returncode == 2, r.stderr
+    assert message in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_issue_30_file_solves_as_written(tmp_path):
+    """The issue's file: per design the optimal stiffness, gear ratio and copper loss, each
+    optimum re-simulated (the forward simulation of its current reproduces the imposed motion
+    and the energy: 1e-3 here, the integrator's tolerance is 1e-9 and the current's cubic
+    spline on 8x the NLP's points), every limit held, the smoothing residual within 1 %."""
+    p = write(tmp_path, ISSUE_30)
+    r = run(["solve", str(p), "--out", str(tmp_path / "out"), "--no-figures"], tmp_path)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((tmp_path / "out" / "result.json").read_text())
+    for name in ("rigid", "sea", "pea"):
+        d = doc["designs"][name]
+        assert d["success"] and d["valid"]
+        assert "gear_ratio" in d["decided"]
+        assert (name == "rigid") != ("stiffness_Nm_per_rad" in d["decided"])
+        assert d["metrics"]["copper_loss_J"] > 0
+        rs = d["resimulation"]
+        assert rs["energy_error"] < 1e-3 and rs["speed_error"] < 1e-3, rs
+        assert d["smoothing_residual"] < 1e-2
+        for lim in d["metrics"]["limits"].values():
+            assert lim["margin"] >= -1e-3
+    lines = (tmp_path / "out" / "designs.csv").read_text().splitlines()
+    assert lines[0].startswith("design,status,stiffness_Nm_per_rad,")
+    assert len(lines) == 4
+
+
+def test_show_prints_the_resolved_problem(tmp_path):
+    p = write(tmp_path, ISSUE_30)
+    r = run(["show", str(p)], tmp_path)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["designs"] == ["rigid", "sea", "pea"]
+    assert doc["device"]["train"]["ratio_range"] == [12.0, 26.0]
