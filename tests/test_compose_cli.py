@@ -14,7 +14,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 FLEXION = ROOT / "problems" / "flexion.csv"
 
-ISSUE_30 = """description = "least copper loss along a flexion: rigid vs sea vs pea, stiffness and gear optimised"
+ISSUE_30 = """description = "least copper loss along a flexion: \
+rigid vs sea vs pea, stiffness and gear optimised"
 designs = ["rigid", "sea", "pea"]
 [task]
 kind = "motion"
@@ -87,7 +88,8 @@ def test_refusals_name_the_key(tmp_path, case, extra, message):
     r = run(["solve", str(p), "--out", str(tmp_path / "out")], tmp_path)
     assert r.returncode == 2, r.stderr
     assert message in r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in r.stderr
     assert not (tmp_path / "out").exists()
 
 
@@ -102,12 +104,14 @@ def test_issue_30_file_solves_as_written(tmp_path):
     doc = json.loads((tmp_path / "out" / "result.json").read_text())
     for name in ("rigid", "sea", "pea"):
         d = doc["designs"][name]
-        assert d["success"] and d["valid"]
+        assert d["success"]
+        assert d["valid"]
         assert "gear_ratio" in d["decided"]
         assert (name == "rigid") != ("stiffness_Nm_per_rad" in d["decided"])
         assert d["metrics"]["copper_loss_J"] > 0
         rs = d["resimulation"]
-        assert rs["energy_error"] < 1e-3 and rs["speed_error"] < 1e-3, rs
+        assert rs["energy_error"] < 1e-3, rs
+        assert rs["speed_error"] < 1e-3, rs
         assert d["smoothing_residual"] < 1e-2
         for lim in d["metrics"]["limits"].values():
             assert lim["margin"] >= -1e-3

@@ -227,7 +227,8 @@ starts = 3
         method="bounded",
         options={"xatol": 1e-12},
     )
-    assert res.success and res.convex["applies"]
+    assert res.success
+    assert res.convex["applies"]
     assert 1.0 / res.params["k"] == pytest.approx(ref.x, rel=1e-3)
     assert res.convex["stiffness_Nm_per_rad"] == pytest.approx(1.0 / ref.x, rel=1e-3)
     assert res.metrics["objective"] == pytest.approx(ref.fun, rel=1e-3, abs=1e-6)
