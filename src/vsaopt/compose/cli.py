@@ -39,13 +39,13 @@ def _load(args):
 
 
 def _solve_all(problem, workers: int) -> list:
-    from vsaopt.compose.solve import solve_design
+    """Every independent NLP on the pool (the same numbers whatever the workers), then the
+    enumeration's choice per design."""
+    from vsaopt.compose.solve import choose, jobs, solve_job
     from vsaopt.core.parallel import ordered_map
 
-    def job(i: int):
-        return solve_design(problem, problem.designs[i])
-
-    return ordered_map(job, len(problem.designs), workers)
+    todo = jobs(problem)
+    return choose(problem, ordered_map(lambda i: solve_job(problem, todo[i]), len(todo), workers))
 
 
 def solve_composed(args) -> int:
@@ -53,7 +53,7 @@ def solve_composed(args) -> int:
     from vsaopt.compose import report
     from vsaopt.compose.designs import get_face
     from vsaopt.compose.evaluate import histories
-    from vsaopt.compose.solve import stiffness_curve
+    from vsaopt.compose.solve import stiffness_curve, with_motor
     from vsaopt.core.parallel import default_workers
     from vsaopt.reports.common import check_out_dir
     from vsaopt.reports.outdir import output_session, write_atomically
@@ -83,9 +83,10 @@ def solve_composed(args) -> int:
     curves, hist = {}, {}
     for r in results:
         if r.success:
-            curves[r.design] = stiffness_curve(problem, r.design, r.params)
+            prob = with_motor(problem, r.motor) if problem.device.candidates else problem
+            curves[r.design] = stiffness_curve(prob, r.design, r.params)
             hist[r.design] = histories(
-                problem, get_face(r.design), r.params, 2 * problem.mesh.intervals
+                prob, get_face(r.design), r.params, 2 * problem.mesh.intervals
             )
     holder: dict = {}
 
@@ -106,7 +107,7 @@ def solve_composed(args) -> int:
             for line in report.notes(problem, r):
                 print(line)
         print(f"results written to {out}/")
-    failed = [r.design for r in results if not r.success]
+    failed = [r.design for r in results if not r.success and not r.infeasible]
     if failed:
         raise SolverFailed(f"{problem.name}: no start converged for {', '.join(failed)}")
     return 0

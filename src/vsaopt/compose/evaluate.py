@@ -38,7 +38,8 @@ def _rms(x: np.ndarray, w: np.ndarray) -> float:
 
 
 def limits(problem, q: dict, w: np.ndarray) -> dict:
-    """Each device limit: its value along the motion, the limit and the margin 1 - value/limit."""
+    """Each device limit: its value along the motion, the limit and the margin 1 - value/limit
+    (the gearheads' output torque: n units carry n times one unit's limit)."""
     train = problem.device.train
     if train is None:
         return {}
@@ -53,9 +54,12 @@ def limits(problem, q: dict, w: np.ndarray) -> dict:
         ),
         "peak_output_torque_Nm": (
             float(np.max(np.abs(q["output_torque_Nm"]))),
-            ge.intermittent_torque_Nm,
+            train.count * ge.intermittent_torque_Nm,
         ),
-        "rms_output_torque_Nm": (_rms(q["output_torque_Nm"], w), ge.continuous_torque_Nm),
+        "rms_output_torque_Nm": (
+            _rms(q["output_torque_Nm"], w),
+            train.count * ge.continuous_torque_Nm,
+        ),
     }
     out = {}
     for name, (value, limit) in rows.items():

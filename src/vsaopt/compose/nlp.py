@@ -239,10 +239,11 @@ def limit_rows(q: dict, train, w, duration: float):
     both(q["voltage_V"], mo.supply_voltage_V)
     both(q["current_A"], mo.max_current_A)
     both(q["motor_speed_rad_per_s"], min(mo.max_speed_rad_per_s, ge.max_input_speed_rad_per_s))
-    both(q["output_torque_Nm"], ge.intermittent_torque_Nm)
+    n = train.count  # each unit's gearhead carries 1/n of the output torque
+    both(q["output_torque_Nm"], n * ge.intermittent_torque_Nm)
     for key, limit in (
         ("current_A", mo.continuous_current_A),
-        ("output_torque_Nm", ge.continuous_torque_Nm),
+        ("output_torque_Nm", n * ge.continuous_torque_Nm),
     ):
         if math.isfinite(limit):
             rows.append(ca.dot(w, q[key] * q[key]) / (duration * limit * limit))

@@ -69,12 +69,15 @@ class Device:
     motor: str
     regen_efficiency: float = 0.0
     limits: bool = True
+    #: device.motor = "catalogue": the sizes to enumerate (within the mass budget)
+    candidates: tuple[str, ...] = ()
+    max_mass_kg: float | None = None
 
 
 @dataclass(frozen=True)
 class Mesh:
     intervals: int = 400
-    starts: int = 4
+    starts: int = 3
     tol: float = 1e-10
     max_iter: int = 3000
 
@@ -190,16 +193,40 @@ def _device(raw: dict, where: str, terms: tuple[Term, ...], decided_gear: bool) 
         if decided_gear:
             raise InputError(f"{where}: decisions.gear_ratio has no effect: {why}")
         return Device(None, kind)
-    train = (
-        _user_train(dev, raw_dev, where) if kind == "user" else catalogue_train(kind, dev["count"])
-    )
+    if kind != "catalogue":
+        _no_effect(
+            raw_dev, "max_mass_kg", "it budgets device.motor = 'catalogue' only", where, "device"
+        )
+    candidates: tuple[str, ...] = ()
+    if kind == "catalogue":
+        from vsaopt.physics.motors import MOTOR_CATALOGUE
+
+        budget = dev["max_mass_kg"]
+        candidates = tuple(
+            size
+            for size in MOTOR_CATALOGUE
+            if budget is None or catalogue_train(size, dev["count"]).mass_kg <= budget
+        )
+        if not candidates:
+            raise InputError(
+                f"{where}: device.max_mass_kg = {budget:g} kg buys no catalogue motor with "
+                f"device.count = {dev['count']} (the lightest unit weighs "
+                f"{min(catalogue_train(z, 1).mass_kg for z in MOTOR_CATALOGUE):g} kg)"
+            )
+        train = catalogue_train(candidates[0], dev["count"])
+    elif kind == "user":
+        train = _user_train(dev, raw_dev, where)
+    else:
+        train = catalogue_train(kind, dev["count"])
     lo, hi = train.gearhead.ratio_range
-    if decided_gear and lo == hi:
+    if decided_gear and lo == hi and not candidates:
         raise InputError(
             f"{where}: decisions.gear_ratio has no effect: the gearhead has one ratio "
             "(give device.user_gearhead.ratio_min and ratio_max)"
         )
-    return Device(train, kind, dev["regen_efficiency"], dev["limits"])
+    return Device(
+        train, kind, dev["regen_efficiency"], dev["limits"], candidates, dev["max_mass_kg"]
+    )
 
 
 def _terms(raw: dict, where: str) -> tuple[Term, ...]:

@@ -13,12 +13,13 @@ import io
 import json
 from pathlib import Path
 
-from vsaopt.core.jsonable import rounded
+from vsaopt.core.jsonable import clean, rounded
 
 #: the table's columns, in order (present where the design has them)
 COLUMNS = (
     "design",
     "status",
+    "motor",
     "stiffness_Nm_per_rad",
     "rest_angle_rad",
     "gear_ratio",
@@ -35,6 +36,16 @@ COLUMNS = (
 
 def notes(problem, res) -> list[str]:
     """One line per validity fact of a design (module docstring)."""
+    if res.infeasible:
+        out = [f"{res.design}: INFEASIBLE under the device's limits: {res.status}"]
+        for v in res.metrics["violations"]:
+            lim = res.metrics["limits"].get(v)
+            if lim:
+                out.append(
+                    f"{res.design}:   at the closest point found, {v} {lim['value']:.4g} "
+                    f"exceeds the limit {lim['limit']:.4g}"
+                )
+        return out
     if not res.success:
         return [f"{res.design}: FAILED ({res.status}): no start converged; no result"]
     out = []
@@ -69,7 +80,12 @@ def notes(problem, res) -> list[str]:
 
 def row(res) -> dict:
     """The table row of a design."""
-    r = {"design": res.design, "status": "ok" if res.success else "failed"}
+    r = {
+        "design": res.design,
+        "status": "ok" if res.success else "infeasible" if res.infeasible else "failed",
+    }
+    if res.motor:
+        r["motor"] = res.motor
     if res.success:
         r |= res.decided
         m = res.metrics
@@ -131,6 +147,9 @@ def document(problem, results, curves) -> dict:
             "convex": res.convex,
             "resimulation": res.resim,
             "notes": notes(problem, res),
+            "infeasible": res.infeasible,
+            "motor": res.motor,
+            "candidates": res.candidates,
             "valid": bool(res.success and res.metrics["valid"]),
         }
         doc["designs"][res.design] = d
@@ -144,7 +163,7 @@ def document(problem, results, curves) -> dict:
         ),
     }
     doc["stiffness_curves"] = curves
-    return rounded(doc)
+    return rounded(clean(doc))
 
 
 def table_text(rows: list[dict], sep: str = " | ") -> str:

@@ -81,7 +81,7 @@ QUANTITIES = (
 )
 ACTIVATIONS = ("net", "positive", "negative", "absolute", "square")
 WHERE = ("integral", "peak")
-MOTORS = ("ideal", "small", "medium", "large", "user")
+MOTORS = ("ideal", "small", "medium", "large", "catalogue", "user")
 BIG = 1e9
 
 TOP = {
@@ -137,12 +137,16 @@ TABLES: dict[str, dict[str, Key]] = {
         "motor": choice(
             MOTORS,
             "ideal",
-            "ideal drives (mechanical power), a catalogue size "
+            "ideal drives (mechanical power), a catalogue size, catalogue (every size "
+            "solved, the best valid one kept per design) "
             "(maxon motor + gearhead family), or user ([device.user_motor])",
         ),
         "count": integer(1, 64, 1, "identical motor + gearhead units on each drive"),
         "regen_efficiency": num(0, 1, 0.0, "share of negative electrical power returned"),
         "limits": flag(True, "hold the motor and gearhead limits as constraints"),
+        "max_mass_kg": num(
+            0, 1e3, None, "catalogue: budget of motor + gearhead mass per drive", "kg", strict=True
+        ),
     },
     "device.user_motor": {
         "terminal_resistance_ohm": num(0, 1e3, None, "R", "ohm", strict=True),
@@ -211,7 +215,7 @@ TABLES: dict[str, dict[str, Key]] = {
         "starts": integer(
             1,
             16,
-            4,
+            3,
             "starts of each design's NLP (log-spaced stiffness, the "
             "convex optimum first where it exists)",
         ),

@@ -44,6 +44,10 @@ class DesignResult:
     convex: dict | None = None
     resim: dict | None = None
     active: list = field(default_factory=list)
+    infeasible: bool = False
+    #: the motor of the row, and (device.motor = "catalogue") every size solved
+    motor: str = ""
+    candidates: list = field(default_factory=list)
 
 
 #: a decided value within this share of its range from a bound is at the bound
@@ -140,8 +144,10 @@ def _solve_start(
         if not stats["success"]:
             if ok:  # a later round failed: the last converged round stands, and says so
                 status = f"{status} (a narrower round: {stats['return_status']})"
-            else:
+            else:  # where the solver stopped (for the infeasibility report)
                 status = stats["return_status"]
+                z = np.asarray(sol["x"]).ravel()
+                values = {var.name: float(z[i]) for i, var in enumerate(dv)}
             break
         status, ok = stats["return_status"], True
         z = np.asarray(sol["x"]).ravel()
@@ -157,9 +163,86 @@ def _solve_start(
     return status, ok, values, (f_nlp, f_exact), residual, rounds
 
 
+def _pea_least_peak(problem, t: np.ndarray) -> float:
+    """The smallest peak |tau_o| = |tau + k (theta - theta0)| any decided pea spring can give
+    on the points t: a linear program (Chebyshev fit) over k in its bounds and, when the rest
+    angle is decided, the spring moment m = k theta0 free; its optimum is global."""
+    from scipy.optimize import linprog
+
+    kin = problem.task.kinematics(t)
+    tau = problem.task.joint_torque(kin).tau
+    d = problem.decisions
+    free_m = d.rest_angle
+    dev = kin.theta - (0.0 if free_m else d.rest_angle_rad)
+    ones = np.ones_like(tau)
+    # variables (k, m, s): minimise s with -s <= tau + k dev - m <= s
+    mcol = -ones if free_m else 0 * ones
+    a_ub = np.vstack([np.column_stack([dev, mcol, -ones]), np.column_stack([-dev, -mcol, -ones])])
+    b_ub = np.concatenate([-tau, tau])
+    bounds = [
+        (d.stiffness_min_Nm_per_rad, d.stiffness_max_Nm_per_rad),
+        (None, None) if free_m else (0, 0),
+        (0, None),
+    ]
+    res = linprog([0, 0, 1], A_ub=a_ub, b_ub=b_ub, bounds=bounds, method="highs")
+    return float(res.fun) if res.success else 0.0
+
+
+def _infeasible(problem, face, status: str) -> DesignResult:
+    p = parameters(problem, face, {})
+    m = evaluate.metrics(problem, face, p, evaluate.REFINE * problem.mesh.intervals)
+    return DesignResult(
+        design=face.name,
+        success=False,
+        status=status,
+        params={k: float(v) for k, v in p.items()},
+        decided={},
+        objective_nlp=math.nan,
+        smoothing_residual=math.nan,
+        starts=[],
+        metrics=m,
+        infeasible=True,
+    )
+
+
+def _torque_screen(problem, face) -> DesignResult | None:
+    """A design whose gearheads' output torque must exceed their limit whatever its decisions
+    is reported infeasible without an NLP (a proof: the limit is broken at every value of the
+    decisions): rigid and sea (tau_o = tau does not depend on them), and a pea whose least
+    possible peak output torque (``_pea_least_peak``) exceeds the intermittent limit."""
+    train = problem.device.train
+    if train is None or not problem.device.limits:
+        return None
+    limit = train.count * train.gearhead.intermittent_torque_Nm
+    if face.coupling == "joint" and face.parameters:
+        if problem.decisions.stiffness != "constant" or not math.isfinite(limit):
+            return None
+        t, _ = simpson(*problem.task.window, evaluate.REFINE * problem.mesh.intervals)
+        least = _pea_least_peak(problem, t)
+        if least <= limit:
+            return None
+        return _infeasible(
+            problem,
+            face,
+            f"infeasible (no spring within the bounds brings the peak output torque below "
+            f"{limit:.4g} Nm: at best {least:.4g} Nm, a linear program's global optimum)",
+        )
+    p = parameters(problem, face, {})
+    m = evaluate.metrics(problem, face, p, evaluate.REFINE * problem.mesh.intervals)
+    broken = [n for n in ("peak_output_torque_Nm", "rms_output_torque_Nm") if n in m["violations"]]
+    if not broken:
+        return None
+    return _infeasible(
+        problem, face, "infeasible (the output torque does not depend on the decisions: a proof)"
+    )
+
+
 def solve_design(problem, design: str) -> DesignResult:
     """One design's optimum and its checks (module docstring)."""
     face = get_face(design)
+    screened = _torque_screen(problem, face)
+    if screened is not None:
+        return screened
     t, w = simpson(*problem.task.window, problem.mesh.intervals)
     kin = problem.task.kinematics(t)
     jt = problem.task.joint_torque(kin)
@@ -213,9 +296,7 @@ def solve_design(problem, design: str) -> DesignResult:
             )
         good = [r for r in runs if r["success"]]
     if not good:
-        return DesignResult(
-            design, False, runs[0]["status"], {}, {}, math.nan, math.nan, _starts(runs)
-        )
+        return _failed(problem, face, runs)
     best = min(good, key=lambda r: r["objective_exact"])
     p = parameters(problem, face, best["values"])
     res = DesignResult(
@@ -235,6 +316,42 @@ def solve_design(problem, design: str) -> DesignResult:
         active=active_bounds(problem, face, best["values"]),
     )
     return res
+
+
+def _failed(problem, face, runs: list) -> DesignResult:
+    """No start converged. Where every start's last point breaks a device limit or a
+    constraint term (exact re-evaluation) the design is reported infeasible under them, with
+    the point of least violation: for a design with nothing decided this is a proof; with
+    decisions it is what a local solver found from these starts, not a proof that no feasible
+    point exists. Any other failure is a solver failure."""
+    evaluated = []
+    for r in runs:
+        p = parameters(problem, face, r["values"])
+        m = evaluate.metrics(problem, face, p, evaluate.REFINE * problem.mesh.intervals)
+        worst = min([v["margin"] for v in m["limits"].values()] or [0.0])
+        evaluated.append((worst, p, m, r))
+    worst, p, m, r = max(evaluated, key=lambda e: e[0])
+    infeasible = all(e[2]["violations"] for e in evaluated)
+    proof = not decided_variables(problem, face)
+    status = "infeasible" if infeasible else r["status"]
+    if infeasible:
+        status += " (nothing decided: a proof)" if proof else f" (from {len(runs)} starts)"
+    return DesignResult(
+        design=face.name,
+        success=False,
+        status=status,
+        params={k: float(v) for k, v in p.items()},
+        decided={},
+        objective_nlp=math.nan,
+        smoothing_residual=math.nan,
+        starts=_starts(runs),
+        metrics=m if infeasible else {},
+        infeasible=infeasible,
+    )
+
+
+def _worst_margin(m: dict) -> float:
+    return min([v["margin"] for v in m.get("limits", {}).values()] or [-math.inf])
 
 
 def _is_decided(problem, face, key: str) -> bool:
@@ -286,4 +403,61 @@ def stiffness_curve(problem, design: str, params: dict, points: int = 41) -> dic
     return {"stiffness_Nm_per_rad": ks.tolist(), "objective": vals}
 
 
-__all__ = ["KEYS", "DesignResult", "solve_design", "stiffness_curve"]
+def with_motor(problem, size: str):
+    """The problem with every drive on the catalogue size ``size``."""
+    from dataclasses import replace
+
+    from vsaopt.compose.motor import catalogue_train
+
+    train = catalogue_train(size, problem.device.train.count)
+    return replace(problem, device=replace(problem.device, train=train, motor=size))
+
+
+def jobs(problem) -> list[tuple[str, str]]:
+    """The independent NLPs of a problem: (design, motor size or "") for each design, and for
+    each catalogue size when the device enumerates them."""
+    sizes = problem.device.candidates or ("",)
+    return [(d, z) for d in problem.designs for z in sizes]
+
+
+def solve_job(problem, job: tuple[str, str]) -> DesignResult:
+    """One (design, size) NLP (``jobs``)."""
+    from dataclasses import replace
+
+    design, size = job
+    prob = with_motor(problem, size) if size else problem
+    return replace(solve_design(prob, design), motor=size or problem.device.motor)
+
+
+def choose(problem, results: list[DesignResult]) -> list[DesignResult]:
+    """Per design, the enumeration's row: the valid success of lowest (exact) objective, else
+    the lowest success, else the first candidate; every candidate listed in ``candidates``."""
+    from dataclasses import replace
+
+    out = []
+    for d in problem.designs:
+        rows = [r for r in results if r.design == d]
+        if len(rows) == 1:
+            out.append(rows[0])
+            continue
+        ok = [r for r in rows if r.success]
+        valid = [r for r in ok if r.metrics["valid"]]
+        if ok:
+            pick = min(valid or ok, key=lambda r: r.metrics["objective"])
+        else:  # the least violated candidate
+            pick = max(rows, key=lambda r: _worst_margin(r.metrics))
+        table = [
+            {
+                "motor": r.motor,
+                "status": r.status,
+                "valid": bool(r.success and r.metrics["valid"]),
+                "objective": r.metrics.get("objective") if r.success else None,
+                **r.decided,
+            }
+            for r in rows
+        ]
+        out.append(replace(pick, candidates=table))
+    return out
+
+
+__all__ = ["KEYS", "DesignResult", "choose", "jobs", "solve_design", "solve_job", "stiffness_curve"]
