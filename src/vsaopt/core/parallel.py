@@ -11,12 +11,13 @@ this process.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import os
 import signal
 import sys
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from typing import TypeVar
 
@@ -57,15 +58,51 @@ def _run(i: int):
     return _JOB(i)
 
 
+#: How long a stopped pool's workers get to end after SIGTERM before SIGKILL [s].
+STOP_GRACE_S = 0.5
+
+
+def terminate_pool(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool now: its queued jobs cancelled, its workers terminated (SIGTERM, then
+    SIGKILL after STOP_GRACE_S) and reaped, so that Ctrl-C or SIGTERM ends a run at once
+    and leaves no orphan process. (``shutdown`` alone lets the running and queued jobs
+    finish: seconds to minutes.)"""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in procs:
+        proc.join(timeout=STOP_GRACE_S)
+        if proc.is_alive():
+            proc.kill()
+            proc.join(timeout=STOP_GRACE_S)
+
+
+@contextlib.contextmanager
+def stoppable_pool(**kwargs) -> Iterator[ProcessPoolExecutor]:
+    """A ProcessPoolExecutor (``kwargs`` its arguments) that, on leaving by an exception
+    (KeyboardInterrupt, SIGTERM's, an error), is terminated at once (terminate_pool)
+    instead of waiting for its jobs; on a normal exit it is shut down as usual."""
+    pool = ProcessPoolExecutor(**kwargs)
+    try:
+        yield pool
+    except BaseException:
+        terminate_pool(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
 def ordered_map(job: Callable[[int], T], n: int, workers: int) -> list[T]:
-    """``[job(i) for i in range(n)]``, on up to ``workers`` forked processes (module doc)."""
+    """``[job(i) for i in range(n)]``, on up to ``workers`` forked processes (module doc);
+    an interrupt stops the pool at once (stoppable_pool)."""
     global _JOB
     procs = min(workers, n)
     if procs <= 1 or not can_fork():
         return [job(i) for i in range(n)]
     _JOB = job
     try:
-        with ProcessPoolExecutor(
+        with stoppable_pool(
             max_workers=procs, mp_context=mp.get_context("fork"), initializer=child_signals
         ) as pool:
             return list(pool.map(_run, range(n)))

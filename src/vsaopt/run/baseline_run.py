@@ -108,11 +108,18 @@ def solve_baseline(problem: Problem, *, studies: bool = True) -> BaselineRun:
         # matplotlib imported once, by the helper, whose twin then shares the figures
         n, render = baseline_figure_jobs(core)
         figures = SharedMap(render, n, prepare=preload_matplotlib, twins=True)
-    result = with_reading_map(core, spec, workers=workers)
-    progress.step("closed form" + (" and reading map" if result.readings else ""))
-    checks = (
-        confirm_by_ocp(result, problem.settings) if problem.settings.ocp.confirm_baseline else {}
-    )
+    try:
+        result = with_reading_map(core, spec, workers=workers)
+        progress.step("closed form" + (" and reading map" if result.readings else ""))
+        checks = (
+            confirm_by_ocp(result, problem.settings)
+            if problem.settings.ocp.confirm_baseline
+            else {}
+        )
+    except BaseException:  # an interrupt or a failure: the figures' helper stops now
+        if figures is not None:
+            figures.cancel()
+        raise
     return BaselineRun(
         problem.name,
         result,

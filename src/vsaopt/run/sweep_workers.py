@@ -141,6 +141,8 @@ def run_local(workers, name, jobs, warm, record) -> None:
     import multiprocessing as mp
     from concurrent.futures.process import BrokenProcessPool
 
+    from vsaopt.core.parallel import terminate_pool
+
     ctx = mp.get_context("spawn")
     stop = threading.Event()
     with cf.ProcessPoolExecutor(
@@ -169,7 +171,7 @@ def run_local(workers, name, jobs, warm, record) -> None:
                 ) from None
             except KeyboardInterrupt:
                 stop.set()
-                pool.shutdown(wait=False, cancel_futures=True)
+                terminate_pool(pool)  # the points being solved are not waited for
                 raise
 
 

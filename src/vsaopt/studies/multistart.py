@@ -13,7 +13,7 @@ from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 
 from vsaopt.core import progress
-from vsaopt.core.parallel import can_fork, child_signals
+from vsaopt.core.parallel import can_fork, child_signals, stoppable_pool
 
 #: A later solve replaces the best so far only when lower by more than this (ties keep the
 #: earlier one, so that the choice does not hang on the last bit).
@@ -60,8 +60,9 @@ def local_pool(workers: int, *, fork: bool = False) -> Iterator[ProcessPoolExecu
         yield None
         return
     ctx = multiprocessing.get_context("fork") if fork else None
-    init = child_signals if fork else None
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=init) as pool:
+    init = child_signals  # Ctrl-C reaches the parent alone, which stops the pool
+    # stopped at once by an interrupt (its queued solves cancelled, its workers terminated)
+    with stoppable_pool(max_workers=workers, mp_context=ctx, initializer=init) as pool:
         yield pool
 
 
