@@ -243,6 +243,14 @@ def load_sweep(name_or_path: str) -> Sweep:
         if not isinstance(report, dict):
             raise InputError(f"{where}: sweep.report must be a table")
         check_report(report, where, swept=[*grid, *zipped])
+        xs = (grid | zipped)[report["x"]]
+        if not all(_finite(v) for v in xs):
+            raise InputError(
+                f"{where}: sweep.report.x = {key_text(report['x'])} takes values that are not "
+                f"single numbers ({excerpt(next(v for v in xs if not _finite(v)))}); the "
+                "report's abscissa must be a swept key of numbers (leave [sweep.report] out "
+                "to sweep it without a report)"
+            )
     fixed = _nested(dotted_set)
     validate(fixed, f"{where}: sweep.set")
     warm = sw.get("warm_start", True)

@@ -28,8 +28,29 @@ PAPER_EXCESS_PCT = 100.0 * (TABLE_III_ENERGY["antagonistic"] / TABLE_III_ENERGY[
 
 
 def _column(rows: list[dict], key: str) -> np.ndarray:
-    vals = [r.get(key) for r in rows]
-    return np.array([np.nan if v is None or isinstance(v, str) else float(v) for v in vals])
+    """A column as floats: NaN where a row has no number (missing, text, a list)."""
+
+    def num(v) -> float:
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            return np.nan
+        return float(v)
+
+    return np.array([num(r.get(key)) for r in rows])
+
+
+def _same_unit(keys: list[str]) -> bool:
+    """Whether result columns measure one quantity (their difference or ratio means
+    something: never a power subtracted from an energy)."""
+    return len({unit(k) for k in keys}) == 1
+
+
+def unit_groups(keys: list[str]) -> list[list[str]]:
+    """The curves grouped by unit, in order of first appearance: one axis each, so that
+    joules and watts are never drawn on one scale."""
+    groups: dict[str | None, list[str]] = {}
+    for k in keys:
+        groups.setdefault(unit(k), []).append(k)
+    return list(groups.values())
 
 
 _CHECKS = {  # a result column -> its independent evaluation in the same row
@@ -66,7 +87,11 @@ def _held_fixed(ok: list[dict], x_key: str) -> str:
     def fmt(v):
         return f"{v:.4g}" if isinstance(v, float) else str(v)
 
-    keys = [k for k in ok[0] if k.split(".")[0] in SCHEMA and "." in k and k != x_key]
+    def setting(k: str) -> bool:  # a settings column, not a design's result ("sea.*")
+        sec, _, leaf = k.partition(".")
+        return isinstance(SCHEMA.get(sec), dict) and leaf in SCHEMA[sec]
+
+    keys = [k for k in ok[0] if setting(k) and k != x_key]
     fixed = [k for k in keys if all(r.get(k) == ok[0][k] for r in ok)]
     return ", ".join(f"{k} = {fmt(ok[0][k])}" for k in fixed)
 
@@ -98,7 +123,7 @@ def finding(rows: list[dict], spec: dict) -> str:
             f"{slope:.4g} per unit of {spec['x']})."
         )
     keys = list(curves)
-    if len(keys) >= 2:
+    if len(keys) >= 2 and _same_unit(keys[:2]):
         d = curves[keys[0]] - curves[keys[1]]
         spread = float(np.nanmax(d) - np.nanmin(d))
         scale = float(np.nanmax(np.abs(np.concatenate([curves[keys[0]], curves[keys[1]]]))))
@@ -121,7 +146,7 @@ def finding(rows: list[dict], spec: dict) -> str:
             "ramps here (stiffness.ramp_time), so its baseline is not the stepped Table I of "
             "the other studies."
         )
-    if spec.get("ratio"):
+    if spec.get("ratio") and _same_unit(list(spec["ratio"])):
         num, den = (_column(ok, k) for k in spec["ratio"])
         with np.errstate(divide="ignore", invalid="ignore"):
             rel = 100.0 * (num / den - 1.0)
@@ -179,35 +204,38 @@ def plot(rows: list[dict], spec: dict, *, fig=None):
     figure; returns the figure."""
     ok = [r for r in rows if r.get("status") == "ok"]
     x = _column(ok, spec["x"])
-    n = 2 if spec.get("ratio") else 1
+    groups = unit_groups(list(spec["y"]))  # one axis per unit (J and W never share one)
+    ratio = spec.get("ratio") if spec.get("ratio") and _same_unit(list(spec["ratio"])) else None
+    n = len(groups) + (1 if ratio else 0)
     own = fig is None
     if own:
         size = (ONE_COLUMN, 1.4 + 1.9 * n + 0.14 * len(spec["y"]))
         fig, axes = new_figure(n, 1, figsize=size, sharex=True, squeeze=False)
     else:
         axes = fig.subplots(n, 1, sharex=True, squeeze=False)
-    ax = axes[0, 0]
-    for key in spec["y"]:
-        ax.plot(x, _column(ok, key), "o-", ms=3, label=label(key))
-    ax.set_ylabel(_y_label(list(spec["y"])))
+    colours = iter(f"C{i}" for i in range(len(spec["y"])))  # one colour per curve, all axes
+    for ax, keys in zip(axes[:, 0], groups, strict=False):
+        for key in keys:
+            ax.plot(x, _column(ok, key), "o-", ms=3, color=next(colours), label=label(key))
+        ax.set_ylabel(_y_label(keys))
+        if spec.get("yscale", "linear") == "log":
+            ax.set_yscale("log")
+        else:
+            ax.axhline(0, color="k", lw=0.5)
     text = title_text(spec.get("title") or f"Sweep of {name(spec['x'])}", fig.get_figwidth())
-    if spec.get("yscale", "linear") == "log":
-        ax.set_yscale("log")
-    else:
-        ax.axhline(0, color="k", lw=0.5)
-    if spec.get("ratio"):
-        num, den = (_column(ok, k) for k in spec["ratio"])
+    if ratio:
+        num, den = (_column(ok, k) for k in ratio)
         with np.errstate(divide="ignore", invalid="ignore"):
             rel = 100.0 * (num / den - 1.0)
-        axes[1, 0].plot(x, rel, "o-", ms=3, color="k", label=_ratio_label(*spec["ratio"]))
-        axes[1, 0].axhline(
+        axes[-1, 0].plot(x, rel, "o-", ms=3, color="k", label=_ratio_label(*ratio))
+        axes[-1, 0].axhline(
             PAPER_EXCESS_PCT,
             color="tab:red",
             ls="--",
             lw=0.8,
             label=f"paper (Table III): {PAPER_EXCESS_PCT:+.1f} %",
         )
-        axes[1, 0].set_ylabel(_ratio_label(*spec["ratio"]))
+        axes[-1, 0].set_ylabel(_ratio_label(*ratio))
     axes[-1, 0].set_xlabel(label(spec["x"]))
     fig.align_ylabels(axes[:, 0])
     if own:
