@@ -55,6 +55,7 @@ from vsaopt.core.params import (
     SpringParams,
 )
 from vsaopt.core.solver_options import TRANSCRIPTION_MIDPOINTS
+from vsaopt.core.text import outside
 from vsaopt.physics.designs import PAPER_DESIGNS, design_names, has_device, has_springs
 from vsaopt.studies.device_spec import DeviceParams
 from vsaopt.tasks.motion import MotionParams
@@ -218,8 +219,8 @@ class Settings:
         x = _preload_mm(k, sp, self.actuator.pulley_radius)
         if not 0 < x <= top * (1 + 1e-9):
             raise InputError(
-                f"{what} Nm/rad needs a spring preload of {x:.2f} mm (eq. 19), outside the "
-                f"spring's range 0..{top:g} mm"
+                f"{what} Nm/rad needs a spring preload of {outside(x, 0.0, top)} mm (eq. 19), "
+                f"outside the spring's range 0..{top:g} mm"
             )
 
     def to_dict(self) -> dict:

@@ -19,3 +19,14 @@ def printable(text: str) -> str:
     if text.replace("\n", "").isprintable():
         return text
     return "".join(c if c == "\n" or c.isprintable() else _escape(c) for c in text)
+
+
+def outside(value: float, lo: float, hi: float, digits: int = 4) -> str:
+    """``value`` with the fewest significant digits (at least ``digits``) that show it
+    outside [lo, hi]: a message never rounds the offending value into the range it states
+    (100.00002 s is "100.00002", not "100")."""
+    for d in range(digits, 18):
+        text = f"{value:.{d}g}"
+        if not lo <= float(text) <= hi:
+            return text
+    return repr(float(value))

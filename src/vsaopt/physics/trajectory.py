@@ -30,6 +30,7 @@ import numpy as np
 
 from vsaopt.core.errors import InputError, excerpt
 from vsaopt.core.files import read_text
+from vsaopt.core.text import outside
 
 Sampler = Callable[[np.ndarray, str], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
@@ -201,14 +202,16 @@ def read_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
             data[i, j] = _cell(p, row[j], lines[i], j + 1)
     t, theta = data[:, 0] * t_scale, data[:, 1] * a_scale
     for k in range(len(body)):
-        # repr: the value as read, never rounded into the range the message states
+        # the value shown outside the range the message states (never rounded into it)
         if abs(t[k]) > T_MAX:
             raise InputError(
-                f"{p}: row {lines[k]}: time {float(t[k])!r} s is outside [-{T_MAX:g}, {T_MAX:g}] s"
+                f"{p}: row {lines[k]}: time {outside(t[k], -T_MAX, T_MAX)} s is outside "
+                f"[-{T_MAX:g}, {T_MAX:g}] s"
             )
         if abs(theta[k]) > ANGLE_MAX:
             raise InputError(
-                f"{p}: row {lines[k]}: angle {float(theta[k])!r} rad is outside [-2pi, 2pi] rad"
+                f"{p}: row {lines[k]}: angle {outside(theta[k], -ANGLE_MAX, ANGLE_MAX)} rad is "
+                "outside [-2pi, 2pi] rad"
             )
     bad = np.nonzero(np.diff(t) <= 0)[0]
     if bad.size:
