@@ -256,3 +256,34 @@ def test_sweep_file_of_ones_own_keeps_published_sweep(tmp_path, monkeypatch, cap
     assert code == 2
     assert "published results of sweep-ball-mass" in capsys.readouterr().err
     assert (pub / "points.jsonl").read_text() == ""
+
+
+SWEEP = 'kind = "sweep"\n[sweep]\nproblem = "motion"\n[sweep.zip]\n"body.m_ball" = [0.1, 0.2]\n'
+
+
+def test_sweep_takes_a_trajectory_for_every_point(tmp_path, monkeypatch, capsys):
+    """`vsaopt sweep FILE --trajectory CSV`: every point on the CSV, written to
+    vsaopt-out/sweeps/NAME (a changed run); it had no such option."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.toml").write_text(SWEEP)
+    shutil.copy(FLEXION, tmp_path / "my.csv")
+    assert cli.main(["sweep", "s.toml", "--trajectory", "my.csv"]) == 0
+    out = tmp_path / "vsaopt-out" / "sweeps" / "s"
+    capsys.readouterr()
+    assert cli.main(["table", str(out), "--format", "csv", "--columns", "trajectory.csv"]) == 0
+    cells = capsys.readouterr().out.split()
+    assert cells == ["trajectory.csv", *[str(tmp_path / "my.csv")] * 2]
+
+
+def test_sweep_trajectory_is_checked_before_any_point(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.toml").write_text(SWEEP)
+    (tmp_path / "bad.csv").write_text("t_s,theta_rad\n0,0\n")
+    assert cli.main(["sweep", "s.toml", "--trajectory", "bad.csv"]) == 2
+    assert "--trajectory:" in capsys.readouterr().err
+    swept = SWEEP.replace('"body.m_ball" = [0.1, 0.2]', '"trajectory.csv" = ["a.csv", "b.csv"]')
+    (tmp_path / "s.toml").write_text(swept)
+    shutil.copy(FLEXION, tmp_path / "my.csv")
+    assert cli.main(["sweep", "s.toml", "--trajectory", "my.csv"]) == 2
+    assert "--trajectory: trajectory.csv is swept by" in capsys.readouterr().err
+    assert not (tmp_path / "vsaopt-out").exists()

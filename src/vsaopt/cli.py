@@ -113,6 +113,11 @@ def _parser() -> argparse.ArgumentParser:
         "a lost scheduler, or no worker for 60 s ($VSAOPT_DASK_TIMEOUT), stops the sweep "
         "(exit 1, finished points kept: resume with --resume)",
     )
+    s.add_argument(
+        "--trajectory",
+        metavar="CSV",
+        help="every point on this CSV trajectory (header t_s,theta_deg or alike)",
+    )
     s.add_argument("--resume", action="store_true", help="compute only the missing points")
     s.add_argument("--no-warm-start", action="store_true", help="solve every point cold")
     s.add_argument(
@@ -244,16 +249,7 @@ def _cmd_solve(args) -> int:
     if not 1 <= args.workers <= WORKERS_MAX:
         raise InputError(f"--workers must be an integer in 1..{WORKERS_MAX}")
     progress.WORKERS.set(args.workers)
-    ov = _overrides(args.set)
-    if args.trajectory is not None:
-        from vsaopt.physics.trajectory import read_csv
-
-        p = Path(args.trajectory).resolve()
-        try:
-            read_csv(p)
-        except InputError as exc:
-            raise InputError(f"--trajectory: {exc}") from None
-        ov = ov | {"trajectory": ov.get("trajectory", {}) | {"csv": str(p)}}
+    ov = _trajectory_override(args.trajectory, _overrides(args.set))
     prob = load(args.problem, ov, source="--set")
     out = _solve_out(args, prob)
     doc, text = solve_problem(prob, out, figures=not args.no_figures, histories=args.histories)
@@ -263,6 +259,20 @@ def _cmd_solve(args) -> int:
         print(text, end="")
         print(f"results written to {out}/")
     return 0
+
+
+def _trajectory_override(trajectory: str | None, ov: dict) -> dict:
+    """``ov`` with --trajectory's CSV (read and checked first) as trajectory.csv."""
+    if trajectory is None:
+        return ov
+    from vsaopt.physics.trajectory import read_csv
+
+    p = Path(trajectory).resolve()
+    try:
+        read_csv(p)
+    except InputError as exc:
+        raise InputError(f"--trajectory: {exc}") from None
+    return ov | {"trajectory": ov.get("trajectory", {}) | {"csv": str(p)}}
 
 
 def _solve_out(args, prob) -> Path:
@@ -300,8 +310,12 @@ def _cmd_sweep(args) -> int:
     from vsaopt.reports.common import check_out_dir
     from vsaopt.run import outputs
 
-    sw = load_sweep(args.problem)
-    changed = outputs.changes(resolve_path(args.problem), sw.name, sets=False, trajectory=False)
+    check_path_arg("--trajectory", args.trajectory)
+    extra = _trajectory_override(args.trajectory, {})
+    sw = load_sweep(args.problem, extra or None, source="--trajectory")
+    changed = outputs.changes(
+        resolve_path(args.problem), sw.name, sets=False, trajectory=args.trajectory is not None
+    )
     out = Path(args.out) if args.out else outputs.default_out(sw.name, changed, sweep=True)
     check_out_dir(out)
     outputs.check_replace(out, sw.name, changed, force=args.force)

@@ -186,8 +186,10 @@ def point_id(settings: Settings) -> str:
     return hashlib.sha1(text.encode()).hexdigest()[:12]
 
 
-def load_sweep(name_or_path: str) -> Sweep:
-    """Read and validate a sweep file; every point is validated before any work."""
+def load_sweep(name_or_path: str, overrides: dict | None = None, source: str = "--set") -> Sweep:
+    """Read and validate a sweep file; every point is validated before any work.
+    ``overrides`` (a settings tree, named ``source`` in messages, e.g. the CLI's
+    ``--trajectory``) apply to every point, over [sweep.set]."""
     path = resolve_path(name_or_path)
     raw = read_toml(path, "sweep file")
     where = str(path)
@@ -253,6 +255,12 @@ def load_sweep(name_or_path: str) -> Sweep:
             )
     fixed = _nested(dotted_set)
     validate(fixed, f"{where}: sweep.set")
+    if overrides:
+        validate(overrides, source)
+        swept = sorted(k for k in (*grid, *zipped) if k.split(".")[0] in overrides)
+        if swept:
+            raise InputError(f"{source}: {key_text(swept[0])} is swept by {where}")
+        fixed = merge(fixed, overrides)
     warm = sw.get("warm_start", True)
     lanes = sw.get("lanes")
     fix_cal = sw.get("fix_calibration", False)
