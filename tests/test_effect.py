@@ -179,6 +179,15 @@ def test_a_budget_below_the_drives_is_refused_before_solving(device, words):
         assert w in str(info.value)
 
 
+def test_a_spring_budget_below_one_bank_is_refused():
+    with pytest.raises(vsaopt.InputError, match="device.spring_mass_kg = 0.001 kg is below one"):
+        vsaopt.load_problem("device-limited-throw", {"device": {"spring_mass_kg": 0.001}})
+    # without a design carrying conical banks, the budget is not the limit
+    vsaopt.load_problem(
+        "device-limited-throw", {"designs": ["rigid", "sea"], "device": {"spring_mass_kg": 0.001}}
+    )
+
+
 def test_a_budget_of_enough_units_is_accepted():
     prob = vsaopt.load_problem(
         "device-limited-throw", {"device": {"motor_mass_kg": 0.6, "motor": "small"}}

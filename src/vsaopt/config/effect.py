@@ -106,6 +106,7 @@ def check_effect(s: Any) -> None:
     _check_conditional(s)
     if s.kind == "device-limited-throw":
         check_budget(s)
+        check_spring_budget(s)
 
 
 def check_budget(s: Any) -> None:
@@ -125,6 +126,29 @@ def check_budget(s: Any) -> None:
                 f'"{dev.motor}" motor + gearhead ({unit.mass_kg:.4g} kg each); {design} needs '
                 f"at least {need} (one per drive): raise the budget or choose a smaller motor"
             )
+
+
+def check_spring_budget(s: Any) -> None:
+    """A spring budget below one conical spring bank (the least a design with such springs
+    can carry) makes the device OCP infeasible: refused naming device.spring_mass_kg.
+    (Checked when the budget is not the default, which carries several banks: the bank's
+    mass comes from the spring fit, 0.3 s the first time.)"""
+    dev = s.device
+    if dev.spring_mass_kg == default_of(type(dev), "spring_mass_kg"):
+        return
+    from vsaopt.physics.designs import get_design
+
+    banked = [d for d in s.designs if get_design(d).device_springs == "conical-bank"]
+    if not banked:
+        return
+    from vsaopt.physics.device_springs import conical_bank
+
+    least = conical_bank(1.0).mass
+    if dev.spring_mass_kg < least:
+        raise InputError(
+            f"device.spring_mass_kg = {dev.spring_mass_kg:g} kg is below one conical spring "
+            f"bank ({least:.4g} kg), the least {banked[0]} carries: raise the budget"
+        )
 
 
 def _sections(s: Any) -> list[str]:
