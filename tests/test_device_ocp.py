@@ -23,12 +23,13 @@ DESIGNS = ("rigid", "sea", "antagonistic", "serial")
 #: Ipopt's default bound_relax_factor (1e-8) lets bounded variables sit that far
 #: outside; 1e-6 absolute covers it with room and is far below any physical scale here
 BOUND_TOL = 1e-6
-#: node_energy (Simpson on nodes and midpoints) against the re-evaluation (trapezoid on
-#: the same interpolants, 8x finer). The electrical power V i has no smoothing in it, and
-#: on each interval it is a cubic (i linear, omega quadratic), which Simpson integrates
-#: exactly; the difference is the fine trapezoid's O((h/8)^2) error plus the intervals
-#: where the power changes sign (max(P, 0) is not a polynomial there). On this coarse mesh
-#: that is a few 0.1 %; 2 % leaves room without hiding a modelling difference.
+#: node_energy (composite Simpson on each interval's halves) against the re-evaluation
+#: (trapezoid on the same interpolants, 8x finer). The electrical power V i has no
+#: smoothing in it, and on each interval it is a quartic (i linear, omega cubic), which
+#: Simpson on the halves integrates to O(h^5) per interval; the difference is that, the
+#: fine trapezoid's O((h/8)^2) error and the intervals where the power changes sign
+#: (max(P, 0) is not a polynomial there). On this coarse mesh that is below 0.1 % (sea:
+#: 72.62 against 72.67 J); 2 % leaves room without hiding a modelling difference.
 ENERGY_TOL = 0.02
 
 
@@ -62,6 +63,7 @@ def _solve(design_name, objective="max_speed", target=None):
             theta_range=ocp.theta_range,
             regen_efficiency=ocp.regen_efficiency,
             smooth=ocp.smoothing,
+            rms_cycle_s=ocp.rms_cycle_s,
         )
     return {"ocp": ocp, "design": design, "sol": sol, "check": check, "unit": unit}
 

@@ -1,12 +1,15 @@
 """The device-limited throw as one NLP: motors in the dynamics, the motion free (issue 21).
 
-Two phases by trapezoidal collocation on nodes, each with a free duration: the push (ball
+Two phases by Hermite-Simpson collocation (separated form: the states at each interval's
+midpoint are variables too; fourth order where the dynamics are smooth, against the
+trapezoid's second, which left the lightly damped rotor-spring modes' optima 5-20 % from
+their re-simulation, issue 31), each with a free duration: the push (ball
 held, inertia J_before) until the release, and the braking (J_after) until the forearm is
 at rest. Per node the states are the joint angle theta and speed omega and, for each
 drive d of the design that is not the joint, its position p_d and velocity v_d; the
-controls are the winding currents i_d of one unit (lifted currents: the voltage, the
-torque and the power are then explicit). The dynamics, with U the springs' energy
-(SpringElement.law over the design's compressions):
+controls are the winding currents i_d of one unit at the nodes, linear between them
+(lifted currents: the voltage, the torque and the power are then explicit). The
+dynamics, with U the springs' energy (SpringElement.law over the design's compressions):
 
 * J omega' = -dU/dtheta, M_d v_d' = f_d - dU/dp_d, with M_d the rotors' reflected inertia
   and f_d the drive's force (vsaopt.physics.motor_unit);
@@ -18,9 +21,11 @@ otherwise), the springs (vsaopt.physics.device_springs). Path constraints at the
 (and at the interpolants' midpoints), each reduced by ``limit_margin``: supply voltage,
 peak current, motor speed, the gearhead's output torque (G eta tau motoring, G tau / eta
 braking: the efficiency in the direction the power flows) below its intermittent limit,
-the springs' allowed compressions, the joint range; over the motion, the RMS of the
-current below the nominal current and of the output torque below the gearhead's
-continuous torque (Simpson's rule, as the energy). Boundary conditions: at rest
+the springs' allowed compressions, the joint range; the RMS of the current below the
+nominal current and of the output torque below the gearhead's continuous torque, over a
+duty cycle ``rms_cycle_s`` (the throw repeated every cycle, at rest in between; a fixed
+cycle, since over a free duration the optimum would idle to dilute the RMS; Simpson's
+rule, as the energy). Boundary conditions: at rest
 at the start (theta = theta_start, omega = v = 0, no net spring torque) and at the end
 (omega = v = 0, no net spring torque), and where the drives set the preload, at least
 the springs' energy of the start left in them at the end (no energy is taken from a
@@ -28,8 +33,9 @@ preload found in the springs; the same state would over-determine the rest condi
 
 Objectives: ``max_speed`` maximises the joint speed at the release; ``min_energy``
 minimises the electrical energy sum_d n_d int [(1 - eta_r) s_d + eta_r P_d] dt with
-s_d >= P_d = V_d i_d, s_d >= 0 (eta_r the regeneration efficiency; Simpson's rule on the
-nodes and the midpoints of the interpolating motion) at a release speed of
+s_d >= P_d = V_d i_d, s_d >= 0 (eta_r the regeneration efficiency; composite Simpson on
+each interval's halves: the nodes, the quarter points of the interpolating motion and the
+midpoints) at a release speed of
 at least ``target_speed``. Both add 1e-6 times the squared current steps (so that the
 currents do not ring between nodes); the reported energies leave it out.
 """
@@ -49,6 +55,10 @@ from vsaopt.physics.motor_unit import Smoothing, Unit
 
 OBJECTIVES = ("max_speed", "min_energy")
 REGULARISATION = 1e-6
+#: The band of shaft power [W] after a power reversal over which the output torque limit
+#: is held at the braking factor (_held_torque): 0.5 Nm at 20 rad/s of motor speed, a
+#: few ms of a reversal under load.
+HOLD_BAND_W = 10.0
 SCALES = {"linear": (1e-2, 1.0), "rotary": (1.0, 10.0)}
 
 
@@ -80,6 +90,8 @@ class DeviceOcp:
     smoothing: Smoothing = field(default_factory=Smoothing)
     limit_margin: float = 0.01
     start: int = 0
+    #: the duty cycle [s] over which the continuous limits hold on the RMS
+    rms_cycle_s: float = 1.0
 
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
@@ -211,16 +223,41 @@ def build(ocp: DeviceOcp) -> Built:
         th = nlp.var(f"theta{k}", nk + 1, scale=1.0, lb=lo_t, ub=hi_t, x0=th0)
         om = nlp.var(f"omega{k}", nk + 1, scale=10.0, x0=w0)
         pos0 = design.device_positions(th0, x_mid if x_mid is not None else 0.0, springs, r)
-        p, v, cur = {}, {}, {}
+        p, v, cur, guess = {}, {}, {}, {}
         for d in drives:
             sp, sv = SCALES[design.device_drives[d]]
             pg = np.broadcast_to(np.asarray(pos0[d], float), th0.shape)
             vg = np.gradient(pg, tau * t_guess[k])
             p[d] = nlp.var(f"p_{d}{k}", nk + 1, scale=sp, x0=pg)
             v[d] = nlp.var(f"v_{d}{k}", nk + 1, scale=sv, x0=vg)
+            guess[d] = (pg, vg)
         for d in all_drives:
             cur[d] = nlp.var(f"i_{d}{k}", nk + 1, scale=10.0, x0=0.0)
-        phases.append({"T": dur, "n": nk, "J": jj, "th": th, "om": om, "p": p, "v": v, "i": cur})
+        # Hermite-Simpson: the states at each interval's midpoint, variables too
+        mid = lambda g: 0.5 * (np.asarray(g, float)[:-1] + np.asarray(g, float)[1:])  # noqa: E731
+        thc = nlp.var(f"theta_c{k}", nk, scale=1.0, lb=lo_t, ub=hi_t, x0=mid(th0))
+        omc = nlp.var(f"omega_c{k}", nk, scale=10.0, x0=mid(w0))
+        pc, vc = {}, {}
+        for d in drives:
+            sp, sv = SCALES[design.device_drives[d]]
+            pc[d] = nlp.var(f"p_c_{d}{k}", nk, scale=sp, x0=mid(guess[d][0]))
+            vc[d] = nlp.var(f"v_c_{d}{k}", nk, scale=sv, x0=mid(guess[d][1]))
+        phases.append(
+            {
+                "T": dur,
+                "n": nk,
+                "J": jj,
+                "th": th,
+                "om": om,
+                "p": p,
+                "v": v,
+                "i": cur,
+                "thc": thc,
+                "omc": omc,
+                "pc": pc,
+                "vc": vc,
+            }
+        )
     # dynamics and path constraints ------------------------------------------------------
 
     def reactions(theta, pos: dict):
@@ -254,19 +291,40 @@ def build(ocp: DeviceOcp) -> Built:
                 md = unit.reflected_inertia(ratio[d], rho[d], count[d])
                 acc_p[d].append((forces[d][j] - g_p[a]) / md)
         acc_th = ca.vertcat(*acc_th)
-        # the joint range between the nodes too: the quadratic interpolant at the seven
-        # interior points of the re-evaluation grid (vsaopt.studies.device_check); between
-        # those it can pass them by at most alpha (h / 16)^2 / 2
+        # the same dynamics at the midpoints (the current linear between the nodes)
+        thc, omc = ph["thc"], ph["omc"]
+        i_c = {d: 0.5 * (ph["i"][d][:-1] + ph["i"][d][1:]) for d in all_drives}
+        forces_c = {}
+        for d in all_drives:
+            vel_c = omc if d == joint_drive else ph["vc"][d]
+            forces_c[d] = unit.drive_force(i_c[d], vel_c, ratio[d], rho[d], count[d], ocp.smoothing)
+        acc_th_c, acc_p_c, comps_c = [], {d: [] for d in drives}, []
+        for j in range(nk):
+            g_th, g_p, xj = reactions(thc[j], {d: ph["pc"][d][j] for d in drives})
+            comps_c.append(xj)
+            if joint_drive is not None:
+                mj = ph["J"] + unit.reflected_inertia(ratio[joint_drive], 1.0, count[joint_drive])
+                acc_th_c.append((forces_c[joint_drive][j] - g_th) / mj)
+            else:
+                acc_th_c.append(-g_th / ph["J"])
+            for a, d in enumerate(drives):
+                md = unit.reflected_inertia(ratio[d], rho[d], count[d])
+                acc_p_c[d].append((forces_c[d][j] - g_p[a]) / md)
+        acc_th_c = ca.vertcat(*acc_th_c)
+        # the joint range between the nodes too: the cubic Hermite interpolant (the
+        # collocation's) at the seven interior points of the re-evaluation grid
+        # (vsaopt.studies.device_check)
         for q in range(1, 8):
-            tq = q / 8.0
-            th_q = th[:-1] + h * (tq * om[:-1] + 0.5 * tq * tq * (om[1:] - om[:-1]))
+            th_q = _hermite(th, om, h, q / 8.0)
             nlp.con(th_q, scale=1.0, lb=lo_t, ub=hi_t)
-        _trapezoid(nlp, th, om, h, 1.0)
-        _trapezoid(nlp, om, acc_th, h, 10.0)
+        _hermite_simpson(nlp, th, om, thc, omc, h, 1.0)
+        _hermite_simpson(nlp, om, acc_th, omc, acc_th_c, h, 10.0)
         for d in drives:
             sp, sv = SCALES[design.device_drives[d]]
-            _trapezoid(nlp, ph["p"][d], ph["v"][d], h, sp)
-            _trapezoid(nlp, ph["v"][d], ca.vertcat(*acc_p[d]), h, sv)
+            _hermite_simpson(nlp, ph["p"][d], ph["v"][d], ph["pc"][d], ph["vc"][d], h, sp)
+            _hermite_simpson(
+                nlp, ph["v"][d], ca.vertcat(*acc_p[d]), ph["vc"][d], ca.vertcat(*acc_p_c[d]), h, sv
+            )
         for d in all_drives:
             i = ph["i"][d]
             vel = om if d == joint_drive else ph["v"][d]
@@ -277,15 +335,15 @@ def build(ocp: DeviceOcp) -> Built:
             nlp.con(w_m, scale=100.0, lb=-m * unit.max_speed_rad_s, ub=m * unit.max_speed_rad_s)
             # the gearhead's OUTPUT torque, G eta tau motoring and G tau / eta braking (the
             # efficiency in the direction the power flows), its intermittent limit on the peak
-            t_out = unit.gear_output_torque(i, w_m, ratio[d], ocp.smoothing)
+            t_out = _held_torque(unit, i, w_m, ratio[d], ocp.smoothing)
             t_lim = m * unit.max_output_torque_Nm
             nlp.con(t_out, scale=1.0, lb=-t_lim, ub=t_lim)
             power = count[d] * unit.electrical_power(i, w_m)
             ph.setdefault("power", {})[d] = power
-            # Simpson's rule on the interpolants (state quadratic, current linear between
-            # nodes): the power at the midpoints too, each with its slack
+            # Simpson's rule (the collocation's quadrature; current linear between nodes):
+            # the power at the midpoints too, each with its slack
             acc = acc_th if d == joint_drive else ca.vertcat(*acc_p[d])
-            v_mid = vel[:-1] + h * (3.0 * acc[:-1] + acc[1:]) / 8.0
+            v_mid = omc if d == joint_drive else ph["vc"][d]
             i_mid = 0.5 * (i[:-1] + i[1:])
             p_mid = count[d] * unit.electrical_power(
                 i_mid, unit.motor_speed(v_mid, ratio[d], rho[d])
@@ -297,7 +355,7 @@ def build(ocp: DeviceOcp) -> Built:
             nlp.con(unit.voltage(i_mid, wm_mid), scale=10.0, lb=-v_lim, ub=v_lim)
             w_lim = m * unit.max_speed_rad_s
             nlp.con(wm_mid, scale=100.0, lb=-w_lim, ub=w_lim)
-            t_mid = unit.gear_output_torque(i_mid, wm_mid, ratio[d], ocp.smoothing)
+            t_mid = _held_torque(unit, i_mid, wm_mid, ratio[d], ocp.smoothing)
             # the output torque at the re-evaluation grid's interior points too: where the
             # motor's speed reverses under load between two nodes, the exact output jumps
             # from G eta tau to G tau / eta, which the node values alone do not bound
@@ -306,28 +364,49 @@ def build(ocp: DeviceOcp) -> Built:
                 if q == 4:
                     nlp.con(t_mid, scale=1.0, lb=-t_lim, ub=t_lim)
                     continue
-                v_q = vel[:-1] + h * (tq * acc[:-1] + 0.5 * tq * tq * (acc[1:] - acc[:-1]))
+                v_q = _hermite(vel, acc, h, tq)
                 i_q = (1.0 - tq) * i[:-1] + tq * i[1:]
                 w_q = unit.motor_speed(v_q, ratio[d], rho[d])
-                t_q = unit.gear_output_torque(i_q, w_q, ratio[d], ocp.smoothing)
+                t_q = _held_torque(unit, i_q, w_q, ratio[d], ocp.smoothing)
                 nlp.con(t_q, scale=1.0, lb=-t_lim, ub=t_lim)
+                # the voltage and the motor speed there too (the cubic speed between nodes)
+                nlp.con(unit.voltage(i_q, w_q), scale=10.0, lb=-v_lim, ub=v_lim)
+                nlp.con(w_q, scale=100.0, lb=-w_lim, ub=w_lim)
             # the continuous limits on the RMS over the motion (Simpson, as the energy)
-            for key, y, y_mid in (("t_sq", t_out, t_mid), ("i_sq", i, i_mid)):
+            t_rms = unit.gear_output_torque(i, w_m, ratio[d], ocp.smoothing)
+            t_rms_mid = unit.gear_output_torque(i_mid, wm_mid, ratio[d], ocp.smoothing)
+            for key, y, y_mid in (("t_sq", t_rms, t_rms_mid), ("i_sq", i, i_mid)):
                 sq = h / 6.0 * (ca.sum1(y[:-1] ** 2 + y[1:] ** 2) + 4.0 * ca.sum1(y_mid**2))
                 rms_terms.setdefault((key, d), []).append(sq)
+            # the energy by composite Simpson on the interval's halves (the power at the
+            # quarter points too, each with its slack): max(P, 0) is read at five points
+            # per interval, so that a sign change of the power between them hides less
+            p_q = []
+            for sq in (0.25, 0.75):
+                wq = unit.motor_speed(_hermite(vel, acc, h, sq), ratio[d], rho[d])
+                iq = (1.0 - sq) * i[:-1] + sq * i[1:]
+                p_q.append(count[d] * unit.electrical_power(iq, wq))
+            ph.setdefault("power_q", {})[d] = p_q
             eta_r = ocp.regen_efficiency
             e = (1.0 - eta_r) * nlp.slack_ge(f"s_{d}", power, 100.0) + eta_r * power
             e_m = (1.0 - eta_r) * nlp.slack_ge(f"sm_{d}", p_mid, 100.0) + eta_r * p_mid
-            energy_terms.append(h / 6.0 * (ca.sum1(e[:-1] + e[1:]) + 4.0 * ca.sum1(e_m)))
+            e_q = [
+                (1.0 - eta_r) * nlp.slack_ge(f"sq{n}_{d}", pq, 100.0) + eta_r * pq
+                for n, pq in enumerate(p_q)
+            ]
+            energy_terms.append(
+                h
+                / 12.0
+                * (
+                    ca.sum1(e[:-1] + e[1:])
+                    + 2.0 * ca.sum1(e_m)
+                    + 4.0 * ca.sum1(e_q[0])
+                    + 4.0 * ca.sum1(e_q[1])
+                )
+            )
             reg = reg + ca.sumsqr(i[1:] - i[:-1])
         if springs is not None and comps[0].numel():
-            th_mid = th[:-1] + h * (3.0 * om[:-1] + om[1:]) / 8.0
-            p_mid = {
-                d: ph["p"][d][:-1] + h * (3.0 * ph["v"][d][:-1] + ph["v"][d][1:]) / 8.0
-                for d in drives
-            }
-            mids = design.device_compressions(p_mid, th_mid, springs, r)
-            allc = ca.vertcat(*comps, *mids)
+            allc = ca.vertcat(*comps, *comps_c)
             keep = ocp.limit_margin * (springs.x_hi - springs.x_lo)  # free between nodes
             for bound, sign in ((springs.x_lo, -1.0), (springs.x_hi, 1.0)):
                 nlp.con(sign * (allc - bound) + keep, scale=1e-2, lb=-INF, ub=0.0)
@@ -359,7 +438,10 @@ def build(ocp: DeviceOcp) -> Built:
             u0 = sum(springs.law.energy(x0[q]) for q in range(x0.numel()))
             u1 = sum(springs.law.energy(x1[q]) for q in range(x1.numel()))
             nlp.con(u1 - u0, scale=1.0, lb=0.0, ub=INF)
-    total = a["T"] + b["T"]
+    # the continuous limits on the RMS over the duty cycle: the throw repeated every
+    # rms_cycle_s (a fixed cycle, so that idling inside the motion cannot dilute it)
+    total = ocp.rms_cycle_s
+    nlp.con(a["T"] + b["T"], scale=0.1, lb=-INF, ub=total)
     for d in all_drives:  # mean square <= (m limit)^2, as integral - limit^2 T <= 0
         for key, lim in (
             ("t_sq", unit.continuous_output_torque_Nm),
@@ -390,13 +472,16 @@ def build(ocp: DeviceOcp) -> Built:
     )
     for k, ph in enumerate(phases):
         out[f"th{k}"], out[f"om{k}"], out[f"a_th{k}"] = ph["th"], ph["om"], ph["acc_th"]
+        out[f"thc{k}"], out[f"omc{k}"] = ph["thc"], ph["omc"]
         for d in drives:
             out[f"p_{d}{k}"], out[f"v_{d}{k}"] = ph["p"][d], ph["v"][d]
             out[f"a_{d}{k}"] = ph["acc_p"][d]
+            out[f"pc_{d}{k}"], out[f"vc_{d}{k}"] = ph["pc"][d], ph["vc"][d]
         for d in all_drives:
             out[f"i_{d}{k}"] = ph["i"][d]
             out[f"P_{d}{k}"] = ph["power"][d]
             out[f"Pm_{d}{k}"] = ph["power_mid"][d]
+            out[f"Pq1_{d}{k}"], out[f"Pq3_{d}{k}"] = ph["power_q"][d]
     if springs is not None:
         for key, val in springs.sizes.items():
             out[f"spring_{key}"] = val if isinstance(val, ca.SX) else ca.SX(val)
@@ -406,10 +491,39 @@ def build(ocp: DeviceOcp) -> Built:
     return Built(nlp, ocp, out, springs, f=f)
 
 
-def _trapezoid(nlp: Nlp, x, xd, h, scale: float) -> None:
-    """x_{k+1} - x_k - h/2 (x'_k + x'_{k+1}) = 0."""
+def _held_torque(unit: Unit, i, omega_m, ratio, smooth: Smoothing):
+    """The gearhead's output torque as the OCP limits it: G eta_c tau with the efficiency
+    factor's switch moved into motoring, eta_c = mean - half tanh((tau omega_m - 3 b) / b),
+    b = max(HOLD_BAND_W, the smoothing's power width). Where the exact factor is 1/eta
+    (braking) eta_c is within 0.5 % of it, and from a power reversal on it stays near 1/eta
+    for about b: where the motor's speed reverses under load the exact output jumps from
+    G tau / eta to G eta tau, and a re-simulation (or the device) reverses a little
+    earlier or later than the optimum; the band keeps the braking limit over that
+    margin. From 6 b of motoring power on eta_c is eta to 1e-5."""
+    import casadi as ca
+
+    tau = unit.shaft_torque(i, omega_m, smooth)
+    eta, b = unit.efficiency, max(HOLD_BAND_W, smooth.power_W)
+    mean, half = 0.5 * (eta + 1.0 / eta), 0.5 * (1.0 / eta - eta)
+    return ratio * (mean - half * ca.tanh((tau * omega_m - 3.0 * b) / b)) * tau
+
+
+def _hermite_simpson(nlp: Nlp, x, xd, xc, xdc, h, scale: float) -> None:
+    """Hermite-Simpson collocation (separated form): Simpson's rule
+    x_{k+1} - x_k = h/6 (x'_k + 4 x'_c + x'_{k+1}) and the Hermite midpoint
+    x_c = (x_k + x_{k+1}) / 2 + h/8 (x'_k - x'_{k+1})."""
+    x, xd, xc, xdc = vec(x), vec(xd), vec(xc), vec(xdc)
+    nlp.con(x[1:] - x[:-1] - h / 6.0 * (xd[:-1] + 4.0 * xdc + xd[1:]), scale=scale)
+    nlp.con(xc - 0.5 * (x[:-1] + x[1:]) - h / 8.0 * (xd[:-1] - xd[1:]), scale=scale)
+
+
+def _hermite(x, xd, h, s: float):
+    """The cubic Hermite interpolant of node values x and derivatives xd at the share s
+    of each interval (the Hermite-Simpson solution between its nodes)."""
     x, xd = vec(x), vec(xd)
-    nlp.con(x[1:] - x[:-1] - 0.5 * h * (xd[1:] + xd[:-1]), scale=scale)
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    return h00 * x[:-1] + h10 * h * xd[:-1] + h01 * x[1:] + h11 * h * xd[1:]
 
 
 def solve_nlp(
@@ -507,18 +621,32 @@ def solve_continued(
 
 
 def node_energy(values: dict, drives, regen_efficiency: float) -> float:
-    """The electrical energy of a solution from its node and midpoint powers with the
-    exact max() (Simpson, as the OCP), free of how tight the slacks are [J]."""
+    """The electrical energy of a solution from its powers at the nodes, quarter points and
+    midpoints with the exact max() (composite Simpson on the halves of each interval, as
+    the OCP), free of how tight the slacks are [J]."""
     total = 0.0
     for k in range(2):
         n = values[f"th{k}"].size - 1
         h = float(values["T"][k]) / n
         for d in drives:
-            e, em = (
+            e, em, e1, e3 = (
                 (1.0 - regen_efficiency) * np.maximum(p, 0.0) + regen_efficiency * p
-                for p in (values[f"P_{d}{k}"], values[f"Pm_{d}{k}"])
+                for p in (
+                    values[f"P_{d}{k}"],
+                    values[f"Pm_{d}{k}"],
+                    values[f"Pq1_{d}{k}"],
+                    values[f"Pq3_{d}{k}"],
+                )
             )
-            total += h / 6.0 * (float(np.sum(e[:-1] + e[1:])) + 4.0 * float(np.sum(em)))
+            total += (
+                h
+                / 12.0
+                * (
+                    float(np.sum(e[:-1] + e[1:]))
+                    + 2.0 * float(np.sum(em))
+                    + 4.0 * float(np.sum(e1 + e3))
+                )
+            )
     return total
 
 

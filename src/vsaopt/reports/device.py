@@ -44,6 +44,12 @@ COLUMNS = (
     "min_motor_margin",
     "spring_margin",
     "realizable",
+    "resim_holds",
+    "resim_speed_error_rel",
+    "resim_energy_error_rel",
+    "resim_smoothing_residual_speed_rel",
+    "resim_smoothing_residual_energy_rel",
+    "nodes",
     "peak_joint_torque_Nm",
     "spread",
     "starts",
@@ -59,6 +65,7 @@ TERMINAL = (
     "electrical_energy_J",
     "units",
     "realizable",
+    "resim_holds",
     "spread",
 )
 
@@ -68,8 +75,9 @@ def flat(row: dict) -> dict:
     m = row.get("motor", {})
     units = " ".join(f"{d}:{n}" for d, n in m.get("count_per_drive", {}).items())
     ratios = " ".join(f"{d}:{g:.3g}" for d, g in m.get("gear_ratio", {}).items())
-    out = {k: row.get(k) for k in COLUMNS if k not in ("units", "gear_ratio")}
-    return out | {"units": units, "gear_ratio": ratios}
+    out = {k: row.get(k) for k in COLUMNS if k not in ("units", "gear_ratio", "nodes")}
+    nodes = "+".join(str(n) for n in row.get("nodes") or [])
+    return out | {"units": units, "gear_ratio": ratios, "nodes": nodes}
 
 
 def table_rows(run: DeviceRun) -> list[dict]:
@@ -163,8 +171,13 @@ def _readme(run: DeviceRun, figures: list[str], table: str) -> str:
         "speed, gearhead torque) left free on a grid 8 times finer than the OCP's nodes "
         "(negative: violated); `spring_margin` the same for the springs' allowed "
         "compressions; `spread` the range of the objective over the chosen device's `starts` "
-        "(local optima); `solves` every Ipopt solve of the row (relaxed, integer candidates, "
-        "starts, mesh check).",
+        "(local optima, on the screening mesh and smoothing); `solves` every Ipopt solve of "
+        "the row (relaxed, integer candidates, starts, continuation, refinement). "
+        "`resim_*`: the optimum's currents, piecewise linear as the transcription applies "
+        "them, integrated forward through the model (scipy Radau) with exact signs: the "
+        "relative errors of the release speed and the energy against the optimum's, the "
+        "smoothing's residual (exact against the OCP's smoothed signs), and whether all hold "
+        "(1 % speed, 2 % energy, 1 % residual); `nodes` the mesh of the reported solution.",
         "",
         table,
     ]

@@ -1,17 +1,18 @@
 """A device-limited optimum re-evaluated between its nodes, with the exact motor model.
 
-The trapezoidal rule makes each state a quadratic between two nodes (its derivative
-linear) and each current linear; on a grid ``refine`` times finer than the nodes this
+Hermite-Simpson collocation makes each state a cubic between two nodes (the Hermite
+interpolant of its node values and derivatives) and each current linear; on a grid
+``refine`` times finer than the nodes this
 module rebuilds the motion that way and evaluates, without the OCP's smoothing
 (vsaopt.physics.motor_unit with ``smooth=None``):
 
 * the electrical energy sum_d n_d int [(1 - eta_r) max(P_d, 0) + eta_r P_d] dt and the
   copper loss sum_d n_d int R i_d^2 dt (trapezoid on the fine grid);
 * every limit's smallest share left free (voltage, peak current, motor speed, the
-  gearhead's output torque G eta tau motoring, G tau / eta braking; the RMS over the motion
-  of the current and of the output torque against the continuous limits; negative where
-  violated), the springs' (compressions inside their allowed range) and
-  the joint range's;
+  gearhead's output torque G eta tau motoring, G tau / eta braking; the RMS over the duty
+  cycle ``rms_cycle_s`` (default: the motion) of the current and of the output torque
+  against the continuous limits; negative where violated), the springs' (compressions
+  inside their allowed range) and the joint range's;
 * how far the OCP's smoothed drive forces are from the exact ones, relative to the largest.
 
 It returns the fine histories as well (t, theta, omega, and per drive one unit's voltage,
@@ -27,12 +28,26 @@ from vsaopt.physics.motor_unit import Unit
 REFINE = 8
 
 
-def _quadratic(x: np.ndarray, xd: np.ndarray, t: np.ndarray, refine: int) -> np.ndarray:
-    """x between nodes from its node values and node derivatives (trapezoidal rule)."""
-    h = np.diff(t)
-    s = np.linspace(0.0, 1.0, refine + 1)[:-1]
-    tau = s[None, :] * h[:, None]
-    out = x[:-1, None] + tau * xd[:-1, None] + tau**2 / (2 * h[:, None]) * np.diff(xd)[:, None]
+def _cubic(x: np.ndarray, xd: np.ndarray, t: np.ndarray, refine: int, derivative=False):
+    """x between nodes from its node values and node derivatives: the cubic Hermite
+    interpolant (Hermite-Simpson collocation's solution), or its time derivative."""
+    h = np.diff(t)[:, None]
+    s = np.linspace(0.0, 1.0, refine + 1)[:-1][None, :]
+    x0, x1, d0, d1 = x[:-1, None], x[1:, None], xd[:-1, None], xd[1:, None]
+    if derivative:
+        out = (
+            (6 * s**2 - 6 * s) * x0 / h
+            + (3 * s**2 - 4 * s + 1) * d0
+            + (-6 * s**2 + 6 * s) * x1 / h
+            + (3 * s**2 - 2 * s) * d1
+        )
+        return np.append(out.ravel(), xd[-1])
+    out = (
+        (2 * s**3 - 3 * s**2 + 1) * x0
+        + (s**3 - 2 * s**2 + s) * h * d0
+        + (-2 * s**3 + 3 * s**2) * x1
+        + (s**3 - s**2) * h * d1
+    )
     return np.append(out.ravel(), x[-1])
 
 
@@ -58,14 +73,14 @@ def fine_histories(sol: dict, design, refine: int = REFINE) -> dict:
         t = t0 + np.linspace(0.0, float(v["T"][k]), n + 1)
         ph = {
             "t": _linear(t, refine),
-            "theta": _quadratic(v[f"th{k}"], v[f"om{k}"], t, refine),
-            "omega": _quadratic(v[f"om{k}"], v[f"a_th{k}"], t, refine),
-            "alpha": _linear(v[f"a_th{k}"], refine),
+            "theta": _cubic(v[f"th{k}"], v[f"om{k}"], t, refine),
+            "omega": _cubic(v[f"om{k}"], v[f"a_th{k}"], t, refine),
+            "alpha": _cubic(v[f"om{k}"], v[f"a_th{k}"], t, refine, derivative=True),
             "phase": np.full(n * refine + 1, k),
         }
         for d in drives:
-            ph[f"p_{d}"] = _quadratic(v[f"p_{d}{k}"], v[f"v_{d}{k}"], t, refine)
-            ph[f"v_{d}"] = _quadratic(v[f"v_{d}{k}"], v[f"a_{d}{k}"], t, refine)
+            ph[f"p_{d}"] = _cubic(v[f"p_{d}{k}"], v[f"v_{d}{k}"], t, refine)
+            ph[f"v_{d}"] = _cubic(v[f"v_{d}{k}"], v[f"a_{d}{k}"], t, refine)
         for d in all_drives:
             ph[f"i_{d}"] = _linear(v[f"i_{d}{k}"], refine)
         parts.append(ph)
@@ -87,6 +102,7 @@ def reevaluate(
     regen_efficiency: float,
     refine: int = REFINE,
     smooth=None,
+    rms_cycle_s: float | None = None,
 ) -> dict:
     """The exact re-evaluation (module docstring) of a solved device OCP."""
     v = sol["values"]
@@ -130,7 +146,8 @@ def reevaluate(
             ("gear_torque_rms", t_out, unit.continuous_output_torque_Nm),
         ):
             if np.isfinite(lim):
-                rms = np.sqrt(_trapz(np.asarray(val, float) ** 2, t) / float(t[-1] - t[0]))
+                span = float(t[-1] - t[0]) if rms_cycle_s is None else rms_cycle_s
+                rms = np.sqrt(_trapz(np.asarray(val, float) ** 2, t) / span)
                 margins[name] = min(margins.get(name, np.inf), 1.0 - float(rms) / lim)
         hist[f"voltage_V_{d}"] = volt
         hist[f"current_A_{d}"] = i

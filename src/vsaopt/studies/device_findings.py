@@ -9,13 +9,28 @@ winner's lead is within the runner-up's spread (another start could reverse it).
 
 from __future__ import annotations
 
+#: The claims of the previous publication (commit 09385ad, before issue 31), so that the
+#: findings can say which survive: the fastest design, the least-energy design at each
+#: common speed (in order) and at how many of them serial was below antagonistic.
+EARLIER = {"fastest": "sea", "least_energy": ("sea", "sea", "sea"), "paper_ranking_held": 3}
+
+
+def _holds(row: dict) -> bool:
+    """Whether the row re-simulates (vsaopt.studies.device_resim; True where not reported)."""
+    return bool(row.get("resimulation", {}).get("holds", True))
+
 
 def _ok(row: dict) -> bool:
-    return bool(row.get("success")) and bool(row.get("realizable"))
+    return bool(row.get("success")) and bool(row.get("realizable")) and _holds(row)
 
 
 def _label(row: dict) -> str:
-    return row["design"] + ("" if _ok(row) else " (not realizable)")
+    notes = []
+    if not row.get("realizable"):
+        notes.append("not realizable")
+    if not _holds(row):
+        notes.append("does not re-simulate")
+    return row["design"] + (f" ({', '.join(notes)})" if notes else "")
 
 
 def _spreads(at: dict) -> dict:
@@ -116,6 +131,8 @@ def findings(rows: list[dict], targets: list[float]) -> list[dict]:
                 "values": {f"{t:.4g}": ok for t, ok in pairs},
             }
         )
+    out += _resimulation(rows)
+    out += _survival(out, targets)
     bad = [r for r in rows if not _ok(r)]
     if bad:
         names = ", ".join(
@@ -130,8 +147,88 @@ def findings(rows: list[dict], targets: list[float]) -> list[dict]:
         out.append(
             {
                 "name": "not_realizable",
-                "statement": f"Not realizable as solved (see each row's margins): {names}.",
+                "statement": (
+                    f"Not realizable as solved or not re-simulating (see each row's margins "
+                    f"and resimulation): {names}."
+                ),
                 "values": {"count": len(bad)},
             }
         )
     return out
+
+
+def _name(r: dict) -> str:
+    t = r["target_release_speed_rad_per_s"]
+    return f"{r['design']}/{r['objective']}" + ("" if t is None else f"@{t:.4g}")
+
+
+def _resimulation(rows: list[dict]) -> list[dict]:
+    """How many rows re-simulate within the tolerances, and the largest errors."""
+    rep = [r for r in rows if "resimulation" in r]
+    if not rep:
+        return []
+    held = [r for r in rep if _holds(r)]
+
+    def worst(key):
+        vals = [
+            abs(r["resimulation"].get(key)) for r in rep if r["resimulation"].get(key) is not None
+        ]
+        return max(vals) if vals else None
+
+    w_s, w_e = worst("speed_error_rel"), worst("energy_error_rel")
+    text = (
+        f"Re-simulation (the optimal currents forward through the model, exact signs): "
+        f"{len(held)} of {len(rep)} rows hold (release speed within 1 %, energy within 2 %, "
+        f"smoothing residual within 1 %)"
+    )
+    if w_s is not None:
+        text += f"; the largest errors {100 * w_s:.3g} % in speed, {100 * w_e:.3g} % in energy"
+    missing = [_name(r) for r in rep if not _holds(r)]
+    if missing:
+        text += "; not holding: " + ", ".join(missing)
+    return [
+        {
+            "name": "resimulation",
+            "statement": text + ".",
+            "values": {
+                "held": len(held),
+                "rows": len(rep),
+                "max_speed_error_rel": w_s,
+                "max_energy_error_rel": w_e,
+                "not_holding": missing,
+            },
+        }
+    ]
+
+
+def _survival(found: list[dict], targets: list[float]) -> list[dict]:
+    """Which of the previous publication's claims (EARLIER) the new rows repeat."""
+    by = {f["name"]: f for f in found}
+    said = []
+    if "fastest" in by:
+        v = {k: x for k, x in by["fastest"]["values"].items() if isinstance(x, float)}
+        v.pop("gain_over_rigid", None)
+        best = max(v, key=v.get) if v else None
+        said.append(("fastest design", EARLIER["fastest"], best))
+    for t, old in zip(targets, EARLIER["least_energy"], strict=False):
+        f = by.get(f"energy_at_{t:.4g}")
+        if f is None:
+            continue
+        v = {k: x for k, x in f["values"].items() if isinstance(x, float)}
+        said.append((f"least energy at {t:.4g} rad/s", old, min(v, key=v.get) if v else None))
+    if "paper_ranking" in by:
+        held = sum(1 for ok in by["paper_ranking"]["values"].values() if ok)
+        said.append(("paper ranking's count", EARLIER["paper_ranking_held"], held))
+    if not said:
+        return []
+    parts = [
+        f"{what}: {old} before, {new} now ({'survives' if old == new else 'does not survive'})"
+        for what, old, new in said
+    ]
+    return [
+        {
+            "name": "earlier_claims",
+            "statement": "Earlier claims (before issue 31's changes): " + "; ".join(parts) + ".",
+            "values": {what: {"before": old, "now": new} for what, old, new in said},
+        }
+    ]

@@ -53,6 +53,15 @@ class DeviceParams:
     nodes_push: int = integer(40, 10, 400, "trapezoidal intervals of the push (until the release)")
     nodes_brake: int = integer(30, 10, 400, "trapezoidal intervals of the braking")
     starts: int = integer(3, 1, 20, "deterministic starts of each OCP")
+    rms_cycle_s: float = number(
+        1.0,
+        "duty cycle of the throw: the continuous current and torque limits on its RMS",
+        hi=100.0,
+        unit="s",
+    )
+    refinements: int = integer(
+        1, 0, 3, "mesh doublings allowed until an optimum re-simulates (issue 31)"
+    )
     target_fractions: tuple[float, ...] = custom(
         (0.5, 0.75, 0.9),
         f"an increasing list of 1 to {FRACTIONS_MAX} numbers in (0, 1]",

@@ -10,12 +10,19 @@ For every design of the registry with a device model and each objective:
 3. that device again from the ``starts`` cold starts: the reported optimum is the best of
    all its solves and ``spread`` the range of the successful ones' objective values
    (local optima; 0 when all agree);
-4. the exact re-evaluation on an 8x finer grid (vsaopt.studies.device_check), and the mesh
-   check: the chosen device on 1.5 times the nodes, started from its optimum interpolated (and,
-   for max_speed, whose local optima differ more, when that lands more than 1 % slower,
-   from the best start too: the better one)
-   (``mesh_check``: its objective and the relative change, the discretisation's share of
-   the answer).
+4. the smoothing continuation (vsaopt.ocp.device.solve_continued: the tanh widths of
+   friction and efficiency 20, then 2, then 0.2, each from the last) and the
+   re-simulation (vsaopt.studies.device_resim: the optimum's inputs forward through the
+   model with Radau, with the OCP's smoothing and with exact signs); where the release
+   speed misses by more than 1 % or the energy by more than 2 %, or the smoothing's
+   residual (exact against smoothed) exceeds 1 %, the chosen device again on twice the
+   intervals (started from its optimum interpolated), up to ``refinements`` times; a row
+   that still misses is reported as not holding (``resimulation.holds``), never hidden;
+5. the exact re-evaluation on an 8x finer grid (vsaopt.studies.device_check) of the
+   reported (last) solution.
+
+Steps 1-3 run on the problem's mesh at the first width (the screening); the reported
+row is the last step of 4. ``coarse`` keeps the screening's objective value.
 
 ``max_speed`` runs first for every design; ``min_energy`` then runs at the release speeds
 ``target_fractions`` times the slowest design's largest, so that every design can reach
@@ -30,7 +37,15 @@ import math
 from dataclasses import dataclass, replace
 
 from vsaopt.core.params import BodyParams
-from vsaopt.ocp.device import DeviceOcp, build, interpolated_start, node_energy, solve_nlp
+from vsaopt.ocp.device import (
+    CONTINUATION,
+    DeviceOcp,
+    build,
+    interpolated_start,
+    node_energy,
+    solve_continued,
+    solve_nlp,
+)
 from vsaopt.physics.designs import get_design
 from vsaopt.physics.device_springs import (
     conical_bank,
@@ -40,6 +55,7 @@ from vsaopt.physics.device_springs import (
 )
 from vsaopt.physics.motor_unit import Unit, catalogue_unit
 from vsaopt.studies.device_check import reevaluate
+from vsaopt.studies.device_resim import ENERGY_TOL, SMOOTHING_TOL, SPEED_TOL, resimulate
 from vsaopt.studies.device_spec import DeviceParams
 from vsaopt.studies.multistart import better, local_pool, run_cases, spread
 
@@ -48,11 +64,6 @@ REEVALUATION_TOL = 0.01
 #: The joint range's margin (share of the range) allowed below 0: Ipopt keeps bounds to
 #: about 1e-8 relative (bound_relax_factor), far below this.
 JOINT_TOL = 1e-6
-#: The mesh check's nodes, as a multiple of the problem's.
-MESH_CHECK = 1.5
-#: A max_speed mesh check below the coarse optimum by more than this share is also solved
-#: from the cold best start (its local optima), the better one kept.
-COLD_CHECK = 0.01
 
 
 @dataclass(frozen=True)
@@ -82,6 +93,7 @@ def template(params: DeviceParams, body: BodyParams, pulley_radius: float) -> tu
         "regen_efficiency": params.regen_efficiency,
         "nodes": (params.nodes_push, params.nodes_brake),
         "limit_margin": params.limit_margin,
+        "rms_cycle_s": params.rms_cycle_s,
     }
     return unit, ratios, about, units, base
 
@@ -152,33 +164,106 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
         if better(best, sol):
             best, best_start = sol, s
     values.append(_physical(case, best, params))
-    # the mesh check: the chosen device on MESH_CHECK times the nodes
-    n1, n2 = best_ocp.nodes
-    fine_nodes = (round(MESH_CHECK * n1), round(MESH_CHECK * n2))
-    fine_ocp = replace(best_ocp, nodes=fine_nodes, start=best_start)
-    guess = interpolated_start(best["x"], best["layout"], build(fine_ocp).nlp.layout)
-    fine = _solve(fine_ocp, x0=guess)
-    solves += 1
-    here = _physical(case, best, params)
-    if case.objective == "max_speed" and (
-        not fine["success"] or _physical(case, fine, params) < (1.0 - COLD_CHECK) * here
-    ):  # landed on a slower local optimum: the cold start as well, the better
-        cold = _solve(fine_ocp)
-        solves += 1
-        if better(fine, cold):
-            fine = cold
-    there = _physical(case, fine, params) if fine["success"] else None
-    mesh = {
-        "nodes": list(fine_nodes),
-        "status": fine["status"],
-        "value": there,
-        "rel_change": None if there is None else (there - here) / abs(here),
-    }
+    # the smoothing continuation and the re-simulation, refining the mesh until it holds
+    final, final_ocp, resim, steps = best, best_ocp, None, []
+    x0, layout, ocp_k = best["x"], best["layout"], replace(best_ocp, start=best_start)
+    for level in range(params.refinements + 1):
+        if level:
+            n1, n2 = ocp_k.nodes
+            ocp_k = replace(ocp_k, nodes=(2 * n1, 2 * n2))
+            x0 = interpolated_start(x0, layout, build(ocp_k).nlp.layout)
+        sol, o, built = solve_continued(ocp_k, x0=x0, widths=CONTINUATION[level == 0 :])
+        solves += len(CONTINUATION) - (level == 0)
+        if not sol["success"]:
+            steps.append(
+                {"nodes": list(ocp_k.nodes), "status": sol["status"], "width": sol["width"]}
+            )
+            break
+        sol["springs"], sol["layout"] = built.springs, built.nlp.layout
+        resim = _resimulations(sol, o, case, params, body, pulley_radius)
+        steps.append({"nodes": list(o.nodes), "status": sol["status"]} | resim)
+        final, final_ocp, x0, layout = sol, o, sol["x"], built.nlp.layout
+        if resim["holds"]:
+            break
     out = _row(
-        case, best, best_ocp, unit, about, units, solves, values, params, body, pulley_radius
+        case, final, final_ocp, unit, about, units, solves, values, params, body, pulley_radius
     )
-    out["row"]["mesh_check"] = mesh
+    row = out["row"]
+    row["coarse"] = {
+        "nodes": list(best_ocp.nodes),
+        "smoothing_width": best_ocp.smoothing.power_W,
+        "value": _physical(case, best, params),
+    }
+    row["resimulation"] = {
+        "holds": bool(resim is not None and resim["holds"]),
+        "speed_tol_rel": SPEED_TOL,
+        "energy_tol_rel": ENERGY_TOL,
+        "smoothing_tol_rel": SMOOTHING_TOL,
+        "steps": steps,
+    }
+    if resim is not None:
+        row["resimulation"] |= {k: resim[k] for k in RESIM_KEYS}
+    row["nodes"] = list(final_ocp.nodes)
+    row["smoothing_width"] = final_ocp.smoothing.power_W
+    row["resim_holds"] = row["resimulation"]["holds"]
+    for key in RESIM_KEYS[:4]:
+        row[f"resim_{key}"] = row["resimulation"].get(key)
     return out
+
+
+RESIM_KEYS = (
+    "speed_error_rel",
+    "energy_error_rel",
+    "smoothing_residual_speed_rel",
+    "smoothing_residual_energy_rel",
+    "signs",
+)
+
+
+def _resimulations(sol, ocp, case, params, body, r) -> dict:
+    """The optimum re-simulated with the OCP's smoothing and with exact signs
+    (vsaopt.studies.device_resim): the errors of the model itself (exact signs, or the
+    smoothed model's where the exact-sign simulation fails), the smoothing's residual
+    (exact against smoothed) and whether all are within their tolerances."""
+    design = get_design(case.design)
+    springs = _numeric_springs(design, sol["values"])
+    kw = {
+        "pulley_radius": r,
+        "j_before": body.j_before,
+        "j_after": body.j_after,
+        "theta_range": (params.theta_start_rad, params.theta_max_rad),
+        "regen_efficiency": params.regen_efficiency,
+        "rms_cycle_s": params.rms_cycle_s,
+    }
+    smooth = resimulate(sol, design, ocp.unit, springs, smooth=ocp.smoothing, **kw)
+    exact = resimulate(sol, design, ocp.unit, springs, smooth=None, **kw)
+    out = {"smoothed": smooth, "exact": exact}
+    if not smooth["success"]:
+        return out | {"holds": False} | dict.fromkeys(RESIM_KEYS)
+    use = exact if exact["success"] else smooth
+    res_w = res_e = None
+    if exact["success"]:
+        res_w = _rel(exact["release_speed_rad_per_s"], smooth["release_speed_rad_per_s"])
+        res_e = _rel(exact["electrical_energy_J"], smooth["electrical_energy_J"])
+    holds = (
+        exact["success"]
+        and abs(use["speed_error_rel"]) <= SPEED_TOL
+        and abs(use["energy_error_rel"]) <= ENERGY_TOL
+        and abs(res_w) <= SMOOTHING_TOL
+        and abs(res_e) <= SMOOTHING_TOL
+    )
+    return out | {
+        "holds": bool(holds),
+        "speed_error_rel": use["speed_error_rel"],
+        "energy_error_rel": use["energy_error_rel"],
+        "smoothing_residual_speed_rel": res_w,
+        "smoothing_residual_energy_rel": res_e,
+        "signs": exact.get("signs") if exact["success"] else None,
+    }
+
+
+def _rel(a: float, b: float) -> float:
+    return (a - b) / abs(b) if b else float("inf")
 
 
 def _physical(case: Case, sol: dict, params: DeviceParams) -> float:
@@ -222,6 +307,7 @@ def _row(case, best, ocp, unit: Unit, about, units, solves, values, params, body
         theta_range=(params.theta_start_rad, params.theta_max_rad),
         regen_efficiency=params.regen_efficiency,
         smooth=ocp.smoothing,
+        rms_cycle_s=params.rms_cycle_s,
     )
     energy = node_energy(v, drives, params.regen_efficiency)
     obj = values

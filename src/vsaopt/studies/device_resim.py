@@ -1,0 +1,358 @@
+"""A device-limited optimum re-simulated: its inputs forward through the model (issue 31).
+
+The device OCP (vsaopt.ocp.device) takes the winding currents as its controls, at the
+nodes, and its trapezoidal rule reads them linearly between the nodes (as the
+re-evaluation does, vsaopt.studies.device_check). This module applies exactly those
+inputs, the currents piecewise linear in time over each phase's nodes, with the
+optimum's static design (gear ratios, capstans, unit counts, springs, phase durations),
+to the model's differential equations from the optimum's initial state, and integrates
+them with an independent integrator (scipy.integrate.solve_ivp, Radau, interval by
+interval so that the inputs' kinks fall on its step ends): the push with the ball
+(J_before) for the push's duration, then the braking (J_after).
+
+Two simulations: with the OCP's own smoothed signs (``smooth`` = its Smoothing), whose
+difference from the optimum is the transcription's error alone, and with the exact signs
+of friction and efficiency (``smooth=None``), the model itself. Each reports the release
+speed omega(T_push), the electrical energy sum_d n_d int [(1 - eta_r) max(P_d, 0) +
+eta_r P_d] dt (an extra state, so integrated to the solver's tolerance), the joint's and
+the springs' ranges and the motor limits on the simulated motion (a grid 8 times the
+nodes), and the relative errors of the speed and energy against the optimum's.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vsaopt.physics.motor_unit import Unit
+
+#: The re-simulation must reach the optimum's release speed within this share (issue 31).
+SPEED_TOL = 0.01
+#: ... and its electrical energy within this share.
+ENERGY_TOL = 0.02
+#: The smoothing's residual (exact-sign against smoothed re-simulation) allowed, in both.
+SMOOTHING_TOL = 0.01
+#: The integrator's tolerances: relative, and absolute per state scale (rad, rad/s, m or
+#: rad, m/s or rad/s, J). Far below the 1 % the errors are judged by.
+RTOL = 1e-8
+#: Points per interval at which the simulated motion's limits are read.
+SAMPLES = 8
+#: The integrator's budget of evaluations of the dynamics over the whole motion: a
+#: simulation that needs more (a sliding mode of the exact signs chattering, or a motion
+#: that diverges) is reported as failed, never as a result.
+MAX_CALLS = 200_000
+#: The tanh width (rad/s of motor speed, W of shaft power) standing for the exact signs
+#: where those stall the integrator (``resimulate``): 2000 times below the OCP's last.
+STIFF_WIDTH = 1e-4
+
+
+class _Stalled(RuntimeError):
+    pass
+
+
+def _slopes(design, drives, r):
+    from vsaopt.ocp.device import _slopes as slopes
+
+    return slopes(design, drives, r)
+
+
+def resimulate(sol: dict, design, unit: Unit, springs, *, smooth=None, **kw) -> dict:
+    """The forward simulation of the module docstring, with ``smooth`` (None: exact signs).
+
+    Where the exact signs stall the integrator (a sliding mode: a motor held at zero speed
+    inside its friction band makes sgn chatter, which the model's exact form leaves
+    undefined), the simulation is repeated with tanh signs of width ``STIFF_WIDTH``, far
+    narrower than any speed or power the model resolves, which Radau integrates as the
+    sliding mode; ``signs`` says which was used and ``exact_message`` why."""
+    import warnings
+
+    with warnings.catch_warnings():  # Radau's finite-difference Jacobian at a sign's jump
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return _resimulate(sol, design, unit, springs, smooth=smooth, **kw)
+
+
+def _resimulate(sol: dict, design, unit: Unit, springs, *, smooth=None, **kw) -> dict:
+    out = _simulate(sol, design, unit, springs, smooth=smooth, **kw)
+    if smooth is not None or out["success"]:
+        return out | {"signs": "exact" if smooth is None else f"tanh {smooth.power_W:g}"}
+    from vsaopt.physics.motor_unit import Smoothing
+
+    stiff = Smoothing(STIFF_WIDTH, STIFF_WIDTH)
+    again = _simulate(sol, design, unit, springs, smooth=stiff, **kw)
+    return again | {
+        "exact_signs": False,
+        "signs": f"tanh {STIFF_WIDTH:g} (the exact signs' sliding mode)",
+        "exact_message": out["message"],
+    }
+
+
+def _simulate(
+    sol: dict,
+    design,
+    unit: Unit,
+    springs,
+    *,
+    pulley_radius: float,
+    j_before: float,
+    j_after: float,
+    theta_range: tuple[float, float],
+    regen_efficiency: float,
+    smooth=None,
+    energy: float | None = None,
+    rms_cycle_s: float | None = None,
+) -> dict:
+    """One forward simulation (``resimulate``). ``energy``: the optimum's energy to compare
+    with (default: from the values' nodes)."""
+    from scipy.integrate import solve_ivp
+
+    from vsaopt.ocp.device import node_energy
+
+    dyn = _dynamics(sol, design, unit, springs, pulley_radius, regen_efficiency, smooth)
+    rhs, y, atol = dyn["rhs"], dyn["y0"], dyn["atol"]
+    v, all_drives, drives, joint = sol["values"], dyn["all"], dyn["drives"], dyn["joint"]
+    ratio, rho, count, nd, r = (
+        dyn["ratio"],
+        dyn["rho"],
+        dyn["count"],
+        len(dyn["drives"]),
+        pulley_radius,
+    )
+    eta_r = regen_efficiency
+    t0, samples, release, ok, message = 0.0, [], math.nan, True, ""
+    for k, jj in enumerate((j_before, j_after)):
+        n = v[f"th{k}"].size - 1
+        dur = float(v["T"][k])
+        tk = np.linspace(0.0, dur, n + 1)
+        cur = {d: np.asarray(v[f"i_{d}{k}"], float) for d in all_drives}
+        for j in range(n):
+            ts = np.linspace(tk[j], tk[j + 1], SAMPLES + 1)
+            try:
+                res = solve_ivp(
+                    rhs,
+                    (tk[j], tk[j + 1]),
+                    y,
+                    method="Radau",
+                    t_eval=ts,
+                    rtol=RTOL,
+                    atol=atol,
+                    args=(tk, cur, jj),
+                )
+            except _Stalled as exc:
+                ok, message = False, f"phase {k}, interval {j}: {exc}"
+                break
+            if not res.success or not np.all(np.isfinite(res.y)):
+                ok, message = False, f"phase {k}, interval {j}: {res.message}"
+                break
+            first = 0 if (k == 0 and j == 0) else 1
+            for q in range(first, ts.size):
+                i_q = {d: float(np.interp(ts[q], tk, cur[d])) for d in all_drives}
+                samples.append((t0 + ts[q], res.y[:, q].copy(), i_q))
+            y = res.y[:, -1].copy()
+        if not ok:
+            break
+        if k == 0:
+            release = float(y[1])
+        t0 += dur
+    out: dict = {"success": ok, "message": message, "exact_signs": smooth is None}
+    if not ok:
+        return out | {"release_speed_rad_per_s": None, "electrical_energy_J": None}
+    e_opt = energy if energy is not None else node_energy(v, all_drives, eta_r)
+    e_sim = float(y[-1])
+    w_opt = float(v["release"][0])
+    out |= {
+        "release_speed_rad_per_s": release,
+        "electrical_energy_J": e_sim,
+        "speed_error_rel": (release - w_opt) / abs(w_opt),
+        "energy_error_rel": (e_sim - e_opt) / abs(e_opt) if e_opt else None,
+        "end_speed_rad_per_s": float(y[1]),
+    }
+    out |= _margins(
+        samples,
+        design,
+        unit,
+        springs,
+        drives,
+        joint,
+        all_drives,
+        ratio,
+        rho,
+        count,
+        r,
+        theta_range,
+        nd,
+        rms_cycle_s,
+    )
+    return out
+
+
+def _pscale(design, d) -> float:
+    return 1e-2 if design.device_drives[d] == "linear" else 1.0
+
+
+def _margins(
+    samples,
+    design,
+    unit,
+    springs,
+    drives,
+    joint,
+    all_drives,
+    ratio,
+    rho,
+    count,
+    r,
+    theta_range,
+    nd,
+    rms_cycle_s,
+) -> dict:
+    """The joint's and the springs' ranges and the motor limits on the simulated motion."""
+    t = np.array([s[0] for s in samples])
+    states = np.array([s[1] for s in samples])
+    th = states[:, 0]
+    lo_t, hi_t = theta_range
+    joint_margin = min(float(th.min()) - lo_t, hi_t - float(th.max())) / (hi_t - lo_t)
+    margins: dict[str, float] = {}
+    for d in all_drives:
+        vel = states[:, 1] if d == joint else states[:, 2 + nd + drives.index(d)]
+        i = np.array([s[2][d] for s in samples])
+        w_m = unit.motor_speed(vel, ratio[d], rho[d])
+        t_out = unit.gear_output_torque(i, w_m, ratio[d], None)
+        for name, val, lim in (
+            ("voltage", unit.voltage(i, w_m), unit.supply_voltage_V),
+            ("current", i, unit.max_current_A),
+            ("motor_speed", w_m, unit.max_speed_rad_s),
+            ("gear_torque", t_out, unit.max_output_torque_Nm),
+        ):
+            m = 1.0 - float(np.max(np.abs(val))) / lim
+            margins[name] = min(margins.get(name, np.inf), m)
+        span = float(t[-1] - t[0]) if rms_cycle_s is None else rms_cycle_s
+        for name, val, lim in (
+            ("current_rms", i, unit.continuous_current_A),
+            ("gear_torque_rms", t_out, unit.continuous_output_torque_Nm),
+        ):
+            if np.isfinite(lim):
+                sq = np.asarray(val, float) ** 2
+                rms = math.sqrt(float(np.sum(0.5 * (sq[1:] + sq[:-1]) * np.diff(t))) / span)
+                margins[name] = min(margins.get(name, np.inf), 1.0 - rms / lim)
+    spring_margin = None
+    if springs is not None and nd:
+        pos = {d: states[:, 2 + a] for a, d in enumerate(drives)}
+        xs = design.device_compressions(pos, th, springs, r)
+        lo, hi = float(springs.x_lo), float(springs.x_hi)
+        if "x_stress" in springs.sizes:
+            hi = min(hi, float(springs.sizes["x_stress"]))
+        spring_margin = min(
+            min(float(np.min(x)) - lo, hi - float(np.max(x))) / (hi - lo) for x in xs
+        )
+    return {
+        "joint_range_margin": joint_margin,
+        "spring_margin": spring_margin,
+        "motor_margins": margins,
+        "min_motor_margin": min(margins.values()),
+    }
+
+
+def _dynamics(sol, design, unit: Unit, springs, pulley_radius, regen_efficiency, smooth) -> dict:
+    """The model's right-hand side rhs(t, y, node times, node currents, J) for the state
+    y = (theta, omega, p_d.., v_d.., energy), its initial state and tolerances."""
+    v = sol["values"]
+    r = pulley_radius
+    all_drives = list(design.device_drives)
+    drives = [d for d in all_drives if design.device_drives[d] != "joint"]
+    joint = next((d for d in all_drives if design.device_drives[d] == "joint"), None)
+    ratio = {d: float(x) for d, x in zip(all_drives, v["ratio"], strict=True)}
+    rho = {d: float(x) for d, x in zip(all_drives, v["rho"], strict=True)}
+    count = {d: float(x) for d, x in zip(all_drives, v["count"], strict=True)}
+    d_th, d_p = _slopes(design, tuple(drives), r)
+    nd = len(drives)
+    mass = {d: unit.reflected_inertia(ratio[d], rho[d], count[d]) for d in drives}
+    eta_r = regen_efficiency
+
+    calls = [0]
+
+    def rhs(t, y, tk, cur, jj):
+        calls[0] += 1
+        if calls[0] > MAX_CALLS:
+            raise _Stalled(f"more than {MAX_CALLS} evaluations of the dynamics")
+        th, om = y[0], y[1]
+        p, vel = y[2 : 2 + nd], y[2 + nd : 2 + 2 * nd]
+        acc = np.empty_like(y)
+        acc[0] = om
+        g_th, g_p = 0.0, np.zeros(nd)
+        if springs is not None and nd:
+            xs = design.device_compressions({d: p[a] for a, d in enumerate(drives)}, th, springs, r)
+            fs = np.array([float(springs.law.force(x)) for x in xs])
+            g_th = float(d_th @ fs)
+            g_p = d_p.T @ fs
+        power = 0.0
+        for d in all_drives:
+            i = float(np.interp(t, tk, cur[d]))
+            vd = om if d == joint else vel[drives.index(d)]
+            w_m = unit.motor_speed(vd, ratio[d], rho[d])
+            f = unit.drive_force(i, vd, ratio[d], rho[d], count[d], smooth)
+            pe = count[d] * unit.electrical_power(i, w_m)
+            power += (1.0 - eta_r) * max(pe, 0.0) + eta_r * pe
+            if d == joint:
+                g_th = g_th - f
+            else:
+                a = drives.index(d)
+                acc[2 + nd + a] = (f - g_p[a]) / mass[d]
+        jt = jj + (
+            0.0 if joint is None else unit.reflected_inertia(ratio[joint], 1.0, count[joint])
+        )
+        acc[1] = -g_th / jt
+        acc[2 : 2 + nd] = vel
+        acc[-1] = power
+        return acc
+
+    y = np.concatenate(
+        [
+            [v["th0"][0], v["om0"][0]],
+            [v[f"p_{d}0"][0] for d in drives],
+            [v[f"v_{d}0"][0] for d in drives],
+            [0.0],
+        ]
+    ).astype(float)
+    scale = np.concatenate([[1.0, 10.0], [_pscale(design, d) for d in drives]])
+    scale = np.concatenate([scale, [10.0 * _pscale(design, d) for d in drives], [1.0]])
+    atol = RTOL * scale
+    return {
+        "rhs": rhs,
+        "y0": y,
+        "atol": atol,
+        "all": all_drives,
+        "drives": drives,
+        "joint": joint,
+        "ratio": ratio,
+        "rho": rho,
+        "count": count,
+    }
+
+
+def node_accelerations(
+    sol, design, unit: Unit, springs, *, pulley_radius, smooth, phase: int, inertia: float
+):
+    """The re-simulation's right-hand side at each node of ``phase`` (the optimum's node
+    states and currents, the joint's inertia ``inertia`` of that phase): rows
+    (omega', v_d'...) per node, to compare with the OCP's."""
+    dyn = _dynamics(sol, design, unit, springs, pulley_radius, 0.0, smooth)
+    v, drives = sol["values"], dyn["drives"]
+    n = v[f"th{phase}"].size - 1
+    tk = np.linspace(0.0, float(v["T"][phase]), n + 1)
+    cur = {d: np.asarray(v[f"i_{d}{phase}"], float) for d in dyn["all"]}
+    jj = inertia
+    rows = []
+    nd = len(drives)
+    for j in range(n + 1):
+        y = np.concatenate(
+            [
+                [v[f"th{phase}"][j], v[f"om{phase}"][j]],
+                [v[f"p_{d}{phase}"][j] for d in drives],
+                [v[f"v_{d}{phase}"][j] for d in drives],
+                [0.0],
+            ]
+        )
+        acc = dyn["rhs"](tk[j], y, tk, cur, jj)
+        rows.append(np.concatenate([[acc[1]], acc[2 + nd : 2 + 2 * nd]]))
+    return np.array(rows)
