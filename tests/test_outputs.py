@@ -287,3 +287,22 @@ def test_sweep_trajectory_is_checked_before_any_point(tmp_path, monkeypatch, cap
     assert cli.main(["sweep", "s.toml", "--trajectory", "my.csv"]) == 2
     assert "--trajectory: trajectory.csv is swept by" in capsys.readouterr().err
     assert not (tmp_path / "vsaopt-out").exists()
+
+
+def test_a_sweeps_report_of_an_earlier_run_is_removed(tmp_path, monkeypatch):
+    """A sweep run with [sweep.report], then without: finding.md and the figure go (they
+    describe no longer what the directory holds); the point records and tables stay, and a
+    user's file too."""
+    monkeypatch.chdir(tmp_path)
+    report = '[sweep.report]\nx = "body.m_ball"\ny = ["serial.energy_positive_J"]\n'
+    (tmp_path / "s.toml").write_text(SWEEP + report)
+    assert cli.main(["sweep", "s.toml", "--out", "o"]) == 0
+    out = tmp_path / "o"
+    assert {"finding.md", "sweep.png", "points.jsonl"} <= {p.name for p in out.iterdir()}
+    (out / "notes.txt").write_text("mine\n")
+    (tmp_path / "s.toml").write_text(SWEEP)
+    assert cli.main(["sweep", "s.toml", "--out", "o", "--resume"]) == 0
+    names = {p.name for p in out.iterdir()}
+    assert not names & {"finding.md", "sweep.png", "sweep.pdf"}
+    assert {"points.jsonl", "table.csv", "notes.txt"} <= names
+    assert len((out / "points.jsonl").read_text().splitlines()) == 2

@@ -319,23 +319,29 @@ def _cmd_sweep(args) -> int:
     out = Path(args.out) if args.out else outputs.default_out(sw.name, changed, sweep=True)
     check_out_dir(out)
     outputs.check_replace(out, sw.name, changed, force=args.force)
-    rows = run_sweep(
-        sw,
-        out,
-        workers=args.workers or 1,
-        scheduler=args.scheduler,
-        resume=args.resume,
-        warm_start=False if args.no_warm_start else None,
-    )
-    write_sweep_tables(rows, out)
-    if sw.report and rows:
-        from vsaopt.reports.sweep import write_report
+    from vsaopt.reports.outdir import output_session
 
-        print(write_report(rows, sw.report, out), end="")
-    if args.measure_throughput:
-        from vsaopt.run.sweeps import measure_throughput, write_throughput
+    # one output session: a report or throughput file of an earlier run that this one does
+    # not write goes; the point records (appended by worker threads) always stay
+    with output_session(out) as written:
+        written |= {"points.jsonl", "timings.jsonl"}
+        rows = run_sweep(
+            sw,
+            out,
+            workers=args.workers or 1,
+            scheduler=args.scheduler,
+            resume=args.resume,
+            warm_start=False if args.no_warm_start else None,
+        )
+        write_sweep_tables(rows, out)
+        if sw.report and rows:
+            from vsaopt.reports.sweep import write_report
 
-        print(write_throughput(sw, measure_throughput(sw, out), out), end="")
+            print(write_report(rows, sw.report, out), end="")
+        if args.measure_throughput:
+            from vsaopt.run.sweeps import measure_throughput, write_throughput
+
+            print(write_throughput(sw, measure_throughput(sw, out), out), end="")
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{len(rows)} points in {out}/ ({len(failed)} failed)")
     return 1 if failed else 0

@@ -14,6 +14,7 @@ import errno
 import os
 import secrets
 import stat
+from contextvars import ContextVar
 from pathlib import Path
 
 from vsaopt.core.errors import InputError
@@ -120,7 +121,22 @@ def open_append(path: str | Path, what: str) -> int:
     if not stat.S_ISREG(mode):
         os.close(fd)
         raise InputError(f"{path}: {what} is {kind_of(mode)}; expected a regular file")
+    note_written(path)
     return fd
+
+
+#: The directory of an output session and the names written into it (set by
+#: vsaopt.reports.outdir.output_session; write_file and open_append note each file).
+WRITTEN: ContextVar[tuple[Path, set[str]] | None] = ContextVar("vsaopt_written", default=None)
+
+
+def note_written(path: str | Path) -> None:
+    """Record ``path`` in the output session whose directory holds it (if any)."""
+    rec = WRITTEN.get()
+    if rec is not None:
+        p = Path(path)
+        if Path(os.path.realpath(p.parent)) == rec[0]:
+            rec[1].add(p.name)
 
 
 def write_file(path: str | Path, data: str | bytes) -> None:
@@ -136,6 +152,7 @@ def write_file(path: str | Path, data: str | bytes) -> None:
         with os.fdopen(fd, "wb") as fh:
             fh.write(raw)
         os.replace(tmp, path)
+        note_written(path)
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)

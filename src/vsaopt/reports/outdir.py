@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from vsaopt.core.errors import InputError
+from vsaopt.core.files import WRITTEN
 
 #: The list of the files the last run wrote into a directory, one name a line.
 MANIFEST = ".vsaopt-files"
@@ -196,16 +197,19 @@ def _write_manifest(out_dir: Path, names: set[str]) -> None:
 
 @contextlib.contextmanager
 def output_session(out_dir: Path, protect: tuple[Path, ...] = ()) -> Iterator[set[str]]:
-    """Group one run's writes into ``out_dir`` (each write_atomically call inside): on
+    """Group one run's writes into ``out_dir`` (each write_atomically call inside, and
+    each file vsaopt.core.files writes in it directly, as a sweep's tables): on
     success, the files an earlier run listed that this one did not write are removed and
     the manifest lists this run's files; ``protect`` the run's input files, which no write
     may replace (InputError naming the file)."""
     out = Path(os.path.abspath(out_dir))
     session = _Session(out, tuple(_resolved(Path(p)) for p in protect))
     token = _SESSION.set(session)
+    noted = WRITTEN.set((_resolved(out), session.names))  # files written in place too
     try:
         yield session.names
     finally:
+        WRITTEN.reset(noted)
         _SESSION.reset(token)
     if not session.names or not out.is_dir():
         return
