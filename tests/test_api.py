@@ -14,10 +14,11 @@ def test_api_solve_matches_calibration():
     doc = run.to_dict()
     assert doc["designs"]["serial"]["energy_J"] == pytest.approx(19.0, rel=1e-6)
     # the histories: design -> column -> array, the link work from them by hand
-    h = run.histories["serial"]
-    assert {"t", "theta", "theta_d", "theta_dd", "torque_Nm", "k_tors"} <= set(h)
-    assert {"position_tune", "power_tune_W", "spring1_compression_m", "spring1_force_N"} <= set(h)
-    n = h["t"].size
+    h = run.histories["serial"]  # the Case's column names (vsaopt.results.columns)
+    assert {"t_s", "theta_rad", "omega_rad_per_s", "alpha_rad_per_s2"} <= set(h)
+    assert {"torque_Nm", "stiffness_Nm_per_rad", "power_W", "energy_J"} <= set(h)
+    assert {"position_tune", "power_W_tune", "spring1_compression_m", "spring1_force_N"} <= set(h)
+    n = h["t_s"].size
     assert all(v.shape == (n,) for v in h.values())
     w = h["work_out_J"][-1]
     assert w == pytest.approx(doc["designs"]["serial"]["link_work_J"], rel=1e-12)
@@ -57,6 +58,6 @@ def test_cli_histories_csv(tmp_path):
     for design in ("antagonistic", "serial"):
         with (tmp_path / "out" / f"histories_{design}.csv").open() as fh:
             rows = list(csv.DictReader(fh))
-        assert {"t", "theta", "torque_Nm", "k_tors", "power_W"} <= set(rows[0])
+        assert {"t_s", "theta_rad", "torque_Nm", "stiffness_Nm_per_rad", "power_W"} <= set(rows[0])
         link = doc["designs"][design]["link_work_J"]
         assert float(rows[-1]["work_out_J"]) == pytest.approx(link, rel=1e-12)

@@ -490,5 +490,6 @@ def test_optimal_cases_have_the_same_columns():
 
 
 def test_histories_by_design_keep_working(four):
+    """run.histories by design, under the Case's column names (vsaopt.results.columns)."""
     assert set(four.histories) == set(FOUR)
-    assert "t" in four.histories["rigid"]
+    assert "t_s" in four.histories["rigid"]

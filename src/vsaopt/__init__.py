@@ -9,7 +9,7 @@ Python API (same shape as the CLI; docs/api.md):
     prob = vsaopt.load_problem("paper-baseline", {"throw": {"release_speed": 30.0}})
     run = vsaopt.solve(prob)                    # a result object (vsaopt.BaselineRun, ...)
     doc = run.to_dict()                         # the JSON document of `vsaopt solve --json`
-    t = run.histories["serial"]["t"]            # design -> column -> array over time
+    t = run.histories["serial"]["t_s"]          # design -> column -> array over time
     rows = vsaopt.sweep("sweep-ball-mass")      # tidy table: one dict per point
 
 ``__all__`` lists the public names: the functions, the exception classes, the problem and

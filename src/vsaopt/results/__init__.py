@@ -16,6 +16,7 @@ from functools import cached_property
 from typing import TYPE_CHECKING
 
 from vsaopt.results.cases import Case, cases_to_pandas, from_closed_form, from_ocp
+from vsaopt.results.columns import public
 
 if TYPE_CHECKING:
     from vsaopt.physics.stiffness import StiffnessProfile
@@ -102,7 +103,7 @@ class BaselineRun(_Cases):
     def histories(self) -> dict[str, dict]:
         """design -> column -> array over time (vsaopt.closed_form.evaluate.Evaluation.table)."""
         model = self.result.spec.model
-        return {d: ev.table(model) for d, ev in self.result.evaluations.items()}
+        return {d: public(ev.table(model)) for d, ev in self.result.evaluations.items()}
 
     @property
     def cases(self) -> tuple[Case, ...]:
@@ -166,7 +167,8 @@ class OptimalRun(_Cases):
         """ "design/drive/objective" (drive "-" where the design has no drive forms) ->
         column -> array over the optimum's collocation points (OcpResult.histories)."""
         return {
-            _key(r.design, r.serial_drive, r.objective): r.optimal.histories for r in self.results
+            _key(r.design, r.serial_drive, r.objective): public(r.optimal.histories)
+            for r in self.results
         }
 
     @property
@@ -198,7 +200,7 @@ class FreeThrowRun(_Cases):
     @property
     def histories(self) -> dict[str, dict]:
         """ "design/objective" -> column -> array over the free throw's collocation points."""
-        return {f"{r.design}/{r.objective}": r.free.histories for r in self.results}
+        return {f"{r.design}/{r.objective}": public(r.free.histories) for r in self.results}
 
     @property
     def cases(self) -> tuple[Case, ...]:
@@ -268,7 +270,8 @@ class RealizableRun(_Cases):
         """ "design/drive/objective" -> column -> array over the optimum's collocation
         points."""
         return {
-            _key(r.design, r.serial_drive, r.objective): r.optimal.histories for r in self.results
+            _key(r.design, r.serial_drive, r.objective): public(r.optimal.histories)
+            for r in self.results
         }
 
     @property
@@ -314,7 +317,9 @@ class DeviceRun(_Cases):
     def histories(self) -> dict[str, dict]:
         """ "design/objective[/target]" -> column -> array on the re-evaluation grid."""
         return {
-            device_key(r): h for r, h in zip(self.rows, self.fine, strict=True) if h is not None
+            device_key(r): public(h)
+            for r, h in zip(self.rows, self.fine, strict=True)
+            if h is not None
         }
 
     @property
