@@ -316,10 +316,8 @@ class DeviceRun(_Cases):
     @property
     def histories(self) -> dict[str, dict]:
         """ "design/objective[/target]" -> column -> array on the re-evaluation grid."""
-        return {
-            device_key(r): public(h)
-            for r, h in zip(self.rows, self.fine, strict=True)
-            if h is not None
+        return {  # already under the public names (vsaopt.results.columns)
+            device_key(r): h for r, h in zip(self.rows, self.fine, strict=True) if h is not None
         }
 
     @property
