@@ -193,3 +193,18 @@ def test_a_budget_of_enough_units_is_accepted():
         "device-limited-throw", {"device": {"motor_mass_kg": 0.6, "motor": "small"}}
     )
     assert dataclasses.asdict(prob.settings.device)["motor_mass_kg"] == 0.6
+
+
+@pytest.mark.parametrize(
+    ("flags", "named"),
+    [(["--columns", "design"], "--columns"), (["--all-columns"], "--all-columns"), (["-v"], "-v")],
+)
+def test_flags_without_effect_under_json_are_refused(tmp_path, monkeypatch, capsys, flags, named):
+    """With --json, --columns / --all-columns were ignored and -v's Ipopt log broke the
+    document: each refused before any work, nothing written."""
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["solve", "motion", "--json", "--out", "o", *flags]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.startswith(f"vsaopt: error: {named} has no effect with --json")
+    assert not (tmp_path / "o").exists()

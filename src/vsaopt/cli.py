@@ -240,6 +240,7 @@ def _cmd_solve(args) -> int:
         from vsaopt.compose.cli import solve_composed
 
         return solve_composed(args)
+    _check_json_flags(args)
     VIEW.set(_view(args))
     if not args.quiet and not args.json:
         progress.REPORTER.set(progress.Reporter())
@@ -259,6 +260,25 @@ def _cmd_solve(args) -> int:
         print(text, end="")
         print(f"results written to {out}/")
     return 0
+
+
+def _check_json_flags(args) -> None:
+    """With --json, stdout is one JSON document: a flag of the printed table, or Ipopt's
+    log on stdout (-v), would be ignored or break it, so it is refused."""
+    if not args.json:
+        return
+    flags = {
+        "--columns": args.columns is not None,
+        "--all-columns": args.all_columns,
+        "-v": args.verbose,
+    }
+    given = [f for f, on in flags.items() if on]
+    if given:
+        why = "Ipopt's log would break it" if given[0] == "-v" else "it prints no table"
+        raise InputError(
+            f"{given[0]} has no effect with --json (stdout is one JSON document; {why}); "
+            "give one of them"
+        )
 
 
 def _trajectory_override(trajectory: str | None, ov: dict) -> dict:
