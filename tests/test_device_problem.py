@@ -30,7 +30,9 @@ def _nested(flat: dict) -> dict:
     return out
 
 
-SMALL = DeviceParams(nodes_push=12, nodes_brake=10, starts=1, target_fractions=(0.6,))
+SMALL = DeviceParams(
+    nodes_push=12, nodes_brake=10, starts=1, target_fractions=(0.6,), refinements=0
+)
 
 
 def test_named_problem_loads_with_its_budget():

@@ -92,6 +92,8 @@ class DeviceOcp:
     start: int = 0
     #: the duty cycle [s] over which the continuous limits hold on the RMS
     rms_cycle_s: float = 1.0
+    #: fixed gear ratios per drive (a catalogue's), or None: continuous within ratio_range
+    ratios: dict | None = None
 
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
@@ -192,7 +194,11 @@ def build(ocp: DeviceOcp) -> Built:
         else:
             g0 = float(np.clip(share * unit.max_speed_rad_s / w_guess, lo_g, hi_g))
             rho[d] = 1.0
-        ratio[d] = nlp.var(f"ratio_{d}", 1, scale=10.0, lb=lo_g, ub=hi_g, x0=g0)
+        if ocp.ratios is None:
+            ratio[d] = nlp.var(f"ratio_{d}", 1, scale=10.0, lb=lo_g, ub=hi_g, x0=g0)
+        else:  # equal bounds: the relaxed build's layout (as the counts)
+            g = float(ocp.ratios[d])
+            ratio[d] = nlp.var(f"ratio_{d}", 1, scale=10.0, lb=g, ub=g, x0=g)
         # fixed counts are variables with equal bounds: the same layout as a relaxed
         # build, so that its optimum can start the fixed one
         if ocp.counts is None:

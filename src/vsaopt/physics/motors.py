@@ -220,6 +220,21 @@ class GearheadFamily:
     max_input_speed_rad_s: float
     mass_kg: float
     source: str
+    #: the reductions the sources name as sold in this series and number of stages (the
+    #: enumeration's candidates; empty: none found beyond the range's ends)
+    ratios: tuple[float, ...] = ()
+
+    def catalogue_ratios(self) -> tuple[float, ...]:
+        """The sold reductions: ``ratios``, or the range's two ends where none are listed."""
+        return tuple(sorted(self.ratios)) if self.ratios else (self.ratio_min, self.ratio_max)
+
+    def neighbours(self, ratio: float) -> tuple[float, ...]:
+        """The sold reductions next to ``ratio``: the largest at or below it and the
+        smallest at or above it (one where it is sold or beyond the ends)."""
+        r = self.catalogue_ratios()
+        lo = [x for x in r if x <= ratio + 1e-9]
+        hi = [x for x in r if x >= ratio - 1e-9]
+        return tuple(sorted({max(lo) if lo else min(r), min(hi) if hi else max(r)}))
 
     def sheet(self, ratio: float) -> GearheadSheet:
         """One gearhead of the family at ``ratio`` (inside the family's range) for MotorDrive."""
@@ -282,9 +297,12 @@ GEARHEAD_FAMILIES: dict[str, GearheadFamily] = {
             "12:1 (203115): 81 %, 7.5 Nm continuous, 360 g, 8000 rpm as in GEARHEADS "
             "['maxon-gp42c-203115'] and a TypeScript gearhead table (id 70657825144); 26:1 as a "
             "2-stage GP 42 C ratio only in two student C++ selection tables (ids 56177227924, "
-            "56826239086; weak). NOT FOUND: the intermittent torque, set equal to the continuous "
-            "one (no overload credit)."
+            "56826239086; weak); 91/6 (15.17:1, order no. 203116, 8000 rpm continuous input) in "
+            "a drive-axis configuration note (id 59434743687). NOT FOUND: the intermittent "
+            "torque, set equal to the continuous one (no overload credit); the 2-stage ratios "
+            "between 91/6 and 26 (maxon sells more; they are not in the sources found)."
         ),
+        ratios=(12.0, 91.0 / 6.0, 26.0),
     ),
     "maxon-gp42c-3": GearheadFamily(
         name="maxon GP 42 C planetary gearhead (ceramic), 3 stages",

@@ -42,6 +42,8 @@ SAMPLES = 8
 #: simulation that needs more (a sliding mode of the exact signs chattering, or a motion
 #: that diverges) is reported as failed, never as a result.
 MAX_CALLS = 200_000
+#: ... with the exact signs, whose sliding modes stall it at once (``resimulate``).
+EXACT_CALLS = 30_000
 #: The tanh width (rad/s of motor speed, W of shaft power) standing for the exact signs
 #: where those stall the integrator (``resimulate``): 2000 times below the OCP's last.
 STIFF_WIDTH = 1e-4
@@ -270,25 +272,39 @@ def _dynamics(sol, design, unit: Unit, springs, pulley_radius, regen_efficiency,
     eta_r = regen_efficiency
 
     calls = [0]
+    budget = MAX_CALLS if smooth is not None else EXACT_CALLS
+    # the compressions are affine in (theta, p): x = x_0 + d_th theta + d_p p
+    if springs is not None and nd:
+        x_0 = np.array(
+            [
+                float(x)
+                for x in design.device_compressions(dict.fromkeys(drives, 0.0), 0.0, springs, r)
+            ]
+        )
+        law = springs.law
+        la, lb, lc = float(law.a), float(law.b), float(law.c)
+        dpm = np.asarray(d_p, float)
+    mj = {d: drives.index(d) for d in drives}
+    jt_drive = 0.0 if joint is None else unit.reflected_inertia(ratio[joint], 1.0, count[joint])
 
     def rhs(t, y, tk, cur, jj):
         calls[0] += 1
-        if calls[0] > MAX_CALLS:
-            raise _Stalled(f"more than {MAX_CALLS} evaluations of the dynamics")
+        if calls[0] > budget:
+            raise _Stalled(f"more than {budget} evaluations of the dynamics")
         th, om = y[0], y[1]
         p, vel = y[2 : 2 + nd], y[2 + nd : 2 + 2 * nd]
         acc = np.empty_like(y)
         acc[0] = om
         g_th, g_p = 0.0, np.zeros(nd)
         if springs is not None and nd:
-            xs = design.device_compressions({d: p[a] for a, d in enumerate(drives)}, th, springs, r)
-            fs = np.array([float(springs.law.force(x)) for x in xs])
+            xs = x_0 + d_th * th + dpm @ p
+            fs = (la * xs + lb) * xs + lc
             g_th = float(d_th @ fs)
-            g_p = d_p.T @ fs
+            g_p = dpm.T @ fs
         power = 0.0
         for d in all_drives:
             i = float(np.interp(t, tk, cur[d]))
-            vd = om if d == joint else vel[drives.index(d)]
+            vd = om if d == joint else vel[mj[d]]
             w_m = unit.motor_speed(vd, ratio[d], rho[d])
             f = unit.drive_force(i, vd, ratio[d], rho[d], count[d], smooth)
             pe = count[d] * unit.electrical_power(i, w_m)
@@ -296,12 +312,9 @@ def _dynamics(sol, design, unit: Unit, springs, pulley_radius, regen_efficiency,
             if d == joint:
                 g_th = g_th - f
             else:
-                a = drives.index(d)
+                a = mj[d]
                 acc[2 + nd + a] = (f - g_p[a]) / mass[d]
-        jt = jj + (
-            0.0 if joint is None else unit.reflected_inertia(ratio[joint], 1.0, count[joint])
-        )
-        acc[1] = -g_th / jt
+        acc[1] = -g_th / (jj + jt_drive)
         acc[2 : 2 + nd] = vel
         acc[-1] = power
         return acc

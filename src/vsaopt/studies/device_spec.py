@@ -59,6 +59,12 @@ class DeviceParams:
         hi=100.0,
         unit="s",
     )
+    gear_ratios: str = choice(
+        "catalogue",
+        ("catalogue", "continuous"),
+        "gear ratios: the family's sold reductions next to the continuous optimum, each solved "
+        "(catalogue), or the continuous optimum itself",
+    )
     refinements: int = integer(
         1, 0, 3, "mesh doublings allowed until an optimum re-simulates (issue 31)"
     )

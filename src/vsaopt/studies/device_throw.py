@@ -7,6 +7,10 @@ For every design of the registry with a device model and each objective:
 2. integer rounding: every combination of the floor and ceiling of each relaxed count
    (at least 1, within the budget) is solved from the relaxed optimum, and the best
    integer device is kept (a heuristic for the mixed-integer problem, stated);
+2b. the gear ratios by enumeration (``gear_ratios = "catalogue"``): every combination of
+   each drive's sold reductions next to its continuous optimum
+   (vsaopt.physics.motors.GearheadFamily.neighbours), each solved from that optimum with
+   the ratios fixed, the best kept (``gear_ratio_enumeration`` records every candidate);
 3. that device again from the ``starts`` cold starts: the reported optimum is the best of
    all its solves and ``spread`` the range of the successful ones' objective values
    (local optima; 0 when all agree);
@@ -155,6 +159,12 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
             best, best_ocp = sol, ocp
     if best is None:
         return _failed(case, relaxed, solves, about, units)
+    enumeration = None
+    if params.gear_ratios == "catalogue":
+        best, best_ocp, enumeration, n = _enumerate_ratios(best, best_ocp, about, solvers)
+        solves += n
+        if best is None:
+            return _failed(case, None, solves, about, units)
     values, best_start = [], 0
     for s in range(params.starts):
         sol = _solve(replace(best_ocp, start=s), solvers=solvers)
@@ -189,6 +199,7 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
         case, final, final_ocp, unit, about, units, solves, values, params, body, pulley_radius
     )
     row = out["row"]
+    row["gear_ratio_enumeration"] = enumeration
     row["coarse"] = {
         "nodes": list(best_ocp.nodes),
         "smoothing_width": best_ocp.smoothing.power_W,
@@ -264,6 +275,40 @@ def _resimulations(sol, ocp, case, params, body, r) -> dict:
 
 def _rel(a: float, b: float) -> float:
     return (a - b) / abs(b) if b else float("inf")
+
+
+def ratio_candidates(relaxed_ratios: dict, family) -> list[dict]:
+    """Every combination of each drive's sold reductions next to its relaxed ratio
+    (GearheadFamily.neighbours): the catalogue's candidates, solved one by one."""
+    drives = list(relaxed_ratios)
+    per = [family.neighbours(float(relaxed_ratios[d])) for d in drives]
+    return [dict(zip(drives, c, strict=True)) for c in itertools.product(*per)]
+
+
+def _enumerate_ratios(best: dict, ocp: DeviceOcp, about: dict, solvers: dict):
+    """The device ``ocp`` (its counts fixed) at each catalogue candidate of gear ratios
+    around its continuous optimum ``best``, each solved from it: (the best solve, its OCP,
+    the enumeration's record, the solves made). None where no candidate solved."""
+    from vsaopt.physics.motors import GEARHEAD_FAMILIES
+
+    family = GEARHEAD_FAMILIES[about["gearhead_key"]]
+    drives = list(ocp.design.device_drives)
+    relaxed = dict(zip(drives, map(float, best["values"]["ratio"]), strict=True))
+    kept, kept_ocp, tried = None, None, []
+    for ratios in ratio_candidates(relaxed, family):
+        o = replace(ocp, ratios=ratios)
+        sol = _solve(o, x0=best["x"], solvers=solvers)
+        tried.append({"ratios": ratios, "status": sol["status"], "f": sol["f"]})
+        if better(kept, sol):
+            kept, kept_ocp = sol, o
+    record = {
+        "family_ratios": list(family.catalogue_ratios()),
+        "relaxed": relaxed,
+        "relaxed_f": best["f"],
+        "candidates": tried,
+        "chosen": None if kept_ocp is None else kept_ocp.ratios,
+    }
+    return kept, kept_ocp, record, len(tried)
 
 
 def _physical(case: Case, sol: dict, params: DeviceParams) -> float:
