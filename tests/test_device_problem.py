@@ -196,3 +196,30 @@ def test_findings_carry_the_spreads_and_say_a_lead_within_them():
     # sea's 7.8 J against serial's 8.3 J: a lead of 0.5 J, beyond serial's spread of 0.1
     assert "spread" not in energy["statement"]
     assert energy["spread"] == 0.1
+
+
+def test_findings_name_the_rows_that_do_not_resimulate_and_the_claims_that_survive():
+    """A row whose re-simulation misses is labelled so and counted; the earlier claims
+    (fastest: sea; least energy at the first speed: sea) are compared with the new rows."""
+    rows = [
+        _row("rigid", "max_speed", 22.0, 160.0, 0.0),
+        _row("sea", "max_speed", 25.0, 150.0, 0.0),
+        _row("antagonistic", "max_speed", 26.0, 162.0, 0.0),
+        _row("rigid", "min_energy", 11.0, 9.6, 0.0, 11.0),
+        _row("sea", "min_energy", 11.0, 7.8, 0.0, 11.0),
+    ]
+    for r in rows:
+        r["resimulation"] = {"holds": True, "speed_error_rel": 0.001, "energy_error_rel": 0.002}
+    rows[2]["resimulation"] = {"holds": False, "speed_error_rel": -0.05, "energy_error_rel": 0.01}
+    out = {f["name"]: f for f in findings(rows, [11.0])}
+    assert "antagonistic (does not re-simulate)" in out["fastest"]["statement"]
+    res = out["resimulation"]
+    assert res["values"]["held"] == 4
+    assert res["values"]["rows"] == 5
+    assert res["values"]["max_speed_error_rel"] == 0.05
+    assert res["values"]["not_holding"] == ["antagonistic/max_speed"]
+    claims = out["earlier_claims"]["values"]
+    assert claims["fastest design"] == {"before": "sea", "now": "antagonistic"}
+    assert claims["least energy at 11 rad/s"] == {"before": "sea", "now": "sea"}
+    assert "does not survive" in out["earlier_claims"]["statement"]
+    assert "antagonistic/max_speed" in out["not_realizable"]["statement"]
