@@ -116,7 +116,7 @@ def test_issue_30_file_solves_as_written(tmp_path):
         for lim in d["metrics"]["limits"].values():
             assert lim["margin"] >= -1e-3
     lines = (tmp_path / "out" / "designs.csv").read_text().splitlines()
-    assert lines[0].startswith("design,status,stiffness_Nm_per_rad,")
+    assert lines[0].startswith("design,status,motor,stiffness_Nm_per_rad,gear_ratio,")
     assert len(lines) == 4
 
 
@@ -127,3 +127,12 @@ def test_show_prints_the_resolved_problem(tmp_path):
     doc = json.loads(r.stdout)
     assert doc["designs"] == ["rigid", "sea", "pea"]
     assert doc["device"]["train"]["ratio_range"] == [12.0, 26.0]
+
+
+def test_reference_page_is_current():
+    """docs/problem-keys.md is the schema's own page (regenerate it with
+    `python -c "from vsaopt.compose.schema import reference_page; print(reference_page(), end='')"
+    > docs/problem-keys.md`)."""
+    from vsaopt.compose.schema import reference_page
+
+    assert (ROOT / "docs" / "problem-keys.md").read_text() == reference_page()

@@ -144,6 +144,29 @@ def _motor_block(runs: dict) -> str:
     return "\n" + readme.motor_block(doc["motors"], motor_findings(doc["motors"], refs))
 
 
+def _composed(problems: Path, results: Path, *, figures: bool) -> list[tuple]:
+    """Solve every problem file of the composed layout (vsaopt.compose) into results/NAME:
+    (name, what the directory holds, wall time [s]) of each."""
+    from vsaopt.compose.problem import load_composed
+    from vsaopt.compose.study import solve_study, write_study
+    from vsaopt.config.layout import is_composed
+    from vsaopt.config.problem import read_toml
+    from vsaopt.core.parallel import default_workers
+
+    out = []
+    for path in sorted(problems.glob("*.toml"), key=lambda p: p.stem):
+        if not is_composed(read_toml(path)):
+            continue
+        t0 = time.perf_counter()
+        prob = load_composed(path)
+        write_study(
+            prob, solve_study(prob, default_workers()), results / prob.name, figures=figures
+        )
+        what = f"{prob.description} (composed: result.json, designs.csv, summary.md, histories)"
+        out.append((prob.name, what, time.perf_counter() - t0))
+    return out
+
+
 def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str]:
     """Solve every problem of root/problems into root/results; returns the written dirs.
     Named problems are read from root/problems (else vsaopt.config.problem.problems_dir())."""
@@ -182,6 +205,11 @@ def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str
         times.append({"problem": name, "wall_time_s": time.perf_counter() - t0})
         written.append(name)
         index.append(f"| {name}/ | `vsaopt solve {name}` | {what} |")
+    if heavy:
+        for name, what, wall in _composed(problems, results, figures=figures):
+            times.append({"problem": name, "wall_time_s": wall})
+            written.append(name)
+            index.append(f"| {name}/ | `vsaopt solve {name}` | {what} |")
     spring = write_spring_report(results / "spring", figures=figures)
     written.append("spring")
     index.append(

@@ -199,6 +199,18 @@ def markdown(data: dict) -> str:
     return "\n".join(lines)
 
 
+def merged_table(readme: Path, measured: str) -> str:
+    """The README's problems table with the rows of ``measured`` put in (by problem name), in
+    the catalogue's order; the header is the measured table's."""
+    text = readme.read_text()
+    block = text.split(BEGIN, 1)[1].split(END, 1)[0] if BEGIN in text else ""
+    rows = {}
+    for line in block.strip().splitlines()[2:] + measured.splitlines()[2:]:
+        rows[line.split("|")[1].strip().strip("`")] = line
+    names = [name for name, _, _ in catalogue() if name in rows]
+    return "\n".join(measured.splitlines()[:2] + [rows[n] for n in names])
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="results/benchmarks")
@@ -222,10 +234,13 @@ def main() -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / "bench_problems.json").write_text(json.dumps(data, indent=2) + "\n")
     (out / "bench_problems.md").write_text(markdown(data))
-    if args.readme and not args.only:
+    if args.readme:
         from vsaopt.reports.readme import replace_block
 
-        if not replace_block(Path(args.readme), problems_table(data), BEGIN, END):
+        table = problems_table(data)
+        if args.only:  # the measured rows replace theirs; every other row is kept as it was
+            table = merged_table(Path(args.readme), table)
+        if not replace_block(Path(args.readme), table, BEGIN, END):
             raise SystemExit(f"{args.readme}: no {BEGIN} ... {END} block")
     print("\n".join(main_job_lines(data)))
     return 0

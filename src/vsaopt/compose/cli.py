@@ -38,25 +38,12 @@ def _load(args):
     return path, load_composed(path, overrides=ov)
 
 
-def _solve_all(problem, workers: int) -> list:
-    """Every independent NLP on the pool (the same numbers whatever the workers), then the
-    enumeration's choice per design."""
-    from vsaopt.compose.solve import choose, jobs, solve_job
-    from vsaopt.core.parallel import ordered_map
-
-    todo = jobs(problem)
-    return choose(problem, ordered_map(lambda i: solve_job(problem, todo[i]), len(todo), workers))
-
-
 def solve_composed(args) -> int:
     """`vsaopt solve FILE` for a composed problem file (module docstring)."""
     from vsaopt.compose import report
-    from vsaopt.compose.designs import get_face
-    from vsaopt.compose.evaluate import histories
-    from vsaopt.compose.solve import stiffness_curve, with_motor
+    from vsaopt.compose.study import solve_study, write_study
     from vsaopt.core.parallel import default_workers
     from vsaopt.reports.common import check_out_dir
-    from vsaopt.reports.outdir import output_session, write_atomically
     from vsaopt.run import WORKERS_MAX, outputs
 
     for flag, why in NO_EFFECT.items():
@@ -72,32 +59,15 @@ def solve_composed(args) -> int:
     out = Path(args.out) if args.out else outputs.default_out(problem.name, changed)
     check_out_dir(out)
     outputs.check_replace(out, problem.name, changed, force=getattr(args, "force", False))
-    inputs = (Path(problem.task.samples.path),)
+    inputs = tuple(Path(f) for f in problem.task.inputs)
     outputs.check_inputs(out, inputs, ())
     if not args.quiet and not args.json:
         print(
             f"solving {problem.name}: {', '.join(problem.designs)} ({workers} workers)",
             file=sys.stderr,
         )
-    results = _solve_all(problem, workers)
-    curves, hist = {}, {}
-    for r in results:
-        if r.success:
-            prob = with_motor(problem, r.motor) if problem.device.candidates else problem
-            curves[r.design] = stiffness_curve(prob, r.design, r.params)
-            hist[r.design] = histories(
-                prob, get_face(r.design), r.params, 2 * problem.mesh.intervals
-            )
-    holder: dict = {}
-
-    def writer(tmp: Path) -> None:
-        holder["doc"] = report.write(
-            problem, results, curves, hist, tmp, figures=not args.no_figures
-        )
-
-    with output_session(out, inputs):
-        write_atomically(out, writer)
-    doc = holder["doc"]
+    results = solve_study(problem, workers)
+    doc = write_study(problem, results, out, figures=not args.no_figures)
     if args.json:
         print(json.dumps(doc, indent=2))
     else:

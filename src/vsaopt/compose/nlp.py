@@ -55,7 +55,31 @@ def decided_variables(problem, face) -> list[Variable]:
     if problem.device.train is not None and d.gear_ratio:
         lo, hi = problem.device.train.gearhead.ratio_range
         out.append(Variable("ratio", lo / hi, 1.0))
+    if motion_decided(problem):
+        out += [
+            Variable(f"motion_{j}", -MOTION_BOUND, MOTION_BOUND)
+            for j in range(problem.task.n_motion)
+        ]
     return out
+
+
+#: bound on a motion coefficient (vsaopt.compose.point_to_point; the basis peaks at 1/64)
+MOTION_BOUND = 200.0
+
+
+def motion_decided(problem) -> bool:
+    """Whether the task's motion is decided (a point-to-point move not yet fixed)."""
+    return problem.task.n_motion > 0 and problem.task.coefficients is None
+
+
+def fixed_problem(problem, values: dict):
+    """The problem with its motion fixed at the decided coefficients (itself if imposed)."""
+    from dataclasses import replace
+
+    if not motion_decided(problem):
+        return problem
+    c = [values[f"motion_{j}"] for j in range(problem.task.n_motion)]
+    return replace(problem, task=problem.task.fixed(c))
 
 
 def parameters(problem, face, values: dict) -> dict:
@@ -118,20 +142,27 @@ class BuiltNLP:
 WIDTHS = ("power", "speed")
 
 
-def build(problem, face, kin, jt, weights: np.ndarray, scales: dict) -> BuiltNLP:
-    """The NLP of one design on the quadrature points (module docstring), its parameters the
+def build(problem, face, t: np.ndarray, weights: np.ndarray, scales: dict) -> BuiltNLP:
+    """The NLP of one design on the quadrature points t (module docstring), its parameters the
     sign widths in the order of WIDTHS. ``scales``: a typical magnitude per quantity key (slack
     scaling)."""
     dv = decided_variables(problem, face)
     z_dec = ca.SX.sym("z", len(dv))
     values = {v.name: z_dec[i] for i, v in enumerate(dv)}
     p = parameters(problem, face, values)
+    if motion_decided(problem):
+        c = ca.vertcat(*[values[f"motion_{j}"] for j in range(problem.task.n_motion)])
+        kin = problem.task.kinematics(t, c)
+        jt = problem.task.joint_torque(kin)
+    else:
+        kin = _dm(problem.task.kinematics(t))
+        jt = _dm(problem.task.joint_torque(problem.task.kinematics(t)))
     width = ca.SX.sym("width", len(WIDTHS))
 
     def sign(x, name):
         return ca.tanh(x / width[WIDTHS.index(name)])
 
-    q = quantities(problem, face, _dm(kin), _dm(jt), p, sign)
+    q = quantities(problem, face, kin, jt, p, sign)
     w = ca.DM(weights)
     m = weights.size
     slacks, g, lbg, ubg = [], [], [], []

@@ -250,7 +250,31 @@ def _terms(raw: dict, where: str) -> tuple[Term, ...]:
     return tuple(out)
 
 
-def _task(t: dict, where: str, base: Path) -> ImposedMotion:
+P2P_KEYS = ("theta_start_rad", "theta_end_rad", "duration_s", "basis")
+FILE_KEYS = ("csv", "opensim", "coordinate", "moment", "periodic")
+
+
+def _task(t: dict, raw: dict, where: str, base: Path, body: Body):
+    """The task: an ImposedMotion read from its file, or a PointToPoint move."""
+    if t["kind"] == "point-to-point":
+        from vsaopt.compose.point_to_point import PointToPoint
+
+        for key in FILE_KEYS:
+            _no_effect(raw, key, "a point-to-point move has no motion file", where, "task")
+        for key in P2P_KEYS[:3]:
+            if t[key] is None:
+                raise InputError(f"{where}: task.{key} is required with kind = 'point-to-point'")
+        if t["theta_start_rad"] == t["theta_end_rad"]:
+            raise InputError(f"{where}: task.theta_end_rad must differ from theta_start_rad")
+        return PointToPoint(
+            t["theta_start_rad"], t["theta_end_rad"], t["duration_s"], body, t["basis"]
+        )
+    for key in P2P_KEYS:
+        _no_effect(raw, key, "it sets a point-to-point move (task.kind)", where, "task")
+    return ImposedMotion(_samples(t, where, base), body, t["periodic"])
+
+
+def _samples(t: dict, where: str, base: Path):
     if (t["csv"] is None) == (t["opensim"] is None):
         raise InputError(f"{where}: task: give one of csv or opensim")
     if t["csv"] is not None:
@@ -325,8 +349,7 @@ def load_composed(
     terms = _terms(raw, where)
     device = _device(raw, where, terms, dec.gear_ratio)
     mesh = Mesh(**check_table(raw.get("ocp", {}), "ocp", where))
-    samples = _task(tsk, where, p.parent)
-    task = ImposedMotion(samples, _body(body, where), tsk["periodic"])
+    task = _task(tsk, raw.get("task", {}), where, p.parent, _body(body, where))
     nm = name or top["name"] or p.stem
     if not re.fullmatch(r"[A-Za-z0-9_-]{1,64}", nm):
         raise InputError(f"{where}: name must be a plain name (letters, digits, - and _)")

@@ -102,13 +102,8 @@ def document(problem, results, curves) -> dict:
     doc = {
         "problem": problem.name,
         "description": problem.description,
-        "task": {
-            "kind": "motion",
-            "file": Path(task.samples.path).name,
-            "window_s": list(task.window),
-            "periodic": task.periodic,
-            "closure": task.closure if task.periodic else None,
-            "has_torque": task.samples.has_torque,
+        "task": problem.task.describe()
+        | {
             "inertia_kg_m2": task.body.inertia_kg_m2,
             "gravity_moment_Nm": task.body.gravity_moment_Nm,
             "damping_Nm_s_per_rad": task.body.damping_Nm_s_per_rad,
@@ -150,6 +145,7 @@ def document(problem, results, curves) -> dict:
             "infeasible": res.infeasible,
             "motor": res.motor,
             "candidates": res.candidates,
+            "motion_coefficients": list(res.motion),
             "valid": bool(res.success and res.metrics["valid"]),
         }
         doc["designs"][res.design] = d

@@ -96,7 +96,16 @@ TOP = {
 }
 TABLES: dict[str, dict[str, Key]] = {
     "task": {
-        "kind": choice(("motion",), "motion", "the task: an imposed joint motion"),
+        "kind": choice(
+            ("motion", "point-to-point"),
+            "motion",
+            "the task: an imposed joint motion (a file), or a move from rest to rest with the "
+            "motion decided",
+        ),
+        "theta_start_rad": num(-2 * math.pi, 2 * math.pi, None, "point-to-point: start", "rad"),
+        "theta_end_rad": num(-2 * math.pi, 2 * math.pi, None, "point-to-point: end", "rad"),
+        "duration_s": num(0, 100, None, "point-to-point: the move's duration", "s", strict=True),
+        "basis": integer(1, 20, 6, "point-to-point: polynomial coefficients of the decided motion"),
         "csv": text(
             1024,
             None,

@@ -20,7 +20,16 @@ import numpy as np
 from vsaopt.compose import convex, evaluate, resim
 from vsaopt.compose.designs import get_face
 from vsaopt.compose.motor import exact_sign
-from vsaopt.compose.nlp import K_REF, WIDTHS, build, decided_variables, parameters, physical
+from vsaopt.compose.nlp import (
+    K_REF,
+    WIDTHS,
+    build,
+    decided_variables,
+    fixed_problem,
+    motion_decided,
+    parameters,
+    physical,
+)
 from vsaopt.compose.quantities import KEYS, quantities
 from vsaopt.compose.terms import objective_value, simpson
 
@@ -48,6 +57,8 @@ class DesignResult:
     #: the motor of the row, and (device.motor = "catalogue") every size solved
     motor: str = ""
     candidates: list = field(default_factory=list)
+    #: the decided motion's coefficients (vsaopt.compose.point_to_point), else empty
+    motion: tuple = ()
 
 
 #: a decided value within this share of its range from a bound is at the bound
@@ -64,7 +75,7 @@ def active_bounds(problem, face, values: dict) -> list[str]:
             "stiffness": "stiffness",
             "rest_angle": "rest angle",
             "ratio": "gear ratio",
-        }[v.name]
+        }.get(v.name, v.name)
         low, high = ("upper", "lower") if v.name == "compliance" else ("lower", "upper")
         if x - v.lb <= AT_BOUND * span:
             out.append(f"{name} at its {low} bound")
@@ -114,12 +125,14 @@ def _start_values(problem, face, conv) -> list[dict]:
                 )
             if r is not None:
                 v["ratio"] = r
+            for j in range(problem.task.n_motion if motion_decided(problem) else 0):
+                v[f"motion_{j}"] = 0.0  # the minimum-jerk move
             out.append({nm: float(np.clip(x, var_of[nm].lb, var_of[nm].ub)) for nm, x in v.items()})
     return out
 
 
 def _solve_start(
-    problem, face, kin, jt, w, built, widths0: dict, z0: dict, rounds_max: int = ROUNDS
+    problem, face, t, w, built, widths0: dict, z0: dict, rounds_max: int = ROUNDS
 ) -> tuple:
     """One start with its continuation: (status, success, decided values, nlp value, residual,
     rounds)."""
@@ -153,8 +166,7 @@ def _solve_start(
         z = np.asarray(sol["x"]).ravel()
         values = {var.name: float(z[i]) for i, var in enumerate(dv)}
         f_nlp = float(sol["f"])
-        p = parameters(problem, face, values)
-        q = quantities(problem, face, kin, jt, p, exact_sign)
+        q = _exact(problem, face, t, values)
         f_exact = objective_value(problem.terms, q, w, problem.device)
         residual = abs(f_nlp - f_exact) / max(abs(f_exact), 1e-12)
         if residual <= AGREE:
@@ -211,7 +223,7 @@ def _torque_screen(problem, face) -> DesignResult | None:
     decisions): rigid and sea (tau_o = tau does not depend on them), and a pea whose least
     possible peak output torque (``_pea_least_peak``) exceeds the intermittent limit."""
     train = problem.device.train
-    if train is None or not problem.device.limits:
+    if train is None or not problem.device.limits or motion_decided(problem):
         return None
     limit = train.count * train.gearhead.intermittent_torque_Nm
     if face.coupling == "joint" and face.parameters:
@@ -237,6 +249,14 @@ def _torque_screen(problem, face) -> DesignResult | None:
     )
 
 
+def _exact(problem, face, t, values: dict) -> dict:
+    """The quantities at decided values with exact signs (the motion fixed where decided)."""
+    prob = fixed_problem(problem, values)
+    kin = prob.task.kinematics(t)
+    p = parameters(prob, face, values)
+    return quantities(prob, face, kin, prob.task.joint_torque(kin), p, exact_sign)
+
+
 def solve_design(problem, design: str) -> DesignResult:
     """One design's optimum and its checks (module docstring)."""
     face = get_face(design)
@@ -244,19 +264,17 @@ def solve_design(problem, design: str) -> DesignResult:
     if screened is not None:
         return screened
     t, w = simpson(*problem.task.window, problem.mesh.intervals)
-    kin = problem.task.kinematics(t)
-    jt = problem.task.joint_torque(kin)
     why_not = convex.applies(problem, face)
     conv = convex.solve_convex(problem, face, problem.mesh.intervals) if why_not is None else None
     starts = _start_values(problem, face, conv)
-    q0 = quantities(problem, face, kin, jt, parameters(problem, face, starts[0]), exact_sign)
+    q0 = _exact(problem, face, t, starts[0])
     scales = {k: float(np.max(np.abs(v))) for k, v in q0.items() if np.ndim(v)}
-    built = build(problem, face, kin, jt, w, scales)
+    built = build(problem, face, t, w, scales)
     runs = []
     widths = _widths(q0)
     for z0 in starts:
         status, ok, values, f_nlp, residual, rounds = _solve_start(
-            problem, face, kin, jt, w, built, widths, z0, 1
+            problem, face, t, w, built, widths, z0, 1
         )
         runs.append(
             {
@@ -277,8 +295,7 @@ def solve_design(problem, design: str) -> DesignResult:
             status, ok, values, f_nlp, residual, rounds = _solve_start(
                 problem,
                 face,
-                kin,
-                jt,
+                t,
                 w,
                 built,
                 {k: v * 0.1 for k, v in widths.items()},
@@ -298,6 +315,8 @@ def solve_design(problem, design: str) -> DesignResult:
     if not good:
         return _failed(problem, face, runs)
     best = min(good, key=lambda r: r["objective_exact"])
+    active = active_bounds(problem, face, best["values"])
+    problem = fixed_problem(problem, best["values"])
     p = parameters(problem, face, best["values"])
     res = DesignResult(
         design=design,
@@ -313,7 +332,8 @@ def solve_design(problem, design: str) -> DesignResult:
         metrics=evaluate.metrics(problem, face, p, evaluate.REFINE * problem.mesh.intervals),
         convex=_convex_doc(conv, why_not, best["objective"]),
         resim=resim.resimulate(problem, face, p, 2 * problem.mesh.intervals),
-        active=active_bounds(problem, face, best["values"]),
+        active=active,
+        motion=problem.task.coefficients or (),
     )
     return res
 
@@ -326,8 +346,9 @@ def _failed(problem, face, runs: list) -> DesignResult:
     point exists. Any other failure is a solver failure."""
     evaluated = []
     for r in runs:
-        p = parameters(problem, face, r["values"])
-        m = evaluate.metrics(problem, face, p, evaluate.REFINE * problem.mesh.intervals)
+        prob = fixed_problem(problem, r["values"])
+        p = parameters(prob, face, r["values"])
+        m = evaluate.metrics(prob, face, p, evaluate.REFINE * problem.mesh.intervals)
         worst = min([v["margin"] for v in m["limits"].values()] or [0.0])
         evaluated.append((worst, p, m, r))
     worst, p, m, r = max(evaluated, key=lambda e: e[0])
@@ -411,6 +432,16 @@ def with_motor(problem, size: str):
 
     train = catalogue_train(size, problem.device.train.count)
     return replace(problem, device=replace(problem.device, train=train, motor=size))
+
+
+def result_problem(problem, res: DesignResult):
+    """The problem a result was evaluated on: its motor size, its decided motion."""
+    from dataclasses import replace
+
+    prob = with_motor(problem, res.motor) if problem.device.candidates else problem
+    if res.motion:
+        prob = replace(prob, task=prob.task.fixed(res.motion))
+    return prob
 
 
 def jobs(problem) -> list[tuple[str, str]]:

@@ -56,6 +56,26 @@ class JointTorque:
     tau_dd: np.ndarray
 
 
+def _trig(x):
+    """(sin, cos) of x: numpy arrays or CasADi symbols alike."""
+    if isinstance(x, np.ndarray | float | int):
+        return np.sin(x), np.cos(x)
+    import casadi as ca
+
+    return ca.sin(x), ca.cos(x)
+
+
+def body_torque(b: Body, kin, ext) -> JointTorque:
+    """tau, tau_d, tau_dd of the module docstring for kinematics kin (numpy or CasADi) and the
+    external torque's value and first two derivatives ``ext``."""
+    sin, cos = _trig(kin.theta + b.angle_offset_rad)
+    w, J, damp = b.gravity_moment_Nm, b.inertia_kg_m2, b.damping_Nm_s_per_rad
+    tau = J * kin.alpha + damp * kin.omega + w * sin
+    tau_d = J * kin.jerk + damp * kin.alpha + w * cos * kin.omega
+    tau_dd = J * kin.snap + damp * kin.jerk + w * (cos * kin.alpha - sin * kin.omega**2)
+    return JointTorque(tau + ext[0], tau_d + ext[1], tau_dd + ext[2])
+
+
 def _spline(t: np.ndarray, y: np.ndarray, periodic: bool):
     from scipy.interpolate import make_interp_spline
 
@@ -71,6 +91,9 @@ class ImposedMotion:
     samples: MotionSamples
     body: Body
     periodic: bool = False
+    #: an imposed motion has no motion coefficients to decide
+    n_motion = 0
+    coefficients = None
     _theta: object = field(init=False, repr=False, compare=False)
     _torque: object = field(init=False, repr=False, compare=False)
 
@@ -97,29 +120,36 @@ class ImposedMotion:
             "torque_Nm": float(s.torque[-1] - s.torque[0]),
         }
 
-    def kinematics(self, t: np.ndarray) -> Kinematics:
+    def fixed(self, c) -> ImposedMotion:
+        return self
+
+    def kinematics(self, t: np.ndarray, c=None) -> Kinematics:
         """theta and its derivatives up to the fourth at times t (inside the window)."""
         d = [self._theta(t, nu=k) for k in range(5)]
         return Kinematics(np.asarray(t, float), *d)
 
     def joint_torque(self, kin: Kinematics) -> JointTorque:
         """tau, tau_d, tau_dd of the module docstring at the kinematics' times."""
-        b = self.body
-        x = kin.theta + b.angle_offset_rad
-        w = b.gravity_moment_Nm
         ext = [self._torque(kin.t, nu=k) for k in range(3)]
-        tau = b.inertia_kg_m2 * kin.alpha + b.damping_Nm_s_per_rad * kin.omega + w * np.sin(x)
-        tau_d = (
-            b.inertia_kg_m2 * kin.jerk
-            + b.damping_Nm_s_per_rad * kin.alpha
-            + w * np.cos(x) * kin.omega
-        )
-        tau_dd = (
-            b.inertia_kg_m2 * kin.snap
-            + b.damping_Nm_s_per_rad * kin.jerk
-            + w * (np.cos(x) * kin.alpha - np.sin(x) * kin.omega**2)
-        )
-        return JointTorque(tau + ext[0], tau_d + ext[1], tau_dd + ext[2])
+        return body_torque(self.body, kin, ext)
+
+    @property
+    def inputs(self) -> tuple[str, ...]:
+        """The files the task was read from (never replaced by a run's outputs)."""
+        return (self.samples.path,)
+
+    def describe(self) -> dict:
+        """The task's summary for the result document."""
+        from pathlib import Path
+
+        return {
+            "kind": "motion",
+            "file": Path(self.samples.path).name,
+            "window_s": list(self.window),
+            "periodic": self.periodic,
+            "closure": self.closure if self.periodic else None,
+            "has_torque": self.samples.has_torque,
+        }
 
     def load_torque(self, t, theta, omega):
         """The torque the body and the load take at a state, beyond J theta_dd (for the forward
