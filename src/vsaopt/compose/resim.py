@@ -13,10 +13,16 @@ integrated by scipy's Radau (``METHOD``) from the optimum's initial state:
   whole joint moment): its angle is imposed and the motor side is integrated alone, checking
   the spring torque it delivers against the required one.
 
+The no-load current's Coulomb friction sticks and slips: at a stop the motor is held while the
+torque its friction must supply stays within F = n k_t I_0 (a rest-to-rest move starts and ends
+so), and slides again when it exceeds it (``_Drive``); every switch is an event of the
+integration, so no sign is ever smoothed.
+
 L(t, theta, omega) is the task's load (vsaopt.compose.task.ImposedMotion.load_torque). Reported:
 the largest angle error over the motion's range, the speed error over the peak speed, the
 delivered torque's error over the peak torque, and the supply's energy recomputed from the
-simulated speeds, relative to the claimed.
+simulated speeds, relative to the larger of the claimed energy and the energy through the
+supply (the integral of |P|: a near-zero net energy is not a scale).
 """
 
 from __future__ import annotations
@@ -32,36 +38,40 @@ from vsaopt.compose.terms import activate, simpson
 METHOD = "Radau"
 
 
-#: the most sign switches one re-simulation follows (beyond: a sliding mode, reported)
+#: the most mode switches one re-simulation follows (beyond: reported as not re-simulated)
 MAX_SWITCHES = 400
 
 
-def _hybrid(rhs, switches, y0, t0: float, t1: float, modes, t_eval, max_step: float):
-    """Integrate y' = rhs(t, y, modes) with each mode the sign of a switch function, restarting
-    at each zero crossing with that sign flipped (exact signs, no smoothing). Returns (y at t_eval
-    (shape (len(y0), len(t_eval))), the switches followed, the time integration stopped)."""
+def _hybrid(model, y0, t0: float, t1: float, modes, t_eval, max_step: float):
+    """Integrate the piecewise-smooth model from y0, one smooth piece per mode, restarting at
+    each event with the mode the model's transition gives (exact signs, no smoothing).
+
+    ``model.rhs(t, y, modes)``; ``model.events(modes)``: a list of (g(t, y), direction,
+    transition(t, y) -> new modes). Returns (y at t_eval (nan where not reached), the switches
+    followed, the time reached)."""
     from scipy.integrate import solve_ivp
 
-    modes = list(modes)
+    modes = tuple(modes)
     t, y = t0, np.asarray(y0, float)
     pieces = []
     count = 0
     while t < t1 and count <= MAX_SWITCHES:
-        events = []
-        for j, fn in enumerate(switches):
+        evs = model.events(modes)
+        funcs = []
+        for g, direction, _ in evs:
 
-            def ev(tt, yy, j=j, fn=fn):
-                return fn(tt, yy, modes)
+            def ev(tt, yy, g=g):
+                return g(tt, yy)
 
             ev.terminal = True
-            ev.direction = -modes[j]  # leaving the side the mode holds
-            events.append(ev)
+            ev.direction = direction
+            funcs.append(ev)
         sol = solve_ivp(
-            lambda tt, yy: rhs(tt, yy, modes),
+            lambda tt, yy, m=modes: model.rhs(tt, yy, m),
             (t, t1),
             y,
             method=METHOD,
-            events=events,
+            events=funcs,
             dense_output=True,
             rtol=1e-9,
             atol=1e-11,
@@ -74,18 +84,111 @@ def _hybrid(rhs, switches, y0, t0: float, t1: float, modes, t_eval, max_step: fl
             t = t1
             break
         j = next(i for i, te in enumerate(sol.t_events) if te.size)
-        t, y = float(sol.t_events[j][0]), sol.y_events[j][0]
-        modes[j] = -modes[j]
+        t, y = float(sol.t_events[j][0]), np.array(sol.y_events[j][0], float)
+        modes = evs[j][2](t, y)
         count += 1
-        if pieces and t - pieces[-1][0] <= 1e-12 * (t1 - t0):  # no progress: stuck on a switch
-            t = t + 1e-9 * (t1 - t0)
-            y = pieces[-1][2](min(t, pieces[-1][1]))
     out = np.full((len(y0), len(t_eval)), np.nan)
     for a, b, f in pieces:
         m = (t_eval >= a) & (t_eval <= b)
         if m.any():
             out[:, m] = f(t_eval[m])
     return out, count, t
+
+
+class _Drive:
+    """The drive's exact-sign dynamics with stick and slip of its Coulomb friction.
+
+    modes = (s, d): s the motor's speed mode (+1, -1 sliding; 0 stuck: the friction holds it
+    while the torque it must hold stays within the friction F = n k_t I_0), d the sign of the
+    gearhead's input torque (the efficiency is eta when s and d agree: motoring, else 1/eta).
+    Joint-coupled designs integrate (theta, omega); a sea with J > 0 (theta, omega, q, v); a sea
+    with J = 0 (q, v) along the imposed joint angle."""
+
+    def __init__(self, problem, face, p: dict, current):
+        train = problem.device.train
+        mo, ge, n = train.motor, train.gearhead, train.count
+        self.task, self.face, self.p, self.current = problem.task, face, p, current
+        self.G, self.eta = p["ratio"], ge.efficiency
+        self.jm = n * (mo.rotor_inertia_kg_m2 + ge.inertia_kg_m2)
+        self.n, self.kt, self.b = n, mo.torque_constant_Nm_per_A, mo.viscous_friction_Nm_s_per_rad
+        self.F = n * self.kt * mo.no_load_current_A
+        self.J = problem.task.body.inertia_kg_m2
+        self.series = face.coupling == "series"
+        self.imposed = self.series and self.J <= 0
+
+    def e(self, modes) -> float:
+        return self.eta if modes[0] * modes[1] >= 0 else 1.0 / self.eta
+
+    def _joint(self, t, y):
+        if self.imposed:
+            return float(self.task.kinematics(np.array([t])).theta[0]), 0.0
+        return y[0], y[1]
+
+    def speed(self, t, y) -> float:
+        """The motor side's speed coordinate (omega for joint coupling, v for a sea)."""
+        return y[-1] if self.series else y[1]
+
+    def _load(self, t, y) -> float:
+        th, om = self._joint(t, y)
+        if self.series:
+            return (y[-2] - th) / self.p["c"]  # the spring torque the drive holds
+        k, th0 = self.p.get("k", 0.0), self.p.get("theta0", 0.0)
+        return float(self.task.load_torque(t, th, om)) + k * (th - th0)
+
+    def _drive(self, t, y) -> float:
+        """n k_t i - n b omega_m (the motors' torque before their Coulomb friction)."""
+        return self.n * self.kt * float(self.current(t)) - self.n * self.b * self.G * self.speed(
+            t, y
+        )
+
+    def excess(self, t, y, modes) -> float:
+        """With the motor held: the torque its friction must supply (the drive's torque less
+        what the load takes through the gearhead)."""
+        return self._drive(t, y) - self._load(t, y) / (self.G * self.e(modes))
+
+    def gear_torque(self, t, y, modes) -> float:
+        """The gearhead's input torque while sliding."""
+        if self.series:
+            return self._load(t, y) / (self.G * self.e(modes))
+        a = self._drive(t, y) - self.F * modes[0]
+        return a - self.jm * self.G * self._accel(t, y, modes)
+
+    def _accel(self, t, y, modes) -> float:
+        e = self.e(modes)
+        a = self._drive(t, y) - self.F * modes[0]
+        if self.series:
+            return (a - self._load(t, y) / (self.G * e)) / (self.jm * self.G)
+        return (e * self.G * a - self._load(t, y)) / (self.J + e * self.G**2 * self.jm)
+
+    def rhs(self, t, y, modes):
+        held = modes[0] == 0
+        if self.series:
+            q_dd = 0.0 if held else self._accel(t, y, modes)
+            if self.imposed:
+                return [y[1], q_dd]
+            th, om = y[0], y[1]
+            al = ((y[2] - th) / self.p["c"] - float(self.task.load_torque(t, th, om))) / self.J
+            return [om, al, y[3], q_dd]
+        return [y[1], 0.0 if held else self._accel(t, y, modes)]
+
+    def resolve(self, t, y, d: int):
+        """The mode at a stop (speed zero): held while the excess stays within F, else sliding
+        its way."""
+        for s in (1, -1):
+            if s * self.excess(t, y, (s, d)) > self.F:
+                return (s, d)
+        return (0, d)
+
+    def events(self, modes):
+        s, d = modes
+        out = []
+        if s == 0:
+            out.append((lambda t, y: self.excess(t, y, (1, d)) - self.F, 1, lambda t, y: (1, d)))
+            out.append((lambda t, y: self.excess(t, y, (-1, d)) + self.F, -1, lambda t, y: (-1, d)))
+        else:
+            out.append((lambda t, y: self.speed(t, y), -s, lambda t, y: self.resolve(t, y, d)))
+            out.append((lambda t, y: self.gear_torque(t, y, modes), -d, lambda t, y: (s, -d)))
+        return out
 
 
 def resimulate(problem, face, p: dict, intervals: int) -> dict | None:
@@ -96,97 +199,28 @@ def resimulate(problem, face, p: dict, intervals: int) -> dict | None:
     if train is None:
         return None
     task = problem.task
-    mo, ge, n = train.motor, train.gearhead, train.count
-    G, eta = p["ratio"], ge.efficiency
-    jm = n * (mo.rotor_inertia_kg_m2 + ge.inertia_kg_m2)
-    kt = mo.torque_constant_Nm_per_A
-    J = task.body.inertia_kg_m2
     t0, t1 = task.window
-
     # the input as applied: the closed-form current on the re-evaluation's points, a cubic
     # spline between them
     tc, _, qc = grid_values(problem, face, p, 4 * intervals)
-    current = CubicSpline(tc, qc["current_A"])
-
-    def drive_a(t: float, omega_m: float, s_speed: int) -> float:
-        """n k_t i - n b omega_m - n k_t I_0 sgn(omega_m), the sign held by the mode."""
-        return (
-            n * kt * float(current(t))
-            - n * mo.viscous_friction_Nm_s_per_rad * omega_m
-            - n * kt * mo.no_load_current_A * s_speed
-        )
-
-    def e_of(modes) -> float:
-        """The gearhead's factor: eta motoring (torque and speed of one sign), else 1/eta."""
-        return eta if modes[0] == modes[1] else 1.0 / eta
-
+    model = _Drive(problem, face, p, CubicSpline(tc, qc["current_A"]))
+    if model.series and model.jm <= 0:
+        return {"skipped": "a massless rotor: the sea's motor side is algebraic"}
+    if not model.series and model.J + model.G**2 * model.jm <= 0:
+        return {"skipped": "no inertia to integrate (J = 0 and a massless rotor)"}
     tg, _, ref = grid_values(problem, face, p, intervals)
     kin0 = task.kinematics(np.array([t0]))
-    probe = min(t0 + 1e-6 * (t1 - t0), t1)
-    kp = task.kinematics(np.array([t0, probe]))
-    if face.coupling == "joint":
-        if J + G * G * jm <= 0:
-            return {"skipped": "no inertia to integrate (J = 0 and a massless rotor)"}
-        k, th0 = p.get("k", 0.0), p.get("theta0", 0.0)
-
-        def accel(t, y, modes):
-            th, om = y
-            a = drive_a(t, G * om, modes[0])
-            load = float(task.load_torque(t, th, om)) + k * (th - th0)
-            e = e_of(modes)
-            return (e * G * a - load) / (J + e * G * G * jm), a
-
-        def rhs(t, y, modes):
-            return [y[1], accel(t, y, modes)[0]]
-
-        def speed(t, y, modes):
-            return y[1]
-
-        def torque(t, y, modes):
-            al, a = accel(t, y, modes)
-            return a - jm * G * al
-
-        y0 = [float(kin0.theta[0]), float(kin0.omega[0])]
-        s0 = np.sign(kp.omega[1]) or 1.0
-        tau0 = np.sign(ref["output_torque_Nm"][1]) or 1.0
-    else:
-        c = p["c"]
-        if jm <= 0:
-            return {"skipped": "a massless rotor: the sea's motor side is algebraic"}
-        imposed = J <= 0
-
-        def joint(t, y):
-            if imposed:
-                return float(task.kinematics(np.array([t])).theta[0]), None
-            return y[0], y[1]
-
-        def rhs(t, y, modes):
-            q, v = y[-2], y[-1]
-            th, om = joint(t, y)
-            tau_s = (q - th) / c
-            qdd = (drive_a(t, G * v, modes[0]) - tau_s / (G * e_of(modes))) / (jm * G)
-            if imposed:
-                return [v, qdd]
-            return [om, (tau_s - float(task.load_torque(t, th, om))) / J, v, qdd]
-
-        def speed(t, y, modes):
-            return y[-1]
-
-        def torque(t, y, modes):
-            return (y[-2] - joint(t, y)[0]) / c
-
-        q0 = [float(ref["drive_angle_rad"][0]), float(ref["drive_speed_rad_per_s"][0])]
-        y0 = q0 if imposed else [float(kin0.theta[0]), float(kin0.omega[0]), *q0]
-        s0 = np.sign(ref["drive_speed_rad_per_s"][1]) or 1.0
-        tau0 = np.sign(ref["output_torque_Nm"][1]) or 1.0
-    y, switches, t_end = _hybrid(
-        rhs, [speed, torque], y0, t0, t1, [int(s0), int(tau0)], tg, (t1 - t0) / intervals
-    )
+    q0 = [float(ref["drive_angle_rad"][0]), float(ref["drive_speed_rad_per_s"][0])]
+    joint0 = [float(kin0.theta[0]), float(kin0.omega[0])]
+    y0 = q0 if model.imposed else joint0 + (q0 if model.series else [])
+    d0 = int(np.sign(ref["output_torque_Nm"][1]) or 1)
+    s0 = int(np.sign(model.speed(t0, y0)))
+    modes = (s0, d0) if s0 else model.resolve(t0, y0, d0)
+    y, switches, t_end = _hybrid(model, y0, t0, t1, modes, tg, (t1 - t0) / intervals)
     out = {"switches": switches}
     if np.isnan(y).any():
         out["failed"] = (
-            f"the integration stopped at t = {t_end:.6g} s after {switches} sign "
-            "switches (a sliding mode of the exact signs)"
+            f"the integration stopped at t = {t_end:.6g} s after {switches} mode switches"
         )
         return out
     return out | _errors(problem, face, p, tg, y, ref, intervals)
