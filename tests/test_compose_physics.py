@@ -233,3 +233,46 @@ starts = 3
     assert res.convex["stiffness_Nm_per_rad"] == pytest.approx(1.0 / ref.x, rel=1e-3)
     assert res.metrics["objective"] == pytest.approx(ref.fun, rel=1e-3, abs=1e-6)
     assert abs(res.convex["nlp_gap"]) < 1e-3
+
+
+def test_point_to_point_net_work_is_the_change_of_potential_energy(tmp_path):
+    """From rest to rest, an ideal rigid drive's net work is the change of the weight's
+    potential energy, W (sin theta_b - sin theta_a) with theta + phi = theta + pi/2 (the kinetic
+    energy is zero at both ends), whatever the motion; here the minimum-jerk move (no motion
+    decided yet: coefficients 0). Simpson on 400 intervals of a polynomial motion: 1e-9."""
+    from vsaopt.compose.point_to_point import PointToPoint
+    from vsaopt.compose.task import Body
+
+    W_ = 9.81 * 0.48
+    (tmp_path / "p.toml").write_text(
+        'designs = ["rigid"]\n[task]\nkind = "point-to-point"\ntheta_start_rad = -0.7\n'
+        "theta_end_rad = 0.9\nduration_s = 0.5\n[body]\ninertia_kg_m2 = 0.1\nmass_kg = 0.48\n"
+        f"com_m = 1.0\nangle_offset_rad = {math.pi / 2!r}\n"
+        '[[objective]]\nquantity = "drive_power"\nactivation = "positive"\n'
+    )
+    prob = load_composed(tmp_path / "p.toml")
+    assert isinstance(prob.task, PointToPoint)
+    assert prob.task.body == Body(0.1, pytest.approx(W_), math.pi / 2, 0.0)
+    m = metrics(prob, get_face("rigid"), {}, 400)
+    assert m["net_drive_work_J"] == pytest.approx(W_ * (math.sin(0.9) - math.sin(-0.7)), rel=1e-9)
+    kin = prob.task.kinematics(np.array([0.0, 0.5]))
+    assert list(kin.theta) == pytest.approx([-0.7, 0.9], abs=1e-12)
+    assert list(kin.omega) == pytest.approx([0.0, 0.0], abs=1e-12)
+    assert list(kin.alpha) == pytest.approx([0.0, 0.0], abs=1e-9)
+
+
+def test_opensim_file_honours_in_degrees(tmp_path):
+    """An OpenSim .mot with inDegrees=yes: the coordinate's angle in rad, the moment column as
+    the external torque (its spline reproduces the samples)."""
+    from vsaopt.compose.motion_file import read_opensim
+
+    t = np.linspace(0, 1, 11)
+    rows = "\n".join(f"{a:.6f}\t{30 * a:.6f}\t{5 * a:.6f}" for a in t)
+    (tmp_path / "ik.mot").write_text(
+        "Coordinates\nversion=1\nnRows=11\nnColumns=3\ninDegrees=yes\nendheader\n"
+        f"time\tknee_angle_r\tknee_angle_r_moment\n{rows}\n"
+    )
+    s = read_opensim(tmp_path / "ik.mot", "knee_angle_r", "knee_angle_r_moment")
+    assert s.theta == pytest.approx(np.radians(30 * t), rel=1e-6)
+    assert s.torque == pytest.approx(5 * t, rel=1e-6)
+    assert s.has_torque
