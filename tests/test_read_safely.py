@@ -62,7 +62,7 @@ RECORD = '{"index": 0, "point_id": "a", "status": "ok"'
 @pytest.mark.parametrize(
     ("content", "words"),
     [
-        (RECORD + ', "x": 1' + "0" * 5000 + "}\n", ["points.jsonl:1", "number too long"]),
+        (RECORD + ', "x": 1' + "0" * 5000 + "}\n", ["points.jsonl:1", "a number too long"]),
         ("[" * 100_000 + "]" * 100_000 + "\n", ["points.jsonl:1", "nested too deeply"]),
         ('{"index": 0, "point_id": "a", "status": "ok"}\n{"index": "1"}\n', ["points.jsonl:2"]),
     ],
@@ -149,17 +149,19 @@ def test_printable_escapes_what_terminals_act_on():
 @pytest.mark.parametrize(
     ("body", "words"),
     [
-        ("t_s,theta_rad\n" + ROWS + "0.3,1,2\n", ["row 22 has 3 column(s)"]),
+        ("t_s,theta_rad\n" + ROWS + "0.3,1,2\n", ["row 22 has 3 column(s), the header 2"]),
         ("t_s,theta_rad\n\n\n" + ROWS + "0.3\n", ["row 24 has 1 column(s)"]),
-        ("t_s,theta_rad,omega\n" + ROWS, ["expected two columns", "found 3"]),
+        ("t_s,theta_rad,omega\n" + ROWS, ["row 2 has 2 column(s), the header 3"]),
+        ("t_s\n" + ROWS, ["expected two columns", "found 1"]),
         ("t_s\x1b[2J,theta_rad\n" + ROWS, ["row 1, column 1", "control or invisible character"]),
         ("t_s,theta_rad\n" + ROWS + "0.3,1" + "0" * 5000 + "\n", ["row 22, column 2"]),
     ],
-    ids=["long-row", "short-row-after-blanks", "extra-column", "escape-header", "5000-digits"],
+    ids=["long-row", "short-row", "ragged-extra-column", "one-column", "escape-header", "digits"],
 )
 def test_trajectory_csv_refused_by_row(tmp_path, body, words):
-    """A ragged row or an extra column was ignored; a header with an escape was taken as
-    its letters; rows are the file's lines (blank lines counted)."""
+    """A ragged row was ignored (its extra cells) or cut; a header with an escape was taken
+    as its letters; rows are the file's lines (blank lines counted). Columns the header
+    names beyond time and angle (the tool's own trajectory.csv) are allowed."""
     p = tmp_path / "m.csv"
     p.write_text(body)
     with pytest.raises(vsaopt.InputError) as info:
@@ -175,5 +177,7 @@ def test_out_of_range_time_is_shown_as_read(tmp_path):
     with pytest.raises(vsaopt.InputError, match=re.escape("time 100.00002 s is outside")):
         read_csv(p)
     p.write_text("t_s,theta_rad\n0,0\n0.1,6.2831854\n")
-    with pytest.raises(vsaopt.InputError, match=re.escape("angle 6.2831854 rad")):
+    with pytest.raises(vsaopt.InputError) as info:
         read_csv(p)
+    shown = float(str(info.value).split("angle ")[1].split(" rad")[0])
+    assert shown > 2 * np.pi  # not 6.283, which is inside

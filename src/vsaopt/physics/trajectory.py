@@ -186,7 +186,7 @@ def read_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     p = Path(path)
     text = read_text(p, CSV_MAX_BYTES, "trajectory file")
     header, body, lines = _rows(p, text)
-    if len(header) != 2:
+    if len(header) < 2:  # further named columns (the tool's own trajectory.csv) not read
         raise InputError(f"{p}: expected two columns (time, angle), found {len(header)}")
     t_scale = _unit(header[0], _TIME_UNITS, "time", p)
     a_scale = _unit(header[1], _ANGLE_UNITS, "angle", p)
@@ -196,8 +196,10 @@ def read_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         raise InputError(f"{p}: {len(body)} data rows, more than the limit of {CSV_MAX_ROWS}")
     data = np.empty((len(body), 2))
     for i, row in enumerate(body):
-        if len(row) != 2:
-            raise InputError(f"{p}: row {lines[i]} has {len(row)} column(s), expected 2")
+        if len(row) != len(header):  # a ragged row: a cell too many or too few
+            raise InputError(
+                f"{p}: row {lines[i]} has {len(row)} column(s), the header {len(header)}"
+            )
         for j in range(2):
             data[i, j] = _cell(p, row[j], lines[i], j + 1)
     t, theta = data[:, 0] * t_scale, data[:, 1] * a_scale

@@ -62,8 +62,8 @@ def _bad_record(rec) -> str | None:
 
 def _too_big(exc: BaseException) -> str:
     if isinstance(exc, RecursionError):
-        return "JSON nested too deeply"
-    return "a number too long for a point record"
+        return "not valid JSON: nested too deeply"
+    return "not valid JSON: a number too long"
 
 
 def _store_text(p: Path) -> str | None:
