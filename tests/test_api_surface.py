@@ -171,3 +171,24 @@ def test_api_page_lists_every_public_name():
     text = (ROOT / "docs" / "api.md").read_text()
     missing = [n for n in vsaopt.__all__ if f"`{n}" not in text]
     assert missing == []
+
+
+@pytest.mark.parametrize(
+    ("call", "words"),
+    [
+        (lambda: vsaopt.solve(5), ["problem:", "5 (int)"]),
+        (lambda: vsaopt.solve("motion", out=3), ["out:", "3 (int)"]),
+        (lambda: vsaopt.solve("motion", figures="yes"), ["figures:", "'yes' (str)"]),
+        (lambda: vsaopt.load_problem(None), ["name_or_path:", "None (NoneType)"]),
+        (lambda: vsaopt.load_problem("motion", [1]), ["overrides:", "(list)"]),
+        (lambda: vsaopt.sweep("sweep-ball-mass", workers=2.0), ["workers:", "2.0 (float)"]),
+        (lambda: vsaopt.sweep("sweep-ball-mass", scheduler=1), ["scheduler:", "1 (int)"]),
+    ],
+)
+def test_functions_name_argument_type_and_value(call, words):
+    """The functions' TypeErrors name the argument, and now the value with its type (they
+    gave the type alone)."""
+    with pytest.raises(TypeError) as info:
+        call()
+    for w in words:
+        assert w in str(info.value)

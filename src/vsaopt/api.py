@@ -9,6 +9,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from vsaopt.core.fields import got
+
 
 def _out_arg(out: object) -> Path:
     """An ``out=`` argument as a Path: a str or os.PathLike path, checked like --out
@@ -17,9 +19,7 @@ def _out_arg(out: object) -> Path:
     from vsaopt.reports.common import check_out_dir
 
     if not isinstance(out, str | os.PathLike):
-        raise TypeError(
-            f"out: expected a path (str or os.PathLike) or None, got {type(out).__name__}"
-        )
+        raise TypeError(f"out: expected a path (str or os.PathLike) or None, got {got(out)}")
     text = os.fspath(out)
     if not isinstance(text, str):
         raise TypeError("out: expected a str path, got bytes")
@@ -30,7 +30,7 @@ def _out_arg(out: object) -> Path:
 
 def _flag(value: object, name: str) -> bool:
     if not isinstance(value, bool):
-        raise TypeError(f"{name}: expected True or False, got {type(value).__name__}")
+        raise TypeError(f"{name}: expected True or False, got {got(value)}")
     return value
 
 
@@ -54,7 +54,7 @@ def solve(problem, out: str | os.PathLike | None = None, *, figures: bool = Fals
     if not isinstance(problem, Problem | str | os.PathLike):
         raise TypeError(
             "problem: expected a Problem (vsaopt.load_problem), a problem name or a path, got "
-            f"{type(problem).__name__}"
+            f"{got(problem)}"
         )
     _flag(figures, "figures")
     out_path = None if out is None else _out_arg(out)
@@ -88,7 +88,7 @@ def sweep(
     _flag(resume, "resume")
     if scheduler is not None:
         if not isinstance(scheduler, str):
-            raise TypeError(f"scheduler: expected a str or None, got {type(scheduler).__name__}")
+            raise TypeError(f"scheduler: expected a str or None, got {got(scheduler)}")
         check_scheduler_address(scheduler, "scheduler")
         if workers != 1:
             from vsaopt.core.errors import InputError

@@ -26,6 +26,7 @@ from vsaopt.config.schema import (
 )
 from vsaopt.config.settings import PATH_MAX, SLUG_FORM, Settings, is_slug, is_text
 from vsaopt.core.errors import InputError, excerpt
+from vsaopt.core.fields import got
 from vsaopt.core.files import kind_of, read_text
 
 __all__ = [
@@ -137,7 +138,7 @@ def name_arg(value: object, param: str = "name_or_path") -> str:
     if not isinstance(value, str):
         raise TypeError(
             f"{param}: expected a problem name (str) or a path (str or os.PathLike), got "
-            f"{type(value).__name__}"
+            f"{got(value)}"
         )
     return value
 
@@ -234,7 +235,7 @@ def load(
     if overrides is not None and not isinstance(overrides, dict):
         raise TypeError(
             "overrides: expected a dict of settings ({section: {key: value}}) or None, got "
-            f"{type(overrides).__name__}"
+            f"{got(overrides)}"
         )
     path = resolve_path(name_or_path)
     settings = _load_raw(path, ())
