@@ -20,7 +20,7 @@ import numpy as np
 from vsaopt.compose.motor import exact_sign
 from vsaopt.compose.nlp import K_REF
 from vsaopt.compose.quantities import quantities
-from vsaopt.compose.terms import objective_value, simpson
+from vsaopt.compose.terms import is_energy, objective_value, simpson
 
 #: (quantity, activation) pairs whose integral is a quadratic in x
 QUADRATIC = {
@@ -61,6 +61,8 @@ def applies(problem, face) -> str | None:
         if face.coupling == "series" and train.motor.no_load_current_A > 0:
             return "the no-load current's friction switches with the motor speed's sign"
     for t in problem.terms:
+        if not problem.task.periodic and is_energy(t):
+            return "a one-way task's spring-energy debt, max(0, E0 - E1), is not a quadratic"
         if t.mode != "cost" or t.where != "integral" or (t.quantity, t.activation) not in QUADRATIC:
             return f"term {t.label} is not a quadratic integral"
         if t.quantity == "electrical_power" and problem.device.regen_efficiency != 1.0:
@@ -111,7 +113,7 @@ def solve_convex(problem, face, intervals: int) -> ConvexOptimum:
     def value(x: np.ndarray) -> float:
         p = _params(face, x) | ({"ratio": ratio} if ratio else {})
         q = quantities(problem, shape, kin, jt, p, exact_sign)
-        return objective_value(problem.terms, q, w, problem.device)
+        return objective_value(problem.terms, q, w, problem.device, not problem.task.periodic)
 
     # J on a stencil of unit steps (exact for a quadratic up to rounding)
     x0 = np.zeros(n)

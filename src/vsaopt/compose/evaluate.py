@@ -3,7 +3,8 @@
 On a mesh four times finer than the NLP's (its own Simpson points), the same quantities
 (vsaopt.compose.quantities) and terms (vsaopt.compose.terms) are evaluated with exact signs, and
 the report's figures are taken from them: the energies (the headline: the supply's energy with a
-motor, P+ - r P-; the positive drive work for ideal drives; never the net work alone), RMS and
+motor, P+ - r P-; the positive drive work for ideal drives; never the net work alone; a one-way
+task's spring-energy debt added, vsaopt.compose.terms.spring_debt), RMS and
 peak values, the device's limits with their margins, the spring's deflection, and the energy
 identity of an ideal drive (net drive work = link work + the spring's energy change).
 """
@@ -16,7 +17,7 @@ import numpy as np
 
 from vsaopt.compose.motor import exact_sign
 from vsaopt.compose.quantities import quantities
-from vsaopt.compose.terms import activate, simpson, term_value
+from vsaopt.compose.terms import activate, simpson, spring_debt, term_value
 
 #: the re-evaluation's mesh, as a multiple of the NLP's intervals
 REFINE = 4
@@ -31,6 +32,10 @@ def grid_values(problem, face, p: dict, intervals: int) -> tuple[np.ndarray, np.
     kin = problem.task.kinematics(t)
     jt = problem.task.joint_torque(kin)
     return t, w, quantities(problem, face, kin, jt, p, exact_sign)
+
+
+def kin_omega(problem, t: np.ndarray) -> np.ndarray:
+    return problem.task.kinematics(np.asarray(t, float)).omega
 
 
 def _rms(x: np.ndarray, w: np.ndarray) -> float:
@@ -101,7 +106,16 @@ def metrics(problem, face, p: dict, intervals: int) -> dict:
         }
     else:
         out["energy_J"] = out["positive_drive_work_J"]
-    out["terms"] = {tm.label: term_value(tm, q, w, problem.device) for tm in problem.terms}
+    if "motor_speed_rad_per_s" in q:
+        om = np.abs(q["motor_speed_rad_per_s"])
+        out["drive_speed_at_ends_rad_per_s"] = [float(om[0]), float(om[-1])]
+        peak = max(float(np.max(np.abs(kin_omega(problem, t)))), 1e-12)
+        ends = np.abs(kin_omega(problem, np.array([t[0], t[-1]])))
+        out["joint_at_rest_at_ends"] = bool(np.max(ends) <= 1e-9 * peak)
+    one_way = not problem.task.periodic
+    out["spring_energy_debt_J"] = spring_debt(q) if one_way else 0.0
+    out["energy_J"] += out["spring_energy_debt_J"]
+    out["terms"] = {tm.label: term_value(tm, q, w, problem.device, one_way) for tm in problem.terms}
     out["objective"] = sum(
         tm.weight * out["terms"][tm.label] for tm in problem.terms if tm.mode == "cost"
     )

@@ -130,6 +130,7 @@ def motor_side(train: Drivetrain, ratio, q_d, q_dd, tau_o, sign: SignFn) -> dict
         "current_A": current,
         "voltage_V": voltage,
         "electrical_power_W": n * voltage * current,
+        "rotor_energy_J": 0.5 * n * (m.rotor_inertia_kg_m2 + g.inertia_kg_m2) * omega * omega,
         "copper_loss_W": n * m.terminal_resistance_ohm * current * current,
     }
 

@@ -29,6 +29,7 @@ import numpy as np
 
 from vsaopt.compose.quantities import KEYS, quantities
 from vsaopt.compose.task import JointTorque, Kinematics
+from vsaopt.compose.terms import is_energy, stored_energy
 
 #: scale of a decided stiffness [Nm/rad]
 K_REF = 100.0
@@ -63,8 +64,8 @@ def decided_variables(problem, face) -> list[Variable]:
     return out
 
 
-#: bound on a motion coefficient (vsaopt.compose.point_to_point; the basis peaks at 1/64)
-MOTION_BOUND = 200.0
+#: bound on a motion coefficient (vsaopt.compose.point_to_point; the basis peaks at 1/1024)
+MOTION_BOUND = 2000.0
 
 
 def motion_decided(problem) -> bool:
@@ -218,6 +219,13 @@ def build(problem, face, t: np.ndarray, weights: np.ndarray, scales: dict) -> Bu
                 lbg += [0.0] * m
                 ubg += [math.inf] * m
             val = s
+        if not problem.task.periodic and is_energy(term):
+            e = stored_energy(q)  # the one-way move's debt: d >= E0 - E1, d >= 0
+            d = new_slack(1, max(scales.get("spring_energy_J", 1.0), 1e-9), 0.0)
+            g += [d - (e[0] - e[e.numel() - 1])]
+            lbg += [0.0]
+            ubg += [math.inf]
+            val = val + d
         if term.mode == "cost":
             cost = cost + term.weight * val
         else:

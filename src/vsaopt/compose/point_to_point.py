@@ -2,12 +2,15 @@
 decided.
 
 The motion is a polynomial in the normalised time s = (t - t0)/T that is at rest at both ends
-(angle, rate and acceleration given there):
+to its fourth derivative, so that a series spring's motor side, q = theta + c tau with tau's
+first two derivatives, is at rest there too (a drive that starts spinning would take its
+rotors' kinetic energy from before the move):
 
-    theta(s) = theta_a + D (10 s^3 - 15 s^4 + 6 s^5 + s^3 (1 - s)^3 sum_j c_j P_j(2 s - 1))
+    theta(s) = theta_a + D (b(s) + s^5 (1 - s)^5 sum_j c_j P_j(2 s - 1)),
+    b(s) = 126 s^5 - 420 s^6 + 540 s^7 - 315 s^8 + 70 s^9,
 
 with D = theta_b - theta_a and P_j the Legendre polynomials (j = 0 .. n-1). c = 0 is the
-minimum-jerk move; the n coefficients c are the motion's decisions (a direct transcription of
+smoothest such move; the n coefficients c are the motion's decisions (a direct transcription of
 the motion by a polynomial basis, as pseudospectral methods do). theta and its derivatives up to
 the fourth are affine in c at any time, so the same task serves the NLP (c symbolic) and every
 evaluation (c fixed, ``fixed``). The body and its torque are those of vsaopt.compose.task.
@@ -23,13 +26,14 @@ from numpy.polynomial import legendre as leg
 
 from vsaopt.compose.task import Body, Kinematics, body_torque
 
-#: the minimum-jerk blend and the rest-keeping weight s^3 (1 - s)^3
-_BLEND = Polynomial([0, 0, 0, 10, -15, 6])
-_WEIGHT = Polynomial([0, 0, 0, 1]) * Polynomial([1, -1]) ** 3
+#: the blend at rest to the fourth derivative at both ends, and the weight s^5 (1 - s)^5 that
+#: keeps the basis there
+_BLEND = Polynomial([0, 0, 0, 0, 0, 126, -420, 540, -315, 70])
+_WEIGHT = Polynomial([0, 0, 0, 0, 0, 1]) * Polynomial([1, -1]) ** 5
 
 
 def _basis(n: int) -> list[Polynomial]:
-    """The n basis polynomials s^3 (1-s)^3 P_j(2s - 1) in s."""
+    """The n basis polynomials s^5 (1-s)^5 P_j(2s - 1) in s."""
     out = []
     for j in range(n):
         c = np.zeros(j + 1)

@@ -59,6 +59,13 @@ def notes(problem, res) -> list[str]:
             )
         else:
             out.append(f"{res.design}: INVALID: constraint {v} not held")
+    rest = res.metrics.get("drive_speed_at_ends_rad_per_s")
+    if rest is not None and max(rest) > 1e-6 and res.metrics.get("joint_at_rest_at_ends"):
+        out.append(
+            f"{res.design}: the drive is not at rest at the ends although the joint is (its "
+            f"motor turns at {max(rest):.4g} rad/s there: the motion's jerk at its ends needs a "
+            "moving drive)"
+        )
     for b in res.active:
         out.append(f"{res.design}: {b} (the optimum may lie beyond it)")
     rs = res.resim or {}
@@ -214,6 +221,13 @@ def summary_md(problem, doc: dict, rows: list[dict]) -> str:
             lines.append(
                 f"- {name}: re-simulated ({rs['integrated']}): {errs}, "
                 f"energy error {rs['energy_error']:.2g}"
+            )
+        exact = [x["objective_exact"] for x in d["starts"] if x["success"]]
+        if len(exact) > 1:
+            spread = (max(exact) - min(exact)) / max(abs(min(exact)), 1e-12)
+            lines.append(
+                f"- {name}: {len(exact)} of {len(d['starts'])} starts converged; their "
+                f"exact objectives spread by {spread:.2g} (relative)"
             )
         cv = d["convex"] or {}
         if cv.get("applies"):

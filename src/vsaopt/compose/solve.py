@@ -167,7 +167,7 @@ def _solve_start(
         values = {var.name: float(z[i]) for i, var in enumerate(dv)}
         f_nlp = float(sol["f"])
         q = _exact(problem, face, t, values)
-        f_exact = objective_value(problem.terms, q, w, problem.device)
+        f_exact = objective_value(problem.terms, q, w, problem.device, not problem.task.periodic)
         residual = abs(f_nlp - f_exact) / max(abs(f_exact), 1e-12)
         if residual <= AGREE:
             break
@@ -420,7 +420,7 @@ def stiffness_curve(problem, design: str, params: dict, points: int = 41) -> dic
     for k in ks:
         p = dict(params) | {"k": float(k), "c": 1.0 / float(k)}
         q = quantities(problem, face, kin, jt, p, exact_sign)
-        vals.append(objective_value(problem.terms, q, w, problem.device))
+        vals.append(objective_value(problem.terms, q, w, problem.device, not problem.task.periodic))
     return {"stiffness_Nm_per_rad": ks.tolist(), "objective": vals}
 
 

@@ -50,18 +50,49 @@ def regen_of(term, device) -> float | None:
     return None
 
 
-def term_value(term, values: dict, weights: np.ndarray, device) -> float:
-    """A term's value (unweighted) from the quantities' values at the quadrature points."""
+def is_energy(term) -> bool:
+    """Whether a term is an energy drawn (the integral of the electrical or drive power, net or
+    positive): a one-way move's spring-energy debt is added to it (``spring_debt``)."""
+    return (
+        term.quantity in ("electrical_power", "drive_power")
+        and term.where == "integral"
+        and term.activation in ("net", "positive")
+    )
+
+
+def stored_energy(values: dict):
+    """The energy the drive holds: its spring's and its rotors' kinetic energy [J]."""
+    e = values["spring_energy_J"]
+    return e + values["rotor_energy_J"] if "rotor_energy_J" in values else e
+
+
+def spring_debt(values: dict) -> float:
+    """The energy a one-way move takes from its drive's store (spring and rotors):
+    max(0, E(start) - E(end)) [J]. A move that ends with less stored than it began with spent
+    energy stored before it; restoring it costs at least this much (at a conversion efficiency
+    of 1), so it is added to every energy term of a task that is not a cycle."""
+    e = np.asarray(stored_energy(values), float)
+    return max(float(e[0] - e[-1]), 0.0)
+
+
+def term_value(term, values: dict, weights: np.ndarray, device, one_way: bool = False) -> float:
+    """A term's value (unweighted) from the quantities' values at the quadrature points, with
+    the spring-energy debt of a one-way task (``spring_debt``) in an energy term."""
     from vsaopt.compose.quantities import KEYS
 
+    debt = spring_debt(values) if one_way and is_energy(term) else 0.0
     a = activate(
         np.asarray(values[KEYS[term.quantity]], float), term.activation, regen_of(term, device)
     )
     if term.where == "integral":
-        return float(weights @ a)
+        return float(weights @ a) + debt
     return float(np.max(a))
 
 
-def objective_value(terms, values: dict, weights: np.ndarray, device) -> float:
-    """The weighted sum of the cost terms."""
-    return sum(t.weight * term_value(t, values, weights, device) for t in terms if t.mode == "cost")
+def objective_value(terms, values: dict, weights: np.ndarray, device, one_way: bool) -> float:
+    """The weighted sum of the cost terms (``one_way``: the task is not a cycle)."""
+    return sum(
+        t.weight * term_value(t, values, weights, device, one_way)
+        for t in terms
+        if t.mode == "cost"
+    )
