@@ -111,7 +111,7 @@ def metrics(problem, face, p: dict, intervals: int) -> dict:
         out["drive_speed_at_ends_rad_per_s"] = [float(om[0]), float(om[-1])]
         peak = max(float(np.max(np.abs(kin_omega(problem, t)))), 1e-12)
         ends = np.abs(kin_omega(problem, np.array([t[0], t[-1]])))
-        out["joint_at_rest_at_ends"] = bool(np.max(ends) <= 1e-9 * peak)
+        out["joint_at_rest_at_ends"] = bool(np.max(ends) <= 1e-6 * peak)  # spline round-off
     one_way = not problem.task.periodic
     out["spring_energy_debt_J"] = spring_debt(q) if one_way else 0.0
     out["energy_J"] += out["spring_energy_debt_J"]

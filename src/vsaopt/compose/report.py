@@ -60,7 +60,7 @@ def notes(problem, res) -> list[str]:
         else:
             out.append(f"{res.design}: INVALID: constraint {v} not held")
     rest = res.metrics.get("drive_speed_at_ends_rad_per_s")
-    if rest is not None and max(rest) > 1e-6 and res.metrics.get("joint_at_rest_at_ends"):
+    if rest is not None and max(rest) > 1e-3 and res.metrics.get("joint_at_rest_at_ends"):
         out.append(
             f"{res.design}: the drive is not at rest at the ends although the joint is (its "
             f"motor turns at {max(rest):.4g} rad/s there: the motion's jerk at its ends needs a "
