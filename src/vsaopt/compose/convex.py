@@ -54,7 +54,7 @@ def applies(problem, face) -> str | None:
         return "the stiffness is not decided"
     train = problem.device.train
     if train is not None:
-        if problem.decisions.gear_ratio:
+        if problem.decisions.gear_ratio is True:
             return "the gear ratio is decided"
         if train.gearhead.efficiency != 1.0:
             return "the gearhead's efficiency is below 1 (its losses switch with the power's sign)"

@@ -181,7 +181,7 @@ def catalogue_train(size: str, count: int = 1) -> Drivetrain:
         mass_kg=f.mass_kg,
         ratio_min=f.ratio_min,
         ratio_max=f.ratio_max,
-        ratios=(f.ratio_min, f.ratio_max),
+        ratios=f.catalogue_ratios(),
         source=f.source + "; gearhead inertia not in the data used here (0)",
     )
     return Drivetrain(motor, gear, count)

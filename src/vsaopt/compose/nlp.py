@@ -53,7 +53,7 @@ def decided_variables(problem, face) -> list[Variable]:
             out.append(Variable("stiffness", lo / K_REF, hi / K_REF))
     if "rest_angle" in face.parameters and d.rest_angle:
         out.append(Variable("rest_angle", -2 * math.pi, 2 * math.pi))
-    if problem.device.train is not None and d.gear_ratio:
+    if problem.device.train is not None and d.gear_ratio is True:
         lo, hi = problem.device.train.gearhead.ratio_range
         out.append(Variable("ratio", lo / hi, 1.0))
     if motion_decided(problem):

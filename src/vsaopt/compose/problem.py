@@ -57,7 +57,7 @@ class Decisions:
     stiffness_max_Nm_per_rad: float = 1e5
     rest_angle: bool = False
     rest_angle_rad: float = 0.0
-    gear_ratio: bool = False
+    gear_ratio: bool | str = False
 
 
 @dataclass(frozen=True)
@@ -116,6 +116,17 @@ def _no_effect(raw: dict, key: str, why: str, where: str, table: str) -> None:
         raise InputError(f"{where}: {table}.{key} has no effect: {why}")
 
 
+#: the keys of a user's motor and gearhead without which the device is not defined
+REQUIRED = (
+    "terminal_resistance_ohm",
+    "torque_constant_Nm_per_A",
+    "supply_voltage_V",
+    "max_current_A",
+    "max_speed_rad_per_s",
+    "ratio",
+)
+
+
 def _user_train(dev: dict, raw_dev: dict, where: str) -> Drivetrain:
     for tab in ("user_motor", "user_gearhead"):
         if tab not in raw_dev:
@@ -124,15 +135,7 @@ def _user_train(dev: dict, raw_dev: dict, where: str) -> Drivetrain:
     g = check_table(raw_dev["user_gearhead"], "device.user_gearhead", where)
     for tab, vals in (("user_motor", m), ("user_gearhead", g)):
         for k, v in vals.items():
-            req = TABLES[f"device.{tab}"][k].default is None and k not in (
-                "continuous_current_A",
-                "ratio_min",
-                "ratio_max",
-                "continuous_torque_Nm",
-                "intermittent_torque_Nm",
-                "max_input_speed_rad_per_s",
-            )
-            if req and v is None:
+            if k in REQUIRED and v is None:
                 raise InputError(f"{where}: device.{tab}.{k} is required")
     inf = float("inf")
     motor = MotorData(
@@ -166,6 +169,7 @@ def _user_train(dev: dict, raw_dev: dict, where: str) -> Drivetrain:
         mass_kg=g["mass_kg"],
         ratio_min=lo,
         ratio_max=hi,
+        ratios=tuple(float(r) for r in g["ratios"] or ()),
     )
     return Drivetrain(motor, gear, dev["count"])
 
@@ -219,7 +223,12 @@ def _device(raw: dict, where: str, terms: tuple[Term, ...], decided_gear: bool) 
     else:
         train = catalogue_train(kind, dev["count"])
     lo, hi = train.gearhead.ratio_range
-    if decided_gear and lo == hi and not candidates:
+    if decided_gear == "catalogue" and not train.gearhead.ratios:
+        raise InputError(
+            f"{where}: decisions.gear_ratio = 'catalogue' needs the ratios the gearhead is sold "
+            "in (device.user_gearhead.ratios)"
+        )
+    if decided_gear is True and lo == hi and not candidates:
         raise InputError(
             f"{where}: decisions.gear_ratio has no effect: the gearhead has one ratio "
             "(give device.user_gearhead.ratio_min and ratio_max)"

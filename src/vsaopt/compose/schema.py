@@ -175,6 +175,14 @@ TABLES: dict[str, dict[str, Key]] = {
         "ratio": num(0, 1e4, None, "reduction G (output turns 1/G per motor turn)", strict=True),
         "ratio_min": num(0, 1e4, None, "smallest ratio a decided gear ratio may take", strict=True),
         "ratio_max": num(0, 1e4, None, "largest ratio a decided gear ratio may take", strict=True),
+        "ratios": Key(
+            "a list of 1 to 32 numbers > 0",
+            lambda v: (
+                isinstance(v, list) and 0 < len(v) <= 32 and all(_num(0, 1e4, True)(x) for x in v)
+            ),
+            None,
+            "the ratios the gearhead is sold in (decisions.gear_ratio = catalogue)",
+        ),
         "efficiency": num(0, 1, 1.0, "efficiency (1/eta motoring, eta braking)", strict=True),
         "inertia_kg_m2": num(0, 1, 0.0, "inertia at its input", "kg m^2"),
         "continuous_torque_Nm": num(
@@ -202,7 +210,13 @@ TABLES: dict[str, dict[str, Key]] = {
         ),
         "rest_angle": flag(False, "pea: its spring's rest angle decided"),
         "rest_angle_rad": num(-2 * math.pi, 2 * math.pi, 0.0, "pea: the imposed rest angle", "rad"),
-        "gear_ratio": flag(False, "the gear ratio decided within the gearhead's ratio range"),
+        "gear_ratio": Key(
+            'true, false or "catalogue"',
+            lambda v: v is True or v is False or v == "catalogue",
+            False,
+            "true: the gear ratio decided within the gearhead's ratio range; catalogue: each "
+            "ratio the gearhead is sold in solved, the best kept",
+        ),
     },
     "objective": {
         "quantity": choice(QUANTITIES, None, "the quantity the term takes"),

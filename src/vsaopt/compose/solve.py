@@ -371,10 +371,6 @@ def _failed(problem, face, runs: list) -> DesignResult:
     )
 
 
-def _worst_margin(m: dict) -> float:
-    return min([v["margin"] for v in m.get("limits", {}).values()] or [-math.inf])
-
-
 def _is_decided(problem, face, key: str) -> bool:
     names = {v.name for v in decided_variables(problem, face)}
     return {
@@ -424,71 +420,4 @@ def stiffness_curve(problem, design: str, params: dict, points: int = 41) -> dic
     return {"stiffness_Nm_per_rad": ks.tolist(), "objective": vals}
 
 
-def with_motor(problem, size: str):
-    """The problem with every drive on the catalogue size ``size``."""
-    from dataclasses import replace
-
-    from vsaopt.compose.motor import catalogue_train
-
-    train = catalogue_train(size, problem.device.train.count)
-    return replace(problem, device=replace(problem.device, train=train, motor=size))
-
-
-def result_problem(problem, res: DesignResult):
-    """The problem a result was evaluated on: its motor size, its decided motion."""
-    from dataclasses import replace
-
-    prob = with_motor(problem, res.motor) if problem.device.candidates else problem
-    if res.motion:
-        prob = replace(prob, task=prob.task.fixed(res.motion))
-    return prob
-
-
-def jobs(problem) -> list[tuple[str, str]]:
-    """The independent NLPs of a problem: (design, motor size or "") for each design, and for
-    each catalogue size when the device enumerates them."""
-    sizes = problem.device.candidates or ("",)
-    return [(d, z) for d in problem.designs for z in sizes]
-
-
-def solve_job(problem, job: tuple[str, str]) -> DesignResult:
-    """One (design, size) NLP (``jobs``)."""
-    from dataclasses import replace
-
-    design, size = job
-    prob = with_motor(problem, size) if size else problem
-    return replace(solve_design(prob, design), motor=size or problem.device.motor)
-
-
-def choose(problem, results: list[DesignResult]) -> list[DesignResult]:
-    """Per design, the enumeration's row: the valid success of lowest (exact) objective, else
-    the lowest success, else the first candidate; every candidate listed in ``candidates``."""
-    from dataclasses import replace
-
-    out = []
-    for d in problem.designs:
-        rows = [r for r in results if r.design == d]
-        if len(rows) == 1:
-            out.append(rows[0])
-            continue
-        ok = [r for r in rows if r.success]
-        valid = [r for r in ok if r.metrics["valid"]]
-        if ok:
-            pick = min(valid or ok, key=lambda r: r.metrics["objective"])
-        else:  # the least violated candidate
-            pick = max(rows, key=lambda r: _worst_margin(r.metrics))
-        table = [
-            {
-                "motor": r.motor,
-                "status": r.status,
-                "valid": bool(r.success and r.metrics["valid"]),
-                "objective": r.metrics.get("objective") if r.success else None,
-                **r.decided,
-            }
-            for r in rows
-        ]
-        out.append(replace(pick, candidates=table))
-    return out
-
-
-__all__ = ["KEYS", "DesignResult", "choose", "jobs", "solve_design", "solve_job", "stiffness_curve"]
+__all__ = ["KEYS", "DesignResult", "solve_design", "stiffness_curve"]
