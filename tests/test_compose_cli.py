@@ -136,3 +136,22 @@ def test_reference_page_is_current():
     from vsaopt.compose.schema import reference_page
 
     assert (ROOT / "docs" / "problem-keys.md").read_text() == reference_page()
+
+
+def test_results_do_not_depend_on_the_workers(tmp_path):
+    """The same problem on one and on two worker processes writes the same bytes (each NLP is
+    solved alone, in the same order of starts; the pool only schedules them)."""
+    p = write(
+        tmp_path,
+        'designs = ["rigid", "sea", "pea"]\n[task]\ncsv = "flexion.csv"\n'
+        '[decisions]\nstiffness = "constant"\n'
+        '[[objective]]\nquantity = "drive_power"\nactivation = "absolute"\n'
+        "[ocp]\nintervals = 100\nstarts = 2\n",
+    )
+    docs = []
+    for n in ("1", "2"):
+        out = tmp_path / f"out{n}"
+        r = run(["solve", str(p), "--out", str(out), "--workers", n, "--no-figures"], tmp_path)
+        assert r.returncode == 0, r.stderr
+        docs.append({f.name: f.read_bytes() for f in sorted(out.iterdir())})
+    assert docs[0] == docs[1]

@@ -276,3 +276,33 @@ def test_opensim_file_honours_in_degrees(tmp_path):
     assert s.theta == pytest.approx(np.radians(30 * t), rel=1e-6)
     assert s.torque == pytest.approx(5 * t, rel=1e-6)
     assert s.has_torque
+
+
+def test_regeneration_below_one_is_bounded_by_the_convex_optimum(tmp_path):
+    """With regeneration 0.5 the sea's supply energy is not a quadratic; the same problem's
+    full-regeneration optimum (convex) bounds every objective value from below, the NLP's
+    optimum included (P+ - r P- >= P+ - P- pointwise): a bound the mathematics guarantees."""
+    sinusoid_csv(tmp_path / "m.csv", rows=401)
+    motor = IDEAL_MOTOR.format(jr=2e-5).replace("[device]\n", "[device]\nregen_efficiency = 0.5\n")
+    p = problem_file(
+        tmp_path,
+        '["sea"]',
+        f"""[body]
+inertia_kg_m2 = {J}
+[decisions]
+stiffness = "constant"
+stiffness_max_Nm_per_rad = 1e4
+[[objective]]
+quantity = "electrical_power"
+[ocp]
+intervals = 200
+starts = 3
+"""
+        + motor,
+        periodic=True,
+    )
+    res = solve_design(load_composed(p), "sea")
+    assert res.success
+    assert not res.convex["applies"]
+    assert res.convex["lower_bound"] <= res.metrics["objective"] + 1e-9
+    assert res.convex["lower_bound"] <= res.objective_nlp + 1e-9

@@ -70,6 +70,22 @@ def applies(problem, face) -> str | None:
     return None
 
 
+def regen_bound(problem, face) -> ConvexOptimum | None:
+    """With regeneration r < 1 the only obstacle: the optimum of the same problem at r = 1, a
+    lower bound (P+ - r P- >= P+ - P- at every point, so every objective value is at least its
+    value at r = 1, and so is the minimum); None where r = 1 would not make the problem convex."""
+    from dataclasses import replace
+
+    if problem.device.train is None or problem.device.regen_efficiency == 1.0:
+        return None
+    if not all(t.weight > 0 for t in problem.terms):
+        return None
+    relaxed = replace(problem, device=replace(problem.device, regen_efficiency=1.0))
+    if applies(relaxed, face) is not None:
+        return None
+    return solve_convex(relaxed, face, problem.mesh.intervals)
+
+
 def _params(face, x: np.ndarray) -> dict:
     if face.coupling == "series":
         return {"c": x[0], "k": 1.0 / x[0] if x[0] else np.inf}

@@ -237,6 +237,12 @@ def summary_md(problem, doc: dict, rows: list[dict]) -> str:
             )
         elif cv:
             lines.append(f"- {name}: no convex check ({cv.get('why_not')})")
+            if "lower_bound" in cv:
+                lines.append(
+                    f"- {name}: its full-regeneration convex optimum, "
+                    f"{cv['lower_bound']:.6g} at {cv['lower_bound_stiffness_Nm_per_rad']:.6g} "
+                    "Nm/rad, bounds the objective from below"
+                )
     b = doc["best"]
     lines += [
         "",

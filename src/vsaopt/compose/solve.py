@@ -266,7 +266,8 @@ def solve_design(problem, design: str) -> DesignResult:
     t, w = simpson(*problem.task.window, problem.mesh.intervals)
     why_not = convex.applies(problem, face)
     conv = convex.solve_convex(problem, face, problem.mesh.intervals) if why_not is None else None
-    starts = _start_values(problem, face, conv)
+    bound = convex.regen_bound(problem, face) if why_not is not None else None
+    starts = _start_values(problem, face, conv or bound)
     q0 = _exact(problem, face, t, starts[0])
     scales = {k: float(np.max(np.abs(v))) for k, v in q0.items() if np.ndim(v)}
     built = build(problem, face, t, w, scales)
@@ -330,7 +331,7 @@ def solve_design(problem, design: str) -> DesignResult:
         smoothing_residual=best["smoothing_residual"],
         starts=_starts(runs),
         metrics=evaluate.metrics(problem, face, p, evaluate.REFINE * problem.mesh.intervals),
-        convex=_convex_doc(conv, why_not, best["objective"]),
+        convex=_convex_doc(conv, why_not, best["objective"], bound),
         resim=resim.resimulate(problem, face, p, 2 * problem.mesh.intervals),
         active=active,
         motion=problem.task.coefficients or (),
@@ -384,9 +385,17 @@ def _starts(runs: list) -> list:
     return [{k: v for k, v in r.items() if k != "values"} for r in runs]
 
 
-def _convex_doc(conv, why_not: str | None, f_nlp: float) -> dict:
+def _convex_doc(conv, why_not: str | None, f_nlp: float, bound=None) -> dict:
     if conv is None:
-        return {"applies": False, "why_not": why_not}
+        out = {"applies": False, "why_not": why_not}
+        if bound is not None:  # regeneration below 1: the full-regeneration optimum bounds it
+            out |= {
+                "lower_bound": bound.objective,
+                "lower_bound_stiffness_Nm_per_rad": bound.params["k"],
+                "lower_bound_premise": "the same problem with full regeneration: at every "
+                "point the supply's energy P+ - r P- is at least the net energy P+ - P-",
+            }
+        return out
     return {
         "applies": True,
         "objective": conv.objective,
