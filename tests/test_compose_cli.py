@@ -155,3 +155,59 @@ def test_results_do_not_depend_on_the_workers(tmp_path):
         assert r.returncode == 0, r.stderr
         docs.append({f.name: f.read_bytes() for f in sorted(out.iterdir())})
     assert docs[0] == docs[1]
+
+
+ISSUE_33 = """description = "my knee exoskeleton: the best spring and gear for my gait and my motor"
+designs = ["rigid", "sea", "pea"]
+[task]
+kind = "motion"
+csv = "my_gait.csv"              # t_s, theta_rad, torque_Nm over one cycle
+periodic = true
+[body]
+inertia_kg_m2 = 0.0              # the CSV's torque is the whole joint moment
+[device]
+motor = "user"
+regen_efficiency = 1.0
+[device.user_motor]
+terminal_resistance_ohm = 0.6
+torque_constant_Nm_per_A = 0.035
+rotor_inertia_kg_m2 = 9.0e-6
+viscous_friction_Nm_s_per_rad = 1.0e-5
+no_load_current_A = 0.0
+supply_voltage_V = 48.0
+max_current_A = 30.0
+max_speed_rad_per_s = 1500.0
+mass_kg = 0.4
+[device.user_gearhead]
+ratio = 100.0
+efficiency = 1.0
+[decisions]
+stiffness = "constant"
+gear_ratio = false
+[[objective]]
+quantity = "electrical_power"
+activation = "net"
+where = "integral"
+"""
+
+
+def test_issue_33_file_solves_as_written(tmp_path):
+    """The issue's file on the ankle stride (problems/gait.csv as the user's CSV): the rigid
+    drive needs more than the motor's 30 A (its torque does not depend on any decision: a
+    proof), the sea cannot bring its peak current under it from any start (reported with the
+    closest point, not as a proof), the pea's spring can; the pea's NLP optimum is the convex
+    global one (efficiency 1, full regeneration, fixed gear) within 0.1 % and re-simulates."""
+    shutil.copy(ROOT / "problems" / "gait.csv", tmp_path / "my_gait.csv")
+    (tmp_path / "prob.toml").write_text(ISSUE_33)
+    r = run(["solve", "prob.toml", "--out", "out", "--no-figures"], tmp_path)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((tmp_path / "out" / "result.json").read_text())
+    rigid, pea = doc["designs"]["rigid"], doc["designs"]["pea"]
+    assert rigid["infeasible"]
+    assert "a proof" in rigid["status"]
+    assert "peak_current_A" in rigid["metrics"]["violations"]
+    assert "INFEASIBLE" in r.stdout
+    assert pea["valid"]
+    assert pea["convex"]["applies"]
+    assert abs(pea["convex"]["nlp_gap"]) < 1e-3
+    assert pea["resimulation"]["energy_error"] < 1e-3
