@@ -17,7 +17,7 @@ from pathlib import Path
 from vsaopt.core.errors import InputError, SolverFailed, SweepInterrupted
 from vsaopt.core.files import NAME_MAX, PATH_ARG_MAX, check_path_arg  # noqa: F401 (re-exported)
 from vsaopt.core.parallel import DEFAULT_WORKERS_MAX, default_workers
-from vsaopt.run import WORKERS_MAX
+from vsaopt.run import WORKERS_MAX, cli_args
 
 
 class _Parser(argparse.ArgumentParser):
@@ -240,7 +240,7 @@ def _cmd_solve(args) -> int:
         from vsaopt.compose.cli import solve_composed
 
         return solve_composed(args)
-    _check_json_flags(args)
+    cli_args.check_json_flags(args)
     VIEW.set(_view(args))
     if not args.quiet and not args.json:
         progress.REPORTER.set(progress.Reporter())
@@ -250,9 +250,9 @@ def _cmd_solve(args) -> int:
     if not 1 <= args.workers <= WORKERS_MAX:
         raise InputError(f"--workers must be an integer in 1..{WORKERS_MAX}")
     progress.WORKERS.set(args.workers)
-    ov = _trajectory_override(args.trajectory, _overrides(args.set))
+    ov = cli_args.trajectory_override(args.trajectory, _overrides(args.set))
     prob = load(args.problem, ov, source="--set")
-    out = _solve_out(args, prob)
+    out = cli_args.solve_out(args, prob)
     doc, text = solve_problem(prob, out, figures=not args.no_figures, histories=args.histories)
     if args.json:
         print(json.dumps(doc, indent=2))
@@ -260,55 +260,6 @@ def _cmd_solve(args) -> int:
         print(text, end="")
         print(f"results written to {out}/")
     return 0
-
-
-def _check_json_flags(args) -> None:
-    """With --json, stdout is one JSON document: a flag of the printed table, or Ipopt's
-    log on stdout (-v), would be ignored or break it, so it is refused."""
-    if not args.json:
-        return
-    flags = {
-        "--columns": args.columns is not None,
-        "--all-columns": args.all_columns,
-        "-v": args.verbose,
-    }
-    given = [f for f, on in flags.items() if on]
-    if given:
-        why = "Ipopt's log would break it" if given[0] == "-v" else "it prints no table"
-        raise InputError(
-            f"{given[0]} has no effect with --json (stdout is one JSON document; {why}); "
-            "give one of them"
-        )
-
-
-def _trajectory_override(trajectory: str | None, ov: dict) -> dict:
-    """``ov`` with --trajectory's CSV (read and checked first) as trajectory.csv."""
-    if trajectory is None:
-        return ov
-    from vsaopt.physics.trajectory import read_csv
-
-    p = Path(trajectory).resolve()
-    try:
-        read_csv(p)
-    except InputError as exc:
-        raise InputError(f"--trajectory: {exc}") from None
-    return ov | {"trajectory": ov.get("trajectory", {}) | {"csv": str(p)}}
-
-
-def _solve_out(args, prob) -> Path:
-    """The checked output directory of a solve (vsaopt.run.outputs), before any work."""
-    from vsaopt.reports.common import check_out_dir
-    from vsaopt.run import outputs
-    from vsaopt.run.runner import inputs_of
-
-    changed = outputs.changes(
-        prob.path, prob.name, sets=bool(args.set), trajectory=args.trajectory is not None
-    )
-    out = Path(args.out) if args.out else outputs.default_out(prob.name, changed)
-    check_out_dir(out)
-    outputs.check_replace(out, prob.name, changed, force=args.force)
-    outputs.check_inputs(out, inputs_of(prob), ("trajectory.csv",))
-    return out
 
 
 def _cmd_sweep(args) -> int:
@@ -331,7 +282,7 @@ def _cmd_sweep(args) -> int:
     from vsaopt.run import outputs
 
     check_path_arg("--trajectory", args.trajectory)
-    extra = _trajectory_override(args.trajectory, {})
+    extra = cli_args.trajectory_override(args.trajectory, {})
     sw = load_sweep(args.problem, extra or None, source="--trajectory")
     changed = outputs.changes(
         resolve_path(args.problem), sw.name, sets=False, trajectory=args.trajectory is not None
