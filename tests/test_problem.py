@@ -37,9 +37,15 @@ def test_readme_documents_the_schema():
 def test_every_shipped_problem_loads():
     names = list_problems()
     assert "paper-baseline" in names
+    from vsaopt.compose.problem import load_composed
+    from vsaopt.config.layout import is_composed
+
     for n in names:
-        raw = tomllib.loads((ROOT / "problems" / f"{n}.toml").read_text())
-        if raw.get("kind") != "sweep":
+        path = ROOT / "problems" / f"{n}.toml"
+        raw = tomllib.loads(path.read_text())
+        if is_composed(raw):  # the composed layout (vsaopt.compose)
+            assert load_composed(path).name == n
+        elif raw.get("kind") != "sweep":
             kind = load_problem(n).settings.kind
             assert kind == raw.get("kind", kind)  # inherited through extends when absent
 
@@ -228,11 +234,12 @@ def test_defaults_are_the_settings_model():
 
 
 def test_every_shipped_problem_round_trips_through_plain_data():
+    from vsaopt.config.layout import is_composed
     from vsaopt.config.settings import Settings
 
     for n in list_problems():
         raw = tomllib.loads((ROOT / "problems" / f"{n}.toml").read_text())
-        if raw.get("kind") == "sweep":
+        if raw.get("kind") == "sweep" or is_composed(raw):  # composed: no Settings
             continue
         s = load_problem(n).settings
         assert Settings.from_dict(s.to_dict()) == s

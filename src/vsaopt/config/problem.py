@@ -126,6 +126,11 @@ def _read(path: Path) -> dict:
     raw = read_toml(path)
     if raw.get("kind") == "sweep":
         raise InputError(f"{path}: a sweep file; run it with `vsaopt sweep {path.stem}`")
+    if is_composed(raw):  # defined below in this module
+        raise InputError(
+            f"{path}: a problem of the composed layout ([task] table); solve it with "
+            f"`vsaopt solve {path.stem}` or vsaopt.compose.problem.load_composed"
+        )
     validate(raw, str(path))
     return raw
 
