@@ -11,6 +11,8 @@ Python API (same shape as the CLI; docs/api.md):
     doc = run.to_dict()                         # the JSON document of `vsaopt solve --json`
     t = run.histories["serial"]["t_s"]          # design -> column -> array over time
     rows = vsaopt.sweep("sweep-ball-mass")      # tidy table: one dict per point
+    p = vsaopt.load_composed("problems/gait.toml")  # a composed problem (vsaopt.compose)
+    best = vsaopt.solve_study(p, workers=1)     # one vsaopt.DesignResult per design
 
 ``__all__`` lists the public names: the functions, the exception classes, the problem and
 result types (imported when first asked, so that importing vsaopt loads neither numpy,
@@ -33,6 +35,11 @@ _LAZY = {
     "FreeThrowRun": "vsaopt.results",
     "RealizableRun": "vsaopt.results",
     "DeviceRun": "vsaopt.results",
+    # the composed layout (vsaopt.compose; docs/architecture.md)
+    "ComposedProblem": "vsaopt.compose.problem",
+    "load_composed": "vsaopt.compose.problem",
+    "DesignResult": "vsaopt.compose.solve",
+    "solve_study": "vsaopt.compose.study",
 }
 
 __all__ = [
