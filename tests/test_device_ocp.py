@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from vsaopt.core.params import BodyParams
-from vsaopt.ocp.device import DeviceOcp, node_energy, solve_continued
+from vsaopt.ocp.device import DeviceOcp
+from vsaopt.ocp.device_solve import node_energy, solve_continued
 from vsaopt.physics.designs import get_design
 from vsaopt.studies.device_check import fine_histories, reevaluate
 from vsaopt.studies.device_spec import DeviceParams

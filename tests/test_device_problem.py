@@ -219,7 +219,11 @@ def test_findings_name_the_rows_that_do_not_resimulate_and_the_claims_that_survi
     assert res["values"]["max_speed_error_rel"] == 0.05
     assert res["values"]["not_holding"] == ["antagonistic/max_speed"]
     claims = out["earlier_claims"]["values"]
-    assert claims["fastest design"] == {"before": "sea", "now": "antagonistic"}
-    assert claims["least energy at 11 rad/s"] == {"before": "sea", "now": "sea"}
-    assert "does not survive" in out["earlier_claims"]["statement"]
+    assert claims["fastest design"]["now"] == "antagonistic"
+    assert claims["fastest design"]["verdict"] == "does not survive"
+    assert claims["least energy at 11 rad/s"]["verdict"] == "survives"
+    # the same winner on a row that does not re-simulate is not established
+    rows[4]["resimulation"]["holds"] = False
+    again = {f["name"]: f for f in findings(rows, [11.0])}["earlier_claims"]["values"]
+    assert again["least energy at 11 rad/s"]["verdict"].startswith("the same design, not")
     assert "antagonistic/max_speed" in out["not_realizable"]["statement"]

@@ -6,7 +6,7 @@ import itertools
 import pytest
 
 from vsaopt.physics.motors import GEARHEAD_FAMILIES
-from vsaopt.studies.device_throw import ratio_candidates
+from vsaopt.studies.device_refine import ratio_candidates
 
 GP42 = GEARHEAD_FAMILIES["maxon-gp42c-2"]
 

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from vsaopt.core.params import BodyParams
-from vsaopt.ocp.device import DeviceOcp, build, node_energy, solve_continued, solve_nlp
+from vsaopt.ocp.device import DeviceOcp, build
+from vsaopt.ocp.device_solve import node_energy, solve_continued, solve_nlp
 from vsaopt.physics.designs import get_design
 from vsaopt.physics.motor_unit import Smoothing
 from vsaopt.studies.device_resim import (

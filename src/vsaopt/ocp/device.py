@@ -42,23 +42,19 @@ currents do not ring between nodes); the reported energies leave it out.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
-from vsaopt.core.fast_sx import vec
+from vsaopt.ocp.device_colloc import held_torque, hermite, hermite_simpson, slopes, springs_of
 from vsaopt.ocp.nlp import INF, Nlp
-from vsaopt.physics.device_springs import SpringElement, conical_bank, linear_pair
+from vsaopt.physics.device_springs import SpringElement
 from vsaopt.physics.motor_unit import Smoothing, Unit
 
 OBJECTIVES = ("max_speed", "min_energy")
 REGULARISATION = 1e-6
-#: The band of shaft power [W] after a power reversal over which the output torque limit
-#: is held at the braking factor (_held_torque): 0.5 Nm at 20 rad/s of motor speed, a
-#: few ms of a reversal under load.
-HOLD_BAND_W = 10.0
 SCALES = {"linear": (1e-2, 1.0), "rotary": (1.0, 10.0)}
 
 
@@ -116,54 +112,6 @@ class Built:
     f: Any = None
 
 
-def _springs(nlp: Nlp, ocp: DeviceOcp) -> SpringElement | None:
-    kind = ocp.design.device_springs
-    if kind is None:
-        return None
-    if kind == "conical-bank":
-        top = ocp.spring_mass_budget / conical_bank(1.0).mass
-        lo = hi = guess = ocp.spring_count
-        if lo is None:
-            lo, hi, guess = 1.0, max(1.0, top), min(4.0, max(1.0, top))
-        count = nlp.var("spring_count", 1, scale=1.0, lb=lo, ub=hi, x0=guess)
-        el = conical_bank(count)
-    elif kind == "linear-pair":
-        d = nlp.var("wire_d", 1, scale=1e-3, lb=0.5e-3, ub=6.5e-3, x0=3e-3 + 0.3e-3 * ocp.start)
-        big = nlp.var("coil_D", 1, scale=1e-2, lb=4e-3, ub=80e-3, x0=24e-3)
-        n = nlp.var("coils", 1, scale=1.0, lb=2.0, ub=30.0, x0=6.0)
-        travel = nlp.var("travel", 1, scale=1e-2, lb=2e-3, ub=0.1, x0=0.03)
-        x0 = nlp.var("preload", 1, scale=1e-2, lb=0.0, ub=0.1, x0=0.012)
-        el = linear_pair(d, big, n, travel, x0)
-        nlp.con(x0, scale=1e-2, lb=0.0, ub=INF)
-    else:
-        raise ValueError(f"unknown spring element {kind!r}")
-    for expr, lb, ub in el.size_constraints:
-        nlp.con(expr, scale=1.0, lb=lb, ub=ub)
-    nlp.con(el.mass, scale=0.1, lb=-INF, ub=ocp.spring_mass_budget)
-    return el
-
-
-class _Zero:
-    """A spring element stand-in whose preload is zero (for the compressions' slopes)."""
-
-    preload = 0.0
-
-
-def _slopes(design, drives: tuple[str, ...], r: float) -> tuple[np.ndarray, np.ndarray]:
-    """d x_s / d theta and d x_s / d p_d of the design's compressions (affine in both):
-    the springs' torque on the joint is sum_s F_s dx_s/dtheta, a drive's reaction
-    sum_s F_s dx_s/dp_d (U = sum_s U_s(x_s))."""
-    th = ca.SX.sym("th")
-    p = ca.SX.sym("p", len(drives))
-    xs = design.device_compressions({d: p[i] for i, d in enumerate(drives)}, th, _Zero(), r)
-    if not xs:
-        return np.zeros(0), np.zeros((0, len(drives)))
-    x = ca.vertcat(*xs)
-    jac = ca.Function("j", [th, p], [ca.jacobian(x, th), ca.jacobian(x, p)])
-    a, b = jac(0.0, np.zeros(len(drives)))
-    return np.asarray(a).reshape(-1), np.asarray(b).reshape(len(xs), len(drives))
-
-
 def build(ocp: DeviceOcp) -> Built:
     """The NLP of ``ocp`` (module docstring)."""
     nlp = Nlp()
@@ -171,9 +119,9 @@ def build(ocp: DeviceOcp) -> Built:
     all_drives = tuple(design.device_drives)
     drives = tuple(d for d in all_drives if design.device_drives[d] != "joint")
     joint_drive = next((d for d in all_drives if design.device_drives[d] == "joint"), None)
-    springs = _springs(nlp, ocp)
+    springs = springs_of(nlp, ocp)
     r = ocp.pulley_radius
-    d_th, d_p = _slopes(design, drives, r)
+    d_th, d_p = slopes(design, drives, r)
     out: dict = {}
     s = ocp.start
     # static design variables -----------------------------------------------------------
@@ -321,14 +269,14 @@ def build(ocp: DeviceOcp) -> Built:
         # collocation's) at the seven interior points of the re-evaluation grid
         # (vsaopt.studies.device_check)
         for q in range(1, 8):
-            th_q = _hermite(th, om, h, q / 8.0)
+            th_q = hermite(th, om, h, q / 8.0)
             nlp.con(th_q, scale=1.0, lb=lo_t, ub=hi_t)
-        _hermite_simpson(nlp, th, om, thc, omc, h, 1.0)
-        _hermite_simpson(nlp, om, acc_th, omc, acc_th_c, h, 10.0)
+        hermite_simpson(nlp, th, om, thc, omc, h, 1.0)
+        hermite_simpson(nlp, om, acc_th, omc, acc_th_c, h, 10.0)
         for d in drives:
             sp, sv = SCALES[design.device_drives[d]]
-            _hermite_simpson(nlp, ph["p"][d], ph["v"][d], ph["pc"][d], ph["vc"][d], h, sp)
-            _hermite_simpson(
+            hermite_simpson(nlp, ph["p"][d], ph["v"][d], ph["pc"][d], ph["vc"][d], h, sp)
+            hermite_simpson(
                 nlp, ph["v"][d], ca.vertcat(*acc_p[d]), ph["vc"][d], ca.vertcat(*acc_p_c[d]), h, sv
             )
         for d in all_drives:
@@ -341,7 +289,7 @@ def build(ocp: DeviceOcp) -> Built:
             nlp.con(w_m, scale=100.0, lb=-m * unit.max_speed_rad_s, ub=m * unit.max_speed_rad_s)
             # the gearhead's OUTPUT torque, G eta tau motoring and G tau / eta braking (the
             # efficiency in the direction the power flows), its intermittent limit on the peak
-            t_out = _held_torque(unit, i, w_m, ratio[d], ocp.smoothing)
+            t_out = held_torque(unit, i, w_m, ratio[d], ocp.smoothing)
             t_lim = m * unit.max_output_torque_Nm
             nlp.con(t_out, scale=1.0, lb=-t_lim, ub=t_lim)
             power = count[d] * unit.electrical_power(i, w_m)
@@ -361,7 +309,7 @@ def build(ocp: DeviceOcp) -> Built:
             nlp.con(unit.voltage(i_mid, wm_mid), scale=10.0, lb=-v_lim, ub=v_lim)
             w_lim = m * unit.max_speed_rad_s
             nlp.con(wm_mid, scale=100.0, lb=-w_lim, ub=w_lim)
-            t_mid = _held_torque(unit, i_mid, wm_mid, ratio[d], ocp.smoothing)
+            t_mid = held_torque(unit, i_mid, wm_mid, ratio[d], ocp.smoothing)
             # the output torque at the re-evaluation grid's interior points too: where the
             # motor's speed reverses under load between two nodes, the exact output jumps
             # from G eta tau to G tau / eta, which the node values alone do not bound
@@ -370,10 +318,10 @@ def build(ocp: DeviceOcp) -> Built:
                 if q == 4:
                     nlp.con(t_mid, scale=1.0, lb=-t_lim, ub=t_lim)
                     continue
-                v_q = _hermite(vel, acc, h, tq)
+                v_q = hermite(vel, acc, h, tq)
                 i_q = (1.0 - tq) * i[:-1] + tq * i[1:]
                 w_q = unit.motor_speed(v_q, ratio[d], rho[d])
-                t_q = _held_torque(unit, i_q, w_q, ratio[d], ocp.smoothing)
+                t_q = held_torque(unit, i_q, w_q, ratio[d], ocp.smoothing)
                 nlp.con(t_q, scale=1.0, lb=-t_lim, ub=t_lim)
                 # the voltage and the motor speed there too (the cubic speed between nodes)
                 nlp.con(unit.voltage(i_q, w_q), scale=10.0, lb=-v_lim, ub=v_lim)
@@ -389,7 +337,7 @@ def build(ocp: DeviceOcp) -> Built:
             # per interval, so that a sign change of the power between them hides less
             p_q = []
             for sq in (0.25, 0.75):
-                wq = unit.motor_speed(_hermite(vel, acc, h, sq), ratio[d], rho[d])
+                wq = unit.motor_speed(hermite(vel, acc, h, sq), ratio[d], rho[d])
                 iq = (1.0 - sq) * i[:-1] + sq * i[1:]
                 p_q.append(count[d] * unit.electrical_power(iq, wq))
             ph.setdefault("power_q", {})[d] = p_q
@@ -495,178 +443,3 @@ def build(ocp: DeviceOcp) -> Built:
             springs.mass if isinstance(springs.mass, ca.SX) else ca.SX(springs.mass)
         )
     return Built(nlp, ocp, out, springs, f=f)
-
-
-def _held_torque(unit: Unit, i, omega_m, ratio, smooth: Smoothing):
-    """The gearhead's output torque as the OCP limits it: G eta_c tau with the efficiency
-    factor's switch moved into motoring, eta_c = mean - half tanh((tau omega_m - 3 b) / b),
-    b = max(HOLD_BAND_W, the smoothing's power width). Where the exact factor is 1/eta
-    (braking) eta_c is within 0.5 % of it, and from a power reversal on it stays near 1/eta
-    for about b: where the motor's speed reverses under load the exact output jumps from
-    G tau / eta to G eta tau, and a re-simulation (or the device) reverses a little
-    earlier or later than the optimum; the band keeps the braking limit over that
-    margin. From 6 b of motoring power on eta_c is eta to 1e-5."""
-    import casadi as ca
-
-    tau = unit.shaft_torque(i, omega_m, smooth)
-    eta, b = unit.efficiency, max(HOLD_BAND_W, smooth.power_W)
-    mean, half = 0.5 * (eta + 1.0 / eta), 0.5 * (1.0 / eta - eta)
-    return ratio * (mean - half * ca.tanh((tau * omega_m - 3.0 * b) / b)) * tau
-
-
-def _hermite_simpson(nlp: Nlp, x, xd, xc, xdc, h, scale: float) -> None:
-    """Hermite-Simpson collocation (separated form): Simpson's rule
-    x_{k+1} - x_k = h/6 (x'_k + 4 x'_c + x'_{k+1}) and the Hermite midpoint
-    x_c = (x_k + x_{k+1}) / 2 + h/8 (x'_k - x'_{k+1})."""
-    x, xd, xc, xdc = vec(x), vec(xd), vec(xc), vec(xdc)
-    nlp.con(x[1:] - x[:-1] - h / 6.0 * (xd[:-1] + 4.0 * xdc + xd[1:]), scale=scale)
-    nlp.con(xc - 0.5 * (x[:-1] + x[1:]) - h / 8.0 * (xd[:-1] - xd[1:]), scale=scale)
-
-
-def _hermite(x, xd, h, s: float):
-    """The cubic Hermite interpolant of node values x and derivatives xd at the share s
-    of each interval (the Hermite-Simpson solution between its nodes)."""
-    x, xd = vec(x), vec(xd)
-    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
-    return h00 * x[:-1] + h10 * h * xd[:-1] + h01 * x[1:] + h11 * h * xd[1:]
-
-
-def solve_nlp(
-    built: Built,
-    *,
-    x0: np.ndarray | None = None,
-    max_iter: int = 3000,
-    solvers: dict | None = None,
-) -> dict:
-    """Ipopt on the built NLP: {status, success, iterations, x, values (out names)}.
-
-    ``solvers``: a cache of nlpsol objects by the NLP's layout. The builds of one case
-    that differ only in the start, the fixed counts or the mesh's guess differ only in x0
-    and the bounds (DeviceOcp: counts fixed by equal bounds), so they share one solver
-    (its setup, the derivatives' generation, is about a third of a solve)."""
-    from vsaopt.core import progress
-    from vsaopt.ocp.solve import SUCCESS
-
-    nlp = built.nlp
-    x = ca.vertcat(*nlp.x)
-    g = ca.vertcat(*nlp.g)
-    opts = {
-        "ipopt": {
-            "print_level": 5 if progress.VERBOSE.get() else 0,
-            "sb": "yes",
-            "max_iter": max_iter,
-            "tol": 1e-8,
-            "acceptable_iter": 0,
-            "mu_strategy": "adaptive",
-            "linear_solver": "mumps",
-        },
-        "print_time": False,
-    }
-    key = (
-        tuple((n, k) for n, _, k, _ in nlp.layout),
-        g.numel(),
-        built.ocp.nodes,
-        built.ocp.smoothing,
-    )
-    solver = None if solvers is None else solvers.get(key)
-    if solver is None:
-        solver = ca.nlpsol("device", "ipopt", {"x": x, "f": built.f, "g": g}, opts)
-        if solvers is not None:
-            solvers[key] = solver
-    start = np.concatenate(nlp.x0) if x0 is None else x0
-    sol = solver(
-        x0=start,
-        lbx=np.concatenate(nlp.lbx),
-        ubx=np.concatenate(nlp.ubx),
-        lbg=np.concatenate(nlp.lbg),
-        ubg=np.concatenate(nlp.ubg),
-    )
-    stats = solver.stats()
-    status = str(stats.get("return_status", "unknown"))
-    xv = np.asarray(sol["x"]).ravel()
-    names = list(built.out)
-    fout = ca.Function("out", [x], [built.out[k] for k in names])
-    vals = {k: np.asarray(v).ravel() for k, v in zip(names, fout(xv), strict=True)}
-    return {
-        "status": status,
-        "success": status in SUCCESS,
-        "iterations": int(stats.get("iter_count", -1)),
-        "x": xv,
-        "f": float(sol["f"]),
-        "values": vals,
-    }
-
-
-#: The smoothing continuation's widths (Smoothing.speed_rad_s = Smoothing.power_W), each
-#: solve started from the last: the tanh signs of friction and efficiency narrow until
-#: the exact-sign re-evaluation agrees (vsaopt.studies.device_resim).
-CONTINUATION = (20.0, 2.0, 0.2)
-
-
-def solve_continued(
-    ocp: DeviceOcp,
-    *,
-    x0: np.ndarray | None = None,
-    solvers: dict | None = None,
-    widths: tuple[float, ...] = CONTINUATION,
-) -> tuple[dict, DeviceOcp, Built]:
-    """``ocp`` solved at each smoothing width of ``widths`` in turn, each from the last
-    (the first from ``x0``): (solution, the OCP of the last width, its build). A failed
-    solve ends the continuation and is returned (its ``success`` False, ``width`` set)."""
-    sol, o, built = None, ocp, None
-    for w in widths:
-        o = replace(ocp, smoothing=Smoothing(w, w))
-        built = build(o)
-        start = x0 if sol is None else sol["x"]
-        sol = solve_nlp(built, x0=start, solvers=solvers)
-        sol["width"] = w
-        if not sol["success"]:
-            break
-    return sol, o, built
-
-
-def node_energy(values: dict, drives, regen_efficiency: float) -> float:
-    """The electrical energy of a solution from its powers at the nodes, quarter points and
-    midpoints with the exact max() (composite Simpson on the halves of each interval, as
-    the OCP), free of how tight the slacks are [J]."""
-    total = 0.0
-    for k in range(2):
-        n = values[f"th{k}"].size - 1
-        h = float(values["T"][k]) / n
-        for d in drives:
-            e, em, e1, e3 = (
-                (1.0 - regen_efficiency) * np.maximum(p, 0.0) + regen_efficiency * p
-                for p in (
-                    values[f"P_{d}{k}"],
-                    values[f"Pm_{d}{k}"],
-                    values[f"Pq1_{d}{k}"],
-                    values[f"Pq3_{d}{k}"],
-                )
-            )
-            total += (
-                h
-                / 12.0
-                * (
-                    float(np.sum(e[:-1] + e[1:]))
-                    + 2.0 * float(np.sum(em))
-                    + 4.0 * float(np.sum(e1 + e3))
-                )
-            )
-    return total
-
-
-def interpolated_start(x: np.ndarray, layout_from: list, layout_to: list) -> np.ndarray:
-    """A solution x of one mesh as the starting point of another of the same case: each
-    variable block by its name, copied when the sizes agree, else linearly interpolated
-    over its normalised index (nodes onto nodes, interval values onto intervals)."""
-    blocks = {name: x[off : off + n] for name, off, n, _ in layout_from}
-    out = np.zeros(sum(n for _, _, n, _ in layout_to))
-    for name, off, n, _ in layout_to:
-        v = blocks[name]
-        out[off : off + n] = (
-            v
-            if v.size == n
-            else np.interp(np.linspace(0.0, 1.0, n), np.linspace(0.0, 1.0, v.size), v)
-        )
-    return out

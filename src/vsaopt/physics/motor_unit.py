@@ -177,8 +177,6 @@ def catalogue_unit(size: str, *, current_factor: float, supply_voltage_V: float 
         "unit": asdict(unit),
         "motor_source": m.source,
         "gearhead_source": g.source,
-        "limits": {
-            k: {"value": v, "on": on, "source": src} for k, (v, on, src) in limits.items()
-        },
+        "limits": {k: {"value": v, "on": on, "source": src} for k, (v, on, src) in limits.items()},
     }
     return unit, (g.ratio_min, g.ratio_max), about

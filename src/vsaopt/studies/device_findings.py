@@ -132,7 +132,7 @@ def findings(rows: list[dict], targets: list[float]) -> list[dict]:
             }
         )
     out += _resimulation(rows)
-    out += _survival(out, targets)
+    out += _survival(out, targets, rows)
     bad = [r for r in rows if not _ok(r)]
     if bad:
         names = ", ".join(
@@ -201,34 +201,51 @@ def _resimulation(rows: list[dict]) -> list[dict]:
     ]
 
 
-def _survival(found: list[dict], targets: list[float]) -> list[dict]:
-    """Which of the previous publication's claims (EARLIER) the new rows repeat."""
+def _survival(found: list[dict], targets: list[float], rows: list[dict]) -> list[dict]:
+    """Which of the previous publication's claims (EARLIER) the new rows repeat: a claim
+    survives where the same design wins and its row holds (realizable, re-simulating)."""
     by = {f["name"]: f for f in found}
     said = []
-    if "fastest" in by:
-        v = {k: x for k, x in by["fastest"]["values"].items() if isinstance(x, float)}
-        v.pop("gain_over_rigid", None)
-        best = max(v, key=v.get) if v else None
+    fast = [r for r in rows if r["objective"] == "max_speed" and r.get("success")]
+    if fast:
+        best = max(fast, key=lambda r: r["release_speed_rad_per_s"])
         said.append(("fastest design", EARLIER["fastest"], best))
     for t, old in zip(targets, EARLIER["least_energy"], strict=False):
-        f = by.get(f"energy_at_{t:.4g}")
-        if f is None:
-            continue
-        v = {k: x for k, x in f["values"].items() if isinstance(x, float)}
-        said.append((f"least energy at {t:.4g} rad/s", old, min(v, key=v.get) if v else None))
+        at = [
+            r
+            for r in rows
+            if r["objective"] == "min_energy"
+            and r["target_release_speed_rad_per_s"] == t
+            and r.get("success")
+        ]
+        if at:
+            least = min(at, key=lambda r: r["electrical_energy_J"])
+            said.append((f"least energy at {t:.4g} rad/s", old, least))
+    parts, values = [], {}
+    for what, old, row in said:
+        new = row["design"]
+        if new != old:
+            verdict = "does not survive"
+        elif _ok(row):
+            verdict = "survives"
+        else:
+            verdict = "the same design, not established: its row " + (
+                "does not re-simulate" if not _holds(row) else "is not realizable"
+            )
+        parts.append(f"{what}: {old} before, {new} now ({verdict})")
+        values[what] = {"before": old, "now": new, "verdict": verdict}
     if "paper_ranking" in by:
         held = sum(1 for ok in by["paper_ranking"]["values"].values() if ok)
-        said.append(("paper ranking's count", EARLIER["paper_ranking_held"], held))
-    if not said:
+        old = EARLIER["paper_ranking_held"]
+        verdict = "survives" if held == old else "does not survive"
+        parts.append(f"paper ranking's count: {old} before, {held} now ({verdict})")
+        values["paper ranking's count"] = {"before": old, "now": held, "verdict": verdict}
+    if not parts:
         return []
-    parts = [
-        f"{what}: {old} before, {new} now ({'survives' if old == new else 'does not survive'})"
-        for what, old, new in said
-    ]
     return [
         {
             "name": "earlier_claims",
             "statement": "Earlier claims (before issue 31's changes): " + "; ".join(parts) + ".",
-            "values": {what: {"before": old, "now": new} for what, old, new in said},
+            "values": values,
         }
     ]

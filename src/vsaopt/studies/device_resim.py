@@ -54,7 +54,7 @@ class _Stalled(RuntimeError):
 
 
 def _slopes(design, drives, r):
-    from vsaopt.ocp.device import _slopes as slopes
+    from vsaopt.ocp.device_colloc import slopes
 
     return slopes(design, drives, r)
 
@@ -108,7 +108,7 @@ def _simulate(
     with (default: from the values' nodes)."""
     from scipy.integrate import solve_ivp
 
-    from vsaopt.ocp.device import node_energy
+    from vsaopt.ocp.device_solve import node_energy
 
     dyn = _dynamics(sol, design, unit, springs, pulley_radius, regen_efficiency, smooth)
     rhs, y, atol = dyn["rhs"], dyn["y0"], dyn["atol"]

@@ -14,14 +14,16 @@ For every design of the registry with a device model and each objective:
 3. that device again from the ``starts`` cold starts: the reported optimum is the best of
    all its solves and ``spread`` the range of the successful ones' objective values
    (local optima; 0 when all agree);
-4. the smoothing continuation (vsaopt.ocp.device.solve_continued: the tanh widths of
+4. the smoothing continuation (vsaopt.ocp.device_solve.solve_continued: the tanh widths of
    friction and efficiency 20, then 2, then 0.2, each from the last) and the
    re-simulation (vsaopt.studies.device_resim: the optimum's inputs forward through the
    model with Radau, with the OCP's smoothing and with exact signs); where the release
    speed misses by more than 1 % or the energy by more than 2 %, or the smoothing's
-   residual (exact against smoothed) exceeds 1 %, the chosen device again on twice the
-   intervals (started from its optimum interpolated), up to ``refinements`` times; a row
-   that still misses is reported as not holding (``resimulation.holds``), never hidden;
+   residual (exact against smoothed) exceeds 1 %, the chosen device again, up to
+   ``refinements`` times: with the signs 10 times narrower on the same mesh where the
+   smoothed model itself re-simulates (only the residual misses), else on twice the
+   intervals (started from its optimum interpolated); a row that still misses is
+   reported as not holding (``resimulation.holds``), never hidden;
 5. the exact re-evaluation on an 8x finer grid (vsaopt.studies.device_check) of the
    reported (last) solution.
 
@@ -41,10 +43,9 @@ import math
 from dataclasses import dataclass, replace
 
 from vsaopt.core.params import BodyParams
-from vsaopt.ocp.device import (
+from vsaopt.ocp.device import DeviceOcp, build
+from vsaopt.ocp.device_solve import (
     CONTINUATION,
-    DeviceOcp,
-    build,
     interpolated_start,
     node_energy,
     solve_continued,
@@ -54,12 +55,18 @@ from vsaopt.physics.designs import get_design
 from vsaopt.physics.device_springs import (
     conical_bank,
     conical_bank_report,
-    linear_pair,
     linear_pair_report,
 )
 from vsaopt.physics.motor_unit import Unit, catalogue_unit
 from vsaopt.studies.device_check import reevaluate
-from vsaopt.studies.device_resim import ENERGY_TOL, SMOOTHING_TOL, SPEED_TOL, resimulate
+from vsaopt.studies.device_refine import (
+    RESIM_KEYS,
+    enumerate_ratios,
+    numeric_springs,
+    resimulations,
+    transcription_holds,
+)
+from vsaopt.studies.device_resim import ENERGY_TOL, SMOOTHING_TOL, SPEED_TOL
 from vsaopt.studies.device_spec import DeviceParams
 from vsaopt.studies.multistart import better, local_pool, run_cases, spread
 
@@ -141,7 +148,7 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
     )
     solves = 0
     relaxed = None
-    solvers: dict = {}  # one nlpsol per layout (vsaopt.ocp.device.solve_nlp)
+    solvers: dict = {}  # one nlpsol per layout (vsaopt.ocp.device_solve.solve_nlp)
     for s in range(params.starts):
         sol = _solve(replace(ocp0, start=s), solvers=solvers)
         solves += 1
@@ -161,7 +168,9 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
         return _failed(case, relaxed, solves, about, units)
     enumeration = None
     if params.gear_ratios == "catalogue":
-        best, best_ocp, enumeration, n = _enumerate_ratios(best, best_ocp, about, solvers)
+        best, best_ocp, enumeration, n = enumerate_ratios(
+            best, best_ocp, about, lambda o, x0: _solve(o, x0=x0, solvers=solvers)
+        )
         solves += n
         if best is None:
             return _failed(case, None, solves, about, units)
@@ -177,20 +186,25 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
     # the smoothing continuation and the re-simulation, refining the mesh until it holds
     final, final_ocp, resim, steps = best, best_ocp, None, []
     x0, layout, ocp_k = best["x"], best["layout"], replace(best_ocp, start=best_start)
+    widths = CONTINUATION[1:]  # the first width is the screening's
     for level in range(params.refinements + 1):
-        if level:
+        if level and transcription_holds(resim):
+            # only the smoothing's residual misses: narrow the signs on the same mesh
+            widths = (widths[-1] / 10.0,)
+        elif level:
             n1, n2 = ocp_k.nodes
             ocp_k = replace(ocp_k, nodes=(2 * n1, 2 * n2))
             x0 = interpolated_start(x0, layout, build(ocp_k).nlp.layout)
-        sol, o, built = solve_continued(ocp_k, x0=x0, widths=CONTINUATION[level == 0 :])
-        solves += len(CONTINUATION) - (level == 0)
+            widths = CONTINUATION[1:] if len(widths) > 1 else (2.0, *widths)
+        sol, o, built = solve_continued(ocp_k, x0=x0, widths=widths)
+        solves += len(widths)
         if not sol["success"]:
             steps.append(
                 {"nodes": list(ocp_k.nodes), "status": sol["status"], "width": sol["width"]}
             )
             break
         sol["springs"], sol["layout"] = built.springs, built.nlp.layout
-        resim = _resimulations(sol, o, case, params, body, pulley_radius)
+        resim = resimulations(sol, o, case, params, body, pulley_radius)
         steps.append({"nodes": list(o.nodes), "status": sol["status"]} | resim)
         final, final_ocp, x0, layout = sol, o, sol["x"], built.nlp.layout
         if resim["holds"]:
@@ -222,95 +236,6 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
     return out
 
 
-RESIM_KEYS = (
-    "speed_error_rel",
-    "energy_error_rel",
-    "smoothing_residual_speed_rel",
-    "smoothing_residual_energy_rel",
-    "signs",
-)
-
-
-def _resimulations(sol, ocp, case, params, body, r) -> dict:
-    """The optimum re-simulated with the OCP's smoothing and with exact signs
-    (vsaopt.studies.device_resim): the errors of the model itself (exact signs, or the
-    smoothed model's where the exact-sign simulation fails), the smoothing's residual
-    (exact against smoothed) and whether all are within their tolerances."""
-    design = get_design(case.design)
-    springs = _numeric_springs(design, sol["values"])
-    kw = {
-        "pulley_radius": r,
-        "j_before": body.j_before,
-        "j_after": body.j_after,
-        "theta_range": (params.theta_start_rad, params.theta_max_rad),
-        "regen_efficiency": params.regen_efficiency,
-        "rms_cycle_s": params.rms_cycle_s,
-    }
-    smooth = resimulate(sol, design, ocp.unit, springs, smooth=ocp.smoothing, **kw)
-    exact = resimulate(sol, design, ocp.unit, springs, smooth=None, **kw)
-    out = {"smoothed": smooth, "exact": exact}
-    if not smooth["success"]:
-        return out | {"holds": False} | dict.fromkeys(RESIM_KEYS)
-    use = exact if exact["success"] else smooth
-    res_w = res_e = None
-    if exact["success"]:
-        res_w = _rel(exact["release_speed_rad_per_s"], smooth["release_speed_rad_per_s"])
-        res_e = _rel(exact["electrical_energy_J"], smooth["electrical_energy_J"])
-    holds = (
-        exact["success"]
-        and abs(use["speed_error_rel"]) <= SPEED_TOL
-        and abs(use["energy_error_rel"]) <= ENERGY_TOL
-        and abs(res_w) <= SMOOTHING_TOL
-        and abs(res_e) <= SMOOTHING_TOL
-    )
-    return out | {
-        "holds": bool(holds),
-        "speed_error_rel": use["speed_error_rel"],
-        "energy_error_rel": use["energy_error_rel"],
-        "smoothing_residual_speed_rel": res_w,
-        "smoothing_residual_energy_rel": res_e,
-        "signs": exact.get("signs") if exact["success"] else None,
-    }
-
-
-def _rel(a: float, b: float) -> float:
-    return (a - b) / abs(b) if b else float("inf")
-
-
-def ratio_candidates(relaxed_ratios: dict, family) -> list[dict]:
-    """Every combination of each drive's sold reductions next to its relaxed ratio
-    (GearheadFamily.neighbours): the catalogue's candidates, solved one by one."""
-    drives = list(relaxed_ratios)
-    per = [family.neighbours(float(relaxed_ratios[d])) for d in drives]
-    return [dict(zip(drives, c, strict=True)) for c in itertools.product(*per)]
-
-
-def _enumerate_ratios(best: dict, ocp: DeviceOcp, about: dict, solvers: dict):
-    """The device ``ocp`` (its counts fixed) at each catalogue candidate of gear ratios
-    around its continuous optimum ``best``, each solved from it: (the best solve, its OCP,
-    the enumeration's record, the solves made). None where no candidate solved."""
-    from vsaopt.physics.motors import GEARHEAD_FAMILIES
-
-    family = GEARHEAD_FAMILIES[about["gearhead_key"]]
-    drives = list(ocp.design.device_drives)
-    relaxed = dict(zip(drives, map(float, best["values"]["ratio"]), strict=True))
-    kept, kept_ocp, tried = None, None, []
-    for ratios in ratio_candidates(relaxed, family):
-        o = replace(ocp, ratios=ratios)
-        sol = _solve(o, x0=best["x"], solvers=solvers)
-        tried.append({"ratios": ratios, "status": sol["status"], "f": sol["f"]})
-        if better(kept, sol):
-            kept, kept_ocp = sol, o
-    record = {
-        "family_ratios": list(family.catalogue_ratios()),
-        "relaxed": relaxed,
-        "relaxed_f": best["f"],
-        "candidates": tried,
-        "chosen": None if kept_ocp is None else kept_ocp.ratios,
-    }
-    return kept, kept_ocp, record, len(tried)
-
-
 def _physical(case: Case, sol: dict, params: DeviceParams) -> float:
     """A solve's objective in physical terms: release speed [rad/s] or energy [J]."""
     v = sol["values"]
@@ -340,7 +265,7 @@ def _row(case, best, ocp, unit: Unit, about, units, solves, values, params, body
     design = get_design(case.design)
     v = best["values"]
     drives = list(design.device_drives)
-    springs = _numeric_springs(design, v)
+    springs = numeric_springs(design, v)
     check = reevaluate(
         best,
         design,
@@ -428,21 +353,6 @@ def _row(case, best, ocp, unit: Unit, about, units, solves, values, params, body
     return {"row": row, "histories": check["histories"]}
 
 
-def _numeric_springs(design, v: dict):
-    """The optimum's spring element with numbers (for the re-evaluation)."""
-    if design.device_springs == "conical-bank":
-        return conical_bank(float(v["spring_count"][0]))
-    if design.device_springs == "linear-pair":
-        g = {
-            k: float(v[f"spring_{k}"][0])
-            for k in ("wire_diameter", "mean_diameter", "active_coils", "travel", "preload")
-        }
-        return linear_pair(
-            g["wire_diameter"], g["mean_diameter"], g["active_coils"], g["travel"], g["preload"]
-        )
-    return None
-
-
 def _label(case: Case) -> str:
     t = "" if case.target is None else f" at {case.target:.4g} rad/s"
     return f"{case.design}/{case.objective}{t}"
@@ -512,3 +422,6 @@ def _stages(designs, params: DeviceParams, body: BodyParams, pulley_radius: floa
         "unit": unit,
         "ratios": ratios,
     }
+
+
+_numeric_springs = numeric_springs  # the tests' name
