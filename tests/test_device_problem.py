@@ -136,7 +136,13 @@ def test_the_written_histories_alone_show_the_limits_and_the_energy(tmp_path):
 
     small = {
         "designs": ["rigid", "serial"],
-        "device": {"nodes_push": 12, "nodes_brake": 10, "starts": 1, "target_fractions": [0.6]},
+        "device": {
+            "nodes_push": 12,
+            "nodes_brake": 10,
+            "starts": 1,
+            "target_fractions": [0.6],
+            "refinements": 0,
+        },
     }
     run = run_problem(load_problem("device-limited-throw", small))
     write_run(run, tmp_path, figures=False)
