@@ -66,7 +66,7 @@ class DeviceParams:
         "(catalogue), or the continuous optimum itself",
     )
     refinements: int = integer(
-        1, 0, 3, "mesh doublings allowed until an optimum re-simulates (issue 31)"
+        1, 0, 3, "refinements (narrower signs or twice the intervals) until an optimum re-simulates"
     )
     target_fractions: tuple[float, ...] = custom(
         (0.5, 0.75, 0.9),
