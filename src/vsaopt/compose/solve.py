@@ -200,9 +200,8 @@ def _pea_least_peak(problem, t: np.ndarray) -> float:
     return float(res.fun) if res.success else 0.0
 
 
-def _infeasible(problem, face, status: str) -> DesignResult:
-    p = parameters(problem, face, {})
-    m = evaluate.metrics(problem, face, p, evaluate.REFINE * problem.mesh.intervals)
+def _unsolved(face, status: str, p: dict, m: dict, starts: list, infeasible: bool):
+    """A design without an optimum: its status, the point reported and its metrics."""
     return DesignResult(
         design=face.name,
         success=False,
@@ -211,10 +210,16 @@ def _infeasible(problem, face, status: str) -> DesignResult:
         decided={},
         objective_nlp=math.nan,
         smoothing_residual=math.nan,
-        starts=[],
-        metrics=m,
-        infeasible=True,
+        starts=starts,
+        metrics=m if infeasible else {},
+        infeasible=infeasible,
     )
+
+
+def _infeasible(problem, face, status: str) -> DesignResult:
+    p = parameters(problem, face, {})
+    m = evaluate.metrics(problem, face, p, evaluate.REFINE * problem.mesh.intervals)
+    return _unsolved(face, status, p, m, [], True)
 
 
 def _torque_screen(problem, face) -> DesignResult | None:
@@ -358,18 +363,7 @@ def _failed(problem, face, runs: list) -> DesignResult:
     status = "infeasible" if infeasible else r["status"]
     if infeasible:
         status += " (nothing decided: a proof)" if proof else f" (from {len(runs)} starts)"
-    return DesignResult(
-        design=face.name,
-        success=False,
-        status=status,
-        params={k: float(v) for k, v in p.items()},
-        decided={},
-        objective_nlp=math.nan,
-        smoothing_residual=math.nan,
-        starts=_starts(runs),
-        metrics=m if infeasible else {},
-        infeasible=infeasible,
-    )
+    return _unsolved(face, status, p, m, _starts(runs), infeasible)
 
 
 def _is_decided(problem, face, key: str) -> bool:
