@@ -26,32 +26,46 @@ from vsaopt.results import BaselineRun, DeviceRun, FreeThrowRun, OptimalRun, Rea
 
 
 def _kind(run: Run):
-    """The report module of a result object."""
+    """The report module of a result object: (writer, summary, its JSON document's name)."""
     if isinstance(run, BaselineRun) and run.result.spec.task is not None:
         from vsaopt.reports import motion
 
-        return motion.write_motion, motion.summary_text
+        return motion.write_motion, motion.summary_text, "motion.json"
     if isinstance(run, BaselineRun):
         from vsaopt.reports import baseline
 
-        return baseline.write_baseline, baseline.summary_text
+        return baseline.write_baseline, baseline.summary_text, "baseline.json"
     if isinstance(run, OptimalRun):
         from vsaopt.reports import optimal
 
-        return optimal.write_optimal, optimal.summary_text
+        return optimal.write_optimal, optimal.summary_text, "results.json"
     if isinstance(run, FreeThrowRun):
         from vsaopt.reports import free_throw
 
-        return free_throw.write_free, free_throw.summary_text
+        return free_throw.write_free, free_throw.summary_text, "results.json"
     if isinstance(run, RealizableRun):
         from vsaopt.reports import realizable
 
-        return realizable.write_realizable, realizable.summary_text
+        return realizable.write_realizable, realizable.summary_text, "results.json"
     if isinstance(run, DeviceRun):
         from vsaopt.reports import device
 
-        return device.write_device, device.summary_text
+        return device.write_device, device.summary_text, "device-limited-throw.json"
     raise TypeError(f"no report for {type(run).__name__}")
+
+
+def document_name(run: Run) -> str:
+    """The file name of the JSON document that ``write`` writes for ``run``."""
+    return _kind(run)[2]
+
+
+def written_document(run: Run, out: Path) -> dict:
+    """The JSON document ``write`` wrote for ``run`` into out, read back from its file: the
+    one document `vsaopt solve --json` prints (the written file's keys, histories_csv and
+    figures included, timings stripped)."""
+    import json
+
+    return json.loads((Path(out) / document_name(run)).read_text())
 
 
 def write(run: Run, out: Path, *, figures: bool = True, histories: bool = False) -> None:

@@ -399,8 +399,9 @@ def solve_problem_full(
     histories: bool = False,
 ):
     """Solve any problem kind, write it to out if given; returns (document, printable
-    summary, warm-start data or None). The studies run only when writing."""
-    from vsaopt.reports import summary
+    summary, warm-start data or None). The studies run only when writing; the document is
+    then the written one, read back from its file (vsaopt.reports.written_document)."""
+    from vsaopt.reports import summary, written_document
 
     token = FIGURES_AHEAD.set(out is not None and figures)
     try:
@@ -409,6 +410,7 @@ def solve_problem_full(
         FIGURES_AHEAD.reset(token)
     if out is not None:
         write_run(run, out, figures=figures, histories=histories, protect=inputs_of(problem))
+        return written_document(run, out), summary(run), getattr(run, "warm", None)
     return run.document, summary(run), getattr(run, "warm", None)
 
 
