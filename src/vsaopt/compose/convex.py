@@ -48,6 +48,8 @@ def applies(problem, face) -> str | None:
     """None when the convex path applies to this design, else why not (one phrase)."""
     if "stiffness" not in face.parameters:
         return "no spring"
+    if hasattr(face, "drives"):
+        return "several drives on nonlinear springs (vsaopt.compose.paper_designs)"
     if problem.task.n_motion and problem.task.coefficients is None:
         return "the motion is decided"
     if problem.decisions.stiffness != "constant":

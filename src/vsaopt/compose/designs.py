@@ -105,8 +105,7 @@ def get_face(name: str) -> Face:
     except KeyError:
         raise InputError(
             f"designs: {name!r} has no face in the composed layout (expected one of "
-            f"{', '.join(FACES)}; the paper's antagonistic and serial designs run in the "
-            "kind-based problems)"
+            f"{', '.join(FACES)})"
         ) from None
 
 

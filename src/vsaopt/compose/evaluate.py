@@ -17,7 +17,7 @@ import numpy as np
 
 from vsaopt.compose.motor import exact_sign
 from vsaopt.compose.quantities import quantities
-from vsaopt.compose.terms import activate, simpson, spring_debt, term_value
+from vsaopt.compose.terms import activate, integral, simpson, spring_debt, term_value
 
 #: the re-evaluation's mesh, as a multiple of the NLP's intervals
 REFINE = 4
@@ -73,20 +73,37 @@ def limits(problem, q: dict, w: np.ndarray) -> dict:
     return out
 
 
+def springs(face, q: dict) -> dict:
+    """A design of several drives: its springs' least and largest compression against the range
+    where they push and their law holds (vsaopt.compose.paper_designs), with the margins
+    (x_min - x_push) / span and 1 - x_max / x_range."""
+    if "spring_compression_m" not in q:
+        return {}
+    lo, hi = face.spring_range_m
+    x = np.asarray(q["spring_compression_m"], float)
+    least, most = float(np.min(x)), float(np.max(x))
+    return {
+        "spring_pushing_m": {"value": least, "limit": lo, "margin": (least - lo) / (hi - lo)},
+        "spring_range_m": {"value": most, "limit": hi, "margin": 1.0 - most / hi},
+    }
+
+
 def metrics(problem, face, p: dict, intervals: int) -> dict:
     """Everything a report states of one design at parameters p (module docstring)."""
     t, w, q = grid_values(problem, face, p, intervals)
-    pd = q["drive_power_W"]
+    pd = q["drive_power_W"]  # (m,), or (n_drives, m): each drive's positive work counts
     out = {
         "link_work_J": float(w @ q["joint_power_W"]),
-        "positive_drive_work_J": float(w @ np.maximum(pd, 0.0)),
-        "net_drive_work_J": float(w @ pd),
+        "positive_drive_work_J": integral(w, np.maximum(pd, 0.0)),
+        "net_drive_work_J": integral(w, pd),
         "peak_drive_power_W": float(np.max(np.abs(pd))),
-        "peak_output_torque_Nm": float(np.max(np.abs(q["output_torque_Nm"]))),
         "peak_joint_torque_Nm": float(np.max(np.abs(q["joint_torque_Nm"]))),
     }
-    if "stiffness" in face.parameters:
+    if "output_torque_Nm" in q:
+        out["peak_output_torque_Nm"] = float(np.max(np.abs(q["output_torque_Nm"])))
+    if "spring_deflection_rad" in q and "stiffness" in face.parameters:
         out["max_spring_deflection_rad"] = float(np.max(np.abs(q["spring_deflection_rad"])))
+    if "stiffness" in face.parameters:
         out["peak_spring_energy_J"] = float(np.max(q["spring_energy_J"]))
     de = float(q["spring_energy_J"][-1] - q["spring_energy_J"][0])
     out["spring_energy_change_J"] = de
@@ -119,7 +136,7 @@ def metrics(problem, face, p: dict, intervals: int) -> dict:
     out["objective"] = sum(
         tm.weight * out["terms"][tm.label] for tm in problem.terms if tm.mode == "cost"
     )
-    lim = limits(problem, q, w)
+    lim = limits(problem, q, w) | springs(face, q)
     out["limits"] = lim
     bad = [n for n, v in lim.items() if v["margin"] < MARGIN_TOL]
     bad += [
@@ -135,4 +152,9 @@ def metrics(problem, face, p: dict, intervals: int) -> dict:
 def histories(problem, face, p: dict, intervals: int) -> dict:
     """Time histories on the nodes of ``intervals`` equal intervals (t and every quantity)."""
     t, _, q = grid_values(problem, face, p, intervals)
-    return {"t_s": t} | {k: np.asarray(v, float) for k, v in q.items()}
+    out = {"t_s": t}
+    for k, v in q.items():
+        v = np.asarray(v, float)
+        if v.ndim == 1:  # a stack over several drives is written drive by drive
+            out[k] = v
+    return out

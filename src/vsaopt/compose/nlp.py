@@ -11,6 +11,8 @@ z = [decided parameters (scaled to order one) | term slacks, one block per term]
 * positive / negative / absolute activations: a slack s_j >= x_j (and >= 0, or >= -x_j) at each
   quadrature point, exact at the optimum (the cost decreases with s); a peak: one slack above
   every point's activation;
+* a design of several drives (vsaopt.compose.paper_designs) with its stiffness decided: every
+  spring's compression within [x_push, x_max] at every point;
 * limits (device.limits): |V| <= V_supply, |i| <= I_peak, |omega_m| <= omega_max, |tau_o| <=
   the intermittent gearhead torque at every point; RMS i <= I_cont and RMS tau_o <= the
   continuous gearhead torque over the window.
@@ -182,8 +184,12 @@ def build(problem, face, t: np.ndarray, weights: np.ndarray, scales: dict) -> Bu
         offset += n
         return s * scale
 
+    w_one, m_one = w, m
     for term in problem.terms:
         x = q[KEYS[term.quantity]]
+        # a quantity of several drives (vsaopt.compose.quantities) is integrated per drive
+        m = int(x.numel())
+        w = ca.repmat(w_one, m // m_one, 1)
         sc = max(scales.get(KEYS[term.quantity], 1.0), 1e-9)
         act, regen = term.activation, None
         if term.quantity == "electrical_power" and act == "net":
@@ -232,6 +238,14 @@ def build(problem, face, t: np.ndarray, weights: np.ndarray, scales: dict) -> Bu
             g += [val]
             lbg += [-math.inf]
             ubg += [term.bound]
+    w, m = w_one, m_one
+    # the springs push and stay within their range (a decided stiffness of several drives)
+    if "spring_compression_m" in q and {v.name for v in dv} & {"compliance", "stiffness"}:
+        lo, hi = face.spring_range_m
+        x = q["spring_compression_m"]
+        g += [(x - lo) / (hi - lo)]
+        lbg += [0.0] * int(x.numel())
+        ubg += [1.0] * int(x.numel())
     train = problem.device.train
     if train is not None and problem.device.limits:
         g_lim, lo_lim, hi_lim = limit_rows(q, train, w, float(np.sum(weights)))

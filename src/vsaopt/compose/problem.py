@@ -12,6 +12,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from vsaopt.compose import paper_designs  # noqa: F401  (registers antagonistic and serial)
 from vsaopt.compose.designs import get_face
 from vsaopt.compose.motion_file import read_motion_csv, read_opensim
 from vsaopt.compose.motor import Drivetrain, GearheadData, MotorData, catalogue_train
@@ -259,6 +260,28 @@ def _terms(raw: dict, where: str) -> tuple[Term, ...]:
     return tuple(out)
 
 
+def _pairs_fit(faces, device: Device, terms, where: str) -> None:
+    """A design of several drives (vsaopt.compose.paper_designs) runs on an ideal device and
+    takes the quantities it has; anything else is refused naming it."""
+    from vsaopt.compose.paper_designs import is_pair
+    from vsaopt.compose.quantities import PAIR_QUANTITIES
+
+    pairs = [f.name for f in faces if is_pair(f)]
+    if not pairs:
+        return
+    if device.train is not None:
+        raise InputError(
+            f"{where}: device.motor: {pairs[0]} has linear drives with no motor model in the "
+            "composed layout (expected 'ideal' with it among the designs)"
+        )
+    for t in terms:
+        if t.quantity not in PAIR_QUANTITIES:
+            raise InputError(
+                f"{where}: objective quantity {t.quantity!r}: {pairs[0]} has several drives "
+                f"(expected one of {', '.join(PAIR_QUANTITIES)})"
+            )
+
+
 P2P_KEYS = ("theta_start_rad", "theta_end_rad", "duration_s", "basis")
 FILE_KEYS = ("csv", "opensim", "coordinate", "moment", "periodic")
 
@@ -357,6 +380,7 @@ def load_composed(
         _no_effect(raw_dec, "rest_angle_rad", "the rest angle is decided", where, "decisions")
     terms = _terms(raw, where)
     device = _device(raw, where, terms, dec.gear_ratio)
+    _pairs_fit(faces, device, terms, where)
     mesh = Mesh(**check_table(raw.get("ocp", {}), "ocp", where))
     task = _task(tsk, raw.get("task", {}), where, p.parent, _body(body, where))
     nm = name or top["name"] or p.stem

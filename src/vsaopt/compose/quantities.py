@@ -10,6 +10,8 @@ quantities (no second, staircase computation).
 
 from __future__ import annotations
 
+import numpy as np
+
 from vsaopt.compose.motor import motor_side
 
 #: quantity name (schema) -> key in the dict ``quantities`` returns
@@ -27,8 +29,50 @@ KEYS = {
 }
 
 
+#: the quantities a design of several drives has (an ideal device: vsaopt.compose.paper_designs)
+PAIR_QUANTITIES = ("drive_power", "joint_power", "spring_energy")
+
+
+def _stack(parts: list):
+    """Per-drive values stacked: numpy (n_drives, m), CasADi a column of n_drives * m."""
+    if isinstance(parts[0], np.ndarray):
+        return np.vstack(parts)
+    import casadi as ca
+
+    return ca.vertcat(*parts)
+
+
+def _pair(face, kin, jt, p: dict) -> dict:
+    """The quantities of a design of several drives: each drive's position, rate, force and
+    power by name, ``drive_power_W`` stacked over the drives (an activation acts on each drive:
+    one drive cannot take another's negative work), each spring's compression and the stack
+    ``spring_compression_m`` its range is checked on."""
+    m = face.drives(kin, jt, p)
+    out = {
+        "theta_rad": kin.theta,
+        "joint_torque_Nm": jt.tau,
+        "joint_power_W": jt.tau * kin.omega,
+        "spring_energy_J": m.spring_energy,
+    }
+    powers = []
+    for name, d in m.drives.items():
+        out |= {
+            f"{name}_position": d.q,
+            f"{name}_rate": d.q_d,
+            f"{name}_force": d.tau_o,
+            f"{name}_power_W": d.tau_o * d.q_d,
+        }
+        powers.append(d.tau_o * d.q_d)
+    out["drive_power_W"] = _stack(powers)
+    out |= {f"{name}_compression_m": x for name, x in m.compressions.items()}
+    out["spring_compression_m"] = _stack(list(m.compressions.values()))
+    return out
+
+
 def quantities(problem, face, kin, jt, p: dict, sign) -> dict:
     """name -> values (module docstring); ``p``: the face's parameters and ``ratio``."""
+    if hasattr(face, "drives"):
+        return _pair(face, kin, jt, p)
     d = face.drive(kin, jt, p)
     out = {
         "theta_rad": kin.theta,

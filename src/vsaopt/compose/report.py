@@ -53,8 +53,9 @@ def notes(problem, res) -> list[str]:
     for v in m["violations"]:
         lim = m["limits"].get(v)
         if lim:
+            verb = "is below" if v == "spring_pushing_m" else "exceeds"
             out.append(
-                f"{res.design}: INVALID: {v} {lim['value']:.4g} exceeds the limit "
+                f"{res.design}: INVALID: {v} {lim['value']:.4g} {verb} the limit "
                 f"{lim['limit']:.4g} (margin {100 * lim['margin']:.2f} %)"
             )
         else:

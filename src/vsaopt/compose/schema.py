@@ -88,7 +88,7 @@ TOP = {
     "name": text(64, None, "names the output directory (default: the file's name)"),
     "description": text(200, "", "one-line description shown by `vsaopt list`"),
     "designs": Key(
-        "a list of distinct design names (rigid, sea, pea)",
+        "a list of distinct design names (rigid, sea, pea, antagonistic, serial)",
         lambda v: isinstance(v, list) and 0 < len(v) == len(set(map(str, v))),
         ["rigid", "sea", "pea"],
         "the designs solved, each its own NLP, in this order",

@@ -85,8 +85,13 @@ def term_value(term, values: dict, weights: np.ndarray, device, one_way: bool = 
         np.asarray(values[KEYS[term.quantity]], float), term.activation, regen_of(term, device)
     )
     if term.where == "integral":
-        return float(weights @ a) + debt
+        return integral(weights, a) + debt
     return float(np.max(a))
+
+
+def integral(weights: np.ndarray, values: np.ndarray) -> float:
+    """The quadrature of values (m,), or of each row of (n_drives, m) summed over the rows."""
+    return float(np.sum(np.asarray(values, float) * weights))
 
 
 def objective_value(terms, values: dict, weights: np.ndarray, device, one_way: bool) -> float:

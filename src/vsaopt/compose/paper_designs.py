@@ -1,0 +1,138 @@
+"""The paper's two designs as faces of the composed problem, at a constant joint stiffness k.
+
+Both carry a pair of the paper's nonlinear springs F(x) = a x^2 + b x (eq. (17) integrated,
+vsaopt.physics.spring.paper_law; its regression's range: 0 <= x <= 22.5 mm, Table II) on a
+pulley of radius r = 0.05 m (Section VI), and must give the joint the task's torque tau
+(vsaopt.compose.task; the paper's T = J theta_dd of eq. (12) when the body has only inertia).
+
+* ``antagonistic`` (Section III.A, Fig. 1): drives q1, q2 [m] with x1 = r theta + q1,
+  x2 = q2 - r theta (eqs. (2), (3)). For a quadratic law the joint stiffness is
+  k = 2 r^2 (a (q1 + q2) + b) (eq. (6)), so q1 + q2 = S(k) (eq. (8)), and the torque balance
+  tau = r (F2 - F1) (eq. (7)) gives q2 = S/2 + r theta + r tau / k (eq. (9) with the task's
+  torque): x1 = S/2 - r tau/k, x2 = S/2 + r tau/k. Powers F1 q1_d and F2 q2_d (eqs. (20), (21)).
+* ``serial`` (Section III.B, Figs. 3, 4): a tuning drive sets both springs' preload x; the
+  output drive turns the input pulley theta_in = theta + tau / k (eq. (10)), each spring at
+  x +- r (theta_in - theta). For a quadratic law the torque r (F(x + d) - F(x - d)) =
+  2 r^2 F'(x) (theta_in - theta) is exact, so the joint stiffness is k = 2 r^2 F'(x) with the
+  tangent F'(x) = 2 a x + b, and the preload x = (k / (2 r^2) - b) / (2 a). The paper's
+  eqs. (15)-(19) take the secant k(x) = F(x) / x = k_rate x + k_offset instead (x =
+  (k / (2 r^2) - k_offset) / k_rate, a preload with another stiffness than k for its own law:
+  the paper is inconsistent here; its reading stays with the paper's problems, this face is the
+  springs' mechanics). The energy 2 U(x) + tau^2 / (2 k) is exact too. At a constant k the
+  tuning drive does not move
+  (its work is zero). The drive's power is tau theta_in_d, the motor side's: the paper's
+  eq. (24) takes tau theta_out_d instead (its reading lives with the paper's problems,
+  vsaopt.studies.baseline); the two differ by d/dt of tau^2 / (2k), zero over a cycle or a
+  rest-to-rest move.
+
+A face of this module gives its drives (``drives``) and its springs' compressions
+(``compressions``), not the single drive of vsaopt.compose.designs: its drives are linear
+(q1, q2, x [m], forces [N]) and rotary (theta_in [rad], tau [Nm]), so it runs with an ideal
+device (no motor model for a capstan yet; refused in one line by vsaopt.compose.problem).
+Each spring must push and stay within its range: x_push <= x <= x_max with x_push the
+largest root of F (the paper's law pulls below 17.9 mm).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from vsaopt.compose.designs import DriveMotion, register
+from vsaopt.core.params import ActuatorParams
+from vsaopt.physics.actuators import antagonistic as ant
+from vsaopt.physics.actuators import serial as ser
+from vsaopt.physics.spring import SpringLaw, paper_law
+
+
+@dataclass(frozen=True)
+class PairMotion:
+    """A two-drive design along the task: its drives by name, each spring's compression [m]
+    by name, and the springs' total energy [J]."""
+
+    drives: dict[str, DriveMotion]
+    compressions: dict[str, object]
+    spring_energy: object
+
+
+class _PairFace:
+    """What both faces share: the spring law, the pulley, the range a spring may take."""
+
+    parameters: tuple[str, ...] = ("stiffness",)
+    drive_names: tuple[str, ...] = ()
+
+    def __init__(self, law: SpringLaw | None = None, r: float | None = None) -> None:
+        self.law = law or paper_law()
+        self.r = ActuatorParams().pulley_radius if r is None else r
+
+    @property
+    def spring_range_m(self) -> tuple[float, float]:
+        """[x_push, x_max]: where a spring pushes and its law's regression holds [m]."""
+        return max(0.0, self.law.zero_force_compression), self.law.max_compression
+
+    def drive(self, kin, jt, p: dict):
+        raise TypeError(f"{self.name} has {len(self.drive_names)} drives: use drives()")
+
+
+class Antagonistic(_PairFace):
+    name = "antagonistic"
+    coupling = "pair"
+    drive_names = ("q1", "q2")
+
+    def drives(self, kin, jt, p: dict) -> PairMotion:
+        """Drives q1, q2 and compressions x1, x2 at stiffness p["k"] (module docstring)."""
+        law, r, k = self.law, self.r, p["k"]
+        c = 1.0 / k
+        half = 0.5 * ant.q_sum(k, law, r)  # eq. (8)
+        q2 = half + r * kin.theta + r * c * jt.tau  # eq. (9)
+        q2_d = r * kin.omega + r * c * jt.tau_d
+        q2_dd = r * kin.alpha + r * c * jt.tau_dd
+        q1 = 2.0 * half - q2
+        x1, x2 = ant.compressions(kin.theta, q1, q2, r)  # eqs. (2), (3)
+        f1, f2 = law.force(x1), law.force(x2)
+        zero = 0.0 * kin.theta
+        return PairMotion(
+            {
+                "q1": DriveMotion(q1, -q2_d, -q2_dd, f1, zero, zero),
+                "q2": DriveMotion(q2, q2_d, q2_dd, f2, zero, zero),
+            },
+            {"x1": x1, "x2": x2},
+            law.energy(x1) + law.energy(x2),
+        )
+
+
+class Serial(_PairFace):
+    name = "serial"
+    coupling = "series"
+    drive_names = ("tune", "drive")
+
+    def drives(self, kin, jt, p: dict) -> PairMotion:
+        """The tuning drive (at rest at a constant k) and the input pulley (module docstring)."""
+        law, r, k = self.law, self.r, p["k"]
+        c = 1.0 / k
+        x = (k / (2.0 * r * r) - law.b) / (2.0 * law.a) + 0.0 * kin.theta  # k = 2 r^2 F'(x)
+        d = r * c * jt.tau  # each spring's deflection r (theta_in - theta)
+        zero = 0.0 * kin.theta
+        return PairMotion(
+            {
+                "tune": DriveMotion(x, zero, zero, ser.tuning_force(x, law), zero, zero),
+                "drive": DriveMotion(
+                    kin.theta + c * jt.tau,  # eq. (10)
+                    kin.omega + c * jt.tau_d,
+                    kin.alpha + c * jt.tau_dd,
+                    jt.tau,
+                    zero,
+                    c * jt.tau,
+                ),
+            },
+            {"x_a": x + d, "x_b": x - d},
+            ser.tuning_energy(x, law) + 0.5 * c * jt.tau * jt.tau,
+        )
+
+
+def is_pair(face) -> bool:
+    """Whether a face has several drives (this module) rather than one."""
+    return hasattr(face, "drives")
+
+
+for _f in (Antagonistic(), Serial()):
+    register(_f)
