@@ -48,7 +48,14 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from vsaopt.ocp.device_colloc import held_torque, hermite, hermite_simpson, slopes, springs_of
+from vsaopt.ocp.device_colloc import (
+    held_torque,
+    hermite,
+    hermite_simpson,
+    slopes,
+    springs_of,
+    start_guess,
+)
 from vsaopt.ocp.nlp import INF, Nlp
 from vsaopt.physics.device_springs import SpringElement
 from vsaopt.physics.motor_unit import Smoothing, Unit
@@ -119,21 +126,21 @@ def build(ocp: DeviceOcp) -> Built:
     all_drives = tuple(design.device_drives)
     drives = tuple(d for d in all_drives if design.device_drives[d] != "joint")
     joint_drive = next((d for d in all_drives if design.device_drives[d] == "joint"), None)
-    springs = springs_of(nlp, ocp)
+    guess0 = start_guess(ocp.start, len(all_drives))
+    springs = springs_of(nlp, ocp, guess0)
     r = ocp.pulley_radius
     d_th, d_p = slopes(design, drives, r)
     out: dict = {}
-    s = ocp.start
     # static design variables -----------------------------------------------------------
     lo_g, hi_g = ocp.ratio_range
     lo_t, hi_t = ocp.theta_range
     span = hi_t - ocp.theta_start
-    t_guess = (0.12 * (1.0 + 0.35 * (s % 3)), 0.10 * (1.0 + 0.3 * ((s + 1) % 2)))
+    t_guess = (guess0["push_s"], guess0["brake_s"])
     w_guess = 0.5 * span / t_guess[0]
     ratio, count, rho = {}, {}, {}
     for i, d in enumerate(all_drives):
         # a transmission whose motor speed limit allows the guessed joint speed
-        share = 0.35 + 0.2 * ((s + i) % 3)
+        share = guess0["share"][i]
         g0 = float(np.sqrt(lo_g * hi_g))
         if ocp.is_linear(d):
             lo_c, hi_c = ocp.capstan_radius
@@ -160,7 +167,7 @@ def build(ocp: DeviceOcp) -> Built:
     phases = []
     x_mid = None
     if springs is not None and springs.preload is None:
-        x_mid = 0.5 * (springs.x_lo + springs.x_hi) * (0.5 + 0.15 * (s % 3))
+        x_mid = 0.5 * (springs.x_lo + springs.x_hi) * guess0["preload_share"]
     for k, (nk, (tlo, thi), jj) in enumerate(
         zip(ocp.nodes, ocp.durations, (ocp.j_before, ocp.j_after), strict=True)
     ):

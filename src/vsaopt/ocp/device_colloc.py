@@ -18,7 +18,43 @@ from vsaopt.physics.motor_unit import Smoothing, Unit
 HOLD_BAND_W = 10.0
 
 
-def springs_of(nlp: Nlp, ocp) -> SpringElement | None:
+#: The seed of the device OCP's drawn starts (start_guess).
+START_SEED = 31
+
+
+def start_guess(start: int, drives: int) -> dict:
+    """The initial guess's factors of start ``start`` of a device OCP: start 0 the nominal
+    guess (push 0.12 s, braking 0.13 s, motor speed shares 0.35 + 0.2 (i mod 3) of the
+    limit, the springs' preload at half their range, wire 3 mm, coil 24 mm, 6 coils);
+    every later start draws them from numpy.random.default_rng([START_SEED, start]) (the
+    same on every machine; no two starts alike): push 0.10-0.24 s, braking 0.08-0.16 s,
+    shares 0.3-0.8 per drive, preload share 0.4-0.9, wire 2-5 mm, spring index 5-10,
+    4-12 coils."""
+    if start == 0:
+        share = [0.35 + 0.2 * (i % 3) for i in range(drives)]
+        return {
+            "push_s": 0.12,
+            "brake_s": 0.13,
+            "share": share,
+            "preload_share": 0.5,
+            "wire_d": 3e-3,
+            "coil_D": 24e-3,
+            "coils": 6.0,
+        }
+    rng = np.random.default_rng([START_SEED, start])  # drawn in the order listed
+    out = {
+        "push_s": float(rng.uniform(0.10, 0.24)),
+        "brake_s": float(rng.uniform(0.08, 0.16)),
+        "share": [float(x) for x in rng.uniform(0.3, 0.8, drives)],
+        "preload_share": float(rng.uniform(0.4, 0.9)),
+        "wire_d": float(rng.uniform(2e-3, 5e-3)),
+    }
+    out["coil_D"] = out["wire_d"] * float(rng.uniform(5.0, 10.0))
+    out["coils"] = float(rng.uniform(4.0, 12.0))
+    return out
+
+
+def springs_of(nlp: Nlp, ocp, guess: dict) -> SpringElement | None:
     kind = ocp.design.device_springs
     if kind is None:
         return None
@@ -30,9 +66,9 @@ def springs_of(nlp: Nlp, ocp) -> SpringElement | None:
         count = nlp.var("spring_count", 1, scale=1.0, lb=lo, ub=hi, x0=guess)
         el = conical_bank(count)
     elif kind == "linear-pair":
-        d = nlp.var("wire_d", 1, scale=1e-3, lb=0.5e-3, ub=6.5e-3, x0=3e-3 + 0.3e-3 * ocp.start)
-        big = nlp.var("coil_D", 1, scale=1e-2, lb=4e-3, ub=80e-3, x0=24e-3)
-        n = nlp.var("coils", 1, scale=1.0, lb=2.0, ub=30.0, x0=6.0)
+        d = nlp.var("wire_d", 1, scale=1e-3, lb=0.5e-3, ub=6.5e-3, x0=guess["wire_d"])
+        big = nlp.var("coil_D", 1, scale=1e-2, lb=4e-3, ub=80e-3, x0=guess["coil_D"])
+        n = nlp.var("coils", 1, scale=1.0, lb=2.0, ub=30.0, x0=guess["coils"])
         travel = nlp.var("travel", 1, scale=1e-2, lb=2e-3, ub=0.1, x0=0.03)
         x0 = nlp.var("preload", 1, scale=1e-2, lb=0.0, ub=0.1, x0=0.012)
         el = linear_pair(d, big, n, travel, x0)

@@ -2,7 +2,8 @@
 
 device-limited-throw.json (the run's document), results.md/.csv/.tex (one row per case),
 histories_<design>_<objective>[@target].csv (the re-evaluation grid: t_s, theta, omega and
-per drive d one unit's voltage_V_d, current_A_d, motor_speed_rad_per_s_d), README.md
+per drive d one unit's voltage_V_d, current_A_d, motor_speed_rad_per_s_d; each row's
+``histories_resimulation`` in the JSON re-simulates from that file alone), README.md
 (the findings, computed from the numbers by vsaopt.studies.device_findings) and the
 figures frontier.png/.pdf and fastest_throws.png/.pdf.
 """
@@ -53,6 +54,10 @@ COLUMNS = (
     "peak_joint_torque_Nm",
     "spread",
     "starts",
+    "starts_converged",
+    "starts_best",
+    "starts_median",
+    "starts_worst",
     "solves",
     "status",
 )
@@ -67,6 +72,10 @@ TERMINAL = (
     "realizable",
     "resim_holds",
     "spread",
+    "starts_converged",
+    "starts_best",
+    "starts_median",
+    "starts_worst",
 )
 
 
@@ -171,19 +180,39 @@ def _readme(run: DeviceRun, figures: list[str], table: str) -> str:
         "speed, gearhead torque) left free on a grid 8 times finer than the OCP's nodes "
         "(negative: violated); `spring_margin` the same for the springs' allowed "
         "compressions; `spread` the range of the objective over the chosen device's `starts` "
-        "(local optima, on the screening mesh and smoothing); `solves` every Ipopt solve of "
+        "(local optima, on the screening mesh and smoothing); `starts_*` those starts (0 the "
+        "nominal guess, the others drawn from a seeded generator): how many converged and "
+        "the best, median and worst objective value (release speed or energy) among them; "
+        "`solves` every Ipopt solve of "
         "the row (relaxed, integer candidates, starts, continuation, refinement). "
         "`resim_*`: the optimum's currents, piecewise linear as the transcription applies "
         "them, integrated forward through the model (scipy Radau) with exact signs: the "
         "relative errors of the release speed and the energy against the optimum's, the "
         "smoothing's residual (exact against the OCP's smoothed signs), and whether all hold "
-        "(1 % speed, 2 % energy, 1 % residual); `nodes` the mesh of the reported solution.",
+        "(1 % speed, 2 % energy, 1 % residual); `nodes` the mesh of the reported solution. "
+        "Each row's `histories_resimulation` in device-limited-throw.json is the same "
+        "check made from the written files alone (its histories CSV's currents and initial "
+        "state, the document's design; vsaopt.studies.device_replay).",
         "",
         table,
     ]
     for f in figures:
         lines += [f"![{f}]({f})", ""]
     return "\n".join(lines).rstrip() + "\n"
+
+
+#: What a row's ``histories_resimulation`` keeps of vsaopt.studies.device_replay.replay.
+REPLAY_KEYS = ("holds", "speed_error_rel", "energy_error_rel", "signs")
+
+
+def histories_check(row: dict, doc: dict, out: Path) -> dict:
+    """The row re-simulated from its written histories CSV and the document alone
+    (vsaopt.studies.device_replay): whether it reaches the row's release speed within 1 %
+    and energy within 2 %, its errors and the signs used."""
+    from vsaopt.studies.device_replay import replay_row
+
+    got = replay_row(row, doc, out)
+    return {k: got.get(k) for k in REPLAY_KEYS}
 
 
 def write_device(run: DeviceRun, out: Path, *, figures: bool = True) -> None:
@@ -200,6 +229,9 @@ def write_device(run: DeviceRun, out: Path, *, figures: bool = True) -> None:
         ]
         for key, cols in run.histories.items():
             (tmp / file_name(key)).write_text(to_csv(history_rows(cols)))
+        for r in doc["results"]:  # each row re-simulated from its written files alone
+            if (tmp / r["histories_csv"]).is_file():
+                r["histories_resimulation"] = histories_check(r, doc, tmp)
         figs = []
         if figures:
             figs += save_figure(frontier_figure(run), tmp, "frontier")[:1]

@@ -52,7 +52,13 @@ class DeviceParams:
     theta_max_rad: float = number(2.5, "extended end of the joint range", hi=3.2, unit="rad")
     nodes_push: int = integer(40, 10, 400, "trapezoidal intervals of the push (until the release)")
     nodes_brake: int = integer(30, 10, 400, "trapezoidal intervals of the braking")
-    starts: int = integer(3, 1, 20, "deterministic starts of each OCP")
+    starts: int = integer(
+        3,
+        1,
+        20,
+        "starts of the chosen device's OCP: 0 the nominal guess, the others drawn by a "
+        "seeded generator (the same on every machine); the relaxed OCP the first 2",
+    )
     rms_cycle_s: float = number(
         1.0,
         "duty cycle of the throw: the continuous current and torque limits on its RMS",

@@ -3,7 +3,7 @@
 For every design of the registry with a device model and each objective:
 
 1. the relaxed OCP (vsaopt.ocp.device: unit counts and, for the conical banks, springs
-   per place continuous) from ``starts`` deterministic starts; the best one is kept;
+   per place continuous) from the first RELAXED_STARTS (2) of the starts; the best kept;
 2. integer rounding: every combination of the floor and ceiling of each relaxed count
    (at least 1, within the budget) is solved from the relaxed optimum, and the best
    integer device is kept (a heuristic for the mixed-integer problem, stated);
@@ -11,9 +11,11 @@ For every design of the registry with a device model and each objective:
    each drive's sold reductions next to its continuous optimum
    (vsaopt.physics.motors.GearheadFamily.neighbours), each solved from that optimum with
    the ratios fixed, the best kept (``gear_ratio_enumeration`` records every candidate);
-3. that device again from the ``starts`` cold starts: the reported optimum is the best of
-   all its solves and ``spread`` the range of the successful ones' objective values
-   (local optima; 0 when all agree);
+3. that device again from the ``starts`` cold starts (start 0 the nominal guess, the
+   others drawn from a seeded generator: vsaopt.ocp.device_colloc.start_guess): the
+   reported optimum is the best of all its solves, ``spread`` the range of the
+   successful ones' objective values (local optima; 0 when all agree) and
+   ``start_spread`` each start's value with the best, median and worst of the converged;
 4. the smoothing continuation (vsaopt.ocp.device_solve.solve_continued: the tanh widths of
    friction and efficiency 20, then 2, then 0.2, each from the last) and the
    re-simulation (vsaopt.studies.device_resim: the optimum's inputs forward through the
@@ -70,6 +72,9 @@ from vsaopt.studies.device_resim import ENERGY_TOL, SMOOTHING_TOL, SPEED_TOL
 from vsaopt.studies.device_spec import DeviceParams
 from vsaopt.studies.multistart import better, local_pool, run_cases, spread
 
+#: The relaxed OCP's starts (step 1): its optimum only seeds the integer candidates, so
+#: the first two of ``starts``; the chosen device is solved from all ``starts`` (step 3).
+RELAXED_STARTS = 2
 #: The re-evaluated energy must agree with the OCP's within this share (issue 21).
 REEVALUATION_TOL = 0.01
 #: The joint range's margin (share of the range) allowed below 0: Ipopt keeps bounds to
@@ -149,7 +154,7 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
     solves = 0
     relaxed = None
     solvers: dict = {}  # one nlpsol per layout (vsaopt.ocp.device_solve.solve_nlp)
-    for s in range(params.starts):
+    for s in range(min(params.starts, RELAXED_STARTS)):
         sol = _solve(replace(ocp0, start=s), solvers=solvers)
         solves += 1
         if better(relaxed, sol):
@@ -174,15 +179,17 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
         solves += n
         if best is None:
             return _failed(case, None, solves, about, units)
-    values, best_start = [], 0
+    values, best_start, per_start = [], 0, []
     for s in range(params.starts):
         sol = _solve(replace(best_ocp, start=s), solvers=solvers)
         solves += 1
+        per_start.append(sol)
         if sol["success"]:
             values.append(_physical(case, sol, params))
         if better(best, sol):
             best, best_start = sol, s
     values.append(_physical(case, best, params))
+    start_record = start_spread(case, per_start, best, params)
     # the smoothing continuation and the re-simulation, refining the mesh until it holds
     final, final_ocp, resim, steps = best, best_ocp, None, []
     x0, layout, ocp_k = best["x"], best["layout"], replace(best_ocp, start=best_start)
@@ -214,6 +221,9 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
     )
     row = out["row"]
     row["gear_ratio_enumeration"] = enumeration
+    row["start_spread"] = start_record
+    for key in ("converged", "best", "median", "worst"):
+        row[f"starts_{key}"] = start_record[key]
     row["coarse"] = {
         "nodes": list(best_ocp.nodes),
         "smoothing_width": best_ocp.smoothing.power_W,
@@ -234,6 +244,36 @@ def solve_case(case: Case, params: DeviceParams, body: BodyParams, pulley_radius
     for key in RESIM_KEYS[:4]:
         row[f"resim_{key}"] = row["resimulation"].get(key)
     return out
+
+
+def start_spread(case: Case, sols: list[dict], kept: dict, params: DeviceParams) -> dict:
+    """The chosen device's cold starts (step 3; start 0 the nominal guess, the others drawn
+    by vsaopt.ocp.device_colloc.start_guess from its seed): each one's physical value
+    (release speed or energy; None where Ipopt did not converge) and NLP objective, how
+    many converged, the best, median and worst value over those, and the kept screening
+    solve (the best NLP objective of the starts and the enumerated device: never above a
+    converged start's)."""
+    import numpy as np
+
+    from vsaopt.ocp.device_colloc import START_SEED
+
+    vals = [_physical(case, s, params) if s["success"] else None for s in sols]
+    ok = sorted(v for v in vals if v is not None)
+    if case.objective == "max_speed":
+        ok = ok[::-1]  # best first: the fastest
+    return {
+        "seed": START_SEED,
+        "starts": len(sols),
+        "converged": len(ok),
+        "value": "release_speed_rad_per_s" if case.objective == "max_speed" else "energy_J",
+        "best": ok[0] if ok else None,
+        "median": float(np.median(ok)) if ok else None,
+        "worst": ok[-1] if ok else None,
+        "values": vals,
+        "nlp_objectives": [float(s["f"]) if s["success"] else None for s in sols],
+        "kept_value": _physical(case, kept, params),
+        "kept_nlp_objective": float(kept["f"]),
+    }
 
 
 def _physical(case: Case, sol: dict, params: DeviceParams) -> float:
