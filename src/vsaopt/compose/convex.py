@@ -20,7 +20,8 @@ import numpy as np
 from vsaopt.compose.motor import exact_sign
 from vsaopt.compose.nlp import K_REF
 from vsaopt.compose.quantities import quantities
-from vsaopt.compose.terms import is_energy, objective_value, simpson
+from vsaopt.compose.task import quadrature
+from vsaopt.compose.terms import is_energy, objective_value
 
 #: (quantity, activation) pairs whose integral is a quadratic in x
 QUADRATIC = {
@@ -113,7 +114,7 @@ class _AffinePea:
 
 def solve_convex(problem, face, intervals: int) -> ConvexOptimum:
     """The global optimum of one design (module docstring); ``applies`` must be None."""
-    t, w = simpson(*problem.task.window, intervals)
+    t, w = quadrature(problem.task, intervals)
     kin = problem.task.kinematics(t)
     jt = problem.task.joint_torque(kin)
     d = problem.decisions

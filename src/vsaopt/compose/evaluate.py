@@ -17,7 +17,8 @@ import numpy as np
 
 from vsaopt.compose.motor import exact_sign
 from vsaopt.compose.quantities import quantities
-from vsaopt.compose.terms import activate, integral, simpson, spring_debt, term_value
+from vsaopt.compose.task import quadrature
+from vsaopt.compose.terms import activate, integral, spring_debt, term_value
 
 #: the re-evaluation's mesh, as a multiple of the NLP's intervals
 REFINE = 4
@@ -28,7 +29,7 @@ MARGIN_TOL = -1e-3
 
 def grid_values(problem, face, p: dict, intervals: int) -> tuple[np.ndarray, np.ndarray, dict]:
     """(t, Simpson weights, quantities) on ``intervals`` equal intervals of the window."""
-    t, w = simpson(*problem.task.window, intervals)
+    t, w = quadrature(problem.task, intervals)
     kin = problem.task.kinematics(t)
     jt = problem.task.joint_torque(kin)
     return t, w, quantities(problem, face, kin, jt, p, exact_sign)

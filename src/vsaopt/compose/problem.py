@@ -284,6 +284,7 @@ def _pairs_fit(faces, device: Device, terms, where: str) -> None:
 
 P2P_KEYS = ("theta_start_rad", "theta_end_rad", "duration_s", "basis")
 FILE_KEYS = ("csv", "opensim", "coordinate", "moment", "periodic")
+THROW_KEYS = ("release_speed_rad_per_s", "window_end")
 
 
 def _task(t: dict, raw: dict, where: str, base: Path, body: Body):
@@ -291,7 +292,7 @@ def _task(t: dict, raw: dict, where: str, base: Path, body: Body):
     if t["kind"] == "point-to-point":
         from vsaopt.compose.point_to_point import PointToPoint
 
-        for key in FILE_KEYS:
+        for key in (*FILE_KEYS, *THROW_KEYS):
             _no_effect(raw, key, "a point-to-point move has no motion file", where, "task")
         for key in P2P_KEYS[:3]:
             if t[key] is None:
@@ -301,8 +302,24 @@ def _task(t: dict, raw: dict, where: str, base: Path, body: Body):
         return PointToPoint(
             t["theta_start_rad"], t["theta_end_rad"], t["duration_s"], body, t["basis"]
         )
-    for key in P2P_KEYS:
-        _no_effect(raw, key, "it sets a point-to-point move (task.kind)", where, "task")
+    if t["kind"] == "throw":
+        from vsaopt.compose.throw_task import ThrowTask
+
+        for key in (*FILE_KEYS, *P2P_KEYS):
+            _no_effect(raw, key, "the throw is the paper's reconstruction", where, "task")
+        if t["release_speed_rad_per_s"] is None:
+            raise InputError(
+                f"{where}: task.release_speed_rad_per_s is required with kind = 'throw'"
+            )
+        return ThrowTask(t["release_speed_rad_per_s"], t["window_end"])
+    for key in (*P2P_KEYS, *THROW_KEYS):
+        _no_effect(
+            raw,
+            key,
+            f"it sets a {'point-to-point move' if key in P2P_KEYS else 'throw'} (task.kind)",
+            where,
+            "task",
+        )
     return ImposedMotion(_samples(t, where, base), body, t["periodic"])
 
 
@@ -382,7 +399,20 @@ def load_composed(
     device = _device(raw, where, terms, dec.gear_ratio)
     _pairs_fit(faces, device, terms, where)
     mesh = Mesh(**check_table(raw.get("ocp", {}), "ocp", where))
+    if tsk["kind"] == "throw" and raw.get("body"):
+        key = next(iter(raw["body"]))
+        raise InputError(
+            f"{where}: body.{key} has no effect: the throw is the paper's forearm, hand and ball "
+            "(the inertia drops at the release)"
+        )
     task = _task(tsk, raw.get("task", {}), where, p.parent, _body(body, where))
+    series = [f.name for f in faces if f.coupling == "series"]
+    if device.train is not None and series and getattr(task, "breaks", None) is not None:
+        raise InputError(
+            f"{where}: device.motor: {series[0]} on the throw: the reconstructed throw's torque "
+            "rate jumps at its phase boundaries, so a series spring's motor would jump in speed "
+            "(an impulse no motor supplies); expected 'ideal' with it among the designs"
+        )
     nm = name or top["name"] or p.stem
     if not re.fullmatch(r"[A-Za-z0-9_-]{1,64}", nm):
         raise InputError(f"{where}: name must be a plain name (letters, digits, - and _)")

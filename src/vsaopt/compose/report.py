@@ -34,6 +34,11 @@ COLUMNS = (
 )
 
 
+def _verb(limit: str) -> str:
+    """How a value misses its limit: a spring's least compression is below where it pushes."""
+    return "is below" if limit == "spring_pushing_m" else "exceeds"
+
+
 def notes(problem, res) -> list[str]:
     """One line per validity fact of a design (module docstring)."""
     if res.infeasible:
@@ -43,7 +48,7 @@ def notes(problem, res) -> list[str]:
             if lim:
                 out.append(
                     f"{res.design}:   at the closest point found, {v} {lim['value']:.4g} "
-                    f"exceeds the limit {lim['limit']:.4g}"
+                    f"{_verb(v)} the limit {lim['limit']:.4g}"
                 )
         return out
     if not res.success:
@@ -53,9 +58,8 @@ def notes(problem, res) -> list[str]:
     for v in m["violations"]:
         lim = m["limits"].get(v)
         if lim:
-            verb = "is below" if v == "spring_pushing_m" else "exceeds"
             out.append(
-                f"{res.design}: INVALID: {v} {lim['value']:.4g} {verb} the limit "
+                f"{res.design}: INVALID: {v} {lim['value']:.4g} {_verb(v)} the limit "
                 f"{lim['limit']:.4g} (margin {100 * lim['margin']:.2f} %)"
             )
         else:

@@ -32,7 +32,8 @@ import math
 import numpy as np
 
 from vsaopt.compose.evaluate import grid_values
-from vsaopt.compose.terms import activate, simpson
+from vsaopt.compose.task import segment_slices
+from vsaopt.compose.terms import activate
 
 #: the integrator (implicit: it steps through the switches of the exact signs)
 METHOD = "Radau"
@@ -203,30 +204,50 @@ def resimulate(problem, face, p: dict, intervals: int) -> dict | None:
     # the input as applied: the closed-form current on the re-evaluation's points, a cubic
     # spline between them
     tc, _, qc = grid_values(problem, face, p, 4 * intervals)
-    model = _Drive(problem, face, p, CubicSpline(tc, qc["current_A"]))
+    fine, coarse = segment_slices(task, 4 * intervals), segment_slices(task, intervals)
+    model = _Drive(problem, face, p, CubicSpline(tc[fine[0]], qc["current_A"][fine[0]]))
     if model.series and model.jm <= 0:
         return {"skipped": "a massless rotor: the sea's motor side is algebraic"}
     if not model.series and model.J + model.G**2 * model.jm <= 0:
         return {"skipped": "no inertia to integrate (J = 0 and a massless rotor)"}
-    tg, _, ref = grid_values(problem, face, p, intervals)
+    tg, wg, ref = grid_values(problem, face, p, intervals)
     kin0 = task.kinematics(np.array([t0]))
     q0 = [float(ref["drive_angle_rad"][0]), float(ref["drive_speed_rad_per_s"][0])]
     joint0 = [float(kin0.theta[0]), float(kin0.omega[0])]
-    y0 = q0 if model.imposed else joint0 + (q0 if model.series else [])
-    d0 = int(np.sign(ref["output_torque_Nm"][1]) or 1)
-    s0 = int(np.sign(model.speed(t0, y0)))
-    modes = (s0, d0) if s0 else model.resolve(t0, y0, d0)
-    y, switches, t_end = _hybrid(model, y0, t0, t1, modes, tg, (t1 - t0) / intervals)
+    y = np.full((2 if model.imposed else 2 + 2 * model.series, tg.size), np.nan)
+    y_start, switches, t_end = q0 if model.imposed else joint0 + (q0 if model.series else []), 0, t0
+    # one smooth segment at a time (a task of segments, vsaopt.compose.throw_task: the input and
+    # the inertia change at its boundaries; the state carries over)
+    for sf, sg in zip(fine, coarse, strict=True):
+        a, b = float(tg[sg][0]), float(tg[sg][-1])
+        model.current = CubicSpline(tc[sf], qc["current_A"][sf])
+        model.J = _inertia(task, 0.5 * (a + b))
+        d0 = int(np.sign(ref["output_torque_Nm"][sg][1]) or 1)
+        s0 = int(np.sign(model.speed(a, y_start)))
+        modes = (s0, d0) if s0 else model.resolve(a, y_start, d0)
+        ys, n_sw, t_end = _hybrid(model, y_start, a, b, modes, tg[sg], (t1 - t0) / intervals)
+        y[:, sg], switches = ys, switches + n_sw
+        if np.isnan(ys).any():
+            break
+        y_start = ys[:, -1]
     out = {"switches": switches}
     if np.isnan(y).any():
         out["failed"] = (
             f"the integration stopped at t = {t_end:.6g} s after {switches} mode switches"
         )
         return out
-    return out | _errors(problem, face, p, tg, y, ref, intervals)
+    return out | _errors(problem, face, p, tg, y, ref, wg)
 
 
-def _errors(problem, face, p, tg, y, ref, intervals) -> dict:
+def _inertia(task, t: float) -> float:
+    """The body's inertia at a time inside a segment (a task with an inertia schedule, or the
+    body's)."""
+    if hasattr(task, "inertia"):
+        return float(task.inertia(np.array([t]))[0])
+    return task.body.inertia_kg_m2
+
+
+def _errors(problem, face, p, tg, y, ref, w) -> dict:
     train = problem.device.train
     mo, n = train.motor, train.count
     G = p["ratio"]
@@ -252,7 +273,6 @@ def _errors(problem, face, p, tg, y, ref, intervals) -> dict:
         )
         omega_m = G * (y[3] if y.shape[0] == 4 else om)
     pe = n * (mo.terminal_resistance_ohm * i + mo.torque_constant_Nm_per_A * omega_m) * i
-    _, w = simpson(tg[0], tg[-1], intervals)
     e_sim = float(w @ activate(pe, "net", problem.device.regen_efficiency))
     e_ref = float(w @ activate(ref["electrical_power_W"], "net", problem.device.regen_efficiency))
     scale = max(abs(e_ref), float(w @ np.abs(ref["electrical_power_W"])), 1e-12)

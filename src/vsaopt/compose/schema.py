@@ -97,10 +97,24 @@ TOP = {
 TABLES: dict[str, dict[str, Key]] = {
     "task": {
         "kind": choice(
-            ("motion", "point-to-point"),
+            ("motion", "point-to-point", "throw"),
             "motion",
-            "the task: an imposed joint motion (a file), or a move from rest to rest with the "
-            "motion decided",
+            "the task: an imposed joint motion (a file), a move from rest to rest with the "
+            "motion decided, or the paper's reconstructed throw (the ball released at 0.225 s)",
+        ),
+        "release_speed_rad_per_s": num(
+            0,
+            200,
+            None,
+            "throw: the elbow's speed at release (the amplitude)",
+            "rad/s",
+            strict=True,
+        ),
+        "window_end": choice(
+            ("rest", "stop"),
+            "rest",
+            "throw: the window ends with the forearm at rest and the torque relaxed, or at the "
+            "forearm's stop with the braking law acting (vsaopt.tasks.throw)",
         ),
         "theta_start_rad": num(-2 * math.pi, 2 * math.pi, None, "point-to-point: start", "rad"),
         "theta_end_rad": num(-2 * math.pi, 2 * math.pi, None, "point-to-point: end", "rad"),

@@ -31,7 +31,8 @@ from vsaopt.compose.nlp import (
     physical,
 )
 from vsaopt.compose.quantities import KEYS, quantities
-from vsaopt.compose.terms import objective_value, simpson
+from vsaopt.compose.task import quadrature
+from vsaopt.compose.terms import objective_value
 
 ROUNDS = 5
 AGREE = 1e-3
@@ -234,7 +235,7 @@ def _torque_screen(problem, face) -> DesignResult | None:
     if face.coupling == "joint" and face.parameters:
         if problem.decisions.stiffness != "constant" or not math.isfinite(limit):
             return None
-        t, _ = simpson(*problem.task.window, evaluate.REFINE * problem.mesh.intervals)
+        t, _ = quadrature(problem.task, evaluate.REFINE * problem.mesh.intervals)
         least = _pea_least_peak(problem, t)
         if least <= limit:
             return None
@@ -268,7 +269,7 @@ def solve_design(problem, design: str) -> DesignResult:
     screened = _torque_screen(problem, face)
     if screened is not None:
         return screened
-    t, w = simpson(*problem.task.window, problem.mesh.intervals)
+    t, w = quadrature(problem.task, problem.mesh.intervals)
     why_not = convex.applies(problem, face)
     conv = convex.solve_convex(problem, face, problem.mesh.intervals) if why_not is None else None
     bound = convex.regen_bound(problem, face) if why_not is not None else None
@@ -412,7 +413,7 @@ def stiffness_curve(problem, design: str, params: dict, points: int = 41) -> dic
     lo = max(d.stiffness_min_Nm_per_rad, k0 / 10, 1e-6)
     hi = min(d.stiffness_max_Nm_per_rad, k0 * 10)
     ks = np.geomspace(lo, max(hi, lo * 1.01), points)
-    t, w = simpson(*problem.task.window, problem.mesh.intervals)
+    t, w = quadrature(problem.task, problem.mesh.intervals)
     kin = problem.task.kinematics(t)
     jt = problem.task.joint_torque(kin)
     vals = []

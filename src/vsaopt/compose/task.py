@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vsaopt.compose.motion_file import MotionSamples
+from vsaopt.compose.terms import simpson
 
 
 @dataclass(frozen=True)
@@ -160,3 +161,42 @@ class ImposedMotion:
             + b.gravity_moment_Nm * np.sin(theta + b.angle_offset_rad)
             + self._torque(t)
         )
+
+
+def quadrature(task, intervals: int) -> tuple[np.ndarray, np.ndarray]:
+    """Simpson points and weights of the task's window (vsaopt.compose.terms.simpson): one mesh
+    of ``intervals`` equal intervals, or, for a task of smooth segments (``breaks``, e.g. the
+    paper's throw, vsaopt.compose.throw_task), each segment its own mesh with a share of the
+    intervals by its length (at least 2), a boundary time twice (left then right limit)."""
+    breaks = getattr(task, "breaks", None)
+    if breaks is None:
+        return simpson(*task.window, intervals)
+    ts, ws = [], []
+    for (a, b), n in zip(_pairs(breaks), _shares(breaks, intervals), strict=True):
+        t, w = simpson(a, b, n)
+        ts.append(t)
+        ws.append(w)
+    return np.concatenate(ts), np.concatenate(ws)
+
+
+def _pairs(breaks) -> list:
+    return list(zip(breaks[:-1], breaks[1:], strict=True))
+
+
+def _shares(breaks, intervals: int) -> list[int]:
+    """Each segment's intervals: its share of ``intervals`` by length, at least 2."""
+    span = breaks[-1] - breaks[0]
+    return [max(2, round(intervals * (b - a) / span)) for a, b in _pairs(breaks)]
+
+
+def segment_slices(task, intervals: int) -> list[slice]:
+    """Where each smooth segment's points lie in ``quadrature(task, intervals)`` (one slice
+    for a task without segments)."""
+    breaks = getattr(task, "breaks", None)
+    if breaks is None:
+        return [slice(0, 2 * intervals + 1)]
+    out, start = [], 0
+    for n in _shares(breaks, intervals):
+        out.append(slice(start, start + 2 * n + 1))
+        start += 2 * n + 1
+    return out
