@@ -90,3 +90,24 @@ def test_a_bank_of_springs_carries_it_and_is_realizable_on_a_finer_grid(serial_s
     assert law.tangent_stiffness(rz["min_compression_mm"] * 1e-3) > 0
     single = res.spring.spring
     assert res.spring.mass == pytest.approx(res.spring.count * single.mass, rel=1e-12)
+
+
+def test_feasible_shapes_cache_returns_what_the_screens_give(base):
+    """feasible_shapes is cached on its inputs (the searches of one throw share the shape
+    screens): a hit gives the uncached screens' shapes and count, as a fresh list; another
+    input (here the fit error allowed) is screened anew."""
+    from vsaopt.studies import sizing_screen as ss
+
+    ev = evaluate("serial", base.trajectory, base.profile, base.spec.model, n=201)
+    duty, st = duty_from(ev), SizingSettings()
+    k_min = float(min(base.profile.values))
+    grid = ((0.3,), (0.7, 1.0), (0.1, 0.2, 0.3))
+    plain = ss._feasible_shapes(duty, st, *grid, k_min)
+    first = ss.feasible_shapes(duty, st, *grid, k_min)
+    again = ss.feasible_shapes(duty, st, *grid, k_min)
+    assert first == again == plain
+    assert again[0] is not first[0]
+    tight = dataclasses.replace(st, max_fit_error=1e-9)
+    assert ss.feasible_shapes(duty, tight, *grid, k_min) == ss._feasible_shapes(
+        duty, tight, *grid, k_min
+    )

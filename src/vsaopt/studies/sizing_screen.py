@@ -169,9 +169,41 @@ def reference_spring(beta, s, rho, st, k_min: float, r=0.05, d=4e-3, c=10.0):
     ), r
 
 
+#: feasible_shapes' results by their inputs (a pure function of them, deterministic): the
+#: searches of one throw share its screens (both designs have one duty; the one-spring
+#: search of realizable-designs screens the shapes the bank's search did). Bounded: the
+#: oldest entry goes first.
+_SHAPES_CACHE: dict = {}
+_SHAPES_CACHE_SIZE = 16
+
+
 def feasible_shapes(duty: Duty, st, betas, s_values, rhos, k_min: float) -> tuple[list[Shape], int]:
     """Every (beta, s, rho) of the grid whose compressions stay in range with F >= 0 and
-    whose law fit is within st.max_fit_error (independent of the spring's size)."""
+    whose law fit is within st.max_fit_error (independent of the spring's size). Cached
+    on everything it reads: the duty's arrays, the settings the screens use, the grids."""
+    arrays = tuple(np.asarray(a, dtype=float) for a in (duty.t, duty.k_tors, duty.torque))
+    key = (
+        tuple((a.shape, a.tobytes()) for a in arrays),
+        st.material,
+        st.end_type,
+        float(st.clash_allowance),
+        float(st.max_fit_error),
+        tuple(float(v) for v in betas),
+        tuple(float(v) for v in s_values),
+        tuple(float(v) for v in rhos),
+        float(k_min),
+    )
+    hit = _SHAPES_CACHE.get(key)
+    if hit is None:
+        hit = _feasible_shapes(duty, st, betas, s_values, rhos, k_min)
+        hit = (tuple(hit[0]), hit[1])
+        while len(_SHAPES_CACHE) >= _SHAPES_CACHE_SIZE:
+            del _SHAPES_CACHE[next(iter(_SHAPES_CACHE))]
+        _SHAPES_CACHE[key] = hit
+    return list(hit[0]), hit[1]
+
+
+def _feasible_shapes(duty: Duty, st, betas, s_values, rhos, k_min: float):
     out, count = [], 0
     for beta in betas:
         for s in s_values:
