@@ -13,6 +13,7 @@ import pytest
 
 from vsaopt.compose.designs import get_face
 from vsaopt.compose.evaluate import metrics
+from vsaopt.compose.nlp import parameters
 from vsaopt.compose.problem import load_composed
 from vsaopt.compose.solve import solve_design
 from vsaopt.config.problem import load_problem
@@ -142,3 +143,105 @@ def test_release_speed_is_required(tmp_path):
     )
     with pytest.raises(InputError, match="task.release_speed_rad_per_s is required"):
         load_composed(p)
+
+
+# --- a stiffness in phases (vsaopt.compose.phases) ------------------------------------------
+
+
+def _kind_exact(designs: list[str]) -> dict:
+    """The kind-based closed form of paper-baseline-exact at this release speed (its phases
+    identified on the reconstruction, its step works exact)."""
+    prob = load_problem(
+        "paper-baseline-exact",
+        {
+            "throw": {"release_speed": SPEED},
+            "designs": designs,
+            "evaluation": {"readings": False},
+            "model": {"serial_drive": "input"},
+        },
+    )
+    return run_problem(prob, studies=False).to_dict()
+
+
+def test_table_i_phases_agree_with_the_kind_based_exact_step_work(tmp_path):
+    """The antagonistic pair along the throw with the kind-based run's identified phases (its
+    step times and slopes, Table I within 5e-7): the composed positive drive work, with each
+    drive's exact jump work U(x+) - U(x-) at the steps, equals the kind-based closed form's
+    'exact' step work to 1e-5 relative (measured 3e-7 on 6400 intervals; the positive part of
+    a power that changes sign converges at a low order, 2e-5 on 400 intervals), and the energy
+    identity (net work = link work + the springs' energy change, jumps included) holds to 1e-8 J."""
+    kind = _kind_exact(["antagonistic"])
+    phases = kind["stiffness_phases"]
+    steps = [phases[0]["t_end_s"], phases[1]["t_end_s"]]
+    values = [ph["stiffness_Nm_per_rad"] for ph in phases]
+    extra = f"[decisions]\nstiffness_phases_Nm_per_rad = {values}\nstiffness_steps_s = {steps}\n"
+    prob = load_composed(throw_file(tmp_path, '["antagonistic"]', extra))
+    face = get_face("antagonistic")
+    m = metrics(prob, face, parameters(prob, face, {}), 6400)
+    ref = kind["designs"]["antagonistic"]["energy_positive_J"]
+    assert m["positive_drive_work_J"] == pytest.approx(ref, rel=1e-5)
+    assert abs(m["energy_identity_residual_J"]) < 1e-8
+    assert abs(m["spring_energy_change_J"]) > 1.0  # the steps change the springs' energy
+
+
+def test_serial_jump_works_sum_to_the_springs_energy_change(tmp_path):
+    """The serial drives' jumps at a step, at a fixed joint state, do the springs' energy change
+    2 U(x+) - 2 U(x-) + T^2 (c+ - c-) / 2 between them (vsaopt.compose.phases): the energy
+    identity with jumps holds to 1e-8 J on the throw with Table I's slopes; and the serial and
+    the antagonistic springs hold the same energy at the same stiffness (both at S/2 = x for the
+    springs' tangent law), so their net works agree to 1e-9 J."""
+    extra = "[decisions]\nstiffness_phases_Nm_per_rad = [124.0, 252.0, 549.0]\n"
+    prob = load_composed(throw_file(tmp_path, '["antagonistic", "serial"]', extra))
+    net = {}
+    for d in prob.designs:
+        face = get_face(d)
+        m = metrics(prob, face, parameters(prob, face, {}), 1600)
+        assert abs(m["energy_identity_residual_J"]) < 1e-8, d
+        net[d] = m["net_drive_work_J"]
+    assert net["serial"] == pytest.approx(net["antagonistic"], abs=1e-9)
+
+
+def test_decided_phases_reach_the_constant_optimum_on_a_flexion(tmp_path):
+    """Two decided phases on a rest-to-rest flexion, springs held in range: no pair of phase
+    stiffnesses on a 25 x 25 grid of in-range values does better than the optimum (exact
+    re-evaluation). Tolerance 1e-6 relative (Ipopt's tol 1e-10)."""
+    from pathlib import Path
+
+    csv = Path(__file__).resolve().parents[1] / "problems" / "flexion.csv"
+    p = tmp_path / "f.toml"
+    p.write_text(
+        f'designs = ["antagonistic"]\n[task]\nkind = "motion"\ncsv = "{csv}"\n'
+        '[decisions]\nstiffness = "phases"\nstiffness_steps_s = [0.25]\n'
+        '[[objective]]\nquantity = "drive_power"\nactivation = "positive"\n'
+        "[ocp]\nintervals = 100\nstarts = 3\n"
+    )
+    prob = load_composed(p)
+    res = solve_design(prob, "antagonistic")
+    assert res.success, res.status
+    assert min(v["margin"] for v in res.metrics["limits"].values()) >= -1e-6
+    face = get_face("antagonistic")
+    feasible = 0
+    for k1 in np.linspace(2100.0, 3300.0, 25):
+        for k2 in np.linspace(2100.0, 3300.0, 25):
+            m = metrics(prob, face, {"k_phases": (k1, k2)}, 400)
+            if min(v["margin"] for v in m["limits"].values()) >= 0:
+                feasible += 1
+                assert res.metrics["objective"] <= m["objective"] * (1 + 1e-6), (k1, k2)
+    assert feasible >= 20
+
+
+@pytest.mark.parametrize(
+    ("designs", "decisions", "message"),
+    [
+        ('["sea"]', 'stiffness = "phases"', "sea has one spring of one stiffness"),
+        (
+            '["serial"]',
+            "stiffness_phases_Nm_per_rad = [1.0, 2.0]",
+            "expected 3 values",
+        ),
+        ('["serial"]', "stiffness_steps_s = [0.1]", "stiffness_steps_s has no effect"),
+    ],
+)
+def test_phase_refusals(tmp_path, designs, decisions, message):
+    with pytest.raises(InputError, match=message):
+        load_composed(throw_file(tmp_path, designs, f"[decisions]\n{decisions}\n"))

@@ -93,15 +93,17 @@ def metrics(problem, face, p: dict, intervals: int) -> dict:
     """Everything a report states of one design at parameters p (module docstring)."""
     t, w, q = grid_values(problem, face, p, intervals)
     pd = q["drive_power_W"]  # (m,), or (n_drives, m): each drive's positive work counts
+    jw = np.asarray(q.get("drive_jump_work_J", 0.0), float)  # at stiffness steps
     out = {
         "link_work_J": float(w @ q["joint_power_W"]),
-        "positive_drive_work_J": integral(w, np.maximum(pd, 0.0)),
-        "net_drive_work_J": integral(w, pd),
+        "positive_drive_work_J": integral(w, np.maximum(pd, 0.0))
+        + float(np.sum(np.maximum(jw, 0))),
+        "net_drive_work_J": integral(w, pd) + float(np.sum(jw)),
         "peak_drive_power_W": float(np.max(np.abs(pd))),
-        "peak_joint_torque_Nm": float(np.max(np.abs(q["joint_torque_Nm"]))),
     }
     if "output_torque_Nm" in q:
         out["peak_output_torque_Nm"] = float(np.max(np.abs(q["output_torque_Nm"])))
+    out["peak_joint_torque_Nm"] = float(np.max(np.abs(q["joint_torque_Nm"])))
     if "spring_deflection_rad" in q and "stiffness" in face.parameters:
         out["max_spring_deflection_rad"] = float(np.max(np.abs(q["spring_deflection_rad"])))
     if "stiffness" in face.parameters:

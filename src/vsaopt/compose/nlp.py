@@ -47,6 +47,10 @@ class Variable:
 def decided_variables(problem, face) -> list[Variable]:
     """The decided parameters of one design, in the order of z (module docstring)."""
     d, out = problem.decisions, []
+    if "stiffness" in face.parameters and d.stiffness == "phases":
+        lo, hi = d.stiffness_min_Nm_per_rad, d.stiffness_max_Nm_per_rad
+        n = len(d.stiffness_steps_s) + 1
+        out += [Variable(f"stiffness_{j}", lo / K_REF, hi / K_REF) for j in range(n)]
     if "stiffness" in face.parameters and d.stiffness == "constant":
         lo, hi = d.stiffness_min_Nm_per_rad, d.stiffness_max_Nm_per_rad
         if face.name == "sea" or face.coupling == "series":
@@ -90,7 +94,17 @@ def parameters(problem, face, values: dict) -> dict:
     and the problem's data for the others."""
     d = problem.decisions
     p: dict = {}
-    if "stiffness" in face.parameters:
+    if "stiffness" in face.parameters and (
+        d.stiffness == "phases" or d.stiffness_phases_Nm_per_rad
+    ):
+        # one stiffness per phase (vsaopt.compose.phases): the quantities take k at each point
+        n = len(d.stiffness_steps_s) + 1
+        p["k_phases"] = (
+            tuple(values[f"stiffness_{j}"] * K_REF for j in range(n))
+            if d.stiffness == "phases"
+            else d.stiffness_phases_Nm_per_rad
+        )
+    elif "stiffness" in face.parameters:
         if "compliance" in values:
             p["c"] = values["compliance"] / K_REF
             p["k"] = 1.0 / p["c"]
@@ -114,7 +128,9 @@ def parameters(problem, face, values: dict) -> dict:
 def physical(problem, face, p: dict) -> dict:
     """The parameters a report states: stiffness [Nm/rad], rest angle [rad], gear ratio."""
     out = {}
-    if "stiffness" in face.parameters:
+    if "k_phases" in p:
+        out["stiffness_phases_Nm_per_rad"] = [float(k) for k in p["k_phases"]]
+    elif "stiffness" in face.parameters:
         out["stiffness_Nm_per_rad"] = float(p["k"])
     if "rest_angle" in face.parameters:
         out["rest_angle_rad"] = float(p["theta0"])
@@ -225,6 +241,18 @@ def build(problem, face, t: np.ndarray, weights: np.ndarray, scales: dict) -> Bu
                 lbg += [0.0] * m
                 ubg += [math.inf] * m
             val = s
+        if term.where == "integral" and term.quantity == "drive_power" and "drive_jump_work_J" in q:
+            jw = q["drive_jump_work_J"]  # the drives' exact jump works (vsaopt.compose.phases)
+            if act == "net":
+                val = val + ca.sum1(jw)
+            else:
+                sj = new_slack(int(jw.numel()), sc * 1e-2, 0.0)
+                rows = {"positive": [jw], "negative": [-jw], "absolute": [jw, -jw]}[act]
+                for r in rows:
+                    g += [sj - r]
+                    lbg += [0.0] * int(jw.numel())
+                    ubg += [math.inf] * int(jw.numel())
+                val = val + ca.sum1(sj)
         if not problem.task.periodic and is_energy(term):
             e = stored_energy(q)  # the one-way move's debt: d >= E0 - E1, d >= 0
             d = new_slack(1, max(scales.get("spring_energy_J", 1.0), 1e-9), 0.0)
@@ -240,7 +268,9 @@ def build(problem, face, t: np.ndarray, weights: np.ndarray, scales: dict) -> Bu
             ubg += [term.bound]
     w, m = w_one, m_one
     # the springs push and stay within their range (a decided stiffness of several drives)
-    if "spring_compression_m" in q and {v.name for v in dv} & {"compliance", "stiffness"}:
+    if "spring_compression_m" in q and any(
+        v.name.startswith(("compliance", "stiffness")) for v in dv
+    ):
         lo, hi = face.spring_range_m
         x = q["spring_compression_m"]
         g += [(x - lo) / (hi - lo)]

@@ -12,7 +12,10 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from vsaopt.compose import paper_designs  # noqa: F401  (registers antagonistic and serial)
+from vsaopt.compose import (
+    paper_designs,  # noqa: F401  (registers antagonistic and serial)
+    phases,
+)
 from vsaopt.compose.designs import get_face
 from vsaopt.compose.motion_file import read_motion_csv, read_opensim
 from vsaopt.compose.motor import Drivetrain, GearheadData, MotorData, catalogue_train
@@ -56,6 +59,8 @@ class Decisions:
     stiffness_Nm_per_rad: float = 250.0
     stiffness_min_Nm_per_rad: float = 1.0
     stiffness_max_Nm_per_rad: float = 1e5
+    stiffness_phases_Nm_per_rad: tuple[float, ...] | None = None
+    stiffness_steps_s: tuple[float, ...] | None = None
     rest_angle: bool = False
     rest_angle_rad: float = 0.0
     gear_ratio: bool | str = False
@@ -406,6 +411,14 @@ def load_composed(
             "(the inertia drops at the release)"
         )
     task = _task(tsk, raw.get("task", {}), where, p.parent, _body(body, where))
+    dec, task = phases.check(dec, raw_dec, faces, task, where)
+    if dec.stiffness_steps_s is not None:
+        for t in terms:
+            if t.quantity == "drive_power" and (t.where == "peak" or t.activation == "square"):
+                raise InputError(
+                    f"{where}: objective {t.label}: a stiffness step moves the drives at once "
+                    "(an impulse of power: no peak, no square; expected an integral)"
+                )
     series = [f.name for f in faces if f.coupling == "series"]
     if device.train is not None and series and getattr(task, "breaks", None) is not None:
         raise InputError(

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from vsaopt.compose.motor import motor_side
+from vsaopt.compose.phases import jump_pairs, jump_works, stiffness_at
 
 #: quantity name (schema) -> key in the dict ``quantities`` returns
 KEYS = {
@@ -64,6 +65,11 @@ def _pair(face, kin, jt, p: dict) -> dict:
         }
         powers.append(d.tau_o * d.q_d)
     out["drive_power_W"] = _stack(powers)
+    if "t" in p:  # the drives' exact works where the stiffness steps
+        left, right = jump_pairs(p["t"])
+        if left.size:
+            works = jump_works(face, m, jt, p, left.tolist(), right.tolist())
+            out["drive_jump_work_J"] = _stack(works)
     out |= {f"{name}_compression_m": x for name, x in m.compressions.items()}
     out["spring_compression_m"] = _stack(list(m.compressions.values()))
     return out
@@ -71,6 +77,10 @@ def _pair(face, kin, jt, p: dict) -> dict:
 
 def quantities(problem, face, kin, jt, p: dict, sign) -> dict:
     """name -> values (module docstring); ``p``: the face's parameters and ``ratio``."""
+    if "k_phases" in p:  # a stiffness in phases: k at each point (vsaopt.compose.phases)
+        t = np.asarray(kin.t, float).ravel()
+        k = stiffness_at(t, problem.decisions.stiffness_steps_s, p["k_phases"])
+        p = p | {"k": k, "c": 1.0 / k, "t": t}
     if hasattr(face, "drives"):
         return _pair(face, kin, jt, p)
     d = face.drive(kin, jt, p)

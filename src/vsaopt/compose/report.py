@@ -21,6 +21,7 @@ COLUMNS = (
     "status",
     "motor",
     "stiffness_Nm_per_rad",
+    "stiffness_phases_Nm_per_rad",
     "rest_angle_rad",
     "gear_ratio",
     "objective",
@@ -136,7 +137,11 @@ def document(problem, results, curves) -> dict:
             },
         },
         "objective": [vars(t) | {"label": t.label} for t in problem.terms],
-        "decisions": vars(problem.decisions),
+        "decisions": {  # the phases' keys only where the stiffness is in phases
+            k: v
+            for k, v in vars(problem.decisions).items()
+            if v is not None or k not in ("stiffness_phases_Nm_per_rad", "stiffness_steps_s")
+        },
         "mesh": vars(problem.mesh),
         "designs": {},
     }
@@ -181,6 +186,8 @@ def table_text(rows: list[dict], sep: str = " | ") -> str:
     def cell(v):
         if isinstance(v, float):
             return f"{v:.4g}"
+        if isinstance(v, list):
+            return " ".join(cell(x) for x in v)
         return "" if v is None else str(v)
 
     body = [[cell(r.get(c)) for c in cols] for r in rows]

@@ -210,10 +210,32 @@ TABLES: dict[str, dict[str, Key]] = {
     },
     "decisions": {
         "stiffness": choice(
-            ("constant", "data"),
+            ("constant", "phases", "data"),
             "data",
-            "constant: one stiffness decided "
-            "per design with a spring; data: stiffness_Nm_per_rad imposed",
+            "constant: one stiffness decided per design with a spring; phases: one decided per "
+            "phase between stiffness_steps_s (antagonistic, serial); data: stiffness_Nm_per_rad "
+            "or stiffness_phases_Nm_per_rad imposed",
+        ),
+        "stiffness_phases_Nm_per_rad": Key(
+            "a list of 2 to 20 numbers > 0 and <= 1e6 [Nm/rad]",
+            lambda v: (
+                isinstance(v, list) and 2 <= len(v) <= 20 and all(_num(0, 1e6, True)(x) for x in v)
+            ),
+            None,
+            "data: the imposed stiffness of each phase (the paper's Table I on the throw: "
+            "[124, 252, 549]); antagonistic and serial only",
+        ),
+        "stiffness_steps_s": Key(
+            "an increasing list of 1 to 19 times [s] inside the window",
+            lambda v: (
+                isinstance(v, list)
+                and 1 <= len(v) <= 19
+                and all(_num(-1e3, 1e3)(x) for x in v)
+                and all(b > a for a, b in zip(v, v[1:], strict=False))
+            ),
+            None,
+            "the times the stiffness steps at, one fewer than the phases (default on the throw: "
+            "its torque peak and torque zero, Section V.A)",
         ),
         "stiffness_Nm_per_rad": num(
             0, 1e6, 250.0, "the imposed stiffness (data)", "Nm/rad", strict=True

@@ -76,7 +76,7 @@ def active_bounds(problem, face, values: dict) -> list[str]:
             "stiffness": "stiffness",
             "rest_angle": "rest angle",
             "ratio": "gear ratio",
-        }.get(v.name, v.name)
+        }.get(v.name, v.name.replace("stiffness_", "stiffness of phase "))
         low, high = ("upper", "lower") if v.name == "compliance" else ("lower", "upper")
         if x - v.lb <= AT_BOUND * span:
             out.append(f"{name} at its {low} bound")
@@ -102,7 +102,8 @@ def _start_values(problem, face, conv) -> list[dict]:
     n = problem.mesh.starts
     names = {v.name for v in dv}
     ks: list = [None]
-    if names & {"compliance", "stiffness"}:
+    phased = sorted(nm for nm in names if nm.startswith("stiffness_"))  # one per phase
+    if names & {"compliance", "stiffness"} or phased:
         grid = np.geomspace(
             max(d.stiffness_min_Nm_per_rad, 1e-3), d.stiffness_max_Nm_per_rad, n + 2
         )[1:-1]
@@ -120,6 +121,8 @@ def _start_values(problem, face, conv) -> list[dict]:
                 v["compliance"] = K_REF / k
             if "stiffness" in names:
                 v["stiffness"] = k / K_REF
+            for nm in phased:
+                v[nm] = k / K_REF
             if "rest_angle" in names:
                 v["rest_angle"] = (
                     conv.params["theta0"] if conv is not None and k == ks[0] else d.rest_angle_rad
@@ -207,7 +210,7 @@ def _unsolved(face, status: str, p: dict, m: dict, starts: list, infeasible: boo
         design=face.name,
         success=False,
         status=status,
-        params={k: float(v) for k, v in p.items()},
+        params=_plain(p),
         decided={},
         objective_nlp=math.nan,
         smoothing_residual=math.nan,
@@ -297,7 +300,7 @@ def solve_design(problem, design: str) -> DesignResult:
         )
     good = [r for r in runs if r["success"]]
     if good:  # the continuation, from the best start
-        first = min(good, key=lambda r: r["objective_exact"])
+        first = _lowest(good)
         if first["smoothing_residual"] > AGREE:
             status, ok, values, f_nlp, residual, rounds = _solve_start(
                 problem,
@@ -321,7 +324,7 @@ def solve_design(problem, design: str) -> DesignResult:
         good = [r for r in runs if r["success"]]
     if not good:
         return _failed(problem, face, runs)
-    best = min(good, key=lambda r: r["objective_exact"])
+    best = _lowest(good)
     active = active_bounds(problem, face, best["values"])
     problem = fixed_problem(problem, best["values"])
     p = parameters(problem, face, best["values"])
@@ -329,7 +332,7 @@ def solve_design(problem, design: str) -> DesignResult:
         design=design,
         success=True,
         status=best["status"],
-        params={k: float(v) for k, v in p.items()},
+        params=_plain(p),
         decided={
             k: v for k, v in physical(problem, face, p).items() if _is_decided(problem, face, k)
         },
@@ -367,9 +370,26 @@ def _failed(problem, face, runs: list) -> DesignResult:
     return _unsolved(face, status, p, m, _starts(runs), infeasible)
 
 
+#: starts whose exact objectives lie within this share of the lowest are a tie: the first wins
+TIE = 1e-9
+
+
+def _lowest(runs: list) -> dict:
+    """The first run whose exact objective is the lowest up to TIE (starts that converge to
+    the same point differ by round-off; the order of the starts decides, not the round-off)."""
+    f = min(r["objective_exact"] for r in runs)
+    return next(r for r in runs if r["objective_exact"] <= f + TIE * max(abs(f), 1e-12))
+
+
+def _plain(p: dict) -> dict:
+    """The parameters as numbers (a stiffness in phases: a list)."""
+    return {k: [float(x) for x in v] if isinstance(v, tuple) else float(v) for k, v in p.items()}
+
+
 def _is_decided(problem, face, key: str) -> bool:
     names = {v.name for v in decided_variables(problem, face)}
     return {
+        "stiffness_phases_Nm_per_rad": "stiffness_0" in names,
         "stiffness_Nm_per_rad": bool(names & {"compliance", "stiffness"}),
         "rest_angle_rad": "rest_angle" in names,
         "gear_ratio": "ratio" in names,
@@ -406,7 +426,7 @@ def stiffness_curve(problem, design: str, params: dict, points: int = 41) -> dic
     """The objective against stiffness around the optimum (the other parameters held), for the
     figure; None for a design without a spring."""
     face = get_face(design)
-    if "stiffness" not in face.parameters:
+    if "stiffness" not in face.parameters or "k_phases" in params:
         return None
     k0 = params["k"]
     d = problem.decisions

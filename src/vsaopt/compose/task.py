@@ -92,6 +92,8 @@ class ImposedMotion:
     samples: MotionSamples
     body: Body
     periodic: bool = False
+    #: times where a stiffness in phases steps (vsaopt.compose.phases): breaks of the quadrature
+    steps: tuple[float, ...] = ()
     #: an imposed motion has no motion coefficients to decide
     n_motion = 0
     coefficients = None
@@ -123,6 +125,13 @@ class ImposedMotion:
 
     def fixed(self, c) -> ImposedMotion:
         return self
+
+    @property
+    def breaks(self) -> tuple[float, ...] | None:
+        """The window's ends and the stiffness steps (None without steps: one smooth piece)."""
+        if not self.steps:
+            return None
+        return (self.window[0], *self.steps, self.window[1])
 
     def kinematics(self, t: np.ndarray, c=None) -> Kinematics:
         """theta and its derivatives up to the fourth at times t (inside the window)."""

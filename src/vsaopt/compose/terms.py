@@ -85,8 +85,16 @@ def term_value(term, values: dict, weights: np.ndarray, device, one_way: bool = 
         np.asarray(values[KEYS[term.quantity]], float), term.activation, regen_of(term, device)
     )
     if term.where == "integral":
-        return integral(weights, a) + debt
+        return integral(weights, a) + debt + jumps(term, values)
     return float(np.max(a))
+
+
+def jumps(term, values: dict) -> float:
+    """The activated exact works of the drives' jumps where a stiffness steps (an integral of
+    the drive power only; vsaopt.compose.phases), summed over drives and steps."""
+    if term.quantity != "drive_power" or "drive_jump_work_J" not in values:
+        return 0.0
+    return float(np.sum(activate(np.asarray(values["drive_jump_work_J"], float), term.activation)))
 
 
 def integral(weights: np.ndarray, values: np.ndarray) -> float:

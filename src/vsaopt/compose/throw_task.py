@@ -44,6 +44,8 @@ class ThrowTask:
 
     release_speed: float
     window_end: str = "rest"
+    #: times where a stiffness in phases steps (vsaopt.compose.phases): breaks of the quadrature
+    steps: tuple[float, ...] = ()
     periodic = False
     n_motion = 0
     coefficients = None
@@ -86,8 +88,13 @@ class ThrowTask:
     def breaks(self) -> tuple[float, ...]:
         """The window's ends and every event inside it (module docstring)."""
         t0, t1 = self.window
-        inner = sorted(v for v in self._traj.events.values() if t0 < v < t1)
+        inner = sorted({v for v in self._traj.events.values() if t0 < v < t1} | set(self.steps))
         return (t0, *inner, t1)
+
+    @property
+    def events(self) -> dict:
+        """The reconstruction's events by name [s] (vsaopt.tasks.throw)."""
+        return dict(self._traj.events)
 
     def _segment(self, t: np.ndarray, right: np.ndarray) -> np.ndarray:
         inner = np.asarray(self.breaks[1:-1])

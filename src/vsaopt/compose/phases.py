@@ -1,0 +1,130 @@
+"""A stiffness in phases: piecewise constant between step times, imposed or decided per phase.
+
+The paper's baseline (Section V.A, Table I) holds one stiffness per phase of the throw: phase 1
+from the window's start to the torque peak, phase 2 to the torque's zero, phase 3 to the end (the
+paper does not say which stiffness holds before phase 1 or after the torque minimum: phase 1 and
+phase 3 are extended, as vsaopt.physics.stiffness does). Only the paper's variable-stiffness designs
+can follow it (antagonistic, serial: vsaopt.compose.paper_designs); a sea's or a pea's spring is one
+spring.
+
+Each step time is a break of the task's quadrature (vsaopt.compose.task.quadrature), so the points
+before and after a step are the left and right limits; within a phase dk/dt = 0 and the faces'
+constant-stiffness relations hold. At a step the drives jump at a fixed joint state; the work of
+each drive's jump is exact (``jump_works``): the antagonistic drive i changes only its own spring,
+U(x_i+) - U(x_i-); the serial drives move along the path that holds the torque T (the tuning drive
+2 U(x+) - 2 U(x-) - T^2/2 (c+ - c-), the input pulley T^2 (c+ - c-), c = 1/k; their sum is the
+change of the springs' energy, vsaopt.physics.actuators.serial.input_drive_jump_work). An
+activation acts on each jump's work as on each drive's power (a positive part per drive).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from vsaopt.core.errors import InputError
+
+
+def steps_of(task, given) -> tuple[float, ...]:
+    """The step times: the given ones, else the throw's torque peak and zero (Section V.A)."""
+    if given is not None:
+        return tuple(float(x) for x in given)
+    events = getattr(task, "events", None)
+    if events is None:
+        raise InputError(
+            "decisions.stiffness_steps_s is required with stiffness phases on a task other "
+            "than the throw (an increasing list of times [s])"
+        )
+    return (events["torque_peak"], events["torque_zero"])
+
+
+def check(dec, raw_dec: dict, faces, task, where: str):
+    """The decisions and the task with its phases' steps (a break of its quadrature), or the
+    problem unchanged without phases; InputError naming the key otherwise."""
+    phased = dec.stiffness == "phases" or dec.stiffness_phases_Nm_per_rad is not None
+    if not phased:
+        if dec.stiffness_steps_s is not None:
+            raise InputError(f"{where}: decisions.stiffness_steps_s has no effect: no phases")
+        return dec, task
+    fixed = [f.name for f in faces if "stiffness" in f.parameters and not hasattr(f, "drives")]
+    if fixed:
+        raise InputError(
+            f"{where}: decisions.stiffness: {fixed[0]} has one spring of one stiffness "
+            "(phases: antagonistic, serial)"
+        )
+    if dec.stiffness == "phases" and dec.stiffness_phases_Nm_per_rad is not None:
+        raise InputError(
+            f"{where}: decisions.stiffness_phases_Nm_per_rad has no effect: the phases are decided"
+        )
+    if dec.stiffness == "constant":
+        raise InputError(
+            f"{where}: decisions.stiffness_phases_Nm_per_rad has no effect: stiffness is "
+            "'constant' (expected 'data' to impose the phases, or 'phases' to decide them)"
+        )
+    if "stiffness_Nm_per_rad" in raw_dec:
+        raise InputError(f"{where}: decisions.stiffness_Nm_per_rad has no effect: phases")
+    try:
+        steps = steps_of(task, dec.stiffness_steps_s)
+    except InputError as e:
+        raise InputError(f"{where}: {e}") from None
+    t0, t1 = task.window
+    if not all(t0 < s < t1 for s in steps):
+        raise InputError(
+            f"{where}: decisions.stiffness_steps_s must lie inside the window ({t0:g}, {t1:g}) s"
+        )
+    values = dec.stiffness_phases_Nm_per_rad
+    if values is not None and len(values) != len(steps) + 1:
+        raise InputError(
+            f"{where}: decisions.stiffness_phases_Nm_per_rad: expected {len(steps) + 1} "
+            f"values (one more than the {len(steps)} steps), got {len(values)}"
+        )
+    if values is not None:
+        dec = replace(dec, stiffness_phases_Nm_per_rad=tuple(float(v) for v in values))
+    return replace(dec, stiffness_steps_s=steps), replace(task, steps=steps)
+
+
+def right_limits(t: np.ndarray) -> np.ndarray:
+    """The second of two equal consecutive times is the right limit (module docstring)."""
+    right = np.zeros(t.size, bool)
+    right[1:] = t[1:] == t[:-1]
+    return right
+
+
+def phase_of(t: np.ndarray, steps: tuple[float, ...]) -> np.ndarray:
+    """The phase index of each point (a step time: left limit, then right)."""
+    t = np.asarray(t, float)
+    s = np.asarray(steps)
+    return np.where(
+        right_limits(t), np.searchsorted(s, t, side="right"), np.searchsorted(s, t, side="left")
+    )
+
+
+def stiffness_at(t: np.ndarray, steps, values):
+    """k at each point (numpy) or a CasADi column when the values are symbols."""
+    idx = phase_of(t, steps)
+    if all(isinstance(v, int | float | np.floating) for v in values):
+        return np.asarray(values, float)[idx]
+    import casadi as ca
+
+    return sum(ca.DM((idx == j).astype(float)) * v for j, v in enumerate(values))
+
+
+def jump_pairs(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(left, right) indices of every repeated time (the task's breaks and the steps)."""
+    i = np.nonzero(right_limits(np.asarray(t, float)))[0]
+    return i - 1, i
+
+
+def jump_works(face, m, jt, p: dict, left: np.ndarray, right: np.ndarray) -> list:
+    """Each drive's exact work at each repeated time (module docstring), in the face's drive
+    order; zero where nothing steps (x and c are continuous there)."""
+    law = face.law
+    if face.name == "antagonistic":
+        return [law.energy(x[right]) - law.energy(x[left]) for x in m.compressions.values()]
+    x = m.drives["tune"].q
+    c = p["c"]
+    dc = c[right] - c[left]
+    tau = jt.tau[left]
+    tune = 2.0 * (law.energy(x[right]) - law.energy(x[left])) - 0.5 * tau * tau * dc
+    return [tune, tau * tau * dc]
