@@ -14,7 +14,9 @@ module-scoped fixture once per run of consecutive tests of its module in a worke
   test_device_ocp, test_figures_style, test_ocp_free_throw, test_ocp_optimal,
   test_readings, test_sweep, test_tasks_and_designs, test_terminal);
 * the spring searches (serial_sized, realizable_run) are shared by test_realizable,
-  test_sizing and test_bench_sized, all in the group "sized-springs";
+  test_sizing, test_bench_sized and test_motor_starts' worker-count test, all in the
+  group "sized-springs" (and within a worker the searches of one throw share their shape
+  screens: vsaopt.studies.sizing_screen.feasible_shapes is cached);
 * tests marked ``slow`` are collected first (pytest_collection_modifyitems below): xdist
   hands tests out in collection order, groups of more tests first, so a long test handed
   out last would leave the other worker idle while it runs.

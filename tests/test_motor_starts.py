@@ -219,6 +219,8 @@ def small_case(base_2001, serial_sized):
     return {"serial": serial_sized}, {"serial": ref}, traj, profile, stiff, settings
 
 
+#: with the spring searches (tests/conftest.py): small_case's serial_sized is computed once
+@pytest.mark.xdist_group("sized-springs")
 def test_the_rows_do_not_depend_on_the_worker_count(small_case):
     """Each start is deterministic and the solves are read in a fixed order: 1 and 2 workers
     give the same rows to the last bit (their JSON); the row is the least converged start."""
