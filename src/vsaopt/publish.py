@@ -147,8 +147,8 @@ def _motor_block(runs: dict) -> str:
 def _composed(problems: Path, results: Path, *, figures: bool) -> list[tuple]:
     """Solve every problem file of the composed layout (vsaopt.compose) into results/NAME:
     (name, what the directory holds, wall time [s]) of each."""
-    from vsaopt.compose.problem import load_composed
-    from vsaopt.compose.study import solve_study, write_study
+    from vsaopt.compose.cases import load_cases
+    from vsaopt.compose.study import solve_cases, write_cases
     from vsaopt.config.layout import is_composed
     from vsaopt.config.problem import read_toml
     from vsaopt.core.parallel import default_workers
@@ -158,9 +158,10 @@ def _composed(problems: Path, results: Path, *, figures: bool) -> list[tuple]:
         if not is_composed(read_toml(path)):
             continue
         t0 = time.perf_counter()
-        prob = load_composed(path)
-        write_study(
-            prob, solve_study(prob, default_workers()), results / prob.name, figures=figures
+        cases = load_cases(path)
+        prob = cases[0].problem
+        write_cases(
+            cases, solve_cases(cases, default_workers()), results / prob.name, figures=figures
         )
         what = f"{prob.description} (composed: result.json, designs.csv, summary.md, histories)"
         out.append((prob.name, what, time.perf_counter() - t0))

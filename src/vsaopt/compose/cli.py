@@ -24,7 +24,7 @@ NO_EFFECT = {
 
 
 def _load(args):
-    from vsaopt.compose.problem import load_composed
+    from vsaopt.compose.cases import load_cases
     from vsaopt.config.layout import composed_path
     from vsaopt.config.problem import merge, parse_override
 
@@ -35,13 +35,13 @@ def _load(args):
     traj = getattr(args, "trajectory", None)
     if traj is not None:
         ov = merge(ov, {"task": {"csv": str(Path(traj).resolve()), "opensim": None}})
-    return path, load_composed(path, overrides=ov)
+    return path, load_cases(path, overrides=ov)
 
 
 def solve_composed(args) -> int:
     """`vsaopt solve FILE` for a composed problem file (module docstring)."""
     from vsaopt.compose import report
-    from vsaopt.compose.study import solve_study, write_study
+    from vsaopt.compose.study import solve_cases, write_cases
     from vsaopt.core.parallel import default_workers
     from vsaopt.reports.common import check_out_dir
     from vsaopt.run import WORKERS_MAX, outputs
@@ -52,32 +52,41 @@ def solve_composed(args) -> int:
     workers = args.workers if args.workers is not None else default_workers()
     if not 1 <= workers <= WORKERS_MAX:
         raise InputError(f"--workers must be an integer in 1..{WORKERS_MAX}")
-    path, problem = _load(args)
+    path, cases = _load(args)
+    problem = cases[0].problem
     changed = outputs.changes(
         path, problem.name, sets=bool(args.set), trajectory=args.trajectory is not None
     )
     out = Path(args.out) if args.out else outputs.default_out(problem.name, changed)
     check_out_dir(out)
     outputs.check_replace(out, problem.name, changed, force=getattr(args, "force", False))
-    inputs = tuple(Path(f) for f in problem.task.inputs)
+    inputs = tuple(sorted({Path(f) for c in cases for f in c.problem.task.inputs}))
     outputs.check_inputs(out, inputs, ())
     if not args.quiet and not args.json:
-        print(
-            f"solving {problem.name}: {', '.join(problem.designs)} ({workers} workers)",
-            file=sys.stderr,
-        )
-    results = solve_study(problem, workers)
-    doc = write_study(problem, results, out, figures=not args.no_figures)
+        what = ", ".join(problem.designs) if len(cases) == 1 else f"{len(cases)} cases"
+        print(f"solving {problem.name}: {what} ({workers} workers)", file=sys.stderr)
+    results = solve_cases(cases, workers)
+    doc = write_cases(cases, results, out, figures=not args.no_figures)
     if args.json:
         print(json.dumps(doc, indent=2))
-    else:
-        rows = [report.row(r) for r in results]
+    elif len(cases) == 1 and not cases[0].name:
+        rows = [report.row(r) for r in results[0]]
         print(report.table_text(rows), end="")
-        for r in results:
+        for r in results[0]:
             for line in report.notes(problem, r):
                 print(line)
         print(f"results written to {out}/")
-    failed = [r.design for r in results if not r.success and not r.infeasible]
+    else:
+        print(report.table_text(report.study_rows(cases, results)), end="")
+        for line in report.study_notes(cases, results):
+            print(line)
+        print(f"results written to {out}/")
+    failed = [
+        f"{c.name + ': ' if c.name else ''}{r.design}"
+        for c, res in zip(cases, results, strict=True)
+        for r in res
+        if not r.success and not r.infeasible
+    ]
     if failed:
         raise SolverFailed(f"{problem.name}: no start converged for {', '.join(failed)}")
     return 0
@@ -87,11 +96,14 @@ def show_composed(args) -> int:
     """`vsaopt show FILE` for a composed problem: the resolved problem as JSON."""
     from vsaopt.compose.report import document
 
-    _, problem = _load(args)
-    doc = document(problem, [], {})
-    doc.pop("designs")
-    doc.pop("best")
-    doc.pop("stiffness_curves")
-    doc["designs"] = list(problem.designs)
-    print(json.dumps(doc, indent=2))
+    _, cases = _load(args)
+    docs = {}
+    for c in cases:
+        doc = document(c.problem, [], {})
+        doc.pop("designs")
+        doc.pop("best")
+        doc.pop("stiffness_curves")
+        doc["designs"] = list(c.problem.designs)
+        docs[c.name] = doc
+    print(json.dumps(docs[""] if list(docs) == [""] else {"cases": docs}, indent=2))
     return 0

@@ -357,15 +357,23 @@ def _overlay(raw: dict, top: dict) -> dict:
 
 
 def load_composed(
-    path: str | Path, name: str | None = None, overrides: dict | None = None
+    path: str | Path,
+    name: str | None = None,
+    overrides: dict | None = None,
+    *,
+    raw: dict | None = None,
+    where: str | None = None,
 ) -> ComposedProblem:
     """Read and validate a composed problem file (module docstring); ``overrides`` (--set,
-    --trajectory) are set key by key before the checks."""
+    --trajectory) are set key by key before the checks. ``raw``: the file's table already read
+    (a case of a study, vsaopt.compose.cases), ``where`` how errors name it."""
     from vsaopt.config.problem import read_toml
 
     p = Path(path)
-    where = str(p)
-    raw = _overlay(read_toml(p), overrides or {})
+    where = where or str(p)
+    raw = _overlay(read_toml(p) if raw is None else raw, overrides or {})
+    if "case" in raw or "sweep" in raw:
+        raise InputError(f"{where}: a study of cases: load it with vsaopt.compose.cases.load_cases")
     for k in raw:
         if k not in TOP and k not in TABLES and k not in ARRAYS:
             raise InputError(

@@ -17,6 +17,7 @@ from vsaopt.core.jsonable import clean, rounded
 
 #: the table's columns, in order (present where the design has them)
 COLUMNS = (
+    "case",
     "design",
     "status",
     "motor",
@@ -309,4 +310,50 @@ def write(problem, results, curves, histories: dict, out_tmp: Path, figures: boo
     return doc
 
 
-__all__ = ["write", "row", "notes", "table_text"]
+def study_rows(cases, results: list[list]) -> list[dict]:
+    """Every case's table rows, each with its case's name first."""
+    return [{"case": c.name} | row(r) for c, res in zip(cases, results, strict=True) for r in res]
+
+
+def study_notes(cases, results: list[list]) -> list[str]:
+    """Every case's validity lines, each with its case's name first."""
+    return [
+        f"[{c.name}] {line}"
+        for c, res in zip(cases, results, strict=True)
+        for r in res
+        for line in notes(c.problem, r)
+    ]
+
+
+def study_files(cases, results: list[list], docs: dict, out_tmp: Path) -> dict:
+    """The top of a study's directory: study.json (every case's document), cases.csv and
+    summary.md (one table, a case column; each case's validity). Returns the document."""
+    first = cases[0].problem
+    doc = {
+        "problem": first.name,
+        "description": first.description,
+        "cases": docs,
+        "best_per_case": {c: d["best"] for c, d in docs.items()},
+    }
+    rows = study_rows(cases, results)
+    lines = [f"# {first.name}", "", first.description or "", ""]
+    lines += [
+        "Written by `vsaopt solve` (vsaopt.compose, a study of cases); every number below "
+        "is computed. Each case's files are in its directory.",
+        "",
+    ]
+    lines += ["```", table_text(rows).rstrip(), "```", "", "Validity and checks:", ""]
+    lines += [f"- {n}" for n in study_notes(cases, results)]
+    for c, d in docs.items():
+        b = d["best"]
+        lines.append(
+            f"- [{c}] lowest objective: {b['objective']}; among valid designs: "
+            f"{b['objective_valid_only']}"
+        )
+    (out_tmp / "study.json").write_text(json.dumps(clean(doc), indent=2) + "\n")
+    (out_tmp / "cases.csv").write_text(csv_text(rows))
+    (out_tmp / "summary.md").write_text("\n".join(lines) + "\n")
+    return doc
+
+
+__all__ = ["write", "row", "notes", "table_text", "study_files", "study_rows", "study_notes"]

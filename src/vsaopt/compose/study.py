@@ -2,8 +2,9 @@
 
 ``solve_study`` runs each (design, motor size) NLP (vsaopt.compose.solve.jobs) on up to
 ``workers`` processes (the numbers do not depend on how many: each NLP is solved alone, in the
-same order of starts) and keeps each design's enumeration choice; ``write_study`` writes the
-directory atomically as one output session (vsaopt.reports.outdir), the run's input protected.
+same order of starts) and keeps each design's enumeration choice; ``solve_cases`` does so for
+every case of a study (vsaopt.compose.cases) on one pool. ``write_study`` / ``write_cases`` write
+the directory atomically as one output session (vsaopt.reports.outdir), the run's input protected.
 """
 
 from __future__ import annotations
@@ -22,13 +23,26 @@ def solve_study(problem, workers: int) -> list:
     return choose(problem, ordered_map(lambda i: solve_job(problem, todo[i]), len(todo), workers))
 
 
-def write_study(problem, results: list, out: Path, *, figures: bool = True) -> dict:
-    """Write out/ (result.json, designs.csv, summary.md, histories, the figure); the document."""
-    from vsaopt.compose import report
+def solve_cases(cases, workers: int) -> list[list]:
+    """Each case's results (``solve_study``), every case's NLPs on one worker pool (the numbers
+    do not depend on the pool: each NLP is solved alone)."""
+    from vsaopt.core.parallel import ordered_map
+
+    todo = [(i, job) for i, c in enumerate(cases) for job in jobs(c.problem)]
+    flat = ordered_map(
+        lambda n: solve_job(cases[todo[n][0]].problem, todo[n][1]), len(todo), workers
+    )
+    return [
+        choose(c.problem, [r for (j, _), r in zip(todo, flat, strict=True) if j == i])
+        for i, c in enumerate(cases)
+    ]
+
+
+def _extras(problem, results: list) -> tuple[dict, dict]:
+    """The stiffness curves and histories of the successful designs."""
     from vsaopt.compose.designs import get_face
     from vsaopt.compose.evaluate import histories
     from vsaopt.compose.solve import stiffness_curve
-    from vsaopt.reports.outdir import output_session, write_atomically
 
     curves, hist = {}, {}
     for r in results:
@@ -38,12 +52,46 @@ def write_study(problem, results: list, out: Path, *, figures: bool = True) -> d
             hist[r.design] = histories(
                 prob, get_face(r.design), r.params, 2 * problem.mesh.intervals
             )
+    return curves, hist
+
+
+def write_study(problem, results: list, out: Path, *, figures: bool = True) -> dict:
+    """Write out/ (result.json, designs.csv, summary.md, histories, the figure); the document."""
+    return write_cases([_One(problem)], [results], out, figures=figures)
+
+
+class _One:
+    """A problem as the one case of a file without cases."""
+
+    name = ""
+
+    def __init__(self, problem) -> None:
+        self.problem = problem
+
+
+def write_cases(cases, results: list[list], out: Path, *, figures: bool = True) -> dict:
+    """Write out/: a file without cases as ``write_study`` does; a study of cases one directory
+    per case (the same files) and at the top study.json, cases.csv and summary.md with every
+    case's rows and validity (vsaopt.compose.report.study_files). Returns the document."""
+    from vsaopt.compose import report
+    from vsaopt.reports.outdir import output_session, write_atomically
+
     holder: dict = {}
 
     def writer(tmp: Path) -> None:
-        holder["doc"] = report.write(problem, results, curves, hist, tmp, figures=figures)
+        docs = {}
+        for c, res in zip(cases, results, strict=True):
+            curves, hist = _extras(c.problem, res)
+            where = tmp / c.name if c.name else tmp
+            where.mkdir(exist_ok=True)
+            docs[c.name] = report.write(c.problem, res, curves, hist, where, figures=figures)
+        if len(cases) == 1 and not cases[0].name:
+            holder["doc"] = docs[""]
+            return
+        holder["doc"] = report.study_files(cases, results, docs, tmp)
 
-    with output_session(out, tuple(Path(f) for f in problem.task.inputs)):
+    inputs = sorted({Path(f) for c in cases for f in c.problem.task.inputs})
+    with output_session(out, tuple(inputs)):
         write_atomically(out, writer)
     return holder["doc"]
 

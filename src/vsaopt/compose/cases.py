@@ -1,0 +1,95 @@
+"""A study of cases: one problem file, several composed problems (a product or zip over settings).
+
+A problem file of the composed layout may carry
+
+* ``[[case]]`` tables, each a ``name`` and any keys of the layout (``designs``, ``[decisions]``,
+  ``[task]``, ...; dotted keys such as ``decisions.stiffness = "phases"``) set over the file's own:
+  the explicit list is a zip (baseline against optimum is the same problem with other decisions);
+* ``[sweep]`` with ``key = "table.key"`` (or a top-level key) and ``values = [...]``: every case
+  (or the file's problem) at each value, a product.
+
+Each case is loaded and validated as a whole (vsaopt.compose.problem.load_composed): a case's bad
+key is refused naming the case. A file with neither is one problem, case name "". The cases' NLPs
+are independent (vsaopt.compose.study solves them on one worker pool).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from vsaopt.compose.problem import ComposedProblem, _overlay, load_composed
+from vsaopt.core.errors import InputError
+
+#: most cases a study may have (cases x sweep values)
+CASES_MAX = 50
+NAME = re.compile(r"[A-Za-z0-9_.=+-]{1,64}")
+
+
+@dataclass(frozen=True)
+class Case:
+    """One problem of a study: its name ("" for a file without cases) and the problem."""
+
+    name: str
+    problem: ComposedProblem
+
+
+def _case_overlays(raw_cases, where: str) -> list[tuple[str, dict]]:
+    if raw_cases is None:
+        return [("", {})]
+    if not isinstance(raw_cases, list) or not raw_cases:
+        raise InputError(f"{where}: [[case]] must be a list of tables")
+    out, seen = [], set()
+    for i, c in enumerate(raw_cases):
+        if not isinstance(c, dict) or not isinstance(c.get("name"), str):
+            raise InputError(f"{where}: case {i + 1}: name is required (a plain name)")
+        name = c["name"]
+        if not NAME.fullmatch(name) or name in seen:
+            raise InputError(
+                f"{where}: case {i + 1}: name must be a distinct plain name (letters, digits, "
+                f"_ . = + -), got {name!r}"
+            )
+        seen.add(name)
+        if "case" in c or "sweep" in c:
+            raise InputError(f"{where}: case {name}: a case cannot hold cases or a sweep")
+        out.append((name, {k: v for k, v in c.items() if k != "name"}))
+    return out
+
+
+def _sweep_overlays(sweep, where: str) -> list[tuple[str, dict]]:
+    if sweep is None:
+        return [("", {})]
+    if not isinstance(sweep, dict) or set(sweep) != {"key", "values"}:
+        raise InputError(f'{where}: [sweep] takes key = "table.key" and values = [...]')
+    key, values = sweep["key"], sweep["values"]
+    if not isinstance(key, str) or not re.fullmatch(r"[A-Za-z_]+(\.[A-Za-z_]+)?", key):
+        raise InputError(f'{where}: sweep.key must be "table.key" or a top-level key')
+    if not isinstance(values, list) or not 1 <= len(values) <= CASES_MAX:
+        raise InputError(f"{where}: sweep.values must be a list of 1 to {CASES_MAX} values")
+    parts = key.split(".")
+    out = []
+    for v in values:
+        ov = {parts[0]: v} if len(parts) == 1 else {parts[0]: {parts[1]: v}}
+        out.append((re.sub(r"[^A-Za-z0-9_.=+-]", "-", f"{parts[-1]}={v}")[:64], ov))
+    return out
+
+
+def load_cases(path: str | Path, overrides: dict | None = None) -> tuple[Case, ...]:
+    """The cases of a problem file (module docstring), each a validated ComposedProblem."""
+    from vsaopt.config.problem import read_toml
+
+    p = Path(path)
+    raw = _overlay(read_toml(p), overrides or {})
+    cases = _case_overlays(raw.pop("case", None), str(p))
+    sweeps = _sweep_overlays(raw.pop("sweep", None), str(p))
+    if len(cases) * len(sweeps) > CASES_MAX:
+        raise InputError(f"{p}: at most {CASES_MAX} cases (cases x sweep values)")
+    out = []
+    for cname, cov in cases:
+        for sname, sov in sweeps:
+            name = "_".join(n for n in (cname, sname) if n)
+            case_raw = _overlay(_overlay(raw, cov), sov)
+            where = f"{p}: case {name}" if name else str(p)
+            out.append(Case(name, load_composed(p, raw=case_raw, where=where)))
+    return tuple(out)
