@@ -211,7 +211,10 @@ def histories_check(row: dict, doc: dict, out: Path) -> dict:
     and energy within 2 %, its errors and the signs used."""
     from vsaopt.studies.device_replay import replay_row
 
-    got = replay_row(row, doc, out)
+    try:
+        got = replay_row(row, doc, out)
+    except (ArithmeticError, LookupError, ValueError) as exc:  # said, never hidden
+        return dict.fromkeys(REPLAY_KEYS) | {"holds": False, "error": f"{exc!r}"}
     return {k: got.get(k) for k in REPLAY_KEYS}
 
 
