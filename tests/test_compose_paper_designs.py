@@ -171,3 +171,34 @@ def test_refusals_of_a_two_drive_design(tmp_path, extra, message):
     body = '[[objective]]\nquantity = "drive_power"\n' + extra
     with pytest.raises(InputError, match=message):
         load_composed(problem_file(tmp_path, '["antagonistic", "serial"]', body))
+
+
+@pytest.mark.parametrize("peak", [20.0, 60.0, 100.0, 140.0])
+def test_range_screen_interval_is_exact(peak):
+    """The closed-form interval of stiffnesses that keep both springs in range at |tau| <= peak
+    (vsaopt.compose.pair_screen) against a brute-force scan of k: inside it the compressions
+    m(k) -+ r peak / k (the face's own, at tau = +-peak) stay within [x_push, x_max], outside it
+    (beyond 1e-6 relative of its ends) they do not; None exactly when the scan finds no k."""
+    from vsaopt.compose.pair_screen import feasible_interval
+
+    face = get_face("antagonistic")
+    lo, hi = face.spring_range_m
+    ks = np.geomspace(100.0, 20000.0, 4001)
+    ok = []
+    for k in ks:
+        kin = type("K", (), {"theta": np.zeros(2), "omega": np.zeros(2), "alpha": np.zeros(2)})
+        jt = type(
+            "T", (), {"tau": np.array([peak, -peak]), "tau_d": np.zeros(2), "tau_dd": np.zeros(2)}
+        )
+        x = np.concatenate(list(face.drives(kin, jt, {"k": k}).compressions.values()))
+        ok.append(bool(np.all(x >= lo) and np.all(x <= hi)))
+    ok = np.asarray(ok)
+    iv = feasible_interval(face, peak)
+    if iv is None:
+        assert not ok.any()
+        return
+    inside = (ks >= iv[0] * (1 + 1e-6)) & (ks <= iv[1] * (1 - 1e-6))
+    outside = (ks <= iv[0] * (1 - 1e-6)) | (ks >= iv[1] * (1 + 1e-6))
+    assert ok[inside].all()
+    assert not ok[outside].any()
+    assert inside.any()

@@ -37,14 +37,14 @@ def test_readme_documents_the_schema():
 def test_every_shipped_problem_loads():
     names = list_problems()
     assert "paper-baseline" in names
-    from vsaopt.compose.problem import load_composed
+    from vsaopt.compose.cases import load_cases
     from vsaopt.config.layout import is_composed
 
     for n in names:
         path = ROOT / "problems" / f"{n}.toml"
         raw = tomllib.loads(path.read_text())
         if is_composed(raw):  # the composed layout (vsaopt.compose)
-            assert load_composed(path).name == n
+            assert all(c.problem.name == n for c in load_cases(path))
         elif raw.get("kind") != "sweep":
             kind = load_problem(n).settings.kind
             assert kind == raw.get("kind", kind)  # inherited through extends when absent

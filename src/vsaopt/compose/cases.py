@@ -19,7 +19,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from vsaopt.compose.problem import ComposedProblem, _overlay, load_composed
+from vsaopt.compose.problem import ComposedProblem, load_composed, overlay
 from vsaopt.core.errors import InputError
 
 #: most cases a study may have (cases x sweep values)
@@ -80,7 +80,7 @@ def load_cases(path: str | Path, overrides: dict | None = None) -> tuple[Case, .
     from vsaopt.config.problem import read_toml
 
     p = Path(path)
-    raw = _overlay(read_toml(p), overrides or {})
+    raw = overlay(read_toml(p), overrides or {})
     cases = _case_overlays(raw.pop("case", None), str(p))
     sweeps = _sweep_overlays(raw.pop("sweep", None), str(p))
     if len(cases) * len(sweeps) > CASES_MAX:
@@ -89,7 +89,7 @@ def load_cases(path: str | Path, overrides: dict | None = None) -> tuple[Case, .
     for cname, cov in cases:
         for sname, sov in sweeps:
             name = "_".join(n for n in (cname, sname) if n)
-            case_raw = _overlay(_overlay(raw, cov), sov)
+            case_raw = overlay(overlay(raw, cov), sov)
             where = f"{p}: case {name}" if name else str(p)
             out.append(Case(name, load_composed(p, raw=case_raw, where=where)))
     return tuple(out)

@@ -343,14 +343,14 @@ def _samples(t: dict, where: str, base: Path):
     return samples
 
 
-def _overlay(raw: dict, top: dict) -> dict:
+def overlay(raw: dict, top: dict) -> dict:
     """raw with top's keys set table by table (a None value removes the key)."""
     out = dict(raw)
     for k, v in top.items():
         if v is None:
             out.pop(k, None)
         elif isinstance(v, dict) and isinstance(out.get(k), dict):
-            out[k] = _overlay(out[k], v)
+            out[k] = overlay(out[k], v)
         else:
             out[k] = v
     return out
@@ -371,7 +371,7 @@ def load_composed(
 
     p = Path(path)
     where = where or str(p)
-    raw = _overlay(read_toml(p) if raw is None else raw, overrides or {})
+    raw = overlay(read_toml(p) if raw is None else raw, overrides or {})
     if "case" in raw or "sweep" in raw:
         raise InputError(f"{where}: a study of cases: load it with vsaopt.compose.cases.load_cases")
     for k in raw:

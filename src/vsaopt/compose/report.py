@@ -44,7 +44,7 @@ def _verb(limit: str) -> str:
 def notes(problem, res) -> list[str]:
     """One line per validity fact of a design (module docstring)."""
     if res.infeasible:
-        out = [f"{res.design}: INFEASIBLE under the device's limits: {res.status}"]
+        out = [f"{res.design}: INFEASIBLE under its limits: {res.status}"]
         for v in res.metrics["violations"]:
             lim = res.metrics["limits"].get(v)
             if lim:
@@ -75,6 +75,13 @@ def notes(problem, res) -> list[str]:
         )
     for b in res.active:
         out.append(f"{res.design}: {b} (the optimum may lie beyond it)")
+    for name in ("spring_pushing_m", "spring_range_m"):  # a spring at its range's edge
+        lim = m["limits"].get(name)
+        if lim and -1e-3 <= lim["margin"] < 1e-4:  # within MARGIN_TOL: held, at the edge
+            out.append(
+                f"{res.design}: a spring at the edge of its range ({name} {lim['value']:.4g} m, "
+                f"the limit {lim['limit']:.4g} m): the optimum rests on the spring law's range"
+            )
     rs = res.resim or {}
     if "failed" in rs:
         out.append(f"{res.design}: re-simulation FAILED: {rs['failed']}")

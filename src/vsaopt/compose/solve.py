@@ -30,6 +30,7 @@ from vsaopt.compose.nlp import (
     parameters,
     physical,
 )
+from vsaopt.compose.pair_screen import pair_starts, range_infeasible
 from vsaopt.compose.quantities import KEYS, quantities
 from vsaopt.compose.task import quadrature
 from vsaopt.compose.terms import objective_value
@@ -98,6 +99,8 @@ def _start_values(problem, face, conv) -> list[dict]:
     dv = decided_variables(problem, face)
     if not dv:
         return [{}]
+    if hasattr(face, "drives"):
+        return pair_starts(problem, face, dv)
     d = problem.decisions
     n = problem.mesh.starts
     names = {v.name for v in dv}
@@ -258,6 +261,16 @@ def _torque_screen(problem, face) -> DesignResult | None:
     )
 
 
+def _range_screen(problem, face) -> DesignResult | None:
+    """A design of several drives whose decided stiffness cannot keep its springs in range in
+    some phase is reported infeasible without an NLP (vsaopt.compose.pair_screen: a proof)."""
+    why = range_infeasible(problem, face)
+    if why is None:
+        return None
+    m = {"violations": [], "limits": {}, "valid": False}
+    return _unsolved(face, f"infeasible ({why}: a proof, closed form)", {}, m, [], True)
+
+
 def _exact(problem, face, t, values: dict) -> dict:
     """The quantities at decided values with exact signs (the motion fixed where decided)."""
     prob = fixed_problem(problem, values)
@@ -269,7 +282,7 @@ def _exact(problem, face, t, values: dict) -> dict:
 def solve_design(problem, design: str) -> DesignResult:
     """One design's optimum and its checks (module docstring)."""
     face = get_face(design)
-    screened = _torque_screen(problem, face)
+    screened = _torque_screen(problem, face) or _range_screen(problem, face)
     if screened is not None:
         return screened
     t, w = quadrature(problem.task, problem.mesh.intervals)
