@@ -50,8 +50,17 @@ KINDS = [
 ]
 
 
+#: realizable-designs' spring search is its time (~18 s): with the spring searches' group
+#: (tests/conftest.py), where conftest's realizable_run screens the same throw's shapes
+#: once for both (vsaopt.studies.sizing_screen.feasible_shapes is cached)
+SHARED = {"realizable-designs": pytest.mark.xdist_group("sized-springs")}
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize(("name", "doc", "sets"), KINDS, ids=[k[0] for k in KINDS])
+@pytest.mark.parametrize(
+    ("name", "doc", "sets"),
+    [pytest.param(*k, id=k[0], marks=SHARED.get(k[0], ())) for k in KINDS],
+)
 def test_solve_json_prints_the_written_document(name, doc, sets, tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     argv = ["solve", name, "--json", "--no-figures", "--out", str(tmp_path / "out")]
