@@ -106,3 +106,33 @@ def test_case_refusals(tmp_path, extra, message):
 def test_load_composed_refuses_a_study(tmp_path):
     with pytest.raises(InputError, match="a study of cases"):
         load_composed(write(tmp_path, BASE))
+
+
+def test_a_study_on_a_dask_cluster_writes_the_same_bytes(tmp_path):
+    """The study's NLPs on a local Dask cluster (separate worker processes: the problems are
+    pickled to them) write the same files, byte for byte, as on local processes."""
+    distributed = pytest.importorskip("distributed")
+    p = write(tmp_path, BASE)
+    r = run(["solve", str(p), "--out", str(tmp_path / "local"), "--no-figures"], tmp_path)
+    assert r.returncode == 0, r.stderr
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        out = tmp_path / "dask"
+        args = ["solve", str(p), "--out", str(out), "--no-figures"]
+        r = run([*args, "--scheduler", cluster.scheduler_address], tmp_path)
+    assert r.returncode == 0, r.stderr
+    for f in sorted((tmp_path / "local").rglob("*")):
+        if f.is_file():
+            assert f.read_bytes() == (out / f.relative_to(tmp_path / "local")).read_bytes(), f
+
+
+def test_scheduler_refusals(tmp_path):
+    p = write(tmp_path, BASE)
+    r = run(["solve", str(p), "--scheduler", "nowhere", "--out", str(tmp_path / "o")], tmp_path)
+    assert r.returncode == 2
+    assert "--scheduler nowhere:" in r.stderr
+    assert not (tmp_path / "o").exists()  # nothing written
+    r = run(["solve", "paper-baseline", "--scheduler", "tcp://localhost:8786"], tmp_path)
+    assert r.returncode == 2
+    assert "--scheduler has no effect on a kind-based problem" in r.stderr

@@ -56,6 +56,12 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("solve", help="solve a named problem and write its results")
     s.add_argument("problem", help="problem name (see `vsaopt list`) or path to a .toml file")
     s.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="composed problems: solve the study's NLPs on a Dask distributed cluster, e.g. "
+        "tcp://HOST:8786 (the numbers do not depend on the pool)",
+    )
+    s.add_argument(
         "--trajectory",
         metavar="CSV",
         help="replace the throw by a CSV trajectory (header t_s,theta_deg or alike)",
@@ -240,6 +246,11 @@ def _cmd_solve(args) -> int:
         from vsaopt.compose.cli import solve_composed
 
         return solve_composed(args)
+    if args.scheduler is not None:
+        raise InputError(
+            "--scheduler has no effect on a kind-based problem (composed problems and "
+            "`vsaopt sweep` run on a cluster)"
+        )
     cli_args.check_json_flags(args)
     VIEW.set(_view(args))
     if not args.quiet and not args.json:

@@ -52,6 +52,16 @@ def solve_composed(args) -> int:
     workers = args.workers if args.workers is not None else default_workers()
     if not 1 <= workers <= WORKERS_MAX:
         raise InputError(f"--workers must be an integer in 1..{WORKERS_MAX}")
+    scheduler = getattr(args, "scheduler", None)
+    if scheduler is not None:
+        from vsaopt.run.sweep_workers import check_scheduler_address
+
+        check_scheduler_address(scheduler)
+        if args.workers is not None:
+            raise InputError(
+                "--workers: local processes do not apply with --scheduler (the cluster's "
+                "workers solve the study); give one of them"
+            )
     path, cases = _load(args)
     problem = cases[0].problem
     changed = outputs.changes(
@@ -62,10 +72,20 @@ def solve_composed(args) -> int:
     outputs.check_replace(out, problem.name, changed, force=getattr(args, "force", False))
     inputs = tuple(sorted({Path(f) for c in cases for f in c.problem.task.inputs}))
     outputs.check_inputs(out, inputs, ())
+    client = None
+    if scheduler is not None:
+        from vsaopt.run.sweep_workers import connect
+
+        client = connect(scheduler)
     if not args.quiet and not args.json:
         what = ", ".join(problem.designs) if len(cases) == 1 else f"{len(cases)} cases"
-        print(f"solving {problem.name}: {what} ({workers} workers)", file=sys.stderr)
-    results = solve_cases(cases, workers)
+        pool = f"the cluster at {scheduler}" if client else f"{workers} workers"
+        print(f"solving {problem.name}: {what} ({pool})", file=sys.stderr)
+    try:
+        results = solve_cases(cases, workers, client=client)
+    finally:
+        if client is not None:
+            client.close()
     doc = write_cases(cases, results, out, figures=not args.no_figures)
     if args.json:
         print(json.dumps(doc, indent=2))

@@ -23,19 +23,36 @@ def solve_study(problem, workers: int) -> list:
     return choose(problem, ordered_map(lambda i: solve_job(problem, todo[i]), len(todo), workers))
 
 
-def solve_cases(cases, workers: int) -> list[list]:
-    """Each case's results (``solve_study``), every case's NLPs on one worker pool (the numbers
-    do not depend on the pool: each NLP is solved alone)."""
+def solve_cases(cases, workers: int, client=None) -> list[list]:
+    """Each case's results (``solve_study``), every case's NLPs on one pool: ``workers`` local
+    processes, or a Dask distributed ``client``'s workers (the numbers do not depend on the
+    pool: each NLP is solved alone, in the same order of starts)."""
     from vsaopt.core.parallel import ordered_map
 
     todo = [(i, job) for i, c in enumerate(cases) for job in jobs(c.problem)]
-    flat = ordered_map(
-        lambda n: solve_job(cases[todo[n][0]].problem, todo[n][1]), len(todo), workers
-    )
+    if client is not None:
+        flat = _on_cluster(client, [(cases[i].problem, job) for i, job in todo])
+    else:
+        flat = ordered_map(
+            lambda n: solve_job(cases[todo[n][0]].problem, todo[n][1]), len(todo), workers
+        )
     return [
         choose(c.problem, [r for (j, _), r in zip(todo, flat, strict=True) if j == i])
         for i, c in enumerate(cases)
     ]
+
+
+def _on_cluster(client, work: list) -> list:
+    """solve_job of each (problem, job) on the cluster, in order; a lost cluster or worker is
+    one line (SolverFailed), nothing written."""
+    from vsaopt.core.errors import SolverFailed
+
+    futures = [client.submit(solve_job, prob, job, pure=False) for prob, job in work]
+    try:
+        return client.gather(futures)
+    except Exception as exc:  # noqa: BLE001 - any loss of the cluster is one line
+        reason = " ".join(str(exc).split())[:160] or exc.__class__.__name__
+        raise SolverFailed(f"the Dask cluster did not return every NLP ({reason})") from None
 
 
 def _extras(problem, results: list) -> tuple[dict, dict]:
