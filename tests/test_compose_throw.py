@@ -245,3 +245,80 @@ def test_decided_phases_reach_the_constant_optimum_on_a_flexion(tmp_path):
 def test_phase_refusals(tmp_path, designs, decisions, message):
     with pytest.raises(InputError, match=message):
         load_composed(throw_file(tmp_path, designs, f"[decisions]\n{decisions}\n"))
+
+
+# --- a free stiffness profile (vsaopt.compose.profile) --------------------------------------
+
+
+def _free_problem(tmp_path, extra: str = ""):
+    dec = '[decisions]\nstiffness = "free"\n' + extra + "[ocp]\nintervals = 100\nstarts = 2\n"
+    p = throw_file(tmp_path, '["antagonistic", "serial"]', dec).read_text()
+    p = p.replace(f"release_speed_rad_per_s = {SPEED}", "release_speed_rad_per_s = 10.0")
+    f = tmp_path / "free.toml"
+    f.write_text(p)
+    return load_composed(f)
+
+
+def test_free_profile_energy_identity_converges_at_fourth_order(tmp_path):
+    """A stiffness varying along the throw (k = 2500 + 300 sin(7 t / T) Nm/rad on the knots):
+    the drives' net work, with the dk/dt terms of their rates, equals the link's work plus the
+    springs' energy change; the residual falls at Simpson's fourth order (by more than 64 per
+    factor 4 of intervals) and is below 1e-8 J at 1600 intervals. Without the dk/dt terms it
+    would not vanish (the springs' energy changes by 1.46 J through the stiffness alone)."""
+    prob = _free_problem(tmp_path)
+    kn = np.asarray(prob.decisions.stiffness_knots_s)
+    vals = tuple(2500.0 + 300.0 * np.sin(7.0 * kn / kn[-1]))
+    for d in prob.designs:
+        res = [
+            abs(metrics(prob, get_face(d), {"k_knots": vals}, n)["energy_identity_residual_J"])
+            for n in (100, 400, 1600)
+        ]
+        assert res[2] < 1e-8, d
+        assert res[0] / res[1] > 64, d
+
+
+def test_free_optimum_is_no_worse_than_the_best_constant(tmp_path):
+    """The best constant stiffness is a feasible profile of the free problem (all knots
+    equal), so the free NLP's optimum is no larger than the free problem's own quadrature of
+    that constant profile (exact slacks; tolerance 1e-7 relative, Ipopt's tol 1e-10); and the
+    optimum is valid: every spring in range at the NLP's points and within 0.1 % of the range
+    between them (vsaopt.compose.evaluate.MARGIN_TOL, on the mesh four times finer)."""
+    prob = _free_problem(tmp_path)
+    text = (
+        (tmp_path / "free.toml").read_text().replace('stiffness = "free"', 'stiffness = "constant"')
+    )
+    (tmp_path / "const.toml").write_text(text)
+    const = load_composed(tmp_path / "const.toml")
+    for d in prob.designs:
+        free, best = solve_design(prob, d), solve_design(const, d)
+        assert free.success, free.status
+        assert best.success, best.status
+        assert free.metrics["valid"], free.metrics["violations"]
+        k = best.params["k"]
+        flat = {"k_knots": (k,) * len(prob.decisions.stiffness_knots_s)}
+        at_const = metrics(prob, get_face(d), flat, prob.mesh.intervals)["objective"]
+        assert free.objective_nlp <= at_const * (1 + 1e-7), d
+
+
+def test_free_profile_rate_bound_holds(tmp_path):
+    """decisions.stiffness_rate_max_Nm_per_rad_s bounds |dk/dt| on every knot interval of the
+    optimum (tolerance 1e-6 relative)."""
+    prob = _free_problem(tmp_path, "stiffness_rate_max_Nm_per_rad_s = 2000.0\n")
+    res = solve_design(prob, "antagonistic")
+    assert res.success, res.status
+    kn = np.asarray(prob.decisions.stiffness_knots_s)
+    rates = np.diff(np.asarray(res.params["k_knots"])) / np.diff(kn)
+    assert np.max(np.abs(rates)) <= 2000.0 * (1 + 1e-6)
+
+
+def test_free_profile_refusals(tmp_path):
+    with pytest.raises(InputError, match="sea has one spring of one stiffness"):
+        load_composed(throw_file(tmp_path, '["sea"]', '[decisions]\nstiffness = "free"\n'))
+    with pytest.raises(InputError, match="stiffness_rate_max_Nm_per_rad_s has no effect"):
+        load_composed(
+            throw_file(
+                tmp_path,
+                '["serial"]',
+                '[decisions]\nstiffness = "constant"\nstiffness_rate_max_Nm_per_rad_s = 1.0\n',
+            )
+        )

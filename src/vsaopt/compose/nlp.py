@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from vsaopt.compose import profile
 from vsaopt.compose.quantities import KEYS, quantities
 from vsaopt.compose.task import JointTorque, Kinematics
 from vsaopt.compose.terms import is_energy, stored_energy
@@ -47,6 +48,11 @@ class Variable:
 def decided_variables(problem, face) -> list[Variable]:
     """The decided parameters of one design, in the order of z (module docstring)."""
     d, out = problem.decisions, []
+    if "stiffness" in face.parameters and d.stiffness == "free":
+        lo, hi = d.stiffness_min_Nm_per_rad, d.stiffness_max_Nm_per_rad
+        out += [
+            Variable(f"knot_{j}", lo / K_REF, hi / K_REF) for j in range(len(d.stiffness_knots_s))
+        ]
     if "stiffness" in face.parameters and d.stiffness == "phases":
         lo, hi = d.stiffness_min_Nm_per_rad, d.stiffness_max_Nm_per_rad
         n = len(d.stiffness_steps_s) + 1
@@ -94,7 +100,11 @@ def parameters(problem, face, values: dict) -> dict:
     and the problem's data for the others."""
     d = problem.decisions
     p: dict = {}
-    if "stiffness" in face.parameters and (
+    if "stiffness" in face.parameters and d.stiffness == "free":
+        # a free profile (vsaopt.compose.profile): the quantities take k and dk/dt at each point
+        n = len(d.stiffness_knots_s)
+        p["k_knots"] = tuple(values[f"knot_{j}"] * K_REF for j in range(n))
+    elif "stiffness" in face.parameters and (
         d.stiffness == "phases" or d.stiffness_phases_Nm_per_rad
     ):
         # one stiffness per phase (vsaopt.compose.phases): the quantities take k at each point
@@ -128,7 +138,10 @@ def parameters(problem, face, values: dict) -> dict:
 def physical(problem, face, p: dict) -> dict:
     """The parameters a report states: stiffness [Nm/rad], rest angle [rad], gear ratio."""
     out = {}
-    if "k_phases" in p:
+    if "k_knots" in p:
+        ks = [float(k) for k in p["k_knots"]]
+        out["stiffness_range_Nm_per_rad"] = [min(ks), max(ks)]
+    elif "k_phases" in p:
         out["stiffness_phases_Nm_per_rad"] = [float(k) for k in p["k_phases"]]
     elif "stiffness" in face.parameters:
         out["stiffness_Nm_per_rad"] = float(p["k"])
@@ -269,13 +282,19 @@ def build(problem, face, t: np.ndarray, weights: np.ndarray, scales: dict) -> Bu
     w, m = w_one, m_one
     # the springs push and stay within their range (a decided stiffness of several drives)
     if "spring_compression_m" in q and any(
-        v.name.startswith(("compliance", "stiffness")) for v in dv
+        v.name.startswith(("compliance", "stiffness", "knot_")) for v in dv
     ):
         lo, hi = face.spring_range_m
         x = q["spring_compression_m"]
         g += [(x - lo) / (hi - lo)]
         lbg += [0.0] * int(x.numel())
         ubg += [1.0] * int(x.numel())
+    rate = problem.decisions.stiffness_rate_max_Nm_per_rad_s
+    if "k_knots" in p and rate is not None:  # |dk/dt| <= rate on every knot interval
+        rows = ca.vertcat(*profile.rates(problem.decisions.stiffness_knots_s, p["k_knots"]))
+        g += [rows / rate]
+        lbg += [-1.0] * int(rows.numel())
+        ubg += [1.0] * int(rows.numel())
     train = problem.device.train
     if train is not None and problem.device.limits:
         g_lim, lo_lim, hi_lim = limit_rows(q, train, w, float(np.sum(weights)))

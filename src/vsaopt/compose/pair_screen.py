@@ -58,7 +58,13 @@ def infeasible_phase(problem, face, peaks: list[float]) -> str | None:
     d = problem.decisions
     for j, peak in enumerate(peaks):
         iv = feasible_interval(face, peak)
-        what = f"phase {j + 1}" if d.stiffness_steps_s else "the motion"
+        what = (
+            f"phase {j + 1}"
+            if d.stiffness_steps_s
+            else "the instant of the largest |torque|"
+            if d.stiffness == "free"
+            else "the motion"
+        )
         if iv is None:
             return (
                 f"no stiffness keeps every spring in range along {what} (peak |torque| "
@@ -83,8 +89,12 @@ def _peaks(problem) -> list[float]:
 def range_infeasible(problem, face) -> str | None:
     """Why a design of several drives with a decided stiffness cannot keep its springs in
     range (``infeasible_phase`` on the re-evaluation's points), or None (also for the others)."""
-    if not hasattr(face, "drives") or problem.decisions.stiffness not in ("constant", "phases"):
-        return None
+    if not hasattr(face, "drives") or problem.decisions.stiffness not in (
+        "constant",
+        "phases",
+        "free",
+    ):
+        return None  # a free profile: at the instant of the largest |tau| (one phase) too
     return infeasible_phase(problem, face, _peaks(problem))
 
 
@@ -106,6 +116,8 @@ def pair_starts(problem, face, dv) -> list[dict]:
                 v["compliance"] = K_REF / ks[0]
             elif var.name == "stiffness":
                 v["stiffness"] = ks[0] / K_REF
+            elif var.name.startswith("knot_"):  # a free profile: constant at the start
+                v[var.name] = ks[0] / K_REF
             else:  # stiffness_j of phase j
                 v[var.name] = ks[int(var.name.split("_")[1])] / K_REF
         out.append(

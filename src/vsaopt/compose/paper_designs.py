@@ -25,6 +25,10 @@ pulley of radius r = 0.05 m (Section VI), and must give the joint the task's tor
   vsaopt.studies.baseline); the two differ by d/dt of tau^2 / (2k), zero over a cycle or a
   rest-to-rest move.
 
+With a stiffness that changes in time (a free profile, vsaopt.compose.profile) the drives' rates
+carry the terms of dk/dt (``_compliance``), and the serial tuning drive pulls against both springs,
+F(x + d) + F(x - d); the drives' powers then sum to the springs' energy rate plus the link's.
+
 A face of this module gives its drives (``drives``) and its springs' compressions
 (``compressions``), not the single drive of vsaopt.compose.designs: its drives are linear
 (q1, q2, x [m], forces [N]) and rotary (theta_in [rad], tau [Nm]), so it runs with an ideal
@@ -81,18 +85,20 @@ class Antagonistic(_PairFace):
     def drives(self, kin, jt, p: dict) -> PairMotion:
         """Drives q1, q2 and compressions x1, x2 at stiffness p["k"] (module docstring)."""
         law, r, k = self.law, self.r, p["k"]
-        c = 1.0 / k
+        c, c_d, c_dd, half_d = _compliance(self, p)
         half = 0.5 * ant.q_sum(k, law, r)  # eq. (8)
         q2 = half + r * kin.theta + r * c * jt.tau  # eq. (9)
-        q2_d = r * kin.omega + r * c * jt.tau_d
-        q2_dd = r * kin.alpha + r * c * jt.tau_dd
+        tr_d = c * jt.tau_d + c_d * jt.tau  # d/dt of c tau
+        tr_dd = c * jt.tau_dd + 2.0 * c_d * jt.tau_d + c_dd * jt.tau
+        q2_d = half_d + r * kin.omega + r * tr_d
+        q2_dd = r * kin.alpha + r * tr_dd
         q1 = 2.0 * half - q2
         x1, x2 = ant.compressions(kin.theta, q1, q2, r)  # eqs. (2), (3)
         f1, f2 = law.force(x1), law.force(x2)
         zero = 0.0 * kin.theta
         return PairMotion(
             {
-                "q1": DriveMotion(q1, -q2_d, -q2_dd, f1, zero, zero),
+                "q1": DriveMotion(q1, 2.0 * half_d - q2_d, -q2_dd, f1, zero, zero),
                 "q2": DriveMotion(q2, q2_d, q2_dd, f2, zero, zero),
             },
             {"x1": x1, "x2": x2},
@@ -108,17 +114,18 @@ class Serial(_PairFace):
     def drives(self, kin, jt, p: dict) -> PairMotion:
         """The tuning drive (at rest at a constant k) and the input pulley (module docstring)."""
         law, r, k = self.law, self.r, p["k"]
-        c = 1.0 / k
+        c, c_d, c_dd, x_d = _compliance(self, p)
         x = (k / (2.0 * r * r) - law.b) / (2.0 * law.a) + 0.0 * kin.theta  # k = 2 r^2 F'(x)
         d = r * c * jt.tau  # each spring's deflection r (theta_in - theta)
         zero = 0.0 * kin.theta
+        tune_force = law.force(x + d) + law.force(x - d)  # both springs on the tuning drive
         return PairMotion(
             {
-                "tune": DriveMotion(x, zero, zero, ser.tuning_force(x, law), zero, zero),
+                "tune": DriveMotion(x, x_d + zero, zero, tune_force, zero, zero),
                 "drive": DriveMotion(
                     kin.theta + c * jt.tau,  # eq. (10)
-                    kin.omega + c * jt.tau_d,
-                    kin.alpha + c * jt.tau_dd,
+                    kin.omega + c * jt.tau_d + c_d * jt.tau,
+                    kin.alpha + c * jt.tau_dd + 2.0 * c_d * jt.tau_d + c_dd * jt.tau,
                     jt.tau,
                     zero,
                     c * jt.tau,
@@ -127,6 +134,16 @@ class Serial(_PairFace):
             {"x_a": x + d, "x_b": x - d},
             ser.tuning_energy(x, law) + 0.5 * c * jt.tau * jt.tau,
         )
+
+
+def _compliance(face, p: dict) -> tuple:
+    """c = 1/k and its rates c_d, c_dd, and the rate of the mid compression m = k / (4 a r^2)
+    + const, for a stiffness with rate p["k_dot"] (a free profile, vsaopt.compose.profile:
+    piecewise linear, d2k/dt2 = 0 within its intervals; absent: a constant k)."""
+    k = p["k"]
+    c = 1.0 / k
+    k_d = p.get("k_dot", 0.0)
+    return c, -k_d * c * c, 2.0 * k_d * k_d * c * c * c, k_d / (4.0 * face.law.a * face.r**2)
 
 
 def is_pair(face) -> bool:

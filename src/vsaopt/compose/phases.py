@@ -39,9 +39,17 @@ def steps_of(task, given) -> tuple[float, ...]:
     return (events["torque_peak"], events["torque_zero"])
 
 
-def check(dec, raw_dec: dict, faces, task, where: str):
-    """The decisions and the task with its phases' steps (a break of its quadrature), or the
-    problem unchanged without phases; InputError naming the key otherwise."""
+def check(dec, raw_dec: dict, faces, task, where: str, intervals: int):
+    """The decisions and the task with its phases' steps (a break of its quadrature), or with a
+    free profile's knots (vsaopt.compose.profile), or the problem unchanged; InputError naming
+    the key otherwise."""
+    if dec.stiffness_rate_max_Nm_per_rad_s is not None and dec.stiffness != "free":
+        raise InputError(
+            f"{where}: decisions.stiffness_rate_max_Nm_per_rad_s has no effect: the stiffness "
+            "is not 'free'"
+        )
+    if dec.stiffness == "free":
+        return _free(dec, raw_dec, faces, task, where, intervals)
     phased = dec.stiffness == "phases" or dec.stiffness_phases_Nm_per_rad is not None
     if not phased:
         if dec.stiffness_steps_s is not None:
@@ -82,6 +90,24 @@ def check(dec, raw_dec: dict, faces, task, where: str):
     if values is not None:
         dec = replace(dec, stiffness_phases_Nm_per_rad=tuple(float(v) for v in values))
     return replace(dec, stiffness_steps_s=steps), replace(task, steps=steps)
+
+
+def _free(dec, raw_dec: dict, faces, task, where: str, intervals: int):
+    from vsaopt.compose.profile import knots
+
+    fixed = [f.name for f in faces if "stiffness" in f.parameters and not hasattr(f, "drives")]
+    if fixed:
+        raise InputError(
+            f"{where}: decisions.stiffness: {fixed[0]} has one spring of one stiffness "
+            "(a free profile: antagonistic, serial)"
+        )
+    for key in ("stiffness_phases_Nm_per_rad", "stiffness_steps_s", "stiffness_Nm_per_rad"):
+        if key in raw_dec:
+            raise InputError(f"{where}: decisions.{key} has no effect: the profile is free")
+    if not hasattr(task, "steps"):
+        raise InputError(f"{where}: decisions.stiffness: a free profile needs an imposed motion")
+    kn = knots(task, intervals)
+    return replace(dec, stiffness_knots_s=kn), replace(task, steps=kn[1:-1])
 
 
 def right_limits(t: np.ndarray) -> np.ndarray:

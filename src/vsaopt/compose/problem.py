@@ -61,6 +61,9 @@ class Decisions:
     stiffness_max_Nm_per_rad: float = 1e5
     stiffness_phases_Nm_per_rad: tuple[float, ...] | None = None
     stiffness_steps_s: tuple[float, ...] | None = None
+    stiffness_rate_max_Nm_per_rad_s: float | None = None
+    #: stiffness = "free": the profile's knots [s] (vsaopt.compose.profile; set on loading)
+    stiffness_knots_s: tuple[float, ...] | None = None
     rest_angle: bool = False
     rest_angle_rad: float = 0.0
     gear_ratio: bool | str = False
@@ -419,8 +422,8 @@ def load_composed(
             "(the inertia drops at the release)"
         )
     task = _task(tsk, raw.get("task", {}), where, p.parent, _body(body, where))
-    dec, task = phases.check(dec, raw_dec, faces, task, where)
-    if dec.stiffness_steps_s is not None:
+    dec, task = phases.check(dec, raw_dec, faces, task, where, mesh.intervals)
+    if dec.stiffness_steps_s is not None or dec.stiffness == "free":
         for t in terms:
             if t.quantity == "drive_power" and (t.where == "peak" or t.activation == "square"):
                 raise InputError(

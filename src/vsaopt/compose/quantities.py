@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vsaopt.compose import profile
 from vsaopt.compose.motor import motor_side
 from vsaopt.compose.phases import jump_pairs, jump_works, stiffness_at
 
@@ -77,7 +78,11 @@ def _pair(face, kin, jt, p: dict) -> dict:
 
 def quantities(problem, face, kin, jt, p: dict, sign) -> dict:
     """name -> values (module docstring); ``p``: the face's parameters and ``ratio``."""
-    if "k_phases" in p:  # a stiffness in phases: k at each point (vsaopt.compose.phases)
+    if "k_knots" in p:  # a free profile: k and dk/dt at each point (vsaopt.compose.profile)
+        t = np.asarray(kin.t, float).ravel()
+        k, k_dot = profile.at(t, problem.decisions.stiffness_knots_s, p["k_knots"])
+        p = p | {"k": k, "c": 1.0 / k, "k_dot": k_dot, "t": t}
+    elif "k_phases" in p:  # a stiffness in phases: k at each point (vsaopt.compose.phases)
         t = np.asarray(kin.t, float).ravel()
         k = stiffness_at(t, problem.decisions.stiffness_steps_s, p["k_phases"])
         p = p | {"k": k, "c": 1.0 / k, "t": t}

@@ -23,6 +23,7 @@ COLUMNS = (
     "motor",
     "stiffness_Nm_per_rad",
     "stiffness_phases_Nm_per_rad",
+    "stiffness_range_Nm_per_rad",
     "rest_angle_rad",
     "gear_ratio",
     "objective",
@@ -148,7 +149,14 @@ def document(problem, results, curves) -> dict:
         "decisions": {  # the phases' keys only where the stiffness is in phases
             k: v
             for k, v in vars(problem.decisions).items()
-            if v is not None or k not in ("stiffness_phases_Nm_per_rad", "stiffness_steps_s")
+            if v is not None
+            or k
+            not in (
+                "stiffness_phases_Nm_per_rad",
+                "stiffness_steps_s",
+                "stiffness_rate_max_Nm_per_rad_s",
+                "stiffness_knots_s",
+            )
         },
         "mesh": vars(problem.mesh),
         "designs": {},

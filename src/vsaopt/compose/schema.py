@@ -210,11 +210,15 @@ TABLES: dict[str, dict[str, Key]] = {
     },
     "decisions": {
         "stiffness": choice(
-            ("constant", "phases", "data"),
+            ("constant", "phases", "free", "data"),
             "data",
             "constant: one stiffness decided per design with a spring; phases: one decided per "
-            "phase between stiffness_steps_s (antagonistic, serial); data: stiffness_Nm_per_rad "
-            "or stiffness_phases_Nm_per_rad imposed",
+            "phase between stiffness_steps_s; free: a continuous profile k(t), piecewise linear "
+            "on a knot every two mesh intervals (phases and free: antagonistic, serial); data: "
+            "stiffness_Nm_per_rad or stiffness_phases_Nm_per_rad imposed",
+        ),
+        "stiffness_rate_max_Nm_per_rad_s": num(
+            0, 1e9, None, "free: the largest |dk/dt| (unset: unbounded)", "Nm/rad/s", strict=True
         ),
         "stiffness_phases_Nm_per_rad": Key(
             "a list of 2 to 20 numbers > 0 and <= 1e6 [Nm/rad]",

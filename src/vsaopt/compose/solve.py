@@ -403,6 +403,7 @@ def _is_decided(problem, face, key: str) -> bool:
     names = {v.name for v in decided_variables(problem, face)}
     return {
         "stiffness_phases_Nm_per_rad": "stiffness_0" in names,
+        "stiffness_range_Nm_per_rad": "knot_0" in names,
         "stiffness_Nm_per_rad": bool(names & {"compliance", "stiffness"}),
         "rest_angle_rad": "rest_angle" in names,
         "gear_ratio": "ratio" in names,
@@ -439,7 +440,7 @@ def stiffness_curve(problem, design: str, params: dict, points: int = 41) -> dic
     """The objective against stiffness around the optimum (the other parameters held), for the
     figure; None for a design without a spring."""
     face = get_face(design)
-    if "stiffness" not in face.parameters or "k_phases" in params:
+    if "stiffness" not in face.parameters or "k_phases" in params or "k_knots" in params:
         return None
     k0 = params["k"]
     d = problem.decisions
