@@ -202,3 +202,25 @@ def test_range_screen_interval_is_exact(peak):
     assert ok[inside].all()
     assert not ok[outside].any()
     assert inside.any()
+
+
+@pytest.mark.parametrize("n", [2, 3])
+def test_spring_count_scales_the_feasible_stiffnesses_exactly(n):
+    """n identical springs on each side scale the law's force by n and keep its compression
+    range, so the stiffnesses that keep them in range at n times the torque are n times those
+    of one spring at the torque (module docstring of vsaopt.compose.pair_screen: the quadratics
+    in k scale by n). Tolerance 1e-12 relative (round-off of the roots)."""
+    from vsaopt.compose.pair_screen import feasible_interval
+
+    face = get_face("serial")
+    for peak in (20.0, 60.0, 100.0):
+        one, many = feasible_interval(face, peak), feasible_interval(face, n * peak, n)
+        assert many[0] == pytest.approx(n * one[0], rel=1e-12)
+        assert many[1] == pytest.approx(n * one[1], rel=1e-12)
+
+
+def test_spring_count_refused_without_the_papers_designs(tmp_path):
+    sinusoid_csv(tmp_path / "m.csv")
+    body = '[spring]\ncount = 2\n[[objective]]\nquantity = "drive_power"\n'
+    with pytest.raises(InputError, match="spring.count has no effect"):
+        load_composed(problem_file(tmp_path, '["sea"]', body))

@@ -126,6 +126,8 @@ def parameters(problem, face, values: dict) -> dict:
             p["c"] = 1.0 / p["k"]
     if "rest_angle" in face.parameters:
         p["theta0"] = values.get("rest_angle", d.rest_angle_rad)
+    if hasattr(face, "drives"):  # the paper's designs: springs in parallel on each side
+        p["springs"] = problem.device.spring_count
     train = problem.device.train
     if train is not None:
         if "ratio" in values:

@@ -26,10 +26,10 @@ from vsaopt.compose.phases import phase_of
 from vsaopt.compose.task import quadrature
 
 
-def feasible_interval(face, peak_torque: float) -> tuple[float, float] | None:
+def feasible_interval(face, peak_torque: float, springs: int = 1) -> tuple[float, float] | None:
     """[k_min, k_max] of the stiffnesses that keep the springs in range at |tau| <= peak_torque
-    (module docstring), or None when there is none."""
-    law, r = face.law, face.r
+    (module docstring; ``springs`` in parallel on each side), or None when there is none."""
+    law, r = face.law_of({"springs": springs}), face.r
     lo, hi = face.spring_range_m
     alpha, beta = 1.0 / (4.0 * law.a * r * r), -law.b / (2.0 * law.a)
     rt = r * peak_torque
@@ -57,7 +57,7 @@ def infeasible_phase(problem, face, peaks: list[float]) -> str | None:
     sentence), or None."""
     d = problem.decisions
     for j, peak in enumerate(peaks):
-        iv = feasible_interval(face, peak)
+        iv = feasible_interval(face, peak, problem.device.spring_count)
         what = (
             f"phase {j + 1}"
             if d.stiffness_steps_s
@@ -105,7 +105,7 @@ def pair_starts(problem, face, dv) -> list[dict]:
     d, n = problem.decisions, problem.mesh.starts
     spans = []
     for peak in _peaks(problem):
-        lo, hi = feasible_interval(face, peak)
+        lo, hi = feasible_interval(face, peak, problem.device.spring_count)
         spans.append((max(lo, d.stiffness_min_Nm_per_rad), min(hi, d.stiffness_max_Nm_per_rad)))
     out = []
     for f in (np.arange(n) + 1.0) / (n + 1.0):

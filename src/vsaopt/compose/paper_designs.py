@@ -68,6 +68,23 @@ class _PairFace:
         self.law = law or paper_law()
         self.r = ActuatorParams().pulley_radius if r is None else r
 
+    def law_of(self, p: dict) -> SpringLaw:
+        """The law of one side's springs: ``p["springs"]`` identical springs in parallel
+        (force, energy and stiffness times the count; the same compression range)."""
+        n = p.get("springs", 1)
+        if n == 1:
+            return self.law
+        la = self.law
+        return SpringLaw(
+            f"{la.name} x{n}",
+            n * la.a,
+            n * la.b,
+            n * la.c,
+            n * la.k_rate,
+            n * la.k_offset,
+            la.max_compression,
+        )
+
     @property
     def spring_range_m(self) -> tuple[float, float]:
         """[x_push, x_max]: where a spring pushes and its law's regression holds [m]."""
@@ -84,7 +101,7 @@ class Antagonistic(_PairFace):
 
     def drives(self, kin, jt, p: dict) -> PairMotion:
         """Drives q1, q2 and compressions x1, x2 at stiffness p["k"] (module docstring)."""
-        law, r, k = self.law, self.r, p["k"]
+        law, r, k = self.law_of(p), self.r, p["k"]
         c, c_d, c_dd, half_d = _compliance(self, p)
         half = 0.5 * ant.q_sum(k, law, r)  # eq. (8)
         q2 = half + r * kin.theta + r * c * jt.tau  # eq. (9)
@@ -113,7 +130,7 @@ class Serial(_PairFace):
 
     def drives(self, kin, jt, p: dict) -> PairMotion:
         """The tuning drive (at rest at a constant k) and the input pulley (module docstring)."""
-        law, r, k = self.law, self.r, p["k"]
+        law, r, k = self.law_of(p), self.r, p["k"]
         c, c_d, c_dd, x_d = _compliance(self, p)
         x = (k / (2.0 * r * r) - law.b) / (2.0 * law.a) + 0.0 * kin.theta  # k = 2 r^2 F'(x)
         d = r * c * jt.tau  # each spring's deflection r (theta_in - theta)
@@ -143,7 +160,8 @@ def _compliance(face, p: dict) -> tuple:
     k = p["k"]
     c = 1.0 / k
     k_d = p.get("k_dot", 0.0)
-    return c, -k_d * c * c, 2.0 * k_d * k_d * c * c * c, k_d / (4.0 * face.law.a * face.r**2)
+    a = face.law_of(p).a
+    return c, -k_d * c * c, 2.0 * k_d * k_d * c * c * c, k_d / (4.0 * a * face.r**2)
 
 
 def is_pair(face) -> bool:

@@ -145,7 +145,7 @@ def jump_pairs(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def jump_works(face, m, jt, p: dict, left: np.ndarray, right: np.ndarray) -> list:
     """Each drive's exact work at each repeated time (module docstring), in the face's drive
     order; zero where nothing steps (x and c are continuous there)."""
-    law = face.law
+    law = face.law_of(p)
     if face.name == "antagonistic":
         return [law.energy(x[right]) - law.energy(x[left]) for x in m.compressions.values()]
     x = m.drives["tune"].q

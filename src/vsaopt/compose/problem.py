@@ -81,6 +81,8 @@ class Device:
     #: device.motor = "catalogue": the sizes to enumerate (within the mass budget)
     candidates: tuple[str, ...] = ()
     max_mass_kg: float | None = None
+    #: the paper's designs: identical springs in parallel on each side ([spring] count)
+    spring_count: int = 1
 
 
 @dataclass(frozen=True)
@@ -268,6 +270,20 @@ def _terms(raw: dict, where: str) -> tuple[Term, ...]:
     return tuple(out)
 
 
+def _springs(raw: dict, faces, device: Device, where: str) -> Device:
+    """[spring]: the count of the paper's springs on each side (antagonistic, serial only)."""
+    from dataclasses import replace
+
+    sp = check_table(raw.get("spring", {}), "spring", where)
+    if "spring" in raw and not any(hasattr(f, "drives") for f in faces):
+        key = next(iter(raw["spring"]), "count")
+        raise InputError(
+            f"{where}: spring.{key} has no effect: no design of designs has the paper's springs "
+            "(antagonistic, serial)"
+        )
+    return replace(device, spring_count=sp["count"])
+
+
 def _pairs_fit(faces, device: Device, terms, where: str) -> None:
     """A design of several drives (vsaopt.compose.paper_designs) runs on an ideal device and
     takes the quantities it has; anything else is refused naming it."""
@@ -414,6 +430,7 @@ def load_composed(
     terms = _terms(raw, where)
     device = _device(raw, where, terms, dec.gear_ratio)
     _pairs_fit(faces, device, terms, where)
+    device = _springs(raw, faces, device, where)
     mesh = Mesh(**check_table(raw.get("ocp", {}), "ocp", where))
     if tsk["kind"] == "throw" and raw.get("body"):
         key = next(iter(raw["body"]))

@@ -145,6 +145,11 @@ def document(problem, results, curves) -> dict:
                 "source": train.motor.source + " | " + train.gearhead.source,
             },
         },
+        **(
+            {"spring_count": problem.device.spring_count}
+            if any(d in ("antagonistic", "serial") for d in problem.designs)
+            else {}
+        ),
         "objective": [vars(t) | {"label": t.label} for t in problem.terms],
         "decisions": {  # the phases' keys only where the stiffness is in phases
             k: v

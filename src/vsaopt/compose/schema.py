@@ -258,6 +258,15 @@ TABLES: dict[str, dict[str, Key]] = {
             "ratio the gearhead is sold in solved, the best kept",
         ),
     },
+    "spring": {
+        "count": integer(
+            1,
+            20,
+            1,
+            "antagonistic, serial: identical springs of the paper's law in parallel on each "
+            "side (force, energy and stiffness times the count, the same compression range)",
+        ),
+    },
     "objective": {
         "quantity": choice(QUANTITIES, None, "the quantity the term takes"),
         "activation": choice(
