@@ -136,3 +136,11 @@ def test_scheduler_refusals(tmp_path):
     r = run(["solve", "paper-baseline", "--scheduler", "tcp://localhost:8786"], tmp_path)
     assert r.returncode == 2
     assert "--scheduler has no effect on a kind-based problem" in r.stderr
+
+
+def test_a_set_that_the_study_sets_again_is_refused(tmp_path):
+    """--set of a key every case (or the sweep) sets again would take no effect: refused."""
+    p = write(tmp_path, BASE + '\n[sweep]\nkey = "ocp.starts"\nvalues = [1, 2]\n')
+    with pytest.raises(InputError, match="--set ocp.starts has no effect"):
+        load_cases(p, overrides={"ocp": {"starts": 3}})
+    assert load_cases(p, overrides={"ocp": {"intervals": 40}})[0].problem.mesh.intervals == 40

@@ -83,6 +83,13 @@ def load_cases(path: str | Path, overrides: dict | None = None) -> tuple[Case, .
     raw = overlay(read_toml(p), overrides or {})
     cases = _case_overlays(raw.pop("case", None), str(p))
     sweeps = _sweep_overlays(raw.pop("sweep", None), str(p))
+    for key in _dotted(overrides or {}):  # a --set that every case or the sweep sets again
+        if all(key in _dotted(ov) for _, ov in cases) or all(
+            key in _dotted(ov) for _, ov in sweeps
+        ):
+            raise InputError(
+                f"{p}: --set {key} has no effect: the study's [[case]] tables or [sweep] set it"
+            )
     if len(cases) * len(sweeps) > CASES_MAX:
         raise InputError(f"{p}: at most {CASES_MAX} cases (cases x sweep values)")
     out = []
@@ -93,3 +100,14 @@ def load_cases(path: str | Path, overrides: dict | None = None) -> tuple[Case, .
             where = f"{p}: case {name}" if name else str(p)
             out.append(Case(name, load_composed(p, raw=case_raw, where=where)))
     return tuple(out)
+
+
+def _dotted(ov: dict, prefix: str = "") -> set[str]:
+    """The keys an overlay sets, as table.key paths."""
+    out: set[str] = set()
+    for k, v in ov.items():
+        if isinstance(v, dict):
+            out |= _dotted(v, f"{prefix}{k}.")
+        else:
+            out.add(f"{prefix}{k}")
+    return out
