@@ -13,6 +13,8 @@ Python API (same shape as the CLI; docs/api.md):
     rows = vsaopt.sweep("sweep-ball-mass")      # tidy table: one dict per point
     p = vsaopt.load_composed("problems/gait.toml")  # a composed problem (vsaopt.compose)
     best = vsaopt.solve_study(p, workers=1)     # one vsaopt.DesignResult per design
+    cases = vsaopt.load_cases("problems/throw-stiffness.toml")  # a study's cases
+    per_case = vsaopt.solve_cases(cases, workers=2)  # [[DesignResult, ...] per case]
 
 ``__all__`` lists the public names: the functions, the exception classes, the problem and
 result types (imported when first asked, so that importing vsaopt loads neither numpy,
@@ -40,6 +42,10 @@ _LAZY = {
     "load_composed": "vsaopt.compose.problem",
     "DesignResult": "vsaopt.compose.solve",
     "solve_study": "vsaopt.compose.study",
+    "StudyCase": "vsaopt.compose.cases",
+    "load_cases": "vsaopt.compose.cases",
+    "solve_cases": "vsaopt.compose.study",
+    "write_cases": "vsaopt.compose.study",
 }
 
 __all__ = [

@@ -28,7 +28,7 @@ NAME = re.compile(r"[A-Za-z0-9_.=+-]{1,64}")
 
 
 @dataclass(frozen=True)
-class Case:
+class StudyCase:
     """One problem of a study: its name ("" for a file without cases) and the problem."""
 
     name: str
@@ -75,7 +75,7 @@ def _sweep_overlays(sweep, where: str) -> list[tuple[str, dict]]:
     return out
 
 
-def load_cases(path: str | Path, overrides: dict | None = None) -> tuple[Case, ...]:
+def load_cases(path: str | Path, overrides: dict | None = None) -> tuple[StudyCase, ...]:
     """The cases of a problem file (module docstring), each a validated ComposedProblem."""
     from vsaopt.config.problem import read_toml
 
@@ -98,7 +98,7 @@ def load_cases(path: str | Path, overrides: dict | None = None) -> tuple[Case, .
             name = "_".join(n for n in (cname, sname) if n)
             case_raw = overlay(overlay(raw, cov), sov)
             where = f"{p}: case {name}" if name else str(p)
-            out.append(Case(name, load_composed(p, raw=case_raw, where=where)))
+            out.append(StudyCase(name, load_composed(p, raw=case_raw, where=where)))
     return tuple(out)
 
 
