@@ -30,9 +30,9 @@ import casadi as ca
 import numpy as np
 
 from vsaopt.compose import profile
-from vsaopt.compose.quantities import KEYS, quantities
+from vsaopt.compose.quantities import quantities
 from vsaopt.compose.task import JointTorque, Kinematics
-from vsaopt.compose.terms import is_energy, stored_energy
+from vsaopt.compose.terms import KEYS, is_energy, stored_energy
 
 #: scale of a decided stiffness [Nm/rad]
 K_REF = 100.0

@@ -23,6 +23,8 @@ from dataclasses import replace
 
 import numpy as np
 
+from vsaopt.compose.profile import knots
+from vsaopt.compose.task import right_limits
 from vsaopt.core.errors import InputError
 
 
@@ -93,8 +95,6 @@ def check(dec, raw_dec: dict, faces, task, where: str, intervals: int):
 
 
 def _free(dec, raw_dec: dict, faces, task, where: str, intervals: int):
-    from vsaopt.compose.profile import knots
-
     fixed = [f.name for f in faces if "stiffness" in f.parameters and not hasattr(f, "drives")]
     if fixed:
         raise InputError(
@@ -108,13 +108,6 @@ def _free(dec, raw_dec: dict, faces, task, where: str, intervals: int):
         raise InputError(f"{where}: decisions.stiffness: a free profile needs an imposed motion")
     kn = knots(task, intervals)
     return replace(dec, stiffness_knots_s=kn), replace(task, steps=kn[1:-1])
-
-
-def right_limits(t: np.ndarray) -> np.ndarray:
-    """The second of two equal consecutive times is the right limit (module docstring)."""
-    right = np.zeros(t.size, bool)
-    right[1:] = t[1:] == t[:-1]
-    return right
 
 
 def phase_of(t: np.ndarray, steps: tuple[float, ...]) -> np.ndarray:

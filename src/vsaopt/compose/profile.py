@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vsaopt.compose.phases import right_limits
+from vsaopt.compose.task import right_limits
 
 
 def knots(task, intervals: int) -> tuple[float, ...]:

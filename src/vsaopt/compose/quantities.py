@@ -16,21 +16,6 @@ from vsaopt.compose import profile
 from vsaopt.compose.motor import motor_side
 from vsaopt.compose.phases import jump_pairs, jump_works, stiffness_at
 
-#: quantity name (schema) -> key in the dict ``quantities`` returns
-KEYS = {
-    "drive_power": "drive_power_W",
-    "joint_power": "joint_power_W",
-    "electrical_power": "electrical_power_W",
-    "copper_loss": "copper_loss_W",
-    "motor_current": "current_A",
-    "motor_torque": "motor_torque_Nm",
-    "motor_speed": "motor_speed_rad_per_s",
-    "voltage": "voltage_V",
-    "output_torque": "output_torque_Nm",
-    "spring_energy": "spring_energy_J",
-}
-
-
 #: the quantities a design of several drives has (an ideal device: vsaopt.compose.paper_designs)
 PAIR_QUANTITIES = ("drive_power", "joint_power", "spring_energy")
 

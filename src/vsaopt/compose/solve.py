@@ -31,9 +31,9 @@ from vsaopt.compose.nlp import (
     physical,
 )
 from vsaopt.compose.pair_screen import pair_starts, range_infeasible
-from vsaopt.compose.quantities import KEYS, quantities
+from vsaopt.compose.quantities import quantities
 from vsaopt.compose.task import quadrature
-from vsaopt.compose.terms import objective_value
+from vsaopt.compose.terms import KEYS, objective_value
 
 ROUNDS = 5
 AGREE = 1e-3

@@ -172,6 +172,15 @@ class ImposedMotion:
         )
 
 
+def right_limits(t: np.ndarray) -> np.ndarray:
+    """Which points are right limits: at a break of the quadrature the time appears twice, the
+    first copy the left limit, the second the right one (``quadrature``)."""
+    t = np.asarray(t, float)
+    right = np.zeros(t.size, bool)
+    right[1:] = t[1:] == t[:-1]
+    return right
+
+
 def quadrature(task, intervals: int) -> tuple[np.ndarray, np.ndarray]:
     """Simpson points and weights of the task's window (vsaopt.compose.terms.simpson): one mesh
     of ``intervals`` equal intervals, or, for a task of smooth segments (``breaks``, e.g. the

@@ -15,6 +15,20 @@ from __future__ import annotations
 
 import numpy as np
 
+#: quantity name (schema) -> key in the dict ``quantities`` returns
+KEYS = {
+    "drive_power": "drive_power_W",
+    "joint_power": "joint_power_W",
+    "electrical_power": "electrical_power_W",
+    "copper_loss": "copper_loss_W",
+    "motor_current": "current_A",
+    "motor_torque": "motor_torque_Nm",
+    "motor_speed": "motor_speed_rad_per_s",
+    "voltage": "voltage_V",
+    "output_torque": "output_torque_Nm",
+    "spring_energy": "spring_energy_J",
+}
+
 
 def simpson(t0: float, t1: float, intervals: int) -> tuple[np.ndarray, np.ndarray]:
     """Points (2N+1,) and Simpson weights (2N+1,) of [t0, t1] in N equal intervals."""
@@ -78,8 +92,6 @@ def spring_debt(values: dict) -> float:
 def term_value(term, values: dict, weights: np.ndarray, device, one_way: bool = False) -> float:
     """A term's value (unweighted) from the quantities' values at the quadrature points, with
     the spring-energy debt of a one-way task (``spring_debt``) in an energy term."""
-    from vsaopt.compose.quantities import KEYS
-
     debt = spring_debt(values) if one_way and is_energy(term) else 0.0
     a = activate(
         np.asarray(values[KEYS[term.quantity]], float), term.activation, regen_of(term, device)

@@ -7,7 +7,8 @@ the release inside phase 3, settling), and only piecewise smooth across them: at
 acceleration jumps (T stays continuous), at each phase boundary the torque's rate does. The task is
 therefore a sequence of smooth segments between those events (``breaks``), and the quadrature
 (vsaopt.compose.task.quadrature) puts each segment's own Simpson points on it, the boundary times
-twice: the first of two equal times is the left limit, the second the right one (``_right``).
+twice: the first of two equal times is the left limit, the second the right one
+(vsaopt.compose.task.right_limits).
 theta, theta_d and theta_dd are the reconstruction's exact values; the jerk and the snap (which
 a series spring's motor side needs) are the derivatives of a quintic spline of theta_dd on 201
 exact samples of each segment (relative error ~1e-9 on these smooth pieces).
@@ -22,19 +23,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vsaopt.compose.task import Body, JointTorque, Kinematics
+from vsaopt.compose.task import Body, JointTorque, Kinematics, right_limits
 from vsaopt.core.params import BodyParams
 from vsaopt.tasks.throw import ThrowParams, reconstruct_throw
 
 #: exact samples of theta_dd per segment for the spline of its derivatives
 SPLINE_SAMPLES = 201
-
-
-def _right(t: np.ndarray) -> np.ndarray:
-    """Which points are right limits: the second of two equal consecutive times."""
-    right = np.zeros(t.size, bool)
-    right[1:] = t[1:] == t[:-1]
-    return right
 
 
 @dataclass(frozen=True)
@@ -108,7 +102,7 @@ class ThrowTask:
     def kinematics(self, t: np.ndarray, c=None) -> Kinematics:
         """theta and its derivatives to the fourth at times t (module docstring: sides)."""
         t = np.asarray(t, float)
-        right = _right(t)
+        right = right_limits(t)
         th, om, al = (np.empty(t.size) for _ in range(3))
         for side, mask in (("left", ~right), ("right", right)):
             if mask.any():
@@ -125,7 +119,7 @@ class ThrowTask:
         """J at each time [kg m^2]: J_before up to the release (its left limit), then J_after."""
         t = np.asarray(t, float)
         tr = self.release_time
-        after = (t > tr) | ((t == tr) & _right(t))
+        after = (t > tr) | ((t == tr) & right_limits(t))
         return np.where(after, self.j_after, self.body.inertia_kg_m2)
 
     def joint_torque(self, kin: Kinematics) -> JointTorque:
