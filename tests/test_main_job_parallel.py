@@ -28,7 +28,7 @@ from vsaopt.core.errors import InputError
 from vsaopt.core.parallel import SharedMap, can_fork, ordered_map
 from vsaopt.physics.model import SERIAL_DRIVES, Model
 from vsaopt.physics.stiffness import identify_stiffness
-from vsaopt.studies.baseline_spec import identification_body
+from vsaopt.specs.baseline import identification_body
 from vsaopt.tasks.throw import ThrowParams, reconstruct_throw
 
 N = 801  # a coarse grid: equality of two computations holds on any grid

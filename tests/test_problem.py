@@ -247,7 +247,8 @@ def test_every_shipped_problem_round_trips_through_plain_data():
 
 @pytest.mark.slow
 def test_calibrate_is_a_state_until_the_calibration():
-    from vsaopt.config.build import baseline_spec, calibrated
+    from vsaopt.config.build import baseline_spec
+    from vsaopt.run.baseline_run import calibrated
     from vsaopt.studies.baseline import run_baseline
     from vsaopt.tasks.throw import reconstruct_throw
 

@@ -122,6 +122,12 @@ class Antagonistic(_PairFace):
             law.energy(x1) + law.energy(x2),
         )
 
+    def jumps(self, m: PairMotion, jt, p: dict, left, right) -> list:
+        """Each drive's exact work where the stiffness steps (left -> right points): drive i
+        changes only its own spring, U(x_i+) - U(x_i-) (vsaopt.compose.phases)."""
+        law = self.law_of(p)
+        return [law.energy(x[right]) - law.energy(x[left]) for x in m.compressions.values()]
+
 
 class Serial(_PairFace):
     name = "serial"
@@ -151,6 +157,17 @@ class Serial(_PairFace):
             {"x_a": x + d, "x_b": x - d},
             ser.tuning_energy(x, law) + 0.5 * c * jt.tau * jt.tau,
         )
+
+    def jumps(self, m: PairMotion, jt, p: dict, left, right) -> list:
+        """The serial drives' exact works at a step, along the path that holds the torque T: the
+        tuning drive 2 U(x+) - 2 U(x-) - T^2/2 (c+ - c-), the input pulley T^2 (c+ - c-)
+        (vsaopt.compose.phases; their sum is the springs' energy change)."""
+        law = self.law_of(p)
+        x = m.drives["tune"].q
+        dc = p["c"][right] - p["c"][left]
+        tau = jt.tau[left]
+        tune = 2.0 * (law.energy(x[right]) - law.energy(x[left])) - 0.5 * tau * tau * dc
+        return [tune, tau * tau * dc]
 
 
 def _compliance(face, p: dict) -> tuple:

@@ -137,13 +137,6 @@ def jump_pairs(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def jump_works(face, m, jt, p: dict, left: np.ndarray, right: np.ndarray) -> list:
     """Each drive's exact work at each repeated time (module docstring), in the face's drive
-    order; zero where nothing steps (x and c are continuous there)."""
-    law = face.law_of(p)
-    if face.name == "antagonistic":
-        return [law.energy(x[right]) - law.energy(x[left]) for x in m.compressions.values()]
-    x = m.drives["tune"].q
-    c = p["c"]
-    dc = c[right] - c[left]
-    tau = jt.tau[left]
-    tune = 2.0 * (law.energy(x[right]) - law.energy(x[left])) - 0.5 * tau * tau * dc
-    return [tune, tau * tau * dc]
+    order; zero where nothing steps (x and c are continuous there): the face's own
+    (vsaopt.compose.paper_designs, ``jumps``)."""
+    return face.jumps(m, jt, p, left, right)

@@ -51,7 +51,7 @@ def calibration_design(settings: Settings) -> str | None:
 def baseline_spec(settings: Settings):
     """The BaselineSpec of a problem; an uncalibrated throw stays CALIBRATE until run."""
     from vsaopt.core.params import TABLE_III_ENERGY
-    from vsaopt.studies.baseline_spec import BaselineSpec
+    from vsaopt.specs.baseline import BaselineSpec
 
     cal = settings.calibration
     csv = settings.trajectory.csv
@@ -80,24 +80,6 @@ def _task(settings: Settings):
     return MotionTask(
         Path(settings.trajectory.csv), settings.motion, settings.trajectory.half_window
     )
-
-
-def calibrated(settings: Settings) -> Settings:
-    """``settings`` with the release speed calibrated (unchanged if it is a number)."""
-    from vsaopt.studies.baseline import calibrate_release_speed
-
-    spec = baseline_spec(settings)
-    if spec.calibrate is None:
-        return settings
-    w = calibrate_release_speed(
-        spec.calibrate,
-        spec.calibration_target_J,
-        throw=spec.throw,
-        model=spec.model,
-        n=spec.grid_points,
-        quantity=spec.calibration_quantity,
-    )
-    return dataclasses.replace(settings, throw=dataclasses.replace(settings.throw, release_speed=w))
 
 
 def actuator_losses(settings: Settings):
@@ -156,7 +138,7 @@ def model_variants(base_model, design: str, settings: Settings) -> list:
 def sizing_settings(settings: Settings):
     """The spring search's SizingSettings of a problem's [sizing] (vsaopt.studies.sizing)."""
     from vsaopt.physics.spring_design import MATERIALS
-    from vsaopt.studies.sizing import SizingSettings
+    from vsaopt.specs.sizing import SizingSettings
 
     sz = settings.sizing
     counts = SizingSettings().parallel_counts

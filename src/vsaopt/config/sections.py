@@ -30,8 +30,8 @@ from vsaopt.physics.losses import COULOMB_EPS_LINEAR, COULOMB_EPS_ROTARY
 from vsaopt.physics.model import SERIAL_DRIVES, Model
 from vsaopt.physics.motors import GEARHEADS, MOTORS
 from vsaopt.physics.spring_design import MATERIALS
-from vsaopt.studies.baseline_spec import BaselineSpec
-from vsaopt.studies.sizing_spec import BUCKLING_RULES, LIMIT_MARGIN, SizingSettings
+from vsaopt.specs.baseline import BaselineSpec
+from vsaopt.specs.sizing import BUCKLING_RULES, LIMIT_MARGIN, SizingSettings
 
 #: A problem name: a plain slug (it names the results directory).
 SLUG = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]{0,63}")

@@ -12,7 +12,6 @@ import math
 import os
 from dataclasses import dataclass
 
-from vsaopt.config.build import calibrated
 from vsaopt.config.problem import (
     SLUG_FORM,
     default_name,
@@ -186,7 +185,13 @@ def point_id(settings: Settings) -> str:
     return hashlib.sha1(text.encode()).hexdigest()[:12]
 
 
-def load_sweep(name_or_path: str, overrides: dict | None = None, source: str = "--set") -> Sweep:
+def load_sweep(
+    name_or_path: str,
+    overrides: dict | None = None,
+    source: str = "--set",
+    *,
+    calibrate=None,
+) -> Sweep:
     """Read and validate a sweep file; every point is validated before any work.
     ``overrides`` (a settings tree, named ``source`` in messages, e.g. the CLI's
     ``--trajectory``) apply to every point, over [sweep.set]."""
@@ -277,7 +282,9 @@ def load_sweep(name_or_path: str, overrides: dict | None = None, source: str = "
     base_problem = load(base_ref, fixed, source="sweep.set")
     if fix_cal:
         # the base problem's calibrated speed, held for every point (and named by them)
-        speed = calibrated(base_problem.settings).throw.release_speed
+        if calibrate is None:  # the run layer passes the paper's calibration (run.sweeps)
+            raise InputError(f"{where}: sweep.fix_calibration needs the calibration (run.sweeps)")
+        speed = calibrate(base_problem.settings).throw.release_speed
         if speed is not base_problem.settings.throw.release_speed:
             fixed = merge(fixed, {"throw": {"release_speed": speed}})
     combos = [dict(zip(grid, c, strict=True)) for c in itertools.product(*grid.values())]

@@ -14,11 +14,29 @@ from vsaopt.core import progress
 from vsaopt.core.errors import SolverFailed
 from vsaopt.core.jsonable import DECIMALS
 from vsaopt.results import BaselineRun
+from vsaopt.studies.baseline import calibrate_release_speed
 
 #: Whether the run being solved will write its figures (vsaopt.run.runner.
 #: solve_problem_full sets it): a baseline then renders them ahead, beside its other work
 #: (vsaopt.core.parallel.SharedMap).
 FIGURES_AHEAD: ContextVar[bool] = ContextVar("figures_ahead", default=False)
+
+
+def calibrated(settings: Settings) -> Settings:
+    """``settings`` with the release speed calibrated (unchanged if it is a number): the paper's
+    calibration (vsaopt.studies.baseline), run here so that vsaopt.config imports no study."""
+    spec = baseline_spec(settings)
+    if spec.calibrate is None:
+        return settings
+    w = calibrate_release_speed(
+        spec.calibrate,
+        spec.calibration_target_J,
+        throw=spec.throw,
+        model=spec.model,
+        n=spec.grid_points,
+        quantity=spec.calibration_quantity,
+    )
+    return dataclasses.replace(settings, throw=dataclasses.replace(settings.throw, release_speed=w))
 
 
 def confirm_by_ocp(result, settings: Settings) -> dict:

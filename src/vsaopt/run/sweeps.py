@@ -55,13 +55,14 @@ from vsaopt.config.sweep_spec import (  # noqa: F401 (the sweep API's names, re-
     SWEEP_KEYS,
     Sweep,
     SweepPoint,
-    load_sweep,
     point_id,
 )
+from vsaopt.config.sweep_spec import load_sweep as _load_sweep
 from vsaopt.core.errors import InputError, excerpt
 from vsaopt.core.files import kind_of, remove_entry, write_file
 from vsaopt.reports.common import is_timing
 from vsaopt.run import check_workers
+from vsaopt.run.baseline_run import calibrated
 from vsaopt.run.sweep_store import (
     append_record,
     canonical_store,
@@ -80,6 +81,12 @@ from vsaopt.run.sweep_workers import (
     run_local,
     solve_point,
 )
+
+
+def load_sweep(name_or_path: str, overrides: dict | None = None, source: str = "--set") -> Sweep:
+    """A sweep file loaded and checked (vsaopt.config.sweep_spec.load_sweep), the paper's
+    calibration at hand for ``sweep.fix_calibration``."""
+    return _load_sweep(name_or_path, overrides, source, calibrate=calibrated)
 
 
 def _chains(sweep: Sweep, warm: bool) -> list[list[SweepPoint]]:

@@ -20,7 +20,7 @@ from vsaopt.physics.designs import PAPER_DESIGNS
 from vsaopt.physics.model import Model
 from vsaopt.physics.stiffness import Identification, StiffnessProfile, identify_stiffness
 from vsaopt.physics.trajectory import Trajectory, load_csv
-from vsaopt.studies.baseline_spec import BaselineSpec, identification_body
+from vsaopt.specs.baseline import BaselineSpec, identification_body
 from vsaopt.tasks.throw import ThrowParams, reconstruct_throw
 
 

@@ -61,8 +61,8 @@ from vsaopt.physics.motors import (
     unit_output_power,
 )
 from vsaopt.physics.stiffness import StiffnessProfile
+from vsaopt.specs.sizing import LIMIT_MARGIN
 from vsaopt.studies.multistart import best_index, local_pool, run_cases, spread, status_summary
-from vsaopt.studies.sizing_spec import LIMIT_MARGIN
 
 #: Statuses that count as solved (with Ipopt's acceptable tolerance, 1e-6).
 SOLVED = (*SUCCESS, ACCEPTABLE)

@@ -47,7 +47,7 @@ from vsaopt.physics.designs import DESIGN_NAMES, get_design
 from vsaopt.physics.model import SERIAL_DRIVES, Model
 from vsaopt.physics.spring import SpringLaw
 from vsaopt.physics.stiffness import identify_stiffness
-from vsaopt.studies.baseline_spec import identification_body
+from vsaopt.specs.baseline import identification_body
 from vsaopt.tasks.throw import WINDOW_ENDS, ThrowParams, reconstruct_throw
 
 #: Relative agreement with both Table III numbers that marks a reading as reproducing it.

@@ -60,6 +60,7 @@ from vsaopt.closed_form.evaluate import DESIGNS, evaluate
 from vsaopt.closed_form.realizability import realizability
 from vsaopt.core.params import ActuatorParams
 from vsaopt.physics.spring_design import HelicalSpring, SpringBank
+from vsaopt.specs.sizing import SizingSettings
 from vsaopt.studies.baseline import BaselineSpec, run_baseline
 from vsaopt.studies.sizing_screen import (
     PREFERRED_WIRE_MM,
@@ -70,7 +71,6 @@ from vsaopt.studies.sizing_screen import (
     feasible_shapes,
     screen,
 )
-from vsaopt.studies.sizing_spec import SizingSettings
 
 __all__ = [
     "Duty",
