@@ -322,3 +322,29 @@ def test_free_profile_refusals(tmp_path):
                 '[decisions]\nstiffness = "constant"\nstiffness_rate_max_Nm_per_rad_s = 1.0\n',
             )
         )
+
+
+def test_release_speed_scales_the_energies_by_its_square_and_keeps_the_optimal_springs(tmp_path):
+    """The reconstruction scales the whole motion with the release speed (the Table I slopes
+    are invariant, vsaopt.tasks.throw), so with ideal drives every power scales by its square:
+    the optimal constant stiffness of the sea and the pea (and the pea's rest angle, by the
+    ratio) are the same at 10 and 20 rad/s and the least positive work is 4 times larger.
+    Tolerances 1e-6 relative (Ipopt's tol 1e-10 on a smooth problem; the same mesh)."""
+    out = {}
+    for v in (10.0, 20.0):
+        p = tmp_path / f"s{int(v)}.toml"
+        p.write_text(
+            f'designs = ["sea", "pea"]\n[task]\nkind = "throw"\nrelease_speed_rad_per_s = {v}\n'
+            '[decisions]\nstiffness = "constant"\nstiffness_max_Nm_per_rad = 1e4\n'
+            "rest_angle = true\n"
+            '[[objective]]\nquantity = "drive_power"\nactivation = "positive"\n'
+            "[ocp]\nintervals = 100\nstarts = 2\n"
+        )
+        prob = load_composed(p)
+        out[v] = {d: solve_design(prob, d) for d in prob.designs}
+    for d in ("sea", "pea"):
+        a, b = out[10.0][d], out[20.0][d]
+        assert b.params["k"] == pytest.approx(a.params["k"], rel=1e-6), d
+        assert b.metrics["objective"] == pytest.approx(4.0 * a.metrics["objective"], rel=1e-6)
+    th_a, th_b = out[10.0]["pea"].params["theta0"], out[20.0]["pea"].params["theta0"]
+    assert th_b == pytest.approx(2.0 * th_a, rel=1e-6)
