@@ -325,9 +325,12 @@ def test_optimal_stiffness_json_contract(tmp_path, optimal_result_keys):
         "output",
         "input",
     }
-    keys = optimal_result_keys
+    # --json prints the written document (vsaopt.reports.written_document), whose timings are
+    # stripped so that results reproduce byte for byte (as test_ocp_optimal's writer test)
+    keys = optimal_result_keys - {"solve_time_s"}
     for r in doc["results"]:
         assert keys <= set(r)
+        assert "solve_time_s" not in r
         assert r["status"] == "Solve_Succeeded"
         # a free stiffness can always reproduce the Table I one up to the rate bound:
         # optimal <= baseline up to the two OCPs' discretisation (0.1 % here)
