@@ -394,7 +394,7 @@ def test_bad_report_fails_before_anything_is_solved(tmp_path, capsys, monkeypatc
     def no_calibration(*a, **k):
         raise AssertionError("calibrated before the report was checked")
 
-    monkeypatch.setattr("vsaopt.config.sweep_spec.calibrated", no_calibration)
+    monkeypatch.setattr("vsaopt.run.sweeps.calibrated", no_calibration)  # injected by run.sweeps
     monkeypatch.setattr(sweeps, "solve_point", no_calibration)
     body = SWEEP.replace("[sweep]\n", "[sweep]\nfix_calibration = true\n")
     (tmp_path / "s.toml").write_text(body + "[sweep.report]\n" + report)

@@ -357,6 +357,7 @@ def test_the_package_tree_has_no_cycle_and_no_upward_import():
         "tasks",
         "closed_form",
         "ocp",
+        "specs",
         "studies",
         "config",
         "results",
