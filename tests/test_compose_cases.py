@@ -45,15 +45,17 @@ def test_cases_are_the_same_problem_with_other_decisions(tmp_path):
 
 
 def test_sweep_is_a_product_over_the_cases(tmp_path):
-    text = BASE + '\n[sweep]\nkey = "decisions.stiffness_max_Nm_per_rad"\nvalues = [500.0, 5e4]\n'
+    text = BASE + '\n[sweep]\nkey = "ocp.intervals"\nvalues = [40, 80]\n'
     cases = load_cases(write(tmp_path, text))
     assert [c.name for c in cases] == [
-        "baseline_stiffness_max_Nm_per_rad=500.0",
-        "baseline_stiffness_max_Nm_per_rad=50000.0",
-        "optimal_stiffness_max_Nm_per_rad=500.0",
-        "optimal_stiffness_max_Nm_per_rad=50000.0",
+        "baseline_intervals=40",
+        "baseline_intervals=80",
+        "optimal_intervals=40",
+        "optimal_intervals=80",
     ]
-    assert cases[2].problem.decisions.stiffness_max_Nm_per_rad == 500.0
+    assert cases[2].problem.mesh.intervals == 40
+    assert cases[2].problem.decisions.stiffness == "constant"
+    assert cases[1].problem.decisions.stiffness_Nm_per_rad == 300.0
 
 
 def test_study_solves_writes_a_directory_per_case_and_the_optimum_is_no_worse(tmp_path):

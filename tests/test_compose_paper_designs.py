@@ -164,6 +164,10 @@ def test_agrees_with_the_kind_based_closed_form(tmp_path):
     [
         ('[device]\nmotor = "medium"\n', "device.motor: antagonistic has linear drives"),
         ('[[objective]]\nquantity = "motor_current"\n', "objective quantity 'motor_current'"),
+        (
+            "[decisions]\nstiffness_max_Nm_per_rad = 5.0\n",
+            "stiffness_max_Nm_per_rad has no effect: the stiffness is imposed",
+        ),
     ],
 )
 def test_refusals_of_a_two_drive_design(tmp_path, extra, message):

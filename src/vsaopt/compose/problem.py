@@ -418,6 +418,9 @@ def load_composed(
             "stiffness_max_Nm_per_rad",
         ):
             _no_effect(raw_dec, key, "no design of designs has a spring", where, "decisions")
+    elif dec.stiffness == "data":
+        for key in ("stiffness_min_Nm_per_rad", "stiffness_max_Nm_per_rad"):
+            _no_effect(raw_dec, key, "the stiffness is imposed (data)", where, "decisions")
     elif dec.stiffness == "constant":
         _no_effect(raw_dec, "stiffness_Nm_per_rad", "the stiffness is decided", where, "decisions")
         if not dec.stiffness_min_Nm_per_rad < dec.stiffness_max_Nm_per_rad:
