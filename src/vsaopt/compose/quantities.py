@@ -37,6 +37,7 @@ def _pair(face, kin, jt, p: dict) -> dict:
     m = face.drives(kin, jt, p)
     out = {
         "theta_rad": kin.theta,
+        "stiffness_Nm_per_rad": p["k"] + 0.0 * kin.theta,  # constant, in phases or free
         "joint_torque_Nm": jt.tau,
         "joint_power_W": jt.tau * kin.omega,
         "spring_energy_J": m.spring_energy,

@@ -13,6 +13,8 @@ import io
 import json
 from pathlib import Path
 
+import numpy as np
+
 from vsaopt.core.jsonable import clean, rounded
 
 #: the table's columns, in order (present where the design has them)
@@ -312,6 +314,28 @@ def figure(problem, doc: dict, out: Path) -> list[str]:
     return save_figure(fig, out, "objective_vs_stiffness")
 
 
+def profile_figure(histories: dict, out: Path) -> list[str]:
+    """The stiffness k(t) of each design whose stiffness changes along the task (in phases or a
+    free profile), from its histories."""
+    from vsaopt.reports.common import new_figure, save_figure
+
+    varying = {
+        d: h
+        for d, h in histories.items()
+        if "stiffness_Nm_per_rad" in h
+        and np.ptp(h["stiffness_Nm_per_rad"]) > 1e-6 * np.max(h["stiffness_Nm_per_rad"])
+    }
+    if not varying:
+        return []
+    fig, ax = new_figure()
+    for name, h in varying.items():
+        ax.plot(h["t_s"], h["stiffness_Nm_per_rad"], label=name)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("stiffness [Nm/rad]")
+    ax.legend(fontsize=7)
+    return save_figure(fig, out, "stiffness_profile")
+
+
 def write(problem, results, curves, histories: dict, out_tmp: Path, figures: bool) -> dict:
     """Write every file into the (temporary) directory out_tmp; returns the document."""
     doc = document(problem, results, curves)
@@ -327,6 +351,7 @@ def write(problem, results, curves, histories: dict, out_tmp: Path, figures: boo
         (out_tmp / fn).write_text(text)
     if figures:
         figure(problem, doc, out_tmp)
+        profile_figure(histories, out_tmp)
     return doc
 
 
