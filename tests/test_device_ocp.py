@@ -10,8 +10,8 @@ from vsaopt.core.params import BodyParams
 from vsaopt.ocp.device import DeviceOcp
 from vsaopt.ocp.device_solve import node_energy, solve_continued
 from vsaopt.physics.designs import get_design
+from vsaopt.specs.device import DeviceParams
 from vsaopt.studies.device_check import fine_histories, reevaluate
-from vsaopt.studies.device_spec import DeviceParams
 from vsaopt.studies.device_throw import Case, _numeric_springs, solve_case, template
 
 #: one worker (tests/conftest.py): the fastest and frugal solves are computed once

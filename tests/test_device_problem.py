@@ -12,8 +12,8 @@ import pytest
 from vsaopt.config.problem import load as load_problem
 from vsaopt.core.errors import InputError
 from vsaopt.core.params import BodyParams
+from vsaopt.specs.device import DeviceParams
 from vsaopt.studies.device_findings import findings
-from vsaopt.studies.device_spec import DeviceParams
 from vsaopt.studies.device_throw import run_study
 
 

@@ -18,6 +18,7 @@ from vsaopt.ocp.device import DeviceOcp, build
 from vsaopt.ocp.device_solve import node_energy, solve_continued, solve_nlp
 from vsaopt.physics.designs import get_design
 from vsaopt.physics.motor_unit import Smoothing
+from vsaopt.specs.device import DeviceParams
 from vsaopt.studies.device_resim import (
     ENERGY_TOL,
     SMOOTHING_TOL,
@@ -25,7 +26,6 @@ from vsaopt.studies.device_resim import (
     node_accelerations,
     resimulate,
 )
-from vsaopt.studies.device_spec import DeviceParams
 from vsaopt.studies.device_throw import Case, _numeric_springs, solve_case, template
 
 pytestmark = pytest.mark.xdist_group("test_device_resim")

@@ -12,7 +12,7 @@ from vsaopt.core.params import BodyParams
 from vsaopt.ocp.device import DeviceOcp, build
 from vsaopt.ocp.device_colloc import START_SEED, start_guess
 from vsaopt.physics.designs import get_design
-from vsaopt.studies.device_spec import DeviceParams
+from vsaopt.specs.device import DeviceParams
 from vsaopt.studies.device_throw import Case, solve_case, template
 from vsaopt.studies.multistart import TIE
 

@@ -57,7 +57,7 @@ from vsaopt.core.params import (
 from vsaopt.core.solver_options import TRANSCRIPTION_MIDPOINTS
 from vsaopt.core.text import outside
 from vsaopt.physics.designs import PAPER_DESIGNS, design_names, has_device, has_springs
-from vsaopt.studies.device_spec import DeviceParams
+from vsaopt.specs.device import DeviceParams
 from vsaopt.tasks.motion import MotionParams
 from vsaopt.tasks.throw import CALIBRATE, ThrowParams
 

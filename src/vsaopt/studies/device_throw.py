@@ -60,6 +60,7 @@ from vsaopt.physics.device_springs import (
     linear_pair_report,
 )
 from vsaopt.physics.motor_unit import Unit, catalogue_unit
+from vsaopt.specs.device import DeviceParams
 from vsaopt.studies.device_check import reevaluate
 from vsaopt.studies.device_refine import (
     RESIM_KEYS,
@@ -69,7 +70,6 @@ from vsaopt.studies.device_refine import (
     transcription_holds,
 )
 from vsaopt.studies.device_resim import ENERGY_TOL, SMOOTHING_TOL, SPEED_TOL
-from vsaopt.studies.device_spec import DeviceParams
 from vsaopt.studies.multistart import better, local_pool, run_cases, spread
 
 #: The relaxed OCP's starts (step 1): its optimum only seeds the integer candidates, so
