@@ -162,7 +162,10 @@ def test_agrees_with_the_kind_based_closed_form(tmp_path):
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        ('[device]\nmotor = "medium"\n', "device.motor: antagonistic has linear drives"),
+        (
+            "[decisions]\ncapstan_radius = true\n",
+            "capstan_radius has no effect: the drives are ideal",
+        ),
         ('[[objective]]\nquantity = "motor_current"\n', "objective quantity 'motor_current'"),
         (
             "[decisions]\nstiffness_max_Nm_per_rad = 5.0\n",

@@ -40,7 +40,9 @@ def kin_omega(problem, t: np.ndarray) -> np.ndarray:
 
 
 def _rms(x: np.ndarray, w: np.ndarray) -> float:
-    return math.sqrt(max(float(w @ (x * x)) / float(np.sum(w)), 0.0))
+    """The RMS over the window; of a design of several drives (rows), the largest drive's."""
+    x2 = np.atleast_2d(np.asarray(x, float))
+    return math.sqrt(max(float(np.max(x2 * x2 @ w)) / float(np.sum(w)), 0.0))
 
 
 def limits(problem, q: dict, w: np.ndarray) -> dict:
@@ -114,11 +116,11 @@ def metrics(problem, face, p: dict, intervals: int) -> dict:
     if problem.device.train is not None:
         pe = q["electrical_power_W"]
         r = problem.device.regen_efficiency
-        out |= {
-            "energy_J": float(w @ activate(pe, "net", r)),
-            "positive_electrical_J": float(w @ np.maximum(pe, 0.0)),
-            "net_electrical_J": float(w @ pe),
-            "copper_loss_J": float(w @ q["copper_loss_W"]),
+        out |= {  # each drive's supply (rows of a design of several drives) summed
+            "energy_J": integral(w, activate(pe, "net", r)),
+            "positive_electrical_J": integral(w, np.maximum(pe, 0.0)),
+            "net_electrical_J": integral(w, pe),
+            "copper_loss_J": integral(w, q["copper_loss_W"]),
             "rms_current_A": _rms(q["current_A"], w),
             "peak_current_A": float(np.max(np.abs(q["current_A"]))),
             "peak_motor_torque_Nm": float(np.max(np.abs(q["motor_torque_Nm"]))),
@@ -127,8 +129,8 @@ def metrics(problem, face, p: dict, intervals: int) -> dict:
     else:
         out["energy_J"] = out["positive_drive_work_J"]
     if "motor_speed_rad_per_s" in q:
-        om = np.abs(q["motor_speed_rad_per_s"])
-        out["drive_speed_at_ends_rad_per_s"] = [float(om[0]), float(om[-1])]
+        om = np.atleast_2d(np.abs(q["motor_speed_rad_per_s"]))  # the fastest drive's
+        out["drive_speed_at_ends_rad_per_s"] = [float(np.max(om[:, 0])), float(np.max(om[:, -1]))]
         peak = max(float(np.max(np.abs(kin_omega(problem, t)))), 1e-12)
         ends = np.abs(kin_omega(problem, np.array([t[0], t[-1]])))
         out["joint_at_rest_at_ends"] = bool(np.max(ends) <= 1e-6 * peak)  # spline round-off

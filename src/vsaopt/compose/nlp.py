@@ -7,7 +7,9 @@ z = [decided parameters (scaled to order one) | term slacks, one block per term]
 
 * stiffness of a sea: its compliance c = z / K_REF (the motor angle is affine in c, the
   electrical energy a convex quadratic in c: vsaopt.compose.convex); of a pea: k = K_REF z;
-* a pea's rest angle: theta0 = z [rad]; the gear ratio: G = ratio_max z;
+* a pea's rest angle: theta0 = z [rad]; the gear ratio: G = ratio_max z (a design of several
+  drives: one per drive, ``ratio_<drive>``, and a capstan radius per linear drive,
+  rho = rho_max z, ``capstan_<drive>``);
 * positive / negative / absolute activations: a slack s_j >= x_j (and >= 0, or >= -x_j) at each
   quadrature point, exact at the optimum (the cost decreases with s); a peak: one slack above
   every point's activation;
@@ -67,7 +69,13 @@ def decided_variables(problem, face) -> list[Variable]:
         out.append(Variable("rest_angle", -2 * math.pi, 2 * math.pi))
     if problem.device.train is not None and d.gear_ratio is True:
         lo, hi = problem.device.train.gearhead.ratio_range
-        out.append(Variable("ratio", lo / hi, 1.0))
+        if hasattr(face, "drives"):  # each drive its own ratio
+            out += [Variable(f"ratio_{n}", lo / hi, 1.0) for n in face.drive_names]
+        else:
+            out.append(Variable("ratio", lo / hi, 1.0))
+    if problem.device.train is not None and d.capstan_radius and hasattr(face, "drives"):
+        lo, hi = problem.device.capstan_range_m
+        out += [Variable(f"capstan_{n}", lo / hi, 1.0) for n in face.linear_drives]
     if motion_decided(problem):
         out += [
             Variable(f"motion_{j}", -MOTION_BOUND, MOTION_BOUND)
@@ -130,10 +138,21 @@ def parameters(problem, face, values: dict) -> dict:
         p["springs"] = problem.device.spring_count
     train = problem.device.train
     if train is not None:
+        hi = train.gearhead.ratio_range[1]
         if "ratio" in values:
-            p["ratio"] = values["ratio"] * train.gearhead.ratio_range[1]
+            p["ratio"] = values["ratio"] * hi
         else:
             p["ratio"] = train.gearhead.ratio
+        if hasattr(face, "drives"):  # the paper's designs: a ratio and a capstan per drive
+            base = p.pop("ratio")
+            fixed = problem.device.drive_ratios or (base,) * len(face.drive_names)
+            for name, r in zip(face.drive_names, fixed, strict=True):
+                key = f"ratio_{name}"
+                p[key] = values[key] * hi if key in values else r
+            top = problem.device.capstan_range_m[1]
+            for name in face.linear_drives:
+                key = f"capstan_{name}"
+                p[key] = values[key] * top if key in values else problem.device.capstan_radius_m
     return p
 
 
@@ -151,6 +170,11 @@ def physical(problem, face, p: dict) -> dict:
         out["rest_angle_rad"] = float(p["theta0"])
     if "ratio" in p:
         out["gear_ratio"] = float(p["ratio"])
+    for key in sorted(p):
+        if key.startswith("ratio_"):
+            out[f"gear_ratio_{key[6:]}"] = float(p[key])
+        elif key.startswith("capstan_"):
+            out[f"capstan_radius_{key[8:]}_m"] = float(p[key])
     return out
 
 
@@ -340,6 +364,10 @@ def limit_rows(q: dict, train, w, duration: float):
             lo.extend([-1.0] * n)
             hi.extend([1.0] * n)
 
+    # a design of several drives stacks each drive's values (vsaopt.compose.quantities): the
+    # point limits hold on every row, the RMS limits on each drive's block
+    blocks = int(q["current_A"].numel()) // int(w.numel())
+    m = int(w.numel())
     both(q["voltage_V"], mo.supply_voltage_V)
     both(q["current_A"], mo.max_current_A)
     both(q["motor_speed_rad_per_s"], min(mo.max_speed_rad_per_s, ge.max_input_speed_rad_per_s))
@@ -350,7 +378,9 @@ def limit_rows(q: dict, train, w, duration: float):
         ("output_torque_Nm", n * ge.continuous_torque_Nm),
     ):
         if math.isfinite(limit):
-            rows.append(ca.dot(w, q[key] * q[key]) / (duration * limit * limit))
-            lo.append(-math.inf)
-            hi.append(1.0)
+            for b in range(blocks):
+                x = q[key][b * m : (b + 1) * m]
+                rows.append(ca.dot(w, x * x) / (duration * limit * limit))
+                lo.append(-math.inf)
+                hi.append(1.0)
     return rows, lo, hi

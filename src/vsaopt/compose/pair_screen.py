@@ -118,6 +118,8 @@ def pair_starts(problem, face, dv) -> list[dict]:
                 v["stiffness"] = ks[0] / K_REF
             elif var.name.startswith("knot_"):  # a free profile: constant at the start
                 v[var.name] = ks[0] / K_REF
+            elif var.name.startswith(("ratio_", "capstan_")):  # the middle of their ranges
+                v[var.name] = 0.5 * (var.lb + var.ub)
             else:  # stiffness_j of phase j
                 v[var.name] = ks[int(var.name.split("_")[1])] / K_REF
         out.append(

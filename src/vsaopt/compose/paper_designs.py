@@ -31,8 +31,9 @@ F(x + d) + F(x - d); the drives' powers then sum to the springs' energy rate plu
 
 A face of this module gives its drives (``drives``) and its springs' compressions
 (``compressions``), not the single drive of vsaopt.compose.designs: its drives are linear
-(q1, q2, x [m], forces [N]) and rotary (theta_in [rad], tau [Nm]), so it runs with an ideal
-device (no motor model for a capstan yet; refused in one line by vsaopt.compose.problem).
+(q1, q2, x [m], forces [N]) and rotary (theta_in [rad], tau [Nm]). With a motor each drive has
+its own motor + gearhead train (vsaopt.compose.quantities); a linear drive turns the gearhead's
+output through a capstan of radius rho (output angle q / rho, output torque F rho).
 Each spring must push and stay within its range: x_push <= x <= x_max with x_push the
 largest root of F (the paper's law pulls below 17.9 mm).
 """
@@ -63,6 +64,8 @@ class _PairFace:
 
     parameters: tuple[str, ...] = ("stiffness",)
     drive_names: tuple[str, ...] = ()
+    #: the drives that are linear (a capstan turns their gearhead's output)
+    linear_drives: tuple[str, ...] = ()
 
     def __init__(self, law: SpringLaw | None = None, r: float | None = None) -> None:
         self.law = law or paper_law()
@@ -98,6 +101,7 @@ class Antagonistic(_PairFace):
     name = "antagonistic"
     coupling = "pair"
     drive_names = ("q1", "q2")
+    linear_drives = ("q1", "q2")
 
     def drives(self, kin, jt, p: dict) -> PairMotion:
         """Drives q1, q2 and compressions x1, x2 at stiffness p["k"] (module docstring)."""
@@ -122,6 +126,15 @@ class Antagonistic(_PairFace):
             law.energy(x1) + law.energy(x2),
         )
 
+    def loads(self, theta, pos: dict, p: dict) -> tuple:
+        """The springs' torque on the joint [Nm] and each drive's load [N] at the joint angle
+        and the drives' positions (eqs. (2), (3), (7)): the forward dynamics' forces
+        (vsaopt.compose.pair_resim), with no stiffness in them (the springs' law alone)."""
+        law, r = self.law_of(p), self.r
+        f1 = law.force(r * theta + pos["q1"])
+        f2 = law.force(pos["q2"] - r * theta)
+        return r * (f2 - f1), {"q1": f1, "q2": f2}
+
     def jumps(self, m: PairMotion, jt, p: dict, left, right) -> list:
         """Each drive's exact work where the stiffness steps (left -> right points): drive i
         changes only its own spring, U(x_i+) - U(x_i-) (vsaopt.compose.phases)."""
@@ -133,6 +146,7 @@ class Serial(_PairFace):
     name = "serial"
     coupling = "series"
     drive_names = ("tune", "drive")
+    linear_drives = ("tune",)
 
     def drives(self, kin, jt, p: dict) -> PairMotion:
         """The tuning drive (at rest at a constant k) and the input pulley (module docstring)."""
@@ -157,6 +171,16 @@ class Serial(_PairFace):
             {"x_a": x + d, "x_b": x - d},
             ser.tuning_energy(x, law) + 0.5 * c * jt.tau * jt.tau,
         )
+
+    def loads(self, theta, pos: dict, p: dict) -> tuple:
+        """The springs' torque on the joint [Nm] and the drives' loads at the joint angle and
+        the drives' positions: the tuning drive holds F(x + d) + F(x - d) [N], the input pulley
+        r (F(x + d) - F(x - d)) [Nm], d = r (theta_in - theta) (module docstring)."""
+        law, r = self.law_of(p), self.r
+        d = r * (pos["drive"] - theta)
+        fa, fb = law.force(pos["tune"] + d), law.force(pos["tune"] - d)
+        tau = r * (fa - fb)
+        return tau, {"tune": fa + fb, "drive": tau}
 
     def jumps(self, m: PairMotion, jt, p: dict, left, right) -> list:
         """The serial drives' exact works at a step, along the path that holds the torque T: the

@@ -67,6 +67,7 @@ class Decisions:
     rest_angle: bool = False
     rest_angle_rad: float = 0.0
     gear_ratio: bool | str = False
+    capstan_radius: bool = False
 
 
 @dataclass(frozen=True)
@@ -83,6 +84,12 @@ class Device:
     max_mass_kg: float | None = None
     #: the paper's designs: identical springs in parallel on each side ([spring] count)
     spring_count: int = 1
+    #: the paper's designs with a motor: each linear drive's capstan radius [m] (data) and the
+    #: range a decided one takes (vsaopt.specs.device)
+    capstan_radius_m: float = 0.01
+    capstan_range_m: tuple[float, float] = (0.004, 0.05)
+    #: the paper's designs, decisions.gear_ratio = "catalogue": one candidate's ratio per drive
+    drive_ratios: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -197,7 +204,7 @@ def _device(raw: dict, where: str, terms: tuple[Term, ...], decided_gear: bool) 
             _no_effect(raw_dev, tab, f"device.motor is {kind!r}, not 'user'", where, "device")
     if kind == "ideal":
         why = "the drives are ideal (device.motor = 'ideal')"
-        for key in ("count", "regen_efficiency", "limits"):
+        for key in ("count", "regen_efficiency", "limits", "capstan_radius_m"):
             _no_effect(raw_dev, key, why, where, "device")
         for t in terms:
             if t.quantity in MOTOR_QUANTITIES:
@@ -244,8 +251,18 @@ def _device(raw: dict, where: str, terms: tuple[Term, ...], decided_gear: bool) 
             f"{where}: decisions.gear_ratio has no effect: the gearhead has one ratio "
             "(give device.user_gearhead.ratio_min and ratio_max)"
         )
+    from vsaopt.specs.device import DeviceParams
+
+    spec = DeviceParams()
     return Device(
-        train, kind, dev["regen_efficiency"], dev["limits"], candidates, dev["max_mass_kg"]
+        train,
+        kind,
+        dev["regen_efficiency"],
+        dev["limits"],
+        candidates,
+        dev["max_mass_kg"],
+        capstan_radius_m=dev["capstan_radius_m"] or 0.01,
+        capstan_range_m=(spec.capstan_min_m, spec.capstan_max_m),
     )
 
 
@@ -284,20 +301,35 @@ def _springs(raw: dict, faces, device: Device, where: str) -> Device:
     return replace(device, spring_count=sp["count"])
 
 
-def _pairs_fit(faces, device: Device, terms, where: str) -> None:
-    """A design of several drives (vsaopt.compose.paper_designs) runs on an ideal device and
-    takes the quantities it has; anything else is refused naming it."""
+def _pairs_fit(faces, device: Device, terms, raw: dict, dec: Decisions, where: str) -> None:
+    """A design of several drives (vsaopt.compose.paper_designs) on an ideal device takes the
+    quantities it has, with a motor every quantity; the capstan's keys take effect only on
+    such a design with a motor; anything else is refused naming it."""
+    raw_dev, raw_dec = raw.get("device", {}), raw.get("decisions", {})
     from vsaopt.compose.paper_designs import is_pair
     from vsaopt.compose.quantities import PAIR_QUANTITIES
 
     pairs = [f.name for f in faces if is_pair(f)]
     if not pairs:
+        for key in ("capstan_radius_m",):
+            _no_effect(raw_dev, key, "no design of designs has a linear drive", where, "device")
+        _no_effect(
+            raw_dec, "capstan_radius", "no design of designs has a linear drive", where, "decisions"
+        )
         return
     if device.train is not None:
-        raise InputError(
-            f"{where}: device.motor: {pairs[0]} has linear drives with no motor model in the "
-            "composed layout (expected 'ideal' with it among the designs)"
-        )
+        if dec.capstan_radius:
+            _no_effect(
+                raw_dev, "capstan_radius_m", "the capstan radius is decided", where, "device"
+            )
+        return
+    _no_effect(
+        raw_dec,
+        "capstan_radius",
+        "the drives are ideal (device.motor = 'ideal')",
+        where,
+        "decisions",
+    )
     for t in terms:
         if t.quantity not in PAIR_QUANTITIES:
             raise InputError(
@@ -432,7 +464,7 @@ def load_composed(
         _no_effect(raw_dec, "rest_angle_rad", "the rest angle is decided", where, "decisions")
     terms = _terms(raw, where)
     device = _device(raw, where, terms, dec.gear_ratio)
-    _pairs_fit(faces, device, terms, where)
+    _pairs_fit(faces, device, terms, raw, dec, where)
     device = _springs(raw, faces, device, where)
     mesh = Mesh(**check_table(raw.get("ocp", {}), "ocp", where))
     if tsk["kind"] == "throw" and raw.get("body"):
@@ -450,8 +482,16 @@ def load_composed(
                     f"{where}: objective {t.label}: a stiffness step moves the drives at once "
                     "(an impulse of power: no peak, no square; expected an integral)"
                 )
-    series = [f.name for f in faces if f.coupling == "series"]
-    if device.train is not None and series and getattr(task, "breaks", None) is not None:
+    pairs = [f.name for f in faces if hasattr(f, "drives")]
+    varying = dec.stiffness in ("phases", "free") or dec.stiffness_phases_Nm_per_rad
+    if device.train is not None and pairs and varying:
+        raise InputError(
+            f"{where}: device.motor: {pairs[0]} with a stiffness that changes along the task: "
+            "its drives jump (a step) or change speed at once (a profile's knot), an impulse no "
+            "motor supplies; expected decisions.stiffness = 'constant' or 'data' with a motor"
+        )
+    series = [f.name for f in faces if f.coupling != "joint"]
+    if device.train is not None and series and tsk["kind"] == "throw":
         raise InputError(
             f"{where}: device.motor: {series[0]} on the throw: the reconstructed throw's torque "
             "rate jumps at its phase boundaries, so a series spring's motor would jump in speed "

@@ -16,8 +16,21 @@ from vsaopt.compose import profile
 from vsaopt.compose.motor import motor_side
 from vsaopt.compose.phases import jump_pairs, jump_works, stiffness_at
 
-#: the quantities a design of several drives has (an ideal device: vsaopt.compose.paper_designs)
+#: the quantities a design of several drives has on ideal drives (vsaopt.compose.paper_designs);
+#: with a motor it has every quantity, each drive's motor its own
 PAIR_QUANTITIES = ("drive_power", "joint_power", "spring_energy")
+
+#: the motor quantities stacked over the drives (per drive: ``<drive>_<key>``); the rotors'
+#: energy is summed (it is one store of the design)
+PAIR_MOTOR_KEYS = (
+    "motor_speed_rad_per_s",
+    "motor_torque_Nm",
+    "current_A",
+    "voltage_V",
+    "electrical_power_W",
+    "copper_loss_W",
+    "output_torque_Nm",
+)
 
 
 def _stack(parts: list):
@@ -29,7 +42,40 @@ def _stack(parts: list):
     return ca.vertcat(*parts)
 
 
-def _pair(face, kin, jt, p: dict) -> dict:
+def drive_ratio(p: dict, name: str):
+    """A drive's gear ratio: its own (``ratio_<drive>``) or the design's."""
+    return p.get(f"ratio_{name}", p.get("ratio"))
+
+
+def drive_capstan(face, p: dict, name: str):
+    """The radius [m] of the capstan that turns a linear drive's gearhead output (1 on a rotary
+    drive: its output is the drive itself)."""
+    if name not in face.linear_drives:
+        return 1.0
+    return p.get(f"capstan_{name}", p.get("capstan", 1.0))
+
+
+def _pair_motors(train, face, m, p: dict, sign) -> dict:
+    """Each drive's motor side (vsaopt.compose.motor.motor_side): a linear drive at position q
+    [m] with force F [N] turns its gearhead's output by q / rho at the torque F rho, a rotary
+    one directly; stacked over the drives, and per drive by name."""
+    per: dict[str, list] = {k: [] for k in PAIR_MOTOR_KEYS}
+    out: dict = {}
+    rotor = 0.0
+    for name, d in m.drives.items():
+        rho = drive_capstan(face, p, name)
+        ms = motor_side(train, drive_ratio(p, name), d.q_d / rho, d.q_dd / rho, d.tau_o * rho, sign)
+        ms["output_torque_Nm"] = d.tau_o * rho
+        for k in PAIR_MOTOR_KEYS:
+            per[k].append(ms[k])
+            out[f"{name}_{k}"] = ms[k]
+        rotor = rotor + ms["rotor_energy_J"]
+    out |= {k: _stack(v) for k, v in per.items()}
+    out["rotor_energy_J"] = rotor
+    return out
+
+
+def _pair(face, kin, jt, p: dict, train=None, sign=None) -> dict:
     """The quantities of a design of several drives: each drive's position, rate, force and
     power by name, ``drive_power_W`` stacked over the drives (an activation acts on each drive:
     one drive cannot take another's negative work), each spring's compression and the stack
@@ -59,6 +105,8 @@ def _pair(face, kin, jt, p: dict) -> dict:
             out["drive_jump_work_J"] = _stack(works)
     out |= {f"{name}_compression_m": x for name, x in m.compressions.items()}
     out["spring_compression_m"] = _stack(list(m.compressions.values()))
+    if train is not None:
+        out |= _pair_motors(train, face, m, p, sign)
     return out
 
 
@@ -73,7 +121,7 @@ def quantities(problem, face, kin, jt, p: dict, sign) -> dict:
         k = stiffness_at(t, problem.decisions.stiffness_steps_s, p["k_phases"])
         p = p | {"k": k, "c": 1.0 / k, "t": t}
     if hasattr(face, "drives"):
-        return _pair(face, kin, jt, p)
+        return _pair(face, kin, jt, p, problem.device.train, sign)
     d = face.drive(kin, jt, p)
     out = {
         "theta_rad": kin.theta,

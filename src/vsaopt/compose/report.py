@@ -202,9 +202,20 @@ def document(problem, results, curves) -> dict:
     return rounded(clean(doc))
 
 
+def columns(rows: list[dict]) -> list[str]:
+    """The table's columns present in rows: COLUMNS' order, each drive's gear ratio and capstan
+    (a design of several drives) before the objective."""
+    per_drive = sorted(
+        {k for r in rows for k in r if k.startswith(("gear_ratio_", "capstan_radius_"))}
+    )
+    cols = [c for c in COLUMNS if any(c in r for r in rows)]
+    at = cols.index("objective") if "objective" in cols else len(cols)
+    return cols[:at] + per_drive + cols[at:]
+
+
 def table_text(rows: list[dict], sep: str = " | ") -> str:
     """A plain text table of rows (4 significant figures)."""
-    cols = [c for c in COLUMNS if any(c in r for r in rows)]
+    cols = columns(rows)
 
     def cell(v):
         if isinstance(v, float):
@@ -222,7 +233,7 @@ def table_text(rows: list[dict], sep: str = " | ") -> str:
 
 
 def csv_text(rows: list[dict]) -> str:
-    cols = [c for c in COLUMNS if any(c in r for r in rows)]
+    cols = columns(rows)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(cols)

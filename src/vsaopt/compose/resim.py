@@ -199,6 +199,10 @@ def resimulate(problem, face, p: dict, intervals: int) -> dict | None:
     train = problem.device.train
     if train is None:
         return None
+    if hasattr(face, "drives"):  # several drives (vsaopt.compose.pair_resim)
+        from vsaopt.compose import pair_resim
+
+        return pair_resim.resimulate(problem, face, p, intervals)
     task = problem.task
     t0, t1 = task.window
     # the input as applied: the closed-form current on the re-evaluation's points, a cubic

@@ -170,6 +170,15 @@ TABLES: dict[str, dict[str, Key]] = {
         "max_mass_kg": num(
             0, 1e3, None, "catalogue: budget of motor + gearhead mass per drive", "kg", strict=True
         ),
+        "capstan_radius_m": num(
+            0,
+            1.0,
+            None,
+            "antagonistic, serial: the radius of the capstan a linear drive's gearhead turns "
+            "(output angle q / rho, torque F rho; default 0.01 m, selected)",
+            "m",
+            strict=True,
+        ),
     },
     "device.user_motor": {
         "terminal_resistance_ohm": num(0, 1e3, None, "R", "ohm", strict=True),
@@ -255,7 +264,13 @@ TABLES: dict[str, dict[str, Key]] = {
             lambda v: v is True or v is False or v == "catalogue",
             False,
             "true: the gear ratio decided within the gearhead's ratio range; catalogue: each "
-            "ratio the gearhead is sold in solved, the best kept",
+            "ratio the gearhead is sold in solved, the best kept (antagonistic, serial: one "
+            "ratio per drive; catalogue: every combination)",
+        ),
+        "capstan_radius": flag(
+            False,
+            "antagonistic, serial with a motor: each linear drive's capstan radius decided "
+            "within 4..50 mm (vsaopt.specs.device's range)",
         ),
     },
     "spring": {

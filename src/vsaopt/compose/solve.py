@@ -78,6 +78,9 @@ def active_bounds(problem, face, values: dict) -> list[str]:
             "rest_angle": "rest angle",
             "ratio": "gear ratio",
         }.get(v.name, v.name.replace("stiffness_", "stiffness of phase "))
+        if v.name.startswith(("ratio_", "capstan_")):  # a drive's gear ratio or capstan
+            kind, drive = v.name.split("_", 1)
+            name = f"{drive}'s {'gear ratio' if kind == 'ratio' else 'capstan radius'}"
         low, high = ("upper", "lower") if v.name == "compliance" else ("lower", "upper")
         if x - v.lb <= AT_BOUND * span:
             out.append(f"{name} at its {low} bound")
@@ -236,6 +239,8 @@ def _torque_screen(problem, face) -> DesignResult | None:
     possible peak output torque (``_pea_least_peak``) exceeds the intermittent limit."""
     train = problem.device.train
     if train is None or not problem.device.limits or motion_decided(problem):
+        return None
+    if hasattr(face, "drives"):  # its drives' torques depend on the stiffness and capstans
         return None
     limit = train.count * train.gearhead.intermittent_torque_Nm
     if face.coupling == "joint" and face.parameters:
@@ -401,6 +406,10 @@ def _plain(p: dict) -> dict:
 
 def _is_decided(problem, face, key: str) -> bool:
     names = {v.name for v in decided_variables(problem, face)}
+    if key.startswith("gear_ratio_"):  # a drive's own (a design of several drives)
+        return f"ratio_{key[len('gear_ratio_') :]}" in names
+    if key.startswith("capstan_radius_"):
+        return f"capstan_{key[len('capstan_radius_') : -2]}" in names
     return {
         "stiffness_phases_Nm_per_rad": "stiffness_0" in names,
         "stiffness_range_Nm_per_rad": "knot_0" in names,

@@ -137,14 +137,23 @@ def jobs(problem) -> list[tuple[str, str, float | None]]:
     """The independent NLPs of a problem: (design, motor size or "", gear ratio or None), one
     per catalogue size when the device enumerates them, and per sold ratio when
     decisions.gear_ratio = "catalogue" (each candidate solved, none rounded)."""
+    import itertools
+
+    from vsaopt.compose.designs import get_face
     from vsaopt.compose.motor import catalogue_train
 
     out = []
     for d in problem.designs:
+        face = get_face(d)
         for z in problem.device.candidates or ("",):
             if problem.decisions.gear_ratio == "catalogue":
                 train = catalogue_train(z, 1) if z else problem.device.train
-                out += [(d, z, float(r)) for r in train.gearhead.ratios]
+                ratios = [float(r) for r in train.gearhead.ratios]
+                if hasattr(face, "drives"):  # every combination of its drives' ratios
+                    n = len(face.drive_names)
+                    out += [(d, z, c) for c in itertools.product(ratios, repeat=n)]
+                else:
+                    out += [(d, z, r) for r in ratios]
             else:
                 out.append((d, z, None))
     return out
@@ -154,9 +163,20 @@ def solve_job(problem, job: tuple) -> DesignResult:
     """One (design, size, ratio) NLP (``jobs``)."""
     from dataclasses import replace
 
+    from vsaopt.compose.designs import get_face
+
     design, size, ratio = job
     prob = with_motor(problem, size) if size else problem
-    if ratio is not None:
+    chosen: dict = {}
+    if isinstance(ratio, tuple):  # one ratio per drive (a design of several drives)
+        prob = replace(
+            prob,
+            device=replace(prob.device, drive_ratios=ratio),
+            decisions=replace(prob.decisions, gear_ratio=False),
+        )
+        names = get_face(design).drive_names
+        chosen = {f"gear_ratio_{n}": r for n, r in zip(names, ratio, strict=True)}
+    elif ratio is not None:
         train = prob.device.train
         train = replace(train, gearhead=replace(train.gearhead, ratio=ratio))
         prob = replace(
@@ -164,8 +184,9 @@ def solve_job(problem, job: tuple) -> DesignResult:
             device=replace(prob.device, train=train),
             decisions=replace(prob.decisions, gear_ratio=False),
         )
+        chosen = {"gear_ratio": ratio}
     res = solve_design(prob, design)
-    decided = res.decided | ({"gear_ratio": ratio} if ratio is not None and res.success else {})
+    decided = res.decided | (chosen if res.success else {})
     return replace(res, motor=size or problem.device.motor, decided=decided)
 
 
