@@ -2,7 +2,7 @@
 
 The optimum's motor currents i_j(t) (each drive's, the closed form at the re-evaluation's points,
 a cubic spline between them) drive the joint and every drive as free states, with exact signs,
-integrated by vsaopt.compose.resim's hybrid Radau from the optimum's initial state:
+integrated by vsaopt.compose.hybrid's Radau from the optimum's initial state:
 
 * the joint: J theta_dd = tau_s(theta, q) - L(t, theta, omega), tau_s the springs' torque on it
   (eqs. (2), (3), (7) for the antagonistic pair; r (F(x + d) - F(x - d)) for the serial one,
@@ -25,8 +25,8 @@ import math
 import numpy as np
 
 from vsaopt.compose.evaluate import grid_values
+from vsaopt.compose.hybrid import inertia_at, integrate
 from vsaopt.compose.quantities import drive_capstan, drive_ratio
-from vsaopt.compose.resim import _hybrid, _inertia
 from vsaopt.compose.task import segment_slices
 from vsaopt.compose.terms import activate, integral
 
@@ -157,13 +157,13 @@ def resimulate(problem, face, p: dict, intervals: int) -> dict:
     for sf, sg in zip(fine, coarse, strict=True):
         a, b = float(tg[sg][0]), float(tg[sg][-1])
         model.currents = splines(sf)
-        model.J = _inertia(task, 0.5 * (a + b))
+        model.J = inertia_at(task, 0.5 * (a + b))
         modes = []
         for j, d in enumerate(names):
             dj = int(np.sign(ref[f"{d}_force"][sg][1]) or 1)
             sj = int(np.sign(y_start[3 + 2 * j]))
             modes += [sj if sj else model.resolve(a, np.asarray(y_start), j, dj), dj]
-        ys, n_sw, t_end = _hybrid(model, y_start, a, b, modes, tg[sg], (t1 - t0) / intervals)
+        ys, n_sw, t_end = integrate(model, y_start, a, b, modes, tg[sg], (t1 - t0) / intervals)
         y[:, sg], switches = ys, switches + n_sw
         if np.isnan(ys).any():
             break

@@ -4,7 +4,7 @@ The NLP decides parameters; the motor current i(t) of the optimum is its input a
 implementation applies it (the closed form at any time, vsaopt.compose.quantities). Here the
 forward dynamics are written again, as an initial-value problem, with exact signs (gearhead
 efficiency by the power's direction, the no-load current's friction by the speed's sign) and
-integrated by scipy's Radau (``METHOD``) from the optimum's initial state:
+integrated by scipy's Radau (vsaopt.compose.hybrid) from the optimum's initial state:
 
 * joint-coupled designs (rigid, pea): (J + e G^2 n J_m) theta_dd = e G A - L - k (theta - theta0)
   with A = n k_t i - n b omega_m - n k_t I_0 sgn(omega_m) and e = eta (motoring) or 1/eta;
@@ -32,68 +32,9 @@ import math
 import numpy as np
 
 from vsaopt.compose.evaluate import grid_values
+from vsaopt.compose.hybrid import inertia_at, integrate
 from vsaopt.compose.task import segment_slices
 from vsaopt.compose.terms import activate
-
-#: the integrator (implicit: it steps through the switches of the exact signs)
-METHOD = "Radau"
-
-
-#: the most mode switches one re-simulation follows (beyond: reported as not re-simulated)
-MAX_SWITCHES = 400
-
-
-def _hybrid(model, y0, t0: float, t1: float, modes, t_eval, max_step: float):
-    """Integrate the piecewise-smooth model from y0, one smooth piece per mode, restarting at
-    each event with the mode the model's transition gives (exact signs, no smoothing).
-
-    ``model.rhs(t, y, modes)``; ``model.events(modes)``: a list of (g(t, y), direction,
-    transition(t, y) -> new modes). Returns (y at t_eval (nan where not reached), the switches
-    followed, the time reached)."""
-    from scipy.integrate import solve_ivp
-
-    modes = tuple(modes)
-    t, y = t0, np.asarray(y0, float)
-    pieces = []
-    count = 0
-    while t < t1 and count <= MAX_SWITCHES:
-        evs = model.events(modes)
-        funcs = []
-        for g, direction, _ in evs:
-
-            def ev(tt, yy, g=g):
-                return g(tt, yy)
-
-            ev.terminal = True
-            ev.direction = direction
-            funcs.append(ev)
-        sol = solve_ivp(
-            lambda tt, yy, m=modes: model.rhs(tt, yy, m),
-            (t, t1),
-            y,
-            method=METHOD,
-            events=funcs,
-            dense_output=True,
-            rtol=1e-9,
-            atol=1e-11,
-            max_step=max_step,
-        )
-        if sol.status == -1:
-            break
-        pieces.append((t, sol.t[-1], sol.sol))
-        if sol.status != 1:
-            t = t1
-            break
-        j = next(i for i, te in enumerate(sol.t_events) if te.size)
-        t, y = float(sol.t_events[j][0]), np.array(sol.y_events[j][0], float)
-        modes = evs[j][2](t, y)
-        count += 1
-    out = np.full((len(y0), len(t_eval)), np.nan)
-    for a, b, f in pieces:
-        m = (t_eval >= a) & (t_eval <= b)
-        if m.any():
-            out[:, m] = f(t_eval[m])
-    return out, count, t
 
 
 class _Drive:
@@ -225,11 +166,11 @@ def resimulate(problem, face, p: dict, intervals: int) -> dict | None:
     for sf, sg in zip(fine, coarse, strict=True):
         a, b = float(tg[sg][0]), float(tg[sg][-1])
         model.current = CubicSpline(tc[sf], qc["current_A"][sf])
-        model.J = _inertia(task, 0.5 * (a + b))
+        model.J = inertia_at(task, 0.5 * (a + b))
         d0 = int(np.sign(ref["output_torque_Nm"][sg][1]) or 1)
         s0 = int(np.sign(model.speed(a, y_start)))
         modes = (s0, d0) if s0 else model.resolve(a, y_start, d0)
-        ys, n_sw, t_end = _hybrid(model, y_start, a, b, modes, tg[sg], (t1 - t0) / intervals)
+        ys, n_sw, t_end = integrate(model, y_start, a, b, modes, tg[sg], (t1 - t0) / intervals)
         y[:, sg], switches = ys, switches + n_sw
         if np.isnan(ys).any():
             break
@@ -241,14 +182,6 @@ def resimulate(problem, face, p: dict, intervals: int) -> dict | None:
         )
         return out
     return out | _errors(problem, face, p, tg, y, ref, wg)
-
-
-def _inertia(task, t: float) -> float:
-    """The body's inertia at a time inside a segment (a task with an inertia schedule, or the
-    body's)."""
-    if hasattr(task, "inertia"):
-        return float(task.inertia(np.array([t]))[0])
-    return task.body.inertia_kg_m2
 
 
 def _errors(problem, face, p, tg, y, ref, w) -> dict:
