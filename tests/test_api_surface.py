@@ -15,9 +15,9 @@ from pathlib import Path
 import pytest
 
 import vsaopt
+from vsaopt.compose.motion_file import write_minimum_jerk_csv
 from vsaopt.config.settings import SECTIONS, Settings
 from vsaopt.core import errors as core_errors
-from vsaopt.tasks.motion import MotionParams, MotionTask, write_minimum_jerk_csv
 from vsaopt.tasks.throw import ThrowParams
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -88,12 +88,6 @@ def test_errors_alias_warns_and_keeps_the_classes():
 @pytest.mark.parametrize(
     ("make", "words"),
     [
-        (lambda: MotionParams(stiffness=None), ["motion.stiffness", "None (NoneType)"]),
-        (lambda: MotionParams(stiffness_times=3), ["motion.stiffness_times", "3 (int)"]),
-        (lambda: MotionParams(release_time="1"), ["motion.release_time", "(str)"]),
-        (lambda: MotionTask(None, MotionParams()), ["csv", "None (NoneType)"]),
-        (lambda: MotionTask("m.csv", None), ["params", "MotionParams", "None (NoneType)"]),
-        (lambda: MotionTask("m.csv", MotionParams(), half_window=0), ["half_window", "0 (int)"]),
         (lambda: ThrowParams(t_peak=None), ["throw.t_peak", "None (NoneType)"]),
     ],
 )
@@ -105,7 +99,7 @@ def test_constructors_name_argument_type_and_value(make, words):
 
 
 def _sections():
-    return [(name, cls) for name, cls in SECTIONS.items()] + [("motion", MotionParams)]
+    return list(SECTIONS.items())
 
 
 @pytest.mark.parametrize(("section", "cls"), _sections(), ids=[s for s, _ in _sections()])
@@ -155,7 +149,7 @@ def test_minimum_jerk_csv_refuses_a_non_path(tmp_path):
 
 
 def test_api_page_example_runs(capsys):
-    """docs/api.md's example block, run as written (a few seconds: a closed-form motion)."""
+    """docs/api.md's example block, run as written (a few seconds: a composed motion)."""
     text = (ROOT / "docs" / "api.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     assert len(blocks) == 1
@@ -163,7 +157,8 @@ def test_api_page_example_runs(capsys):
         warnings.simplefilter("error")
         exec(compile(blocks[0], "docs/api.md", "exec"), {})
     out = capsys.readouterr().out
-    assert "refused: overrides: motion.stiffness" in out
+    assert "refused: " in out
+    assert "decisions.stiffness_Nm_per_rad must be" in out
     assert out.count("positive work") == 4
 
 
@@ -177,10 +172,10 @@ def test_api_page_lists_every_public_name():
     ("call", "words"),
     [
         (lambda: vsaopt.solve(5), ["problem:", "5 (int)"]),
-        (lambda: vsaopt.solve("motion", out=3), ["out:", "3 (int)"]),
-        (lambda: vsaopt.solve("motion", figures="yes"), ["figures:", "'yes' (str)"]),
+        (lambda: vsaopt.solve("paper-baseline", out=3), ["out:", "3 (int)"]),
+        (lambda: vsaopt.solve("paper-baseline", figures="yes"), ["figures:", "'yes' (str)"]),
         (lambda: vsaopt.load_problem(None), ["name_or_path:", "None (NoneType)"]),
-        (lambda: vsaopt.load_problem("motion", [1]), ["overrides:", "(list)"]),
+        (lambda: vsaopt.load_problem("paper-baseline", [1]), ["overrides:", "(list)"]),
         (lambda: vsaopt.sweep("sweep-ball-mass", workers=2.0), ["workers:", "2.0 (float)"]),
         (lambda: vsaopt.sweep("sweep-ball-mass", scheduler=1), ["scheduler:", "1 (int)"]),
     ],

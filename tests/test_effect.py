@@ -41,10 +41,17 @@ def _cli_state_restored():
 @pytest.mark.parametrize(
     ("problem", "overrides", "words"),
     [
-        ("motion", {"evaluation": {"readings": True}}, ["evaluation.readings", "motion"]),
-        ("motion", {"motors": {"starts": 2}}, ["motors.starts", "realizable-designs only"]),
-        ("motion", {"losses": {"viscous_linear": 0.1}}, ["losses.viscous_linear", "baseline"]),
-        ("motion", {"stiffness": {"k_min": 10.0}}, ["stiffness.k_min", "optimised stiffness"]),
+        ("paper-baseline", {"motors": {"starts": 2}}, ["motors.starts", "realizable-designs only"]),
+        (
+            "paper-baseline",
+            {"losses": {"viscous_linear": 0.1}},
+            ["losses.viscous_linear", "baseline"],
+        ),
+        (
+            "paper-baseline",
+            {"stiffness": {"k_min": 10.0}},
+            ["stiffness.k_min", "optimised stiffness"],
+        ),
         ("paper-baseline", {"sizing": {"buckling": "guided"}}, ["sizing.buckling"]),
         ("paper-baseline", {"ocp": {"objectives": ["net"]}}, ["ocp.objectives"]),
         ("paper-baseline", {"sea": {"stiffness": 100.0}}, ["sea.stiffness", "not in designs"]),
@@ -147,7 +154,7 @@ def test_read_keys_are_never_called_ineffective():
             for key, spec in specs(cls).items():
                 if keys is not None and key not in keys:
                     continue
-                if section in ("sea", "motion", "throw", "calibration", "motors"):
+                if section in ("sea", "throw", "calibration", "motors"):
                     continue  # conditional on designs, task or motor: tested above
                 for value in _alternatives(spec, default_of(cls, key))[:1]:
                     refused = _refusal(OF_KIND[kind], {section: {key: value}})
@@ -203,7 +210,7 @@ def test_flags_without_effect_under_json_are_refused(tmp_path, monkeypatch, caps
     """With --json, --columns / --all-columns were ignored and -v's Ipopt log broke the
     document: each refused before any work, nothing written."""
     monkeypatch.chdir(tmp_path)
-    assert cli.main(["solve", "motion", "--json", "--out", "o", *flags]) == 2
+    assert cli.main(["solve", "paper-baseline", "--json", "--out", "o", *flags]) == 2
     out, err = capsys.readouterr()
     assert out == ""
     assert err.startswith(f"vsaopt: error: {named} has no effect with --json")

@@ -17,7 +17,7 @@ from vsaopt.closed_form.realizability import realizability
 from vsaopt.closed_form.validity import paper_spring
 from vsaopt.core.params import SpringParams
 from vsaopt.physics.model import Model
-from vsaopt.reports import figures, free_throw, motion, optimal, realizable, spring, sweep, validity
+from vsaopt.reports import figures, free_throw, optimal, realizable, spring, sweep, validity
 from vsaopt.reports.common import ONE_COLUMN, TWO_COLUMNS, new_figure, save_figure
 from vsaopt.reports.labels import label, strip_paths, title
 
@@ -60,14 +60,6 @@ def free(throw, profile):
     k0 = float(profile.value(profile.times[:1], "right")[0])
     spec = StiffnessSpec("free", k_start=k0)
     return run_free_throw(throw, profile, Model(), n=20, stiffness=spec)
-
-
-@pytest.fixture(scope="module")
-def motion_result():
-    from vsaopt.config.problem import load_problem
-    from vsaopt.run.runner import run_problem
-
-    return run_problem(load_problem("motion")).result
 
 
 @pytest.fixture(scope="module")
@@ -152,11 +144,6 @@ FIGURES = {
         ),
     ),
     "spring_compressions": (("baseline",), figures.spring_range),
-    "motion": (("motion_result",), motion.motion_figure),
-    **{
-        stem: (("motion_result",), lambda m, k=key, t=tit: motion.design_figure(m, k, t))
-        for stem, key, tit in motion.DESIGN_FIGURES
-    },
     "optimal_antagonistic": (
         ("optimum", "profile"),
         lambda rs, p: optimal.optimal_figure([r for r in rs if r.design == "antagonistic"], p),

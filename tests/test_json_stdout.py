@@ -13,7 +13,7 @@ from vsaopt.cli import main
 #: (problem, its document's file, --set overrides making it small)
 KINDS = [
     ("paper-baseline", "baseline.json", ["evaluation.grid_points=501"]),
-    ("motion", "motion.json", []),
+    ("motion", "result.json", []),  # the composed layout's document
     (
         "free-throw",
         "results.json",

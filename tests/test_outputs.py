@@ -2,7 +2,9 @@
 from a changed run, inputs never replaced, an earlier run's files removed, the user's path
 in every write error (vsaopt.run.outputs, vsaopt.reports.outdir).
 
-The CLI runs in this process on the closed-form motion problem (about a second a run)."""
+The CLI runs in this process on the composed motion problem (a few seconds a run) and, for
+the kind-based writers' own rules (histories, figures, the API, sweeps), on
+paper-baseline-references along the throw it writes (its trajectory.csv, about 2 s a run)."""
 
 from __future__ import annotations
 
@@ -21,6 +23,17 @@ from vsaopt.reports.outdir import MANIFEST, output_session, write_atomically
 
 ROOT = Path(__file__).resolve().parents[1]
 FLEXION = ROOT / "problems" / "flexion.csv"
+#: a throw as a user's CSV (the kind-based baseline identifies Table I's phases on it)
+THROW = ROOT / "results" / "paper-baseline" / "trajectory.csv"
+#: the kind-based problem of these tests
+KIND = "paper-baseline-references"
+
+
+def _user_motion(name: str | None = None) -> str:
+    """problems/motion.toml as a user's own file: its CSV by absolute path, its name given."""
+    text = (ROOT / "problems" / "motion.toml").read_text()
+    text = text.replace('csv = "flexion.csv"', f'csv = "{FLEXION}"')
+    return (f'name = "{name}"\n' if name else "") + text
 
 
 @pytest.fixture(autouse=True)
@@ -59,7 +72,7 @@ def test_readme_example_leaves_published_results_alone(checkout, capsys):
     cwd, before = checkout
     assert _solve("motion", "--trajectory", "my.csv") == 0
     assert _snapshot(cwd / "results" / "motion") == before
-    assert (cwd / "vsaopt-out" / "motion" / "motion.json").is_file()
+    assert (cwd / "vsaopt-out" / "motion" / "result.json").is_file()
     assert "results written to vsaopt-out/motion/" in capsys.readouterr().out
 
 
@@ -68,7 +81,7 @@ def test_outputs_of_a_user_run_are_git_ignored():
     example leaves `git status` clean."""
     if shutil.which("git") is None or not (ROOT / ".git").exists():
         pytest.skip("not a git checkout")
-    paths = ["vsaopt-out/motion/motion.json", f"results/motion/{MANIFEST}"]
+    paths = ["vsaopt-out/motion/result.json", f"results/motion/{MANIFEST}"]
     proc = subprocess.run(
         ["git", "check-ignore", "--no-index", *paths], cwd=ROOT, capture_output=True, text=True
     )
@@ -79,7 +92,7 @@ def test_outputs_of_a_user_run_are_git_ignored():
     ("argv", "words"),
     [
         (["motion", "--trajectory", "my.csv"], ["--trajectory", "--force"]),
-        (["motion", "--set", "motion.stiffness=[300.0]"], ["--set", "--force"]),
+        (["motion", "--set", "decisions.stiffness_Nm_per_rad=300.0"], ["--set", "--force"]),
         (["paper-baseline"], ["published results of motion, not of paper-baseline"]),
         (["user.toml"], ["not the named problem's", "--force"]),
     ],
@@ -89,9 +102,7 @@ def test_changed_run_refuses_published_dir_without_force(checkout, capsys, argv,
     """Pointed at results/motion, a changed run (or another problem) is refused before any
     work: exit 2, one line naming --out and the reason, the files untouched."""
     cwd, before = checkout
-    (cwd / "user.toml").write_text(
-        f'extends = "motion"\nname = "motion"\n[trajectory]\ncsv = "{FLEXION}"\n'
-    )
+    (cwd / "user.toml").write_text(_user_motion("motion"))
     assert _solve(*argv, "--out", "results/motion") == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1
@@ -103,10 +114,10 @@ def test_changed_run_refuses_published_dir_without_force(checkout, capsys, argv,
 
 def test_force_lets_a_changed_run_replace_published_results(checkout):
     cwd, before = checkout
-    assert _solve("motion", "--set", "motion.stiffness=[300.0]", "--out", "results/motion",
-                  "--force") == 0  # fmt: skip
+    argv = ["--set", "decisions.stiffness_Nm_per_rad=300.0", "--out", "results/motion"]
+    assert _solve("motion", *argv, "--force") == 0
     after = _snapshot(cwd / "results" / "motion")
-    assert after["motion.json"] != before["motion.json"]
+    assert after["result.json"] != before["result.json"]
 
 
 def test_published_run_rewrites_its_own_results(checkout):
@@ -115,36 +126,39 @@ def test_published_run_rewrites_its_own_results(checkout):
     assert _solve("motion") == 0
     after = _snapshot(cwd / "results" / "motion")
     assert MANIFEST in after
-    assert after["energy.csv"] == before["energy.csv"]
+    assert after["designs.csv"] == before["designs.csv"]
 
 
 def test_user_problem_file_defaults_to_vsaopt_out(checkout):
     cwd, _ = checkout
-    (cwd / "mine.toml").write_text(f'extends = "motion"\n[trajectory]\ncsv = "{FLEXION}"\n')
+    (cwd / "mine.toml").write_text(_user_motion())
     assert _solve("mine.toml") == 0
-    assert (cwd / "vsaopt-out" / "mine" / "motion.json").is_file()
+    assert (cwd / "vsaopt-out" / "mine" / "result.json").is_file()
     assert not (cwd / "results" / "mine").exists()
 
 
 def test_input_in_out_is_refused_before_solving(checkout, capsys):
-    """A user's trajectory.csv in --out would be replaced by the smoothed copy: refused in
-    one line, the input's bytes kept."""
+    """A user's CSV in --out under a name the run writes would be replaced: refused in one
+    line, the input's bytes kept (a kind-based run's trajectory.csv, a composed run's
+    designs.csv)."""
     cwd, _ = checkout
-    (cwd / "run").mkdir()
-    shutil.copy(FLEXION, cwd / "run" / "trajectory.csv")
-    before = (cwd / "run" / "trajectory.csv").read_bytes()
-    assert _solve("motion", "--trajectory", "run/trajectory.csv", "--out", "run") == 2
-    err = capsys.readouterr().err
-    assert "holds this run's input trajectory.csv" in err
-    assert (cwd / "run" / "trajectory.csv").read_bytes() == before
-    assert sorted(p.name for p in (cwd / "run").iterdir()) == ["trajectory.csv"]
+    for problem, name in ((KIND, "trajectory.csv"), ("motion", "designs.csv")):
+        run = cwd / f"run-{name}"
+        run.mkdir()
+        shutil.copy(THROW if problem == KIND else FLEXION, run / name)
+        before = (run / name).read_bytes()
+        assert _solve(problem, "--trajectory", str(run / name), "--out", str(run)) == 2
+        err = capsys.readouterr().err
+        assert f"holds this run's input {name}" in err
+        assert (run / name).read_bytes() == before
+        assert sorted(p.name for p in run.iterdir()) == [name]
 
 
 def test_api_never_replaces_an_input(tmp_path):
     """The Python API's out= has the same guard at write time (any input, any name)."""
-    shutil.copy(FLEXION, tmp_path / "trajectory.csv")
+    shutil.copy(THROW, tmp_path / "trajectory.csv")
     before = (tmp_path / "trajectory.csv").read_bytes()
-    prob = vsaopt.load_problem("motion", {"trajectory": {"csv": str(tmp_path / "trajectory.csv")}})
+    prob = vsaopt.load_problem(KIND, {"trajectory": {"csv": str(tmp_path / "trajectory.csv")}})
     with pytest.raises(vsaopt.InputError, match="an input of this run, never replaced"):
         vsaopt.solve(prob, out=tmp_path)
     assert (tmp_path / "trajectory.csv").read_bytes() == before
@@ -156,19 +170,19 @@ def test_earlier_runs_files_are_removed_users_kept(checkout):
     numbers), the user's own file stays, the manifest lists exactly this run's files."""
     cwd, _ = checkout
     out = cwd / "o"
-    assert _solve("motion", "--out", "o", "--histories") == 0
+    assert _solve(KIND, "--out", "o", "--histories") == 0
     assert (out / "histories_serial.csv").is_file()
     (out / "notes.txt").write_text("mine\n")
-    assert cli.main(["solve", "motion", "--out", "o", "-q"]) == 0  # with figures now
+    assert cli.main(["solve", KIND, "--out", "o", "-q"]) == 0  # with figures now
     names = {p.name for p in out.iterdir()}
     assert not any(n.startswith("histories_") for n in names)
     assert "notes.txt" in names
-    assert "motion.png" in names
+    assert "fig7_trajectory.png" in names
     listed = set((out / MANIFEST).read_text().split())
     assert listed == names - {"notes.txt", MANIFEST}
-    assert _solve("motion", "--out", "o") == 0  # --no-figures: the figures go in turn
+    assert _solve(KIND, "--out", "o") == 0  # --no-figures: the figures go in turn
     names = {p.name for p in out.iterdir()}
-    assert "motion.png" not in names
+    assert "fig7_trajectory.png" not in names
     assert "notes.txt" in names
 
 
@@ -258,7 +272,10 @@ def test_sweep_file_of_ones_own_keeps_published_sweep(tmp_path, monkeypatch, cap
     assert (pub / "points.jsonl").read_text() == ""
 
 
-SWEEP = 'kind = "sweep"\n[sweep]\nproblem = "motion"\n[sweep.zip]\n"body.m_ball" = [0.1, 0.2]\n'
+SWEEP = (
+    f'kind = "sweep"\n[sweep]\nproblem = "{KIND}"\n[sweep.set]\n"ocp.confirm_baseline" = false\n'
+    '[sweep.zip]\n"body.m_ball" = [0.1, 0.2]\n'
+)
 
 
 def test_sweep_takes_a_trajectory_for_every_point(tmp_path, monkeypatch, capsys):
@@ -266,7 +283,7 @@ def test_sweep_takes_a_trajectory_for_every_point(tmp_path, monkeypatch, capsys)
     vsaopt-out/sweeps/NAME (a changed run); it had no such option."""
     monkeypatch.chdir(tmp_path)
     (tmp_path / "s.toml").write_text(SWEEP)
-    shutil.copy(FLEXION, tmp_path / "my.csv")
+    shutil.copy(THROW, tmp_path / "my.csv")
     assert cli.main(["sweep", "s.toml", "--trajectory", "my.csv"]) == 0
     out = tmp_path / "vsaopt-out" / "sweeps" / "s"
     capsys.readouterr()
@@ -283,7 +300,7 @@ def test_sweep_trajectory_is_checked_before_any_point(tmp_path, monkeypatch, cap
     assert "--trajectory:" in capsys.readouterr().err
     swept = SWEEP.replace('"body.m_ball" = [0.1, 0.2]', '"trajectory.csv" = ["a.csv", "b.csv"]')
     (tmp_path / "s.toml").write_text(swept)
-    shutil.copy(FLEXION, tmp_path / "my.csv")
+    shutil.copy(THROW, tmp_path / "my.csv")
     assert cli.main(["sweep", "s.toml", "--trajectory", "my.csv"]) == 2
     assert "--trajectory: trajectory.csv is swept by" in capsys.readouterr().err
     assert not (tmp_path / "vsaopt-out").exists()

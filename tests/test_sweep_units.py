@@ -69,9 +69,9 @@ def test_non_numeric_cells_are_gaps_not_errors():
 
 def test_an_abscissa_of_lists_is_refused_before_any_work(tmp_path):
     (tmp_path / "s.toml").write_text(
-        'kind = "sweep"\n[sweep]\nproblem = "motion"\n'
-        '[sweep.zip]\n"motion.stiffness" = [[100.0], [200.0]]\n'
-        '[sweep.report]\nx = "motion.stiffness"\ny = ["serial.energy_J"]\n'
+        'kind = "sweep"\n[sweep]\nproblem = "paper-baseline"\n'
+        '[sweep.zip]\n"throw.stiffness" = [[100.0, 200.0, 300.0], [200.0, 300.0, 400.0]]\n'
+        '[sweep.report]\nx = "throw.stiffness"\ny = ["serial.energy_J"]\n'
     )
-    with pytest.raises(vsaopt.InputError, match="sweep.report.x = motion.stiffness takes values"):
+    with pytest.raises(vsaopt.InputError, match="sweep.report.x = throw.stiffness takes values"):
         load_sweep(str(tmp_path / "s.toml"))

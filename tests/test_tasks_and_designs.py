@@ -1,7 +1,7 @@
 """Tasks and designs as objects (issue 20): the registry, the reference designs rigid and sea,
-a toy design registered by this module only, the motion task, settings that do not apply."""
+a toy design registered by this module only, settings that do not apply (the motion task:
+tests/test_compose_motion.py)."""
 
-import json
 import math
 import os
 import subprocess
@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from vsaopt.compose.motion_file import write_minimum_jerk_csv
 from vsaopt.config.problem import load_problem
 from vsaopt.core.errors import InputError
 from vsaopt.physics.actuators import serial as ser
@@ -25,7 +26,6 @@ from vsaopt.physics.designs import (
 )
 from vsaopt.physics.designs.base import at
 from vsaopt.run.runner import run_problem
-from vsaopt.tasks.motion import minimum_jerk, write_minimum_jerk_csv
 
 #: one worker (tests/conftest.py): the four-design run and the motion run are solved once
 pytestmark = pytest.mark.xdist_group("test_tasks_and_designs")
@@ -213,83 +213,13 @@ def test_an_unregistered_design_is_refused_in_one_line(tmp_path):
     assert len(proc.stderr.strip().splitlines()) == 1
 
 
-# --- the motion task ------------------------------------------------------------------------
-
-AMPLITUDE, DURATION = 1.2, 0.4
-
-
-@pytest.fixture(scope="module")
-def motion_run(tmp_path_factory):
-    cwd = tmp_path_factory.mktemp("motion")
-    csv = write_minimum_jerk_csv(
-        cwd / "flexion.csv", amplitude=AMPLITUDE, duration=DURATION, samples=401
-    )
-    proc = run("solve", "motion", "--trajectory", str(csv), "--out", "out", "--json", cwd=cwd)
-    assert proc.returncode == 0, proc.stderr
-    return cwd / "out", json.loads(proc.stdout)
-
-
-def test_minimum_jerk_is_rest_to_rest():
-    t = np.linspace(0, DURATION, 1001)
-    th = minimum_jerk(t, AMPLITUDE, DURATION)
-    assert th[0] == 0.0
-    assert th[-1] == pytest.approx(AMPLITUDE, rel=1e-15)
-    om = np.gradient(th, t)
-    assert om.max() == pytest.approx(15 * AMPLITUDE / (8 * DURATION), rel=1e-4)
-
-
-def test_motion_rigid_positive_work_is_the_peak_kinetic_energy(motion_run):
-    out, doc = motion_run
-    assert doc["task"]["kind"] == "motion"
-    j = doc["task"]["inertia_kg_m2"]
-    om_max = 15 * AMPLITUDE / (8 * DURATION)  # minimum jerk, analytic
-    rigid = doc["designs"]["rigid"]
-    # positive work = 1/2 J om_max^2 (accelerating to the peak speed, then braking): 1 %
-    # covers the CSV's 401 samples and the derivative fit (issue 20's tolerance)
-    assert rigid["energy_positive_J"] == pytest.approx(0.5 * j * om_max**2, rel=0.01)
-    assert abs(rigid["energy_net_J"]) < 1e-6 * rigid["energy_positive_J"]  # rest to rest
-    assert doc["task"]["window_s"] == [0.0, DURATION]
-
-
-def test_motion_carries_no_paper_number_release_or_throw_marker(motion_run):
-    out, doc = motion_run
-    text = (out / "motion.json").read_text()
-    for word in ("release", "Table", "paper_", "throw", "push_start", "torque_peak"):
-        assert word not in text, word
-    for md in out.glob("*.md"):
-        assert "paper" not in md.read_text().lower()
-    for pdf in out.glob("*.pdf"):
-        raw = pdf.read_bytes()
-        assert b"release" not in raw
-        assert b"throw" not in raw
-
-
-def test_motion_with_phases_and_breakpoints(tmp_path):
-    csv = write_minimum_jerk_csv(tmp_path / "m.csv", amplitude=1.0, duration=0.5)
-    for motion in (
-        {"stiffness": [200.0, 300.0], "stiffness_times": [0.25]},
-        {
-            "stiffness": [200.0, 300.0],
-            "stiffness_times": [0.1, 0.4],
-            "stiffness_form": "breakpoints",
-        },
-    ):
-        prob = load_problem(
-            "motion", {"trajectory": {"csv": str(csv)}, "motion": motion, "designs": ["serial"]}
-        )
-        run_ = run_problem(prob, studies=False)
-        prof = run_.result.profile
-        assert prof.value([0.0])[0] == 200.0
-        assert prof.value([0.5])[0] == 300.0
-
-
 @pytest.mark.parametrize(
     ("problem", "setting", "needle"),
     [
-        ("paper-baseline", "motion.stiffness=[100.0]", "motion.*"),
-        ("motion", "throw.t_peak=0.2", "throw.*"),
-        ("motion", 'calibration.design="antagonistic"', "calibration.*"),
-        ("motion", "motion.stiffness_times=[0.1,0.2]", "motion.stiffness_times"),
+        ("paper-baseline", "motion.stiffness=[100.0]", "motion"),
+        ("motion", "throw.t_peak=0.2", "throw"),
+        ("motion", "task.release_speed_rad_per_s=20.0", "task.release_speed_rad_per_s"),
+        ("motion", "decisions.stiffness_steps_s=[0.1,0.2]", "decisions.stiffness_steps_s"),
     ],
 )
 def test_a_setting_that_does_not_apply_is_refused(tmp_path, problem, setting, needle):
@@ -319,13 +249,14 @@ def test_a_throw_stiffness_with_a_csv_is_refused_not_ignored(tmp_path):
     assert not (tmp_path / "results").exists()
 
 
-def test_motion_runs_with_the_baseline_kind_only(tmp_path):
-    csv = write_minimum_jerk_csv(tmp_path / "m.csv")
-    with pytest.raises(InputError, match="kind"):
-        load_problem(
-            "optimal-stiffness",
-            {"task": "motion", "trajectory": {"csv": str(csv)}, "throw": {}},
-        )
+def test_the_kind_based_motion_task_is_refused_naming_the_composed_layout(tmp_path):
+    """task = "motion" of the kind-based layout is gone (issue 30): a user's motion is a
+    composed problem; the old file is refused in one line saying so."""
+    (tmp_path / "old.toml").write_text(
+        f'kind = "baseline"\ntask = "motion"\n[trajectory]\ncsv = "{tmp_path / "m.csv"}"\n'
+    )
+    with pytest.raises(InputError, match=r'task = "motion" is a problem of the composed layout'):
+        load_problem(str(tmp_path / "old.toml"))
 
 
 @pytest.mark.parametrize("command", [["list"], ["show", "paper-baseline"], ["show", "motion"]])

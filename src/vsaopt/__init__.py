@@ -29,8 +29,6 @@ from vsaopt.core.errors import InputError, SolverFailed, SweepInterrupted, Vsaop
 _LAZY = {
     "Problem": "vsaopt.config.problem",
     "Settings": "vsaopt.config.settings",
-    "MotionParams": "vsaopt.tasks.motion",
-    "MotionTask": "vsaopt.tasks.motion",
     "Case": "vsaopt.results.cases",
     "BaselineRun": "vsaopt.results",
     "OptimalRun": "vsaopt.results",

@@ -50,12 +50,6 @@ PUBLISHED = (
         False,
     ),
     (
-        "motion",
-        "a user's motion (the example minimum-jerk flexion, problems/flexion.csv): every "
-        "design along it with a given stiffness, no throw (energy.*, motion.json, figures)",
-        False,
-    ),
-    (
         "optimal-stiffness",
         "optimal stiffness per design x objective, baseline-OCP agreement "
         "(baseline_ocp.*), mesh convergence (convergence.*), figures",

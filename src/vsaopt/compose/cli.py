@@ -38,6 +38,13 @@ def _load(args):
     return path, load_cases(path, overrides=ov)
 
 
+def written_names(problem) -> tuple[str, ...]:
+    """The files a composed run writes at the top of its directory (an input of the run under
+    one of these names in --out would be replaced: refused before solving)."""
+    fixed = ("result.json", "designs.csv", "summary.md", "study.json", "cases.csv")
+    return fixed + tuple(f"histories_{d}.csv" for d in problem.designs)
+
+
 def solve_composed(args) -> int:
     """`vsaopt solve FILE` for a composed problem file (module docstring)."""
     from vsaopt.compose import report
@@ -71,7 +78,7 @@ def solve_composed(args) -> int:
     check_out_dir(out)
     outputs.check_replace(out, problem.name, changed, force=getattr(args, "force", False))
     inputs = tuple(sorted({Path(f) for c in cases for f in c.problem.task.inputs}))
-    outputs.check_inputs(out, inputs, ())
+    outputs.check_inputs(out, inputs, written_names(problem))
     client = None
     if scheduler is not None:
         from vsaopt.run.sweep_workers import connect

@@ -4,7 +4,8 @@ honoured, a coordinate chosen by name).
 
 Every failure is one InputError line naming the file (and row); the limits of a trajectory CSV
 (vsaopt.physics.trajectory: size, rows, plain decimal cells, |angle| <= 2 pi, |time| <= 100 s,
-steps >= 1 us) hold for both formats.
+steps >= 1 us) hold for both formats. ``write_minimum_jerk_csv`` writes the example motion,
+problems/flexion.csv (``python -m vsaopt.compose.motion_file PATH``).
 """
 
 from __future__ import annotations
@@ -12,12 +13,14 @@ from __future__ import annotations
 import csv
 import io
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from vsaopt.core.errors import InputError, excerpt
+from vsaopt.core.fields import got, is_number
 from vsaopt.core.files import read_text
 from vsaopt.physics import trajectory as tr
 
@@ -144,3 +147,53 @@ def read_opensim(path: str | Path, coordinate: str, moment: str | None) -> Motio
     _check_rows(p, t, theta)
     torque = data[:, 2] if moment else np.zeros_like(t)
     return MotionSamples(str(p), t, theta, torque, moment is not None)
+
+
+#: the largest duration [s] and most samples of an example CSV
+TIME_MAX = 100.0
+SAMPLES_MAX = 1_000_000
+
+
+def minimum_jerk(t, amplitude: float, duration: float):
+    """theta(t) = A (10 s^3 - 15 s^4 + 6 s^5), s = t / T clipped to [0, 1] [rad]: a smooth
+    rest-to-rest motion (Flash & Hogan 1985), peak speed 15 A / (8 T) at t = T / 2."""
+    s = np.clip(np.asarray(t, dtype=float) / duration, 0.0, 1.0)
+    return amplitude * s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
+
+
+def write_minimum_jerk_csv(
+    path: str | Path, *, amplitude: float = 1.5, duration: float = 0.5, samples: int = 201
+) -> Path:
+    """A minimum-jerk flexion as a trajectory CSV (t_s, theta_rad): the example motion of
+    problems/motion.toml (``python -m vsaopt.compose.motion_file PATH`` writes it). InputError
+    naming the argument of a bad value, before anything is written."""
+    if not isinstance(path, str | os.PathLike) or not os.fspath(path):
+        raise InputError(f"write_minimum_jerk_csv path must be a non-empty path, got {got(path)}")
+    if not is_number(amplitude, -1e3, 1e3, strict=False):
+        raise InputError(
+            f"write_minimum_jerk_csv amplitude must be a number in [-1000, 1000] [rad], "
+            f"got {got(amplitude)}"
+        )
+    if not is_number(duration, 0.0, TIME_MAX):
+        raise InputError(
+            f"write_minimum_jerk_csv duration must be a number > 0 and <= {TIME_MAX:g} [s], "
+            f"got {got(duration)}"
+        )
+    if isinstance(samples, bool) or not isinstance(samples, int) or not 7 <= samples <= SAMPLES_MAX:
+        raise InputError(
+            f"write_minimum_jerk_csv samples must be an integer in 7..{SAMPLES_MAX} (a "
+            f"trajectory needs at least 7 rows), got {got(samples)}"
+        )
+    t = np.linspace(0.0, duration, samples)
+    rows = "\n".join(
+        f"{a:.10g},{b:.10g}" for a, b in zip(t, minimum_jerk(t, amplitude, duration), strict=True)
+    )
+    path = Path(path)
+    path.write_text("t_s,theta_rad\n" + rows + "\n")
+    return path
+
+
+if __name__ == "__main__":
+    import sys
+
+    write_minimum_jerk_csv(sys.argv[1] if len(sys.argv) > 1 else "flexion.csv")

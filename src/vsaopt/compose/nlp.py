@@ -112,6 +112,8 @@ def parameters(problem, face, values: dict) -> dict:
         # a free profile (vsaopt.compose.profile): the quantities take k and dk/dt at each point
         n = len(d.stiffness_knots_s)
         p["k_knots"] = tuple(values[f"knot_{j}"] * K_REF for j in range(n))
+    elif "stiffness" in face.parameters and d.stiffness_knot_values_Nm_per_rad is not None:
+        p["k_knots"] = d.stiffness_knot_values_Nm_per_rad  # imposed (vsaopt.compose.phases)
     elif "stiffness" in face.parameters and (
         d.stiffness == "phases" or d.stiffness_phases_Nm_per_rad
     ):

@@ -188,10 +188,15 @@ class Serial(_PairFace):
         (vsaopt.compose.phases; their sum is the springs' energy change)."""
         law = self.law_of(p)
         x = m.drives["tune"].q
-        dc = p["c"][right] - p["c"][left]
-        tau = jt.tau[left]
+        c = p["c"]
+        column = max(getattr(c, "shape", ()) or (1,)) > 1  # a stiffness in phases or a profile
+        c_l, c_r = (c[left], c[right]) if column else (c, c)
+        dc = c_r - c_l
+        tau, tau_r = jt.tau[left], jt.tau[right]
         tune = 2.0 * (law.energy(x[right]) - law.energy(x[left])) - 0.5 * tau * tau * dc
-        return [tune, tau * tau * dc]
+        # where the torque steps too (a release, vsaopt.compose.task), the input pulley then
+        # moves the deflection at c+: c+ (tau+^2 - tau-^2) / 2
+        return [tune, tau * tau * dc + 0.5 * c_r * (tau_r * tau_r - tau * tau)]
 
 
 def _compliance(face, p: dict) -> tuple:

@@ -15,6 +15,12 @@ U(x_i+) - U(x_i-); the serial drives move along the path that holds the torque T
 2 U(x+) - 2 U(x-) - T^2/2 (c+ - c-), the input pulley T^2 (c+ - c-), c = 1/k; their sum is the
 change of the springs' energy, vsaopt.physics.actuators.serial.input_drive_jump_work). An
 activation acts on each jump's work as on each drive's power (a positive part per drive).
+
+An imposed piecewise-linear stiffness (``decisions.stiffness_breakpoints_s`` and
+``stiffness_breakpoints_Nm_per_rad``, the kind-based motion's ``stiffness_form = "breakpoints"``)
+is the free profile's form (vsaopt.compose.profile) with its knot values given: the knots are the
+window's ends and the breakpoints inside it, the values there interpolated (held at the first
+and last value outside the breakpoints), each knot interval a segment of the quadrature.
 """
 
 from __future__ import annotations
@@ -52,6 +58,8 @@ def check(dec, raw_dec: dict, faces, task, where: str, intervals: int):
         )
     if dec.stiffness == "free":
         return _free(dec, raw_dec, faces, task, where, intervals)
+    if dec.stiffness_breakpoints_s is not None or dec.stiffness_breakpoints_Nm_per_rad is not None:
+        return _breakpoints(dec, raw_dec, faces, task, where)
     phased = dec.stiffness == "phases" or dec.stiffness_phases_Nm_per_rad is not None
     if not phased:
         if dec.stiffness_steps_s is not None:
@@ -110,6 +118,58 @@ def _free(dec, raw_dec: dict, faces, task, where: str, intervals: int):
     return replace(dec, stiffness_knots_s=kn), replace(task, steps=kn[1:-1])
 
 
+def _breakpoints(dec, raw_dec: dict, faces, task, where: str):
+    """An imposed piecewise-linear stiffness (module docstring): the decisions with its knots
+    and knot values, the task with the knots as breaks; InputError naming the key otherwise."""
+    times, values = dec.stiffness_breakpoints_s, dec.stiffness_breakpoints_Nm_per_rad
+    if times is None or values is None:
+        key = "stiffness_breakpoints_Nm_per_rad" if values is None else "stiffness_breakpoints_s"
+        raise InputError(f"{where}: decisions.{key} is required with the other breakpoint key")
+    if len(times) != len(values):
+        raise InputError(
+            f"{where}: decisions.stiffness_breakpoints_Nm_per_rad: expected {len(times)} values "
+            f"(one per time of stiffness_breakpoints_s), got {len(values)}"
+        )
+    if dec.stiffness != "data":
+        raise InputError(
+            f"{where}: decisions.stiffness_breakpoints_s has no effect: the stiffness is "
+            f"{dec.stiffness!r} (expected 'data' to impose the breakpoints)"
+        )
+    for key in ("stiffness_phases_Nm_per_rad", "stiffness_steps_s", "stiffness_Nm_per_rad"):
+        if key in raw_dec:
+            raise InputError(
+                f"{where}: decisions.{key} has no effect: the stiffness is imposed at breakpoints"
+            )
+    fixed = [f.name for f in faces if "stiffness" in f.parameters and not hasattr(f, "drives")]
+    if fixed:
+        raise InputError(
+            f"{where}: decisions.stiffness_breakpoints_s: {fixed[0]} has one spring of one "
+            "stiffness (a stiffness profile: antagonistic, serial)"
+        )
+    if not hasattr(task, "steps") or getattr(task, "events", None) is not None:
+        raise InputError(
+            f"{where}: decisions.stiffness_breakpoints_s: an imposed profile needs an imposed "
+            "motion (task.kind = 'motion')"
+        )
+    t0, t1 = task.window
+    inside = [float(s) for s in times if t0 < s < t1]
+    if not inside and not (times[0] <= t0 and times[-1] >= t1):
+        raise InputError(
+            f"{where}: decisions.stiffness_breakpoints_s must reach into the window "
+            f"({t0:g}, {t1:g}) s"
+        )
+    kn = (float(t0), *inside, float(t1))
+    kv = tuple(float(v) for v in np.interp(kn, times, values))
+    out = replace(
+        dec,
+        stiffness_knots_s=kn,
+        stiffness_knot_values_Nm_per_rad=kv,
+        stiffness_breakpoints_s=tuple(float(x) for x in times),
+        stiffness_breakpoints_Nm_per_rad=tuple(float(v) for v in values),
+    )
+    return out, replace(task, steps=tuple(inside))
+
+
 def phase_of(t: np.ndarray, steps: tuple[float, ...]) -> np.ndarray:
     """The phase index of each point (a step time: left limit, then right)."""
     t = np.asarray(t, float)
@@ -137,6 +197,13 @@ def jump_pairs(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def jump_works(face, m, jt, p: dict, left: np.ndarray, right: np.ndarray) -> list:
     """Each drive's exact work at each repeated time (module docstring), in the face's drive
-    order; zero where nothing steps (x and c are continuous there): the face's own
-    (vsaopt.compose.paper_designs, ``jumps``)."""
-    return face.jumps(m, jt, p, left, right)
+    order; zero where nothing steps (x, c and the torque are continuous there): a design of
+    several drives its own (vsaopt.compose.paper_designs, ``jumps``); a design of one drive
+    (vsaopt.compose.designs, ``m`` its DriveMotion) moves its one spring at a fixed joint state
+    where the torque steps (a release, vsaopt.compose.task), its work the change of the spring's
+    energy: c/2 (tau+^2 - tau-^2) for a sea, zero for a rigid drive or a pea (theta is
+    continuous)."""
+    if hasattr(face, "jumps"):
+        return face.jumps(m, jt, p, left, right)
+    e = m.spring_energy
+    return [e[right] - e[left]]

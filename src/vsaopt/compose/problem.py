@@ -64,6 +64,11 @@ class Decisions:
     stiffness_rate_max_Nm_per_rad_s: float | None = None
     #: stiffness = "free": the profile's knots [s] (vsaopt.compose.profile; set on loading)
     stiffness_knots_s: tuple[float, ...] | None = None
+    #: an imposed piecewise-linear stiffness (vsaopt.compose.phases): its breakpoints, and
+    #: on loading its knot values at stiffness_knots_s
+    stiffness_breakpoints_s: tuple[float, ...] | None = None
+    stiffness_breakpoints_Nm_per_rad: tuple[float, ...] | None = None
+    stiffness_knot_values_Nm_per_rad: tuple[float, ...] | None = None
     rest_angle: bool = False
     rest_angle_rad: float = 0.0
     gear_ratio: bool | str = False
@@ -339,11 +344,11 @@ def _pairs_fit(faces, device: Device, terms, raw: dict, dec: Decisions, where: s
 
 
 P2P_KEYS = ("theta_start_rad", "theta_end_rad", "duration_s", "basis")
-FILE_KEYS = ("csv", "opensim", "coordinate", "moment", "periodic")
+FILE_KEYS = ("csv", "opensim", "coordinate", "moment", "periodic", "release_time_s")
 THROW_KEYS = ("release_speed_rad_per_s", "window_end")
 
 
-def _task(t: dict, raw: dict, where: str, base: Path, body: Body):
+def _task(t: dict, raw: dict, where: str, base: Path, body: Body, raw_body: dict | None = None):
     """The task: an ImposedMotion read from its file, or a PointToPoint move."""
     if t["kind"] == "point-to-point":
         from vsaopt.compose.point_to_point import PointToPoint
@@ -376,7 +381,12 @@ def _task(t: dict, raw: dict, where: str, base: Path, body: Body):
             where,
             "task",
         )
-    return ImposedMotion(_samples(t, where, base), body, t["periodic"])
+    samples = _samples(t, where, base)
+    if t["release_time_s"] is None:
+        return ImposedMotion(samples, body, t["periodic"])
+    from vsaopt.compose.task import released
+
+    return released(samples, body, t["release_time_s"], t["periodic"], raw_body or {}, where)
 
 
 def _samples(t: dict, where: str, base: Path):
@@ -473,9 +483,16 @@ def load_composed(
             f"{where}: body.{key} has no effect: the throw is the paper's forearm, hand and ball "
             "(the inertia drops at the release)"
         )
-    task = _task(tsk, raw.get("task", {}), where, p.parent, _body(body, where))
+    task = _task(tsk, raw.get("task", {}), where, p.parent, _body(body, where), raw.get("body"))
     dec, task = phases.check(dec, raw_dec, faces, task, where, mesh.intervals)
-    if dec.stiffness_steps_s is not None or dec.stiffness == "free":
+    steps = getattr(task, "torque_steps", False)  # a release (vsaopt.compose.task)
+    moving = [f.name for f in faces if f.coupling != "joint"] if steps else []
+    if device.train is not None and moving:
+        raise InputError(
+            f"{where}: device.motor: {moving[0]} with task.release_time_s: the torque steps at the "
+            "release, so its drive jumps (an impulse no motor supplies); expected 'ideal'"
+        )
+    if dec.stiffness_steps_s is not None or dec.stiffness == "free" or moving:
         for t in terms:
             if t.quantity == "drive_power" and (t.where == "peak" or t.activation == "square"):
                 raise InputError(

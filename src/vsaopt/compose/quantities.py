@@ -120,6 +120,8 @@ def quantities(problem, face, kin, jt, p: dict, sign) -> dict:
         t = np.asarray(kin.t, float).ravel()
         k = stiffness_at(t, problem.decisions.stiffness_steps_s, p["k_phases"])
         p = p | {"k": k, "c": 1.0 / k, "t": t}
+    if getattr(problem.task, "torque_steps", False) and "t" not in p:  # a release: the drives'
+        p = p | {"t": np.asarray(kin.t, float).ravel()}  # jumps (vsaopt.compose.phases)
     if hasattr(face, "drives"):
         return _pair(face, kin, jt, p, problem.device.train, sign)
     d = face.drive(kin, jt, p)
@@ -134,6 +136,12 @@ def quantities(problem, face, kin, jt, p: dict, sign) -> dict:
         "spring_energy_J": d.spring_energy,
         "spring_deflection_rad": d.deflection,
     }
+    if "t" in p and face.coupling == "series":  # the sea's exact work where the torque steps
+        left, right = jump_pairs(p["t"])
+        if left.size:
+            out["drive_jump_work_J"] = _stack(
+                jump_works(face, d, jt, p, left.tolist(), right.tolist())
+            )
     train = problem.device.train
     if train is not None:
         out |= motor_side(train, p["ratio"], d.q_d, d.q_dd, d.tau_o, sign)

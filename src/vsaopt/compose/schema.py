@@ -132,6 +132,16 @@ TABLES: dict[str, dict[str, Key]] = {
         "periodic": flag(
             False, "the motion is one cycle: its last sample closes it; energies are per cycle"
         ),
+        "release_time_s": num(
+            -100,
+            100,
+            None,
+            "motion: the time the ball leaves the hand, inside the window: the inertia drops by "
+            "the ball's (body.payload_kg at payload_distance_m, its weight too; with the default "
+            "body, the paper's ball J_ball = m_ball (l_forearm + l_COG_hand)^2, Section IV), so "
+            "the torque drops by J_ball theta_dd (eq. (12))",
+            "s",
+        ),
     },
     "body": {
         "inertia_kg_m2": num(
@@ -252,6 +262,27 @@ TABLES: dict[str, dict[str, Key]] = {
         ),
         "stiffness_Nm_per_rad": num(
             0, 1e6, 250.0, "the imposed stiffness (data)", "Nm/rad", strict=True
+        ),
+        "stiffness_breakpoints_s": Key(
+            "an increasing list of 2 to 100 times [s]",
+            lambda v: (
+                isinstance(v, list)
+                and 2 <= len(v) <= 100
+                and all(_num(-1e3, 1e3)(x) for x in v)
+                and all(b > a for a, b in zip(v, v[1:], strict=False))
+            ),
+            None,
+            "data: the times of an imposed piecewise-linear stiffness k(t) (with "
+            "stiffness_breakpoints_Nm_per_rad; held at the first and last value outside them); "
+            "antagonistic and serial only",
+        ),
+        "stiffness_breakpoints_Nm_per_rad": Key(
+            "a list of 2 to 100 numbers > 0 and <= 1e6 [Nm/rad]",
+            lambda v: (
+                isinstance(v, list) and 2 <= len(v) <= 100 and all(_num(0, 1e6, True)(x) for x in v)
+            ),
+            None,
+            "data: the stiffness at each of stiffness_breakpoints_s (linear between them)",
         ),
         "stiffness_min_Nm_per_rad": num(0, 1e6, 1.0, "smallest decided stiffness", "Nm/rad"),
         "stiffness_max_Nm_per_rad": num(

@@ -13,6 +13,14 @@ The motion is represented by a quintic interpolating spline of its samples (peri
 is a cycle; the file's last sample is then the first's repeat, and its mismatch is reported, not
 hidden), so theta and its derivatives up to the fourth exist everywhere: the series spring's motor
 side needs tau's second derivative (vsaopt.compose.designs).
+
+A release (``task.release_time_s``: the ball leaves the hand at t_r) drops the inertia by the
+ball's, J -> J - J_ball, and the gravity moment by its weight's, as the paper's eq. (12) does at
+its throw's release (J_total_before -> J_total_after, Section IV). The imposed motion stays
+smooth, so the torque steps there by J_ball theta_dd(t_r) (+ W_ball sin(theta + phi)): t_r is a
+break of the quadrature (``breaks``), the points before and after it the left and right limits,
+and a drive that moves with the torque (a series spring) jumps at a fixed joint state, its exact
+work the change of its spring's energy (vsaopt.compose.phases.jump_works).
 """
 
 from __future__ import annotations
@@ -94,6 +102,11 @@ class ImposedMotion:
     periodic: bool = False
     #: times where a stiffness in phases steps (vsaopt.compose.phases): breaks of the quadrature
     steps: tuple[float, ...] = ()
+    #: the ball's release [s] (None: held throughout), and what leaves with it: its inertia
+    #: about the joint [kg m^2] and its weight's moment amplitude [Nm] (module docstring)
+    release_time: float | None = None
+    released_inertia_kg_m2: float = 0.0
+    released_moment_Nm: float = 0.0
     #: an imposed motion has no motion coefficients to decide
     n_motion = 0
     coefficients = None
@@ -128,10 +141,38 @@ class ImposedMotion:
 
     @property
     def breaks(self) -> tuple[float, ...] | None:
-        """The window's ends and the stiffness steps (None without steps: one smooth piece)."""
-        if not self.steps:
+        """The window's ends, the stiffness steps and the release (None without either: one
+        smooth piece)."""
+        inner = set(self.steps) | ({self.release_time} if self.release_time is not None else set())
+        if not inner:
             return None
-        return (self.window[0], *self.steps, self.window[1])
+        return (self.window[0], *sorted(inner), self.window[1])
+
+    @property
+    def torque_steps(self) -> bool:
+        """Whether the required torque steps inside the window (a release)."""
+        return self.release_time is not None
+
+    def _after(self, t) -> np.ndarray:
+        """1.0 at the points after the release (its right limit included), else 0.0."""
+        t = np.asarray(t, float)
+        if self.release_time is None:
+            return np.zeros(t.shape)
+        tr = self.release_time
+        return ((t > tr) | ((t == tr) & right_limits(t))).astype(float)
+
+    def inertia(self, t) -> np.ndarray:
+        """J at each time [kg m^2]: the body's, less the ball's after the release."""
+        return self.body.inertia_kg_m2 - self.released_inertia_kg_m2 * self._after(t)
+
+    def _body_at(self, t) -> Body:
+        b, after = self.body, self._after(t)
+        return Body(
+            self.inertia(t),
+            b.gravity_moment_Nm - self.released_moment_Nm * after,
+            b.angle_offset_rad,
+            b.damping_Nm_s_per_rad,
+        )
 
     def kinematics(self, t: np.ndarray, c=None) -> Kinematics:
         """theta and its derivatives up to the fourth at times t (inside the window)."""
@@ -141,7 +182,8 @@ class ImposedMotion:
     def joint_torque(self, kin: Kinematics) -> JointTorque:
         """tau, tau_d, tau_dd of the module docstring at the kinematics' times."""
         ext = [self._torque(kin.t, nu=k) for k in range(3)]
-        return body_torque(self.body, kin, ext)
+        body = self.body if self.release_time is None else self._body_at(kin.t)
+        return body_torque(body, kin, ext)
 
     @property
     def inputs(self) -> tuple[str, ...]:
@@ -152,7 +194,7 @@ class ImposedMotion:
         """The task's summary for the result document."""
         from pathlib import Path
 
-        return {
+        out = {
             "kind": "motion",
             "file": Path(self.samples.path).name,
             "window_s": list(self.window),
@@ -160,14 +202,22 @@ class ImposedMotion:
             "closure": self.closure if self.periodic else None,
             "has_torque": self.samples.has_torque,
         }
+        if self.release_time is not None:  # only then has the motion a release at all
+            out |= {
+                "release_s": self.release_time,
+                "released_inertia_kg_m2": self.released_inertia_kg_m2,
+                "released_gravity_moment_Nm": self.released_moment_Nm,
+            }
+        return out
 
     def load_torque(self, t, theta, omega):
         """The torque the body and the load take at a state, beyond J theta_dd (for the forward
         re-simulation): b omega + W sin(theta + phi) + tau_ext(t) [Nm]."""
-        b = self.body
+        b = self.body if self.release_time is None else self._body_at(np.atleast_1d(t))
+        w = b.gravity_moment_Nm if self.release_time is None else float(b.gravity_moment_Nm[0])
         return (
             b.damping_Nm_s_per_rad * omega
-            + b.gravity_moment_Nm * np.sin(theta + b.angle_offset_rad)
+            + w * np.sin(theta + b.angle_offset_rad)
             + self._torque(t)
         )
 
@@ -218,3 +268,30 @@ def segment_slices(task, intervals: int) -> list[slice]:
         out.append(slice(start, start + 2 * n + 1))
         start += 2 * n + 1
     return out
+
+
+def released(samples, body: Body, t_release: float, periodic: bool, raw_body: dict, where: str):
+    """The motion whose ball leaves the hand at task.release_time_s (module docstring): the
+    ball is body.payload_kg at payload_distance_m (its inertia m d^2, its weight's moment g m d),
+    or, with the default body, the paper's ball (J_ball = m_ball (l_forearm + l_COG_hand)^2,
+    Section IV; no weight, as in eq. (12)); InputError naming the key otherwise."""
+    from vsaopt.core.errors import InputError
+    from vsaopt.core.params import BodyParams
+
+    t0, t1 = float(samples.t[0]), float(samples.t[-1])
+    if not t0 < t_release < t1 or periodic:
+        raise InputError(
+            f"{where}: task.release_time_s must lie inside the motion's window ({t0:g}, {t1:g}) s"
+            + (" of a motion that is not periodic" if periodic else "")
+        )
+    m, d = raw_body.get("payload_kg", 0.0), raw_body.get("payload_distance_m", 0.0)
+    if m > 0:
+        dj, dw = m * d * d, raw_body.get("gravity_m_s2", 9.81) * m * d
+    elif "inertia_kg_m2" not in raw_body:
+        dj, dw = BodyParams().j_ball, 0.0
+    else:
+        raise InputError(
+            f"{where}: task.release_time_s: no ball to release (body.inertia_kg_m2 is given: "
+            "give the ball as body.payload_kg at body.payload_distance_m)"
+        )
+    return ImposedMotion(samples, body, False, (), t_release, dj, dw)

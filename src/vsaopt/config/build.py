@@ -65,20 +65,7 @@ def baseline_spec(settings: Settings):
         trajectory_csv=Path(csv) if csv else None,
         csv_half_window=settings.trajectory.half_window,
         grid_points=settings.evaluation.grid_points,
-        readings=settings.evaluation.readings and settings.task == "throw",
-        task=_task(settings),
-    )
-
-
-def _task(settings: Settings):
-    """The task object of a non-throw problem (None: the paper's throw, built by the
-    baseline study from [throw])."""
-    if settings.task == "throw":
-        return None
-    from vsaopt.tasks.motion import MotionTask
-
-    return MotionTask(
-        Path(settings.trajectory.csv), settings.motion, settings.trajectory.half_window
+        readings=settings.evaluation.readings,
     )
 
 

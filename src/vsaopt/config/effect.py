@@ -24,7 +24,6 @@ _STUDY = (
     "actuator",
     "sea",
     "throw",
-    "motion",
     "trajectory",
     "calibration",
     "evaluation",
@@ -158,15 +157,10 @@ def _sections(s: Any) -> list[str]:
 
 
 def _check_conditional(s: Any) -> None:
-    """Settings that take effect only with another one: a design, a task, a motor."""
+    """Settings that take effect only with another one: a design, a motor."""
     if "sea" not in s.designs and _changed(s.sea):
         key = f"sea.{_changed(s.sea)[0]}"
         raise InputError(f"{key} has no effect: the design sea is not in designs; remove it")
-    if s.task == "motion" and s.evaluation.readings:
-        raise InputError(
-            'evaluation.readings has no effect on task = "motion": the reading map reads the '
-            "paper's throw; remove it"
-        )
     if s.kind == "realizable-designs" and s.motors.motor == "none":
         extra = [k for k in _changed(s.motors) if k != "motor"]
         if extra:

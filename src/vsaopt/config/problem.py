@@ -131,6 +131,11 @@ def _read(path: Path) -> dict:
             f"{path}: a problem of the composed layout ([task] table); solve it with "
             f"`vsaopt solve {path.stem}` or vsaopt.compose.problem.load_composed"
         )
+    if raw.get("task") == "motion":
+        raise InputError(
+            f'{path}: task = "motion" is a problem of the composed layout now: a [task] table '
+            'with kind = "motion" and csv (problems/motion.toml, docs/problem-keys.md)'
+        )
     validate(raw, str(path))
     return raw
 
@@ -282,7 +287,7 @@ def _check_csv(s: Settings, where: str) -> None:
         t, _ = read_csv(csv)
     except InputError as exc:
         raise InputError(f"{where}: trajectory.csv: {exc}") from None
-    t_release = s.throw.t_release if s.task == "throw" else s.motion.release_time
+    t_release = s.throw.t_release
     if t_release is not None and not t[0] < t_release < t[-1]:
         raise InputError(
             f"{csv}: release time {t_release} s must lie inside the trajectory "

@@ -38,10 +38,9 @@ SLUG = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]{0,63}")
 SLUG_FORM = "a plain name (letters, digits, - and _, at most 64 characters)"
 #: The longest path (trajectory.csv) a problem file may give [characters].
 PATH_MAX = 1024
-#: The tasks (vsaopt.tasks): the paper's reconstructed throw, or a user's motion.
-TASKS = ("throw", "motion")
-#: The problem kinds a motion runs with (the others are the throw's studies).
-MOTION_KINDS = ("baseline",)
+#: The tasks of the kind-based layout (vsaopt.tasks): the paper's reconstructed throw (a user's
+#: motion is a composed problem: a [task] table, vsaopt.compose).
+TASKS = ("throw",)
 KINDS = (
     "baseline",
     "optimal-stiffness",

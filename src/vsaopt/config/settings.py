@@ -2,7 +2,7 @@
 
 ``Settings`` is a frozen dataclass of sections; the physics sections are the physics
 parameter classes themselves (vsaopt.core.params' SpringParams, BodyParams, ActuatorParams and
-vsaopt.tasks.throw.ThrowParams, vsaopt.tasks.motion.MotionParams), the others are defined in
+vsaopt.tasks.throw.ThrowParams), the others are defined in
 vsaopt.config.sections. Every setting's type, default,
 range or choices, unit and doc live in its field (vsaopt.core.fields); the checks that span
 fields live in the ``__post_init__`` of the section (or of Settings, across sections).
@@ -23,7 +23,6 @@ from vsaopt.config.sections import (
     INTERVALS_MAX,
     KINDS,
     MAX_MOTORS_PER_DRIVE,
-    MOTION_KINDS,
     PATH_MAX,
     SLUG,
     SLUG_FORM,
@@ -58,7 +57,6 @@ from vsaopt.core.solver_options import TRANSCRIPTION_MIDPOINTS
 from vsaopt.core.text import outside
 from vsaopt.physics.designs import PAPER_DESIGNS, design_names, has_device, has_springs
 from vsaopt.specs.device import DeviceParams
-from vsaopt.tasks.motion import MotionParams
 from vsaopt.tasks.throw import CALIBRATE, ThrowParams
 
 
@@ -111,7 +109,8 @@ class Settings:
     task: str = choice(
         "throw",
         TASKS,
-        "the motion solved: the paper's reconstructed throw, or a user's CSV ([motion])",
+        "the motion solved: the paper's reconstructed throw (a user's motion is a composed "
+        'problem: a [task] table with kind = "motion", docs/problem-keys.md)',
     )
     designs: tuple[str, ...] = custom(
         PAPER_DESIGNS,
@@ -128,7 +127,6 @@ class Settings:
     actuator: ActuatorParams = _section(ActuatorParams)
     sea: SeaParams = _section(SeaParams)
     throw: ThrowParams = _section(ThrowParams)
-    motion: MotionParams = _section(MotionParams)
     trajectory: TrajectorySettings = _section(TrajectorySettings)
     calibration: CalibrationSettings = _section(CalibrationSettings)
     evaluation: EvaluationSettings = _section(EvaluationSettings)
@@ -182,35 +180,12 @@ class Settings:
 
     def _check_task(self) -> None:
         """A setting that does not apply to the task is refused, never ignored."""
-        if self.task == "throw":
-            if self.motion != MotionParams():
-                raise InputError(
-                    'motion.* applies to task = "motion" only (this problem\'s task is "throw")'
-                )
-            if self.trajectory.csv and self.throw.stiffness != ThrowParams().stiffness:
-                raise InputError(
-                    "throw.stiffness shapes the reconstructed throw; with a trajectory CSV the "
-                    'phases are identified on it (impose a stiffness: task = "motion", '
-                    "[motion] stiffness)"
-                )
-            return
-        for name, cls in (("throw", ThrowParams), ("calibration", CalibrationSettings)):
-            if getattr(self, name) != cls():
-                raise InputError(
-                    f'{name}.* applies to task = "throw" only (this problem\'s task is '
-                    '"motion"; its motion is [trajectory] csv and its stiffness [motion])'
-                )
-        if self.kind not in MOTION_KINDS:
+        if self.trajectory.csv and self.throw.stiffness != ThrowParams().stiffness:
             raise InputError(
-                f'task = "motion" runs with kind = {" or ".join(MOTION_KINDS)}, not {self.kind!r}'
+                "throw.stiffness shapes the reconstructed throw; with a trajectory CSV the "
+                "phases are identified on it (impose a stiffness along your motion: a composed "
+                'problem, [task] kind = "motion" with decisions.stiffness_Nm_per_rad)'
             )
-        if not self.trajectory.csv:
-            raise InputError(
-                'task = "motion" needs a trajectory: --trajectory FILE or [trajectory] csv'
-            )
-        if any(d in self.designs for d in PAPER_DESIGNS):
-            for k in self.motion.stiffness:
-                self._check_preload(f"motion.stiffness {k:g}", k)
 
     def _check_preload(self, what: str, k: float) -> None:
         """A joint stiffness the serial springs can hold: its preload (eq. 19) in 0..max."""
@@ -250,7 +225,6 @@ __all__ = [
     "SLUG_FORM",
     "PATH_MAX",
     "TASKS",
-    "MOTION_KINDS",
     "KINDS",
     "GRID_MAX",
     "INTERVALS_MAX",

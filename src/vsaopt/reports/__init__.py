@@ -27,10 +27,6 @@ from vsaopt.results import BaselineRun, DeviceRun, FreeThrowRun, OptimalRun, Rea
 
 def _kind(run: Run):
     """The report module of a result object: (writer, summary, its JSON document's name)."""
-    if isinstance(run, BaselineRun) and run.result.spec.task is not None:
-        from vsaopt.reports import motion
-
-        return motion.write_motion, motion.summary_text, "motion.json"
     if isinstance(run, BaselineRun):
         from vsaopt.reports import baseline
 

@@ -79,18 +79,15 @@ class BaselineRun(_Cases):
     @cached_property
     def document(self) -> dict:
         """The JSON document, from the fields (vsaopt.results.documents): the throw's
-        baseline document, or a motion's, with each design's OCP confirmation."""
-        from vsaopt.results.documents import baseline_document, motion_document
+        baseline document with each design's OCP confirmation."""
+        from vsaopt.results.documents import baseline_document
 
-        if self.result.spec.task is not None:
-            doc = motion_document(self.result, self.problem)
-        else:
-            doc = baseline_document(
-                self.result,
-                self.problem,
-                conventions=list(self.conventions),
-                sensitivity=list(self.sensitivity),
-            )
+        doc = baseline_document(
+            self.result,
+            self.problem,
+            conventions=list(self.conventions),
+            sensitivity=list(self.sensitivity),
+        )
         for design, extra in self.ocp_checks.items():
             doc["designs"][design] |= extra
         return doc

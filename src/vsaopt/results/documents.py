@@ -1,5 +1,5 @@
 """The JSON documents of the result objects, computed from their fields (the baseline's
-and a motion's): what `vsaopt solve --json` prints and what the reports write as JSON.
+and the studies'): what `vsaopt solve --json` prints and what the reports write as JSON.
 No file is written here (vsaopt.reports does)."""
 
 from __future__ import annotations
@@ -175,37 +175,3 @@ def baseline_document(
             "parameters": sorted({r["parameter"] for r in sensitivity}),
         }
     return clean(doc | (extra or {}))
-
-
-def motion_document(result: BaselineResult, problem: str) -> dict:
-    """The JSON document of a motion run: the task, each design's entry (without the paper's
-    values), the stiffness profile and the settings."""
-    designs = design_document(result)
-    spec = result.spec
-    prof = result.profile
-    settings = settings_document(result)
-    settings.pop("calibration", None)
-    settings["trajectory_source"] = spec.task.csv.name  # not the machine's path
-    doc = {
-        "problem": problem,
-        "task": spec.task.to_dict(spec.model.body, result.trajectory),
-        "designs": {d: _design_entry(e, spec.task) for d, e in designs.items()},
-        "stiffness_profile": {
-            "kind": prof.kind,
-            "times_s": list(prof.times),
-            "stiffness_Nm_per_rad": list(prof.values),
-        },
-        "settings": settings,
-    }
-    return clean(doc)
-
-
-def _design_entry(entry: dict, task) -> dict:
-    """A design's entry without what belongs to the throw: the paper's energy, and the
-    ball's energy when nothing is released; the spring check under its own name."""
-    out = {}
-    for k, v in entry.items():
-        if k == "paper_energy_J" or (k == "ball_energy_J" and task.params.release_time is None):
-            continue
-        out["realizability_springs" if k == "realizability_paper_springs" else k] = v
-    return out

@@ -9,7 +9,6 @@ from pathlib import Path
 
 from vsaopt.core.params import TABLE_III_ENERGY
 from vsaopt.physics.model import Model
-from vsaopt.tasks.motion import MotionTask
 from vsaopt.tasks.throw import ThrowParams
 
 
@@ -28,8 +27,6 @@ class BaselineSpec:
     csv_half_window: int = 3
     grid_points: int = 4001
     readings: bool = False
-    #: a task other than the paper's throw (vsaopt.tasks.motion.MotionTask), or None
-    task: MotionTask | None = None
 
 
 def identification_body(throw: ThrowParams, model: Model):

@@ -85,13 +85,9 @@ def calibrate_release_speed(
 
 
 def run_baseline(spec: BaselineSpec, *, workers: int = 1) -> BaselineResult:
-    """Evaluate the designs with the stiffness identified on the (given or rebuilt) throw,
-    or along a task's motion with its own stiffness (``spec.task``: no identification, no
-    calibration, no readings); the reading map on ``workers`` processes (the same rows for
-    any number)."""
+    """Evaluate the designs with the stiffness identified on the (given or rebuilt) throw;
+    the reading map on ``workers`` processes (the same rows for any number)."""
     model = spec.model
-    if spec.task is not None:
-        return _run_task(spec)
     release = spec.throw.t_release
     if spec.trajectory_csv is not None:
         traj = load_csv(spec.trajectory_csv, release_time=release, half_window=spec.csv_half_window)
@@ -125,9 +121,9 @@ def run_baseline(spec: BaselineSpec, *, workers: int = 1) -> BaselineResult:
 
 def with_reading_map(result: BaselineResult, spec: BaselineSpec, *, workers: int = 1):
     """``result`` of ``spec`` (computed without its readings) with the reading map of
-    ``spec`` when it asks for one (the paper's throw; not a CSV motion)."""
+    ``spec`` when it asks for one (the paper's throw; not a CSV trajectory)."""
     rows: tuple[dict, ...] = ()
-    if spec.readings and spec.trajectory_csv is None and spec.task is None:
+    if spec.readings and spec.trajectory_csv is None:
         from vsaopt.studies.reading_map import reading_map
 
         rows = tuple(reading_map(spec.throw, spec.model, n=spec.grid_points, workers=workers))
@@ -136,16 +132,7 @@ def with_reading_map(result: BaselineResult, spec: BaselineSpec, *, workers: int
 
 def _has_paper_designs(spec: BaselineSpec) -> bool:
     """The paper's throw with both of its designs: the paper's own tables apply."""
-    return spec.task is None and all(d in spec.designs for d in PAPER_DESIGNS)
-
-
-def _run_task(spec: BaselineSpec) -> BaselineResult:
-    """The designs along a task's imposed motion with the task's stiffness profile."""
-    task, model = spec.task, spec.model
-    traj = task.trajectory(model.body)
-    prof = task.profile(traj)
-    evals = {d: evaluate(d, traj, prof, model, n=spec.grid_points) for d in spec.designs}
-    return BaselineResult(spec, traj, None, prof, evals, None, False, ())
+    return all(d in spec.designs for d in PAPER_DESIGNS)
 
 
 def convention_table(result: BaselineResult) -> list[dict]:
@@ -178,7 +165,7 @@ def convention_table(result: BaselineResult) -> list[dict]:
 
 def sensitivity_table(result: BaselineResult, *, rel_step: float = 0.1) -> list[dict]:
     """The paper's two energies when one reconstruction parameter moves, the others held;
-    empty for a CSV motion or a run without both of the paper's designs."""
+    empty for a CSV trajectory or a run without both of the paper's designs."""
     spec = result.spec
     if spec.trajectory_csv is not None or not _has_paper_designs(spec):
         return []
