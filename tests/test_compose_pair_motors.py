@@ -115,6 +115,12 @@ def test_pair_optimum_resimulates_and_a_changed_current_does_not(tmp_path, monke
             "stiffness_phases_Nm_per_rad = [1000.0, 2000.0]\nstiffness_steps_s = [0.2]",
             "a stiffness that changes along the task",
         ),
+        (
+            '["serial"]',
+            "",
+            "stiffness_breakpoints_s = [0.1, 0.4]\nstiffness_breakpoints_Nm_per_rad = [1e3, 2e3]",
+            "a stiffness that changes along the task",
+        ),
         ('["sea"]', "", f"stiffness_Nm_per_rad = {K}", "capstan_radius_m has no effect"),
         (
             '["serial"]',
