@@ -17,11 +17,9 @@ from vsaopt.compose.designs import get_face
 from vsaopt.compose.evaluate import metrics
 from vsaopt.compose.problem import load_composed
 from vsaopt.compose.solve import solve_design
-from vsaopt.config.problem import load_problem
 from vsaopt.core.errors import InputError
 from vsaopt.physics.actuators import antagonistic as ant
 from vsaopt.physics.spring import paper_law
-from vsaopt.run.runner import run_problem
 
 LAW, R = paper_law(), 0.05
 
@@ -143,10 +141,16 @@ def test_agrees_with_the_kind_based_closed_form(tmp_path):
     integrand without springs, differ by 7e-4 from the two differentiations of the samples)."""
     from pathlib import Path
 
+    from vsaopt.closed_form.evaluate import evaluate
+    from vsaopt.physics.model import Model
+    from vsaopt.physics.stiffness import StiffnessProfile
+    from vsaopt.physics.trajectory import from_samples
+
     csv = Path(__file__).resolve().parents[1] / "problems" / "flexion.csv"
-    over = {"trajectory": {"csv": str(csv)}, "motion": {"stiffness": [500.0]}}
-    run = run_problem(load_problem("motion", over | {"designs": ["antagonistic"]}), studies=False)
-    kind = run.to_dict()["designs"]["antagonistic"]["energy_positive_J"]
+    samples = np.loadtxt(csv, delimiter=",", skiprows=1)
+    traj = from_samples(samples[:, 0], samples[:, 1], release_time=math.inf)
+    profile = StiffnessProfile(times=(0.0, 0.5), values=(500.0,))
+    kind = evaluate("antagonistic", traj, profile, Model()).totals["energy_positive_J"]
     p = tmp_path / "c.toml"
     p.write_text(
         f'designs = ["antagonistic"]\n[task]\nkind = "motion"\ncsv = "{csv}"\n'

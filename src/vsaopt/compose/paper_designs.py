@@ -57,6 +57,8 @@ class PairMotion:
     drives: dict[str, DriveMotion]
     compressions: dict[str, object]
     spring_energy: object
+    #: "output": the serial output drive charged tau theta_out_d (eq. (24), the paper's reading)
+    form: str = ""
 
 
 class _PairFace:
@@ -103,8 +105,9 @@ class Antagonistic(_PairFace):
     drive_names = ("q1", "q2")
     linear_drives = ("q1", "q2")
 
-    def drives(self, kin, jt, p: dict) -> PairMotion:
-        """Drives q1, q2 and compressions x1, x2 at stiffness p["k"] (module docstring)."""
+    def drives(self, kin, jt, p: dict, reading=None) -> PairMotion:
+        """Drives q1, q2 and compressions x1, x2 at stiffness p["k"] (module docstring; eq. (6)
+        is both the mechanics and the paper, so no reading changes them)."""
         law, r, k = self.law_of(p), self.r, p["k"]
         c, c_d, c_dd, half_d = _compliance(self, p)
         half = 0.5 * ant.q_sum(k, law, r)  # eq. (8)
@@ -148,8 +151,11 @@ class Serial(_PairFace):
     drive_names = ("tune", "drive")
     linear_drives = ("tune",)
 
-    def drives(self, kin, jt, p: dict) -> PairMotion:
-        """The tuning drive (at rest at a constant k) and the input pulley (module docstring)."""
+    def drives(self, kin, jt, p: dict, reading=None) -> PairMotion:
+        """The tuning drive (at rest at a constant k) and the input pulley (module docstring);
+        with the paper's reading (vsaopt.compose.readings) its eqs. (13), (19), (24)."""
+        if reading is not None and reading.papers_serial:
+            return self._papers(kin, jt, p, reading.serial_power)
         law, r, k = self.law_of(p), self.r, p["k"]
         c, c_d, c_dd, x_d = _compliance(self, p)
         x = (k / (2.0 * r * r) - law.b) / (2.0 * law.a) + 0.0 * kin.theta  # k = 2 r^2 F'(x)
@@ -172,6 +178,42 @@ class Serial(_PairFace):
             ser.tuning_energy(x, law) + 0.5 * c * jt.tau * jt.tau,
         )
 
+    def _papers(self, kin, jt, p: dict, power: str) -> PairMotion:
+        """The serial design as the paper writes it (vsaopt.compose.readings): the preload of
+        eq. (19) (the secant k / 2r^2 = F(x) / x), the tuning drive against F_tune = 2 F(x)
+        (eq. (13)), the springs' energy 2 U(x); the output drive tau theta_out_d (eq. (24),
+        ``output``) or tau theta_in_d with theta_in = theta + tau / k (eq. (10), ``input``:
+        the tuning drive then also pays the compliance's reaction -tau^2/2 dc/dt and the
+        springs hold tau^2 / 2k more; vsaopt.physics.actuators.serial)."""
+        law, r, k = self.law_of(p), self.r, p["k"]
+        c, c_d, c_dd, _ = _compliance(self, p)
+        zero = 0.0 * kin.theta
+        x = (k / (2.0 * r * r) - law.k_offset) / law.k_rate + zero  # eq. (19), the secant
+        k_d = p.get("k_dot", 0.0)
+        x_d = k_d / (2.0 * r * r * law.k_rate) + zero  # d/dt of eq. (19): linear in k
+        tune = DriveMotion(x, x_d, zero, ser.tuning_force(x, law), zero, zero)  # eq. (13)
+        energy = ser.tuning_energy(x, law)
+        if power == "output":
+            drive = DriveMotion(kin.theta, kin.omega, kin.alpha, jt.tau, zero, c * jt.tau)
+        else:
+            drive = DriveMotion(
+                kin.theta + c * jt.tau,
+                kin.omega + c * jt.tau_d + c_d * jt.tau,
+                kin.alpha + c * jt.tau_dd + 2.0 * c_d * jt.tau_d + c_dd * jt.tau,
+                jt.tau,
+                zero,
+                c * jt.tau,
+            )
+            # the compliance's reaction -tau^2/2 dc/dt as a tuning force: dc/dt = -k_d / k^2
+            # and x_d = k_d / (2 r^2 k_rate), so it is tau^2 r^2 k_rate / k^2 along x_d
+            react = jt.tau * jt.tau * r * r * law.k_rate / (k * k)
+            tune = DriveMotion(x, x_d, zero, tune.tau_o + react, zero, zero)
+            energy = energy + 0.5 * c * jt.tau * jt.tau
+        d = r * c * jt.tau  # each spring's deflection (Fig. 4)
+        return PairMotion(
+            {"tune": tune, "drive": drive}, {"x_a": x + d, "x_b": x - d}, energy, power
+        )
+
     def loads(self, theta, pos: dict, p: dict) -> tuple:
         """The springs' torque on the joint [Nm] and the drives' loads at the joint angle and
         the drives' positions: the tuning drive holds F(x + d) + F(x - d) [N], the input pulley
@@ -188,6 +230,8 @@ class Serial(_PairFace):
         (vsaopt.compose.phases; their sum is the springs' energy change)."""
         law = self.law_of(p)
         x = m.drives["tune"].q
+        if m.form == "output":  # eq. (24): the output angle is continuous, the drive does not jump
+            return [2.0 * (law.energy(x[right]) - law.energy(x[left])), 0.0 * x[left]]
         c = p["c"]
         column = max(getattr(c, "shape", ()) or (1,)) > 1  # a stiffness in phases or a profile
         c_l, c_r = (c[left], c[right]) if column else (c, c)

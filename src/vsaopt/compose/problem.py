@@ -19,6 +19,7 @@ from vsaopt.compose import (
 from vsaopt.compose.designs import get_face
 from vsaopt.compose.device_table import Device, device_of, no_effect, pairs_fit, springs_of
 from vsaopt.compose.motion_file import read_motion_csv, read_opensim
+from vsaopt.compose.readings import Reading, check_reading
 from vsaopt.compose.schema import ARRAYS, TABLES, TOP, check_table
 from vsaopt.compose.task import Body, ImposedMotion
 from vsaopt.core.errors import InputError, excerpt
@@ -86,6 +87,8 @@ class ComposedProblem:
     terms: tuple[Term, ...]
     decisions: Decisions
     mesh: Mesh
+    #: the paper's readings (vsaopt.compose.readings; the defaults: the springs' mechanics)
+    reading: Reading = Reading()
 
 
 def _body(b: dict, where: str) -> Body:
@@ -256,6 +259,7 @@ def load_composed(
     pairs_fit(faces, device, terms, raw, dec, where)
     device = springs_of(raw, faces, device, where)
     mesh = Mesh(**check_table(raw.get("ocp", {}), "ocp", where))
+    reading = Reading(**check_table(raw.get("reading", {}), "reading", where))
     if tsk["kind"] == "throw" and raw.get("body"):
         key = next(iter(raw["body"]))
         raise InputError(
@@ -300,4 +304,7 @@ def load_composed(
     nm = name or top["name"] or p.stem
     if not re.fullmatch(r"[A-Za-z0-9_-]{1,64}", nm):
         raise InputError(f"{where}: name must be a plain name (letters, digits, - and _)")
-    return ComposedProblem(nm, top["description"], where, task, designs, device, terms, dec, mesh)
+    check_reading(reading, raw.get("reading", {}), designs, dec, device, task, where)
+    return ComposedProblem(
+        nm, top["description"], where, task, designs, device, terms, dec, mesh, reading
+    )

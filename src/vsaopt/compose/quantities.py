@@ -15,6 +15,7 @@ import numpy as np
 from vsaopt.compose import profile
 from vsaopt.compose.motor import motor_side
 from vsaopt.compose.phases import jump_pairs, jump_works, stiffness_at
+from vsaopt.compose.readings import drive_jump_works
 
 #: the quantities a design of several drives has on ideal drives (vsaopt.compose.paper_designs);
 #: with a motor it has every quantity, each drive's motor its own
@@ -75,12 +76,13 @@ def _pair_motors(train, face, m, p: dict, sign) -> dict:
     return out
 
 
-def _pair(face, kin, jt, p: dict, train=None, sign=None) -> dict:
+def _pair(face, kin, jt, p: dict, train=None, sign=None, reading=None) -> dict:
     """The quantities of a design of several drives: each drive's position, rate, force and
     power by name, ``drive_power_W`` stacked over the drives (an activation acts on each drive:
     one drive cannot take another's negative work), each spring's compression and the stack
-    ``spring_compression_m`` its range is checked on."""
-    m = face.drives(kin, jt, p)
+    ``spring_compression_m`` its range is checked on; ``reading`` the paper's readings
+    (vsaopt.compose.readings)."""
+    m = face.drives(kin, jt, p, reading) if reading is not None else face.drives(kin, jt, p)
     out = {
         "theta_rad": kin.theta,
         "stiffness_Nm_per_rad": p["k"] + 0.0 * kin.theta,  # constant, in phases or free
@@ -102,6 +104,8 @@ def _pair(face, kin, jt, p: dict, train=None, sign=None) -> dict:
         left, right = jump_pairs(p["t"])
         if left.size:
             works = jump_works(face, m, jt, p, left.tolist(), right.tolist())
+            if reading is not None:  # the step-work convention
+                works = drive_jump_works(reading, m, works, left.tolist(), right.tolist())
             out["drive_jump_work_J"] = _stack(works)
     out |= {f"{name}_compression_m": x for name, x in m.compressions.items()}
     out["spring_compression_m"] = _stack(list(m.compressions.values()))
@@ -123,7 +127,7 @@ def quantities(problem, face, kin, jt, p: dict, sign) -> dict:
     if getattr(problem.task, "torque_steps", False) and "t" not in p:  # a release: the drives'
         p = p | {"t": np.asarray(kin.t, float).ravel()}  # jumps (vsaopt.compose.phases)
     if hasattr(face, "drives"):
-        return _pair(face, kin, jt, p, problem.device.train, sign)
+        return _pair(face, kin, jt, p, problem.device.train, sign, problem.reading)
     d = face.drive(kin, jt, p)
     out = {
         "theta_rad": kin.theta,
@@ -139,9 +143,9 @@ def quantities(problem, face, kin, jt, p: dict, sign) -> dict:
     if "t" in p and face.coupling == "series":  # the sea's exact work where the torque steps
         left, right = jump_pairs(p["t"])
         if left.size:
-            out["drive_jump_work_J"] = _stack(
-                jump_works(face, d, jt, p, left.tolist(), right.tolist())
-            )
+            works = jump_works(face, d, jt, p, left.tolist(), right.tolist())
+            works = drive_jump_works(problem.reading, d, works, left.tolist(), right.tolist())
+            out["drive_jump_work_J"] = _stack(works)
     train = problem.device.train
     if train is not None:
         out |= motor_side(train, p["ratio"], d.q_d, d.q_dd, d.tau_o, sign)

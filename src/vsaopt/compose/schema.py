@@ -313,6 +313,27 @@ TABLES: dict[str, dict[str, Key]] = {
             "side (force, energy and stiffness times the count, the same compression range)",
         ),
     },
+    "reading": {
+        "serial_preload": choice(
+            ("tangent", "secant"),
+            "tangent",
+            "serial: the preload of a stiffness k from the springs' tangent F'(x) (their "
+            "mechanics), or eq. (19)'s secant F(x)/x (the paper as published; an imposed "
+            "stiffness on ideal drives only; vsaopt.compose.readings)",
+        ),
+        "serial_power": choice(
+            ("input", "output"),
+            "input",
+            "serial: the output drive charged tau theta_in_d (the motor side's), or "
+            "tau theta_out_d (eq. (24) as printed; with serial_preload = secant)",
+        ),
+        "step_work": choice(
+            ("exact", "zoh-before", "zoh-after", "trapezoid", "ignore"),
+            "exact",
+            "a drive's work where it jumps (a stiffness step, a release): along the jump, "
+            "or the force before / after the jump times its travel, their mean, or none",
+        ),
+    },
     "objective": {
         "quantity": choice(QUANTITIES, None, "the quantity the term takes"),
         "activation": choice(
