@@ -92,3 +92,84 @@ def test_readings_refused_where_they_take_no_effect(tmp_path):
     for designs, body, message in cases:
         with pytest.raises(InputError, match=message):
             load_composed(problem_file(tmp_path, designs, obj + body))
+
+
+def _throw_file(tmp_path, extra: str, design: str = "rigid") -> Path:
+    p = tmp_path / "c.toml"
+    p.write_text(
+        f'designs = ["{design}"]\n[task]\nkind = "throw"\n'
+        '[[objective]]\nquantity = "drive_power"\nactivation = "net"\n[ocp]\nintervals = 400\n'
+        + extra
+    )
+    return p
+
+
+CALIBRATE = (
+    '[calibrate]\nkey = "task.release_speed_rad_per_s"\ndesign = "rigid"\n'
+    "target = 10.0\nbracket = [5.0, 60.0]\n"
+)
+
+
+def test_calibration_finds_the_release_speed_of_a_given_ball_energy(tmp_path):
+    """A rigid drive's net work on the throw is the ball's kinetic energy (J_before - J_after)
+    w^2 / 2 (the forearm ends at rest), so calibrating it on 10 J must give
+    w = sqrt(20 / (J_before - J_after)), the paper's inertias (vsaopt.core.params). Tolerance
+    1e-6 relative: Simpson's rule on 1600 intervals gives the kinetic energy to ~1e-7."""
+    from vsaopt.compose.cases import load_cases
+    from vsaopt.core.params import BodyParams
+
+    (case,) = load_cases(_throw_file(tmp_path, CALIBRATE))
+    body = BodyParams()
+    expected = math.sqrt(2 * 10.0 / (body.j_before - body.j_after))
+    cal = case.problem.calibration
+    assert math.isclose(cal["value"], expected, rel_tol=1e-6)
+    assert math.isclose(cal["achieved"], 10.0, rel_tol=1e-9)
+    assert math.isclose(case.problem.task.describe()["release_speed_rad_per_s"], cal["value"])
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        ("release_speed_rad_per_s = 20.0\n", "has no effect: \\[calibrate\\] sets it"),
+        ("", "does not cross 1e\\+06"),
+        ("", "is not among the designs"),
+    ],
+)
+def test_calibration_refusals(tmp_path, extra, message):
+    from vsaopt.compose.cases import load_cases
+
+    cal = CALIBRATE
+    if "cross" in message:
+        cal = cal.replace("target = 10.0", "target = 1e6")
+    if "among" in message:
+        cal = cal.replace('design = "rigid"', 'design = "sea"')
+    text = (
+        _throw_file(tmp_path, cal)
+        .read_text()
+        .replace('kind = "throw"\n', 'kind = "throw"\n' + extra)
+    )
+    (tmp_path / "c.toml").write_text(text)
+    with pytest.raises(InputError, match=message):
+        load_cases(tmp_path / "c.toml")
+    with pytest.raises(InputError, match="a study's step"):
+        load_composed(tmp_path / "c.toml")
+
+
+def test_published_composed_table_iii_agrees_with_the_kind_based():
+    """results/paper-baseline-composed (vsaopt solve paper-baseline-composed) against
+    results/paper-baseline (the kind-based main job): the calibrated release speed to 1e-6
+    (seen 4e-7: the two paths' quadratures), the serial 19 J as calibrated, the predicted
+    antagonistic energy to 1e-4 (seen 3.9e-5: the kind-based run takes the phase times it
+    identifies on its sampled torque, 1.9 us and 1.1 us from the reconstruction's events; with
+    the same times the two agree to 1e-7, test_table_iii_from_the_composed_path)."""
+    comp = json.loads((ROOT / "results" / "paper-baseline-composed" / "result.json").read_text())
+    kind = json.loads((ROOT / "results" / "paper-baseline" / "baseline.json").read_text())
+    cal = comp["calibration"]
+    assert cal["key"] == "task.release_speed_rad_per_s"
+    assert math.isclose(cal["value"], kind["release_speed_rad_per_s"], rel_tol=1e-6)
+    got = {d: r["metrics"]["net_drive_work_J"] for d, r in comp["designs"].items()}
+    assert math.isclose(got["serial"], 19.0, rel_tol=1e-9)
+    assert math.isclose(
+        got["antagonistic"], kind["designs"]["antagonistic"]["energy_J"], rel_tol=1e-4
+    )
+    assert not comp["designs"]["antagonistic"]["valid"]  # the paper's springs leave their range

@@ -16,9 +16,10 @@ are independent (vsaopt.compose.study solves them on one worker pool).
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
+from vsaopt.compose.calibrate import calibrated
 from vsaopt.compose.problem import ComposedProblem, load_composed, overlay
 from vsaopt.core.errors import InputError
 
@@ -98,7 +99,14 @@ def load_cases(path: str | Path, overrides: dict | None = None) -> tuple[StudyCa
             name = "_".join(n for n in (cname, sname) if n)
             case_raw = overlay(overlay(raw, cov), sov)
             where = f"{p}: case {name}" if name else str(p)
-            out.append(StudyCase(name, load_composed(p, raw=case_raw, where=where)))
+            if "calibrate" in case_raw:  # a key calibrated on a target (vsaopt.compose.calibrate)
+                prob, record = calibrated(
+                    p, case_raw, where, lambda r, w=where: load_composed(p, raw=r, where=w)
+                )
+                prob = replace(prob, calibration=record)
+            else:
+                prob = load_composed(p, raw=case_raw, where=where)
+            out.append(StudyCase(name, prob))
     return tuple(out)
 
 

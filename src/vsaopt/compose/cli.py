@@ -97,6 +97,8 @@ def solve_composed(args) -> int:
     if args.json:
         print(json.dumps(doc, indent=2))
     elif len(cases) == 1 and not cases[0].name:
+        if problem.calibration:
+            print(report.calibration_line(problem.calibration))
         rows = [report.row(r) for r in results[0]]
         print(report.table_text(rows), end="")
         for r in results[0]:
@@ -104,6 +106,9 @@ def solve_composed(args) -> int:
                 print(line)
         print(f"results written to {out}/")
     else:
+        for c in cases:
+            if c.problem.calibration:
+                print(f"[{c.name}] {report.calibration_line(c.problem.calibration)}")
         print(report.table_text(report.study_rows(cases, results)), end="")
         for line in report.study_notes(cases, results):
             print(line)

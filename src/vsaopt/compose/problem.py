@@ -89,6 +89,8 @@ class ComposedProblem:
     mesh: Mesh
     #: the paper's readings (vsaopt.compose.readings; the defaults: the springs' mechanics)
     reading: Reading = Reading()
+    #: a calibrated key's record (vsaopt.compose.calibrate), else None
+    calibration: dict | None = None
 
 
 def _body(b: dict, where: str) -> Body:
@@ -215,6 +217,11 @@ def load_composed(
     p = Path(path)
     where = where or str(p)
     raw = overlay(read_toml(p) if raw is None else raw, overrides or {})
+    if "calibrate" in raw:
+        raise InputError(
+            f"{where}: [calibrate] is a study's step: load the file with "
+            "vsaopt.compose.cases.load_cases (vsaopt solve does)"
+        )
     if "case" in raw or "sweep" in raw:
         raise InputError(f"{where}: a study of cases: load it with vsaopt.compose.cases.load_cases")
     for k in raw:

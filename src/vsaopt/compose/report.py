@@ -126,6 +126,7 @@ def document(problem, results, curves) -> dict:
     doc = {
         "problem": problem.name,
         "description": problem.description,
+        **({"calibration": problem.calibration} if problem.calibration else {}),
         "task": problem.task.describe()
         | {
             "inertia_kg_m2": task.body.inertia_kg_m2,
@@ -252,9 +253,20 @@ def histories_csv(h: dict) -> str:
     return buf.getvalue()
 
 
+def calibration_line(cal: dict) -> str:
+    """The sentence that states a calibrated key (vsaopt.compose.calibrate)."""
+    return (
+        f"Calibrated: {cal['key']} = {cal['value']:.10g}, so that {cal['design']}'s objective "
+        f"is {cal['target']:g} ({cal['achieved']:.10g} achieved; {cal['evaluations']} "
+        "evaluations, vsaopt.compose.calibrate); the other designs' values at it are predictions."
+    )
+
+
 def summary_md(problem, doc: dict, rows: list[dict]) -> str:
     lines = [f"# {problem.name}", "", problem.description or "", ""]
     lines += ["Written by `vsaopt solve` (vsaopt.compose); every number below is computed.", ""]
+    if problem.calibration:
+        lines += [calibration_line(problem.calibration), ""]
     lines += ["```", table_text(rows).rstrip(), "```", ""]
     lines += ["Validity and checks:", ""]
     for name, d in doc["designs"].items():
@@ -397,6 +409,11 @@ def study_files(cases, results: list[list], docs: dict, out_tmp: Path) -> dict:
         "Written by `vsaopt solve` (vsaopt.compose, a study of cases); every number below "
         "is computed. Each case's files are in its directory.",
         "",
+    ]
+    lines += [
+        f"[{c.name}] {calibration_line(c.problem.calibration)}"
+        for c in cases
+        if c.problem.calibration
     ]
     lines += ["```", table_text(rows).rstrip(), "```", "", "Validity and checks:", ""]
     lines += [f"- {n}" for n in study_notes(cases, results)]

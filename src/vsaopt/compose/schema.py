@@ -412,4 +412,16 @@ def reference_page() -> str:
                 name = f"[[{table}]] {k}"
             default = "unset" if spec.default is None else f"`{spec.default!r}`"
             lines.append(f"| `{name}` | {spec.form} | {default} | {spec.doc} |")
+    lines += [
+        "",
+        "## A study of one file",
+        "",
+        "- `[[case]]` tables (`name` and any keys above, dotted keys allowed): the same problem",
+        "  with other settings, each solved (a zip); `[sweep]` with `key` and `values`: every",
+        "  case at each value (a product) (vsaopt.compose.cases).",
+        "- `[calibrate]` with `key` (a numeric key above, not set elsewhere), `design` (one with",
+        "  nothing decided), `target` and `bracket = [low, high]`: the key is found so that the",
+        "  design's objective, evaluated exactly, equals the target, and is written as calibrated",
+        "  (vsaopt.compose.calibrate).",
+    ]
     return "\n".join(lines) + "\n"
