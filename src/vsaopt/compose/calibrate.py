@@ -81,7 +81,11 @@ def calibrated(path, raw: dict, where: str, load) -> tuple[object, dict]:
     base = {k: v for k, v in raw.items() if k != "calibrate"}
     if _has(base, key):
         raise InputError(f"{where}: {key} has no effect: [calibrate] sets it")
-    probe = load(_set(base, key, lo))
+    for end in (lo, hi):  # the bracket's ends must be values the key takes
+        try:
+            probe = load(_set(base, key, end))
+        except InputError as exc:
+            raise InputError(f"{where}: calibrate.bracket end {end:g}: {exc}") from None
     if design not in probe.designs:
         raise InputError(f"{where}: calibrate.design {design!r} is not among the designs")
     face = get_face(design)
