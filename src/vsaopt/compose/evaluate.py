@@ -17,6 +17,7 @@ import numpy as np
 
 from vsaopt.compose.motor import exact_sign
 from vsaopt.compose.quantities import quantities
+from vsaopt.compose.spring_sizing import size_pair
 from vsaopt.compose.task import quadrature
 from vsaopt.compose.terms import activate, integral, spring_debt, term_value
 
@@ -110,6 +111,8 @@ def metrics(problem, face, p: dict, intervals: int) -> dict:
         out["max_spring_deflection_rad"] = float(np.max(np.abs(q["spring_deflection_rad"])))
     if "stiffness" in face.parameters:
         out["peak_spring_energy_J"] = float(np.max(q["spring_energy_J"]))
+    if "max_spring_deflection_rad" in out and np.ndim(p["k"]) == 0:  # an ideal linear spring
+        out["spring_sizing"] = size_pair(float(p["k"]), out["max_spring_deflection_rad"])
     de = float(q["spring_energy_J"][-1] - q["spring_energy_J"][0])
     out["spring_energy_change_J"] = de
     out["energy_identity_residual_J"] = out["net_drive_work_J"] - out["link_work_J"] - de

@@ -85,6 +85,20 @@ def notes(problem, res) -> list[str]:
                 f"{res.design}: a spring at the edge of its range ({name} {lim['value']:.4g} m, "
                 f"the limit {lim['limit']:.4g} m): the optimum rests on the spring law's range"
             )
+    sz = m.get("spring_sizing")
+    if sz and sz["realizable"]:
+        out.append(
+            f"{res.design}: its spring as a device: two music-wire springs, wire "
+            f"{sz['wire_diameter_mm']:.3g} mm, coil {sz['mean_diameter_mm']:.3g} mm, "
+            f"{sz['active_coils']:.3g} coils, on a {sz['pulley_radius_mm']:.3g} mm pulley, "
+            f"{sz['mass_kg']:.3g} kg (the lightest of vsaopt.compose.spring_sizing's grid)"
+        )
+    elif sz:
+        out.append(
+            f"{res.design}: its ideal spring ({res.params['k']:.4g} Nm/rad over "
+            f"+-{m['max_spring_deflection_rad']:.3g} rad) is NOT realizable as {sz['premise']}: "
+            "what it saves needs an impossible device"
+        )
     rs = res.resim or {}
     if "failed" in rs:
         out.append(f"{res.design}: re-simulation FAILED: {rs['failed']}")
