@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from vsaopt.core.errors import InputError
-from vsaopt.studies.device_resim import ENERGY_TOL, SPEED_TOL
+from vsaopt.studies.device_resim import ENERGY_TOL, SPEED_TOL, radau
 
 #: The integrator's relative tolerance; the absolute one per state's scale.
 RTOL = 1e-8
@@ -152,62 +152,89 @@ def _affine(md: dict):
     return x0, a, b
 
 
+def _sign(x):
+    """np.sign of one number, without a ufunc call: 0 for either zero, NaN kept."""
+    if x > 0.0:
+        return 1.0
+    if x < 0.0:
+        return -1.0
+    return 0.0 if x == 0.0 else x
+
+
 def _sat(x, width):
     if width is None:
-        return np.sign(x)
+        return _sign(x)
     return min(1.0, max(-1.0, x / width))
 
 
 def _rhs_factory(md: dict, band: float | None, budget: int):
+    """The right-hand side rhs(t, y, t0, t1, i_a, i_b, J) on one step of the written grid,
+    the currents ``i_a`` at t0 and ``i_b`` at t1 (lists, in ``md["drives"]`` order).
+
+    Written for speed (it is called some 10^5 times per row) and evaluated in the same
+    order of the same floating-point operations as the plain form (one drive's force
+    n / rho G eta_eff tau and its units' power n (R i + k_t omega_m) i, summed over the
+    drives in order), so that the integration is the same to the last bit."""
     unit, springs = md["unit"], md["springs"]
     moving, joint, drives = md["moving"], md["joint"], md["drives"]
     G, rho, n = md["G"], md["rho"], md["n"]
     nd = len(moving)
     kt, i0, eta = unit.torque_constant_Nm_per_A, unit.no_load_current_A, unit.efficiency
+    res = unit.resistance_ohm
     hi, lo = 0.5 * (eta + 1.0 / eta), 0.5 * (1.0 / eta - eta)
     mass = [unit.reflected_inertia(G[d], rho[d], n[d]) for d in moving]
     j_drive = 0.0 if joint is None else unit.reflected_inertia(G[joint], 1.0, n[joint])
-    if springs is not None and nd:
+    sprung = springs is not None and nd > 0
+    if sprung:
         x0, a, b = _affine(md)
+        bt = b.T
         law = springs.law
+    zeros = np.zeros(nd)
     eta_r = md["eta_r"]
-    calls = [0]
+    keep = 1.0 - eta_r
+    # per drive, in order: its index among the moving drives (-1: the joint's), G, rho,
+    # n and the force's constant factor n / rho G
+    per = [
+        (-1 if d == joint else moving.index(d), G[d], rho[d], n[d], n[d] / rho[d] * G[d])
+        for d in drives
+    ]
+    if band is None:
+        sat = _sign
+    else:
 
-    def force_power(i, vel, d):
-        """One drive's force at its output and its units' electrical power."""
-        w_m = G[d] * vel / rho[d]
-        tau = kt * (i - i0 * _sat(w_m, band))
-        factor = hi - lo * _sat(tau * w_m, band)
-        f = n[d] / rho[d] * G[d] * factor * tau
-        p = n[d] * unit.electrical_power(i, w_m)
-        return f, (1.0 - eta_r) * max(p, 0.0) + eta_r * p
+        def sat(x):
+            return min(1.0, max(-1.0, x / band))
+
+    calls = [0]
 
     def rhs(t, y, t0, t1, i_a, i_b, jj):
         calls[0] += 1
         if calls[0] > budget:
             raise _Stalled(f"more than {budget} evaluations of the dynamics")
         s = (t - t0) / (t1 - t0)
-        cur = i_a + s * (i_b - i_a)
-        th, om = y[0], y[1]
-        p, v = y[2 : 2 + nd], y[2 + nd : 2 + 2 * nd]
+        om = y[1]
         out = np.empty_like(y)
-        g_th, g_p = 0.0, np.zeros(nd)
-        if springs is not None and nd:
-            fs = law.force(x0 + a * th + b @ p)
-            g_th, g_p = float(a @ fs), b.T @ fs
+        g_th, g_p = 0.0, zeros
+        if sprung:
+            fs = law.force(x0 + a * y[0] + b @ y[2 : 2 + nd])
+            g_th, g_p = float(a @ fs), bt @ fs
         power = 0.0
         torque = -g_th
-        for k, d in enumerate(drives):
-            vel = om if d == joint else v[moving.index(d)]
-            f, pw = force_power(float(cur[k]), vel, d)
-            power += pw
-            if d == joint:
+        for k, (q, g_d, rho_d, n_d, c_d) in enumerate(per):
+            ia = i_a[k]
+            i = ia + s * (i_b[k] - ia)
+            vel = om if q < 0 else y[2 + nd + q]
+            w_m = g_d * vel / rho_d
+            tau = kt * (i - i0 * sat(w_m))
+            f = c_d * (hi - lo * sat(tau * w_m)) * tau
+            p = n_d * ((res * i + kt * w_m) * i)
+            power += keep * max(p, 0.0) + eta_r * p
+            if q < 0:
                 torque += f
             else:
-                q = moving.index(d)
                 out[2 + nd + q] = (f - g_p[q]) / mass[q]
         out[0], out[1] = om, torque / (jj + j_drive)
-        out[2 : 2 + nd] = v
+        out[2 : 2 + nd] = y[2 + nd : 2 + 2 * nd]
         out[-1] = power
         return out
 
@@ -240,6 +267,7 @@ def _integrate(md: dict, h: dict, release_index: int, band: float | None) -> dic
     atol = RTOL * np.asarray(scale)
     t = h["t_s"]
     cur = np.column_stack([h[f"current_A_{d}"] for d in md["drives"]])
+    cur_rows = cur.tolist()  # the same numbers, read faster
     release = math.nan
     for j in range(t.size - 1):
         if j == release_index:
@@ -247,8 +275,8 @@ def _integrate(md: dict, h: dict, release_index: int, band: float | None) -> dic
         jj = md["J"][0] if j < release_index else md["J"][1]
         if t[j + 1] <= t[j]:
             continue
-        args = (t[j], t[j + 1], cur[j], cur[j + 1], jj)
-        res = solve_ivp(rhs, (t[j], t[j + 1]), y, method="Radau", rtol=RTOL, atol=atol, args=args)
+        args = (t[j], t[j + 1], cur_rows[j], cur_rows[j + 1], jj)
+        res = solve_ivp(rhs, (t[j], t[j + 1]), y, method=radau(), rtol=RTOL, atol=atol, args=args)
         if not res.success or not np.all(np.isfinite(res.y[:, -1])):
             return {"success": False, "message": f"step {j}: {res.message}"}
         y = res.y[:, -1]

@@ -21,6 +21,8 @@ nodes), and the relative errors of the speed and energy against the optimum's.
 
 from __future__ import annotations
 
+import bisect
+import functools
 import math
 
 import numpy as np
@@ -51,6 +53,59 @@ STIFF_WIDTH = 1e-4
 
 class _Stalled(RuntimeError):
     pass
+
+
+@functools.cache
+def radau():
+    """scipy's Radau (solve_ivp's ``method="Radau"``: the same steps, the same numbers)
+    with its dense LU factorisations and solves calling LAPACK's getrf and getrs directly,
+    as scipy.linalg.lu_factor and lu_solve do (overwriting, inputs checked finite), without
+    their per-call array dispatch, which costs more than these 7 x 7 systems."""
+    import warnings
+
+    from scipy.integrate import Radau
+    from scipy.linalg import LinAlgWarning
+    from scipy.linalg.lapack import get_lapack_funcs
+
+    funcs: dict = {}
+
+    def lapack(name: str, *arrays):
+        key = (name, *(a.dtype.char for a in arrays))
+        if key not in funcs:
+            funcs[key] = get_lapack_funcs((name,), arrays)[0]
+        return funcs[key]
+
+    def finite(a):
+        a = np.asarray(a)
+        if not np.isfinite(a).all():
+            raise ValueError("array must not contain infs or NaNs")
+        return a
+
+    def solve_lu(lu_piv, b):
+        (lu, piv), b = lu_piv, finite(b)
+        x, info = lapack("getrs", lu, b)(lu, piv, b, trans=0, overwrite_b=True)
+        if info:
+            raise ValueError(f"illegal value in {-info}th argument of internal gesv|posv")
+        return x
+
+    class LapackRadau(Radau):
+        def __init__(self, *args, **kw):
+            super().__init__(*args, **kw)
+            if isinstance(self.J, np.ndarray):  # dense (no jac_sparsity)
+                self.lu, self.solve_lu = self._lu, solve_lu
+
+        def _lu(self, a):
+            self.nlu += 1
+            a = finite(a)
+            lu, piv, info = lapack("getrf", a)(a, overwrite_a=True)
+            if info < 0:
+                raise ValueError(f"illegal value in {-info}th argument of internal getrf")
+            if info > 0:
+                msg = f"Diagonal number {info} is exactly zero. Singular matrix."
+                warnings.warn(msg, LinAlgWarning, stacklevel=2)
+            return lu, piv
+
+    return LapackRadau
 
 
 def _slopes(design, drives, r):
@@ -134,7 +189,7 @@ def _simulate(
                     rhs,
                     (tk[j], tk[j + 1]),
                     y,
-                    method="Radau",
+                    method=radau(),
                     t_eval=ts,
                     rtol=RTOL,
                     atol=atol,
@@ -185,6 +240,47 @@ def _simulate(
         nd,
         rms_cycle_s,
     )
+    return out
+
+
+def _sign(x):
+    """np.sign of one number, without a ufunc call: 0 for either zero, NaN kept."""
+    if x > 0.0:
+        return 1.0
+    if x < 0.0:
+        return -1.0
+    return 0.0 if x == 0.0 else x
+
+
+def _tanh_sign(width: float):
+    """The smoothed sign tanh(x / width) of vsaopt.physics.motor_unit (numpy's tanh)."""
+    return lambda x: np.tanh(x / width)
+
+
+def _interp_all(x, xs: list, ys: list) -> list:
+    """[numpy.interp(x, xs, y) for y in ys] for one x and strictly increasing ``xs`` (lists):
+    numpy's own steps (its search, its end values and the slope form with its fallback
+    where that is not a number), the same numbers without an array call per drive."""
+    if x != x:
+        return [x for _ in ys]
+    last = len(xs) - 1
+    if x > xs[last]:
+        return [y[last] for y in ys]
+    if x < xs[0]:
+        return [y[0] for y in ys]
+    j = bisect.bisect_right(xs, x) - 1
+    if j == last or xs[j] == x:
+        return [y[j] for y in ys]
+    x_j, x_k = xs[j], xs[j + 1]
+    out = []
+    for y in ys:
+        slope = (y[j + 1] - y[j]) / (x_k - x_j)
+        v = slope * (x - x_j) + y[j]
+        if v != v:
+            v = slope * (x - x_k) + y[j + 1]
+            if v != v and y[j] == y[j + 1]:
+                v = y[j]
+        out.append(v)
     return out
 
 
@@ -274,7 +370,8 @@ def _dynamics(sol, design, unit: Unit, springs, pulley_radius, regen_efficiency,
     calls = [0]
     budget = MAX_CALLS if smooth is not None else EXACT_CALLS
     # the compressions are affine in (theta, p): x = x_0 + d_th theta + d_p p
-    if springs is not None and nd:
+    sprung = springs is not None and nd > 0
+    if sprung:
         x_0 = np.array(
             [
                 float(x)
@@ -284,38 +381,66 @@ def _dynamics(sol, design, unit: Unit, springs, pulley_radius, regen_efficiency,
         law = springs.law
         la, lb, lc = float(law.a), float(law.b), float(law.c)
         dpm = np.asarray(d_p, float)
+        dpm_t = dpm.T
+    zeros = np.zeros(nd)
     mj = {d: drives.index(d) for d in drives}
     jt_drive = 0.0 if joint is None else unit.reflected_inertia(ratio[joint], 1.0, count[joint])
+    # Unit.drive_force and Unit.electrical_power written out, the same operations in the
+    # same order (so the same numbers to the last bit), without their calls: per drive, in
+    # order, its index among the moving drives (-1: the joint), G, rho, n / rho, n, mass
+    kt, i0, res = unit.torque_constant_Nm_per_A, unit.no_load_current_A, unit.resistance_ohm
+    eta = unit.efficiency
+    mean, half = 0.5 * (eta + 1.0 / eta), 0.5 * (1.0 / eta - eta)
+    per = [
+        (-1 if d == joint else mj[d], ratio[d], rho[d], count[d] / rho[d], count[d], mass.get(d))
+        for d in all_drives
+    ]
+    sgn_w = _sign if smooth is None else _tanh_sign(smooth.speed_rad_s)
+    sgn_p = _sign if smooth is None else _tanh_sign(smooth.power_W)
+    keep = 1.0 - eta_r
+    memo: list = []
+
+    def tables(tk, cur):
+        """The node times and each drive's node currents as lists, read once per phase."""
+        if not memo or memo[0] is not tk or memo[1] is not cur:
+            xs = np.asarray(tk, float)
+            ys = [np.asarray(cur[d], float).tolist() for d in all_drives]
+            memo[:] = [tk, cur, xs.tolist(), ys, xs.size > 1 and bool(np.all(np.diff(xs) > 0))]
+        return memo[2:]
 
     def rhs(t, y, tk, cur, jj):
         calls[0] += 1
         if calls[0] > budget:
             raise _Stalled(f"more than {budget} evaluations of the dynamics")
-        th, om = y[0], y[1]
-        p, vel = y[2 : 2 + nd], y[2 + nd : 2 + 2 * nd]
+        xs, ys, ok = tables(tk, cur)
+        if ok:
+            currents = _interp_all(t, xs, ys)
+        else:  # not strictly increasing: numpy's own interpolation
+            currents = [float(np.interp(t, tk, cur[d])) for d in all_drives]
+        om = y[1]
         acc = np.empty_like(y)
         acc[0] = om
-        g_th, g_p = 0.0, np.zeros(nd)
-        if springs is not None and nd:
-            xs = x_0 + d_th * th + dpm @ p
-            fs = (la * xs + lb) * xs + lc
+        g_th, g_p = 0.0, zeros
+        if sprung:
+            xs_ = x_0 + d_th * y[0] + dpm @ y[2 : 2 + nd]
+            fs = (la * xs_ + lb) * xs_ + lc
             g_th = float(d_th @ fs)
-            g_p = dpm.T @ fs
+            g_p = dpm_t @ fs
         power = 0.0
-        for d in all_drives:
-            i = float(np.interp(t, tk, cur[d]))
-            vd = om if d == joint else vel[mj[d]]
-            w_m = unit.motor_speed(vd, ratio[d], rho[d])
-            f = unit.drive_force(i, vd, ratio[d], rho[d], count[d], smooth)
-            pe = count[d] * unit.electrical_power(i, w_m)
-            power += (1.0 - eta_r) * max(pe, 0.0) + eta_r * pe
-            if d == joint:
+        for k, (q, g_d, rho_d, c_d, n_d, m_d) in enumerate(per):
+            i = currents[k]
+            vd = om if q < 0 else y[2 + nd + q]
+            w_m = g_d * vd / rho_d
+            tau = kt * (i - i0 * sgn_w(w_m))
+            f = c_d * (g_d * (mean - half * sgn_p(tau * w_m)) * tau)
+            pe = n_d * ((res * i + kt * w_m) * i)
+            power += keep * max(pe, 0.0) + eta_r * pe
+            if q < 0:
                 g_th = g_th - f
             else:
-                a = mj[d]
-                acc[2 + nd + a] = (f - g_p[a]) / mass[d]
+                acc[2 + nd + q] = (f - g_p[q]) / m_d
         acc[1] = -g_th / (jj + jt_drive)
-        acc[2 : 2 + nd] = vel
+        acc[2 : 2 + nd] = y[2 + nd : 2 + 2 * nd]
         acc[-1] = power
         return acc
 
