@@ -91,7 +91,9 @@ def notes(problem, res) -> list[str]:
             f"{res.design}: its spring as a device: two music-wire springs, wire "
             f"{sz['wire_diameter_mm']:.3g} mm, coil {sz['mean_diameter_mm']:.3g} mm, "
             f"{sz['active_coils']:.3g} coils, on a {sz['pulley_radius_mm']:.3g} mm pulley, "
-            f"{sz['mass_kg']:.3g} kg (the lightest of vsaopt.compose.spring_sizing's grid)"
+            f"{sz['mass_kg']:.3g} kg (the lightest of vsaopt.compose.spring_sizing's grid"
+            + (f"; at its edge: {', '.join(sz['at_grid_edge'])}" if sz["at_grid_edge"] else "")
+            + ")"
         )
     elif sz:
         out.append(

@@ -68,6 +68,16 @@ def size_pair(k: float, deflection_max: float) -> dict:
         "realizable": True,
         "premise": premise,
         "pulley_radius_mm": float(r[0, 0, h] * 1e3),
+        # the grid's edges the lightest pair sits on (a finer or wider grid may find lighter)
+        "at_grid_edge": [
+            name
+            for name, idx, size in (
+                ("wire", i, WIRES),
+                ("index", j, INDICES),
+                ("pulley", h, PULLEYS),
+            )
+            if idx in (0, size - 1)
+        ],
         "wire_diameter_mm": float(d[i, 0, 0] * 1e3),
         "mean_diameter_mm": float(np.broadcast_to(big_d, mass.shape)[at] * 1e3),
         "active_coils": float(np.broadcast_to(coils, mass.shape)[at]),
