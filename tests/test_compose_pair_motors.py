@@ -147,3 +147,24 @@ def test_sold_ratios_enumerate_every_combination_of_a_pairs_drives(tmp_path):
     assert [j[2] for j in got if j[0] == "rigid"] == list(sold)
     pairs = [j[2] for j in got if j[0] == "antagonistic"]
     assert sorted(pairs) == sorted((a, b) for a in sold for b in sold)
+
+
+def test_a_decided_motion_with_a_two_drive_design_solves_and_resimulates(tmp_path):
+    """A point-to-point move (the motion decided, vsaopt.compose.point_to_point) on the
+    antagonistic design with a catalogue motor: no closed-form range screen may claim
+    infeasibility (its torque is the NLP's), the optimum keeps its springs in range and
+    re-simulates (joint and both drives forward, exact signs) within 1e-3 (seen 3e-5)."""
+    p = tmp_path / "p.toml"
+    p.write_text(
+        'designs = ["antagonistic"]\n[task]\nkind = "point-to-point"\n'
+        "theta_start_rad = -0.5\ntheta_end_rad = 0.5\nduration_s = 0.6\n"
+        '[device]\nmotor = "medium"\ncount = 2\n[spring]\ncount = 2\n'
+        '[decisions]\nstiffness = "constant"\nstiffness_max_Nm_per_rad = 20000.0\n'
+        "gear_ratio = true\ncapstan_radius = true\n"
+        '[[objective]]\nquantity = "electrical_power"\n[ocp]\nintervals = 60\nstarts = 1\n'
+    )
+    res = solve_design(load_composed(p), "antagonistic")
+    assert res.success, res.status
+    assert res.metrics["valid"]
+    for key in ("angle_error", "speed_error", "energy_error"):
+        assert res.resim[key] < 1e-3, key

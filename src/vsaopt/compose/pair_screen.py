@@ -95,6 +95,8 @@ def range_infeasible(problem, face) -> str | None:
         "free",
     ):
         return None  # a free profile: at the instant of the largest |tau| (one phase) too
+    if problem.task.n_motion and problem.task.coefficients is None:
+        return None  # a decided motion: its torque is not known before the NLP
     return infeasible_phase(problem, face, _peaks(problem))
 
 
@@ -120,6 +122,8 @@ def pair_starts(problem, face, dv) -> list[dict]:
                 v[var.name] = ks[0] / K_REF
             elif var.name.startswith(("ratio_", "capstan_")):  # the middle of their ranges
                 v[var.name] = 0.5 * (var.lb + var.ub)
+            elif var.name.startswith("motion_"):  # a decided motion: the minimum-jerk move
+                v[var.name] = 0.0
             else:  # stiffness_j of phase j
                 v[var.name] = ks[int(var.name.split("_")[1])] / K_REF
         out.append(
