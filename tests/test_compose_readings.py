@@ -155,18 +155,26 @@ def test_calibration_refusals(tmp_path, extra, message):
         load_composed(tmp_path / "c.toml")
 
 
-def test_published_composed_table_iii_agrees_with_the_kind_based():
-    """results/paper-baseline-composed (vsaopt solve paper-baseline-composed) against
-    results/paper-baseline (the kind-based main job): the calibrated release speed to 1e-6
-    (seen 4e-7: the two paths' quadratures), the serial 19 J as calibrated, the predicted
-    antagonistic energy to 1e-4 (seen 3.9e-5: the kind-based run takes the phase times it
-    identifies on its sampled torque, 1.9 us and 1.1 us from the reconstruction's events; with
-    the same times the two agree to 1e-7, test_table_iii_from_the_composed_path)."""
-    comp = json.loads((ROOT / "results" / "paper-baseline-composed" / "result.json").read_text())
-    kind = json.loads((ROOT / "results" / "paper-baseline" / "baseline.json").read_text())
+@pytest.mark.parametrize(
+    ("case", "kind_name", "speed_tol"),
+    [("table-iii", "paper-baseline", 1e-6), ("exact", "paper-baseline-exact", 1e-5)],
+)
+def test_published_composed_table_iii_agrees_with_the_kind_based(case, kind_name, speed_tol):
+    """results/paper-baseline-composed (vsaopt solve paper-baseline-composed) against the
+    kind-based results/paper-baseline and paper-baseline-exact: the serial 19 J as calibrated,
+    the calibrated release speed (seen 4e-7 and 7.4e-6: the kind-based run calibrates on its
+    trapezoidal closed form, 1.3e-4 J off on the exact case, so its speed carries that error)
+    and the predicted antagonistic energy to 1e-4 (seen 3.9e-5 and 1e-9: under zoh-after the
+    kind-based run takes the phase times it identifies on its sampled torque, 1.9 us and 1.1 us
+    from the reconstruction's events; with the same times the two agree to 1e-7,
+    test_table_iii_from_the_composed_path)."""
+    comp = json.loads(
+        (ROOT / "results" / "paper-baseline-composed" / case / "result.json").read_text()
+    )
+    kind = json.loads((ROOT / "results" / kind_name / "baseline.json").read_text())
     cal = comp["calibration"]
     assert cal["key"] == "task.release_speed_rad_per_s"
-    assert math.isclose(cal["value"], kind["release_speed_rad_per_s"], rel_tol=1e-6)
+    assert math.isclose(cal["value"], kind["release_speed_rad_per_s"], rel_tol=speed_tol)
     got = {d: r["metrics"]["net_drive_work_J"] for d, r in comp["designs"].items()}
     assert math.isclose(got["serial"], 19.0, rel_tol=1e-9)
     assert math.isclose(
