@@ -12,7 +12,7 @@ from vsaopt.ocp.device_solve import node_energy, solve_continued
 from vsaopt.physics.designs import get_design
 from vsaopt.specs.device import DeviceParams
 from vsaopt.studies.device_check import fine_histories, reevaluate
-from vsaopt.studies.device_throw import Case, _numeric_springs, solve_case, template
+from vsaopt.studies.device_throw import _numeric_springs, template
 
 #: one worker (tests/conftest.py): the fastest and frugal solves are computed once
 pytestmark = pytest.mark.xdist_group("test_device_ocp")
@@ -209,11 +209,12 @@ def test_energy_identities_rigid(frugal, share):
     assert c["copper_loss_J"] > 0.0
 
 
-def test_solve_case_rigid_max_speed():
+def test_solve_case_rigid_max_speed(rigid_device_case):
     """The study's whole chain for one case (relaxed, integer rounding, restarts,
-    re-evaluation) on the small mesh with two starts."""
-    params = DeviceParams(nodes_push=16, nodes_brake=12, starts=2)
-    out = solve_case(Case("rigid", "max_speed", None), params, BODY, PULLEY)
+    re-evaluation) on the small mesh with two starts (conftest's rigid_device_case:
+    DeviceParams(nodes_push=16, nodes_brake=12, starts=2), its default one refinement)."""
+    params, out = rigid_device_case
+    assert params == DeviceParams(nodes_push=16, nodes_brake=12, starts=2)
     row = out["row"]
     assert row["success"], row["status"]
     counts = row["motor"]["count_per_drive"]

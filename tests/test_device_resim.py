@@ -26,9 +26,11 @@ from vsaopt.studies.device_resim import (
     node_accelerations,
     resimulate,
 )
-from vsaopt.studies.device_throw import Case, _numeric_springs, solve_case, template
+from vsaopt.studies.device_throw import _numeric_springs, template
 
-pytestmark = pytest.mark.xdist_group("test_device_resim")
+#: test_device_ocp's group: the study row below is conftest's rigid_device_case, solved
+#: once for both modules in one worker
+pytestmark = pytest.mark.xdist_group("test_device_ocp")
 
 PARAMS = DeviceParams(nodes_push=16, nodes_brake=12, starts=1)
 BODY = BodyParams()
@@ -114,11 +116,14 @@ def test_rigid_optimum_resimulates():
     )
 
 
-def test_study_row_reports_the_resimulation_consistently():
+def test_study_row_reports_the_resimulation_consistently(rigid_device_case):
     """solve_case's row: the errors, the residual and ``holds`` agree with the tolerances;
-    every step of the refinement names its mesh; the reported mesh is the last solved."""
-    params = DeviceParams(nodes_push=16, nodes_brake=12, starts=1, refinements=1)
-    row = solve_case(Case("rigid", "max_speed", None), params, BODY, PULLEY)["row"]
+    every step of the refinement names its mesh; the reported mesh is the last solved.
+    (The rigid drive's fastest throw on 16 + 12 intervals with one refinement; two starts,
+    conftest's rigid_device_case, which test_device_ocp's chain test reads too.)"""
+    params, out = rigid_device_case
+    assert (params.nodes_push, params.nodes_brake, params.refinements) == (16, 12, 1)
+    row = out["row"]
     assert row["success"], row["status"]
     rs = row["resimulation"]
     assert rs["steps"]
