@@ -28,7 +28,6 @@ from vsaopt.core.errors import InputError
 
 SERIAL_PRELOADS = ("tangent", "secant")
 SERIAL_POWERS = ("input", "output")
-STEP_WORKS = ("exact", "zoh-before", "zoh-after", "trapezoid", "ignore")
 
 
 @dataclass(frozen=True)

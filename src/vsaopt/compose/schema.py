@@ -12,6 +12,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from vsaopt.compose.readings import SERIAL_POWERS, SERIAL_PRELOADS
+from vsaopt.core.energy import STEP_CONVENTIONS
 from vsaopt.core.errors import InputError, excerpt
 
 
@@ -315,20 +317,20 @@ TABLES: dict[str, dict[str, Key]] = {
     },
     "reading": {
         "serial_preload": choice(
-            ("tangent", "secant"),
+            SERIAL_PRELOADS,
             "tangent",
             "serial: the preload of a stiffness k from the springs' tangent F'(x) (their "
             "mechanics), or eq. (19)'s secant F(x)/x (the paper as published; an imposed "
             "stiffness on ideal drives only; vsaopt.compose.readings)",
         ),
         "serial_power": choice(
-            ("input", "output"),
+            SERIAL_POWERS,
             "input",
             "serial: the output drive charged tau theta_in_d (the motor side's), or "
             "tau theta_out_d (eq. (24) as printed; with serial_preload = secant)",
         ),
         "step_work": choice(
-            ("exact", "zoh-before", "zoh-after", "trapezoid", "ignore"),
+            STEP_CONVENTIONS,
             "exact",
             "a drive's work where it jumps (a stiffness step, a release): along the jump, "
             "or the force before / after the jump times its travel, their mean, or none",
