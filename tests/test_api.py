@@ -36,9 +36,12 @@ def test_import_leaves_matplotlib_and_version():
 
 @pytest.mark.slow
 def test_api_sweep_returns_tidy_rows():
-    rows = vsaopt.sweep("sweep-ball-mass")
-    assert [r["index"] for r in rows] == list(range(11))
-    assert {"body.m_ball", "status", "serial.energy_J"} <= set(rows[0])
+    """A composed study's sweep: one row per value, in the file's order; at the paper's ball
+    the serial design's net energy is the 19 J its release speed was calibrated on (held)."""
+    rows = vsaopt.sweep("sweep-ball-mass", workers=2)
+    assert [r["task.ball_mass_kg"] for r in rows] == pytest.approx([0.05 * i for i in range(11)])
+    assert {"status", "serial.net_drive_work_J", "serial.link_work_J"} <= set(rows[0])
+    assert rows[3]["serial.net_drive_work_J"] == pytest.approx(19.0, rel=1e-9)
 
 
 def test_cli_histories_csv(tmp_path):

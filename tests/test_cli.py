@@ -264,7 +264,7 @@ def test_unwritable_out_is_refused_before_any_work(tmp_path, command):
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        (["show", "sweep-ball-mass", "--set", "body.m_ball=1"], "is a sweep file"),
+        (["show", "sweep-damping", "--set", "body.m_ball=1"], "is a sweep file"),
         (["publish", "--root", "."], "no problems/ directory"),
     ],
 )
@@ -280,7 +280,8 @@ def test_list_resolves_the_kind_of_extended_problems(tmp_path):
     kinds = {line.split()[0]: line.split()[1] for line in proc.stdout.splitlines()}
     # optimal-stiffness-losses.toml has no kind of its own: it extends optimal-stiffness
     assert kinds["optimal-stiffness-losses"] == "optimal-stiffness"
-    assert kinds["sweep-ball-mass"] == "sweep"
+    assert kinds["sweep-damping"] == "sweep"
+    assert kinds["sweep-ball-mass"] == "composed"  # a composed study with a [sweep]
     assert kinds["paper-baseline"] == "baseline"
 
 

@@ -261,14 +261,14 @@ def test_sweep_file_of_ones_own_keeps_published_sweep(tmp_path, monkeypatch, cap
     """A sweep file of the user's pointed at results/sweeps/NAME of a named sweep: refused
     before any point is solved."""
     monkeypatch.chdir(tmp_path)
-    pub = tmp_path / "results" / "sweeps" / "sweep-ball-mass"
+    pub = tmp_path / "results" / "sweeps" / "sweep-damping"
     pub.mkdir(parents=True)
     (pub / "points.jsonl").write_text("")
-    text = (ROOT / "problems" / "sweep-ball-mass.toml").read_text()
-    (tmp_path / "sweep-ball-mass.toml").write_text(text)
-    code = cli.main(["sweep", "sweep-ball-mass.toml", "--out", str(pub)])
+    text = (ROOT / "problems" / "sweep-damping.toml").read_text()
+    (tmp_path / "sweep-damping.toml").write_text(text)
+    code = cli.main(["sweep", "sweep-damping.toml", "--out", str(pub)])
     assert code == 2
-    assert "published results of sweep-ball-mass" in capsys.readouterr().err
+    assert "published results of sweep-damping" in capsys.readouterr().err
     assert (pub / "points.jsonl").read_text() == ""
 
 

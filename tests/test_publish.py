@@ -2,18 +2,19 @@
 
 The OCP problems and the OCP sweeps (heavy=False skips them, to keep the suite fast) are
 covered by their own tests (test_ocp_optimal: results written twice are identical); this one
-checks the closed-form products, the spring report, the baseline sweeps (run with two
-workers: their points.jsonl must not depend on which point finished first) and the README
-block. Wall-clock timings are never in committed files: they go to ``timings.json`` /
-``timings.jsonl`` (git-ignored), the only files allowed to differ.
+checks the closed-form products, the spring report, the composed problems that decide nothing
+(among them the baseline sweeps, solved on two workers: their sweep.csv must not depend on
+which NLP finished first) and the README block. Wall-clock timings are never in committed
+files: they go to ``timings.json`` / ``timings.jsonl`` (git-ignored), the only files allowed
+to differ.
 
-The sweeps of the copied problems/ are thinned to at most SWEEP_POINTS points per range
-(26 and 11 in the shipped files; they took two thirds of this test's time): every product
-is still written, by two workers finishing in either order; how many points a range has
-is not what determinism depends on.
+The sweeps of the copied problems/ are thinned to at most SWEEP_POINTS points per range or
+list of values (26 and 11 in the shipped baseline sweeps; they took two thirds of this test's
+time): every product is still written, by two workers finishing in either order; how many
+points a range has is not what determinism depends on.
 """
 
-import json
+import csv
 import os
 import re
 import shutil
@@ -35,18 +36,27 @@ SWEEP_POINTS = 5
 
 
 def _thin_sweeps(problems: Path) -> int:
-    """Every ``num = N`` of the sweep files under ``problems`` capped at SWEEP_POINTS;
-    returns how many ranges were thinned."""
+    """Every ``num = N`` of the kind-based sweep files under ``problems``, and every composed
+    study's ``[sweep] values`` list, capped at SWEEP_POINTS; returns how many were thinned."""
     thinned = 0
     for path in sorted(problems.glob("*.toml")):
         text = path.read_text()
-        if tomllib.loads(text).get("kind") != "sweep":
+        raw = tomllib.loads(text)
+        if raw.get("kind") == "sweep":
+
+            def cap(m):
+                return f"num = {min(int(m.group(1)), SWEEP_POINTS)}"
+
+            new, k = re.subn(r"num = (\d+)", cap, text)
+        elif isinstance(raw.get("sweep"), dict) and "task" in raw:
+
+            def cap(m):
+                kept = ", ".join(v.strip() for v in m.group(1).split(",")[:SWEEP_POINTS])
+                return f"values = [{kept}]"
+
+            new, k = re.subn(r"^values = \[([^\]]*)\]", cap, text, flags=re.M)
+        else:
             continue
-
-        def cap(m):
-            return f"num = {min(int(m.group(1)), SWEEP_POINTS)}"
-
-        new, k = re.subn(r"num = (\d+)", cap, text)
         path.write_text(new)
         thinned += k
     return thinned
@@ -121,7 +131,7 @@ def test_publish_twice_gives_byte_identical_files(tmp_path):
             text = data.decode()
             assert "solve_time_s" not in text, k
             assert '"seconds"' not in text, k
-    # points.jsonl is in point order
-    pts = one / "results" / "sweeps" / "sweep-ball-mass" / "points.jsonl"
-    idx = [json.loads(x)["index"] for x in pts.read_text().splitlines()]
-    assert idx == sorted(idx) == list(range(len(idx)))
+    # a composed sweep's table is in the file's order of values, whichever NLP finished first
+    with (one / "results" / "sweep-ball-mass" / "sweep.csv").open() as f:
+        masses = [float(r["task.ball_mass_kg"]) for r in csv.DictReader(f)]
+    assert masses == pytest.approx([0.05 * i for i in range(SWEEP_POINTS)], abs=1e-12)

@@ -98,6 +98,10 @@ def sweep(
                 "run the sweep); give one of them"
             )
     out_path = None if out is None else _out_arg(out)
+    from vsaopt.config.layout import composed_path
+
+    if composed_path(name) is not None:
+        return _composed_sweep(composed_path(name), out_path, workers, scheduler, resume)
     sw = load_sweep(name)
     if out_path is None:
         with tempfile.TemporaryDirectory() as tmp:
@@ -105,3 +109,31 @@ def sweep(
     return run_sweep(
         sw, out_path, workers=workers, scheduler=scheduler, resume=resume, progress=False
     )
+
+
+def _composed_sweep(path: Path, out: Path | None, workers: int, scheduler, resume: bool):
+    """A composed study's [sweep] (vsaopt.compose.cases): solved whole on ``workers`` local
+    processes or the ``scheduler``'s cluster; its rows (vsaopt.compose.sweep_report.rows)."""
+    from vsaopt.compose.cases import load_cases
+    from vsaopt.compose.study import solve_cases, write_cases
+    from vsaopt.compose.sweep_report import rows
+    from vsaopt.core.errors import InputError
+
+    if resume:
+        raise InputError("resume: has no effect on a composed study (it is solved whole)")
+    cases = load_cases(path)
+    if cases[0].swept is None:
+        raise InputError(f"{path}: not a sweep (no [sweep] table): solve it with vsaopt.solve")
+    client = None
+    if scheduler is not None:
+        from vsaopt.run.sweep_workers import connect
+
+        client = connect(scheduler)
+    try:
+        results = solve_cases(cases, workers, client=client)
+    finally:
+        if client is not None:
+            client.close()
+    if out is not None:
+        write_cases(cases, results, out)
+    return rows(cases, results)

@@ -273,8 +273,30 @@ def _cmd_solve(args) -> int:
     return 0
 
 
+def _composed_sweep(args) -> int:
+    """`vsaopt sweep FILE` of a composed study (its [sweep] table): solved whole, as
+    `vsaopt solve FILE` solves it (vsaopt.compose.cli)."""
+    from vsaopt.compose.cli import solve_composed
+
+    for flag in ("resume", "no_warm_start", "measure_throughput"):
+        if getattr(args, flag):
+            raise InputError(
+                f"--{flag.replace('_', '-')} has no effect on a composed study (its cases are "
+                "solved whole, each NLP from its own starts)"
+            )
+    solve_args = dict(set=[], json=False, quiet=False, verbose=False, no_figures=False)
+    solve_args |= dict(histories=False, columns=None, all_columns=False)
+    return solve_composed(argparse.Namespace(**(solve_args | vars(args))))
+
+
 def _cmd_sweep(args) -> int:
+    from vsaopt.config.layout import composed_path
     from vsaopt.run.sweeps import load_sweep, run_sweep, write_sweep_tables
+
+    check_path_arg("--out", args.out)
+    check_path_arg("--trajectory", args.trajectory)
+    if composed_path(args.problem) is not None:
+        return _composed_sweep(args)
 
     if args.workers is not None and not 1 <= args.workers <= WORKERS_MAX:
         raise InputError(f"--workers must be an integer in 1..{WORKERS_MAX}")
@@ -287,12 +309,10 @@ def _cmd_sweep(args) -> int:
                 "--workers: local processes do not apply with --scheduler (the cluster's "
                 "workers run the sweep); give one of them"
             )
-    check_path_arg("--out", args.out)
     from vsaopt.config.problem import resolve_path
     from vsaopt.reports.common import check_out_dir
     from vsaopt.run import outputs
 
-    check_path_arg("--trajectory", args.trajectory)
     extra = cli_args.trajectory_override(args.trajectory, {})
     sw = load_sweep(args.problem, extra or None, source="--trajectory")
     changed = outputs.changes(

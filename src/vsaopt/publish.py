@@ -24,7 +24,8 @@ from vsaopt.run.runner import run_problem, write_run
 RESULTS_DOC = Path("docs") / "results.md"
 
 #: Problems solved by `vsaopt publish`, in order: (name, what the directory holds, heavy).
-#: Heavy ones (OCPs) are skipped by publish(..., heavy=False), used by the determinism test.
+#: Heavy ones (OCPs) are skipped by publish(..., heavy=False), used by the determinism test
+#: (as are the composed problems that decide something: publish._decides).
 PUBLISHED = (
     (
         "paper-baseline",
@@ -138,9 +139,19 @@ def _motor_block(runs: dict) -> str:
     return "\n" + readme.motor_block(doc["motors"], motor_findings(doc["motors"], refs))
 
 
-def _composed(problems: Path, results: Path, *, figures: bool) -> list[tuple]:
-    """Solve every problem file of the composed layout (vsaopt.compose) into results/NAME:
-    (name, what the directory holds, wall time [s]) of each."""
+def _decides(cases) -> bool:
+    """Whether any case's design has a decision (an optimisation: heavy), rather than an
+    evaluation of what the file imposes."""
+    from vsaopt.compose.designs import get_face
+    from vsaopt.compose.nlp import decided_variables
+
+    return any(decided_variables(c.problem, get_face(d)) for c in cases for d in c.problem.designs)
+
+
+def _composed(problems: Path, results: Path, *, figures: bool, heavy: bool) -> list[tuple]:
+    """Solve every problem file of the composed layout (vsaopt.compose) into results/NAME
+    (without ``heavy``, those that decide nothing only): (name, what the directory holds, wall
+    time [s]) of each."""
     from vsaopt.compose.cases import load_cases
     from vsaopt.compose.study import solve_cases, write_cases
     from vsaopt.config.layout import is_composed
@@ -153,11 +164,17 @@ def _composed(problems: Path, results: Path, *, figures: bool) -> list[tuple]:
             continue
         t0 = time.perf_counter()
         cases = load_cases(path)
+        if not heavy and _decides(cases):
+            continue
         prob = cases[0].problem
         write_cases(
             cases, solve_cases(cases, default_workers()), results / prob.name, figures=figures
         )
-        what = f"{prob.description} (composed: result.json, designs.csv, summary.md, histories)"
+        what = f"{prob.description} " + (
+            "(composed sweep: sweep.csv, finding.md, sweep.png, cases.csv, a directory per value)"
+            if cases[0].report
+            else "(composed: result.json, designs.csv, summary.md, histories)"
+        )
         out.append((prob.name, what, time.perf_counter() - t0))
     return out
 
@@ -190,6 +207,7 @@ def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str
         "|---|---|---|",
     ]
     runs = {}
+    findings = []  # the sweeps' (name, title, text, directory under results/)
     times = []  # wall times [s] of each command's work, to results/timings.json (git-ignored)
     for name, what, is_heavy in PUBLISHED:
         if is_heavy and not heavy:
@@ -200,24 +218,26 @@ def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str
         times.append({"problem": name, "wall_time_s": time.perf_counter() - t0})
         written.append(name)
         index.append(f"| {name}/ | `vsaopt solve {name}` | {what} |")
-    if heavy:
-        for name, what, wall in _composed(problems, results, figures=figures):
-            times.append({"problem": name, "wall_time_s": wall})
-            written.append(name)
-            index.append(f"| {name}/ | `vsaopt solve {name}` | {what} |")
+    for name, what, wall in _composed(problems, results, figures=figures, heavy=heavy):
+        times.append({"problem": name, "wall_time_s": wall})
+        written.append(name)
+        index.append(f"| {name}/ | `vsaopt solve {name}` | {what} |")
+        found = results / name / "finding.md"  # a composed sweep's (compose.sweep_report)
+        if found.is_file():
+            title, _, text = found.read_text().partition("\n")
+            findings.append((name, title, text, name))
     spring = write_spring_report(results / "spring", figures=figures)
     written.append("spring")
     index.append(
         "| spring/ | `vsaopt publish` (vsaopt.reports.spring_study) | conical spring "
         "model, Figs. 9-10 analogues, regression, consistent law |"
     )
-    findings = []
     for name, sw_text, title, text, wall in _sweeps(root, problems, figures=figures, heavy=heavy):
         times.append({"problem": name, "wall_time_s": wall})
         written.append(f"sweeps/{name}")
         index.append(f"| sweeps/{name}/ | `vsaopt sweep {name}` | {sw_text} |")
         if text is not None:
-            findings.append((name, title, text))
+            findings.append((name, title, text, f"sweeps/{name}"))
     (results / "README.md").write_text("\n".join(index) + "\n")
     write_timings(results, "publish", times)
     if (root / RESULTS_DOC).is_file():

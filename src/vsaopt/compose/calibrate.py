@@ -7,6 +7,7 @@ A problem file (or one case of a study) may carry
     design = "serial"                       # whose objective is matched (nothing decided)
     target = 19.0                           # the value it must take
     bracket = [5.0, 60.0]                   # where the key is sought
+    hold = true                             # optional: once, held in every case (below)
 
 The key is found by Brent's method (scipy.optimize.brentq) on the design's objective, evaluated
 exactly (vsaopt.compose.evaluate.metrics: numpy, exact signs, the mesh four times finer than the
@@ -15,6 +16,11 @@ amplitude, its events) follows it. The number found is *calibrated*, and is writ
 beside the results with the target and the design it was matched on: the paper's Table III
 calibrates the throw's release speed on the serial design's 19 J (docs/model.md), and the other
 design's energy is then a prediction.
+
+In a study (vsaopt.compose.cases) each case is calibrated on its own settings; with
+``hold = true`` the key is calibrated once, on the file's problem without its cases' and sweep's
+settings, and that value is held in every case (a sweep over the thrown ball at the release
+speed calibrated with the paper's ball): a case or sweep that sets the key is then refused.
 """
 
 from __future__ import annotations
@@ -24,11 +30,13 @@ import math
 from vsaopt.core.errors import InputError
 
 KEYS = ("key", "design", "target", "bracket")
+OPTIONAL = ("hold",)
 #: relative tolerance on the calibrated key
 XTOL_REL = 1e-13
 
 
-def _set(raw: dict, key: str, value: float) -> dict:
+def with_key(raw: dict, key: str, value: float) -> dict:
+    """raw with key (\"table.key\" or a top-level key) set to value."""
     parts = key.split(".")
     if len(parts) == 1:
         return raw | {key: value}
@@ -45,11 +53,13 @@ def _has(raw: dict, key: str) -> bool:
 
 
 def _spec(spec, where: str) -> tuple[str, str, float, tuple[float, float]]:
-    if not isinstance(spec, dict) or set(spec) != set(KEYS):
+    if not isinstance(spec, dict) or not set(KEYS) <= set(spec) <= set(KEYS + OPTIONAL):
         raise InputError(
             f'{where}: [calibrate] takes key = "table.key", design = "name", target = a number '
-            "and bracket = [low, high]"
+            "and bracket = [low, high] (and optionally hold = true or false)"
         )
+    if not isinstance(spec.get("hold", False), bool):
+        raise InputError(f"{where}: calibrate.hold must be true or false")
     key, design, target, bracket = (spec[k] for k in KEYS)
     if not isinstance(key, str) or len(key.split(".")) > 2:
         raise InputError(f'{where}: calibrate.key must be "table.key" or a top-level key')
@@ -68,6 +78,12 @@ def _spec(spec, where: str) -> tuple[str, str, float, tuple[float, float]]:
     return key, design, float(target), (float(bracket[0]), float(bracket[1]))
 
 
+def holds(raw: dict) -> bool:
+    """Whether a file's [calibrate] is made once and held in every case (``hold = true``)."""
+    spec = raw.get("calibrate")
+    return isinstance(spec, dict) and spec.get("hold") is True
+
+
 def calibrated(path, raw: dict, where: str, load) -> tuple[object, dict]:
     """The problem of ``raw`` (its [calibrate] removed) at the calibrated value of its key, and
     the record of the calibration; ``load(raw)`` loads a composed problem from a raw table."""
@@ -83,7 +99,7 @@ def calibrated(path, raw: dict, where: str, load) -> tuple[object, dict]:
         raise InputError(f"{where}: {key} has no effect: [calibrate] sets it")
     for end in (lo, hi):  # the bracket's ends must be values the key takes
         try:
-            probe = load(_set(base, key, end))
+            probe = load(with_key(base, key, end))
         except InputError as exc:
             raise InputError(f"{where}: calibrate.bracket end {end:g}: {exc}") from None
     if design not in probe.designs:
@@ -99,7 +115,7 @@ def calibrated(path, raw: dict, where: str, load) -> tuple[object, dict]:
     def objective(v: float) -> float:
         nonlocal count
         count += 1
-        prob = load(_set(base, key, v))
+        prob = load(with_key(base, key, v))
         m = metrics(prob, face, parameters(prob, face, {}), REFINE * prob.mesh.intervals)
         return m["objective"] - target
 
@@ -110,7 +126,7 @@ def calibrated(path, raw: dict, where: str, load) -> tuple[object, dict]:
             f"[{lo:g}, {hi:g}] ({f_lo + target:.6g} and {f_hi + target:.6g} there)"
         )
     value = float(brentq(objective, lo, hi, xtol=XTOL_REL * max(abs(lo), abs(hi)), rtol=1e-15))
-    prob = load(_set(base, key, value))
+    prob = load(with_key(base, key, value))
     record = {
         "key": key,
         "value": value,
@@ -120,5 +136,6 @@ def calibrated(path, raw: dict, where: str, load) -> tuple[object, dict]:
         "bracket": [lo, hi],
         "evaluations": count,
         "how": "Brent's method on the design's objective, evaluated exactly (nothing decided)",
+        "held": bool(raw["calibrate"].get("hold", False)),
     }
     return prob, record

@@ -19,7 +19,7 @@ import re
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from vsaopt.compose.calibrate import calibrated
+from vsaopt.compose.calibrate import calibrated, with_key
 from vsaopt.compose.problem import ComposedProblem, load_composed, overlay
 from vsaopt.core.errors import InputError
 
@@ -34,6 +34,11 @@ class StudyCase:
 
     name: str
     problem: ComposedProblem
+    #: the case's own name (without the sweep's part), the swept (key, value) or None, and
+    #: the sweep's report table (vsaopt.compose.sweep_report) or None
+    group: str = ""
+    swept: tuple[str, object] | None = None
+    report: dict | None = None
 
 
 def _case_overlays(raw_cases, where: str) -> list[tuple[str, dict]]:
@@ -60,9 +65,16 @@ def _case_overlays(raw_cases, where: str) -> list[tuple[str, dict]]:
 
 def _sweep_overlays(sweep, where: str) -> list[tuple[str, dict]]:
     if sweep is None:
-        return [("", {})]
-    if not isinstance(sweep, dict) or set(sweep) != {"key", "values"}:
-        raise InputError(f'{where}: [sweep] takes key = "table.key" and values = [...]')
+        return [("", {}, None)]
+    if not isinstance(sweep, dict) or not {"key", "values"} <= set(sweep) <= {
+        "key",
+        "values",
+        "report",
+    }:
+        raise InputError(
+            f'{where}: [sweep] takes key = "table.key", values = [...] and optionally a report '
+            "table (vsaopt.compose.sweep_report)"
+        )
     key, values = sweep["key"], sweep["values"]
     if not isinstance(key, str) or not re.fullmatch(r"[A-Za-z_]+(\.[A-Za-z_]+)?", key):
         raise InputError(f'{where}: sweep.key must be "table.key" or a top-level key')
@@ -72,7 +84,7 @@ def _sweep_overlays(sweep, where: str) -> list[tuple[str, dict]]:
     out = []
     for v in values:
         ov = {parts[0]: v} if len(parts) == 1 else {parts[0]: {parts[1]: v}}
-        out.append((re.sub(r"[^A-Za-z0-9_.=+-]", "-", f"{parts[-1]}={v}")[:64], ov))
+        out.append((re.sub(r"[^A-Za-z0-9_.=+-]", "-", f"{parts[-1]}={v}")[:64], ov, v))
     return out
 
 
@@ -83,31 +95,65 @@ def load_cases(path: str | Path, overrides: dict | None = None) -> tuple[StudyCa
     p = Path(path)
     raw = overlay(read_toml(p), overrides or {})
     cases = _case_overlays(raw.pop("case", None), str(p))
-    sweeps = _sweep_overlays(raw.pop("sweep", None), str(p))
+    sweep = raw.pop("sweep", None)
+    sweeps = _sweep_overlays(sweep, str(p))
     for key in _dotted(overrides or {}):  # a --set that every case or the sweep sets again
         if all(key in _dotted(ov) for _, ov in cases) or all(
-            key in _dotted(ov) for _, ov in sweeps
+            key in _dotted(ov) for _, ov, _ in sweeps
         ):
             raise InputError(
                 f"{p}: --set {key} has no effect: the study's [[case]] tables or [sweep] set it"
             )
     if len(cases) * len(sweeps) > CASES_MAX:
         raise InputError(f"{p}: at most {CASES_MAX} cases (cases x sweep values)")
+    held = _held(p, raw, cases, sweeps)
     out = []
     for cname, cov in cases:
-        for sname, sov in sweeps:
+        for sname, sov, value in sweeps:
             name = "_".join(n for n in (cname, sname) if n)
             case_raw = overlay(overlay(raw, cov), sov)
             where = f"{p}: case {name}" if name else str(p)
-            if "calibrate" in case_raw:  # a key calibrated on a target (vsaopt.compose.calibrate)
+            if held is not None:  # calibrated once on the file's problem, held here
+                key, record = held
+                case_raw = {k: v for k, v in case_raw.items() if k != "calibrate"}
+                case_raw = with_key(case_raw, key, record["value"])
+                prob = replace(load_composed(p, raw=case_raw, where=where), calibration=record)
+            elif "calibrate" in case_raw:  # a key calibrated on a target (vsaopt.compose.calibrate)
                 prob, record = calibrated(
                     p, case_raw, where, lambda r, w=where: load_composed(p, raw=r, where=w)
                 )
                 prob = replace(prob, calibration=record)
             else:
                 prob = load_composed(p, raw=case_raw, where=where)
-            out.append(StudyCase(name, prob))
+            swept = (sweep["key"], value) if sweep is not None else None
+            out.append(StudyCase(name, prob, cname, swept))
+    if isinstance(sweep, dict) and "report" in sweep:
+        from vsaopt.compose.sweep_report import check
+
+        groups = {c.group: c.problem.designs for c in out}
+        spec = check(sweep["report"], sweep["key"], cases, groups.__getitem__, str(p))
+        out = [replace(c, report=spec) for c in out]
     return tuple(out)
+
+
+def _held(p: Path, raw: dict, cases: list, sweeps: list) -> tuple[str, dict] | None:
+    """(key, record) of a calibration made once on the file's problem and held in every case
+    (vsaopt.compose.calibrate ``hold``); None without one. A case or the sweep setting the
+    key is refused (it would take no effect)."""
+    from vsaopt.compose.calibrate import holds
+
+    if not holds(raw):
+        return None
+    key = raw["calibrate"].get("key")
+    setters = [f"case {n}" for n, ov in cases if key in _dotted(ov)]
+    setters += ["[sweep]" for _, ov, _ in sweeps[:1] if key in _dotted(ov)]
+    if setters:
+        raise InputError(
+            f"{p}: {setters[0]}: {key} has no effect: [calibrate] with hold = true sets it in "
+            "every case"
+        )
+    prob, record = calibrated(p, raw, str(p), lambda r: load_composed(p, raw=r, where=str(p)))
+    return key, record
 
 
 def _dotted(ov: dict, prefix: str = "") -> set[str]:

@@ -16,7 +16,8 @@ from vsaopt.core.errors import InputError, SolverFailed
 
 #: flags of `vsaopt solve` with no effect on a composed problem, and why
 NO_EFFECT = {
-    "histories": "a composed problem always writes its histories",
+    "histories": "a composed problem writes its histories (a sweep: unless its "
+    "report.histories = false)",
     "columns": "a composed problem prints its one table",
     "all_columns": "a composed problem prints its one table",
     "verbose": "Ipopt's log is not shown for composed problems",
@@ -112,6 +113,8 @@ def solve_composed(args) -> int:
         print(report.table_text(report.study_rows(cases, results)), end="")
         for line in report.study_notes(cases, results):
             print(line)
+        if cases[0].report:  # a sweep's finding (vsaopt.compose.sweep_report)
+            print((out / "finding.md").read_text().partition("\n\n")[2], end="")
         print(f"results written to {out}/")
     failed = [
         f"{c.name + ': ' if c.name else ''}{r.design}"

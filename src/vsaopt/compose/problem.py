@@ -129,7 +129,7 @@ def _terms(raw: dict, where: str) -> tuple[Term, ...]:
 
 P2P_KEYS = ("theta_start_rad", "theta_end_rad", "duration_s", "basis")
 FILE_KEYS = ("csv", "opensim", "coordinate", "moment", "periodic", "release_time_s")
-THROW_KEYS = ("release_speed_rad_per_s", "window_end")
+THROW_KEYS = ("release_speed_rad_per_s", "window_end", "ball_mass_kg", "motion_ball_mass_kg")
 
 
 def _task(t: dict, raw: dict, where: str, base: Path, body: Body, raw_body: dict | None = None):
@@ -156,7 +156,12 @@ def _task(t: dict, raw: dict, where: str, base: Path, body: Body, raw_body: dict
             raise InputError(
                 f"{where}: task.release_speed_rad_per_s is required with kind = 'throw'"
             )
-        return ThrowTask(t["release_speed_rad_per_s"], t["window_end"])
+        return ThrowTask(
+            t["release_speed_rad_per_s"],
+            t["window_end"],
+            ball_mass=t["ball_mass_kg"],
+            motion_ball_mass=t["motion_ball_mass_kg"],
+        )
     for key in (*P2P_KEYS, *THROW_KEYS):
         no_effect(
             raw,
@@ -271,7 +276,7 @@ def load_composed(
         key = next(iter(raw["body"]))
         raise InputError(
             f"{where}: body.{key} has no effect: the throw is the paper's forearm, hand and ball "
-            "(the inertia drops at the release)"
+            "(the inertia drops at the release; the ball's mass: task.ball_mass_kg)"
         )
     task = _task(tsk, raw.get("task", {}), where, p.parent, _body(body, where), raw.get("body"))
     dec, task = phases.check(dec, raw_dec, faces, task, where, mesh.intervals)

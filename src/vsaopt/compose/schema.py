@@ -118,6 +118,22 @@ TABLES: dict[str, dict[str, Key]] = {
             "throw: the window ends with the forearm at rest and the torque relaxed, or at the "
             "forearm's stop with the braking law acting (vsaopt.tasks.throw)",
         ),
+        "ball_mass_kg": num(
+            0,
+            100,
+            None,
+            "throw: the ball's mass (default the paper's 0.15 kg, Section IV): the inertia "
+            "before the release is J_arm + m_ball (l_forearm + l_COG_hand)^2",
+            "kg",
+        ),
+        "motion_ball_mass_kg": num(
+            0,
+            100,
+            None,
+            "throw: the ball the motion is reconstructed with and then held, whatever ball is "
+            "thrown (default: ball_mass_kg; a sweep over the ball holds the motion this way)",
+            "kg",
+        ),
         "theta_start_rad": num(-2 * math.pi, 2 * math.pi, None, "point-to-point: start", "rad"),
         "theta_end_rad": num(-2 * math.pi, 2 * math.pi, None, "point-to-point: end", "rad"),
         "duration_s": num(0, 100, None, "point-to-point: the move's duration", "s", strict=True),
@@ -421,9 +437,17 @@ def reference_page() -> str:
         "- `[[case]]` tables (`name` and any keys above, dotted keys allowed): the same problem",
         "  with other settings, each solved (a zip); `[sweep]` with `key` and `values`: every",
         "  case at each value (a product) (vsaopt.compose.cases).",
+        "- `[sweep] report` with `y` (curves `design.metric`, `case.design.metric` in a study",
+        "  of cases; the metrics of vsaopt.compose.sweep_report.METRICS), optionally `ratio =",
+        "  [num, den]`, `title`, `yscale`, `histories` (false: the values' directories without",
+        "  their histories and figures): sweep.csv / sweep.md (one row per value), sweep.png /",
+        "  .pdf and finding.md, its sentences computed from the numbers, each design's validity",
+        "  over the values (vsaopt.compose.sweep_report).",
         "- `[calibrate]` with `key` (a numeric key above, not set elsewhere), `design` (one with",
         "  nothing decided), `target` and `bracket = [low, high]`: the key is found so that the",
         "  design's objective, evaluated exactly, equals the target, and is written as calibrated",
-        "  (vsaopt.compose.calibrate).",
+        "  (vsaopt.compose.calibrate); each case is calibrated on its own settings, or with",
+        "  `hold = true` once, on the file's problem without its cases' and sweep's settings,",
+        "  and held in every case.",
     ]
     return "\n".join(lines) + "\n"

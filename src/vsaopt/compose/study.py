@@ -81,6 +81,7 @@ class _One:
     """A problem as the one case of a file without cases."""
 
     name = ""
+    report = None
 
     def __init__(self, problem) -> None:
         self.problem = problem
@@ -101,11 +102,18 @@ def write_cases(cases, results: list[list], out: Path, *, figures: bool = True) 
             curves, hist = _extras(c.problem, res)
             where = tmp / c.name if c.name else tmp
             where.mkdir(exist_ok=True)
-            docs[c.name] = report.write(c.problem, res, curves, hist, where, figures=figures)
+            keep = not (c.report and c.report.get("histories") is False)  # a sweep's choice
+            docs[c.name] = report.write(
+                c.problem, res, curves, hist if keep else {}, where, figures=figures and keep
+            )
         if len(cases) == 1 and not cases[0].name:
             holder["doc"] = docs[""]
             return
         holder["doc"] = report.study_files(cases, results, docs, tmp)
+        if cases[0].report:  # a sweep's curves (vsaopt.compose.sweep_report)
+            from vsaopt.compose import sweep_report
+
+            sweep_report.write(cases, results, tmp, figures=figures)
 
     inputs = sorted({Path(f) for c in cases for f in c.problem.task.inputs})
     with output_session(out, tuple(inputs)):

@@ -38,6 +38,10 @@ class ThrowTask:
 
     release_speed: float
     window_end: str = "rest"
+    #: the ball thrown [kg] (None: the paper's, BodyParams) and the ball the motion is
+    #: reconstructed with and then held (None: the ball thrown; vsaopt.tasks.throw)
+    ball_mass: float | None = None
+    motion_ball_mass: float | None = None
     #: times where a stiffness in phases steps (vsaopt.compose.phases): breaks of the quadrature
     steps: tuple[float, ...] = ()
     periodic = False
@@ -50,7 +54,12 @@ class ThrowTask:
         from scipy.interpolate import make_interp_spline
 
         traj = reconstruct_throw(
-            ThrowParams(release_speed=self.release_speed, window_end=self.window_end)
+            ThrowParams(
+                release_speed=self.release_speed,
+                window_end=self.window_end,
+                reference_ball_mass=self.motion_ball_mass,
+            ),
+            self._params,
         )
         object.__setattr__(self, "_traj", traj)
         splines = []
@@ -62,13 +71,20 @@ class ThrowTask:
         object.__setattr__(self, "_splines", tuple(splines))
 
     @property
+    def _params(self) -> BodyParams:
+        """The paper's forearm and hand (Section IV) holding the ball thrown."""
+        if self.ball_mass is None:
+            return BodyParams()
+        return BodyParams(m_ball=self.ball_mass)
+
+    @property
     def body(self) -> Body:
         """The body before the release (the report's inertia); after it: ``j_after``."""
-        return Body(BodyParams().j_before)
+        return Body(self._params.j_before)
 
     @property
     def j_after(self) -> float:
-        return BodyParams().j_after
+        return self._params.j_after
 
     @property
     def release_time(self) -> float:
@@ -143,6 +159,10 @@ class ThrowTask:
             "release_s": self.release_time,
             "release_speed_rad_per_s": self.release_speed,
             "window_end": self.window_end,
+            "ball_mass_kg": self._params.m_ball,
+            "motion_ball_mass_kg": self._params.m_ball
+            if self.motion_ball_mass is None
+            else self.motion_ball_mass,
             "inertia_after_release_kg_m2": self.j_after,
             "events_s": dict(self._traj.events),
             "periodic": False,

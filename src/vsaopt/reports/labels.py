@@ -58,6 +58,8 @@ COLUMNS: dict[str, tuple[str, str | None]] = {
     "tracked_energy_J": ("tracked optimum", "J"),
     "free_energy_J": ("free throw", "J"),
     "saving_pct": ("saving", "%"),
+    "net_drive_work_J": ("net drive work", "J"),
+    "positive_drive_work_J": ("positive drive work", "J"),
 }
 #: Settings keys ("section.key") by name; any other settings key takes its description
 #: and unit from the problem schema (vsaopt.config.problem.SCHEMA).
@@ -78,6 +80,9 @@ SETTINGS: dict[str, tuple[str, str | None]] = {
     "losses.inertia_rotary": ("reflected inertia of the output drive", "kg m²"),
     "stiffness.ramp_time": ("ramp time of the Table I steps", "s"),
     "ocp.intervals": ("mesh intervals", None),
+    "task.release_speed_rad_per_s": ("elbow speed at release", "rad/s"),
+    "task.ball_mass_kg": ("ball mass", "kg"),
+    "task.motion_ball_mass_kg": ("ball mass of the reconstruction", "kg"),
 }
 #: The energy conventions (objectives) as the figures name them.
 OBJECTIVES = {

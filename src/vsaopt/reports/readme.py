@@ -263,23 +263,23 @@ TABLES = (
 _DASHED = ("optimal-stiffness", "free-throw")
 
 
-def extra_blocks(sources: dict[str, list[dict]], findings: list[tuple[str, str, str]]) -> str:
+def extra_blocks(sources: dict[str, list[dict]], findings: list[tuple[str, str, str, str]]) -> str:
     """Spring-law comparison, optimal stiffness, free throw, throughput (``sources``: rows
     by TABLES' source name, absent ones skipped) and the sweeps' findings (name, title,
-    text), in name order."""
+    text, directory under results/), in name order."""
     parts = []
     for source, caption, columns in TABLES:
         if sources.get(source):
             dash = "-" if source in _DASHED else None
             parts += _block(caption, renamed(sources[source], columns, dash))
-    for name, title, text in sorted(findings):
-        parts += [
-            "",
-            f"**{title.lstrip('# ').strip()}** ([{name}](results/sweeps/{name}/)):",
-            "",
-            text.strip(),
-        ]
+    for name, title, text, where in sorted(findings):
+        parts += ["", finding_block(name, title, text, where)]
     return "\n".join(parts)
+
+
+def finding_block(name: str, title: str, text: str, where: str) -> str:
+    """A sweep's finding as docs/results.md shows it: its title, a link to results/where."""
+    return f"**{title.lstrip('# ').strip()}** ([{name}](results/{where}/)):\n\n{text.strip()}"
 
 
 def realizable_block(doc: dict, findings: list[str]) -> str:
