@@ -16,6 +16,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from test_compose_physics import problem_file, sinusoid_csv
@@ -82,11 +83,6 @@ def test_readings_refused_where_they_take_no_effect(tmp_path):
     cases = [
         ('["antagonistic"]', '[reading]\nserial_preload = "secant"\n', "serial is not among"),
         ('["serial"]', '[reading]\nserial_power = "output"\n', "expected reading.serial_preload"),
-        (
-            '["serial"]',
-            '[reading]\nserial_preload = "secant"\n[decisions]\nstiffness = "constant"\n',
-            "for an imposed stiffness",
-        ),
         ('["serial"]', '[reading]\nstep_work = "zoh-after"\n', "nothing jumps"),
     ]
     for designs, body, message in cases:
@@ -181,3 +177,26 @@ def test_published_composed_table_iii_agrees_with_the_kind_based(case, kind_name
         got["antagonistic"], kind["designs"]["antagonistic"]["energy_J"], rel_tol=1e-4
     )
     assert not comp["designs"]["antagonistic"]["valid"]  # the paper's springs leave their range
+
+
+@pytest.mark.parametrize("preload", ["tangent", "secant"])
+def test_the_range_screen_takes_the_readings_preload(tmp_path, preload):
+    """The closed-form screen's mid compression m(k) = alpha k + beta (vsaopt.compose.
+    pair_screen.mid_line) is the serial face's own tuning-drive position under either reading
+    (eq. (19)'s secant or the tangent 2 r^2 F'(x) = k), at any k: two computations, 1e-12."""
+    from vsaopt.compose.pair_screen import mid_line
+    from vsaopt.compose.readings import Reading
+
+    sinusoid_csv(tmp_path / "m.csv")
+    power = "output" if preload == "secant" else "input"
+    body = f'[reading]\nserial_preload = "{preload}"\nserial_power = "{power}"\n'
+    obj = '[[objective]]\nquantity = "drive_power"\n'
+    prob = load_composed(problem_file(tmp_path, '["serial"]', obj + body))
+    face = get_face("serial")
+    alpha, beta = mid_line(face, 1, Reading(serial_preload=preload, serial_power=power))
+    kin = prob.task.kinematics(prob.task.window[0] + 0.0 * np.arange(2))
+    jt = prob.task.joint_torque(kin)
+    for k in (300.0, 2500.0, 9000.0):
+        p = parameters(prob, face, {}) | {"k": k, "c": 1.0 / k}
+        q = face.drives(kin, jt, p, prob.reading).drives["tune"].q
+        assert float(np.max(np.abs(q - (alpha * k + beta)))) <= 1e-12 * max(1.0, abs(beta))

@@ -216,3 +216,79 @@ def test_published_baseline_sweeps_agree_with_the_kind_based_closed_form(name, i
         assert float(row[f"{design}.net_drive_work_J"]) == pytest.approx(
             energy - residual, abs=1e-6
         )
+
+
+def test_a_calibration_matches_the_named_metric_on_the_named_case(tmp_path):
+    """metric = "link_work_J" while the objective is the positive drive work: the speed found
+    is the link work's, w = sqrt(2 W / J_ball) (the positive work is larger: it would give a
+    lower w); case = "heavy" calibrates with that case's 0.3 kg ball, held in case "paper"."""
+    text = (
+        RIGID.format(task="motion_ball_mass_kg = 0.15").replace('"net"', '"positive"')
+        + HOLD.split("[sweep]")[0].replace("hold = true", 'hold = true\nmetric = "link_work_J"')
+        + 'case = "heavy"\n'
+        + '[[case]]\nname = "paper"\n[[case]]\nname = "heavy"\ntask.ball_mass_kg = 0.3\n'
+    )
+    p = tmp_path / "p.toml"
+    p.write_text(text)
+    cases = {c.name: c.problem for c in load_cases(p)}
+    w = math.sqrt(2.0 * 10.0 / (0.3 * R2))
+    for prob in cases.values():
+        assert prob.task.release_speed == pytest.approx(w, rel=1e-9)
+        assert prob.calibration["metric"] == "link_work_J"
+    assert _link_work(cases["heavy"]) == pytest.approx(10.0, rel=1e-8)
+    assert _link_work(cases["paper"]) == pytest.approx(5.0, rel=1e-8)
+    bad = text.replace('case = "heavy"', 'case = "nope"')
+    p.write_text(bad)
+    with pytest.raises(InputError, match="calibrate.case 'nope' is not a case of the file"):
+        load_cases(p)
+    p.write_text(text.replace('metric = "link_work_J"', 'metric = "work"'))
+    with pytest.raises(InputError, match="calibrate.metric must be one of objective"):
+        load_cases(p)
+
+
+FREE = """designs = ["antagonistic", "serial"]
+[task]
+kind = "throw"
+release_speed_rad_per_s = 31.0
+motion_ball_mass_kg = 0.15
+[reading]
+serial_preload = "secant"
+serial_power = "output"
+[decisions]
+stiffness = "free"
+stiffness_min_Nm_per_rad = 124.0
+stiffness_max_Nm_per_rad = 549.0
+[[objective]]
+quantity = "drive_power"
+activation = "positive"
+[ocp]
+intervals = 40
+starts = 1
+"""
+
+
+def test_a_range_not_held_is_checked_and_the_optimum_labelled_invalid(tmp_path):
+    """Within Table I's range no stiffness keeps the paper's springs in range on this throw:
+    held (the default) it is infeasible by the closed-form proof, no NLP run; with
+    spring.hold_range = false the NLP solves and its optimum is reported INVALID with the
+    broken limits. Under the paper's serial reading (eq. (19)'s secant preload, eq. (24)'s
+    output drive) the serial optimum keeps the paper's own energy identity: its net drive work
+    is the link work plus the tuning springs' energy change (1e-6 J; Simpson on the same
+    points both sides)."""
+    p = tmp_path / "f.toml"
+    p.write_text(FREE)
+    (held,) = load_cases(p)
+    res = solve_cases([held], 1)[0]
+    assert all(r.infeasible and "a proof" in r.status for r in res)
+    p.write_text(FREE + "[spring]\nhold_range = false\n")
+    (free,) = load_cases(p)
+    res = {r.design: r for r in solve_cases([free], 1)[0]}
+    for r in res.values():
+        assert r.success
+        assert not r.metrics["valid"]
+        assert {"spring_pushing_m", "spring_range_m"} & set(r.metrics["violations"])
+    assert abs(res["serial"].metrics["energy_identity_residual_J"]) <= 1e-6
+    data = FREE.split("[decisions]")[0] + FREE.split("stiffness_max_Nm_per_rad = 549.0\n")[1]
+    p.write_text(data + "[spring]\nhold_range = false\n")
+    with pytest.raises(InputError, match="spring.hold_range has no effect"):
+        load_cases(p)

@@ -8,6 +8,8 @@ A problem file (or one case of a study) may carry
     target = 19.0                           # the value it must take
     bracket = [5.0, 60.0]                   # where the key is sought
     hold = true                             # optional: once, held in every case (below)
+    case = "table-i"                        # optional, with hold: calibrated on this case
+    metric = "net_drive_work_J"             # optional: the metric matched (default objective)
 
 The key is found by Brent's method (scipy.optimize.brentq) on the design's objective, evaluated
 exactly (vsaopt.compose.evaluate.metrics: numpy, exact signs, the mesh four times finer than the
@@ -19,8 +21,11 @@ design's energy is then a prediction.
 
 In a study (vsaopt.compose.cases) each case is calibrated on its own settings; with
 ``hold = true`` the key is calibrated once, on the file's problem without its cases' and sweep's
-settings, and that value is held in every case (a sweep over the thrown ball at the release
-speed calibrated with the paper's ball): a case or sweep that sets the key is then refused.
+settings (or on the named ``case``'s), and that value is held in every case (a sweep over the
+thrown ball at the release speed calibrated with the paper's ball): a case or sweep that sets the
+key is then refused. ``metric`` matches another scalar of the design's exact evaluation
+(vsaopt.compose.evaluate.SCALARS) than its objective: Table III's net energy while the study
+minimises the positive work.
 """
 
 from __future__ import annotations
@@ -30,7 +35,7 @@ import math
 from vsaopt.core.errors import InputError
 
 KEYS = ("key", "design", "target", "bracket")
-OPTIONAL = ("hold",)
+OPTIONAL = ("hold", "case", "metric")
 #: relative tolerance on the calibrated key
 XTOL_REL = 1e-13
 
@@ -60,6 +65,12 @@ def _spec(spec, where: str) -> tuple[str, str, float, tuple[float, float]]:
         )
     if not isinstance(spec.get("hold", False), bool):
         raise InputError(f"{where}: calibrate.hold must be true or false")
+    if "case" in spec and (spec.get("hold") is not True or not isinstance(spec["case"], str)):
+        raise InputError(f"{where}: calibrate.case names a case of the file, with hold = true")
+    from vsaopt.compose.evaluate import SCALARS
+
+    if spec.get("metric", "objective") not in SCALARS:
+        raise InputError(f"{where}: calibrate.metric must be one of {', '.join(SCALARS)}")
     key, design, target, bracket = (spec[k] for k in KEYS)
     if not isinstance(key, str) or len(key.split(".")) > 2:
         raise InputError(f'{where}: calibrate.key must be "table.key" or a top-level key')
@@ -94,6 +105,7 @@ def calibrated(path, raw: dict, where: str, load) -> tuple[object, dict]:
     from vsaopt.compose.nlp import decided_variables, parameters
 
     key, design, target, (lo, hi) = _spec(raw.get("calibrate"), where)
+    metric = raw["calibrate"].get("metric", "objective")
     base = {k: v for k, v in raw.items() if k != "calibrate"}
     if _has(base, key):
         raise InputError(f"{where}: {key} has no effect: [calibrate] sets it")
@@ -117,12 +129,12 @@ def calibrated(path, raw: dict, where: str, load) -> tuple[object, dict]:
         count += 1
         prob = load(with_key(base, key, v))
         m = metrics(prob, face, parameters(prob, face, {}), REFINE * prob.mesh.intervals)
-        return m["objective"] - target
+        return m[metric] - target
 
     f_lo, f_hi = objective(lo), objective(hi)
     if f_lo * f_hi > 0:
         raise InputError(
-            f"{where}: calibrate.bracket: {design}'s objective does not cross {target:g} within "
+            f"{where}: calibrate.bracket: {design}'s {metric} does not cross {target:g} within "
             f"[{lo:g}, {hi:g}] ({f_lo + target:.6g} and {f_hi + target:.6g} there)"
         )
     value = float(brentq(objective, lo, hi, xtol=XTOL_REL * max(abs(lo), abs(hi)), rtol=1e-15))
@@ -137,5 +149,7 @@ def calibrated(path, raw: dict, where: str, load) -> tuple[object, dict]:
         "evaluations": count,
         "how": "Brent's method on the design's objective, evaluated exactly (nothing decided)",
         "held": bool(raw["calibrate"].get("hold", False)),
+        "metric": metric,
+        **({"case": raw["calibrate"]["case"]} if "case" in raw["calibrate"] else {}),
     }
     return prob, record

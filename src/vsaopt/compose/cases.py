@@ -152,7 +152,15 @@ def _held(p: Path, raw: dict, cases: list, sweeps: list) -> tuple[str, dict] | N
             f"{p}: {setters[0]}: {key} has no effect: [calibrate] with hold = true sets it in "
             "every case"
         )
-    prob, record = calibrated(p, raw, str(p), lambda r: load_composed(p, raw=r, where=str(p)))
+    on = raw["calibrate"].get("case")
+    base = raw
+    if on is not None:  # calibrated on that case's settings (without the sweep's)
+        named = dict(cases)
+        if on not in named:
+            raise InputError(f"{p}: calibrate.case {on!r} is not a case of the file")
+        base = overlay(raw, named[on])
+    where = f"{p}: case {on}" if on else str(p)
+    prob, record = calibrated(p, base, where, lambda r: load_composed(p, raw=r, where=where))
     return key, record
 
 

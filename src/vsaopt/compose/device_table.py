@@ -37,6 +37,8 @@ class Device:
     max_mass_kg: float | None = None
     #: the paper's designs: identical springs in parallel on each side ([spring] count)
     spring_count: int = 1
+    #: a decided stiffness keeps the paper's springs in range as a constraint (else: checked)
+    hold_spring_range: bool = True
     #: the paper's designs with a motor: each linear drive's capstan radius [m] (data) and the
     #: range a decided one takes (vsaopt.specs.device)
     capstan_radius_m: float = 0.01
@@ -194,7 +196,7 @@ def springs_of(raw: dict, faces, device: Device, where: str) -> Device:
             f"{where}: spring.{key} has no effect: no design of designs has the paper's springs "
             "(antagonistic, serial)"
         )
-    return replace(device, spring_count=sp["count"])
+    return replace(device, spring_count=sp["count"], hold_spring_range=sp["hold_range"])
 
 
 def pairs_fit(faces, device: Device, terms, raw: dict, dec, where: str) -> None:

@@ -21,6 +21,30 @@ from vsaopt.compose.spring_sizing import size_pair
 from vsaopt.compose.task import quadrature
 from vsaopt.compose.terms import activate, integral, spring_debt, term_value
 
+#: the scalar metrics a report may name (a sweep's curves, a calibration's target): those
+#: ``metrics`` writes, the objective first
+SCALARS = (
+    "objective",
+    "energy_J",
+    "net_drive_work_J",
+    "positive_drive_work_J",
+    "link_work_J",
+    "spring_energy_change_J",
+    "spring_energy_debt_J",
+    "energy_identity_residual_J",
+    "peak_drive_power_W",
+    "peak_joint_torque_Nm",
+    "peak_output_torque_Nm",
+    "peak_spring_energy_J",
+    "max_spring_deflection_rad",
+    "positive_electrical_J",
+    "net_electrical_J",
+    "copper_loss_J",
+    "rms_current_A",
+    "peak_current_A",
+    "peak_motor_torque_Nm",
+    "peak_electrical_power_W",
+)
 #: the re-evaluation's mesh, as a multiple of the NLP's intervals
 REFINE = 4
 #: a limit counts as held when its margin is at least this (between-point overshoot of a

@@ -309,8 +309,10 @@ def build(problem, face, t: np.ndarray, weights: np.ndarray, scales: dict) -> Bu
             ubg += [term.bound]
     w, m = w_one, m_one
     # the springs push and stay within their range (a decided stiffness of several drives)
-    if "spring_compression_m" in q and any(
-        v.name.startswith(("compliance", "stiffness", "knot_")) for v in dv
+    if (
+        "spring_compression_m" in q
+        and problem.device.hold_spring_range
+        and any(v.name.startswith(("compliance", "stiffness", "knot_")) for v in dv)
     ):
         lo, hi = face.spring_range_m
         x = q["spring_compression_m"]

@@ -2,8 +2,10 @@
 
 For both two-drive designs (vsaopt.compose.paper_designs) at a stiffness k the springs sit at
 m(k) -+ r tau / k, with the mid compression m(k) = S/2 = x = (k / (2 r^2) - b) / (2 a) = alpha k +
-beta (alpha = 1 / (4 a r^2) > 0, beta = -b / (2 a)). With T the largest |tau| over a phase's points
-and [lo, hi] the range where a spring pushes and its law holds, every spring stays in range iff
+beta (alpha = 1 / (4 a r^2) > 0, beta = -b / (2 a); under the paper's secant reading of the serial
+preload, eq. (19), alpha = 1 / (2 r^2 k_rate), beta = -k_offset / k_rate: ``mid_line``). With T
+the largest |tau| over a phase's points and [lo, hi] the range where a spring pushes and its law
+holds, every spring stays in range iff
 
     alpha k^2 + (beta - lo) k - r T >= 0   and   alpha k^2 + (beta - hi) k + r T <= 0   (k > 0),
 
@@ -26,12 +28,26 @@ from vsaopt.compose.phases import phase_of
 from vsaopt.compose.task import quadrature
 
 
-def feasible_interval(face, peak_torque: float, springs: int = 1) -> tuple[float, float] | None:
-    """[k_min, k_max] of the stiffnesses that keep the springs in range at |tau| <= peak_torque
-    (module docstring; ``springs`` in parallel on each side), or None when there is none."""
+def mid_line(face, springs: int = 1, reading=None) -> tuple[float, float]:
+    """(alpha, beta) of the springs' mid compression m(k) = alpha k + beta: from the tangent
+    k = 2 r^2 F'(m) (the springs' mechanics), or for the serial design under the paper's
+    reading (vsaopt.compose.readings: serial_preload = "secant") eq. (19)'s secant
+    k = 2 r^2 F(m) / m = 2 r^2 (k_rate m + k_offset)."""
     law, r = face.law_of({"springs": springs}), face.r
+    if reading is not None and reading.papers_serial and face.name == "serial":
+        return 1.0 / (2.0 * r * r * law.k_rate), -law.k_offset / law.k_rate
+    return 1.0 / (4.0 * law.a * r * r), -law.b / (2.0 * law.a)
+
+
+def feasible_interval(
+    face, peak_torque: float, springs: int = 1, reading=None
+) -> tuple[float, float] | None:
+    """[k_min, k_max] of the stiffnesses that keep the springs in range at |tau| <= peak_torque
+    (module docstring; ``springs`` in parallel on each side; the mid compression of
+    ``mid_line`` under the ``reading``), or None when there is none."""
+    r = face.r
     lo, hi = face.spring_range_m
-    alpha, beta = 1.0 / (4.0 * law.a * r * r), -law.b / (2.0 * law.a)
+    alpha, beta = mid_line(face, springs, reading)
     rt = r * peak_torque
     b1 = beta - lo
     k_lo = (-b1 + math.sqrt(b1 * b1 + 4.0 * alpha * rt)) / (2.0 * alpha)
@@ -57,7 +73,7 @@ def infeasible_phase(problem, face, peaks: list[float]) -> str | None:
     sentence), or None."""
     d = problem.decisions
     for j, peak in enumerate(peaks):
-        iv = feasible_interval(face, peak, problem.device.spring_count)
+        iv = feasible_interval(face, peak, problem.device.spring_count, problem.reading)
         what = (
             f"phase {j + 1}"
             if d.stiffness_steps_s
@@ -95,6 +111,8 @@ def range_infeasible(problem, face) -> str | None:
         "free",
     ):
         return None  # a free profile: at the instant of the largest |tau| (one phase) too
+    if not problem.device.hold_spring_range:
+        return None  # the range is checked, not held (spring.hold_range = false)
     if problem.task.n_motion and problem.task.coefficients is None:
         return None  # a decided motion: its torque is not known before the NLP
     return infeasible_phase(problem, face, _peaks(problem))
@@ -107,7 +125,10 @@ def pair_starts(problem, face, dv) -> list[dict]:
     d, n = problem.decisions, problem.mesh.starts
     spans = []
     for peak in _peaks(problem):
-        lo, hi = feasible_interval(face, peak, problem.device.spring_count)
+        iv = feasible_interval(face, peak, problem.device.spring_count, problem.reading)
+        if not problem.device.hold_spring_range:  # the range not held: the decided bounds
+            iv = (d.stiffness_min_Nm_per_rad, d.stiffness_max_Nm_per_rad)
+        lo, hi = iv
         spans.append((max(lo, d.stiffness_min_Nm_per_rad), min(hi, d.stiffness_max_Nm_per_rad)))
     out = []
     for f in (np.arange(n) + 1.0) / (n + 1.0):

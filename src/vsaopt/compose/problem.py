@@ -270,6 +270,11 @@ def load_composed(
     device = device_of(raw, where, terms, dec.gear_ratio)
     pairs_fit(faces, device, terms, raw, dec, where)
     device = springs_of(raw, faces, device, where)
+    if "hold_range" in raw.get("spring", {}) and dec.stiffness == "data":
+        raise InputError(
+            f"{where}: spring.hold_range has no effect: the stiffness is imposed "
+            "(decisions.stiffness = 'data'), so the springs' range is checked, never held"
+        )
     mesh = Mesh(**check_table(raw.get("ocp", {}), "ocp", where))
     reading = Reading(**check_table(raw.get("reading", {}), "reading", where))
     if tsk["kind"] == "throw" and raw.get("body"):

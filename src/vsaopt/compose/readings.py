@@ -73,17 +73,11 @@ def check_reading(reading: Reading, raw: dict, designs, dec, device, task, where
             f"{where}: reading.serial_power = 'output' (eq. (24)) is the paper's reading: "
             "expected reading.serial_preload = 'secant' with it"
         )
-    if reading.papers_serial and "serial" in designs:
-        if dec.stiffness != "data":
-            raise InputError(
-                f"{where}: reading.serial_preload = 'secant' reads the paper for an imposed "
-                "stiffness: expected decisions.stiffness = 'data' with it"
-            )
-        if device.train is not None:
-            raise InputError(
-                f"{where}: reading.serial_preload = 'secant' runs on ideal drives (the paper's "
-                "model): expected device.motor = 'ideal' with it"
-            )
+    if reading.papers_serial and "serial" in designs and device.train is not None:
+        raise InputError(
+            f"{where}: reading.serial_preload = 'secant' runs on ideal drives (the paper's "
+            "model): expected device.motor = 'ideal' with it"
+        )
     steps = (
         dec.stiffness_steps_s is not None
         or getattr(task, "breaks", None) is not None

@@ -272,8 +272,11 @@ def histories_csv(h: dict) -> str:
 def calibration_line(cal: dict) -> str:
     """The sentence that states a calibrated key (vsaopt.compose.calibrate)."""
     return (
-        f"Calibrated: {cal['key']} = {cal['value']:.10g}, so that {cal['design']}'s objective "
-        f"is {cal['target']:g} ({cal['achieved']:.10g} achieved; {cal['evaluations']} "
+        f"Calibrated: {cal['key']} = {cal['value']:.10g}, so that {cal['design']}'s "
+        f"{cal.get('metric', 'objective')} is {cal['target']:g}"
+        + (f" in case {cal['case']}" if cal.get("case") else "")
+        + (" (held in every case)" if cal.get("held") else "")
+        + f" ({cal['achieved']:.10g} achieved; {cal['evaluations']} "
         "evaluations, vsaopt.compose.calibrate); the other designs' values at it are predictions."
     )
 

@@ -330,14 +330,21 @@ TABLES: dict[str, dict[str, Key]] = {
             "antagonistic, serial: identical springs of the paper's law in parallel on each "
             "side (force, energy and stiffness times the count, the same compression range)",
         ),
+        "hold_range": flag(
+            True,
+            "antagonistic, serial with a decided stiffness: every spring pushes and stays in "
+            "its range as a constraint (true), or is only checked (false: the paper's idealised "
+            "question, an optimum leaving the range labelled INVALID, what it saves needing an "
+            "impossible device)",
+        ),
     },
     "reading": {
         "serial_preload": choice(
             SERIAL_PRELOADS,
             "tangent",
             "serial: the preload of a stiffness k from the springs' tangent F'(x) (their "
-            "mechanics), or eq. (19)'s secant F(x)/x (the paper as published; an imposed "
-            "stiffness on ideal drives only; vsaopt.compose.readings)",
+            "mechanics), or eq. (19)'s secant F(x)/x (the paper as published; on ideal "
+            "drives only; vsaopt.compose.readings)",
         ),
         "serial_power": choice(
             SERIAL_POWERS,

@@ -15,8 +15,8 @@ scalar of the design's exact re-evaluation (vsaopt.compose.evaluate.metrics; ``M
 each swept value. The study then writes ``sweep.csv`` / ``sweep.md`` (one row per value, every
 such scalar of every design), ``sweep.png`` / ``.pdf`` and ``finding.md``, whose sentences are
 computed from the numbers (vsaopt.reports.sweep: ranges, slopes, a constant difference, the
-ratio's excess), with each design's validity over the values (the limits it breaks). A value
-where any design's NLP failed is written with its status and left out of the curves.
+ratio's excess), with each design's validity over the values (the limits it breaks). Where a
+design's NLP failed its curve has no value (its status column says why).
 """
 
 from __future__ import annotations
@@ -24,32 +24,10 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from vsaopt.compose.evaluate import SCALARS as METRICS
 from vsaopt.core.errors import InputError
 
 REPORT_KEYS = ("title", "y", "ratio", "yscale", "histories")
-#: the scalar metrics a curve may name (vsaopt.compose.evaluate.metrics), and the objective
-METRICS = (
-    "objective",
-    "energy_J",
-    "net_drive_work_J",
-    "positive_drive_work_J",
-    "link_work_J",
-    "spring_energy_change_J",
-    "spring_energy_debt_J",
-    "energy_identity_residual_J",
-    "peak_drive_power_W",
-    "peak_joint_torque_Nm",
-    "peak_output_torque_Nm",
-    "peak_spring_energy_J",
-    "max_spring_deflection_rad",
-    "positive_electrical_J",
-    "net_electrical_J",
-    "copper_loss_J",
-    "rms_current_A",
-    "peak_current_A",
-    "peak_motor_torque_Nm",
-    "peak_electrical_power_W",
-)
 
 
 def check(spec, key: str, cases: list[tuple[str, dict]], designs, where: str) -> dict:
@@ -101,17 +79,19 @@ def check(spec, key: str, cases: list[tuple[str, dict]], designs, where: str) ->
 
 
 def rows(cases, results: list[list]) -> list[dict]:
-    """One row per swept value: the value, the status (ok when every NLP at it succeeded) and
-    every METRICS scalar of every successful design, as [case.]design.metric columns."""
+    """One row per swept value: the value, its status (ok when some NLP at it succeeded: a
+    curve of a failed one has no value there), each [case.]design.status, and every METRICS
+    scalar of every successful design, as [case.]design.metric columns."""
     key = cases[0].swept[0]
     by_value: dict = {}
     for c, res in zip(cases, results, strict=True):
-        row = by_value.setdefault(repr(c.swept[1]), {key: c.swept[1], "status": "ok"})
+        row = by_value.setdefault(repr(c.swept[1]), {key: c.swept[1], "status": "failed"})
         prefix = f"{c.group}." if c.group else ""
         for r in res:
-            if not r.success and row["status"] == "ok":
-                row["status"] = r.status or "failed"
+            status = "ok" if r.success else "infeasible" if r.infeasible else "failed"
+            row[f"{prefix}{r.design}.status"] = status  # as the cases' table says it
             if r.success:
+                row["status"] = "ok"
                 for m in METRICS:
                     v = r.metrics.get(m)
                     if isinstance(v, int | float) and not isinstance(v, bool):
@@ -124,9 +104,11 @@ def held_line(cases) -> str:
     cal = cases[0].problem.calibration
     if not cal or not cal.get("held"):
         return ""
+    on = f" in case {cal['case']}" if cal.get("case") else ""
     return (
         f"- Held at every value: {cal['key']} = {cal['value']:.10g}, calibrated once so that "
-        f"{cal['design']}'s objective is {cal['target']:g} (vsaopt.compose.calibrate).\n"
+        f"{cal['design']}'s {cal.get('metric', 'objective')} is {cal['target']:g}{on} "
+        "(vsaopt.compose.calibrate).\n"
     )
 
 
@@ -144,7 +126,12 @@ def validity_lines(cases, results: list[list]) -> str:
         names = sorted({n for _, b in marks for n in b})
         valid = sum(ok for ok, _ in marks)
         why = f" (broken: {', '.join(names)})" if names else ""
-        out.append(f"- {key}: valid at {valid} of {len(marks)} values{why}.\n")
+        not_device = (
+            "; where invalid it is not a device (a saving there needs an impossible one)"
+            if names
+            else ""
+        )
+        out.append(f"- {key}: valid at {valid} of {len(marks)} values{why}{not_device}.\n")
     return "".join(out)
 
 
