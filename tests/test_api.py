@@ -53,8 +53,10 @@ def test_cli_histories_csv(tmp_path):
     import subprocess
 
     exe = str(Path(sys.executable).with_name("vsaopt"))  # this venv's, whatever PATH is
-    cmd = [exe, "solve", "paper-baseline-exact", "--out", "out", "--no-figures", "--histories"]
+    cmd = [exe, "solve", "paper-baseline", "--out", "out", "--no-figures", "--histories"]
     cmd += ["--set", "evaluation.grid_points=501", "--set", "ocp.confirm_baseline=false"]
+    cmd += ["--set", "model.tuning_work_convention=exact", "--set", "throw.window_end=rest"]
+    cmd += ["--set", "evaluation.readings=false"]  # the kind-based exact accounting
     env = os.environ | {"MPLBACKEND": "Agg"}
     subprocess.run(cmd, cwd=tmp_path, check=True, capture_output=True, env=env)
     doc = json.loads((tmp_path / "out" / "baseline.json").read_text())

@@ -12,6 +12,7 @@ published energy identity residual, 1.3e-4 J, bounds it).
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from pathlib import Path
@@ -27,6 +28,27 @@ from vsaopt.compose.problem import load_composed
 from vsaopt.core.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+#: the kind-based paper-baseline under exact step work on a rest-to-rest window (the kind-based
+#: paper-baseline-exact before that problem was composed): its settings over the main job's
+EXACT = {
+    "model": {"tuning_work_convention": "exact"},
+    "throw": {"window_end": "rest"},
+    "evaluation": {"readings": False},
+}
+
+
+@functools.cache
+def _kind_run(name: str) -> dict:
+    """The kind-based baseline's document: results/paper-baseline/baseline.json as published,
+    or the exact accounting solved here (vsaopt.run.runner, with its OCP confirmation)."""
+    if name == "paper-baseline":
+        return json.loads((ROOT / "results" / name / "baseline.json").read_text())
+    from vsaopt.config.problem import load_problem
+    from vsaopt.run.runner import run_problem
+
+    return run_problem(load_problem("paper-baseline", EXACT)).document
 
 
 def _composed(tmp_path, kind_run: dict, step_work: str, window_end: str):
@@ -58,12 +80,12 @@ intervals = 500
 
 @pytest.mark.parametrize(
     ("name", "step_work", "window_end"),
-    [("paper-baseline", "zoh-after", "stop"), ("paper-baseline-exact", "exact", "rest")],
+    [("paper-baseline", "zoh-after", "stop"), ("exact", "exact", "rest")],
 )
 def test_table_iii_from_the_composed_path(tmp_path, name, step_work, window_end):
     """Table III's reading (zoh-after, eq. (24), eq. (19), the window to the stop) and the exact
     one (rest to rest): each design's net energy, the composed against the kind-based."""
-    kind = json.loads((ROOT / "results" / name / "baseline.json").read_text())
+    kind = _kind_run(name)
     prob = _composed(tmp_path, kind, step_work, window_end)
     for design in ("antagonistic", "serial"):
         face = get_face(design)
@@ -153,11 +175,12 @@ def test_calibration_refusals(tmp_path, extra, message):
 
 @pytest.mark.parametrize(
     ("case", "kind_name", "speed_tol"),
-    [("table-iii", "paper-baseline", 1e-6), ("exact", "paper-baseline-exact", 1e-5)],
+    [("table-iii", "paper-baseline", 1e-6), ("exact", "exact", 1e-5)],
 )
 def test_published_composed_table_iii_agrees_with_the_kind_based(case, kind_name, speed_tol):
     """results/paper-baseline-composed (vsaopt solve paper-baseline-composed) against the
-    kind-based results/paper-baseline and paper-baseline-exact: the serial 19 J as calibrated,
+    kind-based results/paper-baseline and the kind-based exact accounting (EXACT, solved here):
+    the serial 19 J as calibrated,
     the calibrated release speed (seen 4e-7 and 7.4e-6: the kind-based run calibrates on its
     trapezoidal closed form, 1.3e-4 J off on the exact case, so its speed carries that error)
     and the predicted antagonistic energy to 1e-4 (seen 3.9e-5 and 1e-9: under zoh-after the
@@ -167,7 +190,7 @@ def test_published_composed_table_iii_agrees_with_the_kind_based(case, kind_name
     comp = json.loads(
         (ROOT / "results" / "paper-baseline-composed" / case / "result.json").read_text()
     )
-    kind = json.loads((ROOT / "results" / kind_name / "baseline.json").read_text())
+    kind = _kind_run(kind_name)
     cal = comp["calibration"]
     assert cal["key"] == "task.release_speed_rad_per_s"
     assert math.isclose(cal["value"], kind["release_speed_rad_per_s"], rel_tol=speed_tol)

@@ -162,8 +162,8 @@ def test_body_keys_on_the_throw_point_to_the_ball(tmp_path):
 
 def _kind_closed_form(speed: float, ball: float | None = None) -> dict:
     """The kind-based closed form (vsaopt.closed_form.evaluate, its own trapezoidal sums on
-    its own sampling of the reconstruction) under paper-baseline-exact's reading: per design
-    (input work, its energy identity residual)."""
+    its own sampling of the reconstruction) under the exact reading on a rest-to-rest window:
+    per design (input work, its energy identity residual)."""
     from vsaopt.closed_form.evaluate import evaluate
     from vsaopt.config.build import baseline_spec
     from vsaopt.config.problem import load
@@ -171,11 +171,14 @@ def _kind_closed_form(speed: float, ball: float | None = None) -> dict:
     from vsaopt.specs.baseline import identification_body
     from vsaopt.tasks.throw import reconstruct_throw
 
-    ov: dict = {"throw": {"release_speed": speed}}
+    throw = {"release_speed": speed, "window_end": "rest"}
     if ball is not None:
-        ov = {"throw": {"release_speed": speed, "reference_ball_mass": 0.15}}
+        throw["reference_ball_mass"] = 0.15
+    ov: dict = {"throw": throw, "model": {"tuning_work_convention": "exact"}}
+    ov["evaluation"] = {"readings": False}
+    if ball is not None:
         ov["body"] = {"m_ball": ball}
-    spec = baseline_spec(load("paper-baseline-exact", ov).settings)
+    spec = baseline_spec(load("paper-baseline", ov).settings)
     traj = reconstruct_throw(spec.throw, spec.model.body)
     ident = identify_stiffness(traj, identification_body(spec.throw, spec.model))
     prof = ident.profile(traj.t_start, traj.t_end)

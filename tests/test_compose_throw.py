@@ -71,9 +71,10 @@ def test_agrees_with_the_kind_based_closed_form(tmp_path):
     nodes agree to 1e-6 relative (measured 5e-9 on 1600 intervals)."""
     prob = load_composed(throw_file(tmp_path, '["rigid", "sea"]'))
     kind = load_problem(
-        "paper-baseline-exact",
+        "paper-baseline",  # the kind-based exact accounting on a rest-to-rest window
         {
-            "throw": {"release_speed": SPEED},
+            "model": {"tuning_work_convention": "exact"},
+            "throw": {"release_speed": SPEED, "window_end": "rest"},
             "designs": ["rigid"],
             "evaluation": {"readings": False},
         },
@@ -149,15 +150,15 @@ def test_release_speed_is_required(tmp_path):
 
 
 def _kind_exact(designs: list[str]) -> dict:
-    """The kind-based closed form of paper-baseline-exact at this release speed (its phases
+    """The kind-based closed form of the exact accounting at this release speed (its phases
     identified on the reconstruction, its step works exact)."""
     prob = load_problem(
-        "paper-baseline-exact",
+        "paper-baseline",  # the kind-based exact accounting on a rest-to-rest window
         {
-            "throw": {"release_speed": SPEED},
+            "throw": {"release_speed": SPEED, "window_end": "rest"},
             "designs": designs,
             "evaluation": {"readings": False},
-            "model": {"serial_drive": "input"},
+            "model": {"serial_drive": "input", "tuning_work_convention": "exact"},
         },
     )
     return run_problem(prob, studies=False).to_dict()

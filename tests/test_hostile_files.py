@@ -429,8 +429,9 @@ def test_sigterm_during_solve_out_leaves_no_temporary_directory(tmp_path):
     out = tmp_path / "D"
     out.mkdir()
     (out / "old.txt").write_text("old\n")
-    args = ["solve", "paper-baseline-exact", "--no-figures", "--out", str(out)]
+    args = ["solve", "paper-baseline", "--no-figures", "--out", str(out)]
     args += ["--set", "evaluation.grid_points=501", "--set", "ocp.confirm_baseline=false"]
+    args += ["--set", "evaluation.readings=false"]
     proc = subprocess.run(
         [sys.executable, "-c", textwrap.dedent(_KILLED_WRITE), *args],
         cwd=tmp_path,

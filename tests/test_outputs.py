@@ -4,7 +4,7 @@ in every write error (vsaopt.run.outputs, vsaopt.reports.outdir).
 
 The CLI runs in this process on the composed motion problem (a few seconds a run) and, for
 the kind-based writers' own rules (histories, figures, the API, sweeps), on
-paper-baseline-references along the throw it writes (its trajectory.csv, about 2 s a run)."""
+the main job, paper-baseline, along the throw it writes (its trajectory.csv, ~3 s a run)."""
 
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ FLEXION = ROOT / "problems" / "flexion.csv"
 #: a throw as a user's CSV (the kind-based baseline identifies Table I's phases on it)
 THROW = ROOT / "results" / "paper-baseline" / "trajectory.csv"
 #: the kind-based problem of these tests
-KIND = "paper-baseline-references"
+KIND = "paper-baseline"
 
 
 def _user_motion(name: str | None = None) -> str:

@@ -166,7 +166,10 @@ def test_no_figures_writes_no_figure(tmp_path):
     from vsaopt.reports.sweep import write_report
     from vsaopt.run.runner import solve_problem
 
-    prob = load_problem("paper-baseline-exact", {"ocp": {"confirm_baseline": False}})
+    prob = load_problem(
+        "paper-baseline",
+        {"ocp": {"confirm_baseline": False}, "evaluation": {"readings": False}},
+    )
     solve_problem(prob, tmp_path / "b", figures=False)
     assert (tmp_path / "b" / "baseline.json").is_file()
     res = write_spring_report(tmp_path / "s", figures=False)

@@ -35,22 +35,6 @@ PUBLISHED = (
         False,
     ),
     (
-        "paper-baseline-exact",
-        "Table III under exact step work on a rest-to-rest window (the cleanest accounting)",
-        False,
-    ),
-    (
-        "paper-baseline-link-work",
-        "Table III under the alternative reading W_out = 19 J (serial link work calibrated)",
-        False,
-    ),
-    (
-        "paper-baseline-references",
-        "the main job's throw with the reference designs beside the paper's: a rigid drive "
-        "and a fixed-stiffness SEA (energy.*, baseline.json, figures)",
-        False,
-    ),
-    (
         "optimal-stiffness",
         "optimal stiffness per design x objective, baseline-OCP agreement "
         "(baseline_ocp.*), mesh convergence (convergence.*), figures",
@@ -119,6 +103,20 @@ def _sweeps(root: Path, problems: Path, *, figures: bool, heavy: bool) -> list[t
     return done
 
 
+def _table_iii(where: Path, case: str = "") -> tuple[list[dict], dict]:
+    """A composed problem's Table III rows (vsaopt.paper.table_iii; of one case of a study)
+    and the calibration they were computed at, as `vsaopt solve` wrote them."""
+    import json
+
+    rows = readme.read_csv_rows(where / "table_iii.csv")
+    if case:
+        rows = [r for r in rows if r["case"] == case]
+        doc = json.loads((where / "study.json").read_text())["cases"][case]
+    else:
+        doc = json.loads((where / "result.json").read_text())
+    return rows, doc["calibration"]
+
+
 def _realizable_block(runs: dict) -> str:
     if "realizable-designs" not in runs:
         return ""
@@ -148,6 +146,25 @@ def _decides(cases) -> bool:
     return any(decided_variables(c.problem, get_face(d)) for c in cases for d in c.problem.designs)
 
 
+def _contents(cases) -> str:
+    """What a composed problem's directory holds, for the results index."""
+    prob = cases[0].problem
+    if cases[0].report:
+        return "composed sweep: sweep.csv, finding.md, sweep.png, cases.csv, a directory per value"
+    files = ["result.json", "designs.csv", "summary.md"]
+    if prob.write_histories or any(c.problem.write_histories for c in cases):
+        files.append("histories")
+    if prob.figures:
+        files.append(", ".join(f["name"] for f in prob.figures))
+    if (prob.paper or {}).get("table_iii"):
+        files.append("table_iii.md")
+    if len(cases) > 1:
+        return f"composed study of {len(cases)} cases: cases.csv, a directory per case with " + (
+            ", ".join(files)
+        )
+    return "composed: " + ", ".join(files)
+
+
 def _composed(problems: Path, results: Path, *, figures: bool, heavy: bool) -> list[tuple]:
     """Solve every problem file of the composed layout (vsaopt.compose) into results/NAME
     (without ``heavy``, those that decide nothing only): (name, what the directory holds, wall
@@ -170,11 +187,7 @@ def _composed(problems: Path, results: Path, *, figures: bool, heavy: bool) -> l
         write_cases(
             cases, solve_cases(cases, default_workers()), results / prob.name, figures=figures
         )
-        what = f"{prob.description} " + (
-            "(composed sweep: sweep.csv, finding.md, sweep.png, cases.csv, a directory per value)"
-            if cases[0].report
-            else "(composed: result.json, designs.csv, summary.md, histories)"
-        )
+        what = f"{prob.description} ({_contents(cases)})"
         out.append((prob.name, what, time.perf_counter() - t0))
     return out
 
@@ -252,8 +265,8 @@ def publish(root: Path, *, figures: bool = True, heavy: bool = True) -> list[str
             root / RESULTS_DOC,
             readme.baseline_block(runs["paper-baseline"].document)
             + readme.readings_block(list(runs["paper-baseline"].result.readings))
-            + readme.exact_block(runs["paper-baseline-exact"].document)
-            + readme.alt_block(runs["paper-baseline-link-work"].document)
+            + readme.exact_block(*_table_iii(results / "paper-baseline-exact", "exact-output"))
+            + readme.alt_block(*_table_iii(results / "paper-baseline-link-work"))
             + readme.extra_blocks(sources, findings)
             + _realizable_block(runs)
             + _motor_block(runs),

@@ -127,6 +127,9 @@ def load_cases(path: str | Path, overrides: dict | None = None) -> tuple[StudyCa
                 prob = load_composed(p, raw=case_raw, where=where)
             swept = (sweep["key"], value) if sweep is not None else None
             out.append(StudyCase(name, prob, cname, swept))
+    from vsaopt.compose.figures import check_cases
+
+    check_cases(out, str(p))
     if isinstance(sweep, dict) and "report" in sweep:
         from vsaopt.compose.sweep_report import check
 

@@ -16,8 +16,8 @@ from vsaopt.core.errors import InputError, SolverFailed
 
 #: flags of `vsaopt solve` with no effect on a composed problem, and why
 NO_EFFECT = {
-    "histories": "a composed problem writes its histories (a sweep: unless its "
-    "report.histories = false)",
+    "histories": "a composed problem writes its histories as its histories key says "
+    "(default true; --set histories=true)",
     "columns": "a composed problem prints its one table",
     "all_columns": "a composed problem prints its one table",
     "verbose": "Ipopt's log is not shown for composed problems",

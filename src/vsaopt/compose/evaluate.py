@@ -182,11 +182,30 @@ def metrics(problem, face, p: dict, intervals: int) -> dict:
 
 
 def histories(problem, face, p: dict, intervals: int) -> dict:
-    """Time histories on the nodes of ``intervals`` equal intervals (t and every quantity)."""
+    """Time histories on the quadrature's points of ``intervals`` intervals: t, the joint's
+    speed, every quantity, and the running works of the paper's Figs. 11 and 13: the drives'
+    total power, their work W_in (each drive's exact work where it jumps, a stiffness step or
+    the release, added at the jump), the link work W_out and the energy stored W_in - W_out
+    (vsaopt.compose.terms.cumulative: their last values are the quadrature's)."""
+    from vsaopt.compose.phases import jump_pairs
+    from vsaopt.compose.terms import cumulative
+
     t, _, q = grid_values(problem, face, p, intervals)
-    out = {"t_s": t}
+    kin = problem.task.kinematics(t)
+    out = {"t_s": t, "omega_rad_per_s": kin.omega, "alpha_rad_per_s2": kin.alpha}
     for k, v in q.items():
         v = np.asarray(v, float)
         if v.ndim == 1:  # a stack over several drives is written drive by drive
             out[k] = v
+    power = np.atleast_2d(np.asarray(q["drive_power_W"], float)).sum(axis=0)
+    work = cumulative(t, power)
+    if "drive_jump_work_J" in q:
+        jumps = np.atleast_2d(np.asarray(q["drive_jump_work_J"], float)).sum(axis=0)
+        _, right = jump_pairs(t)
+        for i, w in zip(right, jumps, strict=True):
+            work[i:] += w
+    out["total_drive_power_W"] = power
+    out["drive_work_J"] = work
+    out["link_work_J"] = cumulative(t, q["joint_power_W"])
+    out["stored_energy_J"] = work - out["link_work_J"]
     return out

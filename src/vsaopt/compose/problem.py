@@ -91,6 +91,12 @@ class ComposedProblem:
     reading: Reading = Reading()
     #: a calibrated key's record (vsaopt.compose.calibrate), else None
     calibration: dict | None = None
+    #: figures by quantity drawn from the histories (vsaopt.compose.figures)
+    figures: tuple[dict, ...] = ()
+    #: whether the histories are written (histories_<design>.csv)
+    write_histories: bool = True
+    #: the paper's outputs asked for ([paper]: vsaopt.paper)
+    paper: dict | None = None
 
 
 def _body(b: dict, where: str) -> Body:
@@ -322,6 +328,22 @@ def load_composed(
     if not re.fullmatch(r"[A-Za-z0-9_-]{1,64}", nm):
         raise InputError(f"{where}: name must be a plain name (letters, digits, - and _)")
     check_reading(reading, raw.get("reading", {}), designs, dec, device, task, where)
+    from vsaopt.compose import figures
+
+    drawn = figures.check(raw.get("figure"), designs, where)
     return ComposedProblem(
-        nm, top["description"], where, task, designs, device, terms, dec, mesh, reading
+        nm,
+        top["description"],
+        where,
+        task,
+        designs,
+        device,
+        terms,
+        dec,
+        mesh,
+        reading,
+        None,
+        drawn,
+        top["histories"],
+        check_table(raw.get("paper", {}), "paper", where),
     )

@@ -378,8 +378,12 @@ def profile_figure(histories: dict, out: Path) -> list[str]:
     return save_figure(fig, out, "stiffness_profile")
 
 
-def write(problem, results, curves, histories: dict, out_tmp: Path, figures: bool) -> dict:
-    """Write every file into the (temporary) directory out_tmp; returns the document."""
+def write(
+    problem, results, curves, histories: dict, out_tmp: Path, figures: bool, drawn=None
+) -> dict:
+    """Write every file into the (temporary) directory out_tmp; returns the document.
+    ``drawn``: the [[figure]]s of this case (vsaopt.compose.figures.for_case; default all)."""
+    drawn = problem.figures if drawn is None else drawn
     doc = document(problem, results, curves)
     rows = [row(r) for r in results]
     files = {
@@ -387,13 +391,20 @@ def write(problem, results, curves, histories: dict, out_tmp: Path, figures: boo
         "designs.csv": csv_text(rows),
         "summary.md": summary_md(problem, doc, rows),
     }
-    for name, h in histories.items():
+    for name, h in histories.items() if problem.write_histories else ():
         files[f"histories_{name}.csv"] = histories_csv(h)
+    if histories:  # every [[figure]]'s columns exist (refused before a file is written)
+        from vsaopt.compose import figures as by_quantity
+
+        for spec in drawn:
+            by_quantity.columns(spec, histories)
     for fn, text in files.items():
         (out_tmp / fn).write_text(text)
     if figures:
         figure(problem, doc, out_tmp)
         profile_figure(histories, out_tmp)
+        for spec in drawn if histories else ():
+            by_quantity.draw(spec, histories, out_tmp)
     return doc
 
 

@@ -89,6 +89,11 @@ BIG = 1e9
 TOP = {
     "name": text(64, None, "names the output directory (default: the file's name)"),
     "description": text(200, "", "one-line description shown by `vsaopt list`"),
+    "histories": flag(
+        True,
+        "write each design's histories_<design>.csv (a [[case]] may set it: a study's figures "
+        "are drawn from the histories either way)",
+    ),
     "designs": Key(
         "a list of distinct design names (rigid, sea, pea, antagonistic, serial)",
         lambda v: isinstance(v, list) and 0 < len(v) == len(set(map(str, v))),
@@ -338,6 +343,14 @@ TABLES: dict[str, dict[str, Key]] = {
             "impossible device)",
         ),
     },
+    "paper": {
+        "table_iii": flag(
+            False,
+            "write table_iii.md/csv: each case's designs' input work beside the paper's Table "
+            "III and the role of each number: calibrated, a prediction, a reference "
+            "(vsaopt.paper.table_iii)",
+        ),
+    },
     "reading": {
         "serial_preload": choice(
             SERIAL_PRELOADS,
@@ -388,7 +401,7 @@ TABLES: dict[str, dict[str, Key]] = {
     },
 }
 #: tables that are lists of tables
-ARRAYS = ("objective",)
+ARRAYS = ("objective", "figure")
 
 
 def suggest(key: str, valid) -> str:
@@ -454,7 +467,19 @@ def reference_page() -> str:
         "  nothing decided), `target` and `bracket = [low, high]`: the key is found so that the",
         "  design's objective, evaluated exactly, equals the target, and is written as calibrated",
         "  (vsaopt.compose.calibrate); each case is calibrated on its own settings, or with",
-        "  `hold = true` once, on the file's problem without its cases' and sweep's settings,",
-        "  and held in every case.",
+        "  `hold = true` once, on the file's problem without its cases' and sweep's settings",
+        "  (or on `case`'s), and held in every case; `metric` matches another scalar of the",
+        "  exact evaluation than the objective (vsaopt.compose.evaluate.SCALARS).",
+        "",
+        "## Outputs",
+        "",
+        "- `[[figure]]` tables (`name`, `y` = history columns or patterns such as",
+        "  `*_compression_m`, optionally `x` (default `t_s`), `designs`, `cases`, `title`): any",
+        "  history columns against another, one curve per design, one axis per unit",
+        "  (vsaopt.compose.figures). The histories hold t_s, theta_rad, omega_rad_per_s,",
+        "  alpha_rad_per_s2, every quantity, total_drive_power_W and the running works",
+        "  drive_work_J (each jump's work added at it), link_work_J and stored_energy_J.",
+        "- `[paper] table_iii = true`: table_iii.md/csv, the input work beside the paper's",
+        "  Table III and each number's role (vsaopt.paper.table_iii).",
     ]
     return "\n".join(lines) + "\n"

@@ -92,6 +92,7 @@ def write_cases(cases, results: list[list], out: Path, *, figures: bool = True) 
     per case (the same files) and at the top study.json, cases.csv and summary.md with every
     case's rows and validity (vsaopt.compose.report.study_files). Returns the document."""
     from vsaopt.compose import report
+    from vsaopt.compose.figures import for_case
     from vsaopt.reports.outdir import output_session, write_atomically
 
     holder: dict = {}
@@ -103,9 +104,14 @@ def write_cases(cases, results: list[list], out: Path, *, figures: bool = True) 
             where = tmp / c.name if c.name else tmp
             where.mkdir(exist_ok=True)
             keep = not (c.report and c.report.get("histories") is False)  # a sweep's choice
+            drawn = for_case(c.problem.figures, getattr(c, "group", ""))
             docs[c.name] = report.write(
-                c.problem, res, curves, hist if keep else {}, where, figures=figures and keep
+                c.problem, res, curves, hist if keep else {}, where, figures and keep, drawn
             )
+        if (cases[0].problem.paper or {}).get("table_iii"):  # the paper's (vsaopt.paper)
+            from vsaopt.paper import table_iii
+
+            table_iii.write(cases, docs, tmp)
         if len(cases) == 1 and not cases[0].name:
             holder["doc"] = docs[""]
             return

@@ -121,3 +121,23 @@ def objective_value(terms, values: dict, weights: np.ndarray, device, one_way: b
         for t in terms
         if t.mode == "cost"
     )
+
+
+def cumulative(t: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """The running integral of f from t[0] on the quadrature's points (``simpson`` per smooth
+    segment: nodes and midpoints; a repeated time starts a segment, vsaopt.compose.task.
+    quadrature): Simpson's rule at each node, h (5 f0 + 8 f1 - f2) / 24 (the quadratic through
+    the three points) at each midpoint, so the last value is the quadrature's integral."""
+    t, f = np.asarray(t, float), np.asarray(f, float)
+    out = np.zeros(t.size)
+    starts = [0, *np.nonzero(t[1:] == t[:-1])[0] + 1, t.size]
+    total = 0.0
+    for a, b in zip(starts[:-1], starts[1:], strict=True):
+        out[a] = total
+        for i in range(a, b - 2, 2):
+            h = t[i + 2] - t[i]
+            f0, f1, f2 = f[i], f[i + 1], f[i + 2]
+            out[i + 1] = total + h * (5.0 * f0 + 8.0 * f1 - f2) / 24.0
+            total += h * (f0 + 4.0 * f1 + f2) / 6.0
+            out[i + 2] = total
+    return out

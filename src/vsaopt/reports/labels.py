@@ -35,6 +35,17 @@ QUANTITIES: dict[str, tuple[str, str | None]] = {
     "stiffness": ("spring stiffness dF/dx", "N/m"),
     "margin": ("margin", "-"),
     "excess": ("excess", "%"),
+    # the composed histories (vsaopt.compose.evaluate.histories)
+    "t_s": ("time", "s"),
+    "theta_rad": ("angle θ", "rad"),
+    "omega_rad_per_s": ("velocity θ̇", "rad/s"),
+    "alpha_rad_per_s2": ("acceleration θ̈", "rad/s²"),
+    "joint_torque_Nm": ("joint torque J·θ̈", "Nm"),
+    "joint_power_W": ("link power", "W"),
+    "total_drive_power_W": ("input power (all drives)", "W"),
+    "drive_work_J": ("input work W_in", "J"),
+    "stored_energy_J": ("stored energy W_in − W_out", "J"),
+    "spring_energy_J": ("spring energy", "J"),
 }
 #: Result columns (the leaf of "design.column" or "design.objective.column").
 COLUMNS: dict[str, tuple[str, str | None]] = {
@@ -96,6 +107,7 @@ SUFFIXES = (
     ("_Nm_per_rad", "Nm/rad"),
     ("_N_per_mm", "N/mm"),
     ("_N_per_m", "N/m"),
+    ("_rad_per_s2", "rad/s²"),
     ("_rad_per_s", "rad/s"),
     ("_kg_m2", "kg m²"),
     ("_MPa", "MPa"),
@@ -106,6 +118,8 @@ SUFFIXES = (
     ("_J", "J"),
     ("_W", "W"),
     ("_N", "N"),
+    ("_rad", "rad"),
+    ("_m", "m"),
     ("_s", "s"),
 )
 

@@ -130,37 +130,53 @@ def _design_rows(doc: dict, extra: dict[str, str] | None = None) -> list[dict]:
     ]
 
 
-def exact_block(doc: dict) -> str:
-    """Both designs under exact step work on the rest-to-rest window (paper-baseline-exact)."""
-    cal = doc["settings"]["calibration"]
-    rows = _design_rows(doc, {"final torque [Nm]": "final_torque_Nm"})
-    diff = doc["designs"]["antagonistic"]["energy_J"] - doc["designs"]["serial"]["energy_J"]
+def _table_iii_rows(rows: list[dict]) -> list[dict]:
+    """The designs' rows of a composed Table III (vsaopt.paper.table_iii) as the block shows
+    them: input work, the paper's, link work, stored at the end, and the role."""
+    return [
+        {
+            "design": r["design"],
+            "energy [J]": r["W_in_J"],
+            "paper [J]": r["paper_J"],
+            "link work [J]": r["W_out_J"],
+            "stored at end [J]": r["stored_at_end_J"],
+            "role": r["role"],
+        }
+        for r in rows
+    ]
+
+
+def exact_block(rows: list[dict], calibration: dict) -> str:
+    """Both designs under exact step work on the rest-to-rest window (paper-baseline-exact,
+    its case exact-output: the rows of its table_iii.csv, the calibration of its study)."""
+    w = {r["design"]: r["W_in_J"] for r in rows}
+    diff = w["antagonistic"] - w["serial"]
     return "\n".join(
         [
             "",
-            "The cleanest accounting (`paper-baseline-exact`): exact step work, the massless "
-            "serial drive, a rest-to-rest window, release speed "
-            f"{cal['release_speed_rad_per_s']:.3f} rad/s; W_ant - W_ser = {diff:.3f} J, the "
-            "end stiffnesses' D(k0, kf) alone (vsaopt.studies.readings):",
+            "The cleanest accounting (`paper-baseline-exact`, case exact-output): exact step "
+            "work, the output drive of eq. (24), a rest-to-rest window, release speed "
+            f"{calibration['value']:.3f} rad/s (calibrated); W_ant - W_ser = {diff:.3f} J, the "
+            "end stiffnesses' D(k0, kf) alone (vsaopt.studies.readings); its other cases are "
+            "the paper's other step-work accountings at that speed (table_iii.md):",
             "",
-            to_markdown(rows),
+            to_markdown(_table_iii_rows(rows)),
         ]
     )
 
 
-def alt_block(doc: dict) -> str:
-    """Both designs under the alternative calibration (serial link work = 19 J)."""
-    cal = doc["settings"]["calibration"]
-    rows = _design_rows(doc)
+def alt_block(rows: list[dict], calibration: dict) -> str:
+    """Both designs under the alternative calibration (serial link work = 19 J;
+    paper-baseline-link-work's table_iii.csv and calibration)."""
     return "\n".join(
         [
             "",
             f"Alternative reading (`paper-baseline-link-work`): the serial *link work* W_out is "
-            f"matched to {cal['target_energy_J']:g} J, release speed "
-            f"{cal['release_speed_rad_per_s']:.3f} rad/s; both energies are then computed "
+            f"matched to {calibration['target']:g} J, release speed "
+            f"{calibration['value']:.3f} rad/s; both energies are then computed "
             "under that reading:",
             "",
-            to_markdown(rows),
+            to_markdown(_table_iii_rows(rows)),
         ]
     )
 

@@ -177,7 +177,7 @@ _QUANTITY_OF_UNIT = {
 }
 
 
-def _y_label(keys: list[str]) -> str:
+def axis_label(keys: list[str]) -> str:
     """The y axis of a sweep's curves: the one curve's label, or the quantity their
     common unit measures ('energy [J]')."""
     if len(keys) == 1:
@@ -217,7 +217,7 @@ def plot(rows: list[dict], spec: dict, *, fig=None):
     for ax, keys in zip(axes[:, 0], groups, strict=False):
         for key in keys:
             ax.plot(x, _column(ok, key), "o-", ms=3, color=next(colours), label=label(key))
-        ax.set_ylabel(_y_label(keys))
+        ax.set_ylabel(axis_label(keys))
         if spec.get("yscale", "linear") == "log":
             ax.set_yscale("log")
         else:
