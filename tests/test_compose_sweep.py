@@ -136,6 +136,10 @@ def test_a_sweep_writes_its_curves_and_their_validity(tmp_path):
     text = (tmp_path / "out" / "finding.md").read_text()
     assert "- rigid: valid at 2 of 2 values." in text
     assert "Held at every value: task.release_speed_rad_per_s = " in text
+    from vsaopt.run.sweep_store import read_result_table  # `vsaopt table DIR` reads sweep.csv
+
+    table = read_result_table(tmp_path / "out")
+    assert [float(r["task.ball_mass_kg"]) for r in table] == [0.1, 0.2]
 
 
 @pytest.mark.parametrize(

@@ -104,7 +104,7 @@ def notes(problem, res) -> list[str]:
     rs = res.resim or {}
     if "failed" in rs:
         out.append(f"{res.design}: re-simulation FAILED: {rs['failed']}")
-    if res.smoothing_residual > 1e-3:
+    if res.smoothing_residual > 1e-3 and res.decided:  # nothing decided: no smoothed NLP
         out.append(
             f"{res.design}: the smoothed signs' value differs from the exact by "
             f"{100 * res.smoothing_residual:.3f} %"

@@ -190,8 +190,8 @@ def write_sweep_tables(rows: list[dict], out_dir: Path) -> None:
 
 
 def read_result_table(directory) -> list[dict]:
-    """The main table of a result directory: a sweep's points or a solve's energy table
-    (read from regular files only, never through a symbolic link)."""
+    """The main table of a result directory: a sweep's points, a solve's energy table, or a
+    composed run's (read from regular files only, never through a symbolic link)."""
     d = Path(directory)
     if not d.is_dir():
         raise InputError(f"{d}: not a result directory")
@@ -203,7 +203,10 @@ def read_result_table(directory) -> list[dict]:
                 rec.pop("overrides", None)
                 rows.append(rec)
             return sorted(rows, key=lambda r: r["index"])
-    for name in ("energy.csv", "optimal_stiffness.csv", "table.csv"):
+    # a kind-based solve's table; a composed sweep's curves, Table III, a study's or a
+    # problem's designs (vsaopt.compose)
+    names = ("energy.csv", "optimal_stiffness.csv", "table.csv", "sweep.csv", "table_iii.csv")
+    for name in (*names, "cases.csv", "designs.csv"):
         if os.path.lexists(d / name):
             text = read_text(d / name, TABLE_MAX_BYTES, "result table", follow=False)
             return read_csv_table(d / name, text)
