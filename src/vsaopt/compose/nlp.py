@@ -93,6 +93,15 @@ def motion_decided(problem) -> bool:
     return problem.task.n_motion > 0 and problem.task.coefficients is None
 
 
+def motion_start(problem) -> list[float]:
+    """A decided motion's start coefficients: the task's own (``start_coefficients``, e.g. the
+    free throw's fit of the human one), else 0 (a point-to-point's minimum-jerk move)."""
+    if not motion_decided(problem):
+        return []
+    own = getattr(problem.task, "start_coefficients", None)
+    return [float(x) for x in own()] if own else [0.0] * problem.task.n_motion
+
+
 def fixed_problem(problem, values: dict):
     """The problem with its motion fixed at the decided coefficients (itself if imposed)."""
     from dataclasses import replace
@@ -226,6 +235,11 @@ def build(problem, face, t: np.ndarray, weights: np.ndarray, scales: dict) -> Bu
     w = ca.DM(weights)
     m = weights.size
     slacks, g, lbg, ubg = [], [], [], []
+    if motion_decided(problem) and hasattr(problem.task, "constraints"):
+        for expr, lo, hi in problem.task.constraints(kin, c):  # e.g. the free throw's
+            g += [expr]
+            lbg += [lo] * int(expr.numel())
+            ubg += [hi] * int(expr.numel())
     cost = 0
     slack_scale = []
     offset = len(dv)

@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from vsaopt.compose.evaluate import REFINE
-from vsaopt.compose.nlp import K_REF
+from vsaopt.compose.nlp import K_REF, motion_start
 from vsaopt.compose.phases import phase_of
 from vsaopt.compose.task import quadrature
 
@@ -130,6 +130,7 @@ def pair_starts(problem, face, dv) -> list[dict]:
             iv = (d.stiffness_min_Nm_per_rad, d.stiffness_max_Nm_per_rad)
         lo, hi = iv
         spans.append((max(lo, d.stiffness_min_Nm_per_rad), min(hi, d.stiffness_max_Nm_per_rad)))
+    start = motion_start(problem)
     out = []
     for f in (np.arange(n) + 1.0) / (n + 1.0):
         ks = [a * (b / a) ** f for a, b in spans]
@@ -143,8 +144,8 @@ def pair_starts(problem, face, dv) -> list[dict]:
                 v[var.name] = ks[0] / K_REF
             elif var.name.startswith(("ratio_", "capstan_")):  # the middle of their ranges
                 v[var.name] = 0.5 * (var.lb + var.ub)
-            elif var.name.startswith("motion_"):  # a decided motion: the minimum-jerk move
-                v[var.name] = 0.0
+            elif var.name.startswith("motion_"):  # a decided motion: its task's start
+                v[var.name] = start[int(var.name.split("_")[1])]
             else:  # stiffness_j of phase j
                 v[var.name] = ks[int(var.name.split("_")[1])] / K_REF
         out.append(

@@ -46,6 +46,7 @@ class Term:
 class Decisions:
     """Which design parameters are decided, and the imposed values of the others."""
 
+    motion: bool = False
     stiffness: str = "data"
     stiffness_Nm_per_rad: float = 250.0
     stiffness_min_Nm_per_rad: float = 1.0
@@ -138,8 +139,26 @@ FILE_KEYS = ("csv", "opensim", "coordinate", "moment", "periodic", "release_time
 THROW_KEYS = ("release_speed_rad_per_s", "window_end", "ball_mass_kg", "motion_ball_mass_kg")
 
 
-def _task(t: dict, raw: dict, where: str, base: Path, body: Body, raw_body: dict | None = None):
-    """The task: an ImposedMotion read from its file, or a PointToPoint move."""
+def _task(
+    t: dict,
+    raw: dict,
+    where: str,
+    base: Path,
+    body: Body,
+    raw_body: dict | None = None,
+    motion: bool = False,
+):
+    """The task: an ImposedMotion read from its file, a PointToPoint move, the paper's throw
+    (its motion decided with ``motion``: vsaopt.compose.free_throw_task)."""
+    if motion and t["kind"] != "throw":
+        raise InputError(
+            f"{where}: decisions.motion has no effect: "
+            + (
+                "a point-to-point move's motion is always decided"
+                if t["kind"] == "point-to-point"
+                else "the motion is the file's (task.kind = 'motion')"
+            )
+        )
     if t["kind"] == "point-to-point":
         from vsaopt.compose.point_to_point import PointToPoint
 
@@ -156,12 +175,26 @@ def _task(t: dict, raw: dict, where: str, base: Path, body: Body, raw_body: dict
     if t["kind"] == "throw":
         from vsaopt.compose.throw_task import ThrowTask
 
-        for key in (*FILE_KEYS, *P2P_KEYS):
+        for key in (*FILE_KEYS, *P2P_KEYS[: 3 if motion else 4]):
             no_effect(raw, key, "the throw is the paper's reconstruction", where, "task")
         if t["release_speed_rad_per_s"] is None:
             raise InputError(
                 f"{where}: task.release_speed_rad_per_s is required with kind = 'throw'"
             )
+        if motion:
+            from vsaopt.compose.free_throw_task import FreeThrow
+
+            if t["basis"] < 8:
+                raise InputError(
+                    f"{where}: task.basis: the free throw needs at least 8 (got {t['basis']})"
+                )
+            thrown = ThrowTask(
+                t["release_speed_rad_per_s"],
+                t["window_end"],
+                ball_mass=t["ball_mass_kg"],
+                motion_ball_mass=t["motion_ball_mass_kg"],
+            )
+            return FreeThrow(thrown, t["basis"])
         return ThrowTask(
             t["release_speed_rad_per_s"],
             t["window_end"],
@@ -289,7 +322,9 @@ def load_composed(
             f"{where}: body.{key} has no effect: the throw is the paper's forearm, hand and ball "
             "(the inertia drops at the release; the ball's mass: task.ball_mass_kg)"
         )
-    task = _task(tsk, raw.get("task", {}), where, p.parent, _body(body, where), raw.get("body"))
+    task = _task(
+        tsk, raw.get("task", {}), where, p.parent, _body(body, where), raw.get("body"), dec.motion
+    )
     dec, task = phases.check(dec, raw_dec, faces, task, where, mesh.intervals)
     steps = getattr(task, "torque_steps", False)  # a release (vsaopt.compose.task)
     moving = [f.name for f in faces if f.coupling != "joint"] if steps else []

@@ -170,16 +170,19 @@ def document(problem, results, curves) -> dict:
             else {}
         ),
         "objective": [vars(t) | {"label": t.label} for t in problem.terms],
-        "decisions": {  # the phases' keys only where the stiffness is in phases
-            k: v
+        "decisions": {  # the phases' keys only where the stiffness is in phases, the motion
+            k: v  # only where it is decided
             for k, v in vars(problem.decisions).items()
-            if v is not None
-            or k
-            not in (
-                "stiffness_phases_Nm_per_rad",
-                "stiffness_steps_s",
-                "stiffness_rate_max_Nm_per_rad_s",
-                "stiffness_knots_s",
+            if (k != "motion" or v)
+            and (
+                v is not None
+                or k
+                not in (
+                    "stiffness_phases_Nm_per_rad",
+                    "stiffness_steps_s",
+                    "stiffness_rate_max_Nm_per_rad_s",
+                    "stiffness_knots_s",
+                )
             )
         },
         "mesh": vars(problem.mesh),

@@ -142,7 +142,9 @@ TABLES: dict[str, dict[str, Key]] = {
         "theta_start_rad": num(-2 * math.pi, 2 * math.pi, None, "point-to-point: start", "rad"),
         "theta_end_rad": num(-2 * math.pi, 2 * math.pi, None, "point-to-point: end", "rad"),
         "duration_s": num(0, 100, None, "point-to-point: the move's duration", "s", strict=True),
-        "basis": integer(1, 20, 6, "point-to-point: polynomial coefficients of the decided motion"),
+        "basis": integer(
+            1, 40, 6, "point-to-point, a throw with decisions.motion: coefficients of the motion"
+        ),
         "csv": text(
             1024,
             None,
@@ -251,6 +253,12 @@ TABLES: dict[str, dict[str, Key]] = {
         "mass_kg": num(0, 100, 0.0, "mass", "kg"),
     },
     "decisions": {
+        "motion": flag(
+            False,
+            "throw: the motion decided (vsaopt.compose.free_throw_task: from rest to rest, the "
+            "human release speed at the release, the human range of motion, |theta_dd| <= 2x "
+            "the human peak; task.basis coefficients, at least 8)",
+        ),
         "stiffness": choice(
             ("constant", "phases", "free", "data"),
             "data",

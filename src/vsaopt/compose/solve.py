@@ -27,6 +27,7 @@ from vsaopt.compose.nlp import (
     decided_variables,
     fixed_problem,
     motion_decided,
+    motion_start,
     parameters,
     physical,
 )
@@ -135,8 +136,8 @@ def _start_values(problem, face, conv) -> list[dict]:
                 )
             if r is not None:
                 v["ratio"] = r
-            for j in range(problem.task.n_motion if motion_decided(problem) else 0):
-                v[f"motion_{j}"] = 0.0  # the minimum-jerk move
+            for j, cj in enumerate(motion_start(problem)):
+                v[f"motion_{j}"] = cj  # the minimum-jerk move, or the task's own start
             out.append({nm: float(np.clip(x, var_of[nm].lb, var_of[nm].ub)) for nm, x in v.items()})
     return out
 
