@@ -299,3 +299,14 @@ def test_a_range_not_held_is_checked_and_the_optimum_labelled_invalid(tmp_path):
     p.write_text(data + "[spring]\nhold_range = false\n")
     with pytest.raises(InputError, match="spring.hold_range has no effect"):
         load_cases(p)
+
+
+def test_a_problems_own_error_is_not_blamed_on_the_calibration(tmp_path):
+    """A bad key elsewhere in a calibrated file is reported as itself; a bracket end the key
+    cannot take names the bracket."""
+    p = _file(tmp_path, "motion_ball_mass_kg = 0.15", HOLD + "[spring]\nhold_range = 3\n")
+    with pytest.raises(InputError, match=r"^[^:]*p\.toml: spring\.hold_range must be true"):
+        load_cases(p)
+    p = _file(tmp_path, "", HOLD.replace("[5.0, 60.0]", "[5.0, 600.0]"))
+    with pytest.raises(InputError, match="calibrate.bracket end 600: .*release_speed"):
+        load_cases(p)

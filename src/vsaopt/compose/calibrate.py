@@ -113,6 +113,8 @@ def calibrated(path, raw: dict, where: str, load) -> tuple[object, dict]:
         try:
             probe = load(with_key(base, key, end))
         except InputError as exc:
+            if key.split(".")[-1] not in str(exc):
+                raise  # the problem's own error, whatever the key's value
             raise InputError(f"{where}: calibrate.bracket end {end:g}: {exc}") from None
     if design not in probe.designs:
         raise InputError(f"{where}: calibrate.design {design!r} is not among the designs")
