@@ -103,8 +103,9 @@ def columns(spec: dict, histories: dict) -> dict[str, list[str]]:
     return out
 
 
-def draw(spec: dict, histories: dict, out: Path) -> list[str]:
-    """One figure (module docstring) into out; its files' names."""
+def draw(spec: dict, histories: dict, out: Path, events: dict | None = None) -> list[str]:
+    """One figure (module docstring) into out; its files' names. Against time, the task's
+    ``events`` (e.g. the throw's push start, torque peak, torque zero, release) are marked."""
     from vsaopt.reports.common import ONE_COLUMN, legend_below, new_figure, save_figure
     from vsaopt.reports.labels import label, unit
     from vsaopt.reports.labels import title as title_text
@@ -118,7 +119,9 @@ def draw(spec: dict, histories: dict, out: Path) -> list[str]:
     for c in keys:
         groups.setdefault(unit(c), []).append(c)
     n = len(groups)
-    fig, axes = new_figure(n, 1, figsize=(ONE_COLUMN, 1.2 + 1.9 * n), sharex=True, squeeze=False)
+    marked = spec["x"] == "t_s" and bool(events)  # the events' names need room on top
+    height = 1.2 + 1.9 * n + (0.8 if marked else 0.0)
+    fig, axes = new_figure(n, 1, figsize=(ONE_COLUMN, height), sharex=True, squeeze=False)
     colours = {d: f"C{i}" for i, d in enumerate(per_design)}
     styles = ("-", "--", ":", "-.")
     for ax, cols in zip(axes[:, 0], groups.values(), strict=True):
@@ -131,9 +134,17 @@ def draw(spec: dict, histories: dict, out: Path) -> list[str]:
                     styles[j % len(styles)],
                     color=colours[d],
                     lw=1.0,
-                    label=f"{d}: {label(c)}",
+                    label=d if len(keys) == 1 else f"{d}: {label(c)}",  # one column: its axis
                 )
         ax.set_ylabel(axis_label(cols))
+    if marked:
+        marks = sorted(events.items(), key=lambda e: e[1])
+        for ax in axes[:, 0]:
+            for _, t in marks:
+                ax.axvline(t, color="0.6", ls=":", lw=0.7)
+        top = axes[0, 0].secondary_xaxis("top")
+        top.set_xticks([t for _, t in marks], [n.replace("_", " ") for n, _ in marks])
+        top.tick_params(labelsize=6, labelrotation=90)
     axes[-1, 0].set_xlabel(label(spec["x"]))
     fig.suptitle(title_text(spec["title"] or spec["name"], fig.get_figwidth(), fontsize=11.0))
     legend_below(fig, *axes[:, 0])

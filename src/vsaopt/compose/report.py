@@ -406,8 +406,9 @@ def write(
     if figures:
         figure(problem, doc, out_tmp)
         profile_figure(histories, out_tmp)
+        events = getattr(problem.task, "events", None)
         for spec in drawn if histories else ():
-            by_quantity.draw(spec, histories, out_tmp)
+            by_quantity.draw(spec, histories, out_tmp, events)
     return doc
 
 
