@@ -158,11 +158,16 @@ class FreeThrow:
         return self.base.kinematics(np.linspace(t0, t1, n))
 
     def start_coefficients(self) -> np.ndarray:
-        """The least-squares fit of the human throw (theta on 2001 points) in the basis."""
+        """The least-squares fit of the human throw (theta on 2001 points) in the basis that
+        releases at the human speed (the equality held: a start feasible for it)."""
         h = self._human()
         theta0 = float(h.theta[0])
         mat = self._matrices(h.t)[0]
-        return np.linalg.lstsq(mat, h.theta - theta0, rcond=None)[0]
+        row = self._matrices(np.array([self.release_time]))[1]  # theta_d at the release
+        n = mat.shape[1]
+        kkt = np.block([[mat.T @ mat, row.T], [row, np.zeros((1, 1))]])
+        rhs = np.r_[mat.T @ (h.theta - theta0), self.release_speed]
+        return np.linalg.solve(kkt, rhs)[:n]
 
     def constraints(self, kin, c) -> list[tuple]:
         """(expression, lower, upper) rows the NLP holds (module docstring), scaled to O(1)."""
