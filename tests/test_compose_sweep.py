@@ -310,3 +310,20 @@ def test_a_problems_own_error_is_not_blamed_on_the_calibration(tmp_path):
     p = _file(tmp_path, "", HOLD.replace("[5.0, 60.0]", "[5.0, 600.0]"))
     with pytest.raises(InputError, match="calibrate.bracket end 600: .*release_speed"):
         load_cases(p)
+
+
+def test_a_case_may_hold_a_multiple_of_the_calibrated_value(tmp_path):
+    """calibrate.scale = 0.5 in a case: that case throws at half the calibrated speed, so its
+    link work (the ball's kinetic energy) is a quarter of the target (1e-8); without hold the
+    key is refused."""
+    text = HOLD.split("[sweep]")[0] + '[[case]]\nname = "full"\n'
+    text += '[[case]]\nname = "half"\ncalibrate.scale = 0.5\n'
+    cases = {c.name: c.problem for c in load_cases(_file(tmp_path, "", text))}
+    w = cases["full"].task.release_speed
+    assert cases["half"].task.release_speed == pytest.approx(0.5 * w, rel=1e-12)
+    assert cases["half"].calibration["scale"] == 0.5
+    assert _link_work(cases["half"]) == pytest.approx(2.5, rel=1e-8)
+    with pytest.raises(InputError, match="calibrate.scale has no effect without"):
+        load_cases(_file(tmp_path, "", text.replace("hold = true\n", "")))
+    with pytest.raises(InputError, match="takes only scale = a number > 0"):
+        load_cases(_file(tmp_path, "", text.replace("scale = 0.5", "scale = -1")))

@@ -115,9 +115,11 @@ def load_cases(path: str | Path, overrides: dict | None = None) -> tuple[StudyCa
             where = f"{p}: case {name}" if name else str(p)
             if held is not None:  # calibrated once on the file's problem, held here
                 key, record = held
+                scale = _scale(cov, where)  # a case may hold a multiple of it (sensitivity)
                 case_raw = {k: v for k, v in case_raw.items() if k != "calibrate"}
-                case_raw = with_key(case_raw, key, record["value"])
-                prob = replace(load_composed(p, raw=case_raw, where=where), calibration=record)
+                case_raw = with_key(case_raw, key, record["value"] * scale)
+                rec = record if scale == 1.0 else record | {"scale": scale}
+                prob = replace(load_composed(p, raw=case_raw, where=where), calibration=rec)
             elif "calibrate" in case_raw:  # a key calibrated on a target (vsaopt.compose.calibrate)
                 prob, record = calibrated(
                     p, case_raw, where, lambda r, w=where: load_composed(p, raw=r, where=w)
@@ -139,6 +141,21 @@ def load_cases(path: str | Path, overrides: dict | None = None) -> tuple[StudyCa
     return tuple(out)
 
 
+def _scale(cov: dict, where: str) -> float:
+    """A case's ``calibrate.scale``: the held calibrated value times this in the case (a
+    sensitivity to the calibrated key); 1 without one."""
+    cal = cov.get("calibrate")
+    if cal is None:
+        return 1.0
+    v = cal.get("scale") if isinstance(cal, dict) and set(cal) == {"scale"} else None
+    if isinstance(v, bool) or not isinstance(v, int | float) or not 0 < v <= 100:
+        raise InputError(
+            f"{where}: a case's [calibrate] takes only scale = a number > 0 and <= 100 (the "
+            "held value times it)"
+        )
+    return float(v)
+
+
 def _held(p: Path, raw: dict, cases: list, sweeps: list) -> tuple[str, dict] | None:
     """(key, record) of a calibration made once on the file's problem and held in every case
     (vsaopt.compose.calibrate ``hold``); None without one. A case or the sweep setting the
@@ -146,6 +163,12 @@ def _held(p: Path, raw: dict, cases: list, sweeps: list) -> tuple[str, dict] | N
     from vsaopt.compose.calibrate import holds
 
     if not holds(raw):
+        for name, ov in cases:
+            if isinstance(ov.get("calibrate"), dict) and "scale" in ov["calibrate"]:
+                raise InputError(
+                    f"{p}: case {name}: calibrate.scale has no effect without [calibrate] "
+                    "hold = true (it multiplies the held value)"
+                )
         return None
     key = raw["calibrate"].get("key")
     setters = [f"case {n}" for n, ov in cases if key in _dotted(ov)]

@@ -279,6 +279,7 @@ def calibration_line(cal: dict) -> str:
         f"{cal.get('metric', 'objective')} is {cal['target']:g}"
         + (f" in case {cal['case']}" if cal.get("case") else "")
         + (" (held in every case)" if cal.get("held") else "")
+        + (f"; this case holds {cal['scale']:g} x it" if "scale" in cal else "")
         + f" ({cal['achieved']:.10g} achieved; {cal['evaluations']} "
         "evaluations, vsaopt.compose.calibrate); the other designs' values at it are predictions."
     )

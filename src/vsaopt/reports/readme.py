@@ -158,7 +158,8 @@ def exact_block(rows: list[dict], calibration: dict) -> str:
             "work, the output drive of eq. (24), a rest-to-rest window, release speed "
             f"{calibration['value']:.3f} rad/s (calibrated); W_ant - W_ser = {diff:.3f} J, the "
             "end stiffnesses' D(k0, kf) alone (vsaopt.studies.readings); its other cases are "
-            "the paper's other step-work accountings at that speed (table_iii.md):",
+            "the paper's other step-work accountings at that speed and the exact one at 0.9 "
+            "and 1.1 times it (table_iii.md):",
             "",
             to_markdown(_table_iii_rows(rows)),
         ]
