@@ -29,14 +29,10 @@ from vsaopt.compose.task import quadrature
 
 
 def mid_line(face, springs: int = 1, reading=None) -> tuple[float, float]:
-    """(alpha, beta) of the springs' mid compression m(k) = alpha k + beta: from the tangent
-    k = 2 r^2 F'(m) (the springs' mechanics), or for the serial design under the paper's
-    reading (vsaopt.compose.readings: serial_preload = "secant") eq. (19)'s secant
-    k = 2 r^2 F(m) / m = 2 r^2 (k_rate m + k_offset)."""
-    law, r = face.law_of({"springs": springs}), face.r
-    if reading is not None and reading.papers_serial and face.name == "serial":
-        return 1.0 / (2.0 * r * r * law.k_rate), -law.k_offset / law.k_rate
-    return 1.0 / (4.0 * law.a * r * r), -law.b / (2.0 * law.a)
+    """(alpha, beta) of the springs' mid compression m(k) = alpha k + beta: the face's own
+    (vsaopt.compose.paper_designs: the tangent k = 2 r^2 F'(m), or the serial design under the
+    paper's secant reading of eq. (19))."""
+    return face.mid_line(springs, reading)
 
 
 def feasible_interval(

@@ -90,6 +90,13 @@ class _PairFace:
             la.max_compression,
         )
 
+    def mid_line(self, springs: int = 1, reading=None) -> tuple[float, float]:
+        """(alpha, beta) of the springs' mid compression m(k) = alpha k + beta at a joint
+        stiffness k: from the tangent k = 2 r^2 F'(m), the springs' mechanics
+        (vsaopt.compose.pair_screen)."""
+        law, r = self.law_of({"springs": springs}), self.r
+        return 1.0 / (4.0 * law.a * r * r), -law.b / (2.0 * law.a)
+
     @property
     def spring_range_m(self) -> tuple[float, float]:
         """[x_push, x_max]: where a spring pushes and its law's regression holds [m]."""
@@ -177,6 +184,14 @@ class Serial(_PairFace):
             {"x_a": x + d, "x_b": x - d},
             ser.tuning_energy(x, law) + 0.5 * c * jt.tau * jt.tau,
         )
+
+    def mid_line(self, springs: int = 1, reading=None) -> tuple[float, float]:
+        """The tangent's line, or under the paper's reading (vsaopt.compose.readings:
+        serial_preload = "secant") eq. (19)'s k = 2 r^2 F(m) / m = 2 r^2 (k_rate m + k_offset)."""
+        if reading is not None and reading.papers_serial:
+            law, r = self.law_of({"springs": springs}), self.r
+            return 1.0 / (2.0 * r * r * law.k_rate), -law.k_offset / law.k_rate
+        return super().mid_line(springs, reading)
 
     def _papers(self, kin, jt, p: dict, power: str) -> PairMotion:
         """The serial design as the paper writes it (vsaopt.compose.readings): the preload of
