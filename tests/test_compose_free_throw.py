@@ -6,7 +6,7 @@ What the mathematics guarantees, checked on the rigid drive's optimum (40 spline
 * a lower bound: any motion from rest that reaches w at the release has given the forearm and
   ball at least J_before w^2 / 2 before it, so the positive work is at least that (the exact
   re-evaluation on a 4x finer mesh: 1e-6 J of quadrature error allowed; the optimum found sits
-  2e-4 above it);
+  3e-4 above it);
 * the constraints between the quadrature's points (the spline on 20001 points): the release
   speed exactly at the release (1e-9), the human range of motion and acceleration bound (within
   1 % of their spans: they are held at the points only), rest at both ends (1e-6);
@@ -88,6 +88,7 @@ def test_the_link_work_of_a_rest_to_rest_throw_is_the_balls_kinetic_energy(solve
     [
         (("basis = 40", "basis = 6"), "the free throw needs at least 8"),
         (('kind = "throw"', 'kind = "point-to-point"'), "a point-to-point move's motion is"),
+        (("intervals = 100", "intervals = 80"), "need at least 88 mesh intervals"),
     ],
 )
 def test_a_motion_that_cannot_be_decided_so_is_refused(tmp_path, change, needle):

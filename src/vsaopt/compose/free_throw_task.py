@@ -1,14 +1,16 @@
 """The throw with its motion decided: the paper's throw as a free motion from rest to rest that
 releases the ball at the human's speed (issue 3 item 5 of the kind-based free-throw, composed).
 
-On the reconstruction's window [t0, t1] (vsaopt.compose.throw_task) the elbow angle is a
-clamped quintic B-spline on uniform knots (a direct transcription of the motion by a local
-basis: well conditioned at any number of coefficients, each control point moving the motion
-over a few knot spans only), theta(t) = theta_h(t0) + sum_i B_i(t) P_i, whose first five
-control points are 0 and last five equal c_0 (the angle travelled): at rest to the fourth
-derivative at both ends (a series spring's motor side too); the n - 1 control points between
-are c_1 .. c_{n-1}. Every derivative is affine in c (the same task serves the NLP, c symbolic,
-and every evaluation, c fixed). The ball
+On the reconstruction's window [t0, t1] (vsaopt.compose.throw_task) the elbow angle is the
+human throw plus a decided correction, a clamped quintic B-spline on uniform knots (a direct
+transcription by a local basis: well conditioned at any number of coefficients),
+theta(t) = theta_h(t) + sum_i B_i(t) P_i, whose first five control points are 0 and last five
+equal c_0 (the correction's end angle): the correction is at rest to the fourth derivative at
+both ends (a series spring's motor side too); the n - 1 control points between are c_1 ..
+c_{n-1}. Every derivative is affine in c (the same task serves the NLP, c symbolic, and every
+evaluation, c fixed), and c = 0 is the human throw itself: a start that meets every constraint,
+from which a design's tracked optimum (its stiffness decided on the human motion) is reachable.
+The ball
 is released at the human's release time: the inertia drops from J_before to J_after there
 (the torque J theta_dd steps; theta and its rates stay continuous), so the window is two smooth
 segments (``breaks``; the stiffness steps add theirs). The NLP holds (``constraints``):
@@ -19,7 +21,10 @@ segments (``breaks``; the stiffness steps add theirs). The NLP holds (``constrai
   |theta_dd| <= 2 max |theta_dd_h| (the kind-based free throw's bounds), at the quadrature's
   points.
 
-Its start is the least-squares fit of the human throw in the basis (``start_coefficients``).
+Its start is the human throw (``start_coefficients``: c = 0). The mesh must resolve the knots
+(vsaopt.compose.problem: at least 2 intervals per knot span): between coarser points the
+spline's oscillations go unseen by the NLP and are paid for in the re-evaluation (80
+coefficients on 100 intervals: 401 J in the NLP, 958 J re-evaluated).
 """
 
 from __future__ import annotations
@@ -83,8 +88,9 @@ class FreeThrow:
 
     @property
     def breaks(self) -> tuple[float, ...]:
+        """The human throw's smooth pieces (its events), the release, the stiffness's steps."""
         t0, t1 = self.window
-        inner = sorted({self.release_time, *self.steps})
+        inner = sorted({*self.base.breaks[1:-1], self.release_time, *self.steps} - {t0, t1})
         return (t0, *inner, t1)
 
     @property
@@ -124,7 +130,8 @@ class FreeThrow:
         column in an NLP; default the fixed ones, or the start's fit)."""
         if c is None:
             c = np.asarray(self.coefficients or self.start_coefficients(), float)
-        theta0 = float(self.base.kinematics(np.array([self.window[0]])).theta[0])
+        h = self.base.kinematics(np.asarray(t, float))  # the human throw (its sides at breaks)
+        human = (h.theta, h.omega, h.alpha, h.jerk, h.snap)
         out = []
         for k, mat in enumerate(self._matrices(t)):
             if isinstance(c, np.ndarray):
@@ -133,7 +140,7 @@ class FreeThrow:
                 import casadi as ca
 
                 val = ca.mtimes(ca.DM(mat), c)
-            out.append(val + (theta0 if k == 0 else 0.0))
+            out.append(val + human[k])
         return Kinematics(np.asarray(t, float), *out)
 
     def inertia(self, t: np.ndarray) -> np.ndarray:
@@ -158,16 +165,8 @@ class FreeThrow:
         return self.base.kinematics(np.linspace(t0, t1, n))
 
     def start_coefficients(self) -> np.ndarray:
-        """The least-squares fit of the human throw (theta on 2001 points) in the basis that
-        releases at the human speed (the equality held: a start feasible for it)."""
-        h = self._human()
-        theta0 = float(h.theta[0])
-        mat = self._matrices(h.t)[0]
-        row = self._matrices(np.array([self.release_time]))[1]  # theta_d at the release
-        n = mat.shape[1]
-        kkt = np.block([[mat.T @ mat, row.T], [row, np.zeros((1, 1))]])
-        rhs = np.r_[mat.T @ (h.theta - theta0), self.release_speed]
-        return np.linalg.solve(kkt, rhs)[:n]
+        """The human throw itself (c = 0: it meets every constraint)."""
+        return np.zeros(self.n_motion)
 
     def constraints(self, kin, c) -> list[tuple]:
         """(expression, lower, upper) rows the NLP holds (module docstring), scaled to O(1)."""

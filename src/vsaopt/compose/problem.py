@@ -325,6 +325,12 @@ def load_composed(
     task = _task(
         tsk, raw.get("task", {}), where, p.parent, _body(body, where), raw.get("body"), dec.motion
     )
+    if dec.motion and mesh.intervals < 2 * (task.n_motion + 4):  # vsaopt.compose.free_throw_task
+        raise InputError(
+            f"{where}: task.basis {task.n_motion}: the decided motion's {task.n_motion + 4} knot "
+            f"spans need at least {2 * (task.n_motion + 4)} mesh intervals (ocp.intervals = "
+            f"{mesh.intervals}): between coarser points the spline would oscillate unseen"
+        )
     dec, task = phases.check(dec, raw_dec, faces, task, where, mesh.intervals)
     steps = getattr(task, "torque_steps", False)  # a release (vsaopt.compose.task)
     moving = [f.name for f in faces if f.coupling != "joint"] if steps else []

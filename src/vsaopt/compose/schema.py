@@ -143,7 +143,11 @@ TABLES: dict[str, dict[str, Key]] = {
         "theta_end_rad": num(-2 * math.pi, 2 * math.pi, None, "point-to-point: end", "rad"),
         "duration_s": num(0, 100, None, "point-to-point: the move's duration", "s", strict=True),
         "basis": integer(
-            1, 40, 6, "point-to-point, a throw with decisions.motion: coefficients of the motion"
+            1,
+            200,
+            6,
+            "point-to-point, a throw with decisions.motion: coefficients of the motion (the "
+            "throw's: at least 8, its knot spans basis + 4 each resolved by 2 mesh intervals)",
         ),
         "csv": text(
             1024,
