@@ -149,7 +149,7 @@ def calibrated(path, raw: dict, where: str, load) -> tuple[object, dict]:
         "achieved": objective(value) + target,
         "bracket": [lo, hi],
         "evaluations": count,
-        "how": "Brent's method on the design's objective, evaluated exactly (nothing decided)",
+        "how": f"Brent's method on the design's {metric}, evaluated exactly (nothing decided)",
         "held": bool(raw["calibrate"].get("hold", False)),
         "metric": metric,
         **({"case": raw["calibrate"]["case"]} if "case" in raw["calibrate"] else {}),
