@@ -23,6 +23,7 @@ import fnmatch
 import re
 from pathlib import Path
 
+from vsaopt.compose.schema import known_keys
 from vsaopt.core.errors import InputError
 
 KEYS = ("name", "x", "y", "designs", "title", "cases")
@@ -40,11 +41,7 @@ def check(items, designs, where: str) -> tuple[dict, ...]:
     out, names = [], set()
     for i, f in enumerate(items):
         at = f"{where}: figure {i + 1}"
-        if not isinstance(f, dict):
-            raise InputError(f"{at}: must be a table ({', '.join(KEYS)})")
-        for k in f:
-            if k not in KEYS:
-                raise InputError(f"{at}: unknown key {k!r} (expected {', '.join(KEYS)})")
+        known_keys(f, KEYS, "figure", at)
         name = f.get("name")
         if not isinstance(name, str) or not _STEM.fullmatch(name) or name in names:
             raise InputError(f"{at}: name must be a distinct file stem (letters, digits, _ . -)")

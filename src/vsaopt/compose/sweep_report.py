@@ -25,6 +25,7 @@ import math
 from pathlib import Path
 
 from vsaopt.compose.evaluate import SCALARS as METRICS
+from vsaopt.compose.schema import known_keys
 from vsaopt.core.errors import InputError
 
 REPORT_KEYS = ("title", "y", "ratio", "yscale", "histories")
@@ -33,11 +34,7 @@ REPORT_KEYS = ("title", "y", "ratio", "yscale", "histories")
 def check(spec, key: str, cases: list[tuple[str, dict]], designs, where: str) -> dict:
     """The validated ``[sweep] report`` table of a sweep over ``key`` (``designs(case)``: the
     designs a case solves); one line naming the bad entry otherwise."""
-    if not isinstance(spec, dict):
-        raise InputError(f"{where}: sweep.report must be a table (title, y, ratio, yscale)")
-    for k in spec:
-        if k not in REPORT_KEYS:
-            raise InputError(f"{where}: sweep.report.{k}: unknown (expected {REPORT_KEYS})")
+    known_keys(spec, REPORT_KEYS, "sweep.report", where)
     y = spec.get("y")
     if not (isinstance(y, list) and 1 <= len(y) <= 12 and all(isinstance(v, str) for v in y)):
         raise InputError(f'{where}: sweep.report.y must be a list of 1 to 12 "design.metric"')
