@@ -23,8 +23,8 @@ import fnmatch
 import re
 from pathlib import Path
 
-from vsaopt.compose.schema import known_keys
 from vsaopt.core.errors import InputError
+from vsaopt.core.text import known_keys
 
 KEYS = ("name", "x", "y", "designs", "title", "cases")
 FIGURES_MAX = 12

@@ -421,20 +421,6 @@ def suggest(key: str, valid) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
-def known_keys(spec: Any, keys: tuple[str, ...], what: str, where: str) -> dict:
-    """A small table of its own (a [[figure]], a sweep's report): a table whose every key is
-    one of ``keys``; one line naming the first other key (with the closest valid one)."""
-    if not isinstance(spec, dict):
-        raise InputError(f"{where}: {what} must be a table ({', '.join(keys)})")
-    for k in spec:
-        if k not in keys:
-            raise InputError(
-                f"{where}: {what}.{k}: unknown key{suggest(str(k), keys)} (expected "
-                f"{', '.join(keys)})"
-            )
-    return spec
-
-
 def check_table(raw: Any, table: str, where: str) -> dict:
     """The table's values with defaults filled in; InputError naming the first bad key."""
     keys = TOP if table == "" else TABLES[table]

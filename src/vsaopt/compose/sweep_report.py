@@ -25,8 +25,8 @@ import math
 from pathlib import Path
 
 from vsaopt.compose.evaluate import SCALARS as METRICS
-from vsaopt.compose.schema import known_keys
 from vsaopt.core.errors import InputError
+from vsaopt.core.text import known_keys
 
 REPORT_KEYS = ("title", "y", "ratio", "yscale", "histories")
 

@@ -1,4 +1,5 @@
-"""Text that is safe to print: no control character of a file ever reaches the terminal."""
+"""Text that is safe to print (no control character of a file ever reaches the terminal), and
+the one-line check of a small table's keys (``known_keys``)."""
 
 from __future__ import annotations
 
@@ -30,3 +31,20 @@ def outside(value: float, lo: float, hi: float, digits: int = 4) -> str:
         if not lo <= float(text) <= hi:
             return text
     return repr(float(value))
+
+
+def known_keys(spec, keys: tuple[str, ...], what: str, where: str) -> dict:
+    """A small table of its own (a [[figure]], a sweep's report): a table whose every key is
+    one of ``keys``; InputError naming the first other key (with the closest valid one)."""
+    import difflib
+
+    from vsaopt.core.errors import InputError
+
+    if not isinstance(spec, dict):
+        raise InputError(f"{where}: {what} must be a table ({', '.join(keys)})")
+    for k in spec:
+        if k not in keys:
+            close = difflib.get_close_matches(str(k), list(keys), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise InputError(f"{where}: {what}.{k}: unknown key{hint} (expected {', '.join(keys)})")
+    return spec
